@@ -1,0 +1,46 @@
+# svbrdf: per-pixel anisotropic SVBRDF capture by Fourier analysis (Fichet et al. 2016)
+AC_PREREQ([2.69])
+AC_INIT([svbrdf], [0.1.0], [], [svbrdf])
+AC_CONFIG_SRCDIR([src/main.c])
+AC_CONFIG_AUX_DIR([build-aux])
+AC_CONFIG_MACRO_DIR([m4])
+AC_CONFIG_HEADERS([config.h])
+AM_INIT_AUTOMAKE([foreign subdir-objects -Wall -Werror parallel-tests color-tests])
+AM_SILENT_RULES([yes])
+
+AC_PROG_CC
+AC_USE_SYSTEM_EXTENSIONS
+AC_PROG_CXX
+AM_PROG_AR
+LT_INIT([disable-shared])
+PKG_PROG_PKG_CONFIG
+
+# Required libraries: each missing one stops configure with one line naming
+# the pkg-config module and the Debian package that provides it.
+SV_REQUIRE_PKG([OPENCL], [OpenCL], [ocl-icd-opencl-dev opencl-headers])
+SV_REQUIRE_PKG([PNG], [libpng16], [libpng-dev])
+SV_REQUIRE_PKG([CJSON], [libcjson], [libcjson-dev])
+SV_REQUIRE_PKG([OPENEXR], [OpenEXR], [libopenexr-dev])
+
+# OpenCV is optional: it brings image alignment and non-PNG inputs.
+AC_ARG_WITH([opencv],
+  [AS_HELP_STRING([--without-opencv], [build without OpenCV (no alignment, PNG inputs only)])],
+  [], [with_opencv=yes])
+have_opencv=no
+AS_IF([test "x$with_opencv" != xno], [
+  SV_REQUIRE_PKG([OPENCV], [opencv4], [libopencv-dev])
+  have_opencv=yes
+  AC_DEFINE([HAVE_OPENCV], [1], [Define to 1 when OpenCV is used for alignment and non-PNG inputs])
+])
+AM_CONDITIONAL([HAVE_OPENCV], [test "x$have_opencv" = xyes])
+
+# The OpenCL 1.2 API is what every ICD we target (PoCL, rusticl, NVIDIA) offers.
+AC_DEFINE([CL_TARGET_OPENCL_VERSION], [120], [OpenCL API version used by the host code])
+
+AC_SEARCH_LIBS([sqrt], [m])
+AC_CHECK_FUNCS([isatty])
+
+AC_CONFIG_FILES([Makefile])
+AC_OUTPUT
+
+AC_MSG_NOTICE([svbrdf $PACKAGE_VERSION: OpenCV ${have_opencv}])

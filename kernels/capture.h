@@ -1,0 +1,28 @@
+/* capture.h: how the kernels see a band of a capture.
+ *
+ *   samples[(k * SV_NCH + c) * npix + p]   linear value of image k, channel c, pixel p
+ *   mask[k * npix + p]                     bit c set: sample (k, c) is invalid
+ *   lights[k] = (ix, iy, iz, ring)         unit light direction of image k
+ *   rings[r]  = (N, first image, twiddle offset, first harmonic)
+ *   twiddle[toff + m * N + j] = exp(+i m phi_j) for image j of the ring
+ *   spectra[((h0 + m) * SV_NCH + c) * npix + p] = c_m of ring r, channel c
+ *
+ * SV_NCH (1 or 3) and SV_DIST come as build options. */
+#ifndef SV_CAPTURE_H
+#define SV_CAPTURE_H
+
+#ifndef SV_NCH
+#define SV_NCH 3
+#endif
+#ifndef SV_DIST
+#define SV_DIST SV_DIST_GGX
+#endif
+
+/* Luminance weights (Rec. 709) combine channels where one answer serves all. */
+#if SV_NCH == 3
+#define SV_LUMA(c) ((c) == 0 ? 0.2126f : ((c) == 1 ? 0.7152f : 0.0722f))
+#else
+#define SV_LUMA(c) 1.0f
+#endif
+
+#endif

@@ -1,0 +1,16 @@
+/* flags.h: the per-pixel flag word written to the `flags` map.
+ * Shared by kernels and host; the meaning of each bit is documented in
+ * docs/maps.md and listed in maps.json. */
+#ifndef SV_FLAGS_H
+#define SV_FLAGS_H
+
+#define SV_FLAG_MASKED        (1u << 0)  /* some samples were masked (saturated, below black level) */
+#define SV_FLAG_ISOTROPIC     (1u << 1)  /* alpha_x/alpha_y < 1.05: phi_a is meaningless */
+#define SV_FLAG_NO_SIGNAL     (1u << 2)  /* (almost) no light reflected: nothing to fit */
+#define SV_FLAG_AT_BOUND      (1u << 3)  /* a parameter sits at a bound of its range */
+#define SV_FLAG_NOT_CONVERGED (1u << 4)  /* the iterative fit stopped before converging */
+#define SV_FLAG_ILL_DETERMINED (1u << 5) /* the capture does not determine every parameter */
+#define SV_FLAG_ESTIMATE_ONLY (1u << 6)  /* values are the Fourier estimates, not a full fit */
+#define SV_FLAG_TOO_FEW_SAMPLES (1u << 7) /* fewer valid samples than unknowns in some ring */
+
+#endif

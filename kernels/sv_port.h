@@ -1,0 +1,21 @@
+/* sv_port.h: the few definitions that let the same C compile as OpenCL C
+ * (kernels) and as C99 on the host (unit tests call the very code the
+ * kernels run).  Everything is float on both sides, and every literal carries
+ * an 'f' suffix: some devices (rusticl on llvmpipe) have no double at all. */
+#ifndef SV_PORT_H
+#define SV_PORT_H
+
+#ifdef __OPENCL_VERSION__
+#define SV_FN
+#define SV_GLOBAL __global
+#else
+#include <tgmath.h>
+#include <stdint.h>
+#define SV_FN static inline
+#define SV_GLOBAL
+typedef uint32_t uint;
+#endif
+
+#define SV_PI 3.14159265358979323846f
+
+#endif

@@ -1,0 +1,54 @@
+/* synth.cl: renders a synthetic capture from per-pixel ground truth with the
+ * model of MODEL.md: one work-item per pixel computes all N images, so the
+ * noise can be relative to the pixel's own mean signal (per channel).
+ * Noise: v += relative * mean_c * g1 + sqrt(shot * max(v, 0)) * g2, with g1, g2
+ * standard normals from rng.h keyed on (seed, absolute pixel index, image,
+ * channel): the capture does not depend on band sizes or the device. */
+#include "model.h"
+#include "rng.h"
+#include "capture.h"
+
+__kernel void sv_synth(__global const float *params,
+                       __global const float4 *lights,
+                       int nimages, int npix,
+                       uint pixel_base, uint seed,
+                       float relative, float shot,
+                       __global float *out)
+{
+    int p = get_global_id(0);
+    if (p >= npix)
+        return;
+    float kd[SV_NCH], ks[SV_NCH], mean[SV_NCH];
+    for (int c = 0; c < SV_NCH; c++) {
+        kd[c] = params[(SV_P_KD + c) * npix + p];
+        ks[c] = params[(SV_P_KS + c) * npix + p];
+        mean[c] = 0.0f;
+    }
+    float ax = params[SV_P_AX * npix + p], ay = params[SV_P_AY * npix + p];
+    float pe = params[SV_P_P * npix + p];
+    sv_frame f = sv_make_frame(params[SV_P_PHIA * npix + p], params[SV_P_THN * npix + p],
+                               params[SV_P_PHIN * npix + p]);
+    sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
+    for (int k = 0; k < nimages; k++) {
+        float4 l = lights[k];
+        sv_weights w = sv_shade(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe);
+        for (int c = 0; c < SV_NCH; c++) {
+            float v = w.wd * kd[c] + w.ws * ks[c];
+            out[(k * SV_NCH + c) * npix + p] = v;
+            mean[c] += v;
+        }
+    }
+    if (relative > 0.0f || shot > 0.0f) {
+        uint pix = pixel_base + (uint)p;
+        for (int k = 0; k < nimages; k++) {
+            for (int c = 0; c < SV_NCH; c++) {
+                uint stream = (uint)(k * 4 + c);
+                float v = out[(k * SV_NCH + c) * npix + p];
+                float g1 = sv_gauss(seed, pix, 2u * stream);
+                float g2 = sv_gauss(seed, pix, 2u * stream + 1u);
+                v += relative * (mean[c] / (float)nimages) * g1 + sqrt(shot * fmax(v, 0.0f)) * g2;
+                out[(k * SV_NCH + c) * npix + p] = v;
+            }
+        }
+    }
+}

@@ -1,0 +1,151 @@
+/* capture.c: band-by-band reading of all capture images in lockstep. */
+#include "capture.h"
+#include "msg.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static double srgb_to_linear(double v)
+{
+    return v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4);
+}
+
+double sv_linearize(int code, int transfer, int black, int maxcode)
+{
+    if (transfer == SV_TRANSFER_SRGB)
+        return srgb_to_linear((double)code / maxcode) - srgb_to_linear((double)black / maxcode);
+    return (double)(code - black) / maxcode;
+}
+
+sv_capture *sv_capture_open(const sv_fit_config *cfg)
+{
+    sv_capture *cap = calloc(1, sizeof *cap);
+    if (!cap) {
+        sv_error("out of memory");
+        return NULL;
+    }
+    cap->nimages = cfg->ninputs;
+    if (!(cap->images = calloc((size_t)cfg->ninputs, sizeof *cap->images))) {
+        sv_error("out of memory");
+        goto fail;
+    }
+    for (int k = 0; k < cfg->ninputs; k++) {
+        int w, h, ch, bits;
+        if (!(cap->images[k] = sv_image_open(cfg->inputs[k]))) {
+            sv_error_prefix("inputs[%d]: ", k);
+            goto fail;
+        }
+        sv_image_dims(cap->images[k], &w, &h, &ch, &bits);
+        if (k == 0) {
+            cap->width = w;
+            cap->height = h;
+            cap->channels = ch;
+            cap->bits = bits;
+            continue;
+        }
+        if (w != cap->width || h != cap->height) {
+            sv_error("inputs[%d]: %dx%d, expected %dx%d (the size of inputs[0], '%s'); file '%s'",
+                     k, w, h, cap->width, cap->height, cfg->inputs[0], cfg->inputs[k]);
+            goto fail;
+        }
+        if (bits != cap->bits) {
+            sv_error("inputs[%d]: %d-bit, expected %d-bit like inputs[0]; file '%s'", k, bits,
+                     cap->bits, cfg->inputs[k]);
+            goto fail;
+        }
+        if (ch != cap->channels) {
+            sv_error("inputs[%d]: %s, expected %s like inputs[0]; file '%s'", k,
+                     ch == 1 ? "gray" : "RGB", cap->channels == 1 ? "gray" : "RGB",
+                     cfg->inputs[k]);
+            goto fail;
+        }
+    }
+    cap->roi = cfg->roi;
+    if (cap->roi.width == 0) {
+        cap->roi.x = cap->roi.y = 0;
+        cap->roi.width = cap->width;
+        cap->roi.height = cap->height;
+    }
+    if ((long)cap->roi.x + cap->roi.width > cap->width ||
+        (long)cap->roi.y + cap->roi.height > cap->height) {
+        sv_error("roi: x %d, y %d, %dx%d lies outside the %dx%d images", cap->roi.x, cap->roi.y,
+                 cap->roi.width, cap->roi.height, cap->width, cap->height);
+        goto fail;
+    }
+    cap->maxcode = (1 << cap->bits) - 1;
+    cap->black = cfg->black_level;
+    cap->saturation = cfg->saturation_level < 0 ? cap->maxcode : cfg->saturation_level;
+    if (cap->black >= cap->maxcode) {
+        sv_error("black_level: %d is not below the largest %d-bit code %d", cap->black, cap->bits,
+                 cap->maxcode);
+        goto fail;
+    }
+    if (cap->saturation > cap->maxcode) {
+        sv_error("saturation_level: %d is above the largest %d-bit code %d", cap->saturation,
+                 cap->bits, cap->maxcode);
+        goto fail;
+    }
+    cap->lut = malloc(sizeof(float) * ((size_t)cap->maxcode + 1));
+    cap->row = malloc(sizeof(uint16_t) * (size_t)cap->width * (size_t)cap->channels);
+    if (!cap->lut || !cap->row) {
+        sv_error("out of memory");
+        goto fail;
+    }
+    for (int c = 0; c <= cap->maxcode; c++)
+        cap->lut[c] = (float)sv_linearize(c, cfg->transfer, cap->black, cap->maxcode);
+    return cap;
+fail:
+    sv_capture_close(cap);
+    return NULL;
+}
+
+int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask)
+{
+    const int w = cap->roi.width, nch = cap->channels;
+    const size_t npix = (size_t)rows * (size_t)w;
+    /* rows above the region of interest are decoded and dropped (streams
+     * only go forward) */
+    while (cap->next_row < cap->roi.y) {
+        for (int k = 0; k < cap->nimages; k++)
+            if (sv_image_read_row(cap->images[k], cap->row))
+                return -1;
+        cap->next_row++;
+    }
+    if (cap->next_row + rows > cap->roi.y + cap->roi.height)
+        return sv_error("band of %d rows runs past the region of interest", rows);
+    for (int y = 0; y < rows; y++) {
+        for (int k = 0; k < cap->nimages; k++) {
+            const uint16_t *src = cap->row + (size_t)cap->roi.x * nch;
+            if (sv_image_read_row(cap->images[k], cap->row))
+                return -1;
+            for (int x = 0; x < w; x++) {
+                size_t p = (size_t)y * w + x;
+                uint8_t m = 0;
+                for (int c = 0; c < nch; c++) {
+                    int code = src[(size_t)x * nch + c];
+                    if (code > cap->maxcode)
+                        code = cap->maxcode;
+                    if (code >= cap->saturation || code < cap->black)
+                        m |= (uint8_t)(1u << c);
+                    samples[((size_t)k * nch + c) * npix + p] = cap->lut[code];
+                }
+                mask[(size_t)k * npix + p] = m;
+            }
+        }
+        cap->next_row++;
+    }
+    return 0;
+}
+
+void sv_capture_close(sv_capture *cap)
+{
+    if (!cap)
+        return;
+    for (int k = 0; cap->images && k < cap->nimages; k++)
+        sv_image_close(cap->images[k]);
+    free(cap->images);
+    free(cap->lut);
+    free(cap->row);
+    free(cap);
+}

@@ -1,0 +1,489 @@
+/* config.c: JSON run configurations -> typed structs (docs/config.md). */
+#include "config.h"
+#include "jsonv.h"
+#include "msg.h"
+#include "../kernels/params.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+const char *const sv_distribution_names[] = {"ggx", "beckmann", "exppow", NULL};
+const char *const sv_scene_names[] = {"uniform", "stripes", "disc", "tilted", "population", NULL};
+const char *const sv_transfer_names[] = {"linear", "srgb", NULL};
+
+#define DEG (M_PI / 180.0)
+
+static char *join_path(const char *dir, const char *path)
+{
+    size_t n = strlen(dir) + strlen(path) + 2;
+    char *out = malloc(n);
+    if (!out)
+        return NULL;
+    if (path[0] == '/' || !dir[0] || !strcmp(dir, "."))
+        snprintf(out, n, "%s", path);
+    else
+        snprintf(out, n, "%s/%s", dir, path);
+    return out;
+}
+
+static char *dir_of(const char *file)
+{
+    const char *slash = strrchr(file, '/');
+    char *d;
+    if (!slash)
+        return strdup(".");
+    if (slash == file)
+        return strdup("/");
+    d = strndup(file, (size_t)(slash - file));
+    return d;
+}
+
+int sv_device_sel_parse(const char *text, sv_device_sel *sel)
+{
+    const char *c;
+    memset(sel, 0, sizeof *sel);
+    if (!text || !text[0])
+        return sv_error("empty device selection");
+    for (c = text; *c && isdigit((unsigned char)*c); c++)
+        ;
+    if (!*c) {
+        sel->kind = SV_DEVSEL_INDEX;
+        sel->index = atoi(text);
+        return 0;
+    }
+    if (strlen(text) >= sizeof sel->text)
+        return sv_error("device name '%s' is too long", text);
+    if (!strcasecmp(text, "default")) {
+        sel->kind = SV_DEVSEL_DEFAULT;
+    } else if (!strcasecmp(text, "cpu") || !strcasecmp(text, "gpu") ||
+               !strcasecmp(text, "accelerator")) {
+        sel->kind = SV_DEVSEL_TYPE;
+    } else {
+        sel->kind = SV_DEVSEL_NAME;
+    }
+    snprintf(sel->text, sizeof sel->text, "%s", text);
+    return 0;
+}
+
+static int parse_device(const cJSON *root, sv_device_sel *sel)
+{
+    static const char *const keys[] = {"index", "name", "type", NULL};
+    static const char *const types[] = {"cpu", "gpu", "accelerator", "default", NULL};
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(root, "device");
+    memset(sel, 0, sizeof *sel);
+    if (!v)
+        return 0;
+    if (cJSON_IsNumber(v)) {
+        if (v->valuedouble < 0 || v->valuedouble != floor(v->valuedouble))
+            return sv_error("device: %g is not a device index (see `svbrdf devices`)",
+                            v->valuedouble);
+        sel->kind = SV_DEVSEL_INDEX;
+        sel->index = (int)v->valuedouble;
+        return 0;
+    }
+    if (cJSON_IsString(v))
+        return sv_device_sel_parse(v->valuestring, sel) ? sv_error_prefix("device: ") : 0;
+    if (cJSON_IsObject(v)) {
+        int n = cJSON_GetArraySize(v), t;
+        char *s = NULL;
+        if (sv_jkeys(v, "device", keys))
+            return -1;
+        if (n != 1)
+            return sv_error("device: give exactly one of index, name, type");
+        if (cJSON_GetObjectItemCaseSensitive(v, "index")) {
+            sel->kind = SV_DEVSEL_INDEX;
+            return sv_jint(v, "device", "index", 0, 0, 1 << 20, &sel->index);
+        }
+        if (cJSON_GetObjectItemCaseSensitive(v, "type")) {
+            if (sv_jenum(v, "device", "type", types, 3, &t))
+                return -1;
+            sel->kind = t == 3 ? SV_DEVSEL_DEFAULT : SV_DEVSEL_TYPE;
+            snprintf(sel->text, sizeof sel->text, "%s", types[t]);
+            return 0;
+        }
+        if (sv_jstring(v, "device", "name", NULL, &s))
+            return -1;
+        sel->kind = SV_DEVSEL_NAME;
+        snprintf(sel->text, sizeof sel->text, "%s", s);
+        free(s);
+        return 0;
+    }
+    return sv_error("device: expected an index, a name or type string, or an object, got %s",
+                    sv_jtype(v));
+}
+
+static int parse_rings(const cJSON *root, sv_ring *rings, int *nrings)
+{
+    static const char *const keys[] = {"theta_i", "n", "phi0", "sense", NULL};
+    const cJSON *arr = cJSON_GetObjectItemCaseSensitive(root, "rings");
+    char p[SV_JPATH];
+    int i = 0;
+    const cJSON *it;
+    if (!arr)
+        return sv_error("rings: missing (the light geometry: a list of {theta_i, n, phi0, sense})");
+    if (!cJSON_IsArray(arr))
+        return sv_error("rings: expected an array, got %s", sv_jtype(arr));
+    *nrings = cJSON_GetArraySize(arr);
+    if (*nrings < 1 || *nrings > SV_MAX_RINGS)
+        return sv_error("rings: %d rings, expected 1 to %d", *nrings, SV_MAX_RINGS);
+    cJSON_ArrayForEach(it, arr) {
+        double deg;
+        sv_ring *r = &rings[i];
+        sv_jpath_index(p, "rings", i);
+        if (sv_jkeys(it, p, keys))
+            return -1;
+        if (!cJSON_GetObjectItemCaseSensitive(it, "theta_i"))
+            return sv_error("%s.theta_i: missing (light elevation from the normal, degrees)", p);
+        if (!cJSON_GetObjectItemCaseSensitive(it, "n"))
+            return sv_error("%s.n: missing (number of images in the ring)", p);
+        if (sv_jnumber(it, p, "theta_i", 45, 1, 85, &deg))
+            return -1;
+        r->theta_i = deg * DEG;
+        if (sv_jint(it, p, "n", 0, 1, 64, &r->n))
+            return -1;
+        if (r->n < SV_MIN_RING_N)
+            return sv_error("%s.n: a ring of %d images is too few: at least %d are needed", p, r->n,
+                            SV_MIN_RING_N);
+        if (sv_jnumber(it, p, "phi0", 0, -360, 360, &deg))
+            return -1;
+        r->phi0 = deg * DEG;
+        if (sv_jint(it, p, "sense", 1, -1, 1, &r->sense))
+            return -1;
+        if (r->sense == 0)
+            return sv_error("%s.sense: must be 1 (counter-clockwise) or -1 (clockwise)", p);
+        i++;
+    }
+    return 0;
+}
+
+static int parse_output(const cJSON *root, const char *dir, const char *def, const char *cli_out,
+                        sv_output *out)
+{
+    static const char *const keys[] = {"folder", "formats", NULL};
+    static const char *const fmts[] = {"exr", "png", NULL};
+    const cJSON *o = cJSON_GetObjectItemCaseSensitive(root, "output");
+    char *folder = NULL;
+    out->formats = SV_FORMAT_EXR | SV_FORMAT_PNG;
+    if (o) {
+        const cJSON *f;
+        if (sv_jkeys(o, "output", keys) || sv_jstring(o, "output", "folder", def, &folder))
+            return -1;
+        f = cJSON_GetObjectItemCaseSensitive(o, "formats");
+        if (f) {
+            const cJSON *it;
+            int i = 0;
+            char p[SV_JPATH];
+            if (!cJSON_IsArray(f) || cJSON_GetArraySize(f) == 0) {
+                free(folder);
+                return sv_error("output.formats: expected a non-empty array of \"exr\", \"png\"");
+            }
+            out->formats = 0;
+            cJSON_ArrayForEach(it, f) {
+                int k = -1;
+                sv_jpath_index(p, "output.formats", i++);
+                for (int j = 0; fmts[j] && cJSON_IsString(it); j++)
+                    if (!strcmp(it->valuestring, fmts[j]))
+                        k = j;
+                if (k < 0) {
+                    free(folder);
+                    return sv_error("%s: expected \"exr\" or \"png\", got %s", p,
+                                    cJSON_IsString(it) ? it->valuestring : sv_jtype(it));
+                }
+                out->formats |= 1 << k;
+            }
+        }
+    } else if (!(folder = strdup(def))) {
+        return sv_error("out of memory");
+    }
+    if (cli_out) {
+        free(folder);
+        out->folder = strdup(cli_out);
+    } else {
+        out->folder = join_path(dir, folder);
+        free(folder);
+    }
+    return out->folder ? 0 : sv_error("out of memory");
+}
+
+static int parse_tile(const cJSON *root, int cli_rows, int *rows)
+{
+    static const char *const keys[] = {"rows", NULL};
+    const cJSON *t = cJSON_GetObjectItemCaseSensitive(root, "tile");
+    *rows = 64;
+    if (t && (sv_jkeys(t, "tile", keys) || sv_jint(t, "tile", "rows", 64, 1, 65536, rows)))
+        return -1;
+    if (cli_rows > 0)
+        *rows = cli_rows;
+    return 0;
+}
+
+/* A printf pattern with exactly one integer conversion ("img_%02d.png"). */
+static int check_pattern(const char *pat)
+{
+    int conversions = 0;
+    for (const char *c = pat; *c; c++) {
+        if (*c != '%')
+            continue;
+        c++;
+        if (*c == '%')
+            continue;
+        if (*c == '0')
+            c++;
+        while (isdigit((unsigned char)*c))
+            c++;
+        if (*c != 'd' && *c != 'i' && *c != 'u')
+            return sv_error("inputs.pattern: '%s' must hold one integer conversion such as %%02d "
+                            "and no other %% directive", pat);
+        conversions++;
+    }
+    if (conversions != 1)
+        return sv_error("inputs.pattern: '%s' has %d integer conversions, expected exactly one",
+                        pat, conversions);
+    return 0;
+}
+
+static int parse_inputs(const cJSON *root, sv_fit_config *cfg)
+{
+    static const char *const keys[] = {"pattern", "count", "first", NULL};
+    const cJSON *in = cJSON_GetObjectItemCaseSensitive(root, "inputs");
+    char p[SV_JPATH];
+    if (!in)
+        return sv_error("inputs: missing (a list of image files, or {pattern, count})");
+    if (cJSON_IsArray(in)) {
+        const cJSON *it;
+        int i = 0;
+        cfg->ninputs = cJSON_GetArraySize(in);
+        if (cfg->ninputs < 1 || cfg->ninputs > SV_MAX_IMAGES)
+            return sv_error("inputs: %d files, expected 1 to %d", cfg->ninputs, SV_MAX_IMAGES);
+        if (!(cfg->inputs = calloc((size_t)cfg->ninputs, sizeof *cfg->inputs)))
+            return sv_error("out of memory");
+        cJSON_ArrayForEach(it, in) {
+            sv_jpath_index(p, "inputs", i);
+            if (!cJSON_IsString(it) || !it->valuestring[0])
+                return sv_error("%s: expected a file name, got %s", p, sv_jtype(it));
+            if (!(cfg->inputs[i++] = join_path(cfg->dir, it->valuestring)))
+                return sv_error("out of memory");
+        }
+        return 0;
+    }
+    if (cJSON_IsObject(in)) {
+        char *pattern = NULL;
+        int count, first;
+        if (sv_jkeys(in, "inputs", keys))
+            return -1;
+        if (!cJSON_GetObjectItemCaseSensitive(in, "pattern") ||
+            !cJSON_GetObjectItemCaseSensitive(in, "count"))
+            return sv_error("inputs: a pattern needs both \"pattern\" and \"count\"");
+        if (sv_jint(in, "inputs", "count", 0, 1, SV_MAX_IMAGES, &count) ||
+            sv_jint(in, "inputs", "first", 0, 0, 1000000, &first) ||
+            sv_jstring(in, "inputs", "pattern", NULL, &pattern))
+            return -1;
+        if (check_pattern(pattern)) {
+            free(pattern);
+            return -1;
+        }
+        cfg->ninputs = count;
+        if (!(cfg->inputs = calloc((size_t)count, sizeof *cfg->inputs))) {
+            free(pattern);
+            return sv_error("out of memory");
+        }
+        for (int i = 0; i < count; i++) {
+            char name[4096];
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wformat-nonliteral"
+            snprintf(name, sizeof name, pattern, first + i);
+#pragma GCC diagnostic pop
+            if (!(cfg->inputs[i] = join_path(cfg->dir, name))) {
+                free(pattern);
+                return sv_error("out of memory");
+            }
+        }
+        free(pattern);
+        return 0;
+    }
+    return sv_error("inputs: expected an array of file names or an object {pattern, count}, got %s",
+                    sv_jtype(in));
+}
+
+static int parse_roi(const cJSON *root, sv_roi *roi)
+{
+    static const char *const keys[] = {"x", "y", "width", "height", NULL};
+    const cJSON *r = cJSON_GetObjectItemCaseSensitive(root, "roi");
+    memset(roi, 0, sizeof *roi);
+    if (!r)
+        return 0;
+    if (sv_jkeys(r, "roi", keys) || sv_jint(r, "roi", "x", 0, 0, 1 << 24, &roi->x) ||
+        sv_jint(r, "roi", "y", 0, 0, 1 << 24, &roi->y) ||
+        sv_jint(r, "roi", "width", 0, 1, 1 << 24, &roi->width) ||
+        sv_jint(r, "roi", "height", 0, 1, 1 << 24, &roi->height))
+        return -1;
+    if (!roi->width || !roi->height)
+        return sv_error("roi: needs width and height (and x, y, default 0)");
+    return 0;
+}
+
+static int load_root(const char *file, cJSON **root, char **file_out, char **dir_out)
+{
+    if (sv_jload(file, root))
+        return -1;
+    *file_out = strdup(file);
+    *dir_out = dir_of(file);
+    return (*file_out && *dir_out) ? 0 : sv_error("out of memory");
+}
+
+int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *cfg)
+{
+    static const char *const keys[] = {"inputs", "rings", "transfer", "black_level",
+                                       "saturation_level", "roi", "distribution", "alpha_min",
+                                       "theta_max", "device", "tile", "output", "comment", NULL};
+    cJSON *root = NULL;
+    int total = 0, rc = -1;
+    double deg;
+    memset(cfg, 0, sizeof *cfg);
+    if (load_root(file, &root, &cfg->file, &cfg->dir))
+        return -1; /* the message names the file already */
+    if (sv_jkeys(root, "", keys) || parse_inputs(root, cfg) ||
+        parse_rings(root, cfg->rings, &cfg->nrings) ||
+        sv_jenum(root, "", "transfer", sv_transfer_names, SV_TRANSFER_LINEAR, &cfg->transfer) ||
+        sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
+        sv_jint(root, "", "saturation_level", -1, 1, 65535, &cfg->saturation_level) ||
+        parse_roi(root, &cfg->roi) ||
+        sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||
+        sv_jnumber(root, "", "alpha_min", 0.01, 0.001, 0.5, &cfg->alpha_min) ||
+        sv_jnumber(root, "", "theta_max", 20, 0, 60, &deg) || parse_device(root, &cfg->device) ||
+        parse_tile(root, ov ? ov->tile_rows : 0, &cfg->tile_rows) ||
+        parse_output(root, cfg->dir, "maps", ov ? ov->out : NULL, &cfg->output))
+        goto done;
+    cfg->theta_max = deg * DEG;
+    if (cfg->saturation_level >= 0 && cfg->saturation_level <= cfg->black_level) {
+        sv_error("saturation_level: %d must be above black_level %d", cfg->saturation_level,
+                 cfg->black_level);
+        goto done;
+    }
+    for (int r = 0; r < cfg->nrings; r++)
+        total += cfg->rings[r].n;
+    if (total != cfg->ninputs) {
+        sv_error("inputs: %d images, but the rings hold %d (sum of rings[].n)", cfg->ninputs,
+                 total);
+        goto done;
+    }
+    if (ov && ov->device && sv_device_sel_parse(ov->device, &cfg->device)) {
+        sv_error_prefix("--device: ");
+        goto done;
+    }
+    rc = 0;
+done:
+    cJSON_Delete(root);
+    if (rc)
+        sv_error_prefix("%s: ", file);
+    return rc;
+}
+
+void sv_fit_config_free(sv_fit_config *cfg)
+{
+    for (int i = 0; cfg->inputs && i < cfg->ninputs; i++)
+        free(cfg->inputs[i]);
+    free(cfg->inputs);
+    free(cfg->file);
+    free(cfg->dir);
+    free(cfg->output.folder);
+    memset(cfg, 0, sizeof *cfg);
+}
+
+static int parse_population(const cJSON *root, sv_population *pop)
+{
+    static const char *const keys[] = {"alpha_y", "anisotropy", "tilt_max", "peak_ratio", NULL};
+    static const double ay[2] = {0.05, 0.5}, an[2] = {1.25, 4}, pk[2] = {1, 10};
+    const cJSON *p = cJSON_GetObjectItemCaseSensitive(root, "population");
+    double deg;
+    if (p && sv_jkeys(p, "population", keys))
+        return -1;
+    if (sv_jrange(p, "population", "alpha_y", ay, 0.005, 1, pop->alpha_y) ||
+        sv_jrange(p, "population", "anisotropy", an, 1, 20, pop->anisotropy) ||
+        sv_jrange(p, "population", "peak_ratio", pk, 0, 100, pop->peak_ratio) ||
+        sv_jnumber(p, "population", "tilt_max", 0, 0, 45, &deg))
+        return -1;
+    pop->tilt_max = deg * DEG;
+    return 0;
+}
+
+static int parse_noise(const cJSON *root, double *rel, double *shot)
+{
+    static const char *const keys[] = {"relative", "shot", NULL};
+    const cJSON *n = cJSON_GetObjectItemCaseSensitive(root, "noise");
+    if (n && sv_jkeys(n, "noise", keys))
+        return -1;
+    return sv_jnumber(n, "noise", "relative", 0, 0, 1, rel) ||
+           sv_jnumber(n, "noise", "shot", 0, 0, 1, shot);
+}
+
+int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_config *cfg)
+{
+    static const char *const keys[] = {"scene", "width", "height", "channels", "bit_depth",
+                                       "rings", "distribution", "p", "noise", "seed", "transfer",
+                                       "black_level", "population", "device", "tile", "output",
+                                       "prefix", "comment", NULL};
+    cJSON *root = NULL;
+    int rc = -1, seed;
+    memset(cfg, 0, sizeof *cfg);
+    if (load_root(file, &root, &cfg->file, &cfg->dir))
+        return -1; /* the message names the file already */
+    if (sv_jkeys(root, "", keys) ||
+        sv_jenum(root, "", "scene", sv_scene_names, SV_SCENE_DISC, &cfg->scene) ||
+        sv_jint(root, "", "width", 256, 1, 1 << 16, &cfg->width) ||
+        sv_jint(root, "", "height", 256, 1, 1 << 16, &cfg->height) ||
+        sv_jint(root, "", "channels", 3, 1, 3, &cfg->channels) ||
+        sv_jint(root, "", "bit_depth", 16, 8, 16, &cfg->bit_depth) ||
+        parse_rings(root, cfg->rings, &cfg->nrings) ||
+        sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||
+        sv_jnumber(root, "", "p", 1.0, 0.2, 3.0, &cfg->exppow_p) ||
+        parse_noise(root, &cfg->noise_relative, &cfg->noise_shot) ||
+        sv_jint(root, "", "seed", 1, 0, 0x7fffffff, &seed) ||
+        sv_jenum(root, "", "transfer", sv_transfer_names, SV_TRANSFER_LINEAR, &cfg->transfer) ||
+        sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
+        parse_population(root, &cfg->population) || parse_device(root, &cfg->device) ||
+        parse_tile(root, ov ? ov->tile_rows : 0, &cfg->tile_rows) ||
+        parse_output(root, cfg->dir, "capture", ov ? ov->out : NULL, &cfg->output) ||
+        sv_jstring(root, "", "prefix", "capture", &cfg->prefix))
+        goto done;
+    cfg->seed = (uint32_t)seed;
+    if (cfg->channels == 2) {
+        sv_error("channels: 2 is not supported: use 1 (gray) or 3 (RGB)");
+        goto done;
+    }
+    if (cfg->bit_depth != 8 && cfg->bit_depth != 16) {
+        sv_error("bit_depth: %d is not supported: use 8 or 16", cfg->bit_depth);
+        goto done;
+    }
+    if (cfg->black_level >= (1 << cfg->bit_depth) - 1) {
+        sv_error("black_level: %d leaves no range at %d bits", cfg->black_level, cfg->bit_depth);
+        goto done;
+    }
+    if (strchr(cfg->prefix, '/') || strchr(cfg->prefix, '%')) {
+        sv_error("prefix: '%s' must be a plain file name prefix", cfg->prefix);
+        goto done;
+    }
+    if (ov && ov->device && sv_device_sel_parse(ov->device, &cfg->device)) {
+        sv_error_prefix("--device: ");
+        goto done;
+    }
+    rc = 0;
+done:
+    cJSON_Delete(root);
+    if (rc)
+        sv_error_prefix("%s: ", file);
+    return rc;
+}
+
+void sv_synth_config_free(sv_synth_config *cfg)
+{
+    free(cfg->file);
+    free(cfg->dir);
+    free(cfg->output.folder);
+    free(cfg->prefix);
+    memset(cfg, 0, sizeof *cfg);
+}

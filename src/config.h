@@ -1,0 +1,108 @@
+/* config.h: the JSON run configurations of `svbrdf fit` and `svbrdf synth`,
+ * as typed structs.  Parsing is strict (docs/config.md): an unknown key, a
+ * wrong type or an out-of-range value stops the run before any work with a
+ * message naming its JSON path.  Angles are degrees in JSON, radians here.
+ * Relative paths in a config are relative to the config file's folder. */
+#ifndef SV_CONFIG_H
+#define SV_CONFIG_H
+
+#include <stdint.h>
+
+#define SV_MAX_RINGS 8
+#define SV_MIN_RING_N 8
+#define SV_MAX_IMAGES (SV_MAX_RINGS * 64)
+
+enum { SV_TRANSFER_LINEAR = 0, SV_TRANSFER_SRGB = 1 };
+enum { SV_FORMAT_EXR = 1, SV_FORMAT_PNG = 2 };
+enum { SV_DEVSEL_DEFAULT = 0, SV_DEVSEL_INDEX, SV_DEVSEL_NAME, SV_DEVSEL_TYPE };
+enum { SV_SCENE_UNIFORM = 0, SV_SCENE_STRIPES, SV_SCENE_DISC, SV_SCENE_TILTED,
+       SV_SCENE_POPULATION };
+
+typedef struct {
+    double theta_i;   /* light elevation from the normal, radians */
+    double phi0;      /* azimuth of the ring's first image, radians */
+    int n;            /* images in the ring */
+    int sense;        /* +1: azimuth grows with the image index; -1: it decreases */
+} sv_ring;
+
+typedef struct {
+    int kind;         /* SV_DEVSEL_* */
+    int index;        /* SV_DEVSEL_INDEX */
+    char text[128];   /* name substring, or type name ("cpu", "gpu", "accelerator") */
+} sv_device_sel;
+
+typedef struct {
+    int x, y, width, height;   /* width == 0: the whole image */
+} sv_roi;
+
+typedef struct {
+    char *folder;     /* resolved */
+    int formats;      /* SV_FORMAT_* bits */
+} sv_output;
+
+typedef struct {
+    char *file, *dir;          /* the config file and its folder */
+    int ninputs;
+    char **inputs;             /* resolved paths, ring by ring */
+    int nrings;
+    sv_ring rings[SV_MAX_RINGS];
+    int transfer;              /* SV_TRANSFER_* */
+    int black_level;           /* code value */
+    int saturation_level;      /* code value; -1: the largest code of the bit depth */
+    sv_roi roi;
+    int distribution;          /* SV_DIST_* (kernels/params.h) */
+    double alpha_min;          /* lower bound of alpha_y */
+    double theta_max;          /* bound of the shading normal's elevation, radians */
+    sv_device_sel device;
+    int tile_rows;             /* rows per band */
+    sv_output output;
+} sv_fit_config;
+
+typedef struct {
+    double alpha_y[2];         /* population: range of alpha_y */
+    double anisotropy[2];      /* range of alpha_x / alpha_y */
+    double tilt_max;           /* radians; 0: flat normals */
+    double peak_ratio[2];      /* specular peak / diffuse level */
+} sv_population;
+
+typedef struct {
+    char *file, *dir;
+    int scene;                 /* SV_SCENE_* */
+    int width, height, channels, bit_depth;
+    int nrings;
+    sv_ring rings[SV_MAX_RINGS];
+    int distribution;
+    double exppow_p;           /* p of the exppow scenes */
+    double noise_relative, noise_shot;
+    uint32_t seed;
+    int transfer, black_level;
+    sv_population population;
+    sv_device_sel device;
+    int tile_rows;
+    sv_output output;          /* the capture goes here; truth maps under truth/ */
+    char *prefix;              /* image file names: <prefix>_<k>.png */
+} sv_synth_config;
+
+/* Command-line overrides, applied after parsing and before validation of
+ * what they affect.  NULL / 0 fields leave the config's value. */
+typedef struct {
+    const char *device;
+    const char *out;
+    int tile_rows;
+} sv_overrides;
+
+int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *cfg);
+void sv_fit_config_free(sv_fit_config *cfg);
+int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_config *cfg);
+void sv_synth_config_free(sv_synth_config *cfg);
+
+/* Parses a device selection as given on the command line or in JSON:
+ * an index ("0"), a type ("cpu", "gpu", "accelerator", "default") or a name
+ * substring. */
+int sv_device_sel_parse(const char *text, sv_device_sel *sel);
+
+extern const char *const sv_distribution_names[];   /* "ggx", "beckmann", "exppow" */
+extern const char *const sv_scene_names[];
+extern const char *const sv_transfer_names[];
+
+#endif

@@ -1,0 +1,77 @@
+// cvio.cpp: non-PNG capture images through OpenCV (C++ behind a C interface).
+// cv::imread decodes a whole image: docs/inputs.md says so; PNG stays streamed.
+extern "C" {
+#include "imgread.h"
+#include "msg.h"
+}
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstring>
+#include <new>
+
+struct sv_cv_image {
+    cv::Mat mat;
+};
+
+extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, int *channels,
+                                   int *bits)
+{
+    sv_cv_image *im = new (std::nothrow) sv_cv_image;
+    if (!im) {
+        sv_error("out of memory");
+        return nullptr;
+    }
+    try {
+        im->mat = cv::imread(path, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception &e) {
+        sv_error("'%s': OpenCV cannot read it: %s", path, e.what());
+        delete im;
+        return nullptr;
+    }
+    if (im->mat.empty()) {
+        sv_error("'%s': not an image that OpenCV can read", path);
+        delete im;
+        return nullptr;
+    }
+    int depth = im->mat.depth(), ch = im->mat.channels();
+    if (depth != CV_8U && depth != CV_16U) {
+        sv_error("'%s': %s samples are not supported: use 8- or 16-bit integer images", path,
+                 depth == CV_32F ? "float" : "non-integer");
+        delete im;
+        return nullptr;
+    }
+    if (ch != 1 && ch != 3) {
+        sv_error("'%s': %d channels (alpha?): captures must be gray or RGB", path, ch);
+        delete im;
+        return nullptr;
+    }
+    if (ch == 3)
+        cv::cvtColor(im->mat, im->mat, cv::COLOR_BGR2RGB);
+    *width = im->mat.cols;
+    *height = im->mat.rows;
+    *channels = ch;
+    *bits = depth == CV_8U ? 8 : 16;
+    return im;
+}
+
+extern "C" int sv_cv_read_row(sv_cv_image *im, int y, uint16_t *row)
+{
+    if (y >= im->mat.rows)
+        return sv_error("read past the last row");
+    size_t n = (size_t)im->mat.cols * (size_t)im->mat.channels();
+    if (im->mat.depth() == CV_16U) {
+        std::memcpy(row, im->mat.ptr<uint16_t>(y), n * 2);
+    } else {
+        const uint8_t *p = im->mat.ptr<uint8_t>(y);
+        for (size_t i = 0; i < n; i++)
+            row[i] = p[i];
+    }
+    return 0;
+}
+
+extern "C" void sv_cv_close(sv_cv_image *im)
+{
+    delete im;
+}

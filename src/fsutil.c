@@ -1,0 +1,64 @@
+/* fsutil.c: output folders and whole-or-nothing small files. */
+#include "fsutil.h"
+#include "msg.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+const char *sv_join(char *buf, size_t n, const char *dir, const char *name)
+{
+    snprintf(buf, n, "%s/%s", dir, name);
+    return buf;
+}
+
+int sv_make_output_dir(const char *dir)
+{
+    char path[PATH_MAX], probe[PATH_MAX + 32];
+    FILE *f;
+    if (strlen(dir) >= sizeof path)
+        return sv_error("output folder name is too long");
+    snprintf(path, sizeof path, "%s", dir);
+    for (char *c = path + 1; *c; c++) {
+        if (*c != '/')
+            continue;
+        *c = '\0';
+        if (mkdir(path, 0755) != 0 && errno != EEXIST)
+            return sv_error("cannot create output folder '%s': %s", path, strerror(errno));
+        *c = '/';
+    }
+    if (mkdir(path, 0755) != 0 && errno != EEXIST)
+        return sv_error("cannot create output folder '%s': %s", path, strerror(errno));
+    snprintf(probe, sizeof probe, "%s/.svbrdf-probe-%ld", path, (long)getpid());
+    if (!(f = fopen(probe, "wb")))
+        return sv_error("output folder '%s' is not writable: %s", path, strerror(errno));
+    fclose(f);
+    unlink(probe);
+    return 0;
+}
+
+int sv_write_file_atomic(const char *path, const char *text)
+{
+    char tmp[PATH_MAX + 16];
+    FILE *f;
+    size_t n = strlen(text);
+    int ok;
+    snprintf(tmp, sizeof tmp, "%s.partial", path);
+    if (!(f = fopen(tmp, "wb")))
+        return sv_error("cannot create '%s': %s", tmp, strerror(errno));
+    ok = fwrite(text, 1, n, f) == n;
+    ok &= fflush(f) == 0;
+    ok &= fclose(f) == 0;
+    if (!ok) {
+        unlink(tmp);
+        return sv_error("cannot write '%s': %s", tmp, strerror(errno));
+    }
+    if (rename(tmp, path) != 0) {
+        unlink(tmp);
+        return sv_error("cannot rename '%s': %s", tmp, strerror(errno));
+    }
+    return 0;
+}

@@ -1,0 +1,15 @@
+/* fsutil.h: small file-system helpers. */
+#ifndef SV_FSUTIL_H
+#define SV_FSUTIL_H
+
+#include <stddef.h>
+
+/* mkdir -p; then proves the folder is writable by creating and removing a
+ * probe file, so an unwritable output folder stops a run before any work. */
+int sv_make_output_dir(const char *dir);
+/* Writes text to path through "<path>.partial" and a rename. */
+int sv_write_file_atomic(const char *path, const char *text);
+/* "dir/name" into buf. */
+const char *sv_join(char *buf, size_t n, const char *dir, const char *name);
+
+#endif

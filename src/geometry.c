@@ -1,0 +1,62 @@
+/* geometry.c: light directions and DFT tables, computed in double once. */
+#include "geometry.h"
+#include "msg.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+double sv_ring_azimuth(const sv_ring *r, int k)
+{
+    return r->phi0 + r->sense * 2.0 * M_PI * k / r->n;
+}
+
+int sv_geometry_build(const sv_ring *rings, int nrings, sv_geometry *g)
+{
+    int k = 0, t = 0, h = 0;
+    memset(g, 0, sizeof *g);
+    g->nrings = nrings;
+    for (int r = 0; r < nrings; r++) {
+        g->nimages += rings[r].n;
+        g->nharmonics += rings[r].n / 2 + 1;
+        g->ntwiddle += (rings[r].n / 2 + 1) * rings[r].n;
+    }
+    g->lights = malloc(sizeof(float) * 4 * (size_t)g->nimages);
+    g->rings = malloc(sizeof(int) * 4 * (size_t)nrings);
+    g->twiddle = malloc(sizeof(float) * 2 * (size_t)g->ntwiddle);
+    if (!g->lights || !g->rings || !g->twiddle) {
+        sv_geometry_free(g);
+        return sv_error("out of memory");
+    }
+    for (int r = 0; r < nrings; r++) {
+        const sv_ring *ring = &rings[r];
+        g->rings[4 * r + 0] = ring->n;
+        g->rings[4 * r + 1] = k;
+        g->rings[4 * r + 2] = t;
+        g->rings[4 * r + 3] = h;
+        for (int j = 0; j < ring->n; j++, k++) {
+            double phi = sv_ring_azimuth(ring, j);
+            g->lights[4 * k + 0] = (float)(sin(ring->theta_i) * cos(phi));
+            g->lights[4 * k + 1] = (float)(sin(ring->theta_i) * sin(phi));
+            g->lights[4 * k + 2] = (float)cos(ring->theta_i);
+            g->lights[4 * k + 3] = (float)r;
+        }
+        for (int m = 0; m <= ring->n / 2; m++) {
+            for (int j = 0; j < ring->n; j++, t++) {
+                double a = m * sv_ring_azimuth(ring, j);
+                g->twiddle[2 * t + 0] = (float)cos(a);
+                g->twiddle[2 * t + 1] = (float)sin(a);
+            }
+        }
+        h += ring->n / 2 + 1;
+    }
+    return 0;
+}
+
+void sv_geometry_free(sv_geometry *g)
+{
+    free(g->lights);
+    free(g->rings);
+    free(g->twiddle);
+    memset(g, 0, sizeof *g);
+}

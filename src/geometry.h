@@ -1,0 +1,21 @@
+/* geometry.h: the light directions of a capture's rings (MODEL.md, "Capture
+ * geometry") and the tables the kernels use (kernels/capture.h). */
+#ifndef SV_GEOMETRY_H
+#define SV_GEOMETRY_H
+
+#include "config.h"
+
+typedef struct {
+    int nrings, nimages, nharmonics;
+    float *lights;     /* 4 per image: ix, iy, iz, ring */
+    int *rings;        /* 4 per ring: N, first image, twiddle offset, first harmonic */
+    float *twiddle;    /* 2 per entry: exp(+i m phi_j), m = 0..N/2, per ring */
+    int ntwiddle;      /* entries */
+} sv_geometry;
+
+/* Azimuth of image k of a ring: phi0 + sense * 2 pi k / N. */
+double sv_ring_azimuth(const sv_ring *r, int k);
+int sv_geometry_build(const sv_ring *rings, int nrings, sv_geometry *g);
+void sv_geometry_free(sv_geometry *g);
+
+#endif

@@ -1,0 +1,23 @@
+/* imgread.h: one capture image, read row by row whatever its format.
+ * PNG is streamed through libpng; with OpenCV (configure default) other
+ * formats that cv::imread reads (TIFF, PPM/PGM, JPEG, ...) are loaded whole
+ * and served by rows.  Codes are 8 or 16 bit, 1 or 3 channels. */
+#ifndef SV_IMGREAD_H
+#define SV_IMGREAD_H
+
+#include <stdint.h>
+
+typedef struct sv_image sv_image;
+
+sv_image *sv_image_open(const char *path);
+void sv_image_dims(const sv_image *im, int *width, int *height, int *channels, int *bits);
+int sv_image_read_row(sv_image *im, uint16_t *row);
+void sv_image_close(sv_image *im);
+
+/* The OpenCV side (cvio.cpp), present when HAVE_OPENCV. */
+typedef struct sv_cv_image sv_cv_image;
+sv_cv_image *sv_cv_open(const char *path, int *width, int *height, int *channels, int *bits);
+int sv_cv_read_row(sv_cv_image *im, int y, uint16_t *row);
+void sv_cv_close(sv_cv_image *im);
+
+#endif

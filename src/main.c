@@ -1,0 +1,228 @@
+/* main.c: the svbrdf command line: subcommands devices, synth, fit. */
+#include "clrt.h"
+#include "config.h"
+#include "msg.h"
+#include "pipeline.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void version(void)
+{
+    printf("svbrdf %s\n", PACKAGE_VERSION);
+#ifdef HAVE_OPENCV
+    printf("features: OpenCL, PNG, OpenEXR, OpenCV (non-PNG inputs)\n");
+#else
+    printf("features: OpenCL, PNG, OpenEXR; no OpenCV (PNG inputs only, no alignment)\n");
+#endif
+    printf("kernels: %s\n", sv_kernel_dir());
+}
+
+static const char usage_main[] =
+    "usage: svbrdf [--help | --version] COMMAND [ARGS]\n"
+    "\n"
+    "Turns photographs of a flat material, lit by a light that turns around it,\n"
+    "into per-pixel anisotropic reflectance maps (Fichet, Sato & Holzschuch 2016).\n"
+    "\n"
+    "commands:\n"
+    "  devices        list every OpenCL platform and device\n"
+    "  synth CONFIG   render a synthetic capture with known ground truth\n"
+    "  fit CONFIG     fit a capture and write maps (docs/maps.md)\n"
+    "\n"
+    "`svbrdf COMMAND --help` describes each command; docs/config.md every config key.\n";
+
+static const char usage_devices[] =
+    "usage: svbrdf devices\n"
+    "\n"
+    "Lists every OpenCL device of every platform with its index (for --device),\n"
+    "type, compute units, memory and OpenCL C version.\n";
+
+static const char usage_fit[] =
+    "usage: svbrdf fit CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--quiet]\n"
+    "\n"
+    "Fits the capture described by the JSON run configuration CONFIG (docs/config.md)\n"
+    "and writes the maps and maps.json into the output folder.\n"
+    "\n"
+    "  --device SEL   device index, type (cpu, gpu, accelerator) or name substring\n"
+    "  --out DIR      output folder (relative to the current folder)\n"
+    "  --tile ROWS    rows per band streamed through the device\n"
+    "  --quiet        no progress or summary on stderr\n";
+
+static const char usage_synth[] =
+    "usage: svbrdf synth CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--quiet]\n"
+    "\n"
+    "Renders a synthetic capture from a procedural scene (docs/synth.md): the PNG\n"
+    "images, the ground-truth maps under truth/, and fit.json to fit it.\n"
+    "\n"
+    "  --device SEL   device index, type (cpu, gpu, accelerator) or name substring\n"
+    "  --out DIR      output folder (relative to the current folder)\n"
+    "  --tile ROWS    rows per band\n"
+    "  --quiet        no progress on stderr\n";
+
+static int cmd_devices(int argc, char **argv)
+{
+    sv_cl_device_info *list = NULL;
+    int n = 0;
+    for (int i = 2; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(usage_devices, stdout);
+            return 0;
+        }
+        if (!strcmp(argv[i], "--version")) {
+            version();
+            return 0;
+        }
+        fprintf(stderr, "svbrdf devices: unknown argument '%s'\n%s", argv[i], usage_devices);
+        return 2;
+    }
+    if (sv_cl_list(&list, &n)) {
+        fprintf(stderr, "svbrdf devices: %s\n", sv_error_message());
+        return 1;
+    }
+    if (n == 0) {
+        fprintf(stderr, "svbrdf devices: no OpenCL device found: install an OpenCL driver "
+                        "(Debian: pocl-opencl-icd) and check `clinfo -l`\n");
+        return 1;
+    }
+    for (int i = 0; i < n; i++) {
+        const sv_cl_device_info *d = &list[i];
+        printf("%d: %s\n", d->index, d->name);
+        printf("   platform: %s (%s)\n", d->platform_name, d->platform_version);
+        printf("   type: %s, compute units: %u, memory: %.0f MiB (largest allocation %.0f MiB)\n",
+               sv_cl_type_name(d->type), d->compute_units, d->global_mem / 1048576.0,
+               d->max_alloc / 1048576.0);
+        printf("   %s, driver %s, double: %s\n", d->c_version, d->driver,
+               d->has_double ? "yes" : "no");
+    }
+    free(list);
+    return 0;
+}
+
+/* Common parsing of CONFIG and the overrides. Returns the config path or
+ * NULL after printing help or an error (*status set). */
+static const char *parse_run_args(int argc, char **argv, const char *cmd, const char *usage,
+                                  sv_overrides *ov, int *status)
+{
+    const char *config = NULL;
+    memset(ov, 0, sizeof *ov);
+    *status = 0;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(usage, stdout);
+            return NULL;
+        }
+        if (!strcmp(a, "--version")) {
+            version();
+            return NULL;
+        }
+        if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
+            sv_quiet = 1;
+            continue;
+        }
+        if (!strcmp(a, "--device") || !strcmp(a, "--out") || !strcmp(a, "--tile")) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "svbrdf %s: %s needs a value\n", cmd, a);
+                *status = 2;
+                return NULL;
+            }
+            if (!strcmp(a, "--device")) {
+                ov->device = argv[++i];
+            } else if (!strcmp(a, "--out")) {
+                ov->out = argv[++i];
+            } else {
+                char *end;
+                long v = strtol(argv[++i], &end, 10);
+                if (*end || v < 1 || v > 65536) {
+                    fprintf(stderr, "svbrdf %s: --tile: '%s' is not a number of rows in [1, 65536]\n",
+                            cmd, argv[i]);
+                    *status = 2;
+                    return NULL;
+                }
+                ov->tile_rows = (int)v;
+            }
+            continue;
+        }
+        if (a[0] == '-') {
+            fprintf(stderr, "svbrdf %s: unknown option '%s'\n%s", cmd, a, usage);
+            *status = 2;
+            return NULL;
+        }
+        if (config) {
+            fprintf(stderr, "svbrdf %s: one CONFIG expected, got '%s' and '%s'\n", cmd, config, a);
+            *status = 2;
+            return NULL;
+        }
+        config = a;
+    }
+    if (!config) {
+        fprintf(stderr, "svbrdf %s: missing CONFIG\n%s", cmd, usage);
+        *status = 2;
+    }
+    return config;
+}
+
+static int cmd_fit(int argc, char **argv)
+{
+    sv_overrides ov;
+    sv_fit_config cfg;
+    int status, rc;
+    const char *file = parse_run_args(argc, argv, "fit", usage_fit, &ov, &status);
+    if (!file)
+        return status;
+    if (sv_fit_config_load(file, &ov, &cfg)) {
+        fprintf(stderr, "svbrdf fit: %s\n", sv_error_message());
+        sv_fit_config_free(&cfg);
+        return 1;
+    }
+    rc = sv_run_fit(&cfg);
+    if (rc)
+        fprintf(stderr, "svbrdf fit: %s\n", sv_error_message());
+    sv_fit_config_free(&cfg);
+    return rc ? 1 : 0;
+}
+
+static int cmd_synth(int argc, char **argv)
+{
+    sv_overrides ov;
+    sv_synth_config cfg;
+    int status, rc;
+    const char *file = parse_run_args(argc, argv, "synth", usage_synth, &ov, &status);
+    if (!file)
+        return status;
+    if (sv_synth_config_load(file, &ov, &cfg)) {
+        fprintf(stderr, "svbrdf synth: %s\n", sv_error_message());
+        sv_synth_config_free(&cfg);
+        return 1;
+    }
+    rc = sv_run_synth(&cfg);
+    if (rc)
+        fprintf(stderr, "svbrdf synth: %s\n", sv_error_message());
+    sv_synth_config_free(&cfg);
+    return rc ? 1 : 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fputs(usage_main, stderr);
+        return 2;
+    }
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+        fputs(usage_main, stdout);
+        return 0;
+    }
+    if (!strcmp(argv[1], "--version")) {
+        version();
+        return 0;
+    }
+    if (!strcmp(argv[1], "devices"))
+        return cmd_devices(argc, argv);
+    if (!strcmp(argv[1], "fit"))
+        return cmd_fit(argc, argv);
+    if (!strcmp(argv[1], "synth"))
+        return cmd_synth(argc, argv);
+    fprintf(stderr, "svbrdf: unknown command '%s'\n%s", argv[1], usage_main);
+    return 2;
+}

@@ -1,0 +1,279 @@
+/* pngio.c: streaming PNG rows through libpng, with its longjmp errors turned
+ * into messages that name the file. */
+#include "pngio.h"
+#include "msg.h"
+
+#include <errno.h>
+#include <png.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+struct sv_png_reader {
+    FILE *f;
+    png_structp png;
+    png_infop info;
+    char *path;
+    char err[512];
+    int width, height, channels, bits, row;
+    png_bytep buf;
+};
+
+struct sv_png_writer {
+    FILE *f;
+    png_structp png;
+    png_infop info;
+    char *path, *partial;
+    char err[512];
+    int width, height, channels, bits, row;
+    png_bytep buf;
+};
+
+static void on_error(png_structp png, png_const_charp msg)
+{
+    char *err = png_get_error_ptr(png);
+    snprintf(err, 512, "%s", msg);
+    png_longjmp(png, 1);
+}
+
+static void on_warning(png_structp png, png_const_charp msg)
+{
+    (void)png;
+    (void)msg; /* libpng's warnings (e.g. iCCP profiles) are not the user's problem */
+}
+
+/* The libpng calls that may longjmp, apart so no local is clobbered. */
+static int read_header(sv_png_reader *r, const char *path, int *color, int *interlace)
+{
+    if (setjmp(png_jmpbuf(r->png)))
+        return sv_error("'%s': %s", path, r->err);
+    png_init_io(r->png, r->f);
+    png_set_sig_bytes(r->png, 8);
+    /* refuse decompression bombs: no PNG header may claim more than this */
+    png_set_user_limits(r->png, 1u << 18, 1u << 18);
+    png_read_info(r->png, r->info);
+    r->width = (int)png_get_image_width(r->png, r->info);
+    r->height = (int)png_get_image_height(r->png, r->info);
+    r->bits = png_get_bit_depth(r->png, r->info);
+    *color = png_get_color_type(r->png, r->info);
+    *interlace = png_get_interlace_type(r->png, r->info);
+    if (r->bits == 16)
+        png_set_swap(r->png);   /* PNG is big-endian; hand out native uint16 */
+    png_read_update_info(r->png, r->info);
+    return 0;
+}
+
+sv_png_reader *sv_png_open(const char *path)
+{
+    sv_png_reader *r = calloc(1, sizeof *r);
+    unsigned char sig[8];
+    int color, interlace;
+    if (!r) {
+        sv_error("out of memory");
+        return NULL;
+    }
+    r->path = strdup(path);
+    if (!(r->f = fopen(path, "rb"))) {
+        sv_error("cannot open '%s': %s", path, strerror(errno));
+        goto fail;
+    }
+    if (fread(sig, 1, 8, r->f) != 8 || png_sig_cmp(sig, 0, 8)) {
+        sv_error("'%s' is not a PNG file", path);
+        goto fail;
+    }
+    r->png = png_create_read_struct(PNG_LIBPNG_VER_STRING, r->err, on_error, on_warning);
+    r->info = r->png ? png_create_info_struct(r->png) : NULL;
+    if (!r->info) {
+        sv_error("out of memory");
+        goto fail;
+    }
+    if (read_header(r, path, &color, &interlace))
+        goto fail;
+    if (color == PNG_COLOR_TYPE_PALETTE) {
+        sv_error("'%s': palette PNG is not supported: captures must be gray or RGB", path);
+        goto fail;
+    }
+    if (color & PNG_COLOR_MASK_ALPHA) {
+        sv_error("'%s': PNG with an alpha channel is not supported: save gray or RGB", path);
+        goto fail;
+    }
+    if (interlace != PNG_INTERLACE_NONE) {
+        sv_error("'%s': interlaced PNG cannot be streamed by rows: save it non-interlaced", path);
+        goto fail;
+    }
+    if (r->bits != 8 && r->bits != 16) {
+        sv_error("'%s': %d-bit PNG is not supported: use 8 or 16 bits", path, r->bits);
+        goto fail;
+    }
+    r->channels = color == PNG_COLOR_TYPE_GRAY ? 1 : 3;
+    if (!(r->buf = malloc((size_t)r->width * (size_t)r->channels * 2))) {
+        sv_error("out of memory for a row of '%s'", path);
+        goto fail;
+    }
+    return r;
+fail:
+    sv_png_close(r);
+    return NULL;
+}
+
+void sv_png_dims(const sv_png_reader *r, int *width, int *height, int *channels, int *bits)
+{
+    *width = r->width;
+    *height = r->height;
+    *channels = r->channels;
+    *bits = r->bits;
+}
+
+int sv_png_read_row(sv_png_reader *r, uint16_t *row)
+{
+    size_t n = (size_t)r->width * (size_t)r->channels;
+    if (r->row >= r->height)
+        return sv_error("'%s': read past the last row", r->path);
+    if (setjmp(png_jmpbuf(r->png)))
+        return sv_error("'%s': row %d: %s", r->path, r->row, r->err);
+    png_read_row(r->png, r->buf, NULL);
+    r->row++;
+    if (r->bits == 16) {
+        memcpy(row, r->buf, n * 2);
+    } else {
+        for (size_t i = 0; i < n; i++)
+            row[i] = r->buf[i];
+    }
+    return 0;
+}
+
+void sv_png_close(sv_png_reader *r)
+{
+    if (!r)
+        return;
+    if (r->png)
+        png_destroy_read_struct(&r->png, r->info ? &r->info : NULL, NULL);
+    if (r->f)
+        fclose(r->f);
+    free(r->buf);
+    free(r->path);
+    free(r);
+}
+
+static int write_header(sv_png_writer *w)
+{
+    if (setjmp(png_jmpbuf(w->png)))
+        return sv_error("'%s': %s", w->partial, w->err);
+    png_init_io(w->png, w->f);
+    png_set_compression_level(w->png, 6);
+    png_set_IHDR(w->png, w->info, (png_uint_32)w->width, (png_uint_32)w->height, w->bits,
+                 w->channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_write_info(w->png, w->info);
+    return 0;
+}
+
+sv_png_writer *sv_png_create(const char *path, int width, int height, int channels, int bits)
+{
+    sv_png_writer *w = calloc(1, sizeof *w);
+    size_t n = strlen(path) + 16;
+    if (!w) {
+        sv_error("out of memory");
+        return NULL;
+    }
+    w->width = width;
+    w->height = height;
+    w->channels = channels;
+    w->bits = bits;
+    w->path = strdup(path);
+    w->partial = malloc(n);
+    if (!w->path || !w->partial) {
+        sv_error("out of memory");
+        goto fail;
+    }
+    snprintf(w->partial, n, "%s.partial", path);
+    if (!(w->f = fopen(w->partial, "wb"))) {
+        sv_error("cannot create '%s': %s", w->partial, strerror(errno));
+        goto fail;
+    }
+    w->png = png_create_write_struct(PNG_LIBPNG_VER_STRING, w->err, on_error, on_warning);
+    w->info = w->png ? png_create_info_struct(w->png) : NULL;
+    w->buf = malloc((size_t)width * (size_t)channels * 2);
+    if (!w->info || !w->buf) {
+        sv_error("out of memory");
+        goto fail;
+    }
+    if (write_header(w))
+        goto fail;
+    return w;
+fail:
+    sv_png_abort(w);
+    return NULL;
+}
+
+int sv_png_write_row(sv_png_writer *w, const uint16_t *row)
+{
+    size_t n = (size_t)w->width * (size_t)w->channels;
+    if (w->row >= w->height)
+        return sv_error("'%s': write past the last row", w->path);
+    if (w->bits == 16) {
+        for (size_t i = 0; i < n; i++) {   /* big-endian, as PNG stores it */
+            w->buf[2 * i] = (png_byte)(row[i] >> 8);
+            w->buf[2 * i + 1] = (png_byte)(row[i] & 0xff);
+        }
+    } else {
+        for (size_t i = 0; i < n; i++)
+            w->buf[i] = (png_byte)(row[i] > 255 ? 255 : row[i]);
+    }
+    if (setjmp(png_jmpbuf(w->png)))
+        return sv_error("'%s': row %d: %s", w->partial, w->row, w->err);
+    png_write_row(w->png, w->buf);
+    w->row++;
+    return 0;
+}
+
+int sv_png_finish(sv_png_writer *w)
+{
+    int rc = 0;
+    if (w->row != w->height) {
+        sv_error("'%s': %d of %d rows written", w->path, w->row, w->height);
+        sv_png_abort(w);
+        return -1;
+    }
+    if (setjmp(png_jmpbuf(w->png))) {
+        sv_error("'%s': %s", w->partial, w->err);
+        sv_png_abort(w);
+        return -1;
+    }
+    png_write_end(w->png, w->info);
+    png_destroy_write_struct(&w->png, &w->info);
+    if (fflush(w->f) != 0 || fsync(fileno(w->f)) != 0 || fclose(w->f) != 0) {
+        w->f = NULL;
+        sv_error("cannot write '%s': %s", w->partial, strerror(errno));
+        sv_png_abort(w);
+        return -1;
+    }
+    w->f = NULL;
+    if (rename(w->partial, w->path) != 0) {
+        sv_error("cannot rename '%s' to '%s': %s", w->partial, w->path, strerror(errno));
+        rc = -1;
+        unlink(w->partial);
+    }
+    free(w->buf);
+    free(w->path);
+    free(w->partial);
+    free(w);
+    return rc;
+}
+
+void sv_png_abort(sv_png_writer *w)
+{
+    if (!w)
+        return;
+    if (w->png)
+        png_destroy_write_struct(&w->png, w->info ? &w->info : NULL);
+    if (w->f)
+        fclose(w->f);
+    if (w->partial)
+        unlink(w->partial);
+    free(w->buf);
+    free(w->path);
+    free(w->partial);
+    free(w);
+}

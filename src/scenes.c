@@ -1,0 +1,150 @@
+/* scenes.c: the synthetic scenes.  Brightness is set per pixel so that the
+ * specular peak of ring 0 is `ratio` times the diffuse level and the sum
+ * stays near 0.85 of full scale, leaving headroom for noise and tilt. */
+#include "scenes.h"
+#include "../kernels/model.h"
+#include "../kernels/rng.h"
+
+#include <stddef.h>
+
+typedef struct {
+    float color[3];     /* diffuse colour, normalised below */
+    float tint[3];      /* specular colour */
+    float ratio;        /* specular peak / diffuse level (luminance) */
+    float level;        /* diffuse level + peak, fraction of full scale */
+    float ax, ay, p, phi_a, theta_n, phi_n;
+} texel;
+
+static float cmax(const float c[3]) { return fmax(c[0], fmax(c[1], c[2])); }
+
+static float rnd(uint seed, uint pixel, uint stream)
+{
+    return sv_uniform(sv_hash32(seed ^ sv_hash32(pixel * 16u + stream + 0x51ed27u)));
+}
+
+static void set_color(texel *t, float r, float g, float b)
+{
+    t->color[0] = r;
+    t->color[1] = g;
+    t->color[2] = b;
+    t->tint[0] = t->tint[1] = t->tint[2] = 1.0f;
+}
+
+static texel scene_texel(const sv_synth_config *cfg, int x, int y)
+{
+    texel t;
+    const float w = (float)cfg->width, h = (float)cfg->height;
+    const float fx = ((float)x + 0.5f) / w, fy = ((float)y + 0.5f) / h;
+    set_color(&t, 0.8f, 0.55f, 0.35f);
+    t.ratio = 4.0f;
+    t.level = 0.85f;
+    t.ax = 0.30f;
+    t.ay = 0.10f;
+    t.p = (float)cfg->exppow_p;
+    t.phi_a = 30.0f * SV_PI / 180.0f;
+    t.theta_n = 0.0f;
+    t.phi_n = 0.0f;
+    switch (cfg->scene) {
+    case SV_SCENE_STRIPES: {
+        /* diagonal stripes of three brushing directions, like the paper's phone case */
+        static const float dirs[3] = {15.0f, 75.0f, 135.0f};
+        static const float cols[3][3] = {{0.7f, 0.2f, 0.2f}, {0.2f, 0.6f, 0.3f}, {0.25f, 0.3f, 0.8f}};
+        int s = (int)((float)(x + y) / (0.125f * (w + h) / 2.0f + 1.0f)) % 3;
+        set_color(&t, cols[s][0], cols[s][1], cols[s][2]);
+        t.phi_a = dirs[s] * SV_PI / 180.0f;
+        t.ax = 0.25f;
+        t.ay = 0.07f;
+        break;
+    }
+    case SV_SCENE_DISC: {
+        /* a disc brushed in circles, like the paper's amulet: the axis turns
+         * with the angle around the centre, roughness grows with the radius */
+        float dx = fx - 0.5f, dy = 0.5f - fy;   /* +y up */
+        float r = sqrt(dx * dx + dy * dy) / 0.45f;
+        if (r < 1.0f) {
+            float ang = atan2(dy, dx);
+            t.phi_a = ang < 0.0f ? ang + SV_PI : ang;
+            if (t.phi_a >= SV_PI)
+                t.phi_a -= SV_PI;
+            t.ay = 0.05f + 0.20f * r;
+            t.ax = fmin(3.0f * t.ay, 1.0f);
+            set_color(&t, 0.85f, 0.65f, 0.3f);
+            t.ratio = 6.0f;
+        } else {
+            set_color(&t, 0.5f, 0.5f, 0.55f);
+            t.ax = t.ay = 0.4f;
+            t.ratio = 0.5f;
+        }
+        break;
+    }
+    case SV_SCENE_TILTED: {
+        /* normals tilted 5-15 degrees in the central region */
+        t.phi_a = 60.0f * SV_PI / 180.0f;
+        if (fx > 0.2f && fx < 0.8f && fy > 0.2f && fy < 0.8f) {
+            t.theta_n = (5.0f + 10.0f * (fx - 0.2f) / 0.6f) * SV_PI / 180.0f;
+            t.phi_n = 2.0f * SV_PI * (fy - 0.2f) / 0.6f;
+        }
+        break;
+    }
+    case SV_SCENE_POPULATION: {
+        const sv_population *pop = &cfg->population;
+        uint pix = (uint)y * (uint)cfg->width + (uint)x, s = cfg->seed * 7919u + 17u;
+        float u = rnd(s, pix, 0);
+        t.ay = (float)(pop->alpha_y[0] + (pop->alpha_y[1] - pop->alpha_y[0]) * rnd(s, pix, 1));
+        t.ax = fmin(t.ay * (float)(pop->anisotropy[0] +
+                                   (pop->anisotropy[1] - pop->anisotropy[0]) * rnd(s, pix, 2)),
+                    1.0f);
+        t.phi_a = SV_PI * rnd(s, pix, 3);
+        if (t.phi_a >= SV_PI)
+            t.phi_a = 0.0f;
+        t.theta_n = (float)pop->tilt_max * rnd(s, pix, 4);
+        t.phi_n = 2.0f * SV_PI * rnd(s, pix, 5);
+        if (t.phi_n >= 2.0f * SV_PI)
+            t.phi_n = 0.0f;
+        t.ratio = (float)(pop->peak_ratio[0] + (pop->peak_ratio[1] - pop->peak_ratio[0]) * rnd(s, pix, 6));
+        set_color(&t, 0.3f + 0.7f * rnd(s, pix, 7), 0.3f + 0.7f * rnd(s, pix, 8),
+                  0.3f + 0.7f * rnd(s, pix, 9));
+        for (int c = 0; c < 3; c++)
+            t.tint[c] = 0.85f + 0.15f * rnd(s, pix, 10 + (uint)c);
+        t.level = 0.45f + 0.4f * u;
+        break;
+    }
+    default:
+        break;
+    }
+    return t;
+}
+
+void sv_scene_band(const sv_synth_config *cfg, int y0, int rows, float *params)
+{
+    const size_t npix = (size_t)rows * (size_t)cfg->width;
+    const float ti = (float)cfg->rings[0].theta_i;
+    for (int y = 0; y < rows; y++) {
+        for (int x = 0; x < cfg->width; x++) {
+            size_t p = (size_t)y * cfg->width + x;
+            texel t = scene_texel(cfg, x, y0 + y);
+            float p_exp = cfg->distribution == SV_DIST_EXPPOW ? t.p : 1.0f;
+            sv_frame flat = sv_make_frame(t.phi_a, 0.0f, 0.0f);
+            sv_vec3 i = sv_dir(ti, t.phi_a), o = sv_v3(0.0f, 0.0f, 1.0f);
+            sv_weights wpk = sv_shade(cfg->distribution, flat, i, o, t.ax, t.ay, p_exp);
+            /* diffuse level and specular peak of the brightest channel */
+            float diffuse = t.level / (1.0f + t.ratio);
+            float kd_l = diffuse / wpk.wd, ks_l = t.ratio * diffuse / wpk.ws;
+            float cl = cmax(t.color), tl = cmax(t.tint);
+            float ax = t.ax, ay = t.ay;
+            float pa = sv_canonicalize(&ax, &ay, t.phi_a, t.theta_n, t.phi_n);
+            for (int c = 0; c < 3; c++) {
+                int cc = cfg->channels == 1 ? -1 : c;
+                params[(SV_P_KD + c) * npix + p] = cc < 0 ? kd_l : kd_l * t.color[c] / cl;
+                params[(SV_P_KS + c) * npix + p] = cc < 0 ? ks_l : ks_l * t.tint[c] / tl;
+            }
+            params[SV_P_AX * npix + p] = ax;
+            params[SV_P_AY * npix + p] = ay;
+            params[SV_P_P * npix + p] = p_exp;
+            params[SV_P_PHIA * npix + p] = pa;
+            params[SV_P_THN * npix + p] = t.theta_n;
+            params[SV_P_PHIN * npix + p] = t.phi_n;
+            params[SV_P_RESID * npix + p] = 0.0f;
+        }
+    }
+}

@@ -1,0 +1,202 @@
+/* synth.c: `svbrdf synth`: N 16-bit (or 8-bit) PNGs rendered on the OpenCL
+ * device from a procedural scene, the scene's ground-truth maps under
+ * truth/, and fit.json, a ready-to-run fit configuration. */
+#include "pipeline.h"
+#include "clrt.h"
+#include "fsutil.h"
+#include "geometry.h"
+#include "maps.h"
+#include "msg.h"
+#include "pngio.h"
+#include "scenes.h"
+#include "../kernels/params.h"
+
+#include <cjson/cJSON.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *sv_kernel_options(char *buf, size_t n, int channels, int distribution)
+{
+    snprintf(buf, n, "-DSV_NCH=%d -DSV_DIST=%d", channels, distribution);
+    return buf;
+}
+
+static double srgb_encode(double v)
+{
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
+}
+
+static uint16_t quantize(double v, const sv_synth_config *cfg)
+{
+    const double maxcode = (double)((1 << cfg->bit_depth) - 1);
+    double code;
+    if (cfg->transfer == SV_TRANSFER_SRGB) {
+        double b = cfg->black_level / maxcode;
+        double blin = b <= 0.04045 ? b / 12.92 : pow((b + 0.055) / 1.055, 2.4);
+        double e = v + blin;
+        code = maxcode * srgb_encode(e < 0 ? 0 : e);
+    } else {
+        code = v * maxcode + cfg->black_level;
+    }
+    code = floor(code + 0.5);
+    return (uint16_t)(code < 0 ? 0 : code > maxcode ? maxcode : code);
+}
+
+static int write_fit_config(const sv_synth_config *cfg)
+{
+    char path[PATH_MAX], pattern[256];
+    cJSON *root = cJSON_CreateObject(), *in, *rings;
+    char *text;
+    int total = 0, rc;
+    for (int r = 0; r < cfg->nrings; r++)
+        total += cfg->rings[r].n;
+    snprintf(pattern, sizeof pattern, "%s_%s.png", cfg->prefix, total <= 100 ? "%02d" : "%03d");
+    cJSON_AddStringToObject(root, "comment", "written by svbrdf synth: fits the capture beside it");
+    in = cJSON_AddObjectToObject(root, "inputs");
+    cJSON_AddStringToObject(in, "pattern", pattern);
+    cJSON_AddNumberToObject(in, "count", total);
+    rings = cJSON_AddArrayToObject(root, "rings");
+    for (int r = 0; r < cfg->nrings; r++) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddNumberToObject(o, "theta_i", cfg->rings[r].theta_i * 180.0 / M_PI);
+        cJSON_AddNumberToObject(o, "n", cfg->rings[r].n);
+        cJSON_AddNumberToObject(o, "phi0", cfg->rings[r].phi0 * 180.0 / M_PI);
+        cJSON_AddNumberToObject(o, "sense", cfg->rings[r].sense);
+        cJSON_AddItemToArray(rings, o);
+    }
+    cJSON_AddStringToObject(root, "transfer", sv_transfer_names[cfg->transfer]);
+    cJSON_AddNumberToObject(root, "black_level", cfg->black_level);
+    cJSON_AddStringToObject(root, "distribution", sv_distribution_names[cfg->distribution]);
+    cJSON_AddObjectToObject(root, "output");
+    cJSON_AddStringToObject(cJSON_GetObjectItem(root, "output"), "folder", "maps");
+    text = cJSON_Print(root);
+    cJSON_Delete(root);
+    if (!text)
+        return sv_error("out of memory");
+    rc = sv_write_file_atomic(sv_join(path, sizeof path, cfg->output.folder, "fit.json"), text);
+    free(text);
+    return rc;
+}
+
+int sv_run_synth(const sv_synth_config *cfg)
+{
+    sv_geometry geo = {0};
+    sv_cl *cl = NULL;
+    cl_program prog = NULL;
+    cl_kernel k = NULL;
+    cl_mem d_params = NULL, d_lights = NULL, d_out = NULL;
+    sv_png_writer **png = NULL;
+    sv_maps *truth = NULL;
+    float *params = NULL, *values = NULL;
+    uint16_t *row = NULL;
+    char opts[128], truth_dir[PATH_MAX], path[PATH_MAX];
+    const int w = cfg->width, nch = cfg->channels;
+    const int band = cfg->tile_rows < cfg->height ? cfg->tile_rows : cfg->height;
+    const size_t maxpix = (size_t)band * (size_t)w;
+    int rc = -1, nimg;
+
+    if (sv_geometry_build(cfg->rings, cfg->nrings, &geo))
+        return -1;
+    nimg = geo.nimages;
+    sv_join(truth_dir, sizeof truth_dir, cfg->output.folder, "truth");
+    if (sv_make_output_dir(cfg->output.folder) || sv_make_output_dir(truth_dir))
+        goto done;
+    if (!(cl = sv_cl_open(&cfg->device)))
+        goto done;
+    sv_info("synth: %s scene, %dx%d, %d images, %s, on '%s'\n", sv_scene_names[cfg->scene], w,
+            cfg->height, nimg, sv_distribution_names[cfg->distribution], cl->info.name);
+    if (!(prog = sv_cl_program(cl, "synth.cl",
+                               sv_kernel_options(opts, sizeof opts, nch, cfg->distribution))) ||
+        !(k = sv_cl_kernel(prog, "sv_synth")))
+        goto done;
+    params = malloc(sizeof(float) * SV_P_COUNT * maxpix);
+    values = malloc(sizeof(float) * (size_t)nimg * nch * maxpix);
+    row = malloc(sizeof(uint16_t) * (size_t)w * nch);
+    png = calloc((size_t)nimg, sizeof *png);
+    if (!params || !values || !row || !png) {
+        sv_error("out of memory for a band of %d rows", band);
+        goto done;
+    }
+    if (!(d_params = sv_cl_buffer(cl, CL_MEM_READ_ONLY, sizeof(float) * SV_P_COUNT * maxpix, "parameters")) ||
+        !(d_lights = sv_cl_buffer(cl, CL_MEM_READ_ONLY, sizeof(float) * 4 * (size_t)nimg, "lights")) ||
+        !(d_out = sv_cl_buffer(cl, CL_MEM_WRITE_ONLY, sizeof(float) * (size_t)nimg * nch * maxpix, "images")) ||
+        sv_cl_write(cl, d_lights, sizeof(float) * 4 * (size_t)nimg, geo.lights, "lights"))
+        goto done;
+    for (int i = 0; i < nimg; i++) {
+        char name[128];
+        snprintf(name, sizeof name, nimg <= 100 ? "%s_%02d.png" : "%s_%03d.png", cfg->prefix, i);
+        if (!(png[i] = sv_png_create(sv_join(path, sizeof path, cfg->output.folder, name), w,
+                                     cfg->height, nch, cfg->bit_depth)))
+            goto done;
+    }
+    {
+        sv_maps_spec spec = {truth_dir, w, cfg->height, nch, cfg->distribution,
+                             cfg->output.formats, "ground-truth", 0, cfg->file, 0, 0, "image"};
+        if (!(truth = sv_maps_create(&spec)))
+            goto done;
+    }
+    for (int y0 = 0; y0 < cfg->height; y0 += band) {
+        int rows = cfg->height - y0 < band ? cfg->height - y0 : band;
+        int npix = rows * w;
+        cl_uint base = (cl_uint)y0 * (cl_uint)w, seed = cfg->seed;
+        float rel = (float)cfg->noise_relative, shot = (float)cfg->noise_shot;
+        sv_scene_band(cfg, y0, rows, params);
+        if (sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * (size_t)npix, params, "parameters") ||
+            sv_cl_arg(k, 0, sizeof d_params, &d_params, "sv_synth") ||
+            sv_cl_arg(k, 1, sizeof d_lights, &d_lights, "sv_synth") ||
+            sv_cl_arg(k, 2, sizeof nimg, &nimg, "sv_synth") ||
+            sv_cl_arg(k, 3, sizeof npix, &npix, "sv_synth") ||
+            sv_cl_arg(k, 4, sizeof base, &base, "sv_synth") ||
+            sv_cl_arg(k, 5, sizeof seed, &seed, "sv_synth") ||
+            sv_cl_arg(k, 6, sizeof rel, &rel, "sv_synth") ||
+            sv_cl_arg(k, 7, sizeof shot, &shot, "sv_synth") ||
+            sv_cl_arg(k, 8, sizeof d_out, &d_out, "sv_synth") ||
+            sv_cl_run(cl, k, (size_t)npix, "sv_synth") ||
+            sv_cl_read(cl, d_out, sizeof(float) * (size_t)nimg * nch * npix, values, "images"))
+            goto done;
+        for (int i = 0; i < nimg; i++) {
+            for (int y = 0; y < rows; y++) {
+                for (int x = 0; x < w; x++)
+                    for (int c = 0; c < nch; c++)
+                        row[(size_t)x * nch + c] =
+                            quantize(values[((size_t)i * nch + c) * npix + (size_t)y * w + x], cfg);
+                if (sv_png_write_row(png[i], row))
+                    goto done;
+            }
+        }
+        if (sv_maps_write_band(truth, rows, params, NULL))
+            goto done;
+    }
+    for (int i = 0; i < nimg; i++) {
+        int r = sv_png_finish(png[i]);
+        png[i] = NULL;
+        if (r)
+            goto done;
+    }
+    rc = sv_maps_finish(truth);
+    truth = NULL;
+    if (rc == 0)
+        rc = write_fit_config(cfg);
+    if (rc == 0)
+        sv_info("synth: capture in %s, ground truth in %s, fit config %s/fit.json\n",
+                cfg->output.folder, truth_dir, cfg->output.folder);
+done:
+    for (int i = 0; png && i < nimg; i++)
+        sv_png_abort(png[i]);
+    free(png);
+    sv_maps_abort(truth);
+    free(params);
+    free(values);
+    free(row);
+    SV_CL_RELEASE_MEM(d_params);
+    SV_CL_RELEASE_MEM(d_lights);
+    SV_CL_RELEASE_MEM(d_out);
+    SV_CL_RELEASE_KERNEL(k);
+    SV_CL_RELEASE_PROGRAM(prog);
+    sv_cl_close(cl);
+    sv_geometry_free(&geo);
+    return rc;
+}

@@ -1,0 +1,45 @@
+# tests/Makefile.inc: the test suite (included from Makefile.am).
+TEST_EXTENSIONS = .sh
+SH_LOG_COMPILER = $(SHELL)
+AM_TESTS_ENVIRONMENT = \
+	mkdir -p "$(abs_top_builddir)/tests/work"; \
+	SVBRDF='$(abs_top_builddir)/src/svbrdf'; export SVBRDF; \
+	TOOLS='$(abs_top_builddir)/tests'; export TOOLS; \
+	SRCDIR='$(abs_top_srcdir)'; export SRCDIR; \
+	SVBRDF_CACHE_DIR='$(abs_top_builddir)/tests/cache/svbrdf'; export SVBRDF_CACHE_DIR; \
+	POCL_CACHE_DIR='$(abs_top_builddir)/tests/cache/pocl'; export POCL_CACHE_DIR; \
+	WORKDIR='$(abs_top_builddir)/tests/work'; export WORKDIR;
+
+check_PROGRAMS =
+TESTS =
+
+# host unit tests and the tools the shell tests use
+TEST_LDADD = libsvbrdf.la
+check_PROGRAMS += tests/test_dft tests/test_ndf_norm tests/test_canonical tests/test_png_capture \
+	tests/test_exr_roundtrip tests/mapstat tests/synth_check tests/maps_check
+tests_test_dft_LDADD = $(TEST_LDADD)
+tests_test_ndf_norm_LDADD = $(TEST_LDADD)
+tests_test_canonical_LDADD = $(TEST_LDADD)
+tests_test_png_capture_LDADD = $(TEST_LDADD)
+tests_test_exr_roundtrip_LDADD = $(TEST_LDADD)
+tests_mapstat_LDADD = $(TEST_LDADD)
+tests_synth_check_LDADD = $(TEST_LDADD)
+tests_maps_check_LDADD = $(TEST_LDADD)
+nodist_EXTRA_tests_test_dft_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_test_ndf_norm_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_test_canonical_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_test_png_capture_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_test_exr_roundtrip_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_mapstat_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_synth_check_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_maps_check_SOURCES = src/cxx-link.cxx
+
+TESTS += tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/test_exr_roundtrip \
+	tests/test_dft tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
+	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh
+
+EXTRA_DIST += tests/lib.sh tests/testutil.h tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
+	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh
+
+clean-local:
+	rm -rf tests/work tests/cache

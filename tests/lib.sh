@@ -1,0 +1,59 @@
+# lib.sh: helpers for the shell tests.  Each test works in its own folder
+# under $WORKDIR (the build tree), never in the source tree.
+set -u
+name=$(basename "$0" .sh)
+work="$WORKDIR/$name"
+rm -rf "$work"
+mkdir -p "$work"
+cd "$work" || exit 99
+failures=0
+
+fail() {
+    echo "FAIL: $*"
+    failures=$((failures + 1))
+}
+
+pass() {
+    echo "ok: $*"
+}
+
+# run_ok DESCRIPTION CMD...: the command must succeed.
+run_ok() {
+    desc=$1
+    shift
+    if "$@" >"$work/out.txt" 2>"$work/err.txt"; then
+        pass "$desc"
+    else
+        fail "$desc: exit $?"
+        sed 's/^/   | /' "$work/err.txt" | head -20
+    fi
+}
+
+# expect_error DESCRIPTION OUTDIR MESSAGE CMD...: the command must fail with a
+# non-zero exit, print MESSAGE (a fixed string) on stderr, and leave no file
+# in OUTDIR.
+expect_error() {
+    desc=$1 outdir=$2 msg=$3
+    shift 3
+    "$@" >"$work/out.txt" 2>"$work/err.txt"
+    rc=$?
+    if [ "$rc" -eq 0 ]; then
+        fail "$desc: exit 0, expected an error"
+    elif ! grep -qF -- "$msg" "$work/err.txt"; then
+        fail "$desc: message does not contain '$msg'"
+        sed 's/^/   | /' "$work/err.txt" | head -5
+    elif [ -d "$outdir" ] && [ -n "$(find "$outdir" -type f | head -1)" ]; then
+        fail "$desc: left files in $outdir: $(find "$outdir" -type f | head -3 | tr '\n' ' ')"
+    else
+        pass "$desc: exit $rc, '$(head -1 "$work/err.txt" | cut -c1-150)'"
+    fi
+}
+
+finish() {
+    if [ "$failures" -gt 0 ]; then
+        echo "$name: $failures check(s) failed"
+        exit 1
+    fi
+    echo "$name: all checks passed"
+    exit 0
+}

@@ -1,0 +1,108 @@
+/* mapstat: compares a fitted map with the ground truth and checks the error
+ * distribution against bounds.
+ *
+ *   mapstat MODE FITTED.exr TRUTH.exr [--channel C]
+ *           [--frac-within T F] [--median-max M] [--p95-max M]
+ *
+ * MODE: angle-pi   error of an axis angle in radians, modulo pi, reported in degrees
+ *       relative   |fitted - truth| / |truth|
+ *       absolute   |fitted - truth|
+ * Prints median, p95, p99, worst and the fraction within T; exits 1 when a
+ * bound is not met, so a test fails on it. */
+#include "../src/exrio.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+int main(int argc, char **argv)
+{
+    sv_exr_image fit, truth;
+    const char *mode, *channel = NULL;
+    double frac_t = -1, frac_min = 0, median_max = -1, p95_max = -1;
+    double *err;
+    size_t n = 0, within = 0;
+    int fail = 0, cf, ct;
+    if (argc < 4) {
+        fprintf(stderr, "usage: mapstat MODE FITTED.exr TRUTH.exr [options]\n");
+        return 2;
+    }
+    mode = argv[1];
+    for (int i = 4; i < argc; i++) {
+        if (!strcmp(argv[i], "--channel") && i + 1 < argc)
+            channel = argv[++i];
+        else if (!strcmp(argv[i], "--frac-within") && i + 2 < argc) {
+            frac_t = atof(argv[++i]);
+            frac_min = atof(argv[++i]);
+        } else if (!strcmp(argv[i], "--median-max") && i + 1 < argc)
+            median_max = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--p95-max") && i + 1 < argc)
+            p95_max = atof(argv[++i]);
+        else {
+            fprintf(stderr, "mapstat: unknown argument '%s'\n", argv[i]);
+            return 2;
+        }
+    }
+    if (sv_exr_read(argv[2], &fit) || sv_exr_read(argv[3], &truth)) {
+        fprintf(stderr, "mapstat: cannot read the maps\n");
+        return 2;
+    }
+    if (fit.width != truth.width || fit.height != truth.height) {
+        fprintf(stderr, "mapstat: sizes differ\n");
+        return 2;
+    }
+    cf = channel ? sv_exr_channel(&fit, channel) : 0;
+    ct = channel ? sv_exr_channel(&truth, channel) : 0;
+    if (cf < 0 || ct < 0) {
+        fprintf(stderr, "mapstat: no channel %s\n", channel);
+        return 2;
+    }
+    err = malloc(sizeof(double) * (size_t)fit.width * fit.height);
+    for (size_t p = 0; p < (size_t)fit.width * fit.height; p++) {
+        double a = fit.data[p * fit.nch + cf], b = truth.data[p * truth.nch + ct], e;
+        if (!strcmp(mode, "angle-pi")) {
+            e = fmod(fabs(a - b), M_PI);
+            if (e > M_PI / 2)
+                e = M_PI - e;
+            e *= 180.0 / M_PI;
+        } else if (!strcmp(mode, "relative")) {
+            e = fabs(a - b) / fabs(b);
+        } else {
+            e = fabs(a - b);
+        }
+        if (!isfinite(e))
+            e = INFINITY;
+        err[n++] = e;
+        if (frac_t >= 0 && e <= frac_t)
+            within++;
+    }
+    qsort(err, n, sizeof *err, cmp);
+    printf("%s %s: n %zu median %.4g p95 %.4g p99 %.4g worst %.4g", mode, argv[2], n, err[n / 2],
+           err[(size_t)(0.95 * (n - 1))], err[(size_t)(0.99 * (n - 1))], err[n - 1]);
+    if (frac_t >= 0)
+        printf(" within %g: %.4f (need >= %g)", frac_t, (double)within / n, frac_min);
+    printf("\n");
+    if (frac_t >= 0 && (double)within / n < frac_min)
+        fail = 1;
+    if (median_max >= 0 && err[n / 2] > median_max) {
+        printf("FAIL: median %.4g > %g\n", err[n / 2], median_max);
+        fail = 1;
+    }
+    if (p95_max >= 0 && err[(size_t)(0.95 * (n - 1))] > p95_max) {
+        printf("FAIL: p95 > %g\n", p95_max);
+        fail = 1;
+    }
+    if (fail && frac_t >= 0 && (double)within / n < frac_min)
+        printf("FAIL: fraction within %g is %.4f < %g\n", frac_t, (double)within / n, frac_min);
+    free(err);
+    sv_exr_image_free(&fit);
+    sv_exr_image_free(&truth);
+    return fail;
+}

@@ -1,0 +1,62 @@
+#!/bin/sh
+# The command line: help and version of every subcommand, the device list,
+# command-line overrides of the config, and results that do not depend on
+# how the image is cut into bands.
+. "$SRCDIR/tests/lib.sh"
+
+for cmd in "" devices synth fit; do
+    if "$SVBRDF" $cmd --help >help.txt 2>&1 && grep -q "usage: svbrdf" help.txt; then
+        pass "svbrdf $cmd --help"
+    else
+        fail "svbrdf $cmd --help"
+    fi
+    if "$SVBRDF" $cmd --version >ver.txt 2>&1 && grep -q "^svbrdf [0-9]" ver.txt; then
+        pass "svbrdf $cmd --version"
+    else
+        fail "svbrdf $cmd --version"
+    fi
+done
+"$SVBRDF" frobnicate >/dev/null 2>err.txt
+[ $? -eq 2 ] && grep -q "unknown command 'frobnicate'" err.txt && pass "unknown command" || fail "unknown command"
+"$SVBRDF" fit --tile zero x.json >/dev/null 2>err.txt
+[ $? -eq 2 ] && grep -q "tile: 'zero' is not a number" err.txt && pass "bad --tile" || fail "bad --tile"
+
+if "$SVBRDF" devices >devices.txt 2>&1 && grep -q "^0: " devices.txt &&
+    grep -q "type: [a-z]*, compute units: [0-9]*, memory: [0-9]* MiB" devices.txt &&
+    grep -q "OpenCL C [0-9]" devices.txt; then
+    pass "devices lists index, type, compute units, memory, OpenCL C version"
+else
+    fail "devices"
+    cat devices.txt
+fi
+
+cat >s.json <<'JSON'
+{"scene": "stripes", "width": 40, "height": 29, "noise": {"relative": 0.01, "shot": 0.0001},
+ "seed": 9, "rings": [{"theta_i": 40, "n": 12}, {"theta_i": 60, "n": 9, "sense": -1}],
+ "output": {"folder": "a"}}
+JSON
+run_ok "synth, default bands" "$SVBRDF" synth --quiet s.json
+run_ok "synth --tile 3 --out b" "$SVBRDF" synth --quiet --tile 3 --out b s.json
+same=1
+for f in a/capture_*.png; do
+    cmp -s "$f" "b/$(basename "$f")" || same=0
+done
+[ $same -eq 1 ] && pass "synthetic capture (noise included) is identical for 3-row bands" || fail "synth depends on the band size"
+[ -f b/truth/maps.json ] && [ -f b/fit.json ] && pass "--out moves the output" || fail "--out"
+
+run_ok "fit, default bands" "$SVBRDF" fit --quiet a/fit.json
+run_ok "fit --tile 7 --device 0 --out m7" "$SVBRDF" fit --quiet --tile 7 --device 0 --out m7 a/fit.json
+run_ok "fit --device cpu --out mcpu" "$SVBRDF" fit --quiet --device cpu --out mcpu a/fit.json
+same=1
+for f in a/maps/*.exr a/maps/*.png; do
+    cmp -s "$f" "m7/$(basename "$f")" || { same=0; echo "   differs: $f"; }
+done
+[ $same -eq 1 ] && pass "maps are identical with 7-row bands" || fail "maps depend on the band size"
+cmp -s a/maps/phi_a.exr mcpu/phi_a.exr && pass "--device cpu picks the same device" || fail "--device cpu"
+
+"$SVBRDF" fit a/fit.json --out progress >out.txt 2>err.txt
+grep -q "^maps written to progress" out.txt && pass "fit says where the maps went" || fail "fit output line"
+grep -q "fit: .* pixels in .* s (.* px/s)" err.txt && grep -q "median relative residual" err.txt &&
+    pass "fit prints a summary" || fail "fit summary"
+ls progress | grep -q partial && fail "partial files left" || pass "no partial files after a run"
+finish

@@ -1,0 +1,119 @@
+#!/bin/sh
+# Bad run configurations and bad captures stop `svbrdf fit` / `svbrdf synth`
+# before any work: a non-zero exit, a message naming the JSON path or the
+# file, and no output file left behind.
+. "$SRCDIR/tests/lib.sh"
+
+mk_capture() { # NAME WIDTH HEIGHT CHANNELS BITS
+    cat >"$1.json" <<JSON
+{"scene": "uniform", "width": $2, "height": $3, "channels": $4, "bit_depth": $5,
+ "rings": [{"theta_i": 45, "n": 20}], "output": {"folder": "$1", "formats": ["exr"]}}
+JSON
+    "$SVBRDF" synth --quiet "$1.json" || fail "synth $1"
+}
+mk_capture cap 48 32 3 16
+mk_capture big 64 32 3 16
+mk_capture b8 48 32 3 8
+mk_capture gray 48 32 1 16
+
+# A fit config over cap/ with the images listed one by one, image 3 replaced.
+list_inputs() { # REPLACEMENT_FOR_3
+    i=0
+    sep=
+    while [ $i -lt 20 ]; do
+        f=$(printf 'cap/capture_%02d.png' $i)
+        [ $i -eq 3 ] && f=$1
+        printf '%s"%s"' "$sep" "$f"
+        sep=', '
+        i=$((i + 1))
+    done
+}
+good_rings='[{"theta_i": 45, "n": 20}]'
+fit_config() { # FILE INPUTS_JSON [EXTRA_KEYS]
+    cat >"$1" <<JSON
+{"inputs": $2, "rings": $good_rings, "output": {"folder": "out"}${3:-}}
+JSON
+}
+
+fit_config ok.json "[$(list_inputs cap/capture_03.png)]"
+run_ok "the good config fits" "$SVBRDF" fit --quiet ok.json
+rm -rf out
+
+fit_config unknown.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "distrbution": "ggx"'
+expect_error "unknown key" out "distrbution: unknown key" "$SVBRDF" fit unknown.json
+
+fit_config type.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "distribution": 3'
+expect_error "wrong type" out "distribution: expected a string, got a number" "$SVBRDF" fit type.json
+
+fit_config enum.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "distribution": "phong"'
+expect_error "unknown distribution" out "distribution: 'phong' is not one of: ggx, beckmann, exppow" "$SVBRDF" fit enum.json
+
+good_rings='[{"theta_i": 95, "n": 20}]'
+fit_config range.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
+expect_error "out of range" out "rings[0].theta_i: 95 is out of range [1, 85]" "$SVBRDF" fit range.json
+
+good_rings='[{"theta_i": 45, "n": 20, "sense": "cw"}]'
+fit_config sense.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
+expect_error "wrong type in a ring" out "rings[0].sense: expected an integer, got a string" "$SVBRDF" fit sense.json
+
+good_rings='[{"theta_i": 45, "n": 14}, {"theta_i": 60, "n": 6}]'
+fit_config few.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
+expect_error "ring of fewer than 8 images" out "rings[1].n: a ring of 6 images is too few: at least 8 are needed" "$SVBRDF" fit few.json
+
+good_rings='[{"theta_i": 45, "n": 16}]'
+fit_config count.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
+expect_error "inputs and rings disagree" out "inputs: 20 images, but the rings hold 16" "$SVBRDF" fit count.json
+good_rings='[{"theta_i": 45, "n": 20}]'
+
+fit_config missing.json "[$(list_inputs cap/nothing_here.png)]"
+expect_error "missing file" out "inputs[3]: cannot open '" "$SVBRDF" fit missing.json
+
+fit_config size.json "[$(list_inputs big/capture_03.png)]"
+expect_error "image of another size" out "inputs[3]: 64x32, expected 48x32" "$SVBRDF" fit size.json
+
+fit_config depth.json "[$(list_inputs b8/capture_03.png)]"
+expect_error "image of another bit depth" out "inputs[3]: 8-bit, expected 16-bit" "$SVBRDF" fit depth.json
+
+fit_config chans.json "[$(list_inputs gray/capture_03.png)]"
+expect_error "gray among RGB" out "inputs[3]: gray, expected RGB" "$SVBRDF" fit chans.json
+
+fit_config notimg.json "[$(list_inputs ok.json)]"
+expect_error "a file that is not an image" out "inputs[3]: '" "$SVBRDF" fit notimg.json
+
+fit_config pattern.json '{"pattern": "cap/capture_%s.png", "count": 20}'
+expect_error "bad pattern" out "inputs.pattern: 'cap/capture_%s.png' must hold one integer conversion" "$SVBRDF" fit pattern.json
+
+fit_config roi.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "roi": {"x": 40, "y": 0, "width": 16, "height": 8}'
+expect_error "roi outside the images" out "roi: x 40, y 0, 16x8 lies outside the 48x32 images" "$SVBRDF" fit roi.json
+
+fit_config sat.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "black_level": 300, "saturation_level": 200'
+expect_error "saturation below black" out "saturation_level: 200 must be above black_level 300" "$SVBRDF" fit sat.json
+
+printf '{"inputs": [\n  "a.png",\n  oops ]}\n' >bad.json
+expect_error "not JSON" out "bad.json:3:3: not valid JSON" "$SVBRDF" fit bad.json
+
+fit_config dup.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "transfer": "srgb", "transfer": "linear"'
+expect_error "duplicate key" out "transfer: duplicate key" "$SVBRDF" fit dup.json
+
+fit_config dev.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "device": "no-such-device"'
+expect_error "no such device" out "no OpenCL device or platform name contains 'no-such-device'" "$SVBRDF" fit dev.json
+expect_error "no such device index" out "device 99 does not exist" "$SVBRDF" fit --device 99 ok.json
+
+echo "not a folder" >afile
+expect_error "unwritable output folder" afile/maps "cannot create output folder 'afile/maps'" "$SVBRDF" fit --out afile/maps ok.json
+
+expect_error "missing config" out "cannot open" "$SVBRDF" fit nothing.json
+
+cat >synth_bad.json <<'JSON'
+{"scene": "spiral", "rings": [{"theta_i": 45, "n": 20}], "output": {"folder": "sout"}}
+JSON
+expect_error "synth: unknown scene" sout "scene: 'spiral' is not one of: uniform, stripes, disc, tilted, population" "$SVBRDF" synth synth_bad.json
+cat >synth_noise.json <<'JSON'
+{"scene": "disc", "noise": {"relative": -0.1}, "rings": [{"theta_i": 45, "n": 20}], "output": {"folder": "sout"}}
+JSON
+expect_error "synth: out-of-range noise" sout "noise.relative: -0.1 is out of range [0, 1]" "$SVBRDF" synth synth_noise.json
+cat >synth_rings.json <<'JSON'
+{"scene": "disc", "output": {"folder": "sout"}}
+JSON
+expect_error "synth: no rings" sout "rings: missing" "$SVBRDF" synth synth_rings.json
+finish

@@ -1,0 +1,32 @@
+#!/bin/sh
+# maps.json says exactly what each output file holds (tests/maps_check.c):
+# for the fitted maps and for the ground truth, gray and RGB, every
+# distribution; the exppow run also writes p.
+. "$SRCDIR/tests/lib.sh"
+
+for d in ggx exppow; do
+    cat >s_$d.json <<JSON
+{"scene": "disc", "width": 48, "height": 40, "distribution": "$d", "p": 1.3,
+ "noise": {"relative": 0.01}, "rings": [{"theta_i": 45, "n": 16}], "output": {"folder": "c_$d"}}
+JSON
+    run_ok "synth $d" "$SVBRDF" synth --quiet s_$d.json
+    run_ok "fit $d" "$SVBRDF" fit --quiet c_$d/fit.json
+    "$TOOLS/maps_check" c_$d/maps && pass "$d fitted maps" || fail "$d fitted maps"
+    "$TOOLS/maps_check" c_$d/truth && pass "$d truth maps" || fail "$d truth maps"
+done
+grep -q '"name":	"p"' c_exppow/maps/maps.json && pass "exppow lists p" || fail "exppow lists p"
+grep -q '"name":	"p"' c_ggx/maps/maps.json && fail "ggx lists p" || pass "ggx has no p"
+cat >gray.json <<'JSON'
+{"scene": "stripes", "width": 24, "height": 16, "channels": 1, "rings": [{"theta_i": 45, "n": 12}],
+ "output": {"folder": "g"}}
+JSON
+run_ok "synth gray" "$SVBRDF" synth --quiet gray.json
+run_ok "fit gray" "$SVBRDF" fit --quiet g/fit.json
+"$TOOLS/maps_check" g/maps && pass "gray fitted maps" || fail "gray fitted maps"
+for f in kd ks alpha_x alpha_y phi_a normal anisotropy specularity residual flags; do
+    [ -f g/maps/$f.exr ] || fail "missing $f.exr"
+done
+[ -f g/maps/direction.png ] || fail "missing direction.png"
+/usr/bin/python3 -c "import json,sys; m=json.load(open('g/maps/maps.json')); sys.exit(0 if m['format']=='svbrdf-maps' and m['stage']=='fourier-estimate' else 1)" &&
+    pass "maps.json parses as JSON with format and stage" || fail "maps.json"
+finish
