@@ -68,6 +68,55 @@ SV_FN float shape_score(__global const float2 *spectra, __global const float4 *l
     return score;
 }
 
+/* Full model at a given normal: kd_c and ks_c by linear least squares
+ * (both >= 0) over the valid samples; returns the sum of squared residuals. */
+SV_FN float tilt_fit(__global const float *samples, __global const uchar *mask,
+                     __global const float4 *lights, int nimages, int npix, int p,
+                     float phi_a, float theta_n, float phi_n, float ax, float ay, float pe,
+                     float *kd, float *ks)
+{
+    sv_frame f = sv_make_frame(phi_a, theta_n, phi_n);
+    sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
+    float add[SV_NCH], ads[SV_NCH], ass[SV_NCH], bd[SV_NCH], bs[SV_NCH], ss[SV_NCH];
+    float cost = 0.0f;
+    for (int c = 0; c < SV_NCH; c++)
+        add[c] = ads[c] = ass[c] = bd[c] = bs[c] = ss[c] = 0.0f;
+    for (int k = 0; k < nimages; k++) {
+        float4 l = lights[k];
+        sv_weights w = sv_shade(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe);
+        uchar mk = mask[k * npix + p];
+        for (int c = 0; c < SV_NCH; c++) {
+            float ok = ((mk >> c) & 1) ? 0.0f : 1.0f;
+            float s = samples[(k * SV_NCH + c) * npix + p];
+            add[c] += ok * w.wd * w.wd;
+            ads[c] += ok * w.wd * w.ws;
+            ass[c] += ok * w.ws * w.ws;
+            bd[c] += ok * w.wd * s;
+            bs[c] += ok * w.ws * s;
+            ss[c] += ok * s * s;
+        }
+    }
+    for (int c = 0; c < SV_NCH; c++) {
+        float det = add[c] * ass[c] - ads[c] * ads[c];
+        float d = det > 1e-12f * add[c] * ass[c] ? (ass[c] * bd[c] - ads[c] * bs[c]) / det : -1.0f;
+        float e = det > 1e-12f * add[c] * ass[c] ? (add[c] * bs[c] - ads[c] * bd[c]) / det : -1.0f;
+        if (d < 0.0f || e < 0.0f) {
+            /* the best non-negative pair lies on an edge: one term alone */
+            float d1 = add[c] > 0.0f ? fmax(bd[c] / add[c], 0.0f) : 0.0f;
+            float e1 = ass[c] > 0.0f ? fmax(bs[c] / ass[c], 0.0f) : 0.0f;
+            float c1 = ss[c] - 2.0f * d1 * bd[c] + d1 * d1 * add[c];
+            float c2 = ss[c] - 2.0f * e1 * bs[c] + e1 * e1 * ass[c];
+            d = c1 <= c2 ? d1 : 0.0f;
+            e = c1 <= c2 ? 0.0f : e1;
+        }
+        kd[c] = d;
+        ks[c] = e;
+        cost += fmax(ss[c] - 2.0f * (d * bd[c] + e * bs[c]) + d * d * add[c] +
+                     2.0f * d * e * ads[c] + e * e * ass[c], 0.0f);
+    }
+    return cost;
+}
+
 __kernel void sv_estimate(__global const float *samples,
                           __global const uchar *mask,
                           __global const float4 *lights,
@@ -189,38 +238,61 @@ __kernel void sv_estimate(__global const float *samples,
         la += SV_LUMA(c) * a[c];
         lb += SV_LUMA(c) * b[c];
     }
-    float theta_n = atan2(fmax(lb, 0.0f), fmax(la, 1e-12f));
-    if (theta_n > theta_max) {
-        theta_n = theta_max;
-        flag |= SV_FLAG_AT_BOUND;
+    /* theta_n from c_1 is biased where the tilted lobe itself has a c_1, so
+     * it is one candidate among a few elevations; the full model's residual
+     * (kd, ks linear at each) picks, and two bisections refine. */
+    float th_c1 = fmin(atan2(fmax(lb, 0.0f), fmax(la, 1e-12f)), theta_max);
+    float kd[SV_NCH], kdt[SV_NCH], kst[SV_NCH];
+    float theta_n = th_c1;
+    float best_cost = tilt_fit(samples, mask, lights, nimages, npix, p, phi_a, th_c1, phi_n,
+                               ax, ay, p_start, kd, ks);
+    for (int j = 0; j <= 8; j++) {
+        float th = theta_max * (float)j / 8.0f;
+        float cst = tilt_fit(samples, mask, lights, nimages, npix, p, phi_a, th, phi_n, ax, ay,
+                             p_start, kdt, kst);
+        if (cst < best_cost) {
+            best_cost = cst;
+            theta_n = th;
+            for (int c = 0; c < SV_NCH; c++) {
+                kd[c] = kdt[c];
+                ks[c] = kst[c];
+            }
+        }
     }
-    float ctn = cos(theta_n), stn = sin(theta_n);
-    float kd[SV_NCH];
-    for (int c = 0; c < SV_NCH; c++)
-        kd[c] = fmax(a[c] * ctn + b[c] * stn, 0.0f);
+    for (float step = theta_max / 16.0f; step > theta_max / 70.0f; step *= 0.5f) {
+        float c0 = theta_n;
+        for (int sgn = -1; sgn <= 1; sgn += 2) {
+            float th = clamp(c0 + (float)sgn * step, 0.0f, theta_max);
+            float cst = tilt_fit(samples, mask, lights, nimages, npix, p, phi_a, th, phi_n, ax,
+                                 ay, p_start, kdt, kst);
+            if (cst < best_cost) {
+                best_cost = cst;
+                theta_n = th;
+                for (int c = 0; c < SV_NCH; c++) {
+                    kd[c] = kdt[c];
+                    ks[c] = kst[c];
+                }
+            }
+        }
+    }
+    if (theta_n >= theta_max * 0.999f && theta_max > 0.0f)
+        flag |= SV_FLAG_AT_BOUND;
 
     /* Residual of the full model at the estimates, over the valid samples. */
-    sv_frame f = sv_make_frame(phi_a, theta_n, phi_n);
-    sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
-    float err2 = 0.0f, total = 0.0f;
+    float total = 0.0f;
     int count = 0;
     for (int k = 0; k < nimages; k++) {
-        float4 l = lights[k];
-        sv_weights w = sv_shade(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, p_start);
         uchar mk = mask[k * npix + p];
         for (int c = 0; c < SV_NCH; c++) {
             int ok = ((mk >> c) & 1) == 0;
-            float s = samples[(k * SV_NCH + c) * npix + p];
-            float e = s - (w.wd * kd[c] + w.ws * ks[c]);
-            err2 += ok ? e * e : 0.0f;
-            total += ok ? fabs(s) : 0.0f;
+            total += ok ? fabs(samples[(k * SV_NCH + c) * npix + p]) : 0.0f;
             count += ok;
         }
         if (mk)
             flag |= SV_FLAG_MASKED;
     }
     float mean = count > 0 ? total / (float)count : 0.0f;
-    float resid = mean > 0.0f ? sqrt(err2 / (float)count) / mean : 0.0f;
+    float resid = mean > 0.0f ? sqrt(best_cost / (float)count) / mean : 0.0f;
     if (mean < 1e-6f)
         flag |= SV_FLAG_NO_SIGNAL;
     if (ax < 1.05f * ay)

@@ -1,7 +1,9 @@
 /* scenes.c: the synthetic scenes.  Brightness is set per pixel so that the
- * specular peak of ring 0 is `ratio` times the diffuse level and the sum
- * stays near 0.85 of full scale, leaving headroom for noise and tilt. */
+ * brightest specular sample of the capture is `ratio` times the mean diffuse
+ * level and their sum stays near `level` (at most 0.85) of full scale,
+ * leaving headroom for noise. */
 #include "scenes.h"
+#include "geometry.h"
 #include "../kernels/model.h"
 #include "../kernels/rng.h"
 
@@ -118,18 +120,27 @@ static texel scene_texel(const sv_synth_config *cfg, int x, int y)
 void sv_scene_band(const sv_synth_config *cfg, int y0, int rows, float *params)
 {
     const size_t npix = (size_t)rows * (size_t)cfg->width;
-    const float ti = (float)cfg->rings[0].theta_i;
     for (int y = 0; y < rows; y++) {
         for (int x = 0; x < cfg->width; x++) {
             size_t p = (size_t)y * cfg->width + x;
             texel t = scene_texel(cfg, x, y0 + y);
             float p_exp = cfg->distribution == SV_DIST_EXPPOW ? t.p : 1.0f;
-            sv_frame flat = sv_make_frame(t.phi_a, 0.0f, 0.0f);
-            sv_vec3 i = sv_dir(ti, t.phi_a), o = sv_v3(0.0f, 0.0f, 1.0f);
-            sv_weights wpk = sv_shade(cfg->distribution, flat, i, o, t.ax, t.ay, p_exp);
-            /* diffuse level and specular peak of the brightest channel */
+            /* the brightest specular sample and the mean diffuse weight over
+             * every light of the capture, with the pixel's own normal */
+            sv_frame f = sv_make_frame(t.phi_a, t.theta_n, t.phi_n);
+            sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
+            float ws_max = 0.0f, wd_mean = 0.0f;
+            int nl = 0;
+            for (int r = 0; r < cfg->nrings; r++)
+                for (int k = 0; k < cfg->rings[r].n; k++, nl++) {
+                    sv_vec3 i = sv_dir((float)cfg->rings[r].theta_i, (float)sv_ring_azimuth(&cfg->rings[r], k));
+                    sv_weights w = sv_shade(cfg->distribution, f, i, o, t.ax, t.ay, p_exp);
+                    ws_max = fmax(ws_max, w.ws);
+                    wd_mean += w.wd;
+                }
+            wd_mean /= (float)nl;
             float diffuse = t.level / (1.0f + t.ratio);
-            float kd_l = diffuse / wpk.wd, ks_l = t.ratio * diffuse / wpk.ws;
+            float kd_l = diffuse / wd_mean, ks_l = t.ratio * diffuse / ws_max;
             float cl = cmax(t.color), tl = cmax(t.tint);
             float ax = t.ax, ay = t.ay;
             float pa = sv_canonicalize(&ax, &ay, t.phi_a, t.theta_n, t.phi_n);

@@ -45,6 +45,9 @@ int main(void)
     cfg.exppow_p = 1;
     sv_scene_band(&cfg, 0, H, params);
     test_workdir("test_exr_roundtrip");
+    unlink("ax.exr");
+    unlink("kd.exr");
+    unlink("flags.exr");
 
     sv_exr_writer *w1 = sv_exr_create("ax.exr", W, H, 1, y, 0);
     sv_exr_writer *w3 = sv_exr_create("kd.exr", W, H, 3, c3, 0);
