@@ -11,6 +11,7 @@
 #include "../kernels/flags.h"
 #include "../kernels/params.h"
 
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -222,8 +223,10 @@ int sv_run_fit(const sv_fit_config *cfg)
             if (nflag[b])
                 sv_info(" %s %.1f%%", names[b], 100.0 * nflag[b] / total);
         sv_info("\n");
-        printf("maps written to %s (manifest %s/maps.json)\n", cfg->output.folder,
-               cfg->output.folder);
+        char shown[PATH_MAX];
+        if (!realpath(cfg->output.folder, shown))
+            snprintf(shown, sizeof shown, "%s", cfg->output.folder);
+        printf("maps written to %s (manifest %s/maps.json)\n", shown, shown);
     }
 done:
     sv_maps_abort(maps);

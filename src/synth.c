@@ -181,8 +181,13 @@ int sv_run_synth(const sv_synth_config *cfg)
     if (rc == 0)
         rc = write_fit_config(cfg);
     if (rc == 0)
-        sv_info("synth: capture in %s, ground truth in %s, fit config %s/fit.json\n",
-                cfg->output.folder, truth_dir, cfg->output.folder);
+    {
+        char shown[PATH_MAX];
+        if (!realpath(cfg->output.folder, shown))
+            snprintf(shown, sizeof shown, "%s", cfg->output.folder);
+        sv_info("synth: capture in %s, ground truth in %s/truth, fit config %s/fit.json\n", shown,
+                shown, shown);
+    }
 done:
     for (int i = 0; png && i < nimg; i++)
         sv_png_abort(png[i]);

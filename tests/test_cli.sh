@@ -55,7 +55,7 @@ done
 cmp -s a/maps/phi_a.exr mcpu/phi_a.exr && pass "--device cpu picks the same device" || fail "--device cpu"
 
 "$SVBRDF" fit a/fit.json --out progress >out.txt 2>err.txt
-grep -q "^maps written to progress" out.txt && pass "fit says where the maps went" || fail "fit output line"
+grep -q "^maps written to .*/progress (manifest" out.txt && pass "fit says where the maps went" || fail "fit output line"
 grep -q "fit: .* pixels in .* s (.* px/s)" err.txt && grep -q "median relative residual" err.txt &&
     pass "fit prints a summary" || fail "fit summary"
 ls progress | grep -q partial && fail "partial files left" || pass "no partial files after a run"
