@@ -40,8 +40,8 @@ nodist_EXTRA_src_svbrdf_SOURCES = src/cxx-link.cxx
 kernelsdir = $(pkgdatadir)/kernels
 dist_kernels_DATA = \
 	kernels/sv_port.h kernels/params.h kernels/flags.h kernels/model.h \
-	kernels/rng.h kernels/capture.h \
-	kernels/dft.cl kernels/estimate.cl kernels/synth.cl
+	kernels/rng.h kernels/capture.h kernels/dual.h kernels/model_dual.h \
+	kernels/dft.cl kernels/estimate.cl kernels/synth.cl kernels/lm.cl
 
 configsdir = $(pkgdatadir)/configs
 dist_configs_DATA = configs/demo.json configs/demo-synth.json

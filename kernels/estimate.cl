@@ -310,5 +310,7 @@ __kernel void sv_estimate(__global const float *samples,
     params[SV_P_THN * npix + p] = theta_n;
     params[SV_P_PHIN * npix + p] = phi_n;
     params[SV_P_RESID * npix + p] = resid;
+    for (int j = SV_P_SIG_PHIA; j < SV_P_COUNT; j++)
+        params[j * npix + p] = 0.0f;
     flags[p] = flag;
 }

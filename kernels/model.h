@@ -42,6 +42,17 @@ SV_FN sv_frame sv_make_frame(float phi_a, float theta_n, float phi_n)
     return f;
 }
 
+/* The same frame from the normal's slopes: n = (gx, gy, 1) / |(gx, gy, 1)|. */
+SV_FN sv_frame sv_make_frame_slopes(float phi_a, float gx, float gy)
+{
+    sv_frame f;
+    sv_vec3 t0 = sv_v3(cos(phi_a), sin(phi_a), 0.0f);
+    f.n = sv_normalize(sv_v3(gx, gy, 1.0f));
+    f.t = sv_normalize(sv_sub(t0, sv_scale(f.n, sv_dot(t0, f.n))));
+    f.b = sv_cross(f.n, f.t);
+    return f;
+}
+
 /* Microfacet distribution D(h), normalised so that  int D(h) (h.n) dw = 1. */
 SV_FN float sv_ndf(int dist, sv_frame f, sv_vec3 h, float ax, float ay, float p)
 {

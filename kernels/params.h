@@ -14,7 +14,23 @@
 #define SV_P_THN   10   /* shading normal elevation, radians */
 #define SV_P_PHIN  11   /* shading normal azimuth, radians, [0, 2 pi) */
 #define SV_P_RESID 12   /* relative RMS residual of the model at these values */
-#define SV_P_COUNT 13
+#define SV_P_SIG_PHIA 13 /* standard errors (0 where not computed): phi_a, radians */
+#define SV_P_SIG_AX 14  /* alpha_x */
+#define SV_P_SIG_AY 15  /* alpha_y */
+#define SV_P_SIG_KS 16  /* ks, 3 slots */
+#define SV_P_SIG_N  19  /* the normal's direction, radians */
+#define SV_P_SIG_P  20  /* p (exppow) */
+#define SV_P_COUNT 21
+
+/* Settings of the LM kernels, passed as a float array. */
+#define SV_S_ALPHA_MIN   0
+#define SV_S_THETA_MAX   1   /* radians */
+#define SV_S_PRIOR_W     2   /* one-ring rule: weight of the roughness prior (0: off) */
+#define SV_S_PRIOR_LA    3   /* its log mean roughness, log sqrt(alpha_x alpha_y) */
+#define SV_S_TOL         4   /* relative cost decrease that ends the iterations */
+#define SV_S_MAX_ITER    5
+#define SV_S_RETRY       6   /* relative RMS residual above which more starts are tried */
+#define SV_S_COUNT       7
 
 /* Distributions (MODEL.md): the kernels get one as -DSV_DIST=... */
 #define SV_DIST_GGX      0

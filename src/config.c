@@ -326,6 +326,38 @@ static int parse_roi(const cJSON *root, sv_roi *roi)
     return 0;
 }
 
+static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
+{
+    static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
+                                       "second_start", "retry_residual", "one_ring_rule", NULL};
+    static const char *const stages[] = {"full", "estimate", NULL};
+    static const char *const rkeys[] = {"prior", "alpha", "weight", NULL};
+    static const char *const priors[] = {"roughness", "none", NULL};
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(root, "fit"), *r;
+    int st, prior;
+    if (f && sv_jkeys(f, "fit", keys))
+        return -1;
+    if (sv_jenum(f, "fit", "stages", stages, 0, &st) ||
+        sv_jint(f, "fit", "loops", 2, 1, 10, &fs->loops) ||
+        sv_jint(f, "fit", "max_iterations", 100, 1, 1000, &fs->max_iterations) ||
+        sv_jnumber(f, "fit", "tolerance", 1e-6, 1e-12, 1e-2, &fs->tolerance) ||
+        sv_jbool(f, "fit", "second_start", 1, &fs->second_start) ||
+        sv_jnumber(f, "fit", "retry_residual", 0.02, 0, 10, &fs->retry_residual))
+        return -1;
+    fs->estimate_only = st == 1;
+    r = f ? cJSON_GetObjectItemCaseSensitive(f, "one_ring_rule") : NULL;
+    if (r && sv_jkeys(r, "fit.one_ring_rule", rkeys))
+        return -1;
+    if (sv_jenum(r, "fit.one_ring_rule", "prior", priors, 0, &prior) ||
+        sv_jnumber(r, "fit.one_ring_rule", "alpha", 0.2, 0.01, 1, &fs->prior_alpha) ||
+        sv_jnumber(r, "fit.one_ring_rule", "weight", 1, 0, 100, &fs->prior_weight))
+        return -1;
+    /* the rule fixes what one ring leaves free; several rings need none */
+    if (prior == 1 || nrings > 1)
+        fs->prior_weight = 0;
+    return 0;
+}
+
 static int load_root(const char *file, cJSON **root, char **file_out, char **dir_out)
 {
     if (sv_jload(file, root))
@@ -339,7 +371,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
 {
     static const char *const keys[] = {"inputs", "rings", "transfer", "black_level",
                                        "saturation_level", "roi", "distribution", "alpha_min",
-                                       "theta_max", "device", "tile", "output", "comment", NULL};
+                                       "theta_max", "device", "tile", "output", "fit", "comment", NULL};
     cJSON *root = NULL;
     int total = 0, rc = -1;
     double deg;
@@ -356,9 +388,12 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jnumber(root, "", "alpha_min", 0.01, 0.001, 0.5, &cfg->alpha_min) ||
         sv_jnumber(root, "", "theta_max", 20, 0, 60, &deg) || parse_device(root, &cfg->device) ||
         parse_tile(root, ov ? ov->tile_rows : 0, &cfg->tile_rows) ||
-        parse_output(root, cfg->dir, "maps", ov ? ov->out : NULL, &cfg->output))
+        parse_output(root, cfg->dir, "maps", ov ? ov->out : NULL, &cfg->output) ||
+        parse_fit(root, cfg->nrings, &cfg->fit))
         goto done;
     cfg->theta_max = deg * DEG;
+    if (ov && ov->estimate_only)
+        cfg->fit.estimate_only = 1;
     if (cfg->saturation_level >= 0 && cfg->saturation_level <= cfg->black_level) {
         sv_error("saturation_level: %d must be above black_level %d", cfg->saturation_level,
                  cfg->black_level);

@@ -40,6 +40,18 @@ typedef struct {
     int formats;      /* SV_FORMAT_* bits */
 } sv_output;
 
+/* The Levenberg-Marquardt stages (docs/fit.md). */
+typedef struct {
+    int estimate_only;         /* stop after the Fourier estimates */
+    int loops;                 /* feedback loops of spectral, diffuse and full fits */
+    int max_iterations;        /* per LM run */
+    double tolerance;          /* relative cost decrease that ends an LM run */
+    int second_start;          /* more starts for the full fit (phi_a + 90 deg, the estimate) */
+    double retry_residual;     /* relative RMS residual above which tilted starts are tried */
+    double prior_weight;       /* one-ring rule: weight of the roughness prior, 0 = off */
+    double prior_alpha;        /* its mean roughness sqrt(alpha_x alpha_y) */
+} sv_fit_settings;
+
 typedef struct {
     char *file, *dir;          /* the config file and its folder */
     int ninputs;
@@ -56,6 +68,7 @@ typedef struct {
     sv_device_sel device;
     int tile_rows;             /* rows per band */
     sv_output output;
+    sv_fit_settings fit;
 } sv_fit_config;
 
 typedef struct {
@@ -89,6 +102,7 @@ typedef struct {
     const char *device;
     const char *out;
     int tile_rows;
+    int estimate_only;    /* fit: stop after the Fourier estimates */
 } sv_overrides;
 
 int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *cfg);

@@ -12,6 +12,7 @@
 #include "../kernels/params.h"
 
 #include <limits.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,10 +34,13 @@ static int cmp_float(const void *a, const void *b)
 
 typedef struct {
     sv_cl *cl;
-    cl_program p_dft, p_est;
-    cl_kernel k_dft, k_est;
-    cl_mem samples, mask, lights, rings, twiddle, spectra, params, flags;
+    cl_program p_dft, p_est, p_lm;
+    cl_kernel k_dft, k_est, k_spec, k_diff, k_full;
+    cl_mem samples, mask, lights, rings, twiddle, spectra, params, flags, settings, estimate;
 } fit_device;
+
+enum { ST_DFT, ST_EST, ST_SPEC, ST_DIFF, ST_FULL, ST_COUNT };
+static const char *const stage_names[ST_COUNT] = {"dft", "estimate", "spectral", "diffuse", "full"};
 
 static void fit_device_release(fit_device *d)
 {
@@ -48,10 +52,16 @@ static void fit_device_release(fit_device *d)
     SV_CL_RELEASE_MEM(d->spectra);
     SV_CL_RELEASE_MEM(d->params);
     SV_CL_RELEASE_MEM(d->flags);
+    SV_CL_RELEASE_MEM(d->settings);
+    SV_CL_RELEASE_MEM(d->estimate);
     SV_CL_RELEASE_KERNEL(d->k_dft);
     SV_CL_RELEASE_KERNEL(d->k_est);
+    SV_CL_RELEASE_KERNEL(d->k_spec);
+    SV_CL_RELEASE_KERNEL(d->k_diff);
+    SV_CL_RELEASE_KERNEL(d->k_full);
     SV_CL_RELEASE_PROGRAM(d->p_dft);
     SV_CL_RELEASE_PROGRAM(d->p_est);
+    SV_CL_RELEASE_PROGRAM(d->p_lm);
     sv_cl_close(d->cl);
     d->cl = NULL;
 }
@@ -68,6 +78,12 @@ static int fit_device_open(fit_device *d, const sv_fit_config *cfg, const sv_geo
         !(d->p_est = sv_cl_program(d->cl, "estimate.cl", opts)) ||
         !(d->k_est = sv_cl_kernel(d->p_est, "sv_estimate")))
         return -1;
+    if (!cfg->fit.estimate_only &&
+        (!(d->p_lm = sv_cl_program(d->cl, "lm.cl", opts)) ||
+         !(d->k_spec = sv_cl_kernel(d->p_lm, "sv_lm_spectral")) ||
+         !(d->k_diff = sv_cl_kernel(d->p_lm, "sv_lm_diffuse")) ||
+         !(d->k_full = sv_cl_kernel(d->p_lm, "sv_lm_full"))))
+        return -1;
     if (!(d->samples = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY,
                                     sizeof(float) * g->nimages * channels * maxpix, "samples")) ||
         !(d->mask = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, (size_t)g->nimages * maxpix, "mask")) ||
@@ -76,9 +92,25 @@ static int fit_device_open(fit_device *d, const sv_fit_config *cfg, const sv_geo
         !(d->twiddle = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 2 * g->ntwiddle, "twiddles")) ||
         !(d->spectra = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE,
                                     sizeof(float) * 2 * g->nharmonics * channels * maxpix, "spectra")) ||
-        !(d->params = sv_cl_buffer(d->cl, CL_MEM_WRITE_ONLY, sizeof(float) * SV_P_COUNT * maxpix, "parameters")) ||
-        !(d->flags = sv_cl_buffer(d->cl, CL_MEM_WRITE_ONLY, sizeof(cl_uint) * maxpix, "flags")))
+        !(d->params = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(float) * SV_P_COUNT * maxpix, "parameters")) ||
+        !(d->flags = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(cl_uint) * maxpix, "flags")) ||
+        !(d->settings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * SV_S_COUNT, "settings")) ||
+        (!cfg->fit.estimate_only &&
+         !(d->estimate = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(float) * SV_P_COUNT * maxpix,
+                                      "estimates"))))
         return -1;
+    {
+        float s[SV_S_COUNT];
+        s[SV_S_ALPHA_MIN] = (float)cfg->alpha_min;
+        s[SV_S_THETA_MAX] = (float)cfg->theta_max;
+        s[SV_S_PRIOR_W] = (float)cfg->fit.prior_weight;
+        s[SV_S_PRIOR_LA] = (float)log(cfg->fit.prior_alpha);
+        s[SV_S_TOL] = (float)cfg->fit.tolerance;
+        s[SV_S_MAX_ITER] = (float)cfg->fit.max_iterations;
+        s[SV_S_RETRY] = (float)cfg->fit.retry_residual;
+        if (sv_cl_write(d->cl, d->settings, sizeof s, s, "settings"))
+            return -1;
+    }
     return sv_cl_write(d->cl, d->lights, sizeof(float) * 4 * g->nimages, g->lights, "lights") ||
            sv_cl_write(d->cl, d->rings, sizeof(int) * 4 * g->nrings, g->rings, "rings") ||
            sv_cl_write(d->cl, d->twiddle, sizeof(float) * 2 * g->ntwiddle, g->twiddle, "twiddles");
@@ -120,6 +152,78 @@ static int fit_estimate(fit_device *d, const sv_fit_config *cfg, const sv_geomet
            sv_cl_run(d->cl, k, (size_t)npix, "sv_estimate") ? -1 : 0;
 }
 
+/* The arguments every LM kernel shares (lm.cl, LM_KARGS), then its own. */
+static int lm_args(fit_device *d, cl_kernel k, const sv_geometry *g, int npix, const char *name)
+{
+    int nr = g->nrings, ni = g->nimages;
+    return sv_cl_arg(k, 0, sizeof(cl_mem), &d->samples, name) ||
+           sv_cl_arg(k, 1, sizeof(cl_mem), &d->mask, name) ||
+           sv_cl_arg(k, 2, sizeof(cl_mem), &d->lights, name) ||
+           sv_cl_arg(k, 3, sizeof(cl_mem), &d->rings, name) ||
+           sv_cl_arg(k, 4, sizeof(cl_mem), &d->twiddle, name) ||
+           sv_cl_arg(k, 5, sizeof(cl_mem), &d->spectra, name) ||
+           sv_cl_arg(k, 6, sizeof nr, &nr, name) || sv_cl_arg(k, 7, sizeof ni, &ni, name) ||
+           sv_cl_arg(k, 8, sizeof npix, &npix, name) ||
+           sv_cl_arg(k, 9, sizeof(cl_mem), &d->settings, name) ? -1 : 0;
+}
+
+/* Steps 3-6 of MODEL.md: `loops` rounds of spectral, diffuse, full fits. */
+static int fit_lm(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
+                  double *t_stage)
+{
+    /* keep the Fourier estimates: one of the full fit's starts */
+    cl_int err = clEnqueueCopyBuffer(d->cl->queue, d->params, d->estimate, 0, 0,
+                                     sizeof(float) * SV_P_COUNT * (size_t)npix, 0, NULL, NULL);
+    if (err != CL_SUCCESS)
+        return sv_error("copy of the estimates: %s", sv_cl_strerror(err));
+    for (int loop = 0; loop < cfg->fit.loops; loop++) {
+        int use_normal = loop > 0, first = loop == 0 && cfg->fit.second_start;
+        double t = now();
+        if (lm_args(d, d->k_spec, g, npix, "sv_lm_spectral") ||
+            sv_cl_arg(d->k_spec, 10, sizeof use_normal, &use_normal, "sv_lm_spectral") ||
+            sv_cl_arg(d->k_spec, 11, sizeof(cl_mem), &d->params, "sv_lm_spectral") ||
+            sv_cl_run(d->cl, d->k_spec, (size_t)npix, "sv_lm_spectral"))
+            return -1;
+        t_stage[ST_SPEC] += now() - t;
+        t = now();
+        if (lm_args(d, d->k_diff, g, npix, "sv_lm_diffuse") ||
+            sv_cl_arg(d->k_diff, 10, sizeof(cl_mem), &d->params, "sv_lm_diffuse") ||
+            sv_cl_run(d->cl, d->k_diff, (size_t)npix, "sv_lm_diffuse"))
+            return -1;
+        t_stage[ST_DIFF] += now() - t;
+        t = now();
+        if (lm_args(d, d->k_full, g, npix, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 10, sizeof first, &first, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 11, sizeof(cl_mem), &d->estimate, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 12, sizeof(cl_mem), &d->params, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 13, sizeof(cl_mem), &d->flags, "sv_lm_full") ||
+            sv_cl_run(d->cl, d->k_full, (size_t)npix, "sv_lm_full"))
+            return -1;
+        t_stage[ST_FULL] += now() - t;
+    }
+    return 0;
+}
+
+/* One band on the device: upload, DFT, estimate, LM stages (timed). */
+static int fit_band(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
+                    int nch, const float *samples, const uint8_t *mask, double *t_stage)
+{
+    double t;
+    if (sv_cl_write(d->cl, d->samples, sizeof(float) * g->nimages * nch * (size_t)npix, samples,
+                    "samples") ||
+        sv_cl_write(d->cl, d->mask, (size_t)g->nimages * npix, mask, "mask"))
+        return -1;
+    t = now();
+    if (fit_dft(d, g, npix))
+        return -1;
+    t_stage[ST_DFT] += now() - t;
+    t = now();
+    if (fit_estimate(d, cfg, g, npix))
+        return -1;
+    t_stage[ST_EST] += now() - t;
+    return cfg->fit.estimate_only ? 0 : fit_lm(d, cfg, g, npix, t_stage);
+}
+
 static void progress(int done, int total, double t0)
 {
     double el = now() - t0, rate = el > 0 ? done / el : 0;
@@ -143,7 +247,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     int rc = -1, band, w, h, nch, total, done = 0;
     size_t maxpix;
     long nflag[8] = {0};
-    double t0, t_read = 0, t_dev = 0, t_write = 0, t;
+    double t0, t_read = 0, t_dev = 0, t_write = 0, t, t_stage[ST_COUNT] = {0};
 
     /* everything that can be wrong with the input is found before any work */
     if (!(cap = sv_capture_open(cfg))) {
@@ -175,7 +279,8 @@ int sv_run_fit(const sv_fit_config *cfg)
             dev.cl->info.platform_name);
     {
         sv_maps_spec spec = {cfg->output.folder, w, h, nch, cfg->distribution, cfg->output.formats,
-                             "fourier-estimate", 1, cfg->file, cap->roi.x, cap->roi.y, "image"};
+                             cfg->fit.estimate_only ? "fourier-estimate" : "fit", 1, cfg->file,
+                             cap->roi.x, cap->roi.y, "image", !cfg->fit.estimate_only};
         if (!(maps = sv_maps_create(&spec)))
             goto done;
     }
@@ -187,10 +292,7 @@ int sv_run_fit(const sv_fit_config *cfg)
             goto done;
         t_read += now() - t;
         t = now();
-        if (sv_cl_write(dev.cl, dev.samples, sizeof(float) * geo.nimages * nch * (size_t)npix,
-                        samples, "samples") ||
-            sv_cl_write(dev.cl, dev.mask, (size_t)geo.nimages * npix, mask, "mask") ||
-            fit_dft(&dev, &geo, npix) || fit_estimate(&dev, cfg, &geo, npix) ||
+        if (fit_band(&dev, cfg, &geo, npix, nch, samples, mask, t_stage) ||
             sv_cl_read(dev.cl, dev.params, sizeof(float) * SV_P_COUNT * (size_t)npix, params,
                        "parameters") ||
             sv_cl_read(dev.cl, dev.flags, sizeof(uint32_t) * (size_t)npix, flags, "flags"))
@@ -218,6 +320,11 @@ int sv_run_fit(const sv_fit_config *cfg)
         qsort(resid, (size_t)total, sizeof *resid, cmp_float);
         sv_info("fit: %d pixels in %.2f s (%.0f px/s): read %.2f s, device %.2f s, write %.2f s\n",
                 total, el, el > 0 ? total / el : 0.0, t_read, t_dev, t_write);
+        sv_info("fit: device time per stage:");
+        for (int st = 0; st < ST_COUNT; st++)
+            if (t_stage[st] > 0)
+                sv_info(" %s %.2f s (%.0f px/s)", stage_names[st], t_stage[st], total / t_stage[st]);
+        sv_info("\n");
         sv_info("fit: median relative residual %.4g; flagged:", resid[total / 2]);
         for (int b = 0; b < 8; b++)
             if (nflag[b])

@@ -39,15 +39,16 @@ static const char usage_devices[] =
     "type, compute units, memory and OpenCL C version.\n";
 
 static const char usage_fit[] =
-    "usage: svbrdf fit CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--quiet]\n"
+    "usage: svbrdf fit CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--estimate-only] [--quiet]\n"
     "\n"
-    "Fits the capture described by the JSON run configuration CONFIG (docs/config.md)\n"
-    "and writes the maps and maps.json into the output folder.\n"
+    "Fits the capture described by the JSON run configuration CONFIG (docs/config.md,\n"
+    "docs/fit.md) and writes the maps and maps.json into the output folder.\n"
     "\n"
-    "  --device SEL   device index, type (cpu, gpu, accelerator) or name substring\n"
-    "  --out DIR      output folder (relative to the current folder)\n"
-    "  --tile ROWS    rows per band streamed through the device\n"
-    "  --quiet        no progress or summary on stderr\n";
+    "  --device SEL      device index, type (cpu, gpu, accelerator) or name substring\n"
+    "  --out DIR         output folder (relative to the current folder)\n"
+    "  --tile ROWS       rows per band streamed through the device\n"
+    "  --estimate-only   stop after the Fourier estimates (fast; no LM refinement)\n"
+    "  --quiet           no progress or summary on stderr\n";
 
 static const char usage_synth[] =
     "usage: svbrdf synth CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--quiet]\n"
@@ -119,6 +120,10 @@ static const char *parse_run_args(int argc, char **argv, const char *cmd, const 
         }
         if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
             sv_quiet = 1;
+            continue;
+        }
+        if (!strcmp(a, "--estimate-only") && !strcmp(cmd, "fit")) {
+            ov->estimate_only = 1;
             continue;
         }
         if (!strcmp(a, "--device") || !strcmp(a, "--out") || !strcmp(a, "--tile")) {

@@ -16,7 +16,7 @@
 #include <string.h>
 
 enum { M_KD, M_KS, M_AX, M_AY, M_P, M_PHIA, M_NORMAL, M_ANISO, M_SPEC, M_RESID, M_FLAGS,
-       M_DIRECTION, M_COUNT };
+       M_DIRECTION, M_SIG_PHIA, M_SIG_AX, M_SIG_AY, M_SIG_KS, M_SIG_N, M_SIG_P, M_COUNT };
 
 typedef struct {
     const char *name, *quantity, *units;
@@ -38,6 +38,12 @@ static const map_def defs[M_COUNT] = {
     [M_RESID] = {"residual", "RMS of the model's residual over the valid samples, relative to the mean signal", "1", 0, 0, 1, 1, 1},
     [M_FLAGS] = {"flags", "flag word, bits listed under \"flags\"", "bits", 0, 0, 65535, 1, 2},
     [M_DIRECTION] = {"direction", "picture of phi_a: hue = 2 phi_a, brightness = min(1, (anisotropy - 1) / 3)", "picture", 3, 0, 255, 0, 3},
+    [M_SIG_PHIA] = {"sigma_phi_a", "standard error of phi_a", "radians", 0, 0, M_PI / 2, 1, 1},
+    [M_SIG_AX] = {"sigma_alpha_x", "standard error of alpha_x", "1", 0, 0, 1, 1, 1},
+    [M_SIG_AY] = {"sigma_alpha_y", "standard error of alpha_y", "1", 0, 0, 1, 1, 1},
+    [M_SIG_KS] = {"sigma_ks", "standard error of ks", "reflectance", 1, 0, 1, 1, 1},
+    [M_SIG_N] = {"sigma_normal", "standard error of the normal's direction", "radians", 0, 0, M_PI / 2, 1, 1},
+    [M_SIG_P] = {"sigma_p", "standard error of p (exppow)", "1", 0, 0, 3, 1, 1},
 };
 
 typedef struct {
@@ -77,6 +83,12 @@ static void map_value(int id, const float *params, const uint32_t *flags, size_t
     case M_SPEC: *out = 0.5f * (P(SV_P_AX) + P(SV_P_AY)); break;
     case M_RESID: *out = P(SV_P_RESID); break;
     case M_FLAGS: *out = flags ? (float)flags[p] : 0.0f; break;
+    case M_SIG_PHIA: *out = P(SV_P_SIG_PHIA); break;
+    case M_SIG_AX: *out = P(SV_P_SIG_AX); break;
+    case M_SIG_AY: *out = P(SV_P_SIG_AY); break;
+    case M_SIG_KS: *out = P(SV_P_SIG_KS + c); break;
+    case M_SIG_N: *out = P(SV_P_SIG_N); break;
+    case M_SIG_P: *out = P(SV_P_SIG_P); break;
     default: *out = 0.0f;
     }
 #undef P
@@ -141,6 +153,10 @@ sv_maps *sv_maps_create(const sv_maps_spec *spec)
         if (id == M_P && spec->distribution != SV_DIST_EXPPOW)
             o->enabled = 0;
         if ((id == M_RESID || id == M_FLAGS) && !spec->fit_outputs)
+            o->enabled = 0;
+        if (id >= M_SIG_PHIA && !spec->uncertainty)
+            o->enabled = 0;
+        if (id == M_SIG_P && spec->distribution != SV_DIST_EXPPOW)
             o->enabled = 0;
         if (!o->enabled)
             continue;

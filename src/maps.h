@@ -22,6 +22,7 @@ typedef struct {
     const char *source;    /* config file the maps come from */
     int roi_x, roi_y;      /* where pixel (0, 0) lies in the source images */
     const char *units;     /* "image" or "absolute" */
+    int uncertainty;       /* also the standard-error maps */
 } sv_maps_spec;
 
 sv_maps *sv_maps_create(const sv_maps_spec *spec);

@@ -155,7 +155,8 @@ void sv_scene_band(const sv_synth_config *cfg, int y0, int rows, float *params)
             params[SV_P_PHIA * npix + p] = pa;
             params[SV_P_THN * npix + p] = t.theta_n;
             params[SV_P_PHIN * npix + p] = t.phi_n;
-            params[SV_P_RESID * npix + p] = 0.0f;
+            for (int j = SV_P_RESID; j < SV_P_COUNT; j++)
+                params[j * npix + p] = 0.0f;
         }
     }
 }

@@ -70,6 +70,12 @@ static int write_fit_config(const sv_synth_config *cfg)
     cJSON_AddStringToObject(root, "transfer", sv_transfer_names[cfg->transfer]);
     cJSON_AddNumberToObject(root, "black_level", cfg->black_level);
     cJSON_AddStringToObject(root, "distribution", sv_distribution_names[cfg->distribution]);
+    {
+        /* more starts where a pixel's residual exceeds what the noise explains */
+        cJSON *fit = cJSON_AddObjectToObject(root, "fit");
+        double r = 2.5 * (cfg->noise_relative + sqrt(cfg->noise_shot));
+        cJSON_AddNumberToObject(fit, "retry_residual", r > 1e-3 ? r : 1e-3);
+    }
     cJSON_AddObjectToObject(root, "output");
     cJSON_AddStringToObject(cJSON_GetObjectItem(root, "output"), "folder", "maps");
     text = cJSON_Print(root);
@@ -134,7 +140,7 @@ int sv_run_synth(const sv_synth_config *cfg)
     }
     {
         sv_maps_spec spec = {truth_dir, w, cfg->height, nch, cfg->distribution,
-                             cfg->output.formats, "ground-truth", 0, cfg->file, 0, 0, "image"};
+                             cfg->output.formats, "ground-truth", 0, cfg->file, 0, 0, "image", 0};
         if (!(truth = sv_maps_create(&spec)))
             goto done;
     }

@@ -7,6 +7,9 @@
  * MODE: angle-pi   error of an axis angle in radians, modulo pi, reported in degrees
  *       relative   |fitted - truth| / |truth|
  *       absolute   |fitted - truth|
+ *       normal     angle between two unit-vector maps (R, G, B = x, y, z), degrees
+ *       sigma      |fitted - truth| / sigma, with --sigma SIGMA.exr; --coverage K LO HI
+ *                  requires the fraction of pixels within K sigma to lie in [LO, HI]
  * Prints median, p95, p99, worst and the fraction within T; exits 1 when a
  * bound is not met, so a test fails on it. */
 #include "../src/exrio.h"
@@ -27,6 +30,9 @@ int main(int argc, char **argv)
     sv_exr_image fit, truth;
     const char *mode, *channel = NULL;
     double frac_t = -1, frac_min = 0, median_max = -1, p95_max = -1;
+    double cov_k = -1, cov_lo = 0, cov_hi = 1;
+    const char *sigma_file = NULL;
+    sv_exr_image sig = {0};
     double *err;
     size_t n = 0, within = 0;
     int fail = 0, cf, ct;
@@ -41,6 +47,12 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--frac-within") && i + 2 < argc) {
             frac_t = atof(argv[++i]);
             frac_min = atof(argv[++i]);
+        } else if (!strcmp(argv[i], "--sigma") && i + 1 < argc) {
+            sigma_file = argv[++i];
+        } else if (!strcmp(argv[i], "--coverage") && i + 3 < argc) {
+            cov_k = atof(argv[++i]);
+            cov_lo = atof(argv[++i]);
+            cov_hi = atof(argv[++i]);
         } else if (!strcmp(argv[i], "--median-max") && i + 1 < argc)
             median_max = atof(argv[++i]);
         else if (!strcmp(argv[i], "--p95-max") && i + 1 < argc)
@@ -54,8 +66,20 @@ int main(int argc, char **argv)
         fprintf(stderr, "mapstat: cannot read the maps\n");
         return 2;
     }
+    if (sigma_file && sv_exr_read(sigma_file, &sig)) {
+        fprintf(stderr, "mapstat: cannot read %s\n", sigma_file);
+        return 2;
+    }
+    if (!strcmp(mode, "sigma") && (!sigma_file || cov_k < 0)) {
+        fprintf(stderr, "mapstat: sigma mode needs --sigma and --coverage\n");
+        return 2;
+    }
     if (fit.width != truth.width || fit.height != truth.height) {
         fprintf(stderr, "mapstat: sizes differ\n");
+        return 2;
+    }
+    if (!strcmp(mode, "normal") && (fit.nch != 3 || truth.nch != 3)) {
+        fprintf(stderr, "mapstat: normal mode needs three-channel maps\n");
         return 2;
     }
     cf = channel ? sv_exr_channel(&fit, channel) : 0;
@@ -67,11 +91,18 @@ int main(int argc, char **argv)
     err = malloc(sizeof(double) * (size_t)fit.width * fit.height);
     for (size_t p = 0; p < (size_t)fit.width * fit.height; p++) {
         double a = fit.data[p * fit.nch + cf], b = truth.data[p * truth.nch + ct], e;
-        if (!strcmp(mode, "angle-pi")) {
+        if (!strcmp(mode, "normal")) {
+            double d = 0;
+            for (int c = 0; c < 3; c++)
+                d += fit.data[p * 3 + sv_exr_component(&fit, c)] * truth.data[p * 3 + sv_exr_component(&truth, c)];
+            e = acos(d > 1 ? 1 : d < -1 ? -1 : d) * 180.0 / M_PI;
+        } else if (!strcmp(mode, "angle-pi")) {
             e = fmod(fabs(a - b), M_PI);
             if (e > M_PI / 2)
                 e = M_PI - e;
             e *= 180.0 / M_PI;
+        } else if (!strcmp(mode, "sigma")) {
+            e = fabs(a - b) / sig.data[p];
         } else if (!strcmp(mode, "relative")) {
             e = fabs(a - b) / fabs(b);
         } else {
@@ -98,6 +129,16 @@ int main(int argc, char **argv)
     if (p95_max >= 0 && err[(size_t)(0.95 * (n - 1))] > p95_max) {
         printf("FAIL: p95 > %g\n", p95_max);
         fail = 1;
+    }
+    if (cov_k >= 0) {
+        size_t in = 0;
+        for (size_t i = 0; i < n; i++)
+            in += err[i] <= cov_k;
+        printf("within %g sigma: %.4f (need %g to %g)\n", cov_k, (double)in / n, cov_lo, cov_hi);
+        if ((double)in / n < cov_lo || (double)in / n > cov_hi) {
+            printf("FAIL: coverage outside [%g, %g]\n", cov_lo, cov_hi);
+            fail = 1;
+        }
     }
     if (fail && frac_t >= 0 && (double)within / n < frac_min)
         printf("FAIL: fraction within %g is %.4f < %g\n", frac_t, (double)within / n, frac_min);

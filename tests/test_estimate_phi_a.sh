@@ -20,7 +20,7 @@ cat >n10.json <<'JSON'
 JSON
 for n in n20 n10; do
     run_ok "synth $n" "$SVBRDF" synth --quiet $n.json
-    run_ok "fit $n" "$SVBRDF" fit --quiet $n/fit.json
+    run_ok "fit $n" "$SVBRDF" fit --quiet --estimate-only $n/fit.json
 done
 if "$TOOLS/mapstat" angle-pi n20/maps/phi_a.exr n20/truth/phi_a.exr --frac-within 0.5 0.99; then
     pass "N = 20: phi_a within 0.5 deg on >= 99%"

@@ -23,10 +23,15 @@ JSON
 run_ok "synth gray" "$SVBRDF" synth --quiet gray.json
 run_ok "fit gray" "$SVBRDF" fit --quiet g/fit.json
 "$TOOLS/maps_check" g/maps && pass "gray fitted maps" || fail "gray fitted maps"
-for f in kd ks alpha_x alpha_y phi_a normal anisotropy specularity residual flags; do
+for f in kd ks alpha_x alpha_y phi_a normal anisotropy specularity residual flags \
+    sigma_phi_a sigma_alpha_x sigma_alpha_y sigma_ks sigma_normal; do
     [ -f g/maps/$f.exr ] || fail "missing $f.exr"
 done
 [ -f g/maps/direction.png ] || fail "missing direction.png"
-/usr/bin/python3 -c "import json,sys; m=json.load(open('g/maps/maps.json')); sys.exit(0 if m['format']=='svbrdf-maps' and m['stage']=='fourier-estimate' else 1)" &&
+run_ok "fit gray, estimate only" "$SVBRDF" fit --quiet --estimate-only --out ge g/fit.json
+"$TOOLS/maps_check" ge && pass "estimate-only maps" || fail "estimate-only maps"
+[ -f ge/sigma_alpha_x.exr ] && fail "estimate-only run wrote standard errors" || pass "no standard errors without a fit"
+grep -q '"stage":	"fourier-estimate"' ge/maps.json && pass "estimate-only stage" || fail "estimate-only stage"
+/usr/bin/python3 -c "import json,sys; m=json.load(open('g/maps/maps.json')); sys.exit(0 if m['format']=='svbrdf-maps' and m['stage']=='fit' else 1)" &&
     pass "maps.json parses as JSON with format and stage" || fail "maps.json"
 finish

@@ -1,0 +1,710 @@
+/* lm.cl: the per-pixel Levenberg-Marquardt fits of MODEL.md "The fit",
+ * steps 3-6, one work-item per pixel, all channels jointly (shared geometry
+ * and roughness, per-channel kd and ks):
+ *
+ *   sv_lm_spectral  ks, alpha_x, alpha_y, phi_a (p) on the even harmonics
+ *                   c_2k, k >= 1, of every ring, the model sampled at the
+ *                   capture's own azimuths (the same aliasing as the data);
+ *                   the normal is z in the first loop, the current one after;
+ *   sv_lm_diffuse   kd and the normal on c_0 and c_1, the specular model's own
+ *                   c_0, c_1 included;
+ *   sv_lm_full      everything on every valid sample of every ring, from the
+ *                   current values and (first loop) from a second start with
+ *                   the lobe's long axis turned by 90 degrees; then the
+ *                   standard errors, the flags and the canonical form.
+ *
+ * Unknowns x: kd[SV_NCH], log ks[SV_NCH], q[SV_NQ] (model_dual.h: log alpha_x,
+ * log alpha_y, phi_a, normal slopes gx, gy, [log p]).  Residuals are divided
+ * by the pixel's mean signal (harmonics also by the ring's N) so that costs
+ * are relative.  Trial steps are priced with model.h (no derivatives);
+ * accepted ones rebuild J^T J and J^T e from model_dual.h (exact
+ * derivatives).  Bounds are kept by projection after each step. */
+#include "params.h"
+#include "flags.h"
+#include "capture.h"
+#if SV_DIST == SV_DIST_EXPPOW
+#define SV_NQ 6
+#else
+#define SV_NQ 5
+#endif
+#include "model.h"
+#include "model_dual.h"
+
+#define NP (2 * SV_NCH + SV_NQ)
+#define IKD(c) (c)
+#define IKS(c) (SV_NCH + (c))   /* holds log ks: keeps the one-ring ridge straight */
+#define KS(x, c) exp((x)[IKS(c)])
+#define LKS_MIN (-18.0f)
+#define IQ(j) (2 * SV_NCH + (j))
+#define HMAX (SV_MAX_RING_N / 4 + 1)
+
+#define MODE_SPECTRAL 0
+#define MODE_DIFFUSE 1
+#define MODE_FULL 2
+
+/* What every kernel takes, and what every helper takes (the pixel added). */
+#define LM_KARGS __global const float *samples, __global const uchar *mask, \
+    __global const float4 *lights, __global const int4 *rings, __global const float2 *twiddle, \
+    __global const float2 *spectra, int nrings, int nimages, int npix, __global const float *cfg
+#define LM_ARGS LM_KARGS, int p
+#define LM_PASS samples, mask, lights, rings, twiddle, spectra, nrings, nimages, npix, cfg, p
+
+SV_FN int is_active(int mode, int i)
+{
+    if (mode == MODE_FULL)
+        return 1;
+    if (i < SV_NCH)                               /* kd */
+        return mode == MODE_DIFFUSE;
+    if (i < 2 * SV_NCH)                           /* ks */
+        return mode == MODE_SPECTRAL;
+    i -= 2 * SV_NCH;
+    if (i == SV_Q_GX || i == SV_Q_GY)
+        return mode == MODE_DIFFUSE;
+    return mode == MODE_SPECTRAL;                 /* alphas, phi_a, p */
+}
+
+SV_FN float pixel_scale(__global const float *samples, __global const uchar *mask, int nimages,
+                        int npix, int p)
+{
+    float total = 0.0f;
+    int count = 0;
+    for (int k = 0; k < nimages; k++) {
+        uchar mk = mask[k * npix + p];
+        for (int c = 0; c < SV_NCH; c++) {
+            int ok = ((mk >> c) & 1) == 0;
+            total += ok ? fabs(samples[(k * SV_NCH + c) * npix + p]) : 0.0f;
+            count += ok;
+        }
+    }
+    return count > 0 ? fmax(total / (float)count, 1e-6f) : 1e-6f;
+}
+
+SV_FN void load_x(__global const float *params, int npix, int p, float *x)
+{
+    float tn = params[SV_P_THN * npix + p], pn = params[SV_P_PHIN * npix + p];
+    float g = tan(tn);
+    for (int c = 0; c < SV_NCH; c++) {
+        x[IKD(c)] = params[(SV_P_KD + c) * npix + p];
+        x[IKS(c)] = log(fmax(params[(SV_P_KS + c) * npix + p], 1e-8f));
+    }
+    x[IQ(SV_Q_LAX)] = log(fmax(params[SV_P_AX * npix + p], 1e-4f));
+    x[IQ(SV_Q_LAY)] = log(fmax(params[SV_P_AY * npix + p], 1e-4f));
+    x[IQ(SV_Q_PHIA)] = params[SV_P_PHIA * npix + p];
+    x[IQ(SV_Q_GX)] = g * cos(pn);
+    x[IQ(SV_Q_GY)] = g * sin(pn);
+#if SV_NQ > 5
+    x[IQ(SV_Q_LP)] = log(fmax(params[SV_P_P * npix + p], 0.2f));
+#endif
+}
+
+/* Writes x back (the staged fits hand raw values on; sv_lm_full writes the
+ * canonical form). */
+SV_FN void store_x(__global float *params, int npix, int p, const float *x)
+{
+    float gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)];
+    float pn = atan2(gy, gx);
+    for (int c = 0; c < 3; c++) {
+        int cc = c < SV_NCH ? c : SV_NCH - 1;
+        params[(SV_P_KD + c) * npix + p] = x[IKD(cc)];
+        params[(SV_P_KS + c) * npix + p] = KS(x, cc);
+    }
+    params[SV_P_AX * npix + p] = exp(x[IQ(SV_Q_LAX)]);
+    params[SV_P_AY * npix + p] = exp(x[IQ(SV_Q_LAY)]);
+    params[SV_P_PHIA * npix + p] = x[IQ(SV_Q_PHIA)];
+    params[SV_P_THN * npix + p] = atan(sqrt(gx * gx + gy * gy));
+    params[SV_P_PHIN * npix + p] = pn < 0.0f ? pn + 2.0f * SV_PI : pn;
+#if SV_NQ > 5
+    params[SV_P_P * npix + p] = exp(x[IQ(SV_Q_LP)]);
+#else
+    params[SV_P_P * npix + p] = 1.0f;
+#endif
+}
+
+/* Keeps x inside the bounds of MODEL.md. */
+SV_FN void project(float *x, __global const float *cfg)
+{
+    float lmin = log(cfg[SV_S_ALPHA_MIN]);
+    float gmax = tan(cfg[SV_S_THETA_MAX]);
+    for (int c = 0; c < SV_NCH; c++) {
+        x[IKD(c)] = fmax(x[IKD(c)], 0.0f);
+        x[IKS(c)] = clamp(x[IKS(c)], LKS_MIN, 5.0f);
+    }
+    x[IQ(SV_Q_LAX)] = clamp(x[IQ(SV_Q_LAX)], lmin, 0.0f);
+    x[IQ(SV_Q_LAY)] = clamp(x[IQ(SV_Q_LAY)], lmin, 0.0f);
+#if SV_NQ > 5
+    x[IQ(SV_Q_LP)] = clamp(x[IQ(SV_Q_LP)], log(0.2f), log(3.0f));
+#endif
+    {
+        float g = sqrt(x[IQ(SV_Q_GX)] * x[IQ(SV_Q_GX)] + x[IQ(SV_Q_GY)] * x[IQ(SV_Q_GY)]);
+        if (g > gmax) {
+            x[IQ(SV_Q_GX)] *= gmax / g;
+            x[IQ(SV_Q_GY)] *= gmax / g;
+        }
+    }
+}
+
+SV_FN float x_p(const float *x)
+{
+#if SV_NQ > 5
+    return exp(x[IQ(SV_Q_LP)]);
+#else
+    return 1.0f;
+#endif
+}
+
+/* The one-ring rule (docs/fit.md): a prior on the log mean roughness of
+ * weight pw (0: none). */
+SV_FN float prior_residual(const float *x, float pw, __global const float *cfg)
+{
+    return pw * (0.5f * (x[IQ(SV_Q_LAX)] + x[IQ(SV_Q_LAY)]) - cfg[SV_S_PRIOR_LA]);
+}
+
+/* ---- costs (model.h, no derivatives) ------------------------------------ */
+
+SV_FN float cost_full(const float *x, LM_ARGS, float inv, int *rows)
+{
+    sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
+    float ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]), pe = x_p(x);
+    sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
+    float cost = 0.0f;
+    int n = 0;
+    for (int k = 0; k < nimages; k++) {
+        float4 l = lights[k];
+        sv_weights w = sv_shade(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe);
+        uchar mk = mask[k * npix + p];
+        for (int c = 0; c < SV_NCH; c++) {
+            float e = (w.wd * x[IKD(c)] + w.ws * KS(x, c) - samples[(k * SV_NCH + c) * npix + p]) * inv;
+            int ok = ((mk >> c) & 1) == 0;
+            cost += ok ? e * e : 0.0f;
+            n += ok;
+        }
+    }
+    *rows = n;
+    return cost;
+}
+
+SV_FN float relative_rms(const float *x, LM_ARGS, float inv)
+{
+    int rows;
+    float c = cost_full(x, LM_PASS, inv, &rows);
+    return sqrt(c / (float)max(rows, 1));
+}
+
+/* The prior's weight for this pixel: the configured strength times the
+ * pixel's relative RMS residual at the data-only fit, so that the prior
+ * counts as much as one residual of the noise's size per factor e of mean
+ * roughness, and vanishes on noise-free data (where it would only bias). */
+SV_FN float prior_weight(const float *x, LM_ARGS, float inv)
+{
+    return cfg[SV_S_PRIOR_W] > 0.0f ? cfg[SV_S_PRIOR_W] * relative_rms(x, LM_PASS, inv) : 0.0f;
+}
+
+/* Harmonic modes: m = 2, 4, ... (spectral) or m = 0, 1 (diffuse). */
+SV_FN int first_m(int mode) { return mode == MODE_SPECTRAL ? 2 : 0; }
+SV_FN int step_m(int mode) { return mode == MODE_SPECTRAL ? 2 : 1; }
+SV_FN int last_m(int mode, int n) { return mode == MODE_SPECTRAL ? n / 2 : 1; }
+
+SV_FN float cost_harmonic(int mode, const float *x, LM_ARGS, float inv)
+{
+    sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
+    float ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]), pe = x_p(x);
+    sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
+    float cost = 0.0f;
+    for (int r = 0; r < nrings; r++) {
+        int4 ring = rings[r];
+        int n = ring.x, k0 = ring.y, toff = ring.z, h0 = ring.w;
+        float wdr[HMAX], wdi[HMAX], wsr[HMAX], wsi[HMAX];
+        float s = inv / (float)n;
+        for (int h = 0; h < HMAX; h++)
+            wdr[h] = wdi[h] = wsr[h] = wsi[h] = 0.0f;
+        for (int j = 0; j < n; j++) {
+            float4 l = lights[k0 + j];
+            sv_weights w = sv_shade(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe);
+            for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
+                float2 t = twiddle[toff + m * n + j];
+                wdr[h] += w.wd * t.x;
+                wdi[h] += w.wd * t.y;
+                wsr[h] += w.ws * t.x;
+                wsi[h] += w.ws * t.y;
+            }
+        }
+        for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
+            for (int c = 0; c < SV_NCH; c++) {
+                float2 cm = spectra[((h0 + m) * SV_NCH + c) * npix + p];
+                float er = (x[IKD(c)] * wdr[h] + KS(x, c) * wsr[h] - cm.x) * s;
+                float ei = (x[IKD(c)] * wdi[h] + KS(x, c) * wsi[h] - cm.y) * s;
+                cost += er * er + ei * ei;
+            }
+        }
+    }
+    return cost;
+}
+
+SV_FN float lm_cost(int mode, const float *x, LM_ARGS, float inv, float pw)
+{
+    int rows;
+    float cost = mode == MODE_FULL ? cost_full(x, LM_PASS, inv, &rows)
+                                   : cost_harmonic(mode, x, LM_PASS, inv);
+    if (pw > 0.0f && mode != MODE_DIFFUSE) {
+        float e = prior_residual(x, pw, cfg);
+        cost += e * e;
+    }
+    return cost;
+}
+
+/* ---- normal equations (model_dual.h, exact derivatives) ------------------ */
+
+/* One residual row e with derivatives jd (kd_c), js (ks_c), jq (q): adds its
+ * outer product to the upper triangle of A and e J to g. */
+SV_FN void acc_row(float *A, float *g, int c, float e, float jd, float js, const sv_real *jq)
+{
+    int idx[2 + SV_NQ];
+    float v[2 + SV_NQ];
+    idx[0] = IKD(c);
+    idx[1] = IKS(c);
+    v[0] = jd;
+    v[1] = js;
+    for (int j = 0; j < SV_NQ; j++) {
+        idx[2 + j] = IQ(j);
+        v[2 + j] = jq[j];
+    }
+    for (int a = 0; a < 2 + SV_NQ; a++) {
+        g[idx[a]] += v[a] * e;
+        for (int b = a; b < 2 + SV_NQ; b++)
+            A[idx[a] * NP + idx[b]] += v[a] * v[b];
+    }
+}
+
+SV_FN void q_of(const float *x, sv_real *q)
+{
+    for (int j = 0; j < SV_NQ; j++)
+        q[j] = x[IQ(j)];
+}
+
+SV_FN void normal_full(const float *x, LM_ARGS, float inv, float *A, float *g)
+{
+    sv_real q[SV_NQ], jq[SV_NQ];
+    sv_dpix px;
+    q_of(x, q);
+    px = sv_dpix_make(SV_DIST, q);
+    for (int k = 0; k < nimages; k++) {
+        float4 l = lights[k];
+        sv_dweights w = sv_dshade(SV_DIST, &px, l.x, l.y, l.z);
+        uchar mk = mask[k * npix + p];
+        for (int c = 0; c < SV_NCH; c++) {
+            if ((mk >> c) & 1)
+                continue;
+            float ks = KS(x, c);
+            float e = (w.wd.v * x[IKD(c)] + w.ws.v * ks - samples[(k * SV_NCH + c) * npix + p]) * inv;
+            for (int j = 0; j < SV_NQ; j++)
+                jq[j] = (x[IKD(c)] * w.wd.d[j] + ks * w.ws.d[j]) * inv;
+            acc_row(A, g, c, e, w.wd.v * inv, w.ws.v * ks * inv, jq);
+        }
+    }
+}
+
+SV_FN void normal_harmonic(int mode, const float *x, LM_ARGS, float inv, float *A, float *g)
+{
+    sv_real q[SV_NQ], jq[SV_NQ];
+    sv_dpix px;
+    q_of(x, q);
+    px = sv_dpix_make(SV_DIST, q);
+    for (int r = 0; r < nrings; r++) {
+        int4 ring = rings[r];
+        int n = ring.x, k0 = ring.y, toff = ring.z, h0 = ring.w;
+        sv_dual wdr[HMAX], wdi[HMAX], wsr[HMAX], wsi[HMAX];
+        float s = inv / (float)n;
+        for (int h = 0; h < HMAX; h++)
+            wdr[h] = wdi[h] = wsr[h] = wsi[h] = d_const(0);
+        for (int j = 0; j < n; j++) {
+            float4 l = lights[k0 + j];
+            sv_dweights w = sv_dshade(SV_DIST, &px, l.x, l.y, l.z);
+            for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
+                float2 t = twiddle[toff + m * n + j];
+                wdr[h] = d_add(wdr[h], d_scale(w.wd, t.x));
+                wdi[h] = d_add(wdi[h], d_scale(w.wd, t.y));
+                wsr[h] = d_add(wsr[h], d_scale(w.ws, t.x));
+                wsi[h] = d_add(wsi[h], d_scale(w.ws, t.y));
+            }
+        }
+        for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
+            for (int c = 0; c < SV_NCH; c++) {
+                float2 cm = spectra[((h0 + m) * SV_NCH + c) * npix + p];
+                float kd = x[IKD(c)], ks = KS(x, c);
+                float er = (kd * wdr[h].v + ks * wsr[h].v - cm.x) * s;
+                float ei = (kd * wdi[h].v + ks * wsi[h].v - cm.y) * s;
+                for (int j = 0; j < SV_NQ; j++)
+                    jq[j] = (kd * wdr[h].d[j] + ks * wsr[h].d[j]) * s;
+                acc_row(A, g, c, er, wdr[h].v * s, wsr[h].v * ks * s, jq);
+                for (int j = 0; j < SV_NQ; j++)
+                    jq[j] = (kd * wdi[h].d[j] + ks * wsi[h].d[j]) * s;
+                acc_row(A, g, c, ei, wdi[h].v * s, wsi[h].v * ks * s, jq);
+            }
+        }
+    }
+}
+
+SV_FN void lm_normal(int mode, const float *x, LM_ARGS, float inv, float pw, float *A, float *g)
+{
+    for (int i = 0; i < NP * NP; i++)
+        A[i] = 0.0f;
+    for (int i = 0; i < NP; i++)
+        g[i] = 0.0f;
+    if (mode == MODE_FULL)
+        normal_full(x, LM_PASS, inv, A, g);
+    else
+        normal_harmonic(mode, x, LM_PASS, inv, A, g);
+    if (pw > 0.0f && mode != MODE_DIFFUSE) {
+        float w = pw, e = prior_residual(x, pw, cfg);
+        int a = IQ(SV_Q_LAX), b = IQ(SV_Q_LAY);
+        g[a] += 0.5f * w * e;
+        g[b] += 0.5f * w * e;
+        A[a * NP + a] += 0.25f * w * w;
+        A[a * NP + b] += 0.25f * w * w;
+        A[b * NP + b] += 0.25f * w * w;
+    }
+}
+
+/* ---- linear algebra ------------------------------------------------------ */
+
+/* In-place Cholesky of the symmetric matrix whose upper triangle is in M
+ * (row-major NP x NP); the factor L goes to the lower triangle. */
+SV_FN int cholesky(float *M)
+{
+    for (int j = 0; j < NP; j++) {
+        float d = M[j * NP + j];
+        for (int k = 0; k < j; k++)
+            d -= M[j * NP + k] * M[j * NP + k];
+        if (!(d > 0.0f))
+            return -1;
+        d = sqrt(d);
+        M[j * NP + j] = d;
+        for (int i = j + 1; i < NP; i++) {
+            float s = M[j * NP + i];   /* upper triangle holds A[j][i] */
+            for (int k = 0; k < j; k++)
+                s -= M[i * NP + k] * M[j * NP + k];
+            M[i * NP + j] = s / d;
+        }
+    }
+    return 0;
+}
+
+SV_FN void cholesky_solve(const float *L, float *b)
+{
+    for (int i = 0; i < NP; i++) {
+        float s = b[i];
+        for (int k = 0; k < i; k++)
+            s -= L[i * NP + k] * b[k];
+        b[i] = s / L[i * NP + i];
+    }
+    for (int i = NP - 1; i >= 0; i--) {
+        float s = b[i];
+        for (int k = i + 1; k < NP; k++)
+            s -= L[k * NP + i] * b[k];
+        b[i] = s / L[i * NP + i];
+    }
+}
+
+/* Unknown i sits on a bound and the descent direction (-g) points out of
+ * the box: it stays where it is for this step (a projected step would only
+ * stall there). */
+SV_FN int frozen(int i, const float *x, const float *g, __global const float *cfg)
+{
+    const float eps = 1e-5f;
+    float lo, hi;
+    if (i < SV_NCH) {
+        lo = 0.0f;
+        hi = 1e30f;
+    } else if (i < 2 * SV_NCH) {
+        lo = LKS_MIN;
+        hi = 5.0f;
+    } else if (i == IQ(SV_Q_LAX) || i == IQ(SV_Q_LAY)) {
+        lo = log(cfg[SV_S_ALPHA_MIN]);
+        hi = 0.0f;
+#if SV_NQ > 5
+    } else if (i == IQ(SV_Q_LP)) {
+        lo = log(0.2f);
+        hi = log(3.0f);
+#endif
+    } else if (i == IQ(SV_Q_GX) || i == IQ(SV_Q_GY)) {
+        float gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)], gmax = tan(cfg[SV_S_THETA_MAX]);
+        /* on the cone of theta_max, with -g pointing outwards */
+        return gx * gx + gy * gy >= gmax * gmax * (1.0f - 1e-4f) &&
+               -(g[IQ(SV_Q_GX)] * gx + g[IQ(SV_Q_GY)] * gy) > 0.0f;
+    } else {
+        return 0;
+    }
+    return (x[i] <= lo + eps && g[i] > 0.0f) || (x[i] >= hi - eps && g[i] < 0.0f);
+}
+
+/* Solves (A + lambda diag(A)) d = -g on the mode's active unknowns, in
+ * Jacobi-scaled form (unit diagonal) so that float Cholesky copes with
+ * unknowns of very different scales. */
+SV_FN int damped_step(int mode, const float *x, const float *A, const float *g, float lambda,
+                      __global const float *cfg, float *d)
+{
+    float M[NP * NP], sc[NP];
+    int act[NP];
+    float trace = 0.0f;
+    for (int i = 0; i < NP; i++) {
+        act[i] = is_active(mode, i) && !frozen(i, x, g, cfg);
+        trace += act[i] ? A[i * NP + i] : 0.0f;
+    }
+    trace = fmax(trace / (float)NP, 1e-30f);
+    for (int i = 0; i < NP; i++)
+        sc[i] = act[i] ? 1.0f / sqrt(A[i * NP + i] + 1e-6f * trace) : 0.0f;
+    for (int i = 0; i < NP; i++) {
+        for (int j = i; j < NP; j++)
+            M[i * NP + j] = act[i] && act[j] ? A[i * NP + j] * sc[i] * sc[j] : (i == j ? 1.0f : 0.0f);
+        if (act[i])
+            M[i * NP + i] += lambda;   /* diag(A) is 1 after scaling (near enough) */
+        d[i] = -g[i] * sc[i];
+    }
+    if (cholesky(M))
+        return -1;
+    cholesky_solve(M, d);
+    for (int i = 0; i < NP; i++)
+        d[i] *= sc[i];
+    return 0;
+}
+
+/* Runs LM from x (updated in place); returns the final cost.  *converged is
+ * 0 when the iteration limit ended it. */
+SV_FN float lm_run(int mode, float *x, LM_ARGS, float inv, float pw, int *converged)
+{
+    float A[NP * NP], g[NP], d[NP], xt[NP];
+    const int max_iter = (int)cfg[SV_S_MAX_ITER];
+    const float tol = cfg[SV_S_TOL];
+    float lambda = 1e-3f, nu = 2.0f;
+    float cost;
+    project(x, cfg);
+    cost = lm_cost(mode, x, LM_PASS, inv, pw);
+    lm_normal(mode, x, LM_PASS, inv, pw, A, g);
+    *converged = 0;
+    for (int it = 0; it < max_iter; it++) {
+        if (damped_step(mode, x, A, g, lambda, cfg, d)) {
+            lambda *= 10.0f;
+            continue;
+        }
+        /* decrease the linear model predicts for the free step */
+        float pred = 0.0f;
+        for (int i = 0; i < NP; i++) {
+            float ad = 0.0f;
+            for (int j = 0; j < NP; j++)
+                ad += (i <= j ? A[i * NP + j] : A[j * NP + i]) * d[j];
+            pred -= 2.0f * d[i] * g[i] + d[i] * ad;
+        }
+        for (int i = 0; i < NP; i++)
+            xt[i] = x[i] + d[i];
+        project(xt, cfg);
+        if (pred <= tol * cost) {
+            *converged = 1;   /* the model promises nothing more: a minimum */
+            break;
+        }
+        float ct = lm_cost(mode, xt, LM_PASS, inv, pw);
+        if (ct < cost) {
+            float rho = fmin((cost - ct) / pred, 1.0f), t = 2.0f * rho - 1.0f;
+            for (int i = 0; i < NP; i++)
+                x[i] = xt[i];
+            float rel = (cost - ct) / fmax(cost, 1e-30f);
+            cost = ct;
+            lambda *= fmax(1.0f / 3.0f, 1.0f - t * t * t);
+            lambda = fmax(lambda, 1e-9f);
+            nu = 2.0f;
+            if (rel < 0.1f * tol || cost < 1e-14f) {
+                *converged = 1;
+                break;
+            }
+            lm_normal(mode, x, LM_PASS, inv, pw, A, g);
+        } else {
+            lambda *= nu;
+            nu *= 2.0f;
+            if (lambda > 1e7f) {
+                *converged = 1;   /* no step along the damped gradient helps: a minimum */
+                break;
+            }
+        }
+    }
+    return cost;
+}
+
+/* ---- kernels --------------------------------------------------------------- */
+
+__kernel void sv_lm_spectral(LM_KARGS, int use_normal, __global float *params)
+{
+    float x[NP];
+    int conv;
+    int p = get_global_id(0);
+    if (p >= npix)
+        return;
+    load_x(params, npix, p, x);
+    float gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)];
+    float inv = 1.0f / pixel_scale(samples, mask, nimages, npix, p);
+    if (!use_normal)
+        x[IQ(SV_Q_GX)] = x[IQ(SV_Q_GY)] = 0.0f;   /* MODEL.md step 3: n = z */
+    lm_run(MODE_SPECTRAL, x, LM_PASS, inv, 0.0f, &conv);
+    x[IQ(SV_Q_GX)] = gx;
+    x[IQ(SV_Q_GY)] = gy;
+    store_x(params, npix, p, x);
+}
+
+__kernel void sv_lm_diffuse(LM_KARGS, __global float *params)
+{
+    float x[NP];
+    int conv;
+    int p = get_global_id(0);
+    if (p >= npix)
+        return;
+    load_x(params, npix, p, x);
+    lm_run(MODE_DIFFUSE, x, LM_PASS, 1.0f / pixel_scale(samples, mask, nimages, npix, p), 0.0f, &conv);
+    store_x(params, npix, p, x);
+}
+
+/* Runs the full fit from xs and keeps it in x if it ends lower. */
+SV_FN void try_start(float *xs, float *x, float *cost, int *conv, LM_ARGS, float inv, float pw)
+{
+    int c;
+    float cs = lm_run(MODE_FULL, xs, LM_PASS, inv, pw, &c);
+    if (cs < *cost) {
+        *cost = cs;
+        *conv = c;
+        for (int i = 0; i < NP; i++)
+            x[i] = xs[i];
+    }
+}
+
+/* The full fit from the staged values; where its relative RMS residual is
+ * above the retry level (a cheap sign of a wrong basin), also from the same
+ * with the lobe's long axis turned by 90 degrees, from the Fourier estimate
+ * itself, and from normals tilted half-way to the bound in eight directions
+ * and a flat one; the lowest cost wins. */
+__kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estimate,
+                         __global float *params, __global uint *flags)
+{
+    float x[NP], xs[NP], A[NP * NP], g[NP];
+    int conv, rows;
+    int p = get_global_id(0);
+    if (p >= npix)
+        return;
+    float inv = 1.0f / pixel_scale(samples, mask, nimages, npix, p);
+    load_x(params, npix, p, x);
+    for (int i = 0; i < NP; i++)
+        xs[i] = x[i];
+    float pw = 0.0f;   /* the starts compete on the data alone */
+    float cost = lm_run(MODE_FULL, x, LM_PASS, inv, pw, &conv);
+    if (more_starts && relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
+        xs[IQ(SV_Q_PHIA)] += 0.5f * SV_PI;
+        try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+        load_x(estimate, npix, p, xs);
+        try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+        if (relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
+            float gt = tan(0.5f * cfg[SV_S_THETA_MAX]);
+            for (int dir = 0; dir <= 8; dir++) {
+                for (int i = 0; i < NP; i++)
+                    xs[i] = x[i];
+                xs[IQ(SV_Q_GX)] = dir < 8 ? gt * cos(0.25f * SV_PI * (float)dir) : 0.0f;
+                xs[IQ(SV_Q_GY)] = dir < 8 ? gt * sin(0.25f * SV_PI * (float)dir) : 0.0f;
+                try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+            }
+        }
+    }
+
+    /* The one-ring rule last: with the noise now measured by the residual,
+     * the prior moves the fit along the ridge the data leave free. */
+    if ((pw = prior_weight(x, LM_PASS, inv)) > 0.0f)
+        cost = lm_run(MODE_FULL, x, LM_PASS, inv, pw, &conv);
+
+    /* Standard errors from the data alone (no prior): Cov = s^2 (J^T J)^-1,
+     * s^2 = cost / (rows - unknowns). */
+    float data_cost = cost_full(x, LM_PASS, inv, &rows);
+    lm_normal(MODE_FULL, x, LM_PASS, inv, 0.0f, A, g);
+    float s2 = data_cost / (float)max(rows - NP, 1);
+    float var[NP], cov_gxy = 0.0f;
+    int singular = 0;
+    {
+        /* (J^T J)^-1 in Jacobi-scaled form: unit diagonal keeps float
+         * Cholesky meaningful when unknowns differ by orders of magnitude */
+        float M[NP * NP], sc[NP];
+        for (int i = 0; i < NP; i++)
+            sc[i] = A[i * NP + i] > 0.0f ? 1.0f / sqrt(A[i * NP + i]) : 0.0f;
+        for (int i = 0; i < NP; i++)
+            for (int j = i; j < NP; j++)
+                M[i * NP + j] = i == j ? 1.0f + 1e-7f : A[i * NP + j] * sc[i] * sc[j];
+        for (int i = 0; i < NP; i++)
+            singular |= sc[i] == 0.0f;
+        if (singular || cholesky(M)) {
+            singular = 1;
+        } else {
+            for (int i = 0; i < NP; i++) {
+                float e[NP];
+                for (int k = 0; k < NP; k++)
+                    e[k] = k == i ? 1.0f : 0.0f;
+                cholesky_solve(M, e);
+                var[i] = fmax(e[i], 0.0f) * sc[i] * sc[i] * s2;
+                if (i == IQ(SV_Q_GX))
+                    cov_gxy = e[IQ(SV_Q_GY)] * sc[IQ(SV_Q_GX)] * sc[IQ(SV_Q_GY)] * s2;
+            }
+        }
+    }
+    const float big = 1e3f;   /* "unknown", finite so that maps stay finite */
+    float ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]);
+    float gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)], g2 = gx * gx + gy * gy;
+    float sig_ax = singular ? big : fmin(ax * sqrt(var[IQ(SV_Q_LAX)]), big);
+    float sig_ay = singular ? big : fmin(ay * sqrt(var[IQ(SV_Q_LAY)]), big);
+    float sig_phia = singular ? big : fmin(sqrt(var[IQ(SV_Q_PHIA)]), big);
+    float sig_n = big, sig_p = 0.0f;
+    if (!singular) {
+        /* radial and tangential parts of the slope's covariance */
+        float gl = sqrt(g2), ux = gl > 0.0f ? gx / gl : 1.0f, uy = gl > 0.0f ? gy / gl : 0.0f;
+        float vxx = var[IQ(SV_Q_GX)], vyy = var[IQ(SV_Q_GY)];
+        float vr = ux * ux * vxx + 2.0f * ux * uy * cov_gxy + uy * uy * vyy;
+        float vt = uy * uy * vxx - 2.0f * ux * uy * cov_gxy + ux * ux * vyy;
+        sig_n = fmin(sqrt(fmax(vr, 0.0f) / ((1.0f + g2) * (1.0f + g2)) + fmax(vt, 0.0f) / (1.0f + g2)), big);
+#if SV_NQ > 5
+        sig_p = fmin(x_p(x) * sqrt(var[IQ(SV_Q_LP)]), big);
+#endif
+    }
+
+    /* flags */
+    uint flag = flags[p] & (SV_FLAG_MASKED | SV_FLAG_NO_SIGNAL);
+    float lmin = log(cfg[SV_S_ALPHA_MIN]), gmax = tan(cfg[SV_S_THETA_MAX]);
+    if (!conv)
+        flag |= SV_FLAG_NOT_CONVERGED;
+    if (x[IQ(SV_Q_LAX)] <= lmin + 1e-4f || x[IQ(SV_Q_LAY)] <= lmin + 1e-4f ||
+        x[IQ(SV_Q_LAX)] >= -1e-4f || x[IQ(SV_Q_LAY)] >= -1e-4f || g2 >= gmax * gmax * 0.999f)
+        flag |= SV_FLAG_AT_BOUND;
+    if (singular || fmax(sig_ax / ax, sig_ay / ay) > 0.1f)
+        flag |= SV_FLAG_ILL_DETERMINED;
+    if (rows < NP)
+        flag |= SV_FLAG_TOO_FEW_SAMPLES;
+
+    store_x(params, npix, p, x);
+    /* canonical form: alpha_x >= alpha_y along phi_a (exact tangent rule) */
+    {
+        float cax = ax, cay = ay;
+        float tn = params[SV_P_THN * npix + p], pn = params[SV_P_PHIN * npix + p];
+        float pa = sv_canonicalize(&cax, &cay, x[IQ(SV_Q_PHIA)], tn, pn);
+        if (cax != ax) {
+            float t = sig_ax;
+            sig_ax = sig_ay;
+            sig_ay = t;
+        }
+        params[SV_P_AX * npix + p] = cax;
+        params[SV_P_AY * npix + p] = cay;
+        params[SV_P_PHIA * npix + p] = pa;
+        if (cax < 1.05f * cay)
+            flag |= SV_FLAG_ISOTROPIC;
+    }
+    params[SV_P_RESID * npix + p] = sqrt(data_cost / (float)max(rows, 1));
+    params[SV_P_SIG_PHIA * npix + p] = sig_phia;
+    params[SV_P_SIG_AX * npix + p] = sig_ax;
+    params[SV_P_SIG_AY * npix + p] = sig_ay;
+    for (int c = 0; c < 3; c++) {
+        int cc = c < SV_NCH ? c : SV_NCH - 1;
+        params[(SV_P_SIG_KS + c) * npix + p] =
+            singular ? big : fmin(KS(x, cc) * sqrt(var[IKS(cc)]), big);
+    }
+    params[SV_P_SIG_N * npix + p] = sig_n;
+    params[SV_P_SIG_P * npix + p] = sig_p;
+    flags[p] = flag;
+}

@@ -1,0 +1,32 @@
+#!/bin/sh
+# The full fit on one-ring captures with 1% noise (issue 3), GGX, theta_i 45,
+# tilt up to 15 deg, alpha_y in [0.05, 0.5], alpha_x/alpha_y in [1.25, 4]:
+#   N = 20: phi_a median <= 0.15 deg, p95 <= 1 deg; normal median <= 0.5 deg,
+#           p95 <= 2 deg; the re-rendered signal's RMS distance to the
+#           noise-free truth: median <= 0.6 x noise, p99 <= 1.2 x noise;
+#   N = 10: phi_a median <= 0.3 deg.
+. "$SRCDIR/tests/lib.sh"
+
+for n in 20 10; do
+    cat >s$n.json <<JSON
+{"scene": "population", "width": 100, "height": 100, "seed": 1$n,
+ "rings": [{"theta_i": 45, "n": $n, "phi0": 5}], "distribution": "ggx", "noise": {"relative": 0.01},
+ "population": {"alpha_y": [0.05, 0.5], "anisotropy": [1.25, 4], "peak_ratio": [1, 10], "tilt_max": 15},
+ "output": {"folder": "c$n", "formats": ["exr"]}}
+JSON
+    run_ok "synth N = $n" "$SVBRDF" synth --quiet s$n.json
+    run_ok "fit N = $n" "$SVBRDF" fit c$n/fit.json
+    grep "^fit:" err.txt | tail -3
+done
+"$TOOLS/mapstat" angle-pi c20/maps/phi_a.exr c20/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
+    pass "N = 20 phi_a" || fail "N = 20 phi_a"
+"$TOOLS/mapstat" normal c20/maps/normal.exr c20/truth/normal.exr --median-max 0.5 --p95-max 2 &&
+    pass "N = 20 normal" || fail "N = 20 normal"
+"$TOOLS/relight_check" c20/maps c20/truth --rings c20/fit.json --median-max 0.006 --p99-max 0.012 &&
+    pass "N = 20 signal within the noise" || fail "N = 20 signal"
+"$TOOLS/mapstat" angle-pi c10/maps/phi_a.exr c10/truth/phi_a.exr --median-max 0.3 &&
+    pass "N = 10 phi_a" || fail "N = 10 phi_a"
+# Reported, not asserted (docs/fit.md): one ring does not determine ks and
+# the alphas separately, so relighting under new elevations is not promised.
+"$TOOLS/relight_check" c20/maps c20/truth --relight --flag-coverage 0.1 0
+finish

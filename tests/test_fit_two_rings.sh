@@ -1,0 +1,31 @@
+#!/bin/sh
+# The full fit on a two-ring capture (theta_i 30 and 60 deg, N = 10 each),
+# GGX, 1% noise, tilt up to 15 deg (issue 3):
+#   alpha_x, alpha_y: median relative error <= 1%, p95 <= 5%;
+#   ks median <= 2%, kd median <= 3%;
+#   honest standard errors: 85% to 99% of pixels have |alpha_x error| <= 2 sigma;
+#   relit under lights the capture never had: median <= 1%, p95 <= 5%.
+. "$SRCDIR/tests/lib.sh"
+
+cat >s.json <<'JSON'
+{"scene": "population", "width": 100, "height": 100, "seed": 22,
+ "rings": [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10, "phi0": 9}], "distribution": "ggx",
+ "noise": {"relative": 0.01}, "population": {"tilt_max": 15},
+ "output": {"folder": "c", "formats": ["exr"]}}
+JSON
+run_ok "synth" "$SVBRDF" synth --quiet s.json
+run_ok "fit" "$SVBRDF" fit c/fit.json
+grep "^fit:" err.txt | tail -3
+for q in alpha_x alpha_y; do
+    "$TOOLS/mapstat" relative c/maps/$q.exr c/truth/$q.exr --median-max 0.01 --p95-max 0.05 &&
+        pass "$q" || fail "$q"
+done
+for ch in R G B; do
+    "$TOOLS/mapstat" relative c/maps/ks.exr c/truth/ks.exr --channel $ch --median-max 0.02 && pass "ks $ch" || fail "ks $ch"
+    "$TOOLS/mapstat" relative c/maps/kd.exr c/truth/kd.exr --channel $ch --median-max 0.03 && pass "kd $ch" || fail "kd $ch"
+done
+"$TOOLS/mapstat" sigma c/maps/alpha_x.exr c/truth/alpha_x.exr --sigma c/maps/sigma_alpha_x.exr --coverage 2 0.85 0.99 &&
+    pass "sigma(alpha_x) is honest" || fail "sigma(alpha_x)"
+"$TOOLS/relight_check" c/maps c/truth --relight --median-max 0.01 --p95-max 0.05 &&
+    pass "relighting" || fail "relighting"
+finish

@@ -1,0 +1,87 @@
+/* test_jacobian: the analytic derivatives of the fit's model
+ * (kernels/model_dual.h, the code the LM kernels run) equal central finite
+ * differences, for every distribution, at random pixels with tilted normals
+ * and many light directions; and its value equals kernels/model.h's. Built
+ * with sv_real = double so the finite differences are meaningful. */
+#define SV_REAL double
+#define SV_NQ 6
+#include "../kernels/model_dual.h"
+#include "../kernels/model.h"
+
+#include <stdio.h>
+
+static double rnd(unsigned *s)
+{
+    *s = *s * 1664525u + 1013904223u;
+    return (*s >> 8) / 16777216.0;
+}
+
+int main(void)
+{
+    static const char *names[] = {"ggx", "beckmann", "exppow"};
+    static const char *qn[] = {"log alpha_x", "log alpha_y", "phi_a", "gx", "gy", "log p"};
+    unsigned seed = 42;
+    int fail = 0;
+    for (int dist = 0; dist < 3; dist++) {
+        double worst[6] = {0}, worst_value = 0;
+        int nq = dist == SV_DIST_EXPPOW ? 6 : 5;
+        for (int trial = 0; trial < 300; trial++) {
+            double q[6];
+            q[SV_Q_LAX] = log(0.03 + 0.9 * rnd(&seed));
+            q[SV_Q_LAY] = log(0.03 + 0.9 * rnd(&seed));
+            q[SV_Q_PHIA] = 3.2 * rnd(&seed);
+            q[SV_Q_GX] = 0.5 * (rnd(&seed) - 0.5);
+            q[SV_Q_GY] = 0.5 * (rnd(&seed) - 0.5);
+            q[SV_Q_LP] = log(0.3 + 2.5 * rnd(&seed));
+            double ti = 0.3 + 0.9 * rnd(&seed), pi_ = 6.283 * rnd(&seed);
+            double ix = sin(ti) * cos(pi_), iy = sin(ti) * sin(pi_), iz = cos(ti);
+            sv_dpix px = sv_dpix_make(dist, q);
+            sv_dweights w = sv_dshade(dist, &px, ix, iy, iz);
+            if (w.ws.v <= 0)
+                continue;
+            /* value against model.h (float) */
+            {
+                double gl = sqrt(1 + q[3] * q[3] + q[4] * q[4]);
+                float tn = (float)acos(1 / gl), pn = (float)atan2(q[4], q[3]);
+                sv_frame f = sv_make_frame((float)q[2], tn, pn);
+                sv_weights wf = sv_shade(dist, f, sv_v3((float)ix, (float)iy, (float)iz), sv_v3(0, 0, 1),
+                                         (float)exp(q[0]), (float)exp(q[1]),
+                                         dist == SV_DIST_EXPPOW ? (float)exp(q[5]) : 1.0f);
+                /* relative, except where float underflows (exp(-x) below 1e-30) */
+                double e = fabs(wf.ws - w.ws.v) / (w.ws.v + 1e-30) + fabs(wf.wd - w.wd.v) / w.wd.v;
+                if (w.ws.v < 1e-30)
+                    e = fabs(wf.wd - w.wd.v) / w.wd.v;
+                if (e > worst_value)
+                    worst_value = e;
+            }
+            for (int j = 0; j < nq; j++) {
+                double h = 1e-6, qp[6], qm[6];
+                for (int k = 0; k < 6; k++)
+                    qp[k] = qm[k] = q[k];
+                qp[j] += h;
+                qm[j] -= h;
+                sv_dpix pp = sv_dpix_make(dist, qp), pm = sv_dpix_make(dist, qm);
+                sv_dweights wp = sv_dshade(dist, &pp, ix, iy, iz), wm = sv_dshade(dist, &pm, ix, iy, iz);
+                double fds = (wp.ws.v - wm.ws.v) / (2 * h), fdd = (wp.wd.v - wm.wd.v) / (2 * h);
+                /* relative to the function's own size: derivatives can vanish */
+                double es = fabs(fds - w.ws.d[j]) / (fabs(w.ws.v) + 1e-12);
+                double ed = fabs(fdd - w.wd.d[j]) / (fabs(w.wd.v) + 1e-12);
+                if (es > worst[j])
+                    worst[j] = es;
+                if (ed > worst[j])
+                    worst[j] = ed;
+            }
+        }
+        printf("%-8s value vs model.h: worst relative difference %.2e\n", names[dist], worst_value);
+        if (worst_value > 1e-4)
+            fail = 1;
+        for (int j = 0; j < nq; j++) {
+            printf("%-8s d/d %-12s: worst |analytic - finite difference| / |value| = %.2e\n", names[dist],
+                   qn[j], worst[j]);
+            if (worst[j] > 1e-4)
+                fail = 1;
+        }
+    }
+    printf(fail ? "FAIL\n" : "ok\n");
+    return fail;
+}
