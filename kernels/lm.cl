@@ -497,8 +497,8 @@ SV_FN float lm_run(int mode, float *x, LM_ARGS, float inv, float pw, int *conver
         for (int i = 0; i < NP; i++)
             xt[i] = x[i] + d[i];
         project(xt, cfg);
-        if (pred <= tol * cost) {
-            *converged = 1;   /* the model promises nothing more: a minimum */
+        if (pred <= tol * cost && lambda < 1e-2f) {
+            *converged = 1;   /* a near-Gauss-Newton step promises nothing more: a minimum */
             break;
         }
         float ct = lm_cost(mode, xt, LM_PASS, inv, pw);
@@ -606,6 +606,22 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
                 xs[IQ(SV_Q_GY)] = dir < 8 ? gt * sin(0.25f * SV_PI * (float)dir) : 0.0f;
                 try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
             }
+        }
+    }
+
+    /* One ring leaves a ridge along which the cost is nearly flat and LM
+     * crawls: also start from the lobe four times rougher and four times
+     * sharper (ks following), so the data's own minimum on the ridge is
+     * found rather than the end the Fourier start happened to pick. */
+    if (nrings == 1 && more_starts) {
+        for (int k = -1; k <= 1; k += 2) {
+            for (int i = 0; i < NP; i++)
+                xs[i] = x[i];
+            xs[IQ(SV_Q_LAX)] += (float)k * log(4.0f);
+            xs[IQ(SV_Q_LAY)] += (float)k * log(4.0f);
+            for (int c = 0; c < SV_NCH; c++)
+                xs[IKS(c)] += (float)k * 2.0f * log(4.0f);
+            try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
         }
     }
 

@@ -5,7 +5,7 @@ set -e
 packages="build-essential pkg-config autoconf automake libtool
   ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
   libpng-dev libcjson-dev libopenexr-dev libopencv-dev
-  python3"
+  python3 python3-numpy python3-scipy"
 missing=
 for p in $packages; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -2,10 +2,11 @@
 # The full fit on a noise-free one-ring capture (N = 20, theta_i 45, GGX,
 # tilt up to 15 deg) reproduces its input and finds phi_a and the normal.
 # Issue 3 asks for 99% of pixels within 1e-3 relative RMS, phi_a within
-# 0.05 deg and the normal within 0.1 deg.  phi_a meets it (99.1% measured);
-# the signal (98.0%) and the normal (97.0%) do not yet (docs/fit.md), so for
-# those two this test holds the measured levels as a regression guard and the
-# issue stays open.
+# 0.05 deg and the normal within 0.1 deg.  The signal (99.2% measured) and
+# phi_a (99.4%) meet it and are asserted so; the normal (98.1%) does not yet
+# (docs/fit.md), so for it this test holds the measured level as a
+# regression guard and the issue stays open.  Beckmann and exppow fall
+# further short and are reported in docs/fit.md, not asserted here.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -16,10 +17,10 @@ JSON
 run_ok "synth" "$SVBRDF" synth --quiet s.json
 run_ok "fit" "$SVBRDF" fit c/fit.json
 grep "^fit:" err.txt | tail -3
-"$TOOLS/relight_check" c/maps c/truth --rings c/fit.json --frac-within 1e-3 0.975 &&
+"$TOOLS/relight_check" c/maps c/truth --rings c/fit.json --frac-within 1e-3 0.99 &&
     pass "signal reproduced" || fail "signal reproduced"
 "$TOOLS/mapstat" angle-pi c/maps/phi_a.exr c/truth/phi_a.exr --frac-within 0.05 0.99 &&
     pass "phi_a" || fail "phi_a"
-"$TOOLS/mapstat" normal c/maps/normal.exr c/truth/normal.exr --frac-within 0.1 0.96 &&
+"$TOOLS/mapstat" normal c/maps/normal.exr c/truth/normal.exr --frac-within 0.1 0.975 &&
     pass "normal" || fail "normal"
 finish
