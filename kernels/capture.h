@@ -11,6 +11,8 @@
 #ifndef SV_CAPTURE_H
 #define SV_CAPTURE_H
 
+#include "sv_port.h"
+
 #ifndef SV_NCH
 #define SV_NCH 3
 #endif
@@ -24,5 +26,26 @@
 #else
 #define SV_LUMA(c) 1.0f
 #endif
+
+/* Mean |value| of a pixel's valid samples, and how many there are; *any_masked
+ * says whether some sample was masked. */
+SV_FN float sv_pixel_mean(SV_GLOBAL const float *samples, SV_GLOBAL const uchar *mask,
+                          int nimages, int npix, int p, int *count, int *any_masked)
+{
+    float total = 0.0f;
+    int n = 0, masked = 0;
+    for (int k = 0; k < nimages; k++) {
+        uchar mk = mask[k * npix + p];
+        for (int c = 0; c < SV_NCH; c++) {
+            int ok = ((mk >> c) & 1) == 0;
+            total += ok ? fabs(samples[(k * SV_NCH + c) * npix + p]) : 0.0f;
+            n += ok;
+        }
+        masked |= mk != 0;
+    }
+    *count = n;
+    *any_masked = masked;
+    return n > 0 ? total / (float)n : 0.0f;
+}
 
 #endif

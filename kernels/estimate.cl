@@ -117,6 +117,26 @@ SV_FN float tilt_fit(__global const float *samples, __global const uchar *mask,
     return cost;
 }
 
+/* Prices the normal's elevation th and keeps it (with its kd, ks) when it
+ * beats *best. */
+SV_FN void try_tilt(__global const float *samples, __global const uchar *mask,
+                    __global const float4 *lights, int nimages, int npix, int p, float phi_a,
+                    float th, float phi_n, float ax, float ay, float pe, float *best,
+                    float *theta_n, float *kd, float *ks)
+{
+    float kdt[SV_NCH], kst[SV_NCH];
+    float cst = tilt_fit(samples, mask, lights, nimages, npix, p, phi_a, th, phi_n, ax, ay, pe,
+                         kdt, kst);
+    if (cst < *best) {
+        *best = cst;
+        *theta_n = th;
+        for (int c = 0; c < SV_NCH; c++) {
+            kd[c] = kdt[c];
+            ks[c] = kst[c];
+        }
+    }
+}
+
 __kernel void sv_estimate(__global const float *samples,
                           __global const uchar *mask,
                           __global const float4 *lights,
@@ -242,56 +262,28 @@ __kernel void sv_estimate(__global const float *samples,
      * it is one candidate among a few elevations; the full model's residual
      * (kd, ks linear at each) picks, and two bisections refine. */
     float th_c1 = fmin(atan2(fmax(lb, 0.0f), fmax(la, 1e-12f)), theta_max);
-    float kd[SV_NCH], kdt[SV_NCH], kst[SV_NCH];
+    float kd[SV_NCH];
     float theta_n = th_c1;
     float best_cost = tilt_fit(samples, mask, lights, nimages, npix, p, phi_a, th_c1, phi_n,
                                ax, ay, p_start, kd, ks);
-    for (int j = 0; j <= 8; j++) {
-        float th = theta_max * (float)j / 8.0f;
-        float cst = tilt_fit(samples, mask, lights, nimages, npix, p, phi_a, th, phi_n, ax, ay,
-                             p_start, kdt, kst);
-        if (cst < best_cost) {
-            best_cost = cst;
-            theta_n = th;
-            for (int c = 0; c < SV_NCH; c++) {
-                kd[c] = kdt[c];
-                ks[c] = kst[c];
-            }
-        }
-    }
+    for (int j = 0; j <= 8; j++)
+        try_tilt(samples, mask, lights, nimages, npix, p, phi_a, theta_max * (float)j / 8.0f,
+                 phi_n, ax, ay, p_start, &best_cost, &theta_n, kd, ks);
     for (float step = theta_max / 16.0f; step > theta_max / 70.0f; step *= 0.5f) {
         float c0 = theta_n;
-        for (int sgn = -1; sgn <= 1; sgn += 2) {
-            float th = clamp(c0 + (float)sgn * step, 0.0f, theta_max);
-            float cst = tilt_fit(samples, mask, lights, nimages, npix, p, phi_a, th, phi_n, ax,
-                                 ay, p_start, kdt, kst);
-            if (cst < best_cost) {
-                best_cost = cst;
-                theta_n = th;
-                for (int c = 0; c < SV_NCH; c++) {
-                    kd[c] = kdt[c];
-                    ks[c] = kst[c];
-                }
-            }
-        }
+        for (int sgn = -1; sgn <= 1; sgn += 2)
+            try_tilt(samples, mask, lights, nimages, npix, p, phi_a,
+                     clamp(c0 + (float)sgn * step, 0.0f, theta_max), phi_n, ax, ay, p_start,
+                     &best_cost, &theta_n, kd, ks);
     }
     if (theta_n >= theta_max * 0.999f && theta_max > 0.0f)
         flag |= SV_FLAG_AT_BOUND;
 
     /* Residual of the full model at the estimates, over the valid samples. */
-    float total = 0.0f;
-    int count = 0;
-    for (int k = 0; k < nimages; k++) {
-        uchar mk = mask[k * npix + p];
-        for (int c = 0; c < SV_NCH; c++) {
-            int ok = ((mk >> c) & 1) == 0;
-            total += ok ? fabs(samples[(k * SV_NCH + c) * npix + p]) : 0.0f;
-            count += ok;
-        }
-        if (mk)
-            flag |= SV_FLAG_MASKED;
-    }
-    float mean = count > 0 ? total / (float)count : 0.0f;
+    int count, masked;
+    float mean = sv_pixel_mean(samples, mask, nimages, npix, p, &count, &masked);
+    if (masked)
+        flag |= SV_FLAG_MASKED;
     float resid = mean > 0.0f ? sqrt(best_cost / (float)count) / mean : 0.0f;
     if (mean < 1e-6f)
         flag |= SV_FLAG_NO_SIGNAL;

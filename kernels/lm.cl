@@ -63,20 +63,12 @@ SV_FN int is_active(int mode, int i)
     return mode == MODE_SPECTRAL;                 /* alphas, phi_a, p */
 }
 
+/* The pixel's scale: residuals are divided by it, so costs are relative. */
 SV_FN float pixel_scale(__global const float *samples, __global const uchar *mask, int nimages,
                         int npix, int p)
 {
-    float total = 0.0f;
-    int count = 0;
-    for (int k = 0; k < nimages; k++) {
-        uchar mk = mask[k * npix + p];
-        for (int c = 0; c < SV_NCH; c++) {
-            int ok = ((mk >> c) & 1) == 0;
-            total += ok ? fabs(samples[(k * SV_NCH + c) * npix + p]) : 0.0f;
-            count += ok;
-        }
-    }
-    return count > 0 ? fmax(total / (float)count, 1e-6f) : 1e-6f;
+    int count, masked;
+    return fmax(sv_pixel_mean(samples, mask, nimages, npix, p, &count, &masked), 1e-6f);
 }
 
 SV_FN void load_x(__global const float *params, int npix, int p, float *x)

@@ -5,6 +5,7 @@
  * [lo, hi]) within half a code step; flags agree between EXR and PNG; the
  * normal map's EXR holds unit vectors; and no value is NaN or infinite. */
 #include "../src/exrio.h"
+#include "testutil.h"
 #include "../src/pngio.h"
 
 #include <cjson/cJSON.h>
@@ -15,24 +16,6 @@
 
 static int fails;
 
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    long n;
-    char *t;
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    t = calloc(1, (size_t)n + 1);
-    if (fread(t, 1, (size_t)n, f) != (size_t)n) {
-        free(t);
-        t = NULL;
-    }
-    fclose(f);
-    return t;
-}
 
 int main(int argc, char **argv)
 {
@@ -42,7 +25,7 @@ int main(int argc, char **argv)
     if (argc != 2)
         return 2;
     snprintf(path, sizeof path, "%s/maps.json", argv[1]);
-    if (!(text = slurp(path)) || !(root = cJSON_Parse(text))) {
+    if (!(text = test_slurp(path)) || !(root = cJSON_Parse(text))) {
         printf("FAIL: %s missing or not JSON\n", path);
         return 1;
     }

@@ -12,30 +12,13 @@
  *   --flag-coverage T F        of the pixels whose error exceeds T, at least a
  *                              fraction F have sigma_alpha_x / alpha_x > 0.1 */
 #include "../src/exrio.h"
+#include "testutil.h"
 #include "refmodel.h"
 
 #include <cjson/cJSON.h>
 #include <stdio.h>
 #include <stdlib.h>
 
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    long n;
-    char *t;
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    t = calloc(1, (size_t)n + 1);
-    if (fread(t, 1, (size_t)n, f) != (size_t)n) {
-        free(t);
-        t = NULL;
-    }
-    fclose(f);
-    return t;
-}
 
 typedef struct {
     sv_exr_image kd, ks, ax, ay, pa, n, p;
@@ -100,7 +83,7 @@ int main(int argc, char **argv)
                 }
         } else if (!strcmp(argv[a], "--rings") && a + 1 < argc) {
             cJSON *cfg, *r;
-            if (!(text = slurp(argv[++a])) || !(cfg = cJSON_Parse(text)))
+            if (!(text = test_slurp(argv[++a])) || !(cfg = cJSON_Parse(text)))
                 return 2;
             cJSON_ArrayForEach(r, cJSON_GetObjectItem(cfg, "rings")) {
                 double th = cJSON_GetObjectItem(r, "theta_i")->valuedouble * M_PI / 180;
@@ -129,7 +112,7 @@ int main(int argc, char **argv)
         }
     }
     snprintf(path, sizeof path, "%s/maps.json", argv[1]);
-    if (!(text = slurp(path)) || !(man = cJSON_Parse(text)))
+    if (!(text = test_slurp(path)) || !(man = cJSON_Parse(text)))
         return 2;
     dist = cJSON_GetObjectItem(cJSON_GetObjectItem(man, "model"), "distribution")->valuestring;
     if (load_set(argv[1], !strcmp(dist, "exppow"), &F) || load_set(argv[2], !strcmp(dist, "exppow"), &T))

@@ -2,11 +2,8 @@
 # The full fit on a noise-free one-ring capture (N = 20, theta_i 45, GGX,
 # tilt up to 15 deg) reproduces its input and finds phi_a and the normal.
 # Issue 3 asks for 99% of pixels within 1e-3 relative RMS, phi_a within
-# 0.05 deg and the normal within 0.1 deg.  The signal (99.2% measured) and
-# phi_a (99.4%) meet it and are asserted so; the normal (98.1%) does not yet
-# (docs/fit.md), so for it this test holds the measured level as a
-# regression guard and the issue stays open.  Beckmann and exppow fall
-# further short and are reported in docs/fit.md, not asserted here.
+# 0.05 deg and the normal within 0.1 deg (measured: 99.4%, 99.4%, 99.1%).
+# Beckmann and exppow fall short and are reported in docs/fit.md.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -21,6 +18,6 @@ grep "^fit:" err.txt | tail -3
     pass "signal reproduced" || fail "signal reproduced"
 "$TOOLS/mapstat" angle-pi c/maps/phi_a.exr c/truth/phi_a.exr --frac-within 0.05 0.99 &&
     pass "phi_a" || fail "phi_a"
-"$TOOLS/mapstat" normal c/maps/normal.exr c/truth/normal.exr --frac-within 0.1 0.975 &&
+"$TOOLS/mapstat" normal c/maps/normal.exr c/truth/normal.exr --frac-within 0.1 0.99 &&
     pass "normal" || fail "normal"
 finish

@@ -23,4 +23,24 @@ static inline void test_workdir(const char *name)
     }
 }
 
+/* A whole small file as a string (malloc'ed), or NULL. */
+static inline char *test_slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    long n;
+    char *t;
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    t = calloc(1, (size_t)n + 1);
+    if (t && fread(t, 1, (size_t)n, f) != (size_t)n) {
+        free(t);
+        t = NULL;
+    }
+    fclose(f);
+    return t;
+}
+
 #endif
