@@ -590,13 +590,19 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
         load_x(estimate, npix, p, xs);
         try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
         if (relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
-            float gt = tan(0.5f * cfg[SV_S_THETA_MAX]);
-            for (int dir = 0; dir <= 8; dir++) {
-                for (int i = 0; i < NP; i++)
-                    xs[i] = x[i];
-                xs[IQ(SV_Q_GX)] = dir < 8 ? gt * cos(0.25f * SV_PI * (float)dir) : 0.0f;
-                xs[IQ(SV_Q_GY)] = dir < 8 ? gt * sin(0.25f * SV_PI * (float)dir) : 0.0f;
-                try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+            /* tilted normals, with the best lobe so far and with the
+             * estimate's (a wrong normal can bend the lobe out of shape) */
+            float gt = tan(0.5f * cfg[SV_S_THETA_MAX]), xe[NP];
+            load_x(estimate, npix, p, xe);
+            for (int lobe = 0; lobe < 3; lobe++) {
+                float gl = lobe == 2 ? tan(0.8f * cfg[SV_S_THETA_MAX]) : gt;
+                for (int dir = 0; dir <= 8; dir++) {
+                    for (int i = 0; i < NP; i++)
+                        xs[i] = lobe ? xe[i] : x[i];
+                    xs[IQ(SV_Q_GX)] = dir < 8 ? gl * cos(0.25f * SV_PI * (float)dir) : 0.0f;
+                    xs[IQ(SV_Q_GY)] = dir < 8 ? gl * sin(0.25f * SV_PI * (float)dir) : 0.0f;
+                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+                }
             }
         }
     }
