@@ -552,6 +552,41 @@ __kernel void sv_lm_diffuse(LM_KARGS, __global float *params)
     store_x(params, npix, p, x);
 }
 
+/* Standard errors from the data alone (no prior): Cov = s^2 (J^T J)^-1 with
+ * s^2 = cost / (rows - unknowns); var[] gets the diagonal, *cov_gxy the
+ * slopes' covariance.  Returns 1 where J^T J is singular. */
+SV_FN int covariance(const float *x, LM_ARGS, float inv, float *var, float *cov_gxy, int *rows,
+                     float *data_cost)
+{
+    float A[NP * NP], g[NP], M[NP * NP], sc[NP];
+    int singular = 0;
+    *data_cost = cost_full(x, LM_PASS, inv, rows);
+    lm_normal(MODE_FULL, x, LM_PASS, inv, 0.0f, A, g);
+    float s2 = *data_cost / (float)max(*rows - NP, 1);
+    *cov_gxy = 0.0f;
+    /* (J^T J)^-1 in Jacobi-scaled form: unit diagonal keeps float Cholesky
+     * meaningful when unknowns differ by orders of magnitude */
+    for (int i = 0; i < NP; i++)
+        sc[i] = A[i * NP + i] > 0.0f ? 1.0f / sqrt(A[i * NP + i]) : 0.0f;
+    for (int i = 0; i < NP; i++)
+        for (int j = i; j < NP; j++)
+            M[i * NP + j] = i == j ? 1.0f + 1e-7f : A[i * NP + j] * sc[i] * sc[j];
+    for (int i = 0; i < NP; i++)
+        singular |= sc[i] == 0.0f;
+    if (singular || cholesky(M))
+        return 1;
+    for (int i = 0; i < NP; i++) {
+        float e[NP];
+        for (int k = 0; k < NP; k++)
+            e[k] = k == i ? 1.0f : 0.0f;
+        cholesky_solve(M, e);
+        var[i] = fmax(e[i], 0.0f) * sc[i] * sc[i] * s2;
+        if (i == IQ(SV_Q_GX))
+            *cov_gxy = e[IQ(SV_Q_GY)] * sc[IQ(SV_Q_GX)] * sc[IQ(SV_Q_GY)] * s2;
+    }
+    return 0;
+}
+
 /* Runs the full fit from xs and keeps it in x if it ends lower. */
 SV_FN void try_start(float *xs, float *x, float *cost, int *conv, LM_ARGS, float inv, float pw)
 {
@@ -573,7 +608,7 @@ SV_FN void try_start(float *xs, float *x, float *cost, int *conv, LM_ARGS, float
 __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estimate,
                          __global float *params, __global uint *flags)
 {
-    float x[NP], xs[NP], A[NP * NP], g[NP];
+    float x[NP], xs[NP];
     int conv, rows;
     int p = get_global_id(0);
     if (p >= npix)
@@ -628,38 +663,8 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
     if ((pw = prior_weight(x, LM_PASS, inv)) > 0.0f)
         cost = lm_run(MODE_FULL, x, LM_PASS, inv, pw, &conv);
 
-    /* Standard errors from the data alone (no prior): Cov = s^2 (J^T J)^-1,
-     * s^2 = cost / (rows - unknowns). */
-    float data_cost = cost_full(x, LM_PASS, inv, &rows);
-    lm_normal(MODE_FULL, x, LM_PASS, inv, 0.0f, A, g);
-    float s2 = data_cost / (float)max(rows - NP, 1);
-    float var[NP], cov_gxy = 0.0f;
-    int singular = 0;
-    {
-        /* (J^T J)^-1 in Jacobi-scaled form: unit diagonal keeps float
-         * Cholesky meaningful when unknowns differ by orders of magnitude */
-        float M[NP * NP], sc[NP];
-        for (int i = 0; i < NP; i++)
-            sc[i] = A[i * NP + i] > 0.0f ? 1.0f / sqrt(A[i * NP + i]) : 0.0f;
-        for (int i = 0; i < NP; i++)
-            for (int j = i; j < NP; j++)
-                M[i * NP + j] = i == j ? 1.0f + 1e-7f : A[i * NP + j] * sc[i] * sc[j];
-        for (int i = 0; i < NP; i++)
-            singular |= sc[i] == 0.0f;
-        if (singular || cholesky(M)) {
-            singular = 1;
-        } else {
-            for (int i = 0; i < NP; i++) {
-                float e[NP];
-                for (int k = 0; k < NP; k++)
-                    e[k] = k == i ? 1.0f : 0.0f;
-                cholesky_solve(M, e);
-                var[i] = fmax(e[i], 0.0f) * sc[i] * sc[i] * s2;
-                if (i == IQ(SV_Q_GX))
-                    cov_gxy = e[IQ(SV_Q_GY)] * sc[IQ(SV_Q_GX)] * sc[IQ(SV_Q_GY)] * s2;
-            }
-        }
-    }
+    float var[NP], cov_gxy, data_cost;
+    int singular = covariance(x, LM_PASS, inv, var, &cov_gxy, &rows, &data_cost);
     const float big = 1e3f;   /* "unknown", finite so that maps stay finite */
     float ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]);
     float gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)], g2 = gx * gx + gy * gy;
