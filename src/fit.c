@@ -224,13 +224,15 @@ static int fit_band(fit_device *d, const sv_fit_config *cfg, const sv_geometry *
     return cfg->fit.estimate_only ? 0 : fit_lm(d, cfg, g, npix, t_stage);
 }
 
-static void progress(int done, int total, double t0)
+/* One line, rewritten in place, on a terminal only. */
+static void progress(int band, int nbands, int done, int total, double t0)
 {
     double el = now() - t0, rate = el > 0 ? done / el : 0;
     if (sv_quiet || !isatty(2))
         return;
-    fprintf(stderr, "\rfit: %d/%d pixels (%d%%), %.0f px/s, %.0f s left   ", done, total,
-            (int)(100.0 * done / total), rate, rate > 0 ? (total - done) / rate : 0.0);
+    fprintf(stderr, "\rfit: band %d/%d, %d/%d pixels (%d%%), %.0f px/s, %.0f s left   ", band,
+            nbands, done, total, (int)(100.0 * done / total), rate,
+            rate > 0 ? (total - done) / rate : 0.0);
     if (done == total)
         fputc('\n', stderr);
 }
@@ -308,7 +310,7 @@ int sv_run_fit(const sv_fit_config *cfg)
                 nflag[b] += (flags[p] >> b) & 1;
         }
         done += npix;
-        progress(done, total, t0);
+        progress(y0 / band + 1, (h + band - 1) / band, done, total, t0);
     }
     rc = sv_maps_finish(maps);
     maps = NULL;
