@@ -24,9 +24,10 @@ SV_FN void ring_weights(__global const float4 *lights, int k0, int n, sv_frame f
                          float ax, float ay, float pe, float *ws)
 {
     sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
+    float ig = sv_ndf_norm(SV_DIST, pe);
     for (int j = 0; j < n; j++) {
         float4 l = lights[k0 + j];
-        sv_weights w = sv_shade(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe);
+        sv_weights w = sv_shade_n(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig);
         ws[j] = w.ws;
     }
 }
@@ -77,13 +78,14 @@ SV_FN float tilt_fit(__global const float *samples, __global const uchar *mask,
 {
     sv_frame f = sv_make_frame(phi_a, theta_n, phi_n);
     sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
+    float ig = sv_ndf_norm(SV_DIST, pe);
     float add[SV_NCH], ads[SV_NCH], ass[SV_NCH], bd[SV_NCH], bs[SV_NCH], ss[SV_NCH];
     float cost = 0.0f;
     for (int c = 0; c < SV_NCH; c++)
         add[c] = ads[c] = ass[c] = bd[c] = bs[c] = ss[c] = 0.0f;
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];
-        sv_weights w = sv_shade(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe);
+        sv_weights w = sv_shade_n(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig);
         uchar mk = mask[k * npix + p];
         for (int c = 0; c < SV_NCH; c++) {
             float ok = ((mk >> c) & 1) ? 0.0f : 1.0f;

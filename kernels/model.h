@@ -53,8 +53,16 @@ SV_FN sv_frame sv_make_frame_slopes(float phi_a, float gx, float gy)
     return f;
 }
 
-/* Microfacet distribution D(h), normalised so that  int D(h) (h.n) dw = 1. */
-SV_FN float sv_ndf(int dist, sv_frame f, sv_vec3 h, float ax, float ay, float p)
+/* exppow's normalisation 1 / Gamma(1 + 1/p) (1 for the other
+ * distributions): constant per pixel, so loops compute it once. */
+SV_FN float sv_ndf_norm(int dist, float p)
+{
+    return dist == SV_DIST_EXPPOW ? 1.0f / tgamma(1.0f + 1.0f / p) : 1.0f;
+}
+
+/* Microfacet distribution D(h), normalised so that  int D(h) (h.n) dw = 1;
+ * inv_gamma = sv_ndf_norm(dist, p). */
+SV_FN float sv_ndf_n(int dist, sv_frame f, sv_vec3 h, float ax, float ay, float p, float inv_gamma)
 {
     float hn = sv_dot(h, f.n);
     float ht = sv_dot(h, f.t) / ax;
@@ -70,7 +78,12 @@ SV_FN float sv_ndf(int dist, sv_frame f, sv_vec3 h, float ax, float ay, float p)
     }
     if (dist == SV_DIST_BECKMANN)
         return exp(-x) / norm;
-    return exp(-pow(x, p)) / (norm * tgamma(1.0f + 1.0f / p));
+    return exp(-pow(x, p)) * inv_gamma / norm;
+}
+
+SV_FN float sv_ndf(int dist, sv_frame f, sv_vec3 h, float ax, float ay, float p)
+{
+    return sv_ndf_n(dist, f, h, ax, ay, p, sv_ndf_norm(dist, p));
 }
 
 /* Smith Lambda for direction v (height-correlated G uses it). */
@@ -98,7 +111,8 @@ SV_FN float sv_smith_lambda(int dist, sv_frame f, sv_vec3 v, float ax, float ay)
  * measures", with E folded into kd and ks). */
 typedef struct { float wd, ws; } sv_weights;
 
-SV_FN sv_weights sv_shade(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, float ay, float p)
+SV_FN sv_weights sv_shade_n(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, float ay,
+                            float p, float inv_gamma)
 {
     sv_weights w;
     float ni = sv_dot(f.n, i);
@@ -107,12 +121,17 @@ SV_FN sv_weights sv_shade(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, 
     w.ws = 0.0f;
     if (ni > 0.0f && no > 0.0f) {
         sv_vec3 h = sv_normalize(sv_add(i, o));
-        float d = sv_ndf(dist, f, h, ax, ay, p);
+        float d = sv_ndf_n(dist, f, h, ax, ay, p, inv_gamma);
         float g = 1.0f / (1.0f + sv_smith_lambda(dist, f, i, ax, ay) + sv_smith_lambda(dist, f, o, ax, ay));
         w.wd = ni / SV_PI;
         w.ws = d * g / (4.0f * no);   /* = max(0, n.i) * D G / (4 (n.i)(n.o)) */
     }
     return w;
+}
+
+SV_FN sv_weights sv_shade(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, float ay, float p)
+{
+    return sv_shade_n(dist, f, i, o, ax, ay, p, sv_ndf_norm(dist, p));
 }
 
 /* Canonical form (MODEL.md): alpha_x >= alpha_y and alpha_x lies along

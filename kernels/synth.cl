@@ -29,9 +29,10 @@ __kernel void sv_synth(__global const float *params,
     sv_frame f = sv_make_frame(params[SV_P_PHIA * npix + p], params[SV_P_THN * npix + p],
                                params[SV_P_PHIN * npix + p]);
     sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
+    float ig = sv_ndf_norm(SV_DIST, pe);
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];
-        sv_weights w = sv_shade(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe);
+        sv_weights w = sv_shade_n(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig);
         for (int c = 0; c < SV_NCH; c++) {
             float v = w.wd * kd[c] + w.ws * ks[c];
             out[(k * SV_NCH + c) * npix + p] = v;
