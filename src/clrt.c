@@ -529,10 +529,15 @@ int sv_cl_arg(cl_kernel k, cl_uint index, size_t size, const void *value, const 
 int sv_cl_run(sv_cl *cl, cl_kernel k, size_t n, const char *kname)
 {
     /* A fixed local size: PoCL compiles one variant per local size. */
-    size_t local = 64, global;
+    size_t local = 64, global, kmax = 0;
     cl_int err;
     if (local > cl->info.max_work_group)
         local = cl->info.max_work_group;
+    /* a kernel heavy in registers may allow less than the device does */
+    if (clGetKernelWorkGroupInfo(k, cl->info.id, CL_KERNEL_WORK_GROUP_SIZE, sizeof kmax, &kmax,
+                                 NULL) == CL_SUCCESS && kmax > 0)
+        while (local > kmax)
+            local /= 2;
     global = (n + local - 1) / local * local;
     err = clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &global, &local, 0, NULL, NULL);
     if (err == CL_SUCCESS)
