@@ -9,16 +9,17 @@
  *   sv_lm_diffuse   kd and the normal on c_0 and c_1, the specular model's own
  *                   c_0, c_1 included;
  *   sv_lm_full      everything on every valid sample of every ring, from the
- *                   current values and (first loop) from a second start with
- *                   the lobe's long axis turned by 90 degrees; then the
- *                   standard errors, the flags and the canonical form.
+ *                   current values and, in the first loop, from more starts
+ *                   (see sv_lm_full); then the one-ring rule, the standard
+ *                   errors, the flags and the canonical form.
  *
  * Unknowns x: kd[SV_NCH], log ks[SV_NCH], q[SV_NQ] (model_dual.h: log alpha_x,
  * log alpha_y, phi_a, normal slopes gx, gy, [log p]).  Residuals are divided
  * by the pixel's mean signal (harmonics also by the ring's N) so that costs
  * are relative.  Trial steps are priced with model.h (no derivatives);
  * accepted ones rebuild J^T J and J^T e from model_dual.h (exact
- * derivatives).  Bounds are kept by projection after each step. */
+ * derivatives).  Bounds are kept by projection after each step, and an
+ * unknown on a bound that the descent would push out is held (docs/fit.md). */
 #include "params.h"
 #include "flags.h"
 #include "capture.h"

@@ -25,7 +25,8 @@
 /* Settings of the LM kernels, passed as a float array. */
 #define SV_S_ALPHA_MIN   0
 #define SV_S_THETA_MAX   1   /* radians */
-#define SV_S_PRIOR_W     2   /* one-ring rule: weight of the roughness prior (0: off) */
+#define SV_S_PRIOR_W     2   /* one-ring rule: strength of the roughness prior, times the
+                                pixel's relative residual (0: off) */
 #define SV_S_PRIOR_LA    3   /* its log mean roughness, log sqrt(alpha_x alpha_y) */
 #define SV_S_TOL         4   /* relative cost decrease that ends the iterations */
 #define SV_S_MAX_ITER    5
