@@ -603,11 +603,13 @@ SV_FN void try_start(float *xs, float *x, float *cost, int *conv, LM_ARGS, float
     }
 }
 
-/* The full fit from the staged values; where its relative RMS residual is
- * above the retry level (a cheap sign of a wrong basin), also from the same
- * with the lobe's long axis turned by 90 degrees, from the Fourier estimate
- * itself, and from normals tilted half-way to the bound in eight directions
- * and a flat one; the lowest cost wins. */
+/* The full fit from the staged values.  With more_starts (the first loop):
+ * where its relative RMS residual is above the retry level (a cheap sign of
+ * a wrong basin), also from the same with the lobe's long axis turned by 90
+ * degrees and from the Fourier estimate, then, if still doubtful, from
+ * tilted normals with two lobes; on one-ring captures always from the lobe
+ * four times rougher and sharper.  The lowest cost on the data wins; then
+ * the one-ring rule, the standard errors and the flags. */
 __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estimate,
                          __global float *params, __global uint *flags)
 {
