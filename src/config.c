@@ -209,12 +209,13 @@ static int parse_output(const cJSON *root, const char *dir, const char *def, con
     return out->folder ? 0 : sv_error("out of memory");
 }
 
-static int parse_tile(const cJSON *root, int cli_rows, int *rows)
+/* tile.rows; def 0 means "chosen from the memory limit" (fit). */
+static int parse_tile(const cJSON *root, int cli_rows, int def, int *rows)
 {
     static const char *const keys[] = {"rows", NULL};
     const cJSON *t = cJSON_GetObjectItemCaseSensitive(root, "tile");
-    *rows = 64;
-    if (t && (sv_jkeys(t, "tile", keys) || sv_jint(t, "tile", "rows", 64, 1, 65536, rows)))
+    *rows = def;
+    if (t && (sv_jkeys(t, "tile", keys) || sv_jint(t, "tile", "rows", def, 1, 65536, rows)))
         return -1;
     if (cli_rows > 0)
         *rows = cli_rows;
@@ -371,7 +372,8 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
 {
     static const char *const keys[] = {"inputs", "rings", "transfer", "black_level",
                                        "saturation_level", "roi", "distribution", "alpha_min",
-                                       "theta_max", "device", "tile", "output", "fit", "comment", NULL};
+                                       "theta_max", "device", "tile", "memory_limit_mb", "output", "fit",
+                                       "comment", NULL};
     cJSON *root = NULL;
     int total = 0, rc = -1;
     double deg;
@@ -387,7 +389,8 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||
         sv_jnumber(root, "", "alpha_min", 0.01, 0.001, 0.5, &cfg->alpha_min) ||
         sv_jnumber(root, "", "theta_max", 20, 0, 60, &deg) || parse_device(root, &cfg->device) ||
-        parse_tile(root, ov ? ov->tile_rows : 0, &cfg->tile_rows) ||
+        parse_tile(root, ov ? ov->tile_rows : 0, 0, &cfg->tile_rows) ||
+        sv_jnumber(root, "", "memory_limit_mb", 2048, 64, 1048576, &cfg->memory_limit_mb) ||
         parse_output(root, cfg->dir, "maps", ov ? ov->out : NULL, &cfg->output) ||
         parse_fit(root, cfg->nrings, &cfg->fit))
         goto done;
@@ -481,7 +484,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         sv_jenum(root, "", "transfer", sv_transfer_names, SV_TRANSFER_LINEAR, &cfg->transfer) ||
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
         parse_population(root, &cfg->population) || parse_device(root, &cfg->device) ||
-        parse_tile(root, ov ? ov->tile_rows : 0, &cfg->tile_rows) ||
+        parse_tile(root, ov ? ov->tile_rows : 0, 64, &cfg->tile_rows) ||
         parse_output(root, cfg->dir, "capture", ov ? ov->out : NULL, &cfg->output) ||
         sv_jstring(root, "", "prefix", "capture", &cfg->prefix))
         goto done;

@@ -66,7 +66,8 @@ typedef struct {
     double alpha_min;          /* lower bound of alpha_y */
     double theta_max;          /* bound of the shading normal's elevation, radians */
     sv_device_sel device;
-    int tile_rows;             /* rows per band */
+    int tile_rows;             /* rows per band; 0: as many as memory_limit_mb allows */
+    double memory_limit_mb;    /* bound of the run's resident memory, MiB */
     sv_output output;
     sv_fit_settings fit;
 } sv_fit_config;

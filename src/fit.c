@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -26,11 +27,6 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int cmp_float(const void *a, const void *b)
-{
-    float x = *(const float *)a, y = *(const float *)b;
-    return (x > y) - (x < y);
-}
 
 typedef struct {
     sv_cl *cl;
@@ -71,8 +67,6 @@ static int fit_device_open(fit_device *d, const sv_fit_config *cfg, const sv_geo
 {
     char opts[128];
     sv_kernel_options(opts, sizeof opts, channels, cfg->distribution);
-    if (!(d->cl = sv_cl_open(&cfg->device)))
-        return -1;
     if (!(d->p_dft = sv_cl_program(d->cl, "dft.cl", opts)) ||
         !(d->k_dft = sv_cl_kernel(d->p_dft, "sv_dft")) ||
         !(d->p_est = sv_cl_program(d->cl, "estimate.cl", opts)) ||
@@ -204,6 +198,64 @@ static int fit_lm(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
     return 0;
 }
 
+/* Memory a band needs per pixel, host and device together (PoCL's device
+ * memory is host memory): samples, mask, parameters (twice on the device:
+ * the estimates are kept), flags, spectra. */
+static size_t bytes_per_pixel(const sv_geometry *g, int nch)
+{
+    size_t host = sizeof(float) * g->nimages * nch + g->nimages + sizeof(float) * SV_P_COUNT + 4;
+    size_t dev = sizeof(float) * g->nimages * nch + g->nimages + 2 * sizeof(float) * SV_P_COUNT + 4 +
+                 2 * sizeof(float) * g->nharmonics * nch;
+    return host + dev;
+}
+
+/* What the program holds whatever the band: OpenCL and OpenCV runtimes,
+ * compiled kernels (measured about 140 MiB with PoCL). */
+#define SV_FIXED_MEMORY_MB 160.0
+
+/* Rows per band: as many as memory_limit_mb allows (and the device's
+ * largest allocation), at most tile.rows when it is given. */
+static int band_rows(const sv_fit_config *cfg, const sv_cl *cl, const sv_geometry *g, int nch,
+                     int w, int h)
+{
+    double per_row = (double)bytes_per_pixel(g, nch) * w +
+                     (double)g->nimages * w * nch * 2 /* reader rows */ + 64.0 * w * 4 /* map rows */;
+    double budget = (cfg->memory_limit_mb - SV_FIXED_MEMORY_MB) * 1048576.0;
+    double by_alloc = (double)cl->info.max_alloc / ((double)sizeof(float) * g->nimages * nch * w);
+    double rows = budget / per_row;
+    if (by_alloc < rows)
+        rows = by_alloc;
+    if (rows < 1)
+        return sv_error("memory_limit_mb: %.0f MiB cannot hold one row of %d pixels (%.1f MiB a row "
+                        "beside %.0f MiB for the runtime)",
+                        cfg->memory_limit_mb, w, per_row / 1048576.0, SV_FIXED_MEMORY_MB);
+    if (rows > h)
+        rows = h;
+    if (cfg->tile_rows > 0 && cfg->tile_rows < rows)
+        rows = cfg->tile_rows;
+    return (int)rows;
+}
+
+/* The median relative residual from a histogram (bounded memory, whatever
+ * the image size): 20 bins per decade from 1e-8 to 10. */
+#define RES_BINS 180
+static int res_bin(float r)
+{
+    double b = r > 1e-8f ? 20.0 * (log10(r) + 8.0) : 0.0;
+    return b < 0 ? 0 : b >= RES_BINS ? RES_BINS - 1 : (int)b;
+}
+
+static double res_median(const long *hist, long total)
+{
+    long acc = 0;
+    for (int b = 0; b < RES_BINS; b++) {
+        acc += hist[b];
+        if (2 * acc >= total)
+            return pow(10.0, (b + 0.5) / 20.0 - 8.0);
+    }
+    return 0;
+}
+
 /* One band on the device: upload, DFT, estimate, LM stages (timed). */
 static int fit_band(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
                     int nch, const float *samples, const uint8_t *mask, double *t_stage)
@@ -243,7 +295,8 @@ int sv_run_fit(const sv_fit_config *cfg)
     sv_geometry geo = {0};
     fit_device dev = {0};
     sv_maps *maps = NULL;
-    float *samples = NULL, *params = NULL, *resid = NULL;
+    float *samples = NULL, *params = NULL;
+    long res_hist[RES_BINS] = {0};
     uint8_t *mask = NULL;
     uint32_t *flags = NULL;
     int rc = -1, band, w, h, nch, total, done = 0;
@@ -260,16 +313,16 @@ int sv_run_fit(const sv_fit_config *cfg)
     h = cap->roi.height;
     nch = cap->channels;
     total = w * h;
-    band = cfg->tile_rows < h ? cfg->tile_rows : h;
-    maxpix = (size_t)band * (size_t)w;
-    if (sv_make_output_dir(cfg->output.folder) || sv_geometry_build(cfg->rings, cfg->nrings, &geo))
+    if (sv_make_output_dir(cfg->output.folder) || sv_geometry_build(cfg->rings, cfg->nrings, &geo) ||
+        !(dev.cl = sv_cl_open(&cfg->device)) ||
+        (band = band_rows(cfg, dev.cl, &geo, nch, w, h)) < 0)
         goto done;
+    maxpix = (size_t)band * (size_t)w;
     samples = malloc(sizeof(float) * geo.nimages * nch * maxpix);
     mask = malloc((size_t)geo.nimages * maxpix);
     params = malloc(sizeof(float) * SV_P_COUNT * maxpix);
     flags = malloc(sizeof(uint32_t) * maxpix);
-    resid = malloc(sizeof(float) * (size_t)total);
-    if (!samples || !mask || !params || !flags || !resid) {
+    if (!samples || !mask || !params || !flags) {
         sv_error("out of memory for a band of %d rows of %d pixels", band, w);
         goto done;
     }
@@ -305,7 +358,7 @@ int sv_run_fit(const sv_fit_config *cfg)
             goto done;
         t_write += now() - t;
         for (int p = 0; p < npix; p++) {
-            resid[done + p] = params[SV_P_RESID * npix + p];
+            res_hist[res_bin(params[SV_P_RESID * npix + p])]++;
             for (int b = 0; b < 8; b++)
                 nflag[b] += (flags[p] >> b) & 1;
         }
@@ -319,7 +372,7 @@ int sv_run_fit(const sv_fit_config *cfg)
                                              "not_converged", "ill_determined", "estimate_only",
                                              "too_few_samples"};
         double el = now() - t0;
-        qsort(resid, (size_t)total, sizeof *resid, cmp_float);
+        struct rusage ru;
         sv_info("fit: %d pixels in %.2f s (%.0f px/s): read %.2f s, device %.2f s, write %.2f s\n",
                 total, el, el > 0 ? total / el : 0.0, t_read, t_dev, t_write);
         sv_info("fit: device time per stage:");
@@ -327,7 +380,10 @@ int sv_run_fit(const sv_fit_config *cfg)
             if (t_stage[st] > 0)
                 sv_info(" %s %.2f s (%.0f px/s)", stage_names[st], t_stage[st], total / t_stage[st]);
         sv_info("\n");
-        sv_info("fit: median relative residual %.4g; flagged:", resid[total / 2]);
+        getrusage(RUSAGE_SELF, &ru);
+        sv_info("fit: peak memory %.0f MiB (memory_limit_mb %.0f)\n", ru.ru_maxrss / 1024.0,
+                cfg->memory_limit_mb);
+        sv_info("fit: median relative residual %.3g; flagged:", res_median(res_hist, total));
         for (int b = 0; b < 8; b++)
             if (nflag[b])
                 sv_info(" %s %.1f%%", names[b], 100.0 * nflag[b] / total);
@@ -346,6 +402,5 @@ done:
     free(mask);
     free(params);
     free(flags);
-    free(resid);
     return rc;
 }

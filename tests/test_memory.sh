@@ -1,0 +1,38 @@
+#!/bin/sh
+# Memory follows memory_limit_mb, not the image: a 2048x256, N = 8 capture
+# fitted (Fourier estimates) with a 200 MiB limit is cut into bands, its peak
+# resident memory (getrusage, as `svbrdf fit` reports it) stays under the
+# limit, it uses less than the same fit in one band, and the maps are
+# identical.  (The full 4096x4096 check of issue 4 is bench material: it
+# takes minutes.)
+. "$SRCDIR/tests/lib.sh"
+
+cat >s.json <<'JSON'
+{"scene": "stripes", "width": 2048, "height": 256, "rings": [{"theta_i": 45, "n": 8}],
+ "output": {"folder": "c", "formats": ["exr"]}}
+JSON
+run_ok "synth" "$SVBRDF" synth --quiet s.json
+/usr/bin/python3 -c "
+import json; c = json.load(open('c/fit.json'))
+for name, mb in (('small', 200), ('big', 4096)):
+    c['memory_limit_mb'] = mb; c['output'] = {'folder': name, 'formats': ['exr']}
+    json.dump(c, open('c/%s.json' % name, 'w'))"
+for run in small big; do
+    "$SVBRDF" fit --estimate-only c/$run.json >/dev/null 2>$run.err || fail "fit $run"
+    grep -E "row bands|peak memory" $run.err
+done
+rows_small=$(sed -n 's/.*, \([0-9]*\)-row bands.*/\1/p' small.err)
+rows_big=$(sed -n 's/.*, \([0-9]*\)-row bands.*/\1/p' big.err)
+mem_small=$(sed -n 's/^fit: peak memory \([0-9]*\) MiB.*/\1/p' small.err)
+mem_big=$(sed -n 's/^fit: peak memory \([0-9]*\) MiB.*/\1/p' big.err)
+[ -n "$rows_small" ] && [ "$rows_small" -lt 256 ] && pass "200 MiB: $rows_small-row bands" || fail "200 MiB should cut bands (got '$rows_small')"
+[ "$rows_big" = 256 ] && pass "4096 MiB: one band" || fail "4096 MiB should take one band (got '$rows_big')"
+[ -n "$mem_small" ] && [ "$mem_small" -le 200 ] && pass "peak $mem_small MiB <= 200 MiB" || fail "peak '$mem_small' MiB over the 200 MiB limit"
+[ -n "$mem_big" ] && [ "$mem_small" -lt "$mem_big" ] && pass "less memory than one band ($mem_big MiB)" || fail "memory does not follow the limit ($mem_small vs $mem_big)"
+same=1
+for f in c/small/*.exr; do cmp -s "$f" "c/big/$(basename "$f")" || same=0; done
+ls c/small/*.exr >/dev/null 2>&1 || same=0
+[ $same -eq 1 ] && pass "maps identical" || fail "maps depend on the band size"
+printf '%s\n' "$(sed 's/"memory_limit_mb": [0-9]*/"memory_limit_mb": 64/' c/small.json)" >c/tiny.json
+expect_error "a limit too small for one row" tiny "memory_limit_mb: 64 MiB cannot hold one row" "$SVBRDF" fit --estimate-only --out tiny c/tiny.json
+finish
