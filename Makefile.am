@@ -23,6 +23,7 @@ libsvbrdf_la_SOURCES = \
 	src/capture.c src/capture.h \
 	src/fsutil.c src/fsutil.h \
 	src/maps.c src/maps.h \
+	src/checkpoint.c src/checkpoint.h \
 	src/scenes.c src/scenes.h \
 	src/synth.c src/fit.c src/pipeline.h
 if HAVE_OPENCV

@@ -68,6 +68,7 @@ typedef struct {
     sv_device_sel device;
     int tile_rows;             /* rows per band; 0: as many as memory_limit_mb allows */
     double memory_limit_mb;    /* bound of the run's resident memory, MiB */
+    int resume;                /* finish an interrupted run from its stored bands */
     sv_output output;
     sv_fit_settings fit;
 } sv_fit_config;
@@ -104,6 +105,7 @@ typedef struct {
     const char *out;
     int tile_rows;
     int estimate_only;    /* fit: stop after the Fourier estimates */
+    int resume;           /* fit: finish an interrupted run (docs/fit.md) */
 } sv_overrides;
 
 int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *cfg);

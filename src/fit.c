@@ -3,6 +3,7 @@
  * stages plug in after the estimate.) */
 #include "pipeline.h"
 #include "capture.h"
+#include "checkpoint.h"
 #include "clrt.h"
 #include "fsutil.h"
 #include "geometry.h"
@@ -256,6 +257,31 @@ static double res_median(const long *hist, long total)
     return 0;
 }
 
+/* Names the run for --resume: the configuration's text, the band height,
+ * the region's size, the device and the stages. */
+static void run_key(const sv_fit_config *cfg, const sv_cl *cl, int band, int w, int h, char *out,
+                    size_t n)
+{
+    uint64_t hash = 1469598103934665603ull;
+    char extra[512];
+    FILE *f = fopen(cfg->file, "rb");
+    int ch;
+    if (f) {
+        while ((ch = fgetc(f)) != EOF) {
+            hash ^= (unsigned char)ch;
+            hash *= 1099511628211ull;
+        }
+        fclose(f);
+    }
+    snprintf(extra, sizeof extra, "|band %d|%dx%d|%s|%s|estimate %d", band, w, h, cl->info.name,
+             cl->info.driver, cfg->fit.estimate_only);
+    for (const char *c = extra; *c; c++) {
+        hash ^= (unsigned char)*c;
+        hash *= 1099511628211ull;
+    }
+    snprintf(out, n, "%016llx", (unsigned long long)hash);
+}
+
 /* One band on the device: upload, DFT, estimate, LM stages (timed). */
 static int fit_band(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
                     int nch, const float *samples, const uint8_t *mask, double *t_stage)
@@ -295,6 +321,8 @@ int sv_run_fit(const sv_fit_config *cfg)
     sv_geometry geo = {0};
     fit_device dev = {0};
     sv_maps *maps = NULL;
+    sv_checkpoint *ck = NULL;
+    int reused = 0;
     float *samples = NULL, *params = NULL;
     long res_hist[RES_BINS] = {0};
     uint8_t *mask = NULL;
@@ -339,6 +367,12 @@ int sv_run_fit(const sv_fit_config *cfg)
         if (!(maps = sv_maps_create(&spec)))
             goto done;
     }
+    {
+        char key[64];
+        run_key(cfg, dev.cl, band, w, h, key, sizeof key);
+        if (!(ck = sv_checkpoint_open(cfg->output.folder, key, cfg->resume)))
+            goto done;
+    }
     t0 = now();
     for (int y0 = 0; y0 < h; y0 += band) {
         int rows = h - y0 < band ? h - y0 : band, npix = rows * w;
@@ -347,11 +381,18 @@ int sv_run_fit(const sv_fit_config *cfg)
             goto done;
         t_read += now() - t;
         t = now();
-        if (fit_band(&dev, cfg, &geo, npix, nch, samples, mask, t_stage) ||
-            sv_cl_read(dev.cl, dev.params, sizeof(float) * SV_P_COUNT * (size_t)npix, params,
-                       "parameters") ||
-            sv_cl_read(dev.cl, dev.flags, sizeof(uint32_t) * (size_t)npix, flags, "flags"))
+        if (cfg->resume && sv_checkpoint_has(ck, y0 / band, npix)) {
+            /* done before the interruption: the stored values, bit for bit */
+            if (sv_checkpoint_load(ck, y0 / band, npix, params, flags))
+                goto done;
+            reused++;
+        } else if (fit_band(&dev, cfg, &geo, npix, nch, samples, mask, t_stage) ||
+                   sv_cl_read(dev.cl, dev.params, sizeof(float) * SV_P_COUNT * (size_t)npix,
+                              params, "parameters") ||
+                   sv_cl_read(dev.cl, dev.flags, sizeof(uint32_t) * (size_t)npix, flags, "flags") ||
+                   sv_checkpoint_save(ck, y0 / band, npix, params, flags)) {
             goto done;
+        }
         t_dev += now() - t;
         t = now();
         if (sv_maps_write_band(maps, rows, params, flags))
@@ -368,6 +409,11 @@ int sv_run_fit(const sv_fit_config *cfg)
     rc = sv_maps_finish(maps);
     maps = NULL;
     if (rc == 0) {
+        sv_checkpoint_remove(ck);
+        ck = NULL;
+        if (reused)
+            sv_info("fit: resumed: %d band%s from the interrupted run\n", reused,
+                    reused > 1 ? "s" : "");
         static const char *const names[8] = {"masked", "isotropic", "no_signal", "at_bound",
                                              "not_converged", "ill_determined", "estimate_only",
                                              "too_few_samples"};
@@ -394,6 +440,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         printf("maps written to %s (manifest %s/maps.json)\n", shown, shown);
     }
 done:
+    sv_checkpoint_close(ck);   /* kept on failure: --resume continues from it */
     sv_maps_abort(maps);
     fit_device_release(&dev);
     sv_capture_close(cap);

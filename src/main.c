@@ -39,7 +39,8 @@ static const char usage_devices[] =
     "type, compute units, memory and OpenCL C version.\n";
 
 static const char usage_fit[] =
-    "usage: svbrdf fit CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--estimate-only] [--quiet]\n"
+    "usage: svbrdf fit CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--estimate-only]\n"
+    "                  [--resume] [--quiet]\n"
     "\n"
     "Fits the capture described by the JSON run configuration CONFIG (docs/config.md,\n"
     "docs/fit.md) and writes the maps and maps.json into the output folder.\n"
@@ -48,6 +49,8 @@ static const char usage_fit[] =
     "  --out DIR         output folder (relative to the current folder)\n"
     "  --tile ROWS       rows per band streamed through the device\n"
     "  --estimate-only   stop after the Fourier estimates (fast; no LM refinement)\n"
+    "  --resume          finish a run that was interrupted, with the same options;\n"
+    "                    the outputs equal those of an uninterrupted run\n"
     "  --quiet           no progress or summary on stderr\n";
 
 static const char usage_synth[] =
@@ -124,6 +127,10 @@ static const char *parse_run_args(int argc, char **argv, const char *cmd, const 
         }
         if (!strcmp(a, "--estimate-only") && !strcmp(cmd, "fit")) {
             ov->estimate_only = 1;
+            continue;
+        }
+        if (!strcmp(a, "--resume") && !strcmp(cmd, "fit")) {
+            ov->resume = 1;
             continue;
         }
         if (!strcmp(a, "--device") || !strcmp(a, "--out") || !strcmp(a, "--tile")) {

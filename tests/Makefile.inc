@@ -44,12 +44,12 @@ TESTS += tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/t
 	tests/test_dft tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
 	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_jacobian \
 	tests/test_fit_one_ring.sh tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh \
-	tests/test_fit_independent.sh tests/test_memory.sh
+	tests/test_fit_independent.sh tests/test_memory.sh tests/test_resume.sh
 
 EXTRA_DIST += tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_fit_one_ring.sh \
 	tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
-	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh
+	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_resume.sh
 
 clean-local:
 	rm -rf tests/work tests/cache

@@ -1,0 +1,53 @@
+#!/bin/sh
+# A fit killed with SIGKILL in the middle and started again with --resume
+# finishes with outputs identical, byte for byte, to an uninterrupted run;
+# --resume with nothing to resume, or after a change of the configuration,
+# is refused; a finished run leaves no band files behind.
+. "$SRCDIR/tests/lib.sh"
+
+cat >s.json <<'JSON'
+{"scene": "disc", "width": 64, "height": 96, "noise": {"relative": 0.01},
+ "rings": [{"theta_i": 45, "n": 20}], "output": {"folder": "c"}}
+JSON
+run_ok "synth" "$SVBRDF" synth --quiet s.json
+run_ok "uninterrupted fit" "$SVBRDF" fit --quiet --tile 4 --out whole c/fit.json
+[ -d whole/.svbrdf-bands ] && fail "a finished run left band files" || pass "no band files after a finished run"
+
+"$SVBRDF" fit --quiet --tile 4 --out cut c/fit.json >/dev/null 2>&1 &
+pid=$!
+# wait until some bands, not all, are stored, then kill without warning
+n=0
+for i in $(seq 1 600); do
+    n=$(ls cut/.svbrdf-bands 2>/dev/null | grep -c '^band_.*\.bin$')
+    [ "$n" -ge 5 ] && break
+    sleep 0.05
+done
+kill -9 $pid 2>/dev/null
+wait $pid 2>/dev/null
+n=$(ls cut/.svbrdf-bands 2>/dev/null | grep -c '^band_.*\.bin$')
+if [ "$n" -ge 1 ] && [ "$n" -lt 24 ]; then pass "killed with $n of 24 bands stored"; else fail "kill came at the wrong time ($n bands)"; fi
+[ -f cut/maps.json ] && fail "maps.json exists after the kill" || pass "no manifest after the kill"
+ls cut/*.exr >/dev/null 2>&1 && fail "a final-named map exists after the kill" || pass "no final-named map after the kill"
+
+run_ok "resume" "$SVBRDF" fit --tile 4 --out cut --resume c/fit.json
+grep -q "resumed: $n band" err.txt && pass "resume reused the $n stored bands" || fail "resume did not reuse the bands"
+same=1
+for f in whole/*; do
+    cmp -s "$f" "cut/$(basename "$f")" || { same=0; echo "   differs: $f"; }
+done
+[ "$(ls whole | wc -l)" -eq "$(ls cut | wc -l)" ] || same=0
+[ $same -eq 1 ] && pass "every output identical to the uninterrupted run" || fail "outputs differ"
+
+expect_error "resume with nothing to resume" fresh "--resume: nothing to resume" "$SVBRDF" fit --quiet --out fresh --resume c/fit.json
+"$SVBRDF" fit --quiet --tile 4 --out cut2 c/fit.json >/dev/null 2>&1 &
+pid=$!
+for i in $(seq 1 600); do
+    [ "$(ls cut2/.svbrdf-bands 2>/dev/null | grep -c '^band_')" -ge 2 ] && break
+    sleep 0.05
+done
+kill -9 $pid 2>/dev/null
+wait $pid 2>/dev/null
+"$SVBRDF" fit --quiet --tile 8 --out cut2 --resume c/fit.json >/dev/null 2>err.txt
+[ $? -ne 0 ] && grep -q "had another configuration, band height" err.txt &&
+    pass "resume with another band height is refused" || fail "resume with another band height"
+finish
