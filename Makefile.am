@@ -17,6 +17,7 @@ libsvbrdf_la_SOURCES = \
 	src/config.c src/config.h \
 	src/clrt.c src/clrt.h \
 	src/pngio.c src/pngio.h \
+	src/ppmio.c src/ppmio.h \
 	src/exrio.c src/exrio.h \
 	src/imgread.c src/imgread.h \
 	src/geometry.c src/geometry.h \

@@ -109,7 +109,7 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
     while (cap->next_row < cap->roi.y) {
         for (int k = 0; k < cap->nimages; k++)
             if (sv_image_read_row(cap->images[k], cap->row))
-                return -1;
+                return sv_error_prefix("inputs[%d]: ", k);
         cap->next_row++;
     }
     if (cap->next_row + rows > cap->roi.y + cap->roi.height)
@@ -118,7 +118,7 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
         for (int k = 0; k < cap->nimages; k++) {
             const uint16_t *src = cap->row + (size_t)cap->roi.x * nch;
             if (sv_image_read_row(cap->images[k], cap->row))
-                return -1;
+                return sv_error_prefix("inputs[%d]: ", k);
             for (int x = 0; x < w; x++) {
                 size_t p = (size_t)y * w + x;
                 uint8_t m = 0;

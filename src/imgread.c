@@ -2,7 +2,9 @@
 #include "imgread.h"
 #include "msg.h"
 #include "pngio.h"
+#include "ppmio.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,11 +12,15 @@
 
 struct sv_image {
     sv_png_reader *png;
+    sv_ppm_reader *ppm;
     sv_cv_image *cv;
     int width, height, channels, bits, row;
 };
 
-static int is_png(const char *path)
+enum { KIND_OTHER = 0, KIND_PNG, KIND_PPM };
+
+/* What the file is, from its first bytes (not its name); -1 if unreadable. */
+static int file_kind(const char *path)
 {
     unsigned char sig[8] = {0};
     FILE *f = fopen(path, "rb");
@@ -23,14 +29,18 @@ static int is_png(const char *path)
         return -1;
     n = fread(sig, 1, 8, f);
     fclose(f);
-    return n == 8 && memcmp(sig, "\x89PNG\r\n\x1a\n", 8) == 0;
+    if (n == 8 && memcmp(sig, "\x89PNG\r\n\x1a\n", 8) == 0)
+        return KIND_PNG;
+    if (n >= 3 && sig[0] == 'P' && (sig[1] == '5' || sig[1] == '6') && isspace(sig[2]))
+        return KIND_PPM;
+    return KIND_OTHER;
 }
 
 sv_image *sv_image_open(const char *path)
 {
     sv_image *im;
-    int png = is_png(path);
-    if (png < 0) {
+    int kind = file_kind(path);
+    if (kind < 0) {
         sv_error("cannot open '%s': %s", path, strerror(errno));
         return NULL;
     }
@@ -38,10 +48,16 @@ sv_image *sv_image_open(const char *path)
         sv_error("out of memory");
         return NULL;
     }
-    if (png) {
+    if (kind == KIND_PNG) {
         if (!(im->png = sv_png_open(path)))
             goto fail;
         sv_png_dims(im->png, &im->width, &im->height, &im->channels, &im->bits);
+        return im;
+    }
+    if (kind == KIND_PPM) {
+        if (!(im->ppm = sv_ppm_open(path)))
+            goto fail;
+        sv_ppm_dims(im->ppm, &im->width, &im->height, &im->channels, &im->bits);
         return im;
     }
 #ifdef HAVE_OPENCV
@@ -49,8 +65,8 @@ sv_image *sv_image_open(const char *path)
         goto fail;
     return im;
 #else
-    sv_error("'%s' is not a PNG file, and this build reads only PNG (configured --without-opencv)",
-             path);
+    sv_error("'%s' is neither PNG nor PPM/PGM, and this build reads no other format "
+             "(configured --without-opencv)", path);
 #endif
 fail:
     free(im);
@@ -69,6 +85,8 @@ int sv_image_read_row(sv_image *im, uint16_t *row)
 {
     if (im->png)
         return sv_png_read_row(im->png, row);
+    if (im->ppm)
+        return sv_ppm_read_row(im->ppm, row);
 #ifdef HAVE_OPENCV
     return sv_cv_read_row(im->cv, im->row++, row);
 #else
@@ -81,6 +99,7 @@ void sv_image_close(sv_image *im)
     if (!im)
         return;
     sv_png_close(im->png);
+    sv_ppm_close(im->ppm);
 #ifdef HAVE_OPENCV
     sv_cv_close(im->cv);
 #endif

@@ -1,5 +1,6 @@
 /* imgread.h: one capture image, read row by row whatever its format.
- * PNG is streamed through libpng; with OpenCV (configure default) other
+ * PNG is streamed through libpng and binary PPM/PGM by our own reader; with
+ * OpenCV (configure default) other
  * formats that cv::imread reads (TIFF, PPM/PGM, JPEG, ...) are loaded whole
  * and served by rows.  Codes are 8 or 16 bit, 1 or 3 channels. */
 #ifndef SV_IMGREAD_H

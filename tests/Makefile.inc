@@ -17,7 +17,7 @@ TESTS =
 TEST_LDADD = libsvbrdf.la
 check_PROGRAMS += tests/test_dft tests/test_ndf_norm tests/test_canonical tests/test_png_capture \
 	tests/test_exr_roundtrip tests/mapstat tests/synth_check tests/maps_check tests/test_jacobian \
-	tests/relight_check tests/dump_pixels
+	tests/relight_check tests/dump_pixels tests/png2ppm
 tests_test_dft_LDADD = $(TEST_LDADD)
 tests_test_ndf_norm_LDADD = $(TEST_LDADD)
 tests_test_canonical_LDADD = $(TEST_LDADD)
@@ -29,6 +29,7 @@ tests_maps_check_LDADD = $(TEST_LDADD)
 tests_test_jacobian_LDADD = -lm
 tests_relight_check_LDADD = $(TEST_LDADD)
 tests_dump_pixels_LDADD = $(TEST_LDADD)
+tests_png2ppm_LDADD = $(TEST_LDADD)
 nodist_EXTRA_tests_test_dft_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_ndf_norm_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_canonical_SOURCES = src/cxx-link.cxx
@@ -39,17 +40,20 @@ nodist_EXTRA_tests_synth_check_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_maps_check_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_relight_check_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_dump_pixels_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_png2ppm_SOURCES = src/cxx-link.cxx
 
 TESTS += tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/test_exr_roundtrip \
 	tests/test_dft tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
 	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_jacobian \
 	tests/test_fit_one_ring.sh tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh \
-	tests/test_fit_independent.sh tests/test_memory.sh tests/test_resume.sh
+	tests/test_fit_independent.sh tests/test_memory.sh tests/test_resume.sh \
+	tests/test_ppm_inputs.sh
 
 EXTRA_DIST += tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_fit_one_ring.sh \
 	tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
-	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_resume.sh
+	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_resume.sh \
+	tests/test_ppm_inputs.sh
 
 clean-local:
 	rm -rf tests/work tests/cache

@@ -31,7 +31,7 @@ run_ok() {
 
 # expect_error DESCRIPTION OUTDIR MESSAGE CMD...: the command must fail with a
 # non-zero exit, print MESSAGE (a fixed string) on stderr, and leave no file
-# in OUTDIR.
+# in OUTDIR (the bands kept for --resume in .svbrdf-bands/ are no output).
 expect_error() {
     desc=$1 outdir=$2 msg=$3
     shift 3
@@ -42,8 +42,8 @@ expect_error() {
     elif ! grep -qF -- "$msg" "$work/err.txt"; then
         fail "$desc: message does not contain '$msg'"
         sed 's/^/   | /' "$work/err.txt" | head -5
-    elif [ -d "$outdir" ] && [ -n "$(find "$outdir" -type f | head -1)" ]; then
-        fail "$desc: left files in $outdir: $(find "$outdir" -type f | head -3 | tr '\n' ' ')"
+    elif [ -d "$outdir" ] && [ -n "$(find "$outdir" -type f ! -path '*/.svbrdf-bands/*' | head -1)" ]; then
+        fail "$desc: left files in $outdir: $(find "$outdir" -type f ! -path '*/.svbrdf-bands/*' | head -3 | tr '\n' ' ')"
     else
         pass "$desc: exit $rc, '$(head -1 "$work/err.txt" | cut -c1-150)'"
     fi
