@@ -87,13 +87,16 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
         goto fail;
     }
     cap->lut = malloc(sizeof(float) * ((size_t)cap->maxcode + 1));
+    cap->inv_exposure = malloc(sizeof(float) * (size_t)cap->nimages);
     cap->row = malloc(sizeof(uint16_t) * (size_t)cap->width * (size_t)cap->channels);
-    if (!cap->lut || !cap->row) {
+    if (!cap->lut || !cap->row || !cap->inv_exposure) {
         sv_error("out of memory");
         goto fail;
     }
     for (int c = 0; c <= cap->maxcode; c++)
         cap->lut[c] = (float)sv_linearize(c, cfg->transfer, cap->black, cap->maxcode);
+    for (int k = 0; k < cap->nimages; k++)
+        cap->inv_exposure[k] = cfg->exposure ? (float)(1.0 / cfg->exposure[k]) : 1.0f;
     return cap;
 fail:
     sv_capture_close(cap);
@@ -128,7 +131,7 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
                         code = cap->maxcode;
                     if (code >= cap->saturation || code < cap->black)
                         m |= (uint8_t)(1u << c);
-                    samples[((size_t)k * nch + c) * npix + p] = cap->lut[code];
+                    samples[((size_t)k * nch + c) * npix + p] = cap->lut[code] * cap->inv_exposure[k];
                 }
                 mask[(size_t)k * npix + p] = m;
             }
@@ -146,6 +149,7 @@ void sv_capture_close(sv_capture *cap)
         sv_image_close(cap->images[k]);
     free(cap->images);
     free(cap->lut);
+    free(cap->inv_exposure);
     free(cap->row);
     free(cap);
 }

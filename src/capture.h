@@ -18,6 +18,7 @@ typedef struct {
     sv_roi roi;                          /* resolved: width and height set */
     int maxcode, black, saturation;
     float *lut;                          /* code -> linear value */
+    float *inv_exposure;                 /* per image: 1 / exposure */
     sv_image **images;
     uint16_t *row;
     int next_row;                        /* next source row every reader is at */

@@ -310,6 +310,32 @@ static int parse_inputs(const cJSON *root, sv_fit_config *cfg)
                     sv_jtype(in));
 }
 
+/* exposure: one positive number per input (relative exposure: shutter,
+ * gain); values of image k are divided by exposure[k]. */
+static int parse_exposure(const cJSON *root, sv_fit_config *cfg)
+{
+    const cJSON *e = cJSON_GetObjectItemCaseSensitive(root, "exposure"), *it;
+    char p[SV_JPATH];
+    int i = 0;
+    if (!e)
+        return 0;
+    if (!cJSON_IsArray(e))
+        return sv_error("exposure: expected an array of numbers, one per input, got %s", sv_jtype(e));
+    if (cJSON_GetArraySize(e) != cfg->ninputs)
+        return sv_error("exposure: %d values, expected %d (one per input)", cJSON_GetArraySize(e),
+                        cfg->ninputs);
+    if (!(cfg->exposure = calloc((size_t)cfg->ninputs, sizeof *cfg->exposure)))
+        return sv_error("out of memory");
+    cJSON_ArrayForEach(it, e) {
+        sv_jpath_index(p, "exposure", i);
+        if (!cJSON_IsNumber(it) || !(it->valuedouble > 0) || it->valuedouble > 1e6)
+            return sv_error("%s: expected a number in (0, 1e6], got %s", p,
+                            cJSON_IsNumber(it) ? "a number out of range" : sv_jtype(it));
+        cfg->exposure[i++] = it->valuedouble;
+    }
+    return 0;
+}
+
 static int parse_roi(const cJSON *root, sv_roi *roi)
 {
     static const char *const keys[] = {"x", "y", "width", "height", NULL};
@@ -370,7 +396,7 @@ static int load_root(const char *file, cJSON **root, char **file_out, char **dir
 
 int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *cfg)
 {
-    static const char *const keys[] = {"inputs", "rings", "transfer", "black_level",
+    static const char *const keys[] = {"inputs", "exposure", "rings", "transfer", "black_level",
                                        "saturation_level", "roi", "distribution", "alpha_min",
                                        "theta_max", "device", "tile", "memory_limit_mb", "output", "fit",
                                        "comment", NULL};
@@ -380,7 +406,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
     memset(cfg, 0, sizeof *cfg);
     if (load_root(file, &root, &cfg->file, &cfg->dir))
         return -1; /* the message names the file already */
-    if (sv_jkeys(root, "", keys) || parse_inputs(root, cfg) ||
+    if (sv_jkeys(root, "", keys) || parse_inputs(root, cfg) || parse_exposure(root, cfg) ||
         parse_rings(root, cfg->rings, &cfg->nrings) ||
         sv_jenum(root, "", "transfer", sv_transfer_names, SV_TRANSFER_LINEAR, &cfg->transfer) ||
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
@@ -428,6 +454,7 @@ void sv_fit_config_free(sv_fit_config *cfg)
     for (int i = 0; cfg->inputs && i < cfg->ninputs; i++)
         free(cfg->inputs[i]);
     free(cfg->inputs);
+    free(cfg->exposure);
     free(cfg->file);
     free(cfg->dir);
     free(cfg->output.folder);

@@ -47,13 +47,13 @@ TESTS += tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/t
 	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_jacobian \
 	tests/test_fit_one_ring.sh tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_resume.sh \
-	tests/test_ppm_inputs.sh
+	tests/test_ppm_inputs.sh tests/test_exposure.sh
 
 EXTRA_DIST += tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_fit_one_ring.sh \
 	tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
 	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_resume.sh \
-	tests/test_ppm_inputs.sh
+	tests/test_ppm_inputs.sh tests/test_exposure.sh
 
 clean-local:
 	rm -rf tests/work tests/cache

@@ -8,6 +8,7 @@
  *       relative   |fitted - truth| / |truth|
  *       absolute   |fitted - truth|
  *       normal     angle between two unit-vector maps (R, G, B = x, y, z), degrees
+ * --scale S multiplies the fitted values first.
  *       sigma      |fitted - truth| / sigma, with --sigma SIGMA.exr; --coverage K LO HI
  *                  requires the fraction of pixels within K sigma to lie in [LO, HI]
  * Prints median, p95, p99, worst and the fraction within T; exits 1 when a
@@ -30,7 +31,7 @@ int main(int argc, char **argv)
     sv_exr_image fit, truth;
     const char *mode, *channel = NULL;
     double frac_t = -1, frac_min = 0, median_max = -1, p95_max = -1;
-    double cov_k = -1, cov_lo = 0, cov_hi = 1;
+    double cov_k = -1, cov_lo = 0, cov_hi = 1, scale = 1;
     const char *sigma_file = NULL;
     sv_exr_image sig = {0};
     double *err;
@@ -47,6 +48,8 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--frac-within") && i + 2 < argc) {
             frac_t = atof(argv[++i]);
             frac_min = atof(argv[++i]);
+        } else if (!strcmp(argv[i], "--scale") && i + 1 < argc) {
+            scale = atof(argv[++i]);
         } else if (!strcmp(argv[i], "--sigma") && i + 1 < argc) {
             sigma_file = argv[++i];
         } else if (!strcmp(argv[i], "--coverage") && i + 3 < argc) {
@@ -90,7 +93,7 @@ int main(int argc, char **argv)
     }
     err = malloc(sizeof(double) * (size_t)fit.width * fit.height);
     for (size_t p = 0; p < (size_t)fit.width * fit.height; p++) {
-        double a = fit.data[p * fit.nch + cf], b = truth.data[p * truth.nch + ct], e;
+        double a = scale * fit.data[p * fit.nch + cf], b = truth.data[p * truth.nch + ct], e;
         if (!strcmp(mode, "normal")) {
             double d = 0;
             for (int c = 0; c < 3; c++)

@@ -1,0 +1,28 @@
+#!/bin/sh
+# Per-image exposure: declaring every image exposed twice as long divides
+# the linear values by 2, so kd and ks come out halved and the geometry is
+# unchanged (on a two-ring capture, where ks is determined; float rounding
+# may still move a few pixels, hence medians); a wrong number of exposures
+# is refused by name.
+. "$SRCDIR/tests/lib.sh"
+
+cat >s.json <<'JSON'
+{"scene": "population", "width": 24, "height": 24, "noise": {"relative": 0.01},
+ "rings": [{"theta_i": 30, "n": 8}, {"theta_i": 60, "n": 8}], "output": {"folder": "c", "formats": ["exr"]}}
+JSON
+run_ok "synth" "$SVBRDF" synth --quiet s.json
+/usr/bin/python3 -c "
+import json; c = json.load(open('c/fit.json'))
+c['exposure'] = [2.0] * 16; c['output'] = {'folder': 'twice', 'formats': ['exr']}
+json.dump(c, open('c/twice.json', 'w'))
+c['exposure'] = [1.0] * 15; c['output'] = {'folder': 'bad'}
+json.dump(c, open('c/bad.json', 'w'))"
+run_ok "fit" "$SVBRDF" fit --quiet c/fit.json
+run_ok "fit, exposure 2" "$SVBRDF" fit --quiet c/twice.json
+for q in kd ks; do
+    "$TOOLS/mapstat" relative c/twice/$q.exr c/maps/$q.exr --channel G --scale 2 --median-max 1e-4 &&
+        pass "$q halved" || fail "$q not halved"
+done
+"$TOOLS/mapstat" angle-pi c/twice/phi_a.exr c/maps/phi_a.exr --median-max 1e-3 && pass "phi_a unchanged" || fail "phi_a changed"
+expect_error "wrong number of exposures" c/bad "exposure: 15 values, expected 16 (one per input)" "$SVBRDF" fit --quiet c/bad.json
+finish
