@@ -22,7 +22,7 @@ libsvbrdf_la_SOURCES = \
 	src/imgread.c src/imgread.h \
 	src/geometry.c src/geometry.h \
 	src/capture.c src/capture.h \
-	src/fsutil.c src/fsutil.h \
+	src/fsutil.c src/fsutil.h src/hash.h \
 	src/maps.c src/maps.h \
 	src/checkpoint.c src/checkpoint.h \
 	src/scenes.c src/scenes.h \

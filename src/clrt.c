@@ -1,5 +1,6 @@
 /* clrt.c: OpenCL devices, contexts, programs (with a binary cache) and checked calls. */
 #include "clrt.h"
+#include "hash.h"
 #include "msg.h"
 
 #include <ctype.h>
@@ -334,15 +335,6 @@ static int expand(source_buf *s, const char *dir, const char *file, int depth)
 
 /* ---- binary cache ------------------------------------------------------- */
 
-static uint64_t fnv1a(uint64_t h, const char *s, size_t n)
-{
-    for (size_t i = 0; i < n; i++) {
-        h ^= (unsigned char)s[i];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
-
 static int cache_dir(char *out, size_t n)
 {
     const char *env = getenv("SVBRDF_CACHE_DIR"), *xdg = getenv("XDG_CACHE_HOME"),
@@ -432,13 +424,13 @@ cl_program sv_cl_program(sv_cl *cl, const char *file, const char *options)
         return NULL;
     }
     if (cache_dir(cdir, sizeof cdir) == 0) {
-        uint64_t h = 1469598103934665603ull;
-        h = fnv1a(h, src.text, src.len);
-        h = fnv1a(h, opts, strlen(opts) + 1);
-        h = fnv1a(h, cl->info.name, strlen(cl->info.name) + 1);
-        h = fnv1a(h, cl->info.version, strlen(cl->info.version) + 1);
-        h = fnv1a(h, cl->info.driver, strlen(cl->info.driver) + 1);
-        h = fnv1a(h, cl->info.platform_version, strlen(cl->info.platform_version) + 1);
+        uint64_t h = SV_FNV_SEED;
+        h = sv_fnv1a(h, src.text, src.len);
+        h = sv_fnv1a(h, opts, strlen(opts) + 1);
+        h = sv_fnv1a(h, cl->info.name, strlen(cl->info.name) + 1);
+        h = sv_fnv1a(h, cl->info.version, strlen(cl->info.version) + 1);
+        h = sv_fnv1a(h, cl->info.driver, strlen(cl->info.driver) + 1);
+        h = sv_fnv1a(h, cl->info.platform_version, strlen(cl->info.platform_version) + 1);
         snprintf(cpath, sizeof cpath, "%s/%016llx.clbin", cdir, (unsigned long long)h);
         cached = 1;
         if ((prog = from_cache(cl, cpath))) {

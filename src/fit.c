@@ -7,6 +7,7 @@
 #include "clrt.h"
 #include "fsutil.h"
 #include "geometry.h"
+#include "hash.h"
 #include "maps.h"
 #include "msg.h"
 #include "../kernels/flags.h"
@@ -262,23 +263,18 @@ static double res_median(const long *hist, long total)
 static void run_key(const sv_fit_config *cfg, const sv_cl *cl, int band, int w, int h, char *out,
                     size_t n)
 {
-    uint64_t hash = 1469598103934665603ull;
-    char extra[512];
+    uint64_t hash = SV_FNV_SEED;
+    char extra[512], buf[4096];
     FILE *f = fopen(cfg->file, "rb");
-    int ch;
+    size_t got;
     if (f) {
-        while ((ch = fgetc(f)) != EOF) {
-            hash ^= (unsigned char)ch;
-            hash *= 1099511628211ull;
-        }
+        while ((got = fread(buf, 1, sizeof buf, f)) > 0)
+            hash = sv_fnv1a(hash, buf, got);
         fclose(f);
     }
     snprintf(extra, sizeof extra, "|band %d|%dx%d|%s|%s|estimate %d", band, w, h, cl->info.name,
              cl->info.driver, cfg->fit.estimate_only);
-    for (const char *c = extra; *c; c++) {
-        hash ^= (unsigned char)*c;
-        hash *= 1099511628211ull;
-    }
+    hash = sv_fnv1a(hash, extra, strlen(extra));
     snprintf(out, n, "%016llx", (unsigned long long)hash);
 }
 
