@@ -7,7 +7,11 @@ AM_CPPFLAGS = -include $(top_builddir)/config.h \
 	-DSVBRDF_SOURCE_KERNEL_DIR='"$(abs_top_srcdir)/kernels"' \
 	-DSVBRDF_KERNEL_DIR='"$(pkgdatadir)/kernels"' \
 	$(OPENCL_CFLAGS) $(PNG_CFLAGS) $(CJSON_CFLAGS) $(OPENEXR_CFLAGS) $(OPENCV_CFLAGS)
-AM_CXXFLAGS = -Wall -Wextra
+AM_CXXFLAGS = -Wall -Wextra $(SANITIZE_CFLAGS)
+AM_LDFLAGS = $(SANITIZE_LDFLAGS)
+# make distcheck (the README's test command, so CI) builds with the
+# sanitizers and runs the whole test suite under them
+AM_DISTCHECK_CONFIGURE_FLAGS = --enable-sanitizers
 
 # ---- the engine, as a library the tool and the tests link ------------------
 noinst_LTLIBRARIES = libsvbrdf.la

@@ -34,6 +34,31 @@ AS_IF([test "x$with_opencv" != xno], [
 ])
 AM_CONDITIONAL([HAVE_OPENCV], [test "x$have_opencv" = xyes])
 
+# AddressSanitizer and UndefinedBehaviorSanitizer on the host code (the
+# kernels run in the OpenCL driver and are not instrumented).  make
+# distcheck builds this way, so the test suite runs under them in CI.
+AC_ARG_ENABLE([sanitizers],
+  [AS_HELP_STRING([--enable-sanitizers], [build the host code with ASan and UBSan])],
+  [], [enable_sanitizers=no])
+SANITIZE_CFLAGS=
+SANITIZE_LDFLAGS=
+AS_IF([test "x$enable_sanitizers" = xyes], [
+  SANITIZE_CFLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g"
+  SANITIZE_LDFLAGS="-fsanitize=address,undefined"
+  save_CFLAGS=$CFLAGS
+  save_LDFLAGS=$LDFLAGS
+  CFLAGS="$CFLAGS $SANITIZE_CFLAGS"
+  LDFLAGS="$LDFLAGS $SANITIZE_LDFLAGS"
+  AC_MSG_CHECKING([whether $CC links with -fsanitize=address,undefined])
+  AC_LINK_IFELSE([AC_LANG_PROGRAM([], [])], [AC_MSG_RESULT([yes])],
+    [AC_MSG_RESULT([no])
+     AC_MSG_ERROR([--enable-sanitizers: $CC cannot build with ASan and UBSan (Debian: apt-get install gcc; libasan and libubsan come with it)])])
+  CFLAGS=$save_CFLAGS
+  LDFLAGS=$save_LDFLAGS
+])
+AC_SUBST([SANITIZE_CFLAGS])
+AC_SUBST([SANITIZE_LDFLAGS])
+
 # The OpenCL 1.2 API is what every ICD we target (PoCL, rusticl, NVIDIA) offers.
 AC_DEFINE([CL_TARGET_OPENCL_VERSION], [120], [OpenCL API version used by the host code])
 
@@ -43,4 +68,4 @@ AC_CHECK_FUNCS([isatty])
 AC_CONFIG_FILES([Makefile])
 AC_OUTPUT
 
-AC_MSG_NOTICE([svbrdf $PACKAGE_VERSION: OpenCV ${have_opencv}])
+AC_MSG_NOTICE([svbrdf $PACKAGE_VERSION: OpenCV ${have_opencv}, sanitizers ${enable_sanitizers}])

@@ -590,6 +590,111 @@ SV_FN int covariance(const float *x, LM_ARGS, float inv, float *var, float *cov_
     return 0;
 }
 
+/* kd and ks of every channel that fit the data best for fixed geometry and
+ * lobe (the model is linear in them): the 2x2 normal equations per channel,
+ * falling back to one of the two on the boundary kd = 0 or ks = 0.  Writes
+ * them into x and returns the cost. */
+SV_FN float linear_fit(float *x, LM_ARGS, float inv)
+{
+    sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
+    float ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]), pe = x_p(x);
+    sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
+    float ig = sv_ndf_norm(SV_DIST, pe);
+    float dd[SV_NCH], ds[SV_NCH], ss[SV_NCH], dy[SV_NCH], sy[SV_NCH], yy[SV_NCH];
+    for (int c = 0; c < SV_NCH; c++)
+        dd[c] = ds[c] = ss[c] = dy[c] = sy[c] = yy[c] = 0.0f;
+    for (int k = 0; k < nimages; k++) {
+        float4 l = lights[k];
+        sv_weights w = sv_shade_n(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig);
+        uchar mk = mask[k * npix + p];
+        for (int c = 0; c < SV_NCH; c++) {
+            float ok = ((mk >> c) & 1) ? 0.0f : inv * inv;
+            float y = samples[(k * SV_NCH + c) * npix + p];
+            dd[c] += ok * w.wd * w.wd;
+            ds[c] += ok * w.wd * w.ws;
+            ss[c] += ok * w.ws * w.ws;
+            dy[c] += ok * w.wd * y;
+            sy[c] += ok * w.ws * y;
+            yy[c] += ok * y * y;
+        }
+    }
+    float cost = 0.0f;
+    for (int c = 0; c < SV_NCH; c++) {
+        float det = dd[c] * ss[c] - ds[c] * ds[c];
+        float kd = 0.0f, ks = 0.0f;
+        if (det > 1e-12f * dd[c] * ss[c]) {
+            kd = (ss[c] * dy[c] - ds[c] * sy[c]) / det;
+            ks = (dd[c] * sy[c] - ds[c] * dy[c]) / det;
+        }
+        if (!(kd >= 0.0f && ks >= 0.0f)) {
+            /* the better of the two one-term fits */
+            float kd1 = dd[c] > 0.0f ? fmax(dy[c] / dd[c], 0.0f) : 0.0f;
+            float ks1 = ss[c] > 0.0f ? fmax(sy[c] / ss[c], 0.0f) : 0.0f;
+            float cd = yy[c] - 2.0f * kd1 * dy[c] + kd1 * kd1 * dd[c];
+            float cs = yy[c] - 2.0f * ks1 * sy[c] + ks1 * ks1 * ss[c];
+            kd = cd < cs ? kd1 : 0.0f;
+            ks = cd < cs ? 0.0f : ks1;
+        }
+        x[IKD(c)] = kd;
+        x[IKS(c)] = log(fmax(ks, exp(LKS_MIN)));
+        cost += yy[c] - 2.0f * (kd * dy[c] + ks * sy[c]) + kd * kd * dd[c] + 2.0f * kd * ks * ds[c] +
+                ks * ks * ss[c];
+    }
+    return cost;
+}
+
+/* The last resort of a doubtful pixel: the best points of a coarse grid
+ * over the lobe's axis (every 15 degrees), both roughnesses (0.05 to 1)
+ * and the normal (upright, and tilted by a third and two thirds of
+ * theta_max in eight directions), kd and ks fitted linearly at each.  A few
+ * thousand cheap evaluations, paid only where every other start ended with
+ * a residual above the retry level.  Returns in gq[k] the q of the
+ * GRID_KEEP best points, best first (the linear kd, ks are refitted when
+ * a start is made from one). */
+#define GRID_KEEP 3
+SV_FN void grid_search(const float *x, LM_ARGS, float inv, float gq[GRID_KEEP][SV_NQ])
+{
+    const float al[6] = {0.05f, 0.1f, 0.2f, 0.4f, 0.7f, 1.0f};
+    float xt[NP], gc[GRID_KEEP];
+    float gmax = tan(cfg[SV_S_THETA_MAX]);
+    for (int i = 0; i < NP; i++)
+        xt[i] = x[i];
+    for (int k = 0; k < GRID_KEEP; k++) {
+        gc[k] = INFINITY;
+        for (int j = 0; j < SV_NQ; j++)
+            gq[k][j] = x[IQ(j)];
+    }
+    for (int nd = 0; nd < 17; nd++) {
+        float g = nd == 0 ? 0.0f : (nd <= 8 ? gmax / 3.0f : 2.0f * gmax / 3.0f);
+        float az = 0.25f * SV_PI * (float)(nd % 8);
+        xt[IQ(SV_Q_GX)] = g * cos(az);
+        xt[IQ(SV_Q_GY)] = g * sin(az);
+        for (int a = 0; a < 12; a++) {
+            xt[IQ(SV_Q_PHIA)] = (float)a * SV_PI / 12.0f;
+            for (int ix = 0; ix < 6; ix++) {
+                for (int iy = 0; iy <= ix; iy++) {
+                    xt[IQ(SV_Q_LAX)] = log(fmax(al[ix], cfg[SV_S_ALPHA_MIN]));
+                    xt[IQ(SV_Q_LAY)] = log(fmax(al[iy], cfg[SV_S_ALPHA_MIN]));
+                    float c = linear_fit(xt, LM_PASS, inv);
+                    int k = GRID_KEEP;
+                    while (k > 0 && c < gc[k - 1])
+                        k--;
+                    if (k == GRID_KEEP)
+                        continue;
+                    for (int m = GRID_KEEP - 1; m > k; m--) {
+                        gc[m] = gc[m - 1];
+                        for (int j = 0; j < SV_NQ; j++)
+                            gq[m][j] = gq[m - 1][j];
+                    }
+                    gc[k] = c;
+                    for (int j = 0; j < SV_NQ; j++)
+                        gq[k][j] = xt[IQ(j)];
+                }
+            }
+        }
+    }
+}
+
 /* Runs the full fit from xs and keeps it in x if it ends lower. */
 SV_FN void try_start(float *xs, float *x, float *cost, int *conv, LM_ARGS, float inv, float pw)
 {
@@ -641,6 +746,16 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
                         xs[i] = lobe ? xe[i] : x[i];
                     xs[IQ(SV_Q_GX)] = dir < 8 ? gl * cos(0.25f * SV_PI * (float)dir) : 0.0f;
                     xs[IQ(SV_Q_GY)] = dir < 8 ? gl * sin(0.25f * SV_PI * (float)dir) : 0.0f;
+                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+                }
+            }
+            if (relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
+                float gq[GRID_KEEP][SV_NQ];
+                grid_search(x, LM_PASS, inv, gq);
+                for (int k = 0; k < GRID_KEEP; k++) {
+                    for (int j = 0; j < SV_NQ; j++)
+                        xs[IQ(j)] = gq[k][j];
+                    linear_fit(xs, LM_PASS, inv);
                     try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
                 }
             }

@@ -73,6 +73,25 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
                  cap->roi.width, cap->roi.height, cap->width, cap->height);
         goto fail;
     }
+    if (cap->bits == 32) {
+        /* float images hold linear values already: no codes to map */
+        if (cfg->black_level || cfg->saturation_level >= 0 || cfg->transfer != SV_TRANSFER_LINEAR) {
+            sv_error("inputs: '%s' holds float values, which are linear and have no black or "
+                     "saturation code: leave out black_level, saturation_level and transfer",
+                     cfg->inputs[0]);
+            goto fail;
+        }
+        cap->inv_exposure = malloc(sizeof(float) * (size_t)cap->nimages);
+        cap->frow = malloc(sizeof(float) * (size_t)cap->width * (size_t)cap->channels);
+        if (!cap->inv_exposure || !cap->frow) {
+            sv_error("out of memory");
+            goto fail;
+        }
+        for (int k = 0; k < cap->nimages; k++)
+            cap->inv_exposure[k] = cfg->exposure ? (float)(1.0 / cfg->exposure[k]) : 1.0f;
+        cap->inputs = cfg->inputs;
+        return cap;
+    }
     cap->maxcode = (1 << cap->bits) - 1;
     cap->black = cfg->black_level;
     cap->saturation = cfg->saturation_level < 0 ? cap->maxcode : cfg->saturation_level;
@@ -103,6 +122,35 @@ fail:
     return NULL;
 }
 
+/* Float images: values are linear already; a NaN or an infinity is a
+ * broken file, not a dark or saturated sample, and stops the run. */
+static int read_band_float(sv_capture *cap, int rows, float *samples, uint8_t *mask)
+{
+    const int w = cap->roi.width, nch = cap->channels;
+    const size_t npix = (size_t)rows * (size_t)w;
+    for (int y = 0; y < rows; y++) {
+        for (int k = 0; k < cap->nimages; k++) {
+            const float *src = cap->frow + (size_t)cap->roi.x * nch;
+            if (sv_image_read_row_float(cap->images[k], cap->frow))
+                return sv_error_prefix("inputs[%d]: ", k);
+            for (int x = 0; x < w; x++) {
+                size_t p = (size_t)y * w + x;
+                for (int c = 0; c < nch; c++) {
+                    float v = src[(size_t)x * nch + c];
+                    if (!isfinite(v))
+                        return sv_error("inputs[%d]: '%s' holds %s at column %d, row %d, channel %d",
+                                        k, cap->inputs[k], isnan(v) ? "NaN" : "an infinity",
+                                        cap->roi.x + x, cap->next_row, c);
+                    samples[((size_t)k * nch + c) * npix + p] = v * cap->inv_exposure[k];
+                }
+                mask[(size_t)k * npix + p] = 0;
+            }
+        }
+        cap->next_row++;
+    }
+    return 0;
+}
+
 int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask)
 {
     const int w = cap->roi.width, nch = cap->channels;
@@ -111,12 +159,15 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
      * only go forward) */
     while (cap->next_row < cap->roi.y) {
         for (int k = 0; k < cap->nimages; k++)
-            if (sv_image_read_row(cap->images[k], cap->row))
+            if (cap->frow ? sv_image_read_row_float(cap->images[k], cap->frow)
+                          : sv_image_read_row(cap->images[k], cap->row))
                 return sv_error_prefix("inputs[%d]: ", k);
         cap->next_row++;
     }
     if (cap->next_row + rows > cap->roi.y + cap->roi.height)
         return sv_error("band of %d rows runs past the region of interest", rows);
+    if (cap->frow)
+        return read_band_float(cap, rows, samples, mask);
     for (int y = 0; y < rows; y++) {
         for (int k = 0; k < cap->nimages; k++) {
             const uint16_t *src = cap->row + (size_t)cap->roi.x * nch;
@@ -151,5 +202,6 @@ void sv_capture_close(sv_capture *cap)
     free(cap->lut);
     free(cap->inv_exposure);
     free(cap->row);
+    free(cap->frow);
     free(cap);
 }

@@ -14,13 +14,15 @@
 
 typedef struct {
     int nimages;
-    int width, height, channels, bits;   /* of the source images */
+    int width, height, channels, bits;   /* of the source images; 32: float */
     sv_roi roi;                          /* resolved: width and height set */
     int maxcode, black, saturation;
     float *lut;                          /* code -> linear value */
     float *inv_exposure;                 /* per image: 1 / exposure */
     sv_image **images;
     uint16_t *row;
+    float *frow;                         /* float (32-bit) images: a row of values */
+    char *const *inputs;                 /* their paths, for messages */
     int next_row;                        /* next source row every reader is at */
 } sv_capture;
 

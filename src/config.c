@@ -504,7 +504,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         sv_jint(root, "", "width", 256, 1, 1 << 16, &cfg->width) ||
         sv_jint(root, "", "height", 256, 1, 1 << 16, &cfg->height) ||
         sv_jint(root, "", "channels", 3, 1, 3, &cfg->channels) ||
-        sv_jint(root, "", "bit_depth", 16, 8, 16, &cfg->bit_depth) ||
+        sv_jint(root, "", "bit_depth", 16, 8, 32, &cfg->bit_depth) ||
         parse_rings(root, cfg->rings, &cfg->nrings) ||
         sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||
         sv_jnumber(root, "", "p", 1.0, 0.2, 3.0, &cfg->exppow_p) ||
@@ -522,11 +522,17 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         sv_error("channels: 2 is not supported: use 1 (gray) or 3 (RGB)");
         goto done;
     }
-    if (cfg->bit_depth != 8 && cfg->bit_depth != 16) {
-        sv_error("bit_depth: %d is not supported: use 8 or 16", cfg->bit_depth);
+    if (cfg->bit_depth != 8 && cfg->bit_depth != 16 && cfg->bit_depth != 32) {
+        sv_error("bit_depth: %d is not supported: use 8 or 16 (PNG) or 32 (float OpenEXR)",
+                 cfg->bit_depth);
         goto done;
     }
-    if (cfg->black_level >= (1 << cfg->bit_depth) - 1) {
+    if (cfg->bit_depth == 32 && (cfg->transfer != SV_TRANSFER_LINEAR || cfg->black_level)) {
+        sv_error("bit_depth: 32 (float OpenEXR) images are linear with no black level: "
+                 "leave out transfer and black_level");
+        goto done;
+    }
+    if (cfg->bit_depth < 32 && cfg->black_level >= (1 << cfg->bit_depth) - 1) {
         sv_error("black_level: %d leaves no range at %d bits", cfg->black_level, cfg->bit_depth);
         goto done;
     }

@@ -1,5 +1,6 @@
 /* imgread.c: picks the reader for a capture image from its contents. */
 #include "imgread.h"
+#include "exrio.h"
 #include "msg.h"
 #include "pngio.h"
 #include "ppmio.h"
@@ -14,10 +15,12 @@ struct sv_image {
     sv_png_reader *png;
     sv_ppm_reader *ppm;
     sv_cv_image *cv;
+    sv_exr_image exr;     /* float images, whole (exr.data != NULL) */
+    int comp[3];          /* exr channel of R, G, B */
     int width, height, channels, bits, row;
 };
 
-enum { KIND_OTHER = 0, KIND_PNG, KIND_PPM };
+enum { KIND_OTHER = 0, KIND_PNG, KIND_PPM, KIND_EXR };
 
 /* What the file is, from its first bytes (not its name); -1 if unreadable. */
 static int file_kind(const char *path)
@@ -31,9 +34,33 @@ static int file_kind(const char *path)
     fclose(f);
     if (n == 8 && memcmp(sig, "\x89PNG\r\n\x1a\n", 8) == 0)
         return KIND_PNG;
+    if (n >= 4 && memcmp(sig, "\x76\x2f\x31\x01", 4) == 0)
+        return KIND_EXR;
     if (n >= 3 && sig[0] == 'P' && (sig[1] == '5' || sig[1] == '6') && isspace(sig[2]))
         return KIND_PPM;
     return KIND_OTHER;
+}
+
+/* An EXR capture image holds R, G, B or Y, nothing else: the channels a
+ * photograph has, so that none is guessed. */
+static int exr_channels(sv_image *im, const char *path)
+{
+    const sv_exr_image *e = &im->exr;
+    if (e->nch == 1 && sv_exr_channel(e, "Y") == 0) {
+        im->channels = 1;
+        im->comp[0] = im->comp[1] = im->comp[2] = 0;
+        return 0;
+    }
+    if (e->nch == 3 && sv_exr_channel(e, "R") >= 0 && sv_exr_channel(e, "G") >= 0 &&
+        sv_exr_channel(e, "B") >= 0) {
+        im->channels = 3;
+        for (int c = 0; c < 3; c++)
+            im->comp[c] = sv_exr_component(e, c);
+        return 0;
+    }
+    return sv_error("'%s': an OpenEXR capture image must hold channels R, G, B or Y alone "
+                    "(it has %d channel%s, the first '%s')", path, e->nch, e->nch == 1 ? "" : "s",
+                    e->nch ? e->names[0] : "");
 }
 
 sv_image *sv_image_open(const char *path)
@@ -52,6 +79,18 @@ sv_image *sv_image_open(const char *path)
         if (!(im->png = sv_png_open(path)))
             goto fail;
         sv_png_dims(im->png, &im->width, &im->height, &im->channels, &im->bits);
+        return im;
+    }
+    if (kind == KIND_EXR) {
+        if (sv_exr_read(path, &im->exr)) {
+            sv_error_prefix("'%s': ", path);
+            goto fail;
+        }
+        if (exr_channels(im, path))
+            goto fail;
+        im->width = im->exr.width;
+        im->height = im->exr.height;
+        im->bits = 32;
         return im;
     }
     if (kind == KIND_PPM) {
@@ -81,8 +120,24 @@ void sv_image_dims(const sv_image *im, int *width, int *height, int *channels, i
     *bits = im->bits;
 }
 
+int sv_image_read_row_float(sv_image *im, float *row)
+{
+    if (!im->exr.data)
+        return sv_error("not a float image");
+    if (im->row >= im->height)
+        return sv_error("read past the last row (%d)", im->height);
+    const float *src = im->exr.data + (size_t)im->row * im->width * im->exr.nch;
+    for (int x = 0; x < im->width; x++)
+        for (int c = 0; c < im->channels; c++)
+            row[(size_t)x * im->channels + c] = src[(size_t)x * im->exr.nch + im->comp[c]];
+    im->row++;
+    return 0;
+}
+
 int sv_image_read_row(sv_image *im, uint16_t *row)
 {
+    if (im->exr.data)
+        return sv_error("a float image has no integer codes");
     if (im->png)
         return sv_png_read_row(im->png, row);
     if (im->ppm)
@@ -100,6 +155,7 @@ void sv_image_close(sv_image *im)
         return;
     sv_png_close(im->png);
     sv_ppm_close(im->ppm);
+    sv_exr_image_free(&im->exr);
 #ifdef HAVE_OPENCV
     sv_cv_close(im->cv);
 #endif

@@ -2,7 +2,9 @@
  * PNG is streamed through libpng and binary PPM/PGM by our own reader; with
  * OpenCV (configure default) other
  * formats that cv::imread reads (TIFF, PPM/PGM, JPEG, ...) are loaded whole
- * and served by rows.  Codes are 8 or 16 bit, 1 or 3 channels. */
+ * and served by rows.  Codes are 8 or 16 bit, 1 or 3 channels.  OpenEXR
+ * images (float; channels R, G, B or Y) are read by our own reader, whole,
+ * and served by rows as linear values: their bit depth reads 32. */
 #ifndef SV_IMGREAD_H
 #define SV_IMGREAD_H
 
@@ -13,6 +15,8 @@ typedef struct sv_image sv_image;
 sv_image *sv_image_open(const char *path);
 void sv_image_dims(const sv_image *im, int *width, int *height, int *channels, int *bits);
 int sv_image_read_row(sv_image *im, uint16_t *row);
+/* The next row of a float (32-bit) image, channels interleaved R, G, B. */
+int sv_image_read_row_float(sv_image *im, float *row);
 void sv_image_close(sv_image *im);
 
 /* The OpenCV side (cvio.cpp), present when HAVE_OPENCV. */

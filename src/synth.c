@@ -7,6 +7,7 @@
 #include "geometry.h"
 #include "maps.h"
 #include "msg.h"
+#include "exrio.h"
 #include "pngio.h"
 #include "scenes.h"
 #include "../kernels/params.h"
@@ -31,6 +32,8 @@ static double srgb_encode(double v)
 
 static uint16_t quantize(double v, const sv_synth_config *cfg)
 {
+    if (cfg->bit_depth > 16)
+        return 0;   /* float images are not quantised */
     const double maxcode = (double)((1 << cfg->bit_depth) - 1);
     double code;
     if (cfg->transfer == SV_TRANSFER_SRGB) {
@@ -53,7 +56,8 @@ static int write_fit_config(const sv_synth_config *cfg)
     int total = 0, rc;
     for (int r = 0; r < cfg->nrings; r++)
         total += cfg->rings[r].n;
-    snprintf(pattern, sizeof pattern, "%s_%s.png", cfg->prefix, total <= 100 ? "%02d" : "%03d");
+    snprintf(pattern, sizeof pattern, "%s_%s.%s", cfg->prefix, total <= 100 ? "%02d" : "%03d",
+             cfg->bit_depth == 32 ? "exr" : "png");
     cJSON_AddStringToObject(root, "comment", "written by svbrdf synth: fits the capture beside it");
     in = cJSON_AddObjectToObject(root, "inputs");
     cJSON_AddStringToObject(in, "pattern", pattern);
@@ -67,14 +71,19 @@ static int write_fit_config(const sv_synth_config *cfg)
         cJSON_AddNumberToObject(o, "sense", cfg->rings[r].sense);
         cJSON_AddItemToArray(rings, o);
     }
-    cJSON_AddStringToObject(root, "transfer", sv_transfer_names[cfg->transfer]);
-    cJSON_AddNumberToObject(root, "black_level", cfg->black_level);
+    if (cfg->bit_depth < 32) {   /* float images have neither */
+        cJSON_AddStringToObject(root, "transfer", sv_transfer_names[cfg->transfer]);
+        cJSON_AddNumberToObject(root, "black_level", cfg->black_level);
+    }
     cJSON_AddStringToObject(root, "distribution", sv_distribution_names[cfg->distribution]);
     {
-        /* more starts where a pixel's residual exceeds what the noise explains */
+        /* more starts where a pixel's residual exceeds what the noise
+         * explains; without noise, what quantisation explains (16-bit and
+         * 8-bit codes relative to a pixel's mean), or float rounding */
         cJSON *fit = cJSON_AddObjectToObject(root, "fit");
         double r = 2.5 * (cfg->noise_relative + sqrt(cfg->noise_shot));
-        cJSON_AddNumberToObject(fit, "retry_residual", r > 1e-3 ? r : 1e-3);
+        double floor = cfg->bit_depth == 32 ? 1e-5 : 1e-3;
+        cJSON_AddNumberToObject(fit, "retry_residual", r > floor ? r : floor);
     }
     cJSON_AddObjectToObject(root, "output");
     cJSON_AddStringToObject(cJSON_GetObjectItem(root, "output"), "folder", "maps");
@@ -95,9 +104,11 @@ int sv_run_synth(const sv_synth_config *cfg)
     cl_kernel k = NULL;
     cl_mem d_params = NULL, d_lights = NULL, d_out = NULL;
     sv_png_writer **png = NULL;
+    sv_exr_writer **exr = NULL;   /* bit_depth 32: float images, unquantised */
     sv_maps *truth = NULL;
     float *params = NULL, *values = NULL;
     uint16_t *row = NULL;
+    float *frow = NULL;
     char opts[128], truth_dir[PATH_MAX], path[PATH_MAX];
     const int w = cfg->width, nch = cfg->channels;
     const int band = cfg->tile_rows < cfg->height ? cfg->tile_rows : cfg->height;
@@ -121,8 +132,10 @@ int sv_run_synth(const sv_synth_config *cfg)
     params = malloc(sizeof(float) * SV_P_COUNT * maxpix);
     values = malloc(sizeof(float) * (size_t)nimg * nch * maxpix);
     row = malloc(sizeof(uint16_t) * (size_t)w * nch);
+    frow = malloc(sizeof(float) * (size_t)w * nch);
     png = calloc((size_t)nimg, sizeof *png);
-    if (!params || !values || !row || !png) {
+    exr = calloc((size_t)nimg, sizeof *exr);
+    if (!params || !values || !row || !frow || !png || !exr) {
         sv_error("out of memory for a band of %d rows", band);
         goto done;
     }
@@ -132,10 +145,14 @@ int sv_run_synth(const sv_synth_config *cfg)
         sv_cl_write(cl, d_lights, sizeof(float) * 4 * (size_t)nimg, geo.lights, "lights"))
         goto done;
     for (int i = 0; i < nimg; i++) {
+        static const char *const rgb[3] = {"R", "G", "B"}, *const gray[1] = {"Y"};
         char name[128];
-        snprintf(name, sizeof name, nimg <= 100 ? "%s_%02d.png" : "%s_%03d.png", cfg->prefix, i);
-        if (!(png[i] = sv_png_create(sv_join(path, sizeof path, cfg->output.folder, name), w,
-                                     cfg->height, nch, cfg->bit_depth)))
+        snprintf(name, sizeof name, nimg <= 100 ? "%s_%02d.%s" : "%s_%03d.%s", cfg->prefix, i,
+                 cfg->bit_depth == 32 ? "exr" : "png");
+        sv_join(path, sizeof path, cfg->output.folder, name);
+        if (cfg->bit_depth == 32 ? !(exr[i] = sv_exr_create(path, w, cfg->height, nch,
+                                                            nch == 3 ? rgb : gray, 0))
+                                 : !(png[i] = sv_png_create(path, w, cfg->height, nch, cfg->bit_depth)))
             goto done;
     }
     {
@@ -165,11 +182,14 @@ int sv_run_synth(const sv_synth_config *cfg)
             goto done;
         for (int i = 0; i < nimg; i++) {
             for (int y = 0; y < rows; y++) {
-                for (int x = 0; x < w; x++)
-                    for (int c = 0; c < nch; c++)
-                        row[(size_t)x * nch + c] =
-                            quantize(values[((size_t)i * nch + c) * npix + (size_t)y * w + x], cfg);
-                if (sv_png_write_row(png[i], row))
+                for (int x = 0; x < w; x++) {
+                    for (int c = 0; c < nch; c++) {
+                        float v = values[((size_t)i * nch + c) * npix + (size_t)y * w + x];
+                        frow[(size_t)x * nch + c] = v;
+                        row[(size_t)x * nch + c] = quantize(v, cfg);
+                    }
+                }
+                if (exr[i] ? sv_exr_write_row(exr[i], frow) : sv_png_write_row(png[i], row))
                     goto done;
             }
         }
@@ -177,8 +197,9 @@ int sv_run_synth(const sv_synth_config *cfg)
             goto done;
     }
     for (int i = 0; i < nimg; i++) {
-        int r = sv_png_finish(png[i]);
+        int r = exr[i] ? sv_exr_finish(exr[i]) : sv_png_finish(png[i]);
         png[i] = NULL;
+        exr[i] = NULL;
         if (r)
             goto done;
     }
@@ -197,7 +218,11 @@ int sv_run_synth(const sv_synth_config *cfg)
 done:
     for (int i = 0; png && i < nimg; i++)
         sv_png_abort(png[i]);
+    for (int i = 0; exr && i < nimg; i++)
+        sv_exr_abort(exr[i]);
     free(png);
+    free(exr);
+    free(frow);
     sv_maps_abort(truth);
     free(params);
     free(values);

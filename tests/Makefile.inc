@@ -8,7 +8,10 @@ AM_TESTS_ENVIRONMENT = \
 	SRCDIR='$(abs_top_srcdir)'; export SRCDIR; \
 	SVBRDF_CACHE_DIR='$(abs_top_builddir)/tests/cache/svbrdf'; export SVBRDF_CACHE_DIR; \
 	POCL_CACHE_DIR='$(abs_top_builddir)/tests/cache/pocl'; export POCL_CACHE_DIR; \
-	WORKDIR='$(abs_top_builddir)/tests/work'; export WORKDIR;
+	WORKDIR='$(abs_top_builddir)/tests/work'; export WORKDIR; \
+	LSAN_OPTIONS='suppressions=$(abs_top_srcdir)/tests/lsan.supp:print_suppressions=0'; export LSAN_OPTIONS; \
+	ASAN_OPTIONS='detect_odr_violation=0:abort_on_error=0'; export ASAN_OPTIONS; \
+	UBSAN_OPTIONS='print_stacktrace=1:halt_on_error=1'; export UBSAN_OPTIONS;
 
 check_PROGRAMS =
 TESTS =
@@ -17,7 +20,7 @@ TESTS =
 TEST_LDADD = libsvbrdf.la
 check_PROGRAMS += tests/test_dft tests/test_ndf_norm tests/test_canonical tests/test_png_capture \
 	tests/test_exr_roundtrip tests/mapstat tests/synth_check tests/maps_check tests/test_jacobian \
-	tests/relight_check tests/dump_pixels tests/png2ppm
+	tests/relight_check tests/dump_pixels tests/png2ppm tests/test_exr_inputs
 tests_test_dft_LDADD = $(TEST_LDADD)
 tests_test_ndf_norm_LDADD = $(TEST_LDADD)
 tests_test_canonical_LDADD = $(TEST_LDADD)
@@ -30,6 +33,7 @@ tests_test_jacobian_LDADD = -lm
 tests_relight_check_LDADD = $(TEST_LDADD)
 tests_dump_pixels_LDADD = $(TEST_LDADD)
 tests_png2ppm_LDADD = $(TEST_LDADD)
+tests_test_exr_inputs_LDADD = $(TEST_LDADD)
 nodist_EXTRA_tests_test_dft_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_ndf_norm_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_canonical_SOURCES = src/cxx-link.cxx
@@ -41,15 +45,16 @@ nodist_EXTRA_tests_maps_check_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_relight_check_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_dump_pixels_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_png2ppm_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_test_exr_inputs_SOURCES = src/cxx-link.cxx
 
 TESTS += tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/test_exr_roundtrip \
 	tests/test_dft tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
 	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_jacobian \
 	tests/test_fit_one_ring.sh tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_resume.sh \
-	tests/test_ppm_inputs.sh tests/test_exposure.sh
+	tests/test_ppm_inputs.sh tests/test_exposure.sh tests/test_exr_inputs
 
-EXTRA_DIST += tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py \
+EXTRA_DIST += tests/lsan.supp tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_fit_one_ring.sh \
 	tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
 	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_resume.sh \

@@ -10,7 +10,8 @@
  *   --median-max M  --p95-max M  --p99-max M
  *   --frac-within T F          at least a fraction F of pixels within T
  *   --flag-coverage T F        of the pixels whose error exceeds T, at least a
- *                              fraction F have sigma_alpha_x / alpha_x > 0.1 */
+ *                              fraction F have sigma_alpha_x / alpha_x > 0.1
+ *   --list-unflagged           prints the badly relit pixels left unflagged */
 #include "../src/exrio.h"
 #include "testutil.h"
 #include "refmodel.h"
@@ -72,6 +73,7 @@ int main(int argc, char **argv)
     v3 lights[600];
     int nl = 0, fail = 0, has_sig;
     double median_max = -1, p95_max = -1, p99_max = -1, frac_t = -1, frac_min = 0, cov_t = -1, cov_min = 0;
+    int list_unflagged = 0;
     if (argc < 4)
         return 2;
     for (int a = 3; a < argc; a++) {
@@ -103,6 +105,8 @@ int main(int argc, char **argv)
         } else if (!strcmp(argv[a], "--frac-within") && a + 2 < argc) {
             frac_t = atof(argv[++a]);
             frac_min = atof(argv[++a]);
+        } else if (!strcmp(argv[a], "--list-unflagged")) {
+            list_unflagged = 1;
         } else if (!strcmp(argv[a], "--flag-coverage") && a + 2 < argc) {
             cov_t = atof(argv[++a]);
             cov_min = atof(argv[++a]);
@@ -137,7 +141,12 @@ int main(int argc, char **argv)
         within += err[px] <= frac_t;
         if (cov_t >= 0 && err[px] > cov_t) {
             over++;
-            over_flagged += has_sig && sig.data[px] / F.ax.data[px] > 0.1;
+            int flagged = has_sig && sig.data[px] / F.ax.data[px] > 0.1;
+            over_flagged += flagged;
+            if (list_unflagged && !flagged)
+                printf("unflagged pixel %zu: error %.3g alpha_x %.4g (truth %.4g) alpha_y %.4g (truth %.4g) "
+                       "sigma_alpha_x/alpha_x %.3g\n", px, err[px], F.ax.data[px], T.ax.data[px],
+                       F.ay.data[px], T.ay.data[px], has_sig ? sig.data[px] / F.ax.data[px] : -1.0);
         }
     }
     qsort(err, np, sizeof *err, cmp);

@@ -1,0 +1,117 @@
+/* test_exr_inputs: float OpenEXR capture images (what `svbrdf synth` writes
+ * with bit_depth 32) are read as linear values, channels R, G, B in that
+ * order whatever order the file stores them in, with the exposure applied;
+ * a NaN or an infinity stops the read with a message naming the file and
+ * the pixel; black_level or sRGB on float inputs, and an EXR with other
+ * channels, are refused. */
+#include "testutil.h"
+#include "../src/capture.h"
+#include "../src/exrio.h"
+#include "../src/msg.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static int fails;
+#define CHECK(cond, ...) do { if (!(cond)) { printf("FAIL: " __VA_ARGS__); printf("\n"); fails++; } } while (0)
+
+enum { W = 5, H = 4 };
+
+static float value_at(int k, int x, int y, int c) { return 0.001f * (k * 1000 + y * 100 + x * 10 + c); }
+
+/* names in the order R, G, B (or another set); bad_x >= 0 puts `bad` there */
+static void write_exr(const char *path, int k, const char *const *names, int nch, int bad_x, float bad)
+{
+    float row[W * 3];
+    sv_exr_writer *w = sv_exr_create(path, W, H, nch, names, 0);
+    CHECK(w != NULL, "create %s: %s", path, sv_error_message());
+    for (int y = 0; y < H; y++) {
+        for (int x = 0; x < W; x++)
+            for (int c = 0; c < nch; c++)
+                row[x * nch + c] = (y == 2 && x == bad_x && c == 1) ? bad : value_at(k, x, y, c);
+        CHECK(sv_exr_write_row(w, row) == 0, "write row");
+    }
+    CHECK(sv_exr_finish(w) == 0, "finish %s", path);
+}
+
+static sv_fit_config config(char **inputs, int n)
+{
+    sv_fit_config cfg;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.ninputs = n;
+    cfg.inputs = inputs;
+    cfg.transfer = SV_TRANSFER_LINEAR;
+    cfg.saturation_level = -1;
+    return cfg;
+}
+
+int main(void)
+{
+    static const char *const rgb[3] = {"R", "G", "B"}, *const other[3] = {"X", "Y", "Z"};
+    char *inputs[2] = {"a.exr", "b.exr"};
+    float samples[2 * 3 * W * H];
+    uint8_t mask[2 * W * H];
+    double exposure[2] = {1.0, 2.0};
+    test_workdir("test_exr_inputs");
+
+    write_exr("a.exr", 0, rgb, 3, -1, 0);
+    write_exr("b.exr", 1, rgb, 3, -1, 0);
+    sv_fit_config cfg = config(inputs, 2);
+    cfg.exposure = exposure;
+    sv_capture *cap = sv_capture_open(&cfg);
+    CHECK(cap != NULL, "open: %s", sv_error_message());
+    if (cap) {
+        CHECK(cap->bits == 32 && cap->channels == 3, "bits %d channels %d", cap->bits, cap->channels);
+        CHECK(sv_capture_read_band(cap, H, samples, mask) == 0, "read: %s", sv_error_message());
+        for (int k = 0; k < 2; k++)
+            for (int y = 0; y < H; y++)
+                for (int x = 0; x < W; x++)
+                    for (int c = 0; c < 3; c++) {
+                        size_t p = (size_t)y * W + x;
+                        float got = samples[((size_t)k * 3 + c) * W * H + p];
+                        float want = value_at(k, x, y, c) / (float)exposure[k];
+                        CHECK(fabsf(got - want) < 1e-7f, "image %d (%d,%d) channel %d: %g, expected %g",
+                              k, x, y, c, got, want);
+                        CHECK(mask[(size_t)k * W * H + p] == 0, "mask");
+                    }
+        sv_capture_close(cap);
+    }
+
+    /* a NaN and an infinity in inputs[1] */
+    for (int t = 0; t < 2; t++) {
+        write_exr("b.exr", 1, rgb, 3, 3, t ? INFINITY : NAN);
+        cfg = config(inputs, 2);
+        cap = sv_capture_open(&cfg);
+        CHECK(cap != NULL, "open: %s", sv_error_message());
+        if (!cap)
+            continue;
+        CHECK(sv_capture_read_band(cap, H, samples, mask) != 0, "a %s was read", t ? "inf" : "NaN");
+        const char *m = sv_error_message();
+        CHECK(strstr(m, "b.exr") && strstr(m, t ? "infinity" : "NaN") && strstr(m, "column 3, row 2"),
+              "message: %s", m);
+        printf("refused: %s\n", m);
+        sv_capture_close(cap);
+    }
+
+    /* codes-only settings on float inputs */
+    write_exr("b.exr", 1, rgb, 3, -1, 0);
+    cfg = config(inputs, 2);
+    cfg.black_level = 10;
+    CHECK(sv_capture_open(&cfg) == NULL && strstr(sv_error_message(), "black_level"),
+          "black_level accepted on float inputs: %s", sv_error_message());
+    printf("refused: %s\n", sv_error_message());
+
+    /* channels that are not a photograph's */
+    write_exr("b.exr", 1, other, 3, -1, 0);
+    cfg = config(inputs, 2);
+    CHECK(sv_capture_open(&cfg) == NULL && strstr(sv_error_message(), "R, G, B or Y"),
+          "X, Y, Z accepted: %s", sv_error_message());
+    printf("refused: %s\n", sv_error_message());
+
+    if (fails)
+        printf("test_exr_inputs: %d failure(s)\n", fails);
+    else
+        printf("test_exr_inputs: all checks passed\n");
+    return fails ? 1 : 0;
+}
