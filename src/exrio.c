@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 struct sv_exr_writer {
@@ -165,14 +166,45 @@ int sv_exr_read(const char *path, sv_exr_image *img)
         exr_fail(path, "cannot read the header", rc);
         goto fail;
     }
-    img->width = dw.max.x - dw.min.x + 1;
-    img->height = dw.max.y - dw.min.y + 1;
+    {
+        /* in 64 bits: a hostile header's window must not overflow, and a
+         * whole-image reader refuses what it could not hold (the limit the
+         * PNG reader has) */
+        int64_t w = (int64_t)dw.max.x - dw.min.x + 1, h = (int64_t)dw.max.y - dw.min.y + 1;
+        exr_storage_t st;
+        if (w <= 0 || h <= 0 || w > SV_EXR_MAX_SIDE || h > SV_EXR_MAX_SIDE) {
+            sv_error("'%s': a data window of %lld x %lld pixels is not supported (at most %d a side)",
+                     path, (long long)w, (long long)h, SV_EXR_MAX_SIDE);
+            goto fail;
+        }
+        if (exr_get_storage(ctx, 0, &st) != EXR_ERR_SUCCESS || st != EXR_STORAGE_SCANLINE) {
+            sv_error("'%s': only scanline OpenEXR images are read (not tiled or deep ones)", path);
+            goto fail;
+        }
+        img->width = (int)w;
+        img->height = (int)h;
+        /* a decompression bomb: no OpenEXR compression packs half-float
+         * samples tighter than deflate's ~1032:1, so a header that claims
+         * more is refused before anything is allocated */
+        struct stat sb;
+        if (stat(path, &sb) == 0 &&
+            (double)w * (double)h * chl->num_channels * 2.0 > 1100.0 * (double)sb.st_size + 65536.0) {
+            sv_error("'%s': the header claims %lld x %lld pixels, more than a %lld-byte file can hold",
+                     path, (long long)w, (long long)h, (long long)sb.st_size);
+            goto fail;
+        }
+    }
     img->nch = chl->num_channels;
-    if (img->nch > 8 || img->width <= 0 || img->height <= 0) {
+    if (img->nch > 8 || img->nch < 1) {
         sv_error("'%s': unsupported layout (%d channels)", path, img->nch);
         goto fail;
     }
     for (int c = 0; c < img->nch; c++) {
+        if (chl->entries[c].x_sampling != 1 || chl->entries[c].y_sampling != 1) {
+            sv_error("'%s': channel '%s' is subsampled, which is not supported", path,
+                     chl->entries[c].name.str);
+            goto fail;
+        }
         snprintf(img->names[c], sizeof img->names[c], "%s", chl->entries[c].name.str);
         is_uint[c] = chl->entries[c].pixel_type == EXR_PIXEL_UINT;
     }

@@ -3,14 +3,15 @@ TEST_EXTENSIONS = .sh
 SH_LOG_COMPILER = $(SHELL)
 AM_TESTS_ENVIRONMENT = \
 	mkdir -p "$(abs_top_builddir)/tests/work"; \
-	SVBRDF='$(abs_top_builddir)/src/svbrdf'; export SVBRDF; \
+	SVBRDF_BIN='$(abs_top_builddir)/src/svbrdf'; export SVBRDF_BIN; \
+	SVBRDF='$(abs_top_srcdir)/tests/svbrdf-checked'; export SVBRDF; \
 	TOOLS='$(abs_top_builddir)/tests'; export TOOLS; \
 	SRCDIR='$(abs_top_srcdir)'; export SRCDIR; \
 	SVBRDF_CACHE_DIR='$(abs_top_builddir)/tests/cache/svbrdf'; export SVBRDF_CACHE_DIR; \
 	POCL_CACHE_DIR='$(abs_top_builddir)/tests/cache/pocl'; export POCL_CACHE_DIR; \
 	WORKDIR='$(abs_top_builddir)/tests/work'; export WORKDIR; \
 	LSAN_OPTIONS='suppressions=$(abs_top_srcdir)/tests/lsan.supp:print_suppressions=0'; export LSAN_OPTIONS; \
-	ASAN_OPTIONS='detect_odr_violation=0:abort_on_error=0'; export ASAN_OPTIONS; \
+	ASAN_OPTIONS='detect_leaks=0:detect_odr_violation=0'; export ASAN_OPTIONS; \
 	UBSAN_OPTIONS='print_stacktrace=1:halt_on_error=1'; export UBSAN_OPTIONS;
 
 check_PROGRAMS =
@@ -54,7 +55,7 @@ TESTS += tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/t
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_resume.sh \
 	tests/test_ppm_inputs.sh tests/test_exposure.sh tests/test_exr_inputs
 
-EXTRA_DIST += tests/lsan.supp tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py \
+EXTRA_DIST += tests/lsan.supp tests/svbrdf-checked tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_fit_one_ring.sh \
 	tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
 	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_resume.sh \
