@@ -55,3 +55,49 @@ dist_configs_DATA = configs/demo.json configs/demo-synth.json
 EXTRA_DIST = README.md bootstrap docs demo scripts bench .ci/run
 
 include tests/Makefile.inc
+
+# ---- fuzzing (libFuzzer, clang): make fuzz [FUZZ_SECONDS=60] ---------------
+# Each target is built apart from the tool, with clang's libFuzzer, ASan and
+# UBSan, from the seed corpus in fuzz/corpus/<target> (new inputs found go
+# to fuzz/work/<target>, crashes to fuzz/work/crash-*).
+FUZZ_CC = clang
+FUZZ_FLAGS = -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+FUZZ_SECONDS = 60
+FUZZ_TARGETS = config png ppm exr
+FUZZ_CPPFLAGS = $(AM_CPPFLAGS) $(CPPFLAGS) -std=gnu11
+fuzz_config_SRC = src/config.c src/jsonv.c src/msg.c
+fuzz_png_SRC = src/pngio.c src/msg.c
+fuzz_ppm_SRC = src/ppmio.c src/msg.c
+fuzz_exr_SRC = src/exrio.c src/msg.c
+fuzz_LIBS = $(CJSON_LIBS) $(PNG_LIBS) $(OPENEXR_LIBS) $(OPENCL_LIBS) -lm
+EXTRA_DIST += fuzz/fuzz_common.h fuzz/fuzz_config.c fuzz/fuzz_png.c fuzz/fuzz_ppm.c fuzz/fuzz_exr.c \
+	fuzz/corpus fuzz/README.md
+
+fuzz/fuzz_config: $(srcdir)/fuzz/fuzz_config.c $(srcdir)/fuzz/fuzz_common.h config.h $(fuzz_config_SRC:%=$(srcdir)/%)
+	@mkdir -p fuzz
+	$(AM_V_CC)$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPPFLAGS) -o $@ $(srcdir)/fuzz/fuzz_config.c \
+		$(fuzz_config_SRC:%=$(srcdir)/%) $(fuzz_LIBS)
+fuzz/fuzz_png: $(srcdir)/fuzz/fuzz_png.c $(srcdir)/fuzz/fuzz_common.h config.h $(fuzz_png_SRC:%=$(srcdir)/%)
+	@mkdir -p fuzz
+	$(AM_V_CC)$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPPFLAGS) -o $@ $(srcdir)/fuzz/fuzz_png.c \
+		$(fuzz_png_SRC:%=$(srcdir)/%) $(fuzz_LIBS)
+fuzz/fuzz_ppm: $(srcdir)/fuzz/fuzz_ppm.c $(srcdir)/fuzz/fuzz_common.h config.h $(fuzz_ppm_SRC:%=$(srcdir)/%)
+	@mkdir -p fuzz
+	$(AM_V_CC)$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPPFLAGS) -o $@ $(srcdir)/fuzz/fuzz_ppm.c \
+		$(fuzz_ppm_SRC:%=$(srcdir)/%) $(fuzz_LIBS)
+fuzz/fuzz_exr: $(srcdir)/fuzz/fuzz_exr.c $(srcdir)/fuzz/fuzz_common.h config.h $(fuzz_exr_SRC:%=$(srcdir)/%)
+	@mkdir -p fuzz
+	$(AM_V_CC)$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPPFLAGS) -o $@ $(srcdir)/fuzz/fuzz_exr.c \
+		$(fuzz_exr_SRC:%=$(srcdir)/%) $(fuzz_LIBS)
+
+fuzz: fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr
+	@set -e; for t in $(FUZZ_TARGETS); do \
+		mkdir -p fuzz/work/$$t; \
+		echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
+		ASAN_OPTIONS=allocator_may_return_null=1 ./fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) \
+			-print_final_stats=1 -artifact_prefix=fuzz/work/ -rss_limit_mb=2048 \
+			fuzz/work/$$t $(srcdir)/fuzz/corpus/$$t 2>fuzz/work/$$t.log || \
+			{ tail -40 fuzz/work/$$t.log; exit 1; }; \
+		grep -E "stat::number_of_executed_units|stat::average_exec_per_sec|cov: " fuzz/work/$$t.log | tail -3; \
+	done
+.PHONY: fuzz

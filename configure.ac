@@ -55,6 +55,7 @@ AS_IF([test "x$enable_sanitizers" = xyes], [
      AC_MSG_ERROR([--enable-sanitizers: $CC cannot build with ASan and UBSan (Debian: apt-get install gcc; libasan and libubsan come with it)])])
   CFLAGS=$save_CFLAGS
   LDFLAGS=$save_LDFLAGS
+  AC_DEFINE([SV_SANITIZERS], [1], [Define to 1 in a build with ASan and UBSan])
 ])
 AC_SUBST([SANITIZE_CFLAGS])
 AC_SUBST([SANITIZE_LDFLAGS])

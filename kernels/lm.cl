@@ -558,15 +558,15 @@ __kernel void sv_lm_diffuse(LM_KARGS, __global float *params)
 /* Standard errors from the data alone (no prior): Cov = s^2 (J^T J)^-1 with
  * s^2 = cost / (rows - unknowns); var[] gets the diagonal, *cov_gxy the
  * slopes' covariance.  Returns 1 where J^T J is singular. */
-SV_FN int covariance(const float *x, LM_ARGS, float inv, float *var, float *cov_gxy, int *rows,
-                     float *data_cost)
+SV_FN int covariance(const float *x, LM_ARGS, float inv, float *var, float *cov_gxy,
+                     float *cov_lxy, int *rows, float *data_cost)
 {
     float A[NP * NP], g[NP], M[NP * NP], sc[NP];
     int singular = 0;
     *data_cost = cost_full(x, LM_PASS, inv, rows);
     lm_normal(MODE_FULL, x, LM_PASS, inv, 0.0f, A, g);
     float s2 = *data_cost / (float)max(*rows - NP, 1);
-    *cov_gxy = 0.0f;
+    *cov_gxy = *cov_lxy = 0.0f;
     /* (J^T J)^-1 in Jacobi-scaled form: unit diagonal keeps float Cholesky
      * meaningful when unknowns differ by orders of magnitude */
     for (int i = 0; i < NP; i++)
@@ -586,6 +586,8 @@ SV_FN int covariance(const float *x, LM_ARGS, float inv, float *var, float *cov_
         var[i] = fmax(e[i], 0.0f) * sc[i] * sc[i] * s2;
         if (i == IQ(SV_Q_GX))
             *cov_gxy = e[IQ(SV_Q_GY)] * sc[IQ(SV_Q_GX)] * sc[IQ(SV_Q_GY)] * s2;
+        if (i == IQ(SV_Q_LAX))
+            *cov_lxy = e[IQ(SV_Q_LAY)] * sc[IQ(SV_Q_LAX)] * sc[IQ(SV_Q_LAY)] * s2;
     }
     return 0;
 }
@@ -783,8 +785,8 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
     if ((pw = prior_weight(x, LM_PASS, inv)) > 0.0f)
         cost = lm_run(MODE_FULL, x, LM_PASS, inv, pw, &conv);
 
-    float var[NP], cov_gxy, data_cost;
-    int singular = covariance(x, LM_PASS, inv, var, &cov_gxy, &rows, &data_cost);
+    float var[NP], cov_gxy, cov_lxy, data_cost;
+    int singular = covariance(x, LM_PASS, inv, var, &cov_gxy, &cov_lxy, &rows, &data_cost);
     const float big = 1e3f;   /* "unknown", finite so that maps stay finite */
     float ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]);
     float gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)], g2 = gx * gx + gy * gy;
@@ -831,7 +833,12 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
         params[SV_P_AX * npix + p] = cax;
         params[SV_P_AY * npix + p] = cay;
         params[SV_P_PHIA * npix + p] = pa;
-        if (cax < 1.05f * cay)
+        /* isotropic: the lobe is round within 5%, or its anisotropy
+         * log(alpha_x / alpha_y) is within two standard errors of none
+         * (the capture cannot tell it from a round lobe) */
+        float sd_lr = singular ? 1e3f
+                               : sqrt(fmax(var[IQ(SV_Q_LAX)] + var[IQ(SV_Q_LAY)] - 2.0f * cov_lxy, 0.0f));
+        if (cax < 1.05f * cay || log(cax / cay) < 2.0f * sd_lr)
             flag |= SV_FLAG_ISOTROPIC;
     }
     params[SV_P_RESID * npix + p] = sqrt(data_cost / (float)max(rows, 1));

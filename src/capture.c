@@ -73,6 +73,13 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
                  cap->roi.width, cap->roi.height, cap->width, cap->height);
         goto fail;
     }
+    cap->inputs = cfg->inputs;
+    cap->lit = calloc((size_t)cap->nimages, sizeof *cap->lit);
+    cap->unsaturated = calloc((size_t)cap->nimages, sizeof *cap->unsaturated);
+    if (!cap->lit || !cap->unsaturated) {
+        sv_error("out of memory");
+        goto fail;
+    }
     if (cap->bits == 32) {
         /* float images hold linear values already: no codes to map */
         if (cfg->black_level || cfg->saturation_level >= 0 || cfg->transfer != SV_TRANSFER_LINEAR) {
@@ -89,7 +96,6 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
         }
         for (int k = 0; k < cap->nimages; k++)
             cap->inv_exposure[k] = cfg->exposure ? (float)(1.0 / cfg->exposure[k]) : 1.0f;
-        cap->inputs = cfg->inputs;
         return cap;
     }
     cap->maxcode = (1 << cap->bits) - 1;
@@ -122,6 +128,23 @@ fail:
     return NULL;
 }
 
+/* Once the region's last row is read: an image with no sample above the
+ * black level, or none below saturation, holds nothing to fit. */
+static int check_exposure(const sv_capture *cap)
+{
+    if (cap->next_row < cap->roi.y + cap->roi.height)
+        return 0;
+    for (int k = 0; k < cap->nimages; k++) {
+        if (cap->lit[k] == 0 && cap->unsaturated[k] > 0)
+            return sv_error("inputs[%d]: '%s': every sample is at or below the black level "
+                            "(a dark frame: did the light fire?)", k, cap->inputs[k]);
+        if (cap->unsaturated[k] == 0)
+            return sv_error("inputs[%d]: '%s': every sample is saturated (overexposed)", k,
+                            cap->inputs[k]);
+    }
+    return 0;
+}
+
 /* Float images: values are linear already; a NaN or an infinity is a
  * broken file, not a dark or saturated sample, and stops the run. */
 static int read_band_float(sv_capture *cap, int rows, float *samples, uint8_t *mask)
@@ -142,13 +165,15 @@ static int read_band_float(sv_capture *cap, int rows, float *samples, uint8_t *m
                                         k, cap->inputs[k], isnan(v) ? "NaN" : "an infinity",
                                         cap->roi.x + x, cap->next_row, c);
                     samples[((size_t)k * nch + c) * npix + p] = v * cap->inv_exposure[k];
+                    cap->lit[k] += v > 0.0f;
+                    cap->unsaturated[k]++;
                 }
                 mask[(size_t)k * npix + p] = 0;
             }
         }
         cap->next_row++;
     }
-    return 0;
+    return check_exposure(cap);
 }
 
 int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask)
@@ -182,6 +207,8 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
                         code = cap->maxcode;
                     if (code >= cap->saturation || code < cap->black)
                         m |= (uint8_t)(1u << c);
+                    cap->lit[k] += code > cap->black && code < cap->saturation;
+                    cap->unsaturated[k] += code < cap->saturation;
                     samples[((size_t)k * nch + c) * npix + p] = cap->lut[code] * cap->inv_exposure[k];
                 }
                 mask[(size_t)k * npix + p] = m;
@@ -189,7 +216,7 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
         }
         cap->next_row++;
     }
-    return 0;
+    return check_exposure(cap);
 }
 
 void sv_capture_close(sv_capture *cap)
@@ -203,5 +230,7 @@ void sv_capture_close(sv_capture *cap)
     free(cap->inv_exposure);
     free(cap->row);
     free(cap->frow);
+    free(cap->lit);
+    free(cap->unsaturated);
     free(cap);
 }

@@ -24,11 +24,15 @@ typedef struct {
     float *frow;                         /* float (32-bit) images: a row of values */
     char *const *inputs;                 /* their paths, for messages */
     int next_row;                        /* next source row every reader is at */
+    long *lit, *unsaturated;             /* per image: samples above black, below saturation */
 } sv_capture;
 
 sv_capture *sv_capture_open(const sv_fit_config *cfg);
 /* Reads the next `rows` rows of the region of interest into
- * samples[(k * channels + c) * npix + p] and mask[k * npix + p], npix = rows * roi.width. */
+ * samples[(k * channels + c) * npix + p] and mask[k * npix + p], npix = rows * roi.width.
+ * With the last band read, an image whose every sample in the region was at
+ * or below the black level, or saturated, fails the read (a frame whose
+ * light did not fire, or a wrong exposure), naming the file. */
 int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask);
 void sv_capture_close(sv_capture *cap);
 

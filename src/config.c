@@ -12,7 +12,8 @@
 #include <strings.h>
 
 const char *const sv_distribution_names[] = {"ggx", "beckmann", "exppow", NULL};
-const char *const sv_scene_names[] = {"uniform", "stripes", "disc", "tilted", "population", NULL};
+const char *const sv_scene_names[] = {"uniform", "stripes", "disc", "tilted", "population",
+                                       "extremes", NULL};
 const char *const sv_transfer_names[] = {"linear", "srgb", NULL};
 
 #define DEG (M_PI / 180.0)
@@ -444,8 +445,10 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
     rc = 0;
 done:
     cJSON_Delete(root);
-    if (rc)
+    if (rc) {
         sv_error_prefix("%s: ", file);
+        sv_fit_config_free(cfg);   /* a failed load owns nothing */
+    }
     return rc;
 }
 
@@ -547,8 +550,10 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
     rc = 0;
 done:
     cJSON_Delete(root);
-    if (rc)
+    if (rc) {
         sv_error_prefix("%s: ", file);
+        sv_synth_config_free(cfg);   /* a failed load owns nothing */
+    }
     return rc;
 }
 

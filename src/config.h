@@ -16,7 +16,7 @@ enum { SV_TRANSFER_LINEAR = 0, SV_TRANSFER_SRGB = 1 };
 enum { SV_FORMAT_EXR = 1, SV_FORMAT_PNG = 2 };
 enum { SV_DEVSEL_DEFAULT = 0, SV_DEVSEL_INDEX, SV_DEVSEL_NAME, SV_DEVSEL_TYPE };
 enum { SV_SCENE_UNIFORM = 0, SV_SCENE_STRIPES, SV_SCENE_DISC, SV_SCENE_TILTED,
-       SV_SCENE_POPULATION };
+       SV_SCENE_POPULATION, SV_SCENE_EXTREMES };
 
 typedef struct {
     double theta_i;   /* light elevation from the normal, radians */

@@ -17,6 +17,9 @@ static void version(void)
     printf("features: OpenCL, PNG, PPM/PGM, OpenEXR; no OpenCV (no other input formats, no alignment)\n");
 #endif
     printf("kernels: %s\n", sv_kernel_dir());
+#ifdef SV_SANITIZERS
+    printf("build: AddressSanitizer and UndefinedBehaviorSanitizer (--enable-sanitizers)\n");
+#endif
 }
 
 static const char usage_main[] =
@@ -185,7 +188,6 @@ static int cmd_fit(int argc, char **argv)
         return status;
     if (sv_fit_config_load(file, &ov, &cfg)) {
         fprintf(stderr, "svbrdf fit: %s\n", sv_error_message());
-        sv_fit_config_free(&cfg);
         return 1;
     }
     rc = sv_run_fit(&cfg);
@@ -205,7 +207,6 @@ static int cmd_synth(int argc, char **argv)
         return status;
     if (sv_synth_config_load(file, &ov, &cfg)) {
         fprintf(stderr, "svbrdf synth: %s\n", sv_error_message());
-        sv_synth_config_free(&cfg);
         return 1;
     }
     rc = sv_run_synth(&cfg);

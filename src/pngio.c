@@ -130,8 +130,14 @@ int sv_png_read_row(sv_png_reader *r, uint16_t *row)
     size_t n = (size_t)r->width * (size_t)r->channels;
     if (r->row >= r->height)
         return sv_error("'%s': read past the last row", r->path);
-    if (setjmp(png_jmpbuf(r->png)))
-        return sv_error("'%s': row %d: %s", r->path, r->row, r->err);
+    if (setjmp(png_jmpbuf(r->png))) {
+        /* libpng says "Read Error" at the end of the file, "Not enough
+         * image data" at the end of its compressed data */
+        if (feof(r->f) || strstr(r->err, "Not enough image data"))
+            return sv_error("'%s': truncated: the image data end at row %d of %d", r->path,
+                            r->row, r->height);
+        return sv_error("'%s': corrupt at row %d: %s", r->path, r->row, r->err);
+    }
     png_read_row(r->png, r->buf, NULL);
     r->row++;
     if (r->bits == 16) {

@@ -12,7 +12,7 @@
 typedef struct {
     float color[3];     /* diffuse colour, normalised below */
     float tint[3];      /* specular colour */
-    float ratio;        /* specular peak / diffuse level (luminance) */
+    float ratio;        /* specular peak / diffuse level (luminance); < 0: no diffuse */
     float level;        /* diffuse level + peak, fraction of full scale */
     float ax, ay, p, phi_a, theta_n, phi_n;
 } texel;
@@ -111,6 +111,26 @@ static texel scene_texel(const sv_synth_config *cfg, int x, int y)
         t.level = 0.45f + 0.4f * u;
         break;
     }
+    case SV_SCENE_EXTREMES: {
+        /* eight columns of what a fit must survive, phi_a turning down
+         * each column: no light, pure diffuse, pure specular, isotropic,
+         * the sharpest lobe, the roughest, the steepest tilt, barely lit */
+        int col = (int)(fx * 8.0f);
+        t.phi_a = SV_PI * fy;
+        if (t.phi_a >= SV_PI)
+            t.phi_a = 0.0f;
+        switch (col) {
+        case 0: t.level = 0.0f; break;
+        case 1: t.ratio = 0.0f; break;
+        case 2: t.ratio = -1.0f; break;
+        case 3: t.ax = t.ay = 0.2f; break;
+        case 4: t.ax = 0.3f; t.ay = 0.01f; break;
+        case 5: t.ax = t.ay = 1.0f; break;
+        case 6: t.theta_n = 19.5f * SV_PI / 180.0f; t.phi_n = 2.0f * SV_PI * fy; break;
+        default: t.level = 0.002f; break;
+        }
+        break;
+    }
     default:
         break;
     }
@@ -139,8 +159,11 @@ void sv_scene_band(const sv_synth_config *cfg, int y0, int rows, float *params)
                     wd_mean += w.wd;
                 }
             wd_mean /= (float)nl;
-            float diffuse = t.level / (1.0f + t.ratio);
-            float kd_l = diffuse / wd_mean, ks_l = t.ratio * diffuse / ws_max;
+            float diffuse = t.ratio < 0.0f ? 0.0f : t.level / (1.0f + t.ratio);
+            float kd_l = diffuse / wd_mean;
+            float ks_l = t.ratio < 0.0f ? t.level / ws_max : t.ratio * diffuse / ws_max;
+            if (!(ws_max > 1e-20f))
+                ks_l = 0.0f;   /* a lobe no light of the capture sees: nothing to scale */
             float cl = cmax(t.color), tl = cmax(t.tint);
             float ax = t.ax, ay = t.ay;
             float pa = sv_canonicalize(&ax, &ay, t.phi_a, t.theta_n, t.phi_n);

@@ -21,7 +21,8 @@ TESTS =
 TEST_LDADD = libsvbrdf.la
 check_PROGRAMS += tests/test_dft tests/test_ndf_norm tests/test_canonical tests/test_png_capture \
 	tests/test_exr_roundtrip tests/mapstat tests/synth_check tests/maps_check tests/test_jacobian \
-	tests/relight_check tests/dump_pixels tests/png2ppm tests/test_exr_inputs
+	tests/relight_check tests/dump_pixels tests/png2ppm tests/test_exr_inputs tests/test_regressions \
+	tests/nanscan tests/flagfrac
 tests_test_dft_LDADD = $(TEST_LDADD)
 tests_test_ndf_norm_LDADD = $(TEST_LDADD)
 tests_test_canonical_LDADD = $(TEST_LDADD)
@@ -35,6 +36,9 @@ tests_relight_check_LDADD = $(TEST_LDADD)
 tests_dump_pixels_LDADD = $(TEST_LDADD)
 tests_png2ppm_LDADD = $(TEST_LDADD)
 tests_test_exr_inputs_LDADD = $(TEST_LDADD)
+tests_test_regressions_LDADD = $(TEST_LDADD)
+tests_nanscan_LDADD = $(TEST_LDADD)
+tests_flagfrac_LDADD = $(TEST_LDADD)
 nodist_EXTRA_tests_test_dft_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_ndf_norm_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_canonical_SOURCES = src/cxx-link.cxx
@@ -47,19 +51,24 @@ nodist_EXTRA_tests_relight_check_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_dump_pixels_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_png2ppm_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_exr_inputs_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_test_regressions_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_nanscan_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_flagfrac_SOURCES = src/cxx-link.cxx
 
 TESTS += tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/test_exr_roundtrip \
 	tests/test_dft tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
 	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_jacobian \
 	tests/test_fit_one_ring.sh tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_resume.sh \
-	tests/test_ppm_inputs.sh tests/test_exposure.sh tests/test_exr_inputs
+	tests/test_ppm_inputs.sh tests/test_exposure.sh tests/test_exr_inputs tests/test_regressions \
+	tests/test_extremes.sh tests/test_bad_captures.sh
 
-EXTRA_DIST += tests/lsan.supp tests/svbrdf-checked tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py \
+EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_fit_one_ring.sh \
 	tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
 	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_resume.sh \
-	tests/test_ppm_inputs.sh tests/test_exposure.sh
+	tests/test_ppm_inputs.sh tests/test_exposure.sh tests/test_extremes.sh \
+	tests/test_bad_captures.sh tests/make_bad_png.py
 
 clean-local:
-	rm -rf tests/work tests/cache
+	rm -rf tests/work tests/cache fuzz/work fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr

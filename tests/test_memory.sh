@@ -27,7 +27,13 @@ mem_small=$(sed -n 's/^fit: peak memory \([0-9]*\) MiB.*/\1/p' small.err)
 mem_big=$(sed -n 's/^fit: peak memory \([0-9]*\) MiB.*/\1/p' big.err)
 [ -n "$rows_small" ] && [ "$rows_small" -lt 256 ] && pass "200 MiB: $rows_small-row bands" || fail "200 MiB should cut bands (got '$rows_small')"
 [ "$rows_big" = 256 ] && pass "4096 MiB: one band" || fail "4096 MiB should take one band (got '$rows_big')"
-[ -n "$mem_small" ] && [ "$mem_small" -le 200 ] && pass "peak $mem_small MiB <= 200 MiB" || fail "peak '$mem_small' MiB over the 200 MiB limit"
+if "$SVBRDF" --version | grep -q Sanitizer; then
+    # ASan's shadow memory and quarantine are not the engine's: reported only
+    echo "sanitizer build: peak $mem_small MiB not held to the 200 MiB limit"
+else
+    [ -n "$mem_small" ] && [ "$mem_small" -le 200 ] && pass "peak $mem_small MiB <= 200 MiB" ||
+        fail "peak '$mem_small' MiB over the 200 MiB limit"
+fi
 [ -n "$mem_big" ] && [ "$mem_small" -lt "$mem_big" ] && pass "less memory than one band ($mem_big MiB)" || fail "memory does not follow the limit ($mem_small vs $mem_big)"
 same=1
 for f in c/small/*.exr; do cmp -s "$f" "c/big/$(basename "$f")" || same=0; done
