@@ -479,6 +479,12 @@ cl_kernel sv_cl_kernel(cl_program prog, const char *name)
     return k;
 }
 
+int sv_cl_is_out_of_memory(cl_int err)
+{
+    return err == CL_MEM_OBJECT_ALLOCATION_FAILURE || err == CL_OUT_OF_RESOURCES ||
+           err == CL_OUT_OF_HOST_MEMORY || err == CL_INVALID_BUFFER_SIZE;
+}
+
 cl_mem sv_cl_buffer(sv_cl *cl, cl_mem_flags flags, size_t size, const char *what)
 {
     cl_int err;
@@ -487,6 +493,7 @@ cl_mem sv_cl_buffer(sv_cl *cl, cl_mem_flags flags, size_t size, const char *what
         size = 4;
     m = clCreateBuffer(cl->ctx, flags, size, NULL, &err);
     if (err != CL_SUCCESS) {
+        cl->last_error = err;
         sv_error("clCreateBuffer %s (%zu bytes) on '%s': %s", what, size, cl->info.name,
                  sv_cl_strerror(err));
         return NULL;
@@ -497,7 +504,7 @@ cl_mem sv_cl_buffer(sv_cl *cl, cl_mem_flags flags, size_t size, const char *what
 int sv_cl_write(sv_cl *cl, cl_mem buf, size_t size, const void *data, const char *what)
 {
     cl_int err = clEnqueueWriteBuffer(cl->queue, buf, CL_TRUE, 0, size, data, 0, NULL, NULL);
-    if (err != CL_SUCCESS)
+    if (err != CL_SUCCESS && (cl->last_error = err))
         return sv_error("upload of %s (%zu bytes): %s", what, size, sv_cl_strerror(err));
     return 0;
 }
@@ -505,7 +512,7 @@ int sv_cl_write(sv_cl *cl, cl_mem buf, size_t size, const void *data, const char
 int sv_cl_read(sv_cl *cl, cl_mem buf, size_t size, void *data, const char *what)
 {
     cl_int err = clEnqueueReadBuffer(cl->queue, buf, CL_TRUE, 0, size, data, 0, NULL, NULL);
-    if (err != CL_SUCCESS)
+    if (err != CL_SUCCESS && (cl->last_error = err))
         return sv_error("download of %s (%zu bytes): %s", what, size, sv_cl_strerror(err));
     return 0;
 }
@@ -534,7 +541,7 @@ int sv_cl_run(sv_cl *cl, cl_kernel k, size_t n, const char *kname)
     err = clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &global, &local, 0, NULL, NULL);
     if (err == CL_SUCCESS)
         err = clFinish(cl->queue);
-    if (err != CL_SUCCESS)
+    if (err != CL_SUCCESS && (cl->last_error = err))
         return sv_error("%s over %zu work-items on '%s': %s", kname, n, cl->info.name,
                         sv_cl_strerror(err));
     return 0;

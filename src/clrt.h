@@ -27,7 +27,11 @@ typedef struct {
     sv_cl_device_info info;
     cl_context ctx;
     cl_command_queue queue;
+    cl_int last_error;           /* of the last failed buffer, transfer or run call */
 } sv_cl;
+
+/* The error says the device (or the host for it) ran out of memory. */
+int sv_cl_is_out_of_memory(cl_int err);
 
 const char *sv_cl_strerror(cl_int err);
 const char *sv_cl_type_name(cl_device_type type);

@@ -399,7 +399,8 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
 {
     static const char *const keys[] = {"inputs", "exposure", "rings", "transfer", "black_level",
                                        "saturation_level", "roi", "distribution", "alpha_min",
-                                       "theta_max", "device", "tile", "memory_limit_mb", "output", "fit",
+                                       "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb",
+                                       "output", "fit",
                                        "comment", NULL};
     cJSON *root = NULL;
     int total = 0, rc = -1;
@@ -418,6 +419,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jnumber(root, "", "theta_max", 20, 0, 60, &deg) || parse_device(root, &cfg->device) ||
         parse_tile(root, ov ? ov->tile_rows : 0, 0, &cfg->tile_rows) ||
         sv_jnumber(root, "", "memory_limit_mb", 2048, 64, 1048576, &cfg->memory_limit_mb) ||
+        sv_jnumber(root, "", "device_memory_limit_mb", 0, 0, 1048576, &cfg->device_memory_limit_mb) ||
         parse_output(root, cfg->dir, "maps", ov ? ov->out : NULL, &cfg->output) ||
         parse_fit(root, cfg->nrings, &cfg->fit))
         goto done;

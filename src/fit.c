@@ -40,6 +40,17 @@ typedef struct {
 enum { ST_DFT, ST_EST, ST_SPEC, ST_DIFF, ST_FULL, ST_COUNT };
 static const char *const stage_names[ST_COUNT] = {"dft", "estimate", "spectral", "diffuse", "full"};
 
+/* The buffers sized by the tile (the rest are small and kept). */
+static void fit_device_release_tile(fit_device *d)
+{
+    SV_CL_RELEASE_MEM(d->samples);
+    SV_CL_RELEASE_MEM(d->mask);
+    SV_CL_RELEASE_MEM(d->spectra);
+    SV_CL_RELEASE_MEM(d->params);
+    SV_CL_RELEASE_MEM(d->flags);
+    SV_CL_RELEASE_MEM(d->estimate);
+}
+
 static void fit_device_release(fit_device *d)
 {
     SV_CL_RELEASE_MEM(d->samples);
@@ -64,8 +75,46 @@ static void fit_device_release(fit_device *d)
     d->cl = NULL;
 }
 
-static int fit_device_open(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
+/* Device memory a tile of npix pixels takes. */
+static size_t device_bytes(const sv_fit_config *cfg, const sv_geometry *g, int channels, size_t npix)
+{
+    size_t per = sizeof(float) * g->nimages * channels + g->nimages +
+                 sizeof(float) * 2 * g->nharmonics * channels + sizeof(float) * SV_P_COUNT +
+                 sizeof(cl_uint) + (cfg->fit.estimate_only ? 0 : sizeof(float) * SV_P_COUNT);
+    return per * npix;
+}
+
+/* The buffers for tiles of maxpix pixels.  With device_memory_limit_mb set,
+ * a set of buffers above it fails as the device itself would (so that the
+ * retry with smaller tiles can be exercised and a shared device spared). */
+static int fit_device_tile(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
                            int channels, size_t maxpix)
+{
+    size_t need = device_bytes(cfg, g, channels, maxpix);
+    if (cfg->device_memory_limit_mb > 0 && need > cfg->device_memory_limit_mb * 1048576.0) {
+        d->cl->last_error = CL_MEM_OBJECT_ALLOCATION_FAILURE;
+        return sv_error("buffers for %zu pixels (%.2f MiB) exceed device_memory_limit_mb %g: %s",
+                        maxpix, need / 1048576.0, cfg->device_memory_limit_mb,
+                        sv_cl_strerror(CL_MEM_OBJECT_ALLOCATION_FAILURE));
+    }
+    if (!(d->samples = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY,
+                                    sizeof(float) * g->nimages * channels * maxpix, "samples")) ||
+        !(d->mask = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, (size_t)g->nimages * maxpix, "mask")) ||
+        !(d->spectra = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE,
+                                    sizeof(float) * 2 * g->nharmonics * channels * maxpix, "spectra")) ||
+        !(d->params = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(float) * SV_P_COUNT * maxpix, "parameters")) ||
+        !(d->flags = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(cl_uint) * maxpix, "flags")) ||
+        (!cfg->fit.estimate_only &&
+         !(d->estimate = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(float) * SV_P_COUNT * maxpix,
+                                      "estimates"))))
+        return -1;
+    return 0;
+}
+
+/* Programs, kernels and the small buffers (the tile's come from
+ * fit_device_tile). */
+static int fit_device_open(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
+                           int channels)
 {
     char opts[128];
     sv_kernel_options(opts, sizeof opts, channels, cfg->distribution);
@@ -80,20 +129,10 @@ static int fit_device_open(fit_device *d, const sv_fit_config *cfg, const sv_geo
          !(d->k_diff = sv_cl_kernel(d->p_lm, "sv_lm_diffuse")) ||
          !(d->k_full = sv_cl_kernel(d->p_lm, "sv_lm_full"))))
         return -1;
-    if (!(d->samples = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY,
-                                    sizeof(float) * g->nimages * channels * maxpix, "samples")) ||
-        !(d->mask = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, (size_t)g->nimages * maxpix, "mask")) ||
-        !(d->lights = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 4 * g->nimages, "lights")) ||
+    if (!(d->lights = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 4 * g->nimages, "lights")) ||
         !(d->rings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(int) * 4 * g->nrings, "rings")) ||
         !(d->twiddle = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 2 * g->ntwiddle, "twiddles")) ||
-        !(d->spectra = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE,
-                                    sizeof(float) * 2 * g->nharmonics * channels * maxpix, "spectra")) ||
-        !(d->params = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(float) * SV_P_COUNT * maxpix, "parameters")) ||
-        !(d->flags = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(cl_uint) * maxpix, "flags")) ||
-        !(d->settings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * SV_S_COUNT, "settings")) ||
-        (!cfg->fit.estimate_only &&
-         !(d->estimate = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(float) * SV_P_COUNT * maxpix,
-                                      "estimates"))))
+        !(d->settings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * SV_S_COUNT, "settings")))
         return -1;
     {
         float s[SV_S_COUNT];
@@ -298,6 +337,87 @@ static int fit_band(fit_device *d, const sv_fit_config *cfg, const sv_geometry *
     return cfg->fit.estimate_only ? 0 : fit_lm(d, cfg, g, npix, t_stage);
 }
 
+/* A band through the device in tiles of *tile pixels: one tile when the
+ * band fits, else planes packed per tile (the kernels are per pixel, so
+ * the results are the same bit for bit whatever the tiling).  When the
+ * device runs out of memory the buffers are made again for half the
+ * pixels, it is said, and the band starts over; *tile keeps the size that
+ * worked for the next bands. */
+static int fit_band_tiled(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
+                          int nch, const float *samples, const uint8_t *mask, float *params,
+                          uint32_t *flags, int *tile, double *t_stage)
+{
+    const int planes = g->nimages * nch;
+    float *ts = NULL, *tp = NULL;
+    uint8_t *tm = NULL;
+    uint32_t *tf = NULL;
+    int rc = -1;
+    for (;;) {
+        int failed = 0;
+        for (int p0 = 0; p0 < npix && !failed; p0 += *tile) {
+            int n = npix - p0 < *tile ? npix - p0 : *tile;
+            const float *s = samples;
+            const uint8_t *m = mask;
+            if (n < npix) {   /* pack this tile's pixels, plane by plane */
+                if (!ts && (!(ts = malloc(sizeof *ts * planes * (size_t)*tile)) ||
+                            !(tm = malloc((size_t)g->nimages * *tile)) ||
+                            !(tp = malloc(sizeof *tp * SV_P_COUNT * (size_t)*tile)) ||
+                            !(tf = malloc(sizeof *tf * (size_t)*tile)))) {
+                    sv_error("out of memory for a tile of %d pixels", *tile);
+                    goto done;
+                }
+                for (int k = 0; k < planes; k++)
+                    memcpy(ts + (size_t)k * n, samples + (size_t)k * npix + p0, sizeof *ts * n);
+                for (int k = 0; k < g->nimages; k++)
+                    memcpy(tm + (size_t)k * n, mask + (size_t)k * npix + p0, (size_t)n);
+                s = ts;
+                m = tm;
+            }
+            if (fit_band(d, cfg, g, n, nch, s, m, t_stage) ||
+                sv_cl_read(d->cl, d->params, sizeof(float) * SV_P_COUNT * (size_t)n,
+                           n < npix ? tp : params, "parameters") ||
+                sv_cl_read(d->cl, d->flags, sizeof(uint32_t) * (size_t)n, n < npix ? tf : flags,
+                           "flags")) {
+                failed = 1;
+                break;
+            }
+            if (n < npix) {
+                for (int j = 0; j < SV_P_COUNT; j++)
+                    memcpy(params + (size_t)j * npix + p0, tp + (size_t)j * n, sizeof *tp * n);
+                memcpy(flags + p0, tf, sizeof *tf * n);
+            }
+        }
+        if (!failed)
+            break;
+        if (!sv_cl_is_out_of_memory(d->cl->last_error) || *tile <= 256)
+            goto done;
+        sv_info("fit: the device ran out of memory with tiles of %d pixels (%s); "
+                "retrying with %d\n", *tile, sv_error_message(), *tile / 2);
+        *tile /= 2;
+        d->cl->last_error = CL_SUCCESS;
+        free(ts);
+        free(tm);
+        free(tp);
+        free(tf);
+        ts = tp = NULL;
+        tm = NULL;
+        tf = NULL;
+        fit_device_release_tile(d);
+        if (fit_device_tile(d, cfg, g, nch, (size_t)*tile)) {
+            if (sv_cl_is_out_of_memory(d->cl->last_error) && *tile > 256)
+                continue;   /* the buffers themselves: halve again */
+            goto done;
+        }
+    }
+    rc = 0;
+done:
+    free(ts);
+    free(tm);
+    free(tp);
+    free(tf);
+    return rc;
+}
+
 /* One line, rewritten in place, on a terminal only. */
 static void progress(int band, int nbands, int done, int total, double t0)
 {
@@ -323,7 +443,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     long res_hist[RES_BINS] = {0};
     uint8_t *mask = NULL;
     uint32_t *flags = NULL;
-    int rc = -1, band, w, h, nch, total, done = 0;
+    int rc = -1, band, w, h, nch, total, done = 0, tile;
     size_t maxpix;
     long nflag[8] = {0};
     double t0, t_read = 0, t_dev = 0, t_write = 0, t, t_stage[ST_COUNT] = {0};
@@ -350,8 +470,19 @@ int sv_run_fit(const sv_fit_config *cfg)
         sv_error("out of memory for a band of %d rows of %d pixels", band, w);
         goto done;
     }
-    if (fit_device_open(&dev, cfg, &geo, nch, maxpix))
+    tile = (int)maxpix;
+    if (fit_device_open(&dev, cfg, &geo, nch))
         goto done;
+    while (fit_device_tile(&dev, cfg, &geo, nch, (size_t)tile)) {
+        /* not even the first tile's buffers: try smaller tiles now */
+        if (!sv_cl_is_out_of_memory(dev.cl->last_error) || tile <= 256)
+            goto done;
+        sv_info("fit: the device ran out of memory with tiles of %d pixels (%s); retrying with %d\n",
+                tile, sv_error_message(), tile / 2);
+        tile /= 2;
+        dev.cl->last_error = CL_SUCCESS;
+        fit_device_release_tile(&dev);
+    }
     sv_info("fit: %dx%d pixels, %d images in %d ring%s, %s, %d-row bands, on '%s' (%s)\n", w, h,
             geo.nimages, geo.nrings, geo.nrings > 1 ? "s" : "",
             sv_distribution_names[cfg->distribution], band, dev.cl->info.name,
@@ -382,10 +513,8 @@ int sv_run_fit(const sv_fit_config *cfg)
             if (sv_checkpoint_load(ck, y0 / band, npix, params, flags))
                 goto done;
             reused++;
-        } else if (fit_band(&dev, cfg, &geo, npix, nch, samples, mask, t_stage) ||
-                   sv_cl_read(dev.cl, dev.params, sizeof(float) * SV_P_COUNT * (size_t)npix,
-                              params, "parameters") ||
-                   sv_cl_read(dev.cl, dev.flags, sizeof(uint32_t) * (size_t)npix, flags, "flags") ||
+        } else if (fit_band_tiled(&dev, cfg, &geo, npix, nch, samples, mask, params, flags, &tile,
+                                  t_stage) ||
                    sv_checkpoint_save(ck, y0 / band, npix, params, flags)) {
             goto done;
         }

@@ -18,7 +18,8 @@ static int fails;
 
 static uint16_t code_at(int k, int x, int y, int c, int bits)
 {
-    unsigned v = (unsigned)(k * 7919 + x * 131 + y * 977 + c * 31) % (1u << bits);
+    /* hashed, so that every image spans the codes (none is a dark frame) */
+    unsigned v = ((unsigned)(k * 7919 + x * 131 + y * 977 + c * 31 + 1) * 2654435761u >> 8) % (1u << bits);
     return (uint16_t)v;
 }
 
