@@ -1,7 +1,8 @@
 /* capture.h: how the kernels see a band of a capture.
  *
  *   samples[(k * SV_NCH + c) * npix + p]   linear value of image k, channel c, pixel p
- *   mask[k * npix + p]                     bit c set: sample (k, c) is invalid
+ *   mask[k * npix + p]                     bit c set: sample (k, c) is invalid;
+ *                                          SV_MASK_BACKGROUND (every k): pixel not to be fitted
  *   lights[k] = (ix, iy, iz, ring)         unit light direction of image k
  *   rings[r]  = (N, first image, twiddle offset, first harmonic)
  *   twiddle[toff + m * N + j] = exp(+i m phi_j) for image j of the ring
@@ -12,6 +13,8 @@
 #define SV_CAPTURE_H
 
 #include "sv_port.h"
+
+#include "flags.h"   /* SV_MASK_BACKGROUND */
 
 #ifndef SV_NCH
 #define SV_NCH 3

@@ -16,7 +16,7 @@ __kernel void sv_dft(__global const float *samples,
                      __global float2 *spectra)
 {
     int p = get_global_id(0);
-    if (p >= npix)
+    if (p >= npix || (mask[p] & SV_MASK_BACKGROUND))
         return;
     for (int r = 0; r < nrings; r++) {
         int4 ring = rings[r];

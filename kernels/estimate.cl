@@ -153,6 +153,14 @@ __kernel void sv_estimate(__global const float *samples,
     int p = get_global_id(0);
     if (p >= npix)
         return;
+    if (mask[p] & SV_MASK_BACKGROUND) {
+        /* not fitted: every value 0, the normal straight up (the LM
+         * kernels leave the pixel as it is) */
+        for (int j = 0; j < SV_P_COUNT; j++)
+            params[j * npix + p] = 0.0f;
+        flags[p] = SV_FLAG_BACKGROUND;
+        return;
+    }
     uint flag = SV_FLAG_ESTIMATE_ONLY;
     if (nrings == 1)
         flag |= SV_FLAG_ILL_DETERMINED;

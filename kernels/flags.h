@@ -12,5 +12,11 @@
 #define SV_FLAG_ILL_DETERMINED (1u << 5) /* the capture does not determine every parameter */
 #define SV_FLAG_ESTIMATE_ONLY (1u << 6)  /* values are the Fourier estimates, not a full fit */
 #define SV_FLAG_TOO_FEW_SAMPLES (1u << 7) /* fewer valid samples than unknowns in some ring */
+#define SV_FLAG_BACKGROUND    (1u << 8)  /* outside the mask image: not fitted, every value 0 */
+#define SV_FLAG_COUNT 9
+
+/* In the per-sample mask bytes (capture.h): the mask image marks the pixel
+ * as background, on every image's byte. */
+#define SV_MASK_BACKGROUND 0x80
 
 #endif

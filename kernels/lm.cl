@@ -530,7 +530,7 @@ __kernel void sv_lm_spectral(LM_KARGS, int use_normal, __global float *params)
     float x[NP];
     int conv;
     int p = get_global_id(0);
-    if (p >= npix)
+    if (p >= npix || (mask[p] & SV_MASK_BACKGROUND))
         return;
     load_x(params, npix, p, x);
     float gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)];
@@ -548,7 +548,7 @@ __kernel void sv_lm_diffuse(LM_KARGS, __global float *params)
     float x[NP];
     int conv;
     int p = get_global_id(0);
-    if (p >= npix)
+    if (p >= npix || (mask[p] & SV_MASK_BACKGROUND))
         return;
     load_x(params, npix, p, x);
     lm_run(MODE_DIFFUSE, x, LM_PASS, 1.0f / pixel_scale(samples, mask, nimages, npix, p), 0.0f, &conv);
@@ -723,7 +723,7 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
     float x[NP], xs[NP];
     int conv, rows;
     int p = get_global_id(0);
-    if (p >= npix)
+    if (p >= npix || (mask[p] & SV_MASK_BACKGROUND))
         return;
     float inv = 1.0f / pixel_scale(samples, mask, nimages, npix, p);
     load_x(params, npix, p, x);

@@ -1,6 +1,7 @@
 /* capture.c: band-by-band reading of all capture images in lockstep. */
 #include "capture.h"
 #include "msg.h"
+#include "../kernels/flags.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -16,6 +17,44 @@ double sv_linearize(int code, int transfer, int black, int maxcode)
     if (transfer == SV_TRANSFER_SRGB)
         return srgb_to_linear((double)code / maxcode) - srgb_to_linear((double)black / maxcode);
     return (double)(code - black) / maxcode;
+}
+
+/* The mask image: any gray or RGB image the readers take, of the inputs'
+ * size; its first channel 0 marks background. */
+static int open_mask(sv_capture *cap, const sv_fit_config *cfg)
+{
+    int w, h, ch, bits;
+    if (!(cap->mask = sv_image_open(cfg->mask)))
+        return sv_error_prefix("mask: ");
+    sv_image_dims(cap->mask, &w, &h, &ch, &bits);
+    if (w != cap->width || h != cap->height)
+        return sv_error("mask: '%s' is %dx%d, the inputs are %dx%d", cfg->mask, w, h, cap->width,
+                        cap->height);
+    if (bits == 32)
+        return sv_error("mask: '%s' is a float image: give an 8- or 16-bit one", cfg->mask);
+    if (!(cap->mask_row = malloc(sizeof(uint16_t) * (size_t)w * ch)) ||
+        !(cap->mask_path = strdup(cfg->mask)))
+        return sv_error("out of memory");
+    cap->mask_channels = ch;
+    return 0;
+}
+
+/* Reads the mask's next row; marks the background pixels of band row y. */
+static int mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix)
+{
+    if (!cap->mask)
+        return 0;
+    if (sv_image_read_row(cap->mask, cap->mask_row))
+        return sv_error_prefix("mask: ");
+    if (!mask)
+        return 0;   /* a row above the region */
+    for (int x = 0; x < cap->roi.width; x++) {
+        if (cap->mask_row[(size_t)(cap->roi.x + x) * cap->mask_channels] != 0)
+            continue;
+        for (int k = 0; k < cap->nimages; k++)
+            mask[(size_t)k * npix + (size_t)y * cap->roi.width + x] |= SV_MASK_BACKGROUND;
+    }
+    return 0;
 }
 
 sv_capture *sv_capture_open(const sv_fit_config *cfg)
@@ -61,6 +100,8 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
             goto fail;
         }
     }
+    if (cfg->mask && open_mask(cap, cfg))
+        goto fail;
     cap->roi = cfg->roi;
     if (cap->roi.width == 0) {
         cap->roi.x = cap->roi.y = 0;
@@ -171,6 +212,8 @@ static int read_band_float(sv_capture *cap, int rows, float *samples, uint8_t *m
                 mask[(size_t)k * npix + p] = 0;
             }
         }
+        if (mask_row(cap, y, mask, npix))
+            return -1;
         cap->next_row++;
     }
     return check_exposure(cap);
@@ -187,6 +230,8 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
             if (cap->frow ? sv_image_read_row_float(cap->images[k], cap->frow)
                           : sv_image_read_row(cap->images[k], cap->row))
                 return sv_error_prefix("inputs[%d]: ", k);
+        if (mask_row(cap, 0, NULL, 0))
+            return -1;
         cap->next_row++;
     }
     if (cap->next_row + rows > cap->roi.y + cap->roi.height)
@@ -214,6 +259,8 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
                 mask[(size_t)k * npix + p] = m;
             }
         }
+        if (mask_row(cap, y, mask, npix))
+            return -1;
         cap->next_row++;
     }
     return check_exposure(cap);
@@ -232,5 +279,8 @@ void sv_capture_close(sv_capture *cap)
     free(cap->frow);
     free(cap->lit);
     free(cap->unsaturated);
+    sv_image_close(cap->mask);
+    free(cap->mask_row);
+    free(cap->mask_path);
     free(cap);
 }

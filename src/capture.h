@@ -25,6 +25,10 @@ typedef struct {
     char *const *inputs;                 /* their paths, for messages */
     int next_row;                        /* next source row every reader is at */
     long *lit, *unsaturated;             /* per image: samples above black, below saturation */
+    sv_image *mask;                      /* the mask image, or NULL */
+    char *mask_path;
+    uint16_t *mask_row;
+    int mask_channels;
 } sv_capture;
 
 sv_capture *sv_capture_open(const sv_fit_config *cfg);

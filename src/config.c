@@ -354,6 +354,19 @@ static int parse_roi(const cJSON *root, sv_roi *roi)
     return 0;
 }
 
+/* "mask": an image of the inputs' size; pixels where it is 0 are background. */
+static int parse_mask(const cJSON *root, sv_fit_config *cfg)
+{
+    const cJSON *m = cJSON_GetObjectItemCaseSensitive(root, "mask");
+    if (!m)
+        return 0;
+    if (!cJSON_IsString(m) || !m->valuestring[0])
+        return sv_error("mask: expected the path of an image");
+    if (!(cfg->mask = join_path(cfg->dir, m->valuestring)))
+        return sv_error("out of memory");
+    return 0;
+}
+
 static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
 {
     static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
@@ -399,7 +412,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
 {
     static const char *const keys[] = {"inputs", "exposure", "rings", "transfer", "black_level",
                                        "saturation_level", "roi", "distribution", "alpha_min",
-                                       "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb",
+                                       "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb", "mask",
                                        "output", "fit",
                                        "comment", NULL};
     cJSON *root = NULL;
@@ -413,7 +426,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jenum(root, "", "transfer", sv_transfer_names, SV_TRANSFER_LINEAR, &cfg->transfer) ||
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
         sv_jint(root, "", "saturation_level", -1, 1, 65535, &cfg->saturation_level) ||
-        parse_roi(root, &cfg->roi) ||
+        parse_roi(root, &cfg->roi) || parse_mask(root, cfg) ||
         sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||
         sv_jnumber(root, "", "alpha_min", 0.01, 0.001, 0.5, &cfg->alpha_min) ||
         sv_jnumber(root, "", "theta_max", 20, 0, 60, &deg) || parse_device(root, &cfg->device) ||
@@ -460,6 +473,7 @@ void sv_fit_config_free(sv_fit_config *cfg)
         free(cfg->inputs[i]);
     free(cfg->inputs);
     free(cfg->exposure);
+    free(cfg->mask);
     free(cfg->file);
     free(cfg->dir);
     free(cfg->output.folder);

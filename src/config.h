@@ -54,6 +54,7 @@ typedef struct {
 
 typedef struct {
     char *file, *dir;          /* the config file and its folder */
+    char *mask;                      /* mask image (resolved path) or NULL: 0 = background */
     double device_memory_limit_mb;   /* 0: the device's own; else buffers above it fail */
     int ninputs;
     char **inputs;             /* resolved paths, ring by ring */

@@ -445,7 +445,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     uint32_t *flags = NULL;
     int rc = -1, band, w, h, nch, total, done = 0, tile;
     size_t maxpix;
-    long nflag[8] = {0};
+    long nflag[SV_FLAG_COUNT] = {0};
     double t0, t_read = 0, t_dev = 0, t_write = 0, t, t_stage[ST_COUNT] = {0};
 
     /* everything that can be wrong with the input is found before any work */
@@ -525,7 +525,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         t_write += now() - t;
         for (int p = 0; p < npix; p++) {
             res_hist[res_bin(params[SV_P_RESID * npix + p])]++;
-            for (int b = 0; b < 8; b++)
+            for (int b = 0; b < SV_FLAG_COUNT; b++)
                 nflag[b] += (flags[p] >> b) & 1;
         }
         done += npix;
@@ -539,9 +539,9 @@ int sv_run_fit(const sv_fit_config *cfg)
         if (reused)
             sv_info("fit: resumed: %d band%s from the interrupted run\n", reused,
                     reused > 1 ? "s" : "");
-        static const char *const names[8] = {"masked", "isotropic", "no_signal", "at_bound",
-                                             "not_converged", "ill_determined", "estimate_only",
-                                             "too_few_samples"};
+        static const char *const names[SV_FLAG_COUNT] = {
+            "masked", "isotropic", "no_signal", "at_bound", "not_converged", "ill_determined",
+            "estimate_only", "too_few_samples", "background"};
         double el = now() - t0;
         struct rusage ru;
         sv_info("fit: %d pixels in %.2f s (%.0f px/s): read %.2f s, device %.2f s, write %.2f s\n",
@@ -555,7 +555,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         sv_info("fit: peak memory %.0f MiB (memory_limit_mb %.0f)\n", ru.ru_maxrss / 1024.0,
                 cfg->memory_limit_mb);
         sv_info("fit: median relative residual %.3g; flagged:", res_median(res_hist, total));
-        for (int b = 0; b < 8; b++)
+        for (int b = 0; b < SV_FLAG_COUNT; b++)
             if (nflag[b])
                 sv_info(" %s %.1f%%", names[b], 100.0 * nflag[b] / total);
         sv_info("\n");

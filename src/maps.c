@@ -242,6 +242,7 @@ static cJSON *manifest(const sv_maps *m)
         {SV_FLAG_ILL_DETERMINED, "ill_determined", "the capture does not determine every parameter: sigma_alpha / alpha > 0.1 after a fit (one ring: ks, alpha_x, alpha_y lie on a one-parameter family); every one-ring pixel in estimate-only maps"},
         {SV_FLAG_ESTIMATE_ONLY, "estimate_only", "values are Fourier estimates, not a full fit"},
         {SV_FLAG_TOO_FEW_SAMPLES, "too_few_samples", "fewer valid samples than unknowns"},
+        {SV_FLAG_BACKGROUND, "background", "outside the mask image: not fitted, every value 0"},
     };
     cJSON *root = cJSON_CreateObject(), *model, *maps, *flags, *roi;
     cJSON_AddStringToObject(root, "format", "svbrdf-maps");
