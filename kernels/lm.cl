@@ -766,16 +766,18 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
 
     /* One ring leaves a ridge along which the cost is nearly flat and LM
      * crawls: also start from the lobe four times rougher and four times
-     * sharper (ks following), so the data's own minimum on the ridge is
-     * found rather than the end the Fourier start happened to pick. */
+     * sharper, with kd and ks refitted linearly there (which puts the start
+     * on the ridge, so LM has less to crawl), and keep the lowest cost: the
+     * data's own minimum on the ridge is found rather than the end the
+     * Fourier start happened to pick. */
     if (nrings == 1 && more_starts) {
         for (int k = -1; k <= 1; k += 2) {
             for (int i = 0; i < NP; i++)
                 xs[i] = x[i];
             xs[IQ(SV_Q_LAX)] += (float)k * log(4.0f);
             xs[IQ(SV_Q_LAY)] += (float)k * log(4.0f);
-            for (int c = 0; c < SV_NCH; c++)
-                xs[IKS(c)] += (float)k * 2.0f * log(4.0f);
+            project(xs, cfg);
+            linear_fit(xs, LM_PASS, inv);
             try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
         }
     }

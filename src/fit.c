@@ -419,12 +419,12 @@ done:
 }
 
 /* One line, rewritten in place, on a terminal only. */
-static void progress(int band, int nbands, int done, int total, double t0)
+static void progress(int band, int nbands, long long done, long long total, double t0)
 {
     double el = now() - t0, rate = el > 0 ? done / el : 0;
     if (sv_quiet || !isatty(2))
         return;
-    fprintf(stderr, "\rfit: band %d/%d, %d/%d pixels (%d%%), %.0f px/s, %.0f s left   ", band,
+    fprintf(stderr, "\rfit: band %d/%d, %lld/%lld pixels (%d%%), %.0f px/s, %.0f s left   ", band,
             nbands, done, total, (int)(100.0 * done / total), rate,
             rate > 0 ? (total - done) / rate : 0.0);
     if (done == total)
@@ -443,7 +443,8 @@ int sv_run_fit(const sv_fit_config *cfg)
     long res_hist[RES_BINS] = {0};
     uint8_t *mask = NULL;
     uint32_t *flags = NULL;
-    int rc = -1, band, w, h, nch, total, done = 0, tile;
+    int rc = -1, band, w, h, nch, tile;
+    long long total, done = 0;   /* a huge capture's pixel count passes 2^31 */
     size_t maxpix;
     long nflag[SV_FLAG_COUNT] = {0};
     double t0, t_read = 0, t_dev = 0, t_write = 0, t, t_stage[ST_COUNT] = {0};
@@ -456,7 +457,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     w = cap->roi.width;
     h = cap->roi.height;
     nch = cap->channels;
-    total = w * h;
+    total = (long long)w * h;
     if (sv_make_output_dir(cfg->output.folder) || sv_geometry_build(cfg->rings, cfg->nrings, &geo) ||
         !(dev.cl = sv_cl_open(&cfg->device)) ||
         (band = band_rows(cfg, dev.cl, &geo, nch, w, h)) < 0)
@@ -544,7 +545,7 @@ int sv_run_fit(const sv_fit_config *cfg)
             "estimate_only", "too_few_samples", "background"};
         double el = now() - t0;
         struct rusage ru;
-        sv_info("fit: %d pixels in %.2f s (%.0f px/s): read %.2f s, device %.2f s, write %.2f s\n",
+        sv_info("fit: %lld pixels in %.2f s (%.0f px/s): read %.2f s, device %.2f s, write %.2f s\n",
                 total, el, el > 0 ? total / el : 0.0, t_read, t_dev, t_write);
         sv_info("fit: device time per stage:");
         for (int st = 0; st < ST_COUNT; st++)
