@@ -26,6 +26,8 @@ libsvbrdf_la_SOURCES = \
 	src/imgread.c src/imgread.h \
 	src/geometry.c src/geometry.h \
 	src/capture.c src/capture.h \
+	src/prefetch.c src/prefetch.h \
+	src/calibrate.c src/calibrate.h \
 	src/fsutil.c src/fsutil.h src/hash.h \
 	src/maps.c src/maps.h \
 	src/checkpoint.c src/checkpoint.h \

@@ -64,6 +64,8 @@ AC_SUBST([SANITIZE_LDFLAGS])
 AC_DEFINE([CL_TARGET_OPENCL_VERSION], [120], [OpenCL API version used by the host code])
 
 AC_SEARCH_LIBS([sqrt], [m])
+AC_SEARCH_LIBS([pthread_create], [pthread], [],
+  [AC_MSG_ERROR([no POSIX threads (pthread_create): the band reader needs them])])
 AC_CHECK_FUNCS([isatty])
 
 AC_CONFIG_FILES([Makefile])

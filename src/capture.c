@@ -65,6 +65,7 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
         return NULL;
     }
     cap->nimages = cfg->ninputs;
+    cap->inv_irradiance[0] = cap->inv_irradiance[1] = cap->inv_irradiance[2] = 1.0f;
     if (!(cap->images = calloc((size_t)cfg->ninputs, sizeof *cap->images))) {
         sv_error("out of memory");
         goto fail;
@@ -205,7 +206,8 @@ static int read_band_float(sv_capture *cap, int rows, float *samples, uint8_t *m
                         return sv_error("inputs[%d]: '%s' holds %s at column %d, row %d, channel %d",
                                         k, cap->inputs[k], isnan(v) ? "NaN" : "an infinity",
                                         cap->roi.x + x, cap->next_row, c);
-                    samples[((size_t)k * nch + c) * npix + p] = v * cap->inv_exposure[k];
+                    samples[((size_t)k * nch + c) * npix + p] =
+                        v * cap->inv_exposure[k] * cap->inv_irradiance[c];
                     cap->lit[k] += v > 0.0f;
                     cap->unsaturated[k]++;
                 }
@@ -254,7 +256,8 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
                         m |= (uint8_t)(1u << c);
                     cap->lit[k] += code > cap->black && code < cap->saturation;
                     cap->unsaturated[k] += code < cap->saturation;
-                    samples[((size_t)k * nch + c) * npix + p] = cap->lut[code] * cap->inv_exposure[k];
+                    samples[((size_t)k * nch + c) * npix + p] =
+                        cap->lut[code] * cap->inv_exposure[k] * cap->inv_irradiance[c];
                 }
                 mask[(size_t)k * npix + p] = m;
             }

@@ -19,6 +19,7 @@ typedef struct {
     int maxcode, black, saturation;
     float *lut;                          /* code -> linear value */
     float *inv_exposure;                 /* per image: 1 / exposure */
+    float inv_irradiance[3];             /* per channel: 1 / irradiance (calibration), else 1 */
     sv_image **images;
     uint16_t *row;
     float *frow;                         /* float (32-bit) images: a row of values */

@@ -354,6 +354,61 @@ static int parse_roi(const cJSON *root, sv_roi *roi)
     return 0;
 }
 
+/* "calibration": {"white": {x, y, width, height, albedo}} or
+ * {"irradiance": E or [Er, Eg, Eb]} (docs/inputs.md). */
+static int parse_calibration(const cJSON *root, sv_fit_config *cfg)
+{
+    static const char *const keys[] = {"white", "irradiance", NULL};
+    static const char *const wkeys[] = {"x", "y", "width", "height", "albedo", NULL};
+    const cJSON *c = cJSON_GetObjectItemCaseSensitive(root, "calibration"), *w, *e;
+    if (!c)
+        return 0;
+    if (!cJSON_IsObject(c))
+        return sv_error("calibration: expected an object with \"white\" or \"irradiance\"");
+    if (sv_jkeys(c, "calibration", keys))
+        return -1;
+    w = cJSON_GetObjectItemCaseSensitive(c, "white");
+    e = cJSON_GetObjectItemCaseSensitive(c, "irradiance");
+    if (!!w == !!e)
+        return sv_error("calibration: give one of \"white\" (a patch of known albedo) or "
+                        "\"irradiance\"");
+    if (w) {
+        sv_roi *r = &cfg->calibration.white;
+        if (!cJSON_IsObject(w))
+            return sv_error("calibration.white: expected an object {x, y, width, height, albedo}");
+        if (sv_jkeys(w, "calibration.white", wkeys) ||
+            sv_jint(w, "calibration.white", "x", 0, 0, 1 << 24, &r->x) ||
+            sv_jint(w, "calibration.white", "y", 0, 0, 1 << 24, &r->y) ||
+            sv_jint(w, "calibration.white", "width", 0, 1, 1 << 24, &r->width) ||
+            sv_jint(w, "calibration.white", "height", 0, 1, 1 << 24, &r->height) ||
+            sv_jnumber(w, "calibration.white", "albedo", 0, 0.01, 1, &cfg->calibration.albedo))
+            return -1;
+        if (!r->width || !r->height || cfg->calibration.albedo == 0)
+            return sv_error("calibration.white: needs width, height and albedo (x, y default 0)");
+        cfg->calibration.mode = SV_CALIB_WHITE;
+        return 0;
+    }
+    if (cJSON_IsNumber(e)) {
+        for (int i = 0; i < 3; i++)
+            cfg->calibration.irradiance[i] = e->valuedouble;
+    } else if (cJSON_IsArray(e) && cJSON_GetArraySize(e) == 3) {
+        for (int i = 0; i < 3; i++) {
+            const cJSON *v = cJSON_GetArrayItem(e, i);
+            if (!cJSON_IsNumber(v))
+                return sv_error("calibration.irradiance[%d]: expected a number", i);
+            cfg->calibration.irradiance[i] = v->valuedouble;
+        }
+    } else {
+        return sv_error("calibration.irradiance: expected a number or three (R, G, B)");
+    }
+    for (int i = 0; i < 3; i++)
+        if (!(cfg->calibration.irradiance[i] > 0) || cfg->calibration.irradiance[i] > 1e9)
+            return sv_error("calibration.irradiance: %g is not a positive irradiance",
+                            cfg->calibration.irradiance[i]);
+    cfg->calibration.mode = SV_CALIB_IRRADIANCE;
+    return 0;
+}
+
 /* "mask": an image of the inputs' size; pixels where it is 0 are background. */
 static int parse_mask(const cJSON *root, sv_fit_config *cfg)
 {
@@ -412,7 +467,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
 {
     static const char *const keys[] = {"inputs", "exposure", "rings", "transfer", "black_level",
                                        "saturation_level", "roi", "distribution", "alpha_min",
-                                       "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb", "mask",
+                                       "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb", "mask", "calibration",
                                        "output", "fit",
                                        "comment", NULL};
     cJSON *root = NULL;
@@ -426,7 +481,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jenum(root, "", "transfer", sv_transfer_names, SV_TRANSFER_LINEAR, &cfg->transfer) ||
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
         sv_jint(root, "", "saturation_level", -1, 1, 65535, &cfg->saturation_level) ||
-        parse_roi(root, &cfg->roi) || parse_mask(root, cfg) ||
+        parse_roi(root, &cfg->roi) || parse_mask(root, cfg) || parse_calibration(root, cfg) ||
         sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||
         sv_jnumber(root, "", "alpha_min", 0.01, 0.001, 0.5, &cfg->alpha_min) ||
         sv_jnumber(root, "", "theta_max", 20, 0, 60, &deg) || parse_device(root, &cfg->device) ||
@@ -507,12 +562,50 @@ static int parse_noise(const cJSON *root, double *rel, double *shot)
            sv_jnumber(n, "noise", "shot", 0, 0, 1, shot);
 }
 
+/* synth's "irradiance" (number or [R, G, B], default 1) and "white_patch"
+ * {x, y, width, height, albedo}: a capture to calibrate against. */
+static int parse_synth_light(const cJSON *root, sv_synth_config *cfg)
+{
+    static const char *const wkeys[] = {"x", "y", "width", "height", "albedo", NULL};
+    const cJSON *e = cJSON_GetObjectItemCaseSensitive(root, "irradiance");
+    const cJSON *w = cJSON_GetObjectItemCaseSensitive(root, "white_patch");
+    for (int c = 0; c < 3; c++)
+        cfg->irradiance[c] = 1.0;
+    if (e) {
+        int n = cJSON_IsArray(e) ? cJSON_GetArraySize(e) : 1;
+        if (!(cJSON_IsNumber(e) || (cJSON_IsArray(e) && n == 3)))
+            return sv_error("irradiance: expected a number or three (R, G, B)");
+        for (int c = 0; c < 3; c++) {
+            const cJSON *v = cJSON_IsArray(e) ? cJSON_GetArrayItem(e, c) : e;
+            if (!cJSON_IsNumber(v) || !(v->valuedouble > 0) || v->valuedouble > 10)
+                return sv_error("irradiance: expected numbers in (0, 10]");
+            cfg->irradiance[c] = v->valuedouble;
+        }
+        cfg->calibrated = 1;
+    }
+    if (w) {
+        sv_roi *r = &cfg->white_patch;
+        if (!cJSON_IsObject(w) || sv_jkeys(w, "white_patch", wkeys) ||
+            sv_jint(w, "white_patch", "x", 0, 0, 1 << 16, &r->x) ||
+            sv_jint(w, "white_patch", "y", 0, 0, 1 << 16, &r->y) ||
+            sv_jint(w, "white_patch", "width", 0, 1, 1 << 16, &r->width) ||
+            sv_jint(w, "white_patch", "height", 0, 1, 1 << 16, &r->height) ||
+            sv_jnumber(w, "white_patch", "albedo", 0.8, 0.01, 1, &cfg->white_albedo))
+            return cJSON_IsObject(w) ? -1 : sv_error("white_patch: expected an object");
+        if (!r->width || !r->height || r->x + r->width > cfg->width || r->y + r->height > cfg->height)
+            return sv_error("white_patch: needs width and height inside the %dx%d image",
+                            cfg->width, cfg->height);
+        cfg->calibrated = 1;
+    }
+    return 0;
+}
+
 int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_config *cfg)
 {
     static const char *const keys[] = {"scene", "width", "height", "channels", "bit_depth",
                                        "rings", "distribution", "p", "noise", "seed", "transfer",
                                        "black_level", "population", "device", "tile", "output",
-                                       "prefix", "comment", NULL};
+                                       "prefix", "irradiance", "white_patch", "comment", NULL};
     cJSON *root = NULL;
     int rc = -1, seed;
     memset(cfg, 0, sizeof *cfg);
@@ -534,7 +627,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         parse_population(root, &cfg->population) || parse_device(root, &cfg->device) ||
         parse_tile(root, ov ? ov->tile_rows : 0, 64, &cfg->tile_rows) ||
         parse_output(root, cfg->dir, "capture", ov ? ov->out : NULL, &cfg->output) ||
-        sv_jstring(root, "", "prefix", "capture", &cfg->prefix))
+        sv_jstring(root, "", "prefix", "capture", &cfg->prefix) || parse_synth_light(root, cfg))
         goto done;
     cfg->seed = (uint32_t)seed;
     if (cfg->channels == 2) {

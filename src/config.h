@@ -35,6 +35,8 @@ typedef struct {
     int x, y, width, height;   /* width == 0: the whole image */
 } sv_roi;
 
+enum { SV_CALIB_NONE = 0, SV_CALIB_WHITE, SV_CALIB_IRRADIANCE };
+
 typedef struct {
     char *folder;     /* resolved */
     int formats;      /* SV_FORMAT_* bits */
@@ -55,6 +57,12 @@ typedef struct {
 typedef struct {
     char *file, *dir;          /* the config file and its folder */
     char *mask;                      /* mask image (resolved path) or NULL: 0 = background */
+    struct {
+        int mode;                    /* SV_CALIB_* */
+        sv_roi white;                /* SV_CALIB_WHITE: the patch, in source image pixels */
+        double albedo;               /* its known diffuse albedo */
+        double irradiance[3];        /* SV_CALIB_IRRADIANCE: given per channel */
+    } calibration;
     double device_memory_limit_mb;   /* 0: the device's own; else buffers above it fail */
     int ninputs;
     char **inputs;             /* resolved paths, ring by ring */
@@ -86,6 +94,10 @@ typedef struct {
 typedef struct {
     char *file, *dir;
     int scene;                 /* SV_SCENE_* */
+    int calibrated;            /* irradiance or white_patch given: truth maps absolute */
+    double irradiance[3];      /* the light's, per channel: the images are multiplied by it */
+    sv_roi white_patch;        /* width 0: none; else flat, diffuse, kd = white_albedo */
+    double white_albedo;
     int width, height, channels, bit_depth;
     int nrings;
     sv_ring rings[SV_MAX_RINGS];

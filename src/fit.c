@@ -2,6 +2,7 @@
  * Fourier-estimate kernels into the output maps.  (The Levenberg-Marquardt
  * stages plug in after the estimate.) */
 #include "pipeline.h"
+#include "calibrate.h"
 #include "capture.h"
 #include "checkpoint.h"
 #include "clrt.h"
@@ -10,6 +11,7 @@
 #include "hash.h"
 #include "maps.h"
 #include "msg.h"
+#include "prefetch.h"
 #include "../kernels/flags.h"
 #include "../kernels/params.h"
 
@@ -259,7 +261,9 @@ static size_t bytes_per_pixel(const sv_geometry *g, int nch)
 static int band_rows(const sv_fit_config *cfg, const sv_cl *cl, const sv_geometry *g, int nch,
                      int w, int h)
 {
+    /* the reader fills a second band of samples and mask meanwhile */
     double per_row = (double)bytes_per_pixel(g, nch) * w +
+                     ((double)sizeof(float) * g->nimages * nch + g->nimages) * w +
                      (double)g->nimages * w * nch * 2 /* reader rows */ + 64.0 * w * 4 /* map rows */;
     double budget = (cfg->memory_limit_mb - SV_FIXED_MEMORY_MB) * 1048576.0;
     double by_alloc = (double)cl->info.max_alloc / ((double)sizeof(float) * g->nimages * nch * w);
@@ -439,15 +443,18 @@ int sv_run_fit(const sv_fit_config *cfg)
     sv_maps *maps = NULL;
     sv_checkpoint *ck = NULL;
     int reused = 0;
-    float *samples = NULL, *params = NULL;
+    float *samples[2] = {NULL, NULL}, *params = NULL;
     long res_hist[RES_BINS] = {0};
-    uint8_t *mask = NULL;
+    uint8_t *mask[2] = {NULL, NULL};
+    sv_prefetch pf = {0};
+    int cur = 0;
     uint32_t *flags = NULL;
     int rc = -1, band, w, h, nch, tile;
     long long total, done = 0;   /* a huge capture's pixel count passes 2^31 */
     size_t maxpix;
     long nflag[SV_FLAG_COUNT] = {0};
-    double t0, t_read = 0, t_dev = 0, t_write = 0, t, t_stage[ST_COUNT] = {0};
+    double irradiance[3] = {1, 1, 1};
+    double t0, t_read = 0, t_wait = 0, t_dev = 0, t_write = 0, t, t_stage[ST_COUNT] = {0};
 
     /* everything that can be wrong with the input is found before any work */
     if (!(cap = sv_capture_open(cfg))) {
@@ -462,12 +469,23 @@ int sv_run_fit(const sv_fit_config *cfg)
         !(dev.cl = sv_cl_open(&cfg->device)) ||
         (band = band_rows(cfg, dev.cl, &geo, nch, w, h)) < 0)
         goto done;
+    if (cfg->calibration.mode) {
+        if (sv_calibrate(cfg, &geo, nch, irradiance))
+            goto done;
+        for (int c = 0; c < 3; c++)
+            cap->inv_irradiance[c] = (float)(1.0 / irradiance[c]);
+        sv_info("fit: calibration: irradiance %.6g %.6g %.6g (%s): kd and ks are absolute\n",
+                irradiance[0], irradiance[1], irradiance[2],
+                cfg->calibration.mode == SV_CALIB_WHITE ? "from the white patch" : "given");
+    }
     maxpix = (size_t)band * (size_t)w;
-    samples = malloc(sizeof(float) * geo.nimages * nch * maxpix);
-    mask = malloc((size_t)geo.nimages * maxpix);
+    for (int b = 0; b < 2; b++) {   /* the band being fitted, and the next being read */
+        samples[b] = malloc(sizeof(float) * geo.nimages * nch * maxpix);
+        mask[b] = malloc((size_t)geo.nimages * maxpix);
+    }
     params = malloc(sizeof(float) * SV_P_COUNT * maxpix);
     flags = malloc(sizeof(uint32_t) * maxpix);
-    if (!samples || !mask || !params || !flags) {
+    if (!samples[0] || !samples[1] || !mask[0] || !mask[1] || !params || !flags) {
         sv_error("out of memory for a band of %d rows of %d pixels", band, w);
         goto done;
     }
@@ -491,7 +509,8 @@ int sv_run_fit(const sv_fit_config *cfg)
     {
         sv_maps_spec spec = {cfg->output.folder, w, h, nch, cfg->distribution, cfg->output.formats,
                              cfg->fit.estimate_only ? "fourier-estimate" : "fit", 1, cfg->file,
-                             cap->roi.x, cap->roi.y, "image", !cfg->fit.estimate_only};
+                             cap->roi.x, cap->roi.y, cfg->calibration.mode ? "absolute" : "image",
+                             {irradiance[0], irradiance[1], irradiance[2]}, !cfg->fit.estimate_only};
         if (!(maps = sv_maps_create(&spec)))
             goto done;
     }
@@ -502,20 +521,27 @@ int sv_run_fit(const sv_fit_config *cfg)
             goto done;
     }
     t0 = now();
+    if (sv_prefetch_start(&pf, cap, h < band ? h : band, samples[0], mask[0]))
+        goto done;
     for (int y0 = 0; y0 < h; y0 += band) {
         int rows = h - y0 < band ? h - y0 : band, npix = rows * w;
         t = now();
-        if (sv_capture_read_band(cap, rows, samples, mask))
+        if (sv_prefetch_wait(&pf))   /* this band's rows */
             goto done;
-        t_read += now() - t;
+        t_wait += now() - t;
+        t_read += pf.seconds;
+        if (y0 + band < h &&   /* the next band's, while the device works */
+            sv_prefetch_start(&pf, cap, h - y0 - band < band ? h - y0 - band : band,
+                              samples[cur ^ 1], mask[cur ^ 1]))
+            goto done;
         t = now();
         if (cfg->resume && sv_checkpoint_has(ck, y0 / band, npix)) {
             /* done before the interruption: the stored values, bit for bit */
             if (sv_checkpoint_load(ck, y0 / band, npix, params, flags))
                 goto done;
             reused++;
-        } else if (fit_band_tiled(&dev, cfg, &geo, npix, nch, samples, mask, params, flags, &tile,
-                                  t_stage) ||
+        } else if (fit_band_tiled(&dev, cfg, &geo, npix, nch, samples[cur], mask[cur], params, flags,
+                                  &tile, t_stage) ||
                    sv_checkpoint_save(ck, y0 / band, npix, params, flags)) {
             goto done;
         }
@@ -531,6 +557,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         }
         done += npix;
         progress(y0 / band + 1, (h + band - 1) / band, done, total, t0);
+        cur ^= 1;
     }
     rc = sv_maps_finish(maps);
     maps = NULL;
@@ -545,8 +572,9 @@ int sv_run_fit(const sv_fit_config *cfg)
             "estimate_only", "too_few_samples", "background"};
         double el = now() - t0;
         struct rusage ru;
-        sv_info("fit: %lld pixels in %.2f s (%.0f px/s): read %.2f s, device %.2f s, write %.2f s\n",
-                total, el, el > 0 ? total / el : 0.0, t_read, t_dev, t_write);
+        sv_info("fit: %lld pixels in %.2f s (%.0f px/s): read %.2f s (waited for %.2f s of it: the "
+                "rest overlapped the device), device %.2f s, write %.2f s\n",
+                total, el, el > 0 ? total / el : 0.0, t_read, t_wait, t_dev, t_write);
         sv_info("fit: device time per stage:");
         for (int st = 0; st < ST_COUNT; st++)
             if (t_stage[st] > 0)
@@ -566,13 +594,21 @@ int sv_run_fit(const sv_fit_config *cfg)
         printf("maps written to %s (manifest %s/maps.json)\n", shown, shown);
     }
 done:
+    if (pf.running) {   /* a failure while the next band was being read */
+        char keep[2048];
+        snprintf(keep, sizeof keep, "%s", sv_error_message());
+        sv_prefetch_wait(&pf);
+        sv_error("%s", keep);
+    }
     sv_checkpoint_close(ck);   /* kept on failure: --resume continues from it */
     sv_maps_abort(maps);
     fit_device_release(&dev);
     sv_capture_close(cap);
     sv_geometry_free(&geo);
-    free(samples);
-    free(mask);
+    for (int b = 0; b < 2; b++) {
+        free(samples[b]);
+        free(mask[b]);
+    }
     free(params);
     free(flags);
     return rc;

@@ -262,7 +262,12 @@ static cJSON *manifest(const sv_maps *m)
     cJSON_AddStringToObject(model, "tangent", "t0 = (cos phi_a, sin phi_a, 0), t = normalize(t0 - (t0.n) n), b = n x t; alpha_x along t");
     cJSON_AddStringToObject(model, "units", !strcmp(m->units, "image")
         ? "image: kd and ks are in linearised pixel values / largest code (after black level), light irradiance folded in"
-        : "absolute");
+        : "absolute: kd is the diffuse albedo and ks the specular scale, the light's irradiance divided out");
+    if (strcmp(m->units, "image")) {
+        cJSON *e = cJSON_AddArrayToObject(model, "irradiance");
+        for (int c = 0; c < 3; c++)
+            cJSON_AddItemToArray(e, cJSON_CreateNumber(m->spec.irradiance[c]));
+    }
     cJSON_AddStringToObject(model, "reference", "docs/model.md");
     flags = cJSON_AddObjectToObject(root, "flags");
     for (size_t i = 0; i < sizeof fl / sizeof fl[0]; i++) {

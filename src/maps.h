@@ -22,6 +22,7 @@ typedef struct {
     const char *source;    /* config file the maps come from */
     int roi_x, roi_y;      /* where pixel (0, 0) lies in the source images */
     const char *units;     /* "image" or "absolute" */
+    double irradiance[3];  /* absolute: the irradiance divided out, per channel */
     int uncertainty;       /* also the standard-error maps */
 } sv_maps_spec;
 

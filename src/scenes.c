@@ -172,6 +172,18 @@ void sv_scene_band(const sv_synth_config *cfg, int y0, int rows, float *params)
                 params[(SV_P_KD + c) * npix + p] = cc < 0 ? kd_l : kd_l * t.color[c] / cl;
                 params[(SV_P_KS + c) * npix + p] = cc < 0 ? ks_l : ks_l * t.tint[c] / tl;
             }
+            const sv_roi *wp = &cfg->white_patch;
+            if (wp->width && x >= wp->x && x < wp->x + wp->width && y0 + y >= wp->y &&
+                y0 + y < wp->y + wp->height) {
+                /* the white reference: flat, diffuse, of known albedo */
+                for (int c = 0; c < 3; c++) {
+                    params[(SV_P_KD + c) * npix + p] = (float)cfg->white_albedo;
+                    params[(SV_P_KS + c) * npix + p] = 0.0f;
+                }
+                ax = ay = 0.3f;
+                pa = 0.0f;
+                t.theta_n = t.phi_n = 0.0f;
+            }
             params[SV_P_AX * npix + p] = ax;
             params[SV_P_AY * npix + p] = ay;
             params[SV_P_P * npix + p] = p_exp;
