@@ -26,15 +26,18 @@ libsvbrdf_la_SOURCES = \
 	src/imgread.c src/imgread.h \
 	src/geometry.c src/geometry.h \
 	src/capture.c src/capture.h \
+	src/warpread.c \
 	src/prefetch.c src/prefetch.h \
 	src/calibrate.c src/calibrate.h \
+	src/reduce.c src/reduce.h \
+	src/align.c src/align.h \
 	src/fsutil.c src/fsutil.h src/hash.h \
 	src/maps.c src/maps.h \
 	src/checkpoint.c src/checkpoint.h \
 	src/scenes.c src/scenes.h \
 	src/synth.c src/fit.c src/pipeline.h
 if HAVE_OPENCV
-libsvbrdf_la_SOURCES += src/cvio.cpp
+libsvbrdf_la_SOURCES += src/cvio.cpp src/ecc.cpp
 endif
 libsvbrdf_la_LIBADD = $(OPENCL_LIBS) $(PNG_LIBS) $(CJSON_LIBS) $(OPENEXR_LIBS) $(OPENCV_LIBS) -lm
 

@@ -40,12 +40,13 @@ static int open_mask(sv_capture *cap, const sv_fit_config *cfg)
 }
 
 /* Reads the mask's next row; marks the background pixels of band row y. */
-static int mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix)
+int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix)
 {
     if (!cap->mask)
         return 0;
     if (sv_image_read_row(cap->mask, cap->mask_row))
         return sv_error_prefix("mask: ");
+    cap->mask_next++;
     if (!mask)
         return 0;   /* a row above the region */
     for (int x = 0; x < cap->roi.width; x++) {
@@ -172,9 +173,9 @@ fail:
 
 /* Once the region's last row is read: an image with no sample above the
  * black level, or none below saturation, holds nothing to fit. */
-static int check_exposure(const sv_capture *cap)
+int sv_capture_check_exposure(const sv_capture *cap, int done)
 {
-    if (cap->next_row < cap->roi.y + cap->roi.height)
+    if (!done)
         return 0;
     for (int k = 0; k < cap->nimages; k++) {
         if (cap->lit[k] == 0 && cap->unsaturated[k] > 0)
@@ -183,6 +184,45 @@ static int check_exposure(const sv_capture *cap)
         if (cap->unsaturated[k] == 0)
             return sv_error("inputs[%d]: '%s': every sample is saturated (overexposed)", k,
                             cap->inputs[k]);
+    }
+    return 0;
+}
+
+int sv_capture_decode_row(sv_capture *cap, int k, float *values, uint8_t *bits)
+{
+    const int w = cap->width, nch = cap->channels;
+    if (cap->frow) {
+        if (sv_image_read_row_float(cap->images[k], cap->frow))
+            return sv_error_prefix("inputs[%d]: ", k);
+        for (int x = 0; x < w; x++) {
+            for (int c = 0; c < nch; c++) {
+                float v = cap->frow[(size_t)x * nch + c];
+                if (!isfinite(v))
+                    return sv_error("inputs[%d]: '%s' holds %s at column %d, channel %d", k,
+                                    cap->inputs[k], isnan(v) ? "NaN" : "an infinity", x, c);
+                values[(size_t)x * nch + c] = v;
+                cap->lit[k] += v > 0.0f;
+                cap->unsaturated[k]++;
+            }
+            bits[x] = 0;
+        }
+        return 0;
+    }
+    if (sv_image_read_row(cap->images[k], cap->row))
+        return sv_error_prefix("inputs[%d]: ", k);
+    for (int x = 0; x < w; x++) {
+        uint8_t m = 0;
+        for (int c = 0; c < nch; c++) {
+            int code = cap->row[(size_t)x * nch + c];
+            if (code > cap->maxcode)
+                code = cap->maxcode;
+            if (code >= cap->saturation || code < cap->black)
+                m |= (uint8_t)(1u << c);
+            cap->lit[k] += code > cap->black && code < cap->saturation;
+            cap->unsaturated[k] += code < cap->saturation;
+            values[(size_t)x * nch + c] = cap->lut[code];
+        }
+        bits[x] = m;
     }
     return 0;
 }
@@ -214,17 +254,19 @@ static int read_band_float(sv_capture *cap, int rows, float *samples, uint8_t *m
                 mask[(size_t)k * npix + p] = 0;
             }
         }
-        if (mask_row(cap, y, mask, npix))
+        if (sv_capture_mask_row(cap, y, mask, npix))
             return -1;
         cap->next_row++;
     }
-    return check_exposure(cap);
+    return sv_capture_check_exposure(cap, cap->next_row >= cap->roi.y + cap->roi.height);
 }
 
 int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask)
 {
     const int w = cap->roi.width, nch = cap->channels;
     const size_t npix = (size_t)rows * (size_t)w;
+    if (cap->warps)
+        return sv_warped_read_band(cap, rows, samples, mask);
     /* rows above the region of interest are decoded and dropped (streams
      * only go forward) */
     while (cap->next_row < cap->roi.y) {
@@ -232,7 +274,7 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
             if (cap->frow ? sv_image_read_row_float(cap->images[k], cap->frow)
                           : sv_image_read_row(cap->images[k], cap->row))
                 return sv_error_prefix("inputs[%d]: ", k);
-        if (mask_row(cap, 0, NULL, 0))
+        if (sv_capture_mask_row(cap, 0, NULL, 0))
             return -1;
         cap->next_row++;
     }
@@ -262,11 +304,11 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
                 mask[(size_t)k * npix + p] = m;
             }
         }
-        if (mask_row(cap, y, mask, npix))
+        if (sv_capture_mask_row(cap, y, mask, npix))
             return -1;
         cap->next_row++;
     }
-    return check_exposure(cap);
+    return sv_capture_check_exposure(cap, cap->next_row >= cap->roi.y + cap->roi.height);
 }
 
 void sv_capture_close(sv_capture *cap)
@@ -282,6 +324,7 @@ void sv_capture_close(sv_capture *cap)
     free(cap->frow);
     free(cap->lit);
     free(cap->unsaturated);
+    sv_row_windows_free(cap);
     sv_image_close(cap->mask);
     free(cap->mask_row);
     free(cap->mask_path);

@@ -7,6 +7,7 @@
 #ifndef SV_CAPTURE_H
 #define SV_CAPTURE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "config.h"
@@ -30,6 +31,11 @@ typedef struct {
     char *mask_path;
     uint16_t *mask_row;
     int mask_channels;
+    /* alignment (src/warpread.c): per image its warp and a window of
+     * decoded rows (linear values and mask bits, the full width) */
+    const double *warps;                 /* 9 per image, or NULL */
+    struct sv_row_window *windows;
+    int mask_next;                       /* next row of the mask image */
 } sv_capture;
 
 sv_capture *sv_capture_open(const sv_fit_config *cfg);
@@ -40,6 +46,21 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg);
  * light did not fire, or a wrong exposure), naming the file. */
 int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask);
 void sv_capture_close(sv_capture *cap);
+
+/* Registers the images by warps (align.h's convention: image pixel = W *
+ * reference pixel; 9 per image, kept by the caller): every band is then
+ * resampled (bilinear) from each image at the warped positions; samples
+ * that fall outside an image, or next to a masked one, are masked. */
+int sv_capture_set_warps(sv_capture *cap, const double *warps, int band_rows);
+
+/* For src/warpread.c: the next row of image k, whole width, as linear
+ * values (before exposure) and per-sample mask bits; counts lit and
+ * saturated samples. */
+int sv_capture_decode_row(sv_capture *cap, int k, float *values, uint8_t *bits);
+int sv_warped_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask);
+int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix);
+int sv_capture_check_exposure(const sv_capture *cap, int done);
+void sv_row_windows_free(sv_capture *cap);
 
 /* Linear value of a code (exposed for tests): transfer, black level, max code. */
 double sv_linearize(int code, int transfer, int black, int maxcode);

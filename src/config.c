@@ -13,8 +13,9 @@
 
 const char *const sv_distribution_names[] = {"ggx", "beckmann", "exppow", NULL};
 const char *const sv_scene_names[] = {"uniform", "stripes", "disc", "tilted", "population",
-                                       "extremes", NULL};
+                                       "extremes", "texture", NULL};
 const char *const sv_transfer_names[] = {"linear", "srgb", NULL};
+const char *const sv_motion_names[] = {"translation", "euclidean", "affine", "homography", NULL};
 
 #define DEG (M_PI / 180.0)
 
@@ -409,6 +410,31 @@ static int parse_calibration(const cJSON *root, sv_fit_config *cfg)
     return 0;
 }
 
+/* "align": {model, reference, max_side, iterations, epsilon, on_failure}
+ * (docs/inputs.md, "Alignment"). */
+static int parse_align(const cJSON *root, sv_align_settings *a)
+{
+    static const char *const keys[] = {"model", "reference", "max_side", "iterations", "epsilon",
+                                       "on_failure", "min_correlation", NULL};
+    static const char *const failures[] = {"stop", "skip", NULL};
+    const cJSON *n = cJSON_GetObjectItemCaseSensitive(root, "align");
+    memset(a, 0, sizeof *a);
+    if (n && !cJSON_IsObject(n))
+        return sv_error("align: expected an object (for example {\"model\": \"euclidean\"})");
+    if (n && sv_jkeys(n, "align", keys))
+        return -1;
+    if (sv_jenum(n, "align", "model", sv_motion_names, SV_MOTION_EUCLIDEAN, &a->model) ||
+        sv_jint(n, "align", "reference", 0, 0, 4095, &a->reference) ||
+        sv_jint(n, "align", "max_side", 1024, 64, 16384, &a->max_side) ||
+        sv_jint(n, "align", "iterations", 200, 1, 100000, &a->iterations) ||
+        sv_jnumber(n, "align", "epsilon", 1e-6, 0, 1, &a->epsilon) ||
+        sv_jenum(n, "align", "on_failure", failures, 0, &a->skip_failures) ||
+        sv_jnumber(n, "align", "min_correlation", 0.3, 0, 1, &a->min_correlation))
+        return -1;
+    a->enabled = n != NULL;
+    return 0;
+}
+
 /* "mask": an image of the inputs' size; pixels where it is 0 are background. */
 static int parse_mask(const cJSON *root, sv_fit_config *cfg)
 {
@@ -467,7 +493,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
 {
     static const char *const keys[] = {"inputs", "exposure", "rings", "transfer", "black_level",
                                        "saturation_level", "roi", "distribution", "alpha_min",
-                                       "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb", "mask", "calibration",
+                                       "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb", "mask", "calibration", "align",
                                        "output", "fit",
                                        "comment", NULL};
     cJSON *root = NULL;
@@ -482,6 +508,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
         sv_jint(root, "", "saturation_level", -1, 1, 65535, &cfg->saturation_level) ||
         parse_roi(root, &cfg->roi) || parse_mask(root, cfg) || parse_calibration(root, cfg) ||
+        parse_align(root, &cfg->align) ||
         sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||
         sv_jnumber(root, "", "alpha_min", 0.01, 0.001, 0.5, &cfg->alpha_min) ||
         sv_jnumber(root, "", "theta_max", 20, 0, 60, &deg) || parse_device(root, &cfg->device) ||
@@ -506,6 +533,10 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
     if (total != cfg->ninputs) {
         sv_error("inputs: %d images, but the rings hold %d (sum of rings[].n)", cfg->ninputs,
                  total);
+        goto done;
+    }
+    if (cfg->align.enabled && cfg->align.reference >= cfg->ninputs) {
+        sv_error("align.reference: %d, but there are %d images", cfg->align.reference, cfg->ninputs);
         goto done;
     }
     if (ov && ov->device && sv_device_sel_parse(ov->device, &cfg->device)) {
@@ -583,6 +614,12 @@ static int parse_synth_light(const cJSON *root, sv_synth_config *cfg)
         }
         cfg->calibrated = 1;
     }
+    const cJSON *m = cJSON_GetObjectItemCaseSensitive(root, "misalign");
+    static const char *const mkeys[] = {"shift_max", "angle_max", NULL};
+    if (m && (!cJSON_IsObject(m) || sv_jkeys(m, "misalign", mkeys) ||
+              sv_jnumber(m, "misalign", "shift_max", 0, 0, 64, &cfg->misalign_shift) ||
+              sv_jnumber(m, "misalign", "angle_max", 0, 0, 10, &cfg->misalign_angle)))
+        return cJSON_IsObject(m) ? -1 : sv_error("misalign: expected an object");
     if (w) {
         sv_roi *r = &cfg->white_patch;
         if (!cJSON_IsObject(w) || sv_jkeys(w, "white_patch", wkeys) ||
@@ -605,7 +642,8 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
     static const char *const keys[] = {"scene", "width", "height", "channels", "bit_depth",
                                        "rings", "distribution", "p", "noise", "seed", "transfer",
                                        "black_level", "population", "device", "tile", "output",
-                                       "prefix", "irradiance", "white_patch", "comment", NULL};
+                                       "prefix", "irradiance", "white_patch", "misalign",
+                                       "comment", NULL};
     cJSON *root = NULL;
     int rc = -1, seed;
     memset(cfg, 0, sizeof *cfg);

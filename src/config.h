@@ -16,7 +16,7 @@ enum { SV_TRANSFER_LINEAR = 0, SV_TRANSFER_SRGB = 1 };
 enum { SV_FORMAT_EXR = 1, SV_FORMAT_PNG = 2 };
 enum { SV_DEVSEL_DEFAULT = 0, SV_DEVSEL_INDEX, SV_DEVSEL_NAME, SV_DEVSEL_TYPE };
 enum { SV_SCENE_UNIFORM = 0, SV_SCENE_STRIPES, SV_SCENE_DISC, SV_SCENE_TILTED,
-       SV_SCENE_POPULATION, SV_SCENE_EXTREMES };
+       SV_SCENE_POPULATION, SV_SCENE_EXTREMES, SV_SCENE_TEXTURE };
 
 typedef struct {
     double theta_i;   /* light elevation from the normal, radians */
@@ -36,6 +36,19 @@ typedef struct {
 } sv_roi;
 
 enum { SV_CALIB_NONE = 0, SV_CALIB_WHITE, SV_CALIB_IRRADIANCE };
+enum { SV_MOTION_TRANSLATION = 0, SV_MOTION_EUCLIDEAN, SV_MOTION_AFFINE, SV_MOTION_HOMOGRAPHY };
+extern const char *const sv_motion_names[];
+
+typedef struct {
+    int enabled;
+    int model;                 /* SV_MOTION_* */
+    int reference;             /* the image the others are registered to */
+    int max_side;              /* the reduced copies ECC runs on: at most this many pixels a side */
+    int iterations;
+    double epsilon;
+    int skip_failures;         /* on_failure "skip": an image that fails is used unaligned */
+    double min_correlation;    /* below it a converged ECC still counts as a failure */
+} sv_align_settings;
 
 typedef struct {
     char *folder;     /* resolved */
@@ -57,6 +70,7 @@ typedef struct {
 typedef struct {
     char *file, *dir;          /* the config file and its folder */
     char *mask;                      /* mask image (resolved path) or NULL: 0 = background */
+    sv_align_settings align;
     struct {
         int mode;                    /* SV_CALIB_* */
         sv_roi white;                /* SV_CALIB_WHITE: the patch, in source image pixels */
@@ -95,6 +109,8 @@ typedef struct {
     char *file, *dir;
     int scene;                 /* SV_SCENE_* */
     int calibrated;            /* irradiance or white_patch given: truth maps absolute */
+    double misalign_shift;     /* misalign: largest shift, pixels (0: aligned) */
+    double misalign_angle;     /* and rotation, degrees, of images 1..N-1 */
     double irradiance[3];      /* the light's, per channel: the images are multiplied by it */
     sv_roi white_patch;        /* width 0: none; else flat, diffuse, kd = white_albedo */
     double white_albedo;

@@ -2,6 +2,7 @@
  * Fourier-estimate kernels into the output maps.  (The Levenberg-Marquardt
  * stages plug in after the estimate.) */
 #include "pipeline.h"
+#include "align.h"
 #include "calibrate.h"
 #include "capture.h"
 #include "checkpoint.h"
@@ -454,6 +455,8 @@ int sv_run_fit(const sv_fit_config *cfg)
     size_t maxpix;
     long nflag[SV_FLAG_COUNT] = {0};
     double irradiance[3] = {1, 1, 1};
+    sv_warp *warps = NULL;
+    double *wmat = NULL;
     double t0, t_read = 0, t_wait = 0, t_dev = 0, t_write = 0, t, t_stage[ST_COUNT] = {0};
 
     /* everything that can be wrong with the input is found before any work */
@@ -477,6 +480,27 @@ int sv_run_fit(const sv_fit_config *cfg)
         sv_info("fit: calibration: irradiance %.6g %.6g %.6g (%s): kd and ks are absolute\n",
                 irradiance[0], irradiance[1], irradiance[2],
                 cfg->calibration.mode == SV_CALIB_WHITE ? "from the white patch" : "given");
+    }
+    if (cfg->align.enabled) {
+        /* register first (a pass over the images of its own), then every
+         * band is resampled through the warps */
+        char path[PATH_MAX], *text;
+        if (!(warps = calloc((size_t)cfg->ninputs, sizeof *warps)) ||
+            !(wmat = malloc(sizeof(double) * 9 * cfg->ninputs))) {
+            sv_error("out of memory");
+            goto done;
+        }
+        if (sv_align_estimate(cfg, warps))
+            goto done;
+        for (int k = 0; k < cfg->ninputs; k++)
+            memcpy(wmat + 9 * k, warps[k].w, sizeof(double) * 9);
+        if (sv_capture_set_warps(cap, wmat, band) || !(text = sv_align_json(cfg, warps)))
+            goto done;
+        rc = sv_write_file_atomic(sv_join(path, sizeof path, cfg->output.folder, "warps.json"), text);
+        free(text);
+        if (rc)
+            goto done;
+        rc = -1;
     }
     maxpix = (size_t)band * (size_t)w;
     for (int b = 0; b < 2; b++) {   /* the band being fitted, and the next being read */
@@ -510,7 +534,8 @@ int sv_run_fit(const sv_fit_config *cfg)
         sv_maps_spec spec = {cfg->output.folder, w, h, nch, cfg->distribution, cfg->output.formats,
                              cfg->fit.estimate_only ? "fourier-estimate" : "fit", 1, cfg->file,
                              cap->roi.x, cap->roi.y, cfg->calibration.mode ? "absolute" : "image",
-                             {irradiance[0], irradiance[1], irradiance[2]}, !cfg->fit.estimate_only};
+                             {irradiance[0], irradiance[1], irradiance[2]}, !cfg->fit.estimate_only,
+                             warps ? "warps.json" : NULL};
         if (!(maps = sv_maps_create(&spec)))
             goto done;
     }
@@ -604,6 +629,8 @@ done:
     sv_maps_abort(maps);
     fit_device_release(&dev);
     sv_capture_close(cap);
+    free(warps);
+    free(wmat);
     sv_geometry_free(&geo);
     for (int b = 0; b < 2; b++) {
         free(samples[b]);

@@ -1,6 +1,8 @@
 /* main.c: the svbrdf command line: subcommands devices, synth, fit. */
 #include "clrt.h"
 #include "config.h"
+#include "align.h"
+#include "fsutil.h"
 #include "msg.h"
 #include "pipeline.h"
 
@@ -33,6 +35,7 @@ static const char usage_main[] =
     "  devices        list every OpenCL platform and device\n"
     "  synth CONFIG   render a synthetic capture with known ground truth\n"
     "  fit CONFIG     fit a capture and write maps (docs/maps.md)\n"
+    "  align CONFIG   register the capture's images to one another and write the warps\n"
     "\n"
     "`svbrdf COMMAND --help` describes each command; docs/config.md every config key.\n";
 
@@ -56,6 +59,18 @@ static const char usage_fit[] =
     "  --resume          finish a run that was interrupted, with the same options;\n"
     "                    the outputs equal those of an uninterrupted run\n"
     "  --quiet           no progress or summary on stderr\n";
+
+static const char usage_align[] =
+    "usage: svbrdf align CONFIG [--out DIR] [--quiet]\n"
+    "\n"
+    "Registers every image of the capture of the fit configuration CONFIG to its\n"
+    "reference image with OpenCV's ECC (the \"align\" settings, docs/inputs.md;\n"
+    "euclidean by default) and writes warps.json into the output folder: per\n"
+    "image the 3x3 warp, the correlation reached and whether it converged.\n"
+    "`svbrdf fit` does the same first when the configuration has \"align\".\n"
+    "\n"
+    "  --out DIR      output folder (relative to the current folder)\n"
+    "  --quiet        no progress on stderr\n";
 
 static const char usage_synth[] =
     "usage: svbrdf synth CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--quiet]\n"
@@ -198,6 +213,39 @@ static int cmd_fit(int argc, char **argv)
     return rc ? 1 : 0;
 }
 
+static int cmd_align(int argc, char **argv)
+{
+    sv_overrides ov;
+    sv_fit_config cfg;
+    int status, rc = 1;
+    char path[4096], *text = NULL;
+    sv_warp *warps = NULL;
+    const char *file = parse_run_args(argc, argv, "align", usage_align, &ov, &status);
+    if (!file)
+        return status;
+    if (sv_fit_config_load(file, &ov, &cfg)) {
+        fprintf(stderr, "svbrdf align: %s\n", sv_error_message());
+        return 1;
+    }
+    if (!cfg.align.enabled)   /* the defaults: euclidean to inputs[0] */
+        cfg.align.enabled = 1;
+    if (!(warps = calloc((size_t)cfg.ninputs, sizeof *warps))) {
+        sv_error("out of memory");
+    } else if (sv_make_output_dir(cfg.output.folder) == 0 && sv_align_estimate(&cfg, warps) == 0 &&
+               (text = sv_align_json(&cfg, warps)) &&
+               sv_write_file_atomic(sv_join(path, sizeof path, cfg.output.folder, "warps.json"),
+                                    text) == 0) {
+        printf("warps written to %s\n", path);
+        rc = 0;
+    }
+    if (rc)
+        fprintf(stderr, "svbrdf align: %s\n", sv_error_message());
+    free(text);
+    free(warps);
+    sv_fit_config_free(&cfg);
+    return rc;
+}
+
 static int cmd_synth(int argc, char **argv)
 {
     sv_overrides ov;
@@ -240,6 +288,8 @@ int main(int argc, char **argv)
         return cmd_fit(argc, argv);
     if (!strcmp(argv[1], "synth"))
         return cmd_synth(argc, argv);
+    if (!strcmp(argv[1], "align"))
+        return cmd_align(argc, argv);
     fprintf(stderr, "svbrdf: unknown command '%s'\n%s", argv[1], usage_main);
     return 2;
 }

@@ -56,7 +56,7 @@ typedef struct {
 
 struct sv_maps {
     sv_maps_spec spec;
-    char *folder, *source, *stage, *units;
+    char *folder, *source, *stage, *units, *alignment;
     map_out out[M_COUNT];
     float *frow;
     uint16_t *irow;
@@ -138,6 +138,7 @@ sv_maps *sv_maps_create(const sv_maps_spec *spec)
     m->source = strdup(spec->source ? spec->source : "");
     m->stage = strdup(spec->stage);
     m->units = strdup(spec->units ? spec->units : "image");
+    m->alignment = spec->alignment ? strdup(spec->alignment) : NULL;
     m->frow = malloc(sizeof(float) * w * 3);
     m->irow = malloc(sizeof(uint16_t) * w * 3);
     if (!m->folder || !m->source || !m->stage || !m->units || !m->frow || !m->irow) {
@@ -269,6 +270,8 @@ static cJSON *manifest(const sv_maps *m)
             cJSON_AddItemToArray(e, cJSON_CreateNumber(m->spec.irradiance[c]));
     }
     cJSON_AddStringToObject(model, "reference", "docs/model.md");
+    if (m->alignment)   /* per image: the warp, its correlation, whether it converged */
+        cJSON_AddStringToObject(root, "alignment", m->alignment);
     flags = cJSON_AddObjectToObject(root, "flags");
     for (size_t i = 0; i < sizeof fl / sizeof fl[0]; i++) {
         cJSON *f = cJSON_AddObjectToObject(flags, fl[i].name);
@@ -373,6 +376,7 @@ void sv_maps_abort(sv_maps *m)
     free(m->source);
     free(m->stage);
     free(m->units);
+    free(m->alignment);
     free(m->frow);
     free(m->irow);
     free(m);

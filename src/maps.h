@@ -24,6 +24,7 @@ typedef struct {
     const char *units;     /* "image" or "absolute" */
     double irradiance[3];  /* absolute: the irradiance divided out, per channel */
     int uncertainty;       /* also the standard-error maps */
+    const char *alignment; /* the warps' file beside the maps (svbrdf align's JSON), or NULL */
 } sv_maps_spec;
 
 sv_maps *sv_maps_create(const sv_maps_spec *spec);

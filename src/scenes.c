@@ -32,11 +32,15 @@ static void set_color(texel *t, float r, float g, float b)
     t->tint[0] = t->tint[1] = t->tint[2] = 1.0f;
 }
 
-static texel scene_texel(const sv_synth_config *cfg, int x, int y)
+/* The scene at the point (cx, cy) of the reference image, in pixels (pixel
+ * (x, y) has its centre at x + 0.5, y + 0.5): continuous, so that images
+ * warped by sub-pixel shifts can be rendered (synth "misalign"). */
+static texel scene_texel(const sv_synth_config *cfg, float cx, float cy)
 {
     texel t;
     const float w = (float)cfg->width, h = (float)cfg->height;
-    const float fx = ((float)x + 0.5f) / w, fy = ((float)y + 0.5f) / h;
+    const float fx = cx / w, fy = cy / h;
+    const int x = (int)floor(fmin(fmax(cx, 0.0f), w - 0.5f)), y = (int)floor(fmin(fmax(cy, 0.0f), h - 0.5f));
     set_color(&t, 0.8f, 0.55f, 0.35f);
     t.ratio = 4.0f;
     t.level = 0.85f;
@@ -111,6 +115,31 @@ static texel scene_texel(const sv_synth_config *cfg, int x, int y)
         t.level = 0.45f + 0.4f * u;
         break;
     }
+    case SV_SCENE_TEXTURE: {
+        /* smooth colour and brushing that vary over the image, mostly
+         * diffuse: something to align images on (synth "misalign") */
+        float u = 2.0f * SV_PI * fx, v = 2.0f * SV_PI * fy;
+        float a = 0.5f + 0.5f * sin(3.0f * u + 1.5f * sin(2.0f * v));
+        float b = 0.5f + 0.5f * sin(2.0f * v + 1.2f * cos(3.0f * u));
+        set_color(&t, 0.25f + 0.65f * a, 0.3f + 0.5f * b, 0.2f + 0.6f * (1.0f - a) * b);
+        t.phi_a = SV_PI * (0.5f + 0.45f * sin(u + v));
+        t.level = 0.25f + 0.6f * a * (0.4f + 0.6f * b);   /* brightness varies too */
+        {
+            /* and a fine grain, band-limited (plane waves of 5 to 12 pixels)
+             * so that it can be sampled anywhere: what real materials show
+             * and alignment needs beside broad, moving highlights */
+            float g = 0.0f;
+            for (uint j = 0; j < 12u; j++) {
+                float ang = 2.0f * SV_PI * rnd(cfg->seed, 1000003u + j, 0);
+                float len = 5.0f + 7.0f * rnd(cfg->seed, 1000003u + j, 1);
+                float ph = 2.0f * SV_PI * rnd(cfg->seed, 1000003u + j, 2);
+                g += cos(2.0f * SV_PI * (cx * cos(ang) + cy * sin(ang)) / len + ph);
+            }
+            t.level *= 1.0f + 0.25f * g / sqrt(12.0f);
+        }
+        t.ratio = 0.5f;
+        break;
+    }
     case SV_SCENE_EXTREMES: {
         /* eight columns of what a fit must survive, phi_a turning down
          * each column: no light, pure diffuse, pure specular, isotropic,
@@ -137,13 +166,20 @@ static texel scene_texel(const sv_synth_config *cfg, int x, int y)
     return t;
 }
 
-void sv_scene_band(const sv_synth_config *cfg, int y0, int rows, float *params)
+void sv_scene_band(const sv_synth_config *cfg, int y0, int rows, const double *warp, float *params)
 {
     const size_t npix = (size_t)rows * (size_t)cfg->width;
     for (int y = 0; y < rows; y++) {
         for (int x = 0; x < cfg->width; x++) {
             size_t p = (size_t)y * cfg->width + x;
-            texel t = scene_texel(cfg, x, y0 + y);
+            double px = x + 0.5, py = y0 + y + 0.5;
+            if (warp) {   /* this image's pixel shows the reference's point warp(p) */
+                double qx = warp[0] * px + warp[1] * py + warp[2];
+                double qy = warp[3] * px + warp[4] * py + warp[5];
+                px = qx;
+                py = qy;
+            }
+            texel t = scene_texel(cfg, (float)px, (float)py);
             float p_exp = cfg->distribution == SV_DIST_EXPPOW ? t.p : 1.0f;
             /* the brightest specular sample and the mean diffuse weight over
              * every light of the capture, with the pixel's own normal */
@@ -173,8 +209,9 @@ void sv_scene_band(const sv_synth_config *cfg, int y0, int rows, float *params)
                 params[(SV_P_KS + c) * npix + p] = cc < 0 ? ks_l : ks_l * t.tint[c] / tl;
             }
             const sv_roi *wp = &cfg->white_patch;
-            if (wp->width && x >= wp->x && x < wp->x + wp->width && y0 + y >= wp->y &&
-                y0 + y < wp->y + wp->height) {
+            int sx = (int)floor(px), sy = (int)floor(py);   /* the scene's pixel */
+            if (wp->width && sx >= wp->x && sx < wp->x + wp->width && sy >= wp->y &&
+                sy < wp->y + wp->height) {
                 /* the white reference: flat, diffuse, of known albedo */
                 for (int c = 0; c < 3; c++) {
                     params[(SV_P_KD + c) * npix + p] = (float)cfg->white_albedo;

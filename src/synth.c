@@ -7,6 +7,7 @@
 #include "geometry.h"
 #include "maps.h"
 #include "msg.h"
+#include "../kernels/rng.h"
 #include "exrio.h"
 #include "pngio.h"
 #include "scenes.h"
@@ -96,6 +97,55 @@ static int write_fit_config(const sv_synth_config *cfg)
     return rc;
 }
 
+/* synth "misalign": image 0 is the reference; image i > 0 is turned by an
+ * angle and shifted, both drawn from the seed: its pixel x shows the
+ * reference's point W_i^-1 x, with W_i(x) = R (x - c) + c + t (c the image
+ * centre).  inv gets W_i^-1 (what the renderer needs) and fwd W_i (what
+ * alignment must find), 2x3 row-major each. */
+static void make_warps(const sv_synth_config *cfg, int nimg, double *inv, double *fwd)
+{
+    const double cx = 0.5 * cfg->width, cy = 0.5 * cfg->height;
+    for (int i = 0; i < nimg; i++) {
+        double a = 0, tx = 0, ty = 0;
+        if (i > 0) {
+            uint32_t s = cfg->seed * 2654435761u + 0x9e3779b9u * (uint32_t)i;
+            a = cfg->misalign_angle * M_PI / 180.0 * (2.0 * sv_uniform(sv_hash32(s)) - 1.0);
+            tx = cfg->misalign_shift * (2.0 * sv_uniform(sv_hash32(s + 1u)) - 1.0);
+            ty = cfg->misalign_shift * (2.0 * sv_uniform(sv_hash32(s + 2u)) - 1.0);
+        }
+        double c = cos(a), sn = sin(a);
+        double *f = fwd + 6 * i, *v = inv + 6 * i;
+        f[0] = c; f[1] = -sn; f[2] = cx + tx - c * cx + sn * cy;
+        f[3] = sn; f[4] = c; f[5] = cy + ty - sn * cx - c * cy;
+        /* inverse: x = R^T (p - c - t) + c */
+        v[0] = c; v[1] = sn; v[2] = cx - c * (cx + tx) - sn * (cy + ty);
+        v[3] = -sn; v[4] = c; v[5] = cy + sn * (cx + tx) - c * (cy + ty);
+    }
+}
+
+/* truth/warps.json: per image the 2x3 warp from reference to image pixels. */
+static int write_warps(const char *truth_dir, const double *fwd, int nimg)
+{
+    char path[PATH_MAX];
+    cJSON *root = cJSON_CreateObject(), *arr;
+    char *text;
+    int rc;
+    cJSON_AddStringToObject(root, "comment",
+                            "svbrdf synth misalign: image i pixel = W[i] * (reference pixel, 1); "
+                            "pixel (x, y) has its centre at (x + 0.5, y + 0.5)");
+    arr = cJSON_AddArrayToObject(root, "warps");
+    for (int i = 0; i < nimg; i++) {
+        cJSON *m = cJSON_CreateDoubleArray(fwd + 6 * i, 6);
+        cJSON_AddItemToArray(arr, m);
+    }
+    text = cJSON_Print(root);
+    cJSON_Delete(root);
+    rc = text ? sv_write_file_atomic(sv_join(path, sizeof path, truth_dir, "warps.json"), text)
+              : sv_error("out of memory");
+    free(text);
+    return rc;
+}
+
 int sv_run_synth(const sv_synth_config *cfg)
 {
     sv_geometry geo = {0};
@@ -107,6 +157,7 @@ int sv_run_synth(const sv_synth_config *cfg)
     sv_exr_writer **exr = NULL;   /* bit_depth 32: float images, unquantised */
     sv_maps *truth = NULL;
     float *params = NULL, *values = NULL;
+    double *warps = NULL, *fwd = NULL;   /* misalign: per image, 6 each */
     uint16_t *row = NULL;
     float *frow = NULL;
     char opts[128], truth_dir[PATH_MAX], path[PATH_MAX];
@@ -129,6 +180,17 @@ int sv_run_synth(const sv_synth_config *cfg)
                                sv_kernel_options(opts, sizeof opts, nch, cfg->distribution))) ||
         !(k = sv_cl_kernel(prog, "sv_synth")))
         goto done;
+    if (cfg->misalign_shift > 0 || cfg->misalign_angle > 0) {
+        warps = malloc(sizeof(double) * 6 * nimg);
+        fwd = malloc(sizeof(double) * 6 * nimg);
+        if (!warps || !fwd) {
+            sv_error("out of memory");
+            goto done;
+        }
+        make_warps(cfg, nimg, warps, fwd);
+        if (write_warps(truth_dir, fwd, nimg))
+            goto done;
+    }
     params = malloc(sizeof(float) * SV_P_COUNT * maxpix);
     values = malloc(sizeof(float) * (size_t)nimg * nch * maxpix);
     row = malloc(sizeof(uint16_t) * (size_t)w * nch);
@@ -159,7 +221,7 @@ int sv_run_synth(const sv_synth_config *cfg)
         sv_maps_spec spec = {truth_dir, w, cfg->height, nch, cfg->distribution,
                              cfg->output.formats, "ground-truth", 0, cfg->file, 0, 0,
                              cfg->calibrated ? "absolute" : "image",
-                             {cfg->irradiance[0], cfg->irradiance[1], cfg->irradiance[2]}, 0};
+                             {cfg->irradiance[0], cfg->irradiance[1], cfg->irradiance[2]}, 0, NULL};
         if (!(truth = sv_maps_create(&spec)))
             goto done;
     }
@@ -168,34 +230,42 @@ int sv_run_synth(const sv_synth_config *cfg)
         int npix = rows * w;
         cl_uint base = (cl_uint)y0 * (cl_uint)w, seed = cfg->seed;
         float rel = (float)cfg->noise_relative, shot = (float)cfg->noise_shot;
-        sv_scene_band(cfg, y0, rows, params);
-        if (sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * (size_t)npix, params, "parameters") ||
-            sv_cl_arg(k, 0, sizeof d_params, &d_params, "sv_synth") ||
-            sv_cl_arg(k, 1, sizeof d_lights, &d_lights, "sv_synth") ||
-            sv_cl_arg(k, 2, sizeof nimg, &nimg, "sv_synth") ||
-            sv_cl_arg(k, 3, sizeof npix, &npix, "sv_synth") ||
-            sv_cl_arg(k, 4, sizeof base, &base, "sv_synth") ||
-            sv_cl_arg(k, 5, sizeof seed, &seed, "sv_synth") ||
-            sv_cl_arg(k, 6, sizeof rel, &rel, "sv_synth") ||
-            sv_cl_arg(k, 7, sizeof shot, &shot, "sv_synth") ||
-            sv_cl_arg(k, 8, sizeof d_out, &d_out, "sv_synth") ||
-            sv_cl_run(cl, k, (size_t)npix, "sv_synth") ||
-            sv_cl_read(cl, d_out, sizeof(float) * (size_t)nimg * nch * npix, values, "images"))
-            goto done;
-        for (int i = 0; i < nimg; i++) {
-            for (int y = 0; y < rows; y++) {
-                for (int x = 0; x < w; x++) {
-                    for (int c = 0; c < nch; c++) {
-                        float v = values[((size_t)i * nch + c) * npix + (size_t)y * w + x] *
-                                  (float)cfg->irradiance[nch == 1 ? 0 : c];   /* the light's */
-                        frow[(size_t)x * nch + c] = v;
-                        row[(size_t)x * nch + c] = quantize(v, cfg);
+        /* without misalignment one pass renders every image; with it, image
+         * i shows the scene through its own warp: a pass per image, of
+         * which image i is kept (its noise still relative to the mean of
+         * the point's N values) */
+        for (int pass = 0; pass < (warps ? nimg : 1); pass++) {
+            sv_scene_band(cfg, y0, rows, warps ? warps + 6 * pass : NULL, params);
+            if (sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * (size_t)npix, params, "parameters") ||
+                sv_cl_arg(k, 0, sizeof d_params, &d_params, "sv_synth") ||
+                sv_cl_arg(k, 1, sizeof d_lights, &d_lights, "sv_synth") ||
+                sv_cl_arg(k, 2, sizeof nimg, &nimg, "sv_synth") ||
+                sv_cl_arg(k, 3, sizeof npix, &npix, "sv_synth") ||
+                sv_cl_arg(k, 4, sizeof base, &base, "sv_synth") ||
+                sv_cl_arg(k, 5, sizeof seed, &seed, "sv_synth") ||
+                sv_cl_arg(k, 6, sizeof rel, &rel, "sv_synth") ||
+                sv_cl_arg(k, 7, sizeof shot, &shot, "sv_synth") ||
+                sv_cl_arg(k, 8, sizeof d_out, &d_out, "sv_synth") ||
+                sv_cl_run(cl, k, (size_t)npix, "sv_synth") ||
+                sv_cl_read(cl, d_out, sizeof(float) * (size_t)nimg * nch * npix, values, "images"))
+                goto done;
+            for (int i = warps ? pass : 0; i < (warps ? pass + 1 : nimg); i++) {
+                for (int y = 0; y < rows; y++) {
+                    for (int x = 0; x < w; x++) {
+                        for (int c = 0; c < nch; c++) {
+                            float v = values[((size_t)i * nch + c) * npix + (size_t)y * w + x] *
+                                      (float)cfg->irradiance[nch == 1 ? 0 : c];   /* the light's */
+                            frow[(size_t)x * nch + c] = v;
+                            row[(size_t)x * nch + c] = quantize(v, cfg);
+                        }
                     }
+                    if (exr[i] ? sv_exr_write_row(exr[i], frow) : sv_png_write_row(png[i], row))
+                        goto done;
                 }
-                if (exr[i] ? sv_exr_write_row(exr[i], frow) : sv_png_write_row(png[i], row))
-                    goto done;
             }
         }
+        if (warps)   /* the truth is the reference's */
+            sv_scene_band(cfg, y0, rows, NULL, params);
         if (sv_maps_write_band(truth, rows, params, NULL))
             goto done;
     }
@@ -229,6 +299,8 @@ done:
     sv_maps_abort(truth);
     free(params);
     free(values);
+    free(warps);
+    free(fwd);
     free(row);
     SV_CL_RELEASE_MEM(d_params);
     SV_CL_RELEASE_MEM(d_lights);

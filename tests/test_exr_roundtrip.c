@@ -43,7 +43,7 @@ int main(void)
     cfg.population.peak_ratio[1] = 10;
     cfg.seed = 1;
     cfg.exppow_p = 1;
-    sv_scene_band(&cfg, 0, H, params);
+    sv_scene_band(&cfg, 0, H, NULL, params);
     test_workdir("test_exr_roundtrip");
     unlink("ax.exr");
     unlink("kd.exr");

@@ -1,0 +1,53 @@
+#!/bin/sh
+# Alignment (issue 4): a synthetic capture (the `texture` scene: smooth
+# colours and a fine grain, broad anisotropic highlights that move with the
+# light) whose images are shifted (up to 8 px) and turned (up to 1 deg) by
+# known warps is registered by `svbrdf align` within 0.05 px RMS at the
+# image corners, and the maps fitted after alignment match those of the
+# same capture unshifted: phi_a median difference <= 0.2 deg away from
+# the edges (a 12-pixel margin left out by the region of interest).
+. "$SRCDIR/tests/lib.sh"
+
+for kind in shifted still; do
+    misalign=
+    [ $kind = shifted ] && misalign='"misalign": {"shift_max": 8, "angle_max": 1},'
+    cat >$kind.json <<JSON
+{"scene": "texture", "width": 160, "height": 120, "seed": 3, "rings": [{"theta_i": 45, "n": 10}],
+ $misalign "output": {"folder": "$kind", "formats": ["exr"]}}
+JSON
+    run_ok "synth $kind" "$SVBRDF" synth --quiet $kind.json
+done
+run_ok "align" "$SVBRDF" align shifted/fit.json
+grep "align:" err.txt | head -4
+python3 "$SRCDIR/tests/warp_check.py" shifted/maps/warps.json shifted/truth/warps.json 160 120 0.05 &&
+    pass "registered within 0.05 px RMS at the corners" || fail "registration"
+
+crop='"roi": {"x": 12, "y": 12, "width": 136, "height": 96},'
+sed "s/^{/{$crop \"align\": {\"model\": \"euclidean\"},/" shifted/fit.json >shifted/aligned.json
+sed "s/^{/{$crop/" still/fit.json >still/crop.json
+run_ok "fit the shifted capture, aligned" "$SVBRDF" fit shifted/aligned.json
+[ -f shifted/maps/warps.json ] && pass "the fit writes its warps" || fail "no warps.json beside the maps"
+run_ok "fit the unshifted capture" "$SVBRDF" fit still/crop.json
+"$TOOLS/mapstat" angle-pi shifted/maps/phi_a.exr still/maps/phi_a.exr --median-max 0.2 &&
+    pass "phi_a after alignment matches the unshifted capture's" || fail "phi_a after alignment"
+"$TOOLS/mapstat" normal shifted/maps/normal.exr still/maps/normal.exr
+
+# an image of another material among them: ECC ends on nothing (correlation
+# about 0.1); the run stops naming it, or, with on_failure "skip", goes on
+# without aligning it and says so
+cat >other.json <<'JSON'
+{"scene": "stripes", "width": 160, "height": 120, "rings": [{"theta_i": 45, "n": 10}],
+ "output": {"folder": "other", "formats": ["exr"]}}
+JSON
+run_ok "synth another material" "$SVBRDF" synth --quiet other.json
+mkdir -p bad
+cp shifted/capture_*.png bad/
+cp other/capture_05.png bad/capture_05.png
+sed 's/"folder":[[:space:]]*"maps"/"folder": "maps"/' shifted/fit.json >bad/fit.json
+sed 's/^{/{"align": {"on_failure": "skip"},/' bad/fit.json >bad/skip.json
+expect_error "an image that does not register" bad/maps "inputs[5] ('bad/capture_05.png'): ECC's correlation" \
+    "$SVBRDF" align bad/fit.json
+run_ok "on_failure skip" "$SVBRDF" align bad/skip.json
+grep -q "warning: align: inputs\[5\].*used unaligned" err.txt && pass "the skipped image is named" ||
+    fail "the skipped image is named"
+finish
