@@ -32,7 +32,7 @@ JSON
 done
 
 # every other scene, small, with every distribution, 1% noise, two loops
-for scene in uniform stripes disc tilted population; do
+for scene in uniform stripes disc tilted population texture; do
     for d in ggx beckmann exppow; do
         cat >s.json <<JSON
 {"scene": "$scene", "width": 16, "height": 16, "seed": 5, "distribution": "$d", "p": 0.7,

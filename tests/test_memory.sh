@@ -3,8 +3,8 @@
 # fitted (Fourier estimates) with a 200 MiB limit is cut into bands, its peak
 # resident memory (getrusage, as `svbrdf fit` reports it) stays under the
 # limit, it uses less than the same fit in one band, and the maps are
-# identical.  (The full 4096x4096 check of issue 4 is bench material: it
-# takes minutes.)
+# identical.  (tests/test_memory_4096.sh runs 4096x4096; bench/huge.sh
+# compares 8192^2 with 2048^2.)
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
