@@ -31,6 +31,8 @@ libsvbrdf_la_SOURCES = \
 	src/calibrate.c src/calibrate.h \
 	src/reduce.c src/reduce.h \
 	src/align.c src/align.h \
+	src/mapsread.c src/mapsread.h \
+	src/render.c src/render.h \
 	src/fsutil.c src/fsutil.h src/hash.h \
 	src/maps.c src/maps.h \
 	src/checkpoint.c src/checkpoint.h \
@@ -52,7 +54,7 @@ kernelsdir = $(pkgdatadir)/kernels
 dist_kernels_DATA = \
 	kernels/sv_port.h kernels/params.h kernels/flags.h kernels/model.h \
 	kernels/rng.h kernels/capture.h kernels/dual.h kernels/model_dual.h \
-	kernels/dft.cl kernels/estimate.cl kernels/synth.cl kernels/lm.cl
+	kernels/dft.cl kernels/estimate.cl kernels/synth.cl kernels/lm.cl kernels/render.cl
 
 configsdir = $(pkgdatadir)/configs
 dist_configs_DATA = configs/demo.json configs/demo-synth.json

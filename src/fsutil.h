@@ -11,5 +11,8 @@ int sv_make_output_dir(const char *dir);
 int sv_write_file_atomic(const char *path, const char *text);
 /* "dir/name" into buf. */
 const char *sv_join(char *buf, size_t n, const char *dir, const char *name);
+/* A whole (small) file as a NUL-terminated string, malloc'ed; NULL with a
+ * message naming it. */
+char *sv_read_file(const char *path);
 
 #endif

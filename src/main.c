@@ -2,6 +2,7 @@
 #include "clrt.h"
 #include "config.h"
 #include "align.h"
+#include "render.h"
 #include "fsutil.h"
 #include "msg.h"
 #include "pipeline.h"
@@ -36,6 +37,7 @@ static const char usage_main[] =
     "  synth CONFIG   render a synthetic capture with known ground truth\n"
     "  fit CONFIG     fit a capture and write maps (docs/maps.md)\n"
     "  align CONFIG   register the capture's images to one another and write the warps\n"
+    "  render MAPS    render fitted maps under a light and view, or re-render a capture\n"
     "\n"
     "`svbrdf COMMAND --help` describes each command; docs/config.md every config key.\n";
 
@@ -71,6 +73,94 @@ static const char usage_align[] =
     "\n"
     "  --out DIR      output folder (relative to the current folder)\n"
     "  --quiet        no progress on stderr\n";
+
+static const char usage_render[] =
+    "usage: svbrdf render MAPS_DIR --light THETA PHI [--view THETA PHI] --out FILE.png\n"
+    "                     [--scale S] [--srgb] [--device SEL]\n"
+    "       svbrdf render MAPS_DIR --capture CONFIG --out DIR [--device SEL] [--quiet]\n"
+    "\n"
+    "Renders the maps in MAPS_DIR (with their maps.json) with the model of\n"
+    "docs/model.md, on the OpenCL device (docs/render.md).\n"
+    "\n"
+    "  --light THETA PHI  light direction in degrees (elevation from the normal,\n"
+    "                     azimuth counter-clockwise from +x); irradiance 1\n"
+    "  --view THETA PHI   view direction (default 0 0: straight down)\n"
+    "  --out FILE.png     a 16-bit PNG, linear codes (value x 65535) unless --srgb\n"
+    "  --scale S          values times S before coding (default 1)\n"
+    "  --capture CONFIG   every image of the capture of the fit configuration\n"
+    "                     CONFIG, re-rendered and compared with its photograph:\n"
+    "                     PSNR and relative RMS per image on stderr and in\n"
+    "                     DIR/render_report.json, the per-pixel relative RMS\n"
+    "                     error over all images in DIR/render_error.exr\n";
+
+static int parse_angles(int argc, char **argv, int *i, double out[2])
+{
+    char *e1, *e2;
+    if (*i + 2 >= argc)
+        return -1;
+    out[0] = strtod(argv[*i + 1], &e1);
+    out[1] = strtod(argv[*i + 2], &e2);
+    if (*e1 || *e2 || out[0] < 0 || out[0] >= 90)
+        return -1;
+    *i += 2;
+    return 0;
+}
+
+static int cmd_render(int argc, char **argv)
+{
+    sv_render_opts o;
+    int have_light = 0;
+    memset(&o, 0, sizeof o);
+    o.scale = 1.0;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(usage_render, stdout);
+            return 0;
+        } else if (!strcmp(a, "--version")) {
+            version();
+            return 0;
+        } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
+            sv_quiet = 1;
+        } else if (!strcmp(a, "--srgb")) {
+            o.srgb = 1;
+        } else if (!strcmp(a, "--light") || !strcmp(a, "--view")) {
+            if (parse_angles(argc, argv, &i, !strcmp(a, "--light") ? o.light : o.view)) {
+                fprintf(stderr, "svbrdf render: %s needs THETA (0 to below 90) and PHI, in degrees\n", a);
+                return 2;
+            }
+            have_light |= !strcmp(a, "--light");
+        } else if ((!strcmp(a, "--out") || !strcmp(a, "--capture") || !strcmp(a, "--scale") ||
+                    !strcmp(a, "--device")) && i + 1 < argc) {
+            const char *v = argv[++i];
+            if (!strcmp(a, "--out"))
+                o.out = v;
+            else if (!strcmp(a, "--capture"))
+                o.capture = v;
+            else if (!strcmp(a, "--scale"))
+                o.scale = atof(v);
+            else if (sv_device_sel_parse(v, &o.device)) {
+                fprintf(stderr, "svbrdf render: --device: %s\n", sv_error_message());
+                return 2;
+            }
+        } else if (a[0] == '-' || o.maps_dir) {
+            fprintf(stderr, "svbrdf render: unexpected argument '%s'\n%s", a, usage_render);
+            return 2;
+        } else {
+            o.maps_dir = a;
+        }
+    }
+    if (!o.maps_dir || !o.out || (!have_light && !o.capture) || (have_light && o.capture) || !(o.scale > 0)) {
+        fprintf(stderr, "svbrdf render: give MAPS_DIR, --out and one of --light or --capture\n%s",
+                usage_render);
+        return 2;
+    }
+    if (sv_run_render(&o)) {
+        fprintf(stderr, "svbrdf render: %s\n", sv_error_message());
+        return 1;
+    }
+    return 0;
+}
 
 static const char usage_synth[] =
     "usage: svbrdf synth CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--quiet]\n"
@@ -290,6 +380,8 @@ int main(int argc, char **argv)
         return cmd_synth(argc, argv);
     if (!strcmp(argv[1], "align"))
         return cmd_align(argc, argv);
+    if (!strcmp(argv[1], "render"))
+        return cmd_render(argc, argv);
     fprintf(stderr, "svbrdf: unknown command '%s'\n%s", argv[1], usage_main);
     return 2;
 }
