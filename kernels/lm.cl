@@ -30,6 +30,7 @@
 #endif
 #include "model.h"
 #include "model_dual.h"
+#include "linfit.h"
 
 #define NP (2 * SV_NCH + SV_NQ)
 #define IKD(c) (c)
@@ -592,57 +593,19 @@ SV_FN int covariance(const float *x, LM_ARGS, float inv, float *var, float *cov_
     return 0;
 }
 
-/* kd and ks of every channel that fit the data best for fixed geometry and
- * lobe (the model is linear in them): the 2x2 normal equations per channel,
- * falling back to one of the two on the boundary kd = 0 or ks = 0.  Writes
- * them into x and returns the cost. */
+/* kd and ks of every channel that fit the data best for the geometry and
+ * lobe in x (linfit.h), written into x; returns the relative cost. */
 SV_FN float linear_fit(float *x, LM_ARGS, float inv)
 {
+    float kd[SV_NCH], ks[SV_NCH];
     sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
-    float ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]), pe = x_p(x);
-    sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
-    float ig = sv_ndf_norm(SV_DIST, pe);
-    float dd[SV_NCH], ds[SV_NCH], ss[SV_NCH], dy[SV_NCH], sy[SV_NCH], yy[SV_NCH];
-    for (int c = 0; c < SV_NCH; c++)
-        dd[c] = ds[c] = ss[c] = dy[c] = sy[c] = yy[c] = 0.0f;
-    for (int k = 0; k < nimages; k++) {
-        float4 l = lights[k];
-        sv_weights w = sv_shade_n(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig);
-        uchar mk = mask[k * npix + p];
-        for (int c = 0; c < SV_NCH; c++) {
-            float ok = ((mk >> c) & 1) ? 0.0f : inv * inv;
-            float y = samples[(k * SV_NCH + c) * npix + p];
-            dd[c] += ok * w.wd * w.wd;
-            ds[c] += ok * w.wd * w.ws;
-            ss[c] += ok * w.ws * w.ws;
-            dy[c] += ok * w.wd * y;
-            sy[c] += ok * w.ws * y;
-            yy[c] += ok * y * y;
-        }
-    }
-    float cost = 0.0f;
+    float cost = sv_linear_kdks(samples, mask, lights, nimages, npix, p, f, exp(x[IQ(SV_Q_LAX)]),
+                                exp(x[IQ(SV_Q_LAY)]), x_p(x), kd, ks);
     for (int c = 0; c < SV_NCH; c++) {
-        float det = dd[c] * ss[c] - ds[c] * ds[c];
-        float kd = 0.0f, ks = 0.0f;
-        if (det > 1e-12f * dd[c] * ss[c]) {
-            kd = (ss[c] * dy[c] - ds[c] * sy[c]) / det;
-            ks = (dd[c] * sy[c] - ds[c] * dy[c]) / det;
-        }
-        if (!(kd >= 0.0f && ks >= 0.0f)) {
-            /* the better of the two one-term fits */
-            float kd1 = dd[c] > 0.0f ? fmax(dy[c] / dd[c], 0.0f) : 0.0f;
-            float ks1 = ss[c] > 0.0f ? fmax(sy[c] / ss[c], 0.0f) : 0.0f;
-            float cd = yy[c] - 2.0f * kd1 * dy[c] + kd1 * kd1 * dd[c];
-            float cs = yy[c] - 2.0f * ks1 * sy[c] + ks1 * ks1 * ss[c];
-            kd = cd < cs ? kd1 : 0.0f;
-            ks = cd < cs ? 0.0f : ks1;
-        }
-        x[IKD(c)] = kd;
-        x[IKS(c)] = log(fmax(ks, exp(LKS_MIN)));
-        cost += yy[c] - 2.0f * (kd * dy[c] + ks * sy[c]) + kd * kd * dd[c] + 2.0f * kd * ks * ds[c] +
-                ks * ks * ss[c];
+        x[IKD(c)] = kd[c];
+        x[IKS(c)] = log(fmax(ks[c], exp(LKS_MIN)));
     }
-    return cost;
+    return cost * inv * inv;
 }
 
 /* The last resort of a doubtful pixel: the best points of a coarse grid

@@ -119,7 +119,9 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
     cap->inputs = cfg->inputs;
     cap->lit = calloc((size_t)cap->nimages, sizeof *cap->lit);
     cap->unsaturated = calloc((size_t)cap->nimages, sizeof *cap->unsaturated);
-    if (!cap->lit || !cap->unsaturated) {
+    cap->vrow = malloc(sizeof(float) * (size_t)cap->width * (size_t)cap->channels);
+    cap->brow = malloc((size_t)cap->width);
+    if (!cap->lit || !cap->unsaturated || !cap->vrow || !cap->brow) {
         sv_error("out of memory");
         goto fail;
     }
@@ -188,7 +190,7 @@ int sv_capture_check_exposure(const sv_capture *cap, int done)
     return 0;
 }
 
-int sv_capture_decode_row(sv_capture *cap, int k, float *values, uint8_t *bits)
+int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t *bits)
 {
     const int w = cap->width, nch = cap->channels;
     if (cap->frow) {
@@ -198,8 +200,8 @@ int sv_capture_decode_row(sv_capture *cap, int k, float *values, uint8_t *bits)
             for (int c = 0; c < nch; c++) {
                 float v = cap->frow[(size_t)x * nch + c];
                 if (!isfinite(v))
-                    return sv_error("inputs[%d]: '%s' holds %s at column %d, channel %d", k,
-                                    cap->inputs[k], isnan(v) ? "NaN" : "an infinity", x, c);
+                    return sv_error("inputs[%d]: '%s' holds %s at column %d, row %d, channel %d", k,
+                                    cap->inputs[k], isnan(v) ? "NaN" : "an infinity", x, y, c);
                 values[(size_t)x * nch + c] = v;
                 cap->lit[k] += v > 0.0f;
                 cap->unsaturated[k]++;
@@ -227,31 +229,23 @@ int sv_capture_decode_row(sv_capture *cap, int k, float *values, uint8_t *bits)
     return 0;
 }
 
-/* Float images: values are linear already; a NaN or an infinity is a
- * broken file, not a dark or saturated sample, and stops the run. */
-static int read_band_float(sv_capture *cap, int rows, float *samples, uint8_t *mask)
+/* Rows straight from the images: each decoded whole (sv_capture_decode_row),
+ * the region's columns kept, exposure and calibration applied. */
+static int read_band_direct(sv_capture *cap, int rows, float *samples, uint8_t *mask)
 {
     const int w = cap->roi.width, nch = cap->channels;
     const size_t npix = (size_t)rows * (size_t)w;
     for (int y = 0; y < rows; y++) {
         for (int k = 0; k < cap->nimages; k++) {
-            const float *src = cap->frow + (size_t)cap->roi.x * nch;
-            if (sv_image_read_row_float(cap->images[k], cap->frow))
-                return sv_error_prefix("inputs[%d]: ", k);
+            if (sv_capture_decode_row(cap, k, cap->next_row, cap->vrow, cap->brow))
+                return -1;
+            const float *src = cap->vrow + (size_t)cap->roi.x * nch;
             for (int x = 0; x < w; x++) {
                 size_t p = (size_t)y * w + x;
-                for (int c = 0; c < nch; c++) {
-                    float v = src[(size_t)x * nch + c];
-                    if (!isfinite(v))
-                        return sv_error("inputs[%d]: '%s' holds %s at column %d, row %d, channel %d",
-                                        k, cap->inputs[k], isnan(v) ? "NaN" : "an infinity",
-                                        cap->roi.x + x, cap->next_row, c);
+                for (int c = 0; c < nch; c++)
                     samples[((size_t)k * nch + c) * npix + p] =
-                        v * cap->inv_exposure[k] * cap->inv_irradiance[c];
-                    cap->lit[k] += v > 0.0f;
-                    cap->unsaturated[k]++;
-                }
-                mask[(size_t)k * npix + p] = 0;
+                        src[(size_t)x * nch + c] * cap->inv_exposure[k] * cap->inv_irradiance[c];
+                mask[(size_t)k * npix + p] = cap->brow[cap->roi.x + x];
             }
         }
         if (sv_capture_mask_row(cap, y, mask, npix))
@@ -263,8 +257,6 @@ static int read_band_float(sv_capture *cap, int rows, float *samples, uint8_t *m
 
 int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask)
 {
-    const int w = cap->roi.width, nch = cap->channels;
-    const size_t npix = (size_t)rows * (size_t)w;
     if (cap->warps)
         return sv_warped_read_band(cap, rows, samples, mask);
     /* rows above the region of interest are decoded and dropped (streams
@@ -280,35 +272,7 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
     }
     if (cap->next_row + rows > cap->roi.y + cap->roi.height)
         return sv_error("band of %d rows runs past the region of interest", rows);
-    if (cap->frow)
-        return read_band_float(cap, rows, samples, mask);
-    for (int y = 0; y < rows; y++) {
-        for (int k = 0; k < cap->nimages; k++) {
-            const uint16_t *src = cap->row + (size_t)cap->roi.x * nch;
-            if (sv_image_read_row(cap->images[k], cap->row))
-                return sv_error_prefix("inputs[%d]: ", k);
-            for (int x = 0; x < w; x++) {
-                size_t p = (size_t)y * w + x;
-                uint8_t m = 0;
-                for (int c = 0; c < nch; c++) {
-                    int code = src[(size_t)x * nch + c];
-                    if (code > cap->maxcode)
-                        code = cap->maxcode;
-                    if (code >= cap->saturation || code < cap->black)
-                        m |= (uint8_t)(1u << c);
-                    cap->lit[k] += code > cap->black && code < cap->saturation;
-                    cap->unsaturated[k] += code < cap->saturation;
-                    samples[((size_t)k * nch + c) * npix + p] =
-                        cap->lut[code] * cap->inv_exposure[k] * cap->inv_irradiance[c];
-                }
-                mask[(size_t)k * npix + p] = m;
-            }
-        }
-        if (sv_capture_mask_row(cap, y, mask, npix))
-            return -1;
-        cap->next_row++;
-    }
-    return sv_capture_check_exposure(cap, cap->next_row >= cap->roi.y + cap->roi.height);
+    return read_band_direct(cap, rows, samples, mask);
 }
 
 void sv_capture_close(sv_capture *cap)
@@ -324,6 +288,8 @@ void sv_capture_close(sv_capture *cap)
     free(cap->frow);
     free(cap->lit);
     free(cap->unsaturated);
+    free(cap->vrow);
+    free(cap->brow);
     sv_row_windows_free(cap);
     sv_image_close(cap->mask);
     free(cap->mask_row);

@@ -27,6 +27,8 @@ typedef struct {
     char *const *inputs;                 /* their paths, for messages */
     int next_row;                        /* next source row every reader is at */
     long *lit, *unsaturated;             /* per image: samples above black, below saturation */
+    float *vrow;                         /* a decoded row, whole width: linear values */
+    uint8_t *brow;                       /* and its per-sample mask bits */
     sv_image *mask;                      /* the mask image, or NULL */
     char *mask_path;
     uint16_t *mask_row;
@@ -56,7 +58,7 @@ int sv_capture_set_warps(sv_capture *cap, const double *warps, int band_rows);
 /* For src/warpread.c: the next row of image k, whole width, as linear
  * values (before exposure) and per-sample mask bits; counts lit and
  * saturated samples. */
-int sv_capture_decode_row(sv_capture *cap, int k, float *values, uint8_t *bits);
+int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t *bits);
 int sv_warped_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask);
 int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix);
 int sv_capture_check_exposure(const sv_capture *cap, int done);

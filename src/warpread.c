@@ -115,7 +115,7 @@ int sv_warped_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask
                             hi - lo + 1, win->capacity);
         while (win->next <= hi) {   /* decode forward; old rows fall out of the ring */
             int slot = win->next % win->capacity;
-            if (sv_capture_decode_row(cap, k, win->values + (size_t)slot * W * nch,
+            if (sv_capture_decode_row(cap, k, win->next, win->values + (size_t)slot * W * nch,
                                       win->bits + (size_t)slot * W))
                 return -1;
             win->next++;
