@@ -49,6 +49,19 @@ expect_error() {
     fi
 }
 
+# inputs_with FILE: the 20 images cap/capture_00.png .. _19.png as JSON list
+# items, the fourth (inputs[3]) replaced by FILE.
+inputs_with() {
+    i=0 sep=
+    while [ $i -lt 20 ]; do
+        f=$(printf 'cap/capture_%02d.png' $i)
+        [ $i -eq 3 ] && f=$1
+        printf '%s"%s"' "$sep" "$f"
+        sep=', '
+        i=$((i + 1))
+    done
+}
+
 finish() {
     if [ "$failures" -gt 0 ]; then
         echo "$name: $failures check(s) failed"

@@ -13,19 +13,9 @@ run_ok "synth" "$SVBRDF" synth --quiet cap.json
 mkdir -p bad
 python3 "$SRCDIR/tests/make_bad_png.py" cap/capture_00.png bad || fail "make_bad_png.py"
 
-inputs() { # FILE_FOR_3
-    i=0 sep=
-    while [ $i -lt 20 ]; do
-        f=$(printf 'cap/capture_%02d.png' $i)
-        [ $i -eq 3 ] && f=$1
-        printf '%s"%s"' "$sep" "$f"
-        sep=', '
-        i=$((i + 1))
-    done
-}
 bad_case() { # NAME MESSAGE
     cat >"fit_$1.json" <<JSON
-{"inputs": [$(inputs "bad/$1.png")], "rings": [{"theta_i": 45, "n": 20}], "output": {"folder": "out_$1"}}
+{"inputs": [$(inputs_with "bad/$1.png")], "rings": [{"theta_i": 45, "n": 20}], "output": {"folder": "out_$1"}}
 JSON
     expect_error "$1" "out_$1" "$2" "$SVBRDF" fit --quiet "fit_$1.json"
 }

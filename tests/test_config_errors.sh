@@ -17,17 +17,6 @@ mk_capture b8 48 32 3 8
 mk_capture gray 48 32 1 16
 
 # A fit config over cap/ with the images listed one by one, image 3 replaced.
-list_inputs() { # REPLACEMENT_FOR_3
-    i=0
-    sep=
-    while [ $i -lt 20 ]; do
-        f=$(printf 'cap/capture_%02d.png' $i)
-        [ $i -eq 3 ] && f=$1
-        printf '%s"%s"' "$sep" "$f"
-        sep=', '
-        i=$((i + 1))
-    done
-}
 good_rings='[{"theta_i": 45, "n": 20}]'
 fit_config() { # FILE INPUTS_JSON [EXTRA_KEYS]
     cat >"$1" <<JSON
@@ -35,7 +24,7 @@ fit_config() { # FILE INPUTS_JSON [EXTRA_KEYS]
 JSON
 }
 
-fit_config ok.json "[$(list_inputs cap/capture_03.png)]"
+fit_config ok.json "[$(inputs_with cap/capture_03.png)]"
 run_ok "the good config fits" "$SVBRDF" fit --quiet ok.json
 rm -rf out
 
@@ -65,19 +54,19 @@ fit_config count.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
 expect_error "inputs and rings disagree" out "inputs: 20 images, but the rings hold 16" "$SVBRDF" fit count.json
 good_rings='[{"theta_i": 45, "n": 20}]'
 
-fit_config missing.json "[$(list_inputs cap/nothing_here.png)]"
+fit_config missing.json "[$(inputs_with cap/nothing_here.png)]"
 expect_error "missing file" out "inputs[3]: cannot open '" "$SVBRDF" fit missing.json
 
-fit_config size.json "[$(list_inputs big/capture_03.png)]"
+fit_config size.json "[$(inputs_with big/capture_03.png)]"
 expect_error "image of another size" out "inputs[3]: 64x32, expected 48x32" "$SVBRDF" fit size.json
 
-fit_config depth.json "[$(list_inputs b8/capture_03.png)]"
+fit_config depth.json "[$(inputs_with b8/capture_03.png)]"
 expect_error "image of another bit depth" out "inputs[3]: 8-bit, expected 16-bit" "$SVBRDF" fit depth.json
 
-fit_config chans.json "[$(list_inputs gray/capture_03.png)]"
+fit_config chans.json "[$(inputs_with gray/capture_03.png)]"
 expect_error "gray among RGB" out "inputs[3]: gray, expected RGB" "$SVBRDF" fit chans.json
 
-fit_config notimg.json "[$(list_inputs ok.json)]"
+fit_config notimg.json "[$(inputs_with ok.json)]"
 expect_error "a file that is not an image" out "inputs[3]: '" "$SVBRDF" fit notimg.json
 
 fit_config pattern.json '{"pattern": "cap/capture_%s.png", "count": 20}'
