@@ -33,6 +33,7 @@ libsvbrdf_la_SOURCES = \
 	src/align.c src/align.h \
 	src/mapsread.c src/mapsread.h \
 	src/render.c src/render.h \
+	src/compare.c src/compare.h \
 	src/fsutil.c src/fsutil.h src/hash.h \
 	src/maps.c src/maps.h \
 	src/checkpoint.c src/checkpoint.h \

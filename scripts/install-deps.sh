@@ -3,7 +3,7 @@
 # any is missing (run as root).  Nothing else is downloaded.
 set -e
 packages="build-essential pkg-config autoconf automake libtool
-  ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
+  ocl-icd-opencl-dev opencl-headers pocl-opencl-icd mesa-opencl-icd clinfo
   libpng-dev libcjson-dev libopenexr-dev libopencv-dev
   python3 python3-numpy python3-scipy"
 missing=

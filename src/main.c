@@ -3,6 +3,7 @@
 #include "config.h"
 #include "align.h"
 #include "render.h"
+#include "compare.h"
 #include "fsutil.h"
 #include "msg.h"
 #include "pipeline.h"
@@ -38,6 +39,7 @@ static const char usage_main[] =
     "  fit CONFIG     fit a capture and write maps (docs/maps.md)\n"
     "  align CONFIG   register the capture's images to one another and write the warps\n"
     "  render MAPS    render fitted maps under a light and view, or re-render a capture\n"
+    "  compare CONFIG fit a capture on two devices and compare the maps\n"
     "\n"
     "`svbrdf COMMAND --help` describes each command; docs/config.md every config key.\n";
 
@@ -336,6 +338,104 @@ static int cmd_align(int argc, char **argv)
     return rc;
 }
 
+static const char usage_compare[] =
+    "usage: svbrdf compare CONFIG --devices A,B [--out DIR] [--estimate-only]\n"
+    "                      [--max-outside F] [--quiet]\n"
+    "       svbrdf compare --maps DIR_A DIR_B [--max-outside F]\n"
+    "\n"
+    "Fits the capture of CONFIG on device A and on device B (index, type or\n"
+    "name substring, as for --device) into DIR/a and DIR/b (default\n"
+    "compare/ beside the maps folder), then compares every map: median, p99\n"
+    "and largest difference and the fraction of values outside the tolerance\n"
+    "(docs/compare.md).  Exit 0 when no map has more than F (default 0.01)\n"
+    "of its values outside, 1 when one has.  With --maps, two folders of maps\n"
+    "made elsewhere (say a GPU's and PoCL's) are compared, nothing is fitted.\n";
+
+static int cmd_compare(int argc, char **argv)
+{
+    const char *config = NULL, *devices = NULL, *out = NULL, *maps[2] = {NULL, NULL};
+    double max_outside = 0.01;
+    int estimate_only = 0;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(usage_compare, stdout);
+            return 0;
+        } else if (!strcmp(a, "--version")) {
+            version();
+            return 0;
+        } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
+            sv_quiet = 1;
+        } else if (!strcmp(a, "--estimate-only")) {
+            estimate_only = 1;
+        } else if (!strcmp(a, "--maps") && i + 2 < argc) {
+            maps[0] = argv[++i];
+            maps[1] = argv[++i];
+        } else if ((!strcmp(a, "--devices") || !strcmp(a, "--out") || !strcmp(a, "--max-outside")) &&
+                   i + 1 < argc) {
+            const char *v = argv[++i];
+            if (!strcmp(a, "--devices"))
+                devices = v;
+            else if (!strcmp(a, "--out"))
+                out = v;
+            else
+                max_outside = atof(v);
+        } else if (a[0] == '-' || config) {
+            fprintf(stderr, "svbrdf compare: unexpected argument '%s'\n%s", a, usage_compare);
+            return 2;
+        } else {
+            config = a;
+        }
+    }
+    if (maps[0] && !config) {
+        int rc = sv_compare_maps(maps[0], maps[1], max_outside);
+        if (rc < 0)
+            fprintf(stderr, "svbrdf compare: %s\n", sv_error_message());
+        else
+            printf("compare: %s (at most %g of a map's values outside its tolerance)\n",
+                   rc ? "the maps differ" : "the maps agree", max_outside);
+        return rc < 0 ? 1 : rc;
+    }
+    const char *comma = devices ? strchr(devices, ',') : NULL;
+    if (!config || !comma || comma == devices || !comma[1]) {
+        fprintf(stderr, "svbrdf compare: give CONFIG and --devices A,B\n%s", usage_compare);
+        return 2;
+    }
+    char dev[2][256], dirs[2][4096];
+    snprintf(dev[0], sizeof dev[0], "%.*s", (int)(comma - devices), devices);
+    snprintf(dev[1], sizeof dev[1], "%s", comma + 1);
+    for (int r = 0; r < 2; r++) {
+        sv_overrides ov = {0};
+        sv_fit_config cfg;
+        ov.device = dev[r];
+        ov.estimate_only = estimate_only;
+        if (sv_fit_config_load(config, &ov, &cfg)) {
+            fprintf(stderr, "svbrdf compare: %s\n", sv_error_message());
+            return 1;
+        }
+        if (out)
+            snprintf(dirs[r], sizeof dirs[r], "%s/%c", out, 'a' + r);
+        else
+            snprintf(dirs[r], sizeof dirs[r], "%s-compare/%c", cfg.output.folder, 'a' + r);
+        free(cfg.output.folder);
+        cfg.output.folder = strdup(dirs[r]);
+        sv_info("compare: fit %d on device '%s' into %s\n", r + 1, dev[r], dirs[r]);
+        int rc = cfg.output.folder ? sv_run_fit(&cfg) : sv_error("out of memory");
+        sv_fit_config_free(&cfg);
+        if (rc) {
+            fprintf(stderr, "svbrdf compare: device '%s': %s\n", dev[r], sv_error_message());
+            return 1;
+        }
+    }
+    int rc = sv_compare_maps(dirs[0], dirs[1], max_outside);
+    if (rc < 0)
+        fprintf(stderr, "svbrdf compare: %s\n", sv_error_message());
+    else
+        printf("compare: %s (at most %g of a map's values outside its tolerance)\n",
+               rc ? "the maps differ" : "the maps agree", max_outside);
+    return rc < 0 ? 1 : rc;
+}
+
 static int cmd_synth(int argc, char **argv)
 {
     sv_overrides ov;
@@ -382,6 +482,8 @@ int main(int argc, char **argv)
         return cmd_align(argc, argv);
     if (!strcmp(argv[1], "render"))
         return cmd_render(argc, argv);
+    if (!strcmp(argv[1], "compare"))
+        return cmd_compare(argc, argv);
     fprintf(stderr, "svbrdf: unknown command '%s'\n%s", argv[1], usage_main);
     return 2;
 }

@@ -1,0 +1,41 @@
+#!/bin/sh
+# svbrdf compare (issue 5): one capture fitted on two devices, the maps
+# compared against documented tolerances (docs/compare.md).  PoCL with
+# itself agrees exactly; PoCL and Mesa's rusticl (llvmpipe), two
+# independent OpenCL implementations on this CPU, agree on the Fourier
+# estimates for all but a few near-tied grid searches: at most 2% of any
+# map's values outside (measured 1.3%).  The rusticl part is skipped where
+# rusticl is not installed.  (The whole fit on rusticl is not run: llvmpipe
+# takes more than 10 minutes to compile lm.cl.)
+. "$SRCDIR/tests/lib.sh"
+
+cat >s.json <<'JSON'
+{"scene": "population", "width": 48, "height": 32, "seed": 9, "rings": [{"theta_i": 45, "n": 12}],
+ "noise": {"relative": 0.01}, "output": {"folder": "c", "formats": ["exr"]}}
+JSON
+run_ok "synth" "$SVBRDF" synth --quiet s.json
+run_ok "PoCL against itself" "$SVBRDF" compare c/fit.json --devices 0,0 --max-outside 0 --out self
+grep "^compare:" out.txt | tail -3
+grep -q "the maps agree" out.txt && pass "identical on one device" || fail "one device disagrees with itself"
+
+# a difference must be found: those maps against a fit of another capture
+sed 's/"seed": 9/"seed": 10/; s/"folder": "c"/"folder": "d"/' s.json >t.json
+run_ok "synth another" "$SVBRDF" synth --quiet t.json
+run_ok "fit it" "$SVBRDF" fit --quiet --out other d/fit.json
+"$SVBRDF" compare --maps self/a other >cmp.txt 2>&1
+rc=$?
+[ $rc -eq 1 ] && grep -q "the maps differ" cmp.txt && pass "another capture's maps differ (exit 1)" ||
+    { cat cmp.txt; fail "a difference was not found (exit $rc)"; }
+
+if RUSTICL_ENABLE=llvmpipe "$SVBRDF" devices 2>/dev/null | grep -q llvmpipe; then
+    RUSTICL_ENABLE=llvmpipe
+    export RUSTICL_ENABLE
+    run_ok "PoCL against rusticl (Fourier estimates)" "$SVBRDF" compare c/fit.json --devices pthread,llvmpipe \
+        --estimate-only --max-outside 0.02 --out cross
+    grep "^compare:" out.txt
+    grep -q "the maps agree" out.txt && pass "PoCL and rusticl agree" || fail "PoCL and rusticl disagree"
+    unset RUSTICL_ENABLE
+else
+    echo "rusticl (mesa-opencl-icd) not installed: cross-implementation part skipped"
+fi
+finish
