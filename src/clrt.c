@@ -1,6 +1,7 @@
 /* clrt.c: OpenCL devices, contexts, programs (with a binary cache) and checked calls. */
 #include "clrt.h"
 #include "hash.h"
+#include "fsutil.h"
 #include "msg.h"
 
 #include <ctype.h>
@@ -244,28 +245,6 @@ const char *sv_kernel_dir(void)
     return SVBRDF_KERNEL_DIR;
 }
 
-static char *read_file(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    char *buf = NULL;
-    long size;
-    if (!f) {
-        sv_error("%s: cannot open kernel source: %s", path, strerror(errno));
-        return NULL;
-    }
-    if (fseek(f, 0, SEEK_END) == 0 && (size = ftell(f)) >= 0 && fseek(f, 0, SEEK_SET) == 0 &&
-        (buf = malloc((size_t)size + 1)) && fread(buf, 1, (size_t)size, f) == (size_t)size) {
-        buf[size] = '\0';
-        *len = (size_t)size;
-    } else {
-        free(buf);
-        buf = NULL;
-        sv_error("%s: cannot read kernel source", path);
-    }
-    fclose(f);
-    return buf;
-}
-
 typedef struct {
     char *text;
     size_t len, cap;
@@ -300,8 +279,8 @@ static int expand(source_buf *s, const char *dir, const char *file, int depth)
     if (depth > 8)
         return sv_error("%s: includes nested too deep", file);
     snprintf(path, sizeof path, "%s/%s", dir, file);
-    if (!(text = read_file(path, &len)))
-        return -1;
+    if (!(text = sv_read_file(path, &len)))
+        return sv_error_prefix("kernel source: ");
     for (line = text; line && *line; line = next) {
         char name[64];
         next = strchr(line, '\n');
@@ -371,7 +350,7 @@ static cl_program from_cache(sv_cl *cl, const char *path)
     if (!f)
         return NULL;
     fclose(f);
-    if (!(bin = (unsigned char *)read_file(path, &len))) {
+    if (!(bin = (unsigned char *)sv_read_file(path, &len))) {
         sv_error_clear();
         return NULL;
     }

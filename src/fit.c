@@ -496,11 +496,11 @@ int sv_run_fit(const sv_fit_config *cfg)
             memcpy(wmat + 9 * k, warps[k].w, sizeof(double) * 9);
         if (sv_capture_set_warps(cap, wmat, band) || !(text = sv_align_json(cfg, warps)))
             goto done;
-        rc = sv_write_file_atomic(sv_join(path, sizeof path, cfg->output.folder, "warps.json"), text);
+        int failed = sv_write_file_atomic(sv_join(path, sizeof path, cfg->output.folder, "warps.json"),
+                                          text);
         free(text);
-        if (rc)
+        if (failed)
             goto done;
-        rc = -1;
     }
     maxpix = (size_t)band * (size_t)w;
     for (int b = 0; b < 2; b++) {   /* the band being fitted, and the next being read */

@@ -64,7 +64,7 @@ int sv_write_file_atomic(const char *path, const char *text)
     return 0;
 }
 
-char *sv_read_file(const char *path)
+char *sv_read_file(const char *path, size_t *len)
 {
     FILE *f = fopen(path, "rb");
     char *text = NULL;
@@ -77,6 +77,8 @@ char *sv_read_file(const char *path)
         fseek(f, 0, SEEK_SET) == 0 && (text = malloc((size_t)n + 1)) &&
         fread(text, 1, (size_t)n, f) == (size_t)n) {
         text[n] = '\0';
+        if (len)
+            *len = (size_t)n;
     } else {
         free(text);
         text = NULL;

@@ -11,8 +11,8 @@ int sv_make_output_dir(const char *dir);
 int sv_write_file_atomic(const char *path, const char *text);
 /* "dir/name" into buf. */
 const char *sv_join(char *buf, size_t n, const char *dir, const char *name);
-/* A whole (small) file as a NUL-terminated string, malloc'ed; NULL with a
- * message naming it. */
-char *sv_read_file(const char *path);
+/* A whole file (under 64 MiB), malloc'ed and NUL-terminated, its length in
+ * *len when len is not NULL (binary files too); NULL with a message naming it. */
+char *sv_read_file(const char *path, size_t *len);
 
 #endif

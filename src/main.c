@@ -27,6 +27,25 @@ static void version(void)
 #endif
 }
 
+/* --help, --version and --quiet, which every command takes: 1 when a is one
+ * of them, with *finished set when the command is to end there (status 0). */
+static int shared_option(const char *a, const char *usage, int *finished)
+{
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+        fputs(usage, stdout);
+        return *finished = 1;
+    }
+    if (!strcmp(a, "--version")) {
+        version();
+        return *finished = 1;
+    }
+    if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
+        sv_quiet = 1;
+        return 1;
+    }
+    return 0;
+}
+
 static const char usage_main[] =
     "usage: svbrdf [--help | --version] COMMAND [ARGS]\n"
     "\n"
@@ -116,14 +135,10 @@ static int cmd_render(int argc, char **argv)
     o.scale = 1.0;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fputs(usage_render, stdout);
-            return 0;
-        } else if (!strcmp(a, "--version")) {
-            version();
-            return 0;
-        } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
-            sv_quiet = 1;
+        int finished = 0;
+        if (shared_option(a, usage_render, &finished)) {
+            if (finished)
+                return 0;
         } else if (!strcmp(a, "--srgb")) {
             o.srgb = 1;
         } else if (!strcmp(a, "--light") || !strcmp(a, "--view")) {
@@ -224,16 +239,10 @@ static const char *parse_run_args(int argc, char **argv, const char *cmd, const 
     *status = 0;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fputs(usage, stdout);
-            return NULL;
-        }
-        if (!strcmp(a, "--version")) {
-            version();
-            return NULL;
-        }
-        if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
-            sv_quiet = 1;
+        int finished = 0;
+        if (shared_option(a, usage, &finished)) {
+            if (finished)
+                return NULL;
             continue;
         }
         if (!strcmp(a, "--estimate-only") && !strcmp(cmd, "fit")) {
@@ -351,6 +360,18 @@ static const char usage_compare[] =
     "of its values outside, 1 when one has.  With --maps, two folders of maps\n"
     "made elsewhere (say a GPU's and PoCL's) are compared, nothing is fitted.\n";
 
+/* Compares two folders of maps and says so: exit status 0 agree, 1 differ or error. */
+static int compare_report(const char *a, const char *b, double max_outside)
+{
+    int rc = sv_compare_maps(a, b, max_outside);
+    if (rc < 0)
+        fprintf(stderr, "svbrdf compare: %s\n", sv_error_message());
+    else
+        printf("compare: %s (at most %g of a map's values outside its tolerance)\n",
+               rc ? "the maps differ" : "the maps agree", max_outside);
+    return rc < 0 ? 1 : rc;
+}
+
 static int cmd_compare(int argc, char **argv)
 {
     const char *config = NULL, *devices = NULL, *out = NULL, *maps[2] = {NULL, NULL};
@@ -358,14 +379,10 @@ static int cmd_compare(int argc, char **argv)
     int estimate_only = 0;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fputs(usage_compare, stdout);
-            return 0;
-        } else if (!strcmp(a, "--version")) {
-            version();
-            return 0;
-        } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
-            sv_quiet = 1;
+        int finished = 0;
+        if (shared_option(a, usage_compare, &finished)) {
+            if (finished)
+                return 0;
         } else if (!strcmp(a, "--estimate-only")) {
             estimate_only = 1;
         } else if (!strcmp(a, "--maps") && i + 2 < argc) {
@@ -387,15 +404,8 @@ static int cmd_compare(int argc, char **argv)
             config = a;
         }
     }
-    if (maps[0] && !config) {
-        int rc = sv_compare_maps(maps[0], maps[1], max_outside);
-        if (rc < 0)
-            fprintf(stderr, "svbrdf compare: %s\n", sv_error_message());
-        else
-            printf("compare: %s (at most %g of a map's values outside its tolerance)\n",
-                   rc ? "the maps differ" : "the maps agree", max_outside);
-        return rc < 0 ? 1 : rc;
-    }
+    if (maps[0] && !config)
+        return compare_report(maps[0], maps[1], max_outside);
     const char *comma = devices ? strchr(devices, ',') : NULL;
     if (!config || !comma || comma == devices || !comma[1]) {
         fprintf(stderr, "svbrdf compare: give CONFIG and --devices A,B\n%s", usage_compare);
@@ -427,13 +437,7 @@ static int cmd_compare(int argc, char **argv)
             return 1;
         }
     }
-    int rc = sv_compare_maps(dirs[0], dirs[1], max_outside);
-    if (rc < 0)
-        fprintf(stderr, "svbrdf compare: %s\n", sv_error_message());
-    else
-        printf("compare: %s (at most %g of a map's values outside its tolerance)\n",
-               rc ? "the maps differ" : "the maps agree", max_outside);
-    return rc < 0 ? 1 : rc;
+    return compare_report(dirs[0], dirs[1], max_outside);
 }
 
 static int cmd_synth(int argc, char **argv)

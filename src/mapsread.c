@@ -35,7 +35,7 @@ int sv_maps_load(const char *dir, sv_maps_data *m)
     int rc = -1;
     memset(m, 0, sizeof *m);
     snprintf(path, sizeof path, "%s/maps.json", dir);
-    if (!(text = sv_read_file(path)))
+    if (!(text = sv_read_file(path, NULL)))
         return sv_error_prefix("maps: ");
     const cJSON *model, *dist;
     if (!(man = cJSON_Parse(text)) || !(model = cJSON_GetObjectItem(man, "model")) ||
