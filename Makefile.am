@@ -33,6 +33,8 @@ libsvbrdf_la_SOURCES = \
 	src/align.c src/align.h \
 	src/mapsread.c src/mapsread.h \
 	src/render.c src/render.h \
+	src/export.c src/export.h \
+	src/report.c src/report.h \
 	src/compare.c src/compare.h \
 	src/fsutil.c src/fsutil.h src/hash.h \
 	src/maps.c src/maps.h \
@@ -56,6 +58,10 @@ dist_kernels_DATA = \
 	kernels/sv_port.h kernels/params.h kernels/flags.h kernels/model.h \
 	kernels/rng.h kernels/capture.h kernels/dual.h kernels/model_dual.h kernels/linfit.h \
 	kernels/dft.cl kernels/estimate.cl kernels/synth.cl kernels/lm.cl kernels/render.cl
+
+# ---- report and viewer templates: under $(pkgdatadir)/html, beside kernels/ -
+svhtmldir = $(pkgdatadir)/html
+dist_svhtml_DATA = html/report.html html/viewer.html
 
 configsdir = $(pkgdatadir)/configs
 dist_configs_DATA = configs/demo.json configs/demo-synth.json

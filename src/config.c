@@ -163,16 +163,18 @@ static int parse_rings(const cJSON *root, sv_ring *rings, int *nrings)
 }
 
 static int parse_output(const cJSON *root, const char *dir, const char *def, const char *cli_out,
-                        sv_output *out)
+                        int is_fit, sv_output *out)
 {
     static const char *const keys[] = {"folder", "formats", NULL};
+    static const char *const fit_keys[] = {"folder", "formats", "report", NULL};
     static const char *const fmts[] = {"exr", "png", NULL};
     const cJSON *o = cJSON_GetObjectItemCaseSensitive(root, "output");
     char *folder = NULL;
     out->formats = SV_FORMAT_EXR | SV_FORMAT_PNG;
     if (o) {
         const cJSON *f;
-        if (sv_jkeys(o, "output", keys) || sv_jstring(o, "output", "folder", def, &folder))
+        if (sv_jkeys(o, "output", is_fit ? fit_keys : keys) || sv_jbool(o, "output", "report", 0, &out->report) ||
+            sv_jstring(o, "output", "folder", def, &folder))
             return -1;
         f = cJSON_GetObjectItemCaseSensitive(o, "formats");
         if (f) {
@@ -200,6 +202,10 @@ static int parse_output(const cJSON *root, const char *dir, const char *def, con
         }
     } else if (!(folder = strdup(def))) {
         return sv_error("out of memory");
+    }
+    if (out->report && !(out->formats & SV_FORMAT_EXR)) {
+        free(folder);
+        return sv_error("output.report: the report reads the maps' EXR files: put \"exr\" in output.formats");
     }
     if (cli_out) {
         free(folder);
@@ -515,7 +521,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         parse_tile(root, ov ? ov->tile_rows : 0, 0, &cfg->tile_rows) ||
         sv_jnumber(root, "", "memory_limit_mb", 2048, 64, 1048576, &cfg->memory_limit_mb) ||
         sv_jnumber(root, "", "device_memory_limit_mb", 0, 0, 1048576, &cfg->device_memory_limit_mb) ||
-        parse_output(root, cfg->dir, "maps", ov ? ov->out : NULL, &cfg->output) ||
+        parse_output(root, cfg->dir, "maps", ov ? ov->out : NULL, 1, &cfg->output) ||
         parse_fit(root, cfg->nrings, &cfg->fit))
         goto done;
     cfg->theta_max = deg * DEG;
@@ -664,7 +670,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
         parse_population(root, &cfg->population) || parse_device(root, &cfg->device) ||
         parse_tile(root, ov ? ov->tile_rows : 0, 64, &cfg->tile_rows) ||
-        parse_output(root, cfg->dir, "capture", ov ? ov->out : NULL, &cfg->output) ||
+        parse_output(root, cfg->dir, "capture", ov ? ov->out : NULL, 0, &cfg->output) ||
         sv_jstring(root, "", "prefix", "capture", &cfg->prefix) || parse_synth_light(root, cfg))
         goto done;
     cfg->seed = (uint32_t)seed;

@@ -53,6 +53,7 @@ typedef struct {
 typedef struct {
     char *folder;     /* resolved */
     int formats;      /* SV_FORMAT_* bits */
+    int report;       /* fit: write report.html and viewer.html beside the maps */
 } sv_output;
 
 /* The Levenberg-Marquardt stages (docs/fit.md). */

@@ -43,14 +43,18 @@ int sv_make_output_dir(const char *dir)
 
 int sv_write_file_atomic(const char *path, const char *text)
 {
+    return sv_write_bytes_atomic(path, text, strlen(text));
+}
+
+int sv_write_bytes_atomic(const char *path, const void *data, size_t n)
+{
     char tmp[PATH_MAX + 16];
     FILE *f;
-    size_t n = strlen(text);
     int ok;
     snprintf(tmp, sizeof tmp, "%s.partial", path);
     if (!(f = fopen(tmp, "wb")))
         return sv_error("cannot create '%s': %s", tmp, strerror(errno));
-    ok = fwrite(text, 1, n, f) == n;
+    ok = fwrite(data, 1, n, f) == n;
     ok &= fflush(f) == 0;
     ok &= fclose(f) == 0;
     if (!ok) {

@@ -9,6 +9,8 @@
 int sv_make_output_dir(const char *dir);
 /* Writes text to path through "<path>.partial" and a rename. */
 int sv_write_file_atomic(const char *path, const char *text);
+/* The same for n bytes of data. */
+int sv_write_bytes_atomic(const char *path, const void *data, size_t n);
 /* "dir/name" into buf. */
 const char *sv_join(char *buf, size_t n, const char *dir, const char *name);
 /* A whole file (under 64 MiB), malloc'ed and NUL-terminated, its length in

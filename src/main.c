@@ -4,10 +4,13 @@
 #include "align.h"
 #include "render.h"
 #include "compare.h"
+#include "export.h"
+#include "report.h"
 #include "fsutil.h"
 #include "msg.h"
 #include "pipeline.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -59,6 +62,8 @@ static const char usage_main[] =
     "  align CONFIG   register the capture's images to one another and write the warps\n"
     "  render MAPS    render fitted maps under a light and view, or re-render a capture\n"
     "  compare CONFIG fit a capture on two devices and compare the maps\n"
+    "  export MAPS    write the maps as a glTF 2.0 asset (docs/export.md)\n"
+    "  report MAPS    write report.html and viewer.html beside the maps (docs/report.md)\n"
     "\n"
     "`svbrdf COMMAND --help` describes each command; docs/config.md every config key.\n";
 
@@ -174,6 +179,127 @@ static int cmd_render(int argc, char **argv)
     }
     if (sv_run_render(&o)) {
         fprintf(stderr, "svbrdf render: %s\n", sv_error_message());
+        return 1;
+    }
+    return 0;
+}
+
+static const char usage_export[] =
+    "usage: svbrdf export MAPS_DIR --gltf OUT.gltf [--size METRES] [--scale S] [--quiet]\n"
+    "\n"
+    "Writes the maps in MAPS_DIR as a glTF 2.0 asset: a textured quad (in the\n"
+    "material frame, facing +z) whose material carries kd, ks, the roughnesses,\n"
+    "phi_a and the normal through the metallic-roughness model and\n"
+    "KHR_materials_anisotropy, KHR_materials_specular and KHR_materials_ior.\n"
+    "OUT.bin and OUT_*.png (16-bit textures) are written beside OUT.gltf, which\n"
+    "comes last.  The mapping and what it loses: docs/export.md.\n"
+    "\n"
+    "  --gltf OUT.gltf  the glTF file to write\n"
+    "  --size METRES    length of the quad's longer side (default 1)\n"
+    "  --scale S        the material holds kd and ks times S (default: the largest\n"
+    "                   S <= 1 with kd + ks fitting glTF's [0, 1] on 99.9% of pixels)\n";
+
+static int cmd_export(int argc, char **argv)
+{
+    sv_export_opts o;
+    memset(&o, 0, sizeof o);
+    o.size = 1.0;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        int finished = 0;
+        if (shared_option(a, usage_export, &finished)) {
+            if (finished)
+                return 0;
+        } else if (!strcmp(a, "--gltf") && i + 1 < argc) {
+            o.gltf = argv[++i];
+        } else if ((!strcmp(a, "--size") || !strcmp(a, "--scale")) && i + 1 < argc) {
+            char *end;
+            double v = strtod(argv[++i], &end);
+            if (*end || !(v > 0) || !isfinite(v)) {
+                fprintf(stderr, "svbrdf export: %s needs a number above 0, not '%s'\n", a, argv[i]);
+                return 2;
+            }
+            *(!strcmp(a, "--size") ? &o.size : &o.scale) = v;
+        } else if (a[0] == '-' || o.maps_dir) {
+            fprintf(stderr, "svbrdf export: unexpected argument '%s'\n%s", a, usage_export);
+            return 2;
+        } else {
+            o.maps_dir = a;
+        }
+    }
+    if (!o.maps_dir || !o.gltf) {
+        fprintf(stderr, "svbrdf export: give MAPS_DIR and --gltf OUT.gltf\n%s", usage_export);
+        return 2;
+    }
+    if (sv_run_export(&o)) {
+        fprintf(stderr, "svbrdf export: %s\n", sv_error_message());
+        return 1;
+    }
+    return 0;
+}
+
+static const char usage_report[] =
+    "usage: svbrdf report MAPS_DIR [--capture CONFIG] [--pixel X,Y]... [--out DIR]\n"
+    "                     [--max-side N] [--quiet]\n"
+    "\n"
+    "Writes report.html (the maps, the anisotropy and specularity images, histograms,\n"
+    "statistics, flag fractions, the residual and uncertainty maps, and for chosen\n"
+    "pixels the polar plot of the measured samples against the fitted signal) and\n"
+    "viewer.html (the material relit live, light and view dragged with the mouse),\n"
+    "both self-contained files that open offline in a browser (docs/report.md).\n"
+    "\n"
+    "  --capture CONFIG  the fit configuration of the capture: its samples for the\n"
+    "                    polar plots (without it only the fitted signal is drawn)\n"
+    "  --pixel X,Y       a pixel to plot (column, row of the maps; repeatable, up to 16;\n"
+    "                    default: a spread over the residual, from well to badly fitted)\n"
+    "  --out DIR         where the two files go (default MAPS_DIR)\n"
+    "  --max-side N      the embedded maps are decimated to at most N pixels a side\n"
+    "                    (default 512)\n";
+
+static int cmd_report(int argc, char **argv)
+{
+    sv_report_opts o;
+    memset(&o, 0, sizeof o);
+    o.max_side = 512;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        int finished = 0;
+        if (shared_option(a, usage_report, &finished)) {
+            if (finished)
+                return 0;
+        } else if (!strcmp(a, "--pixel") && i + 1 < argc) {
+            char tail;
+            if (o.npixels == SV_REPORT_MAX_PIXELS ||
+                sscanf(argv[++i], "%d,%d%c", &o.pixels[o.npixels][0], &o.pixels[o.npixels][1], &tail) != 2) {
+                fprintf(stderr, "svbrdf report: --pixel needs X,Y (column, row), at most %d times, not '%s'\n",
+                        SV_REPORT_MAX_PIXELS, argv[i]);
+                return 2;
+            }
+            o.npixels++;
+        } else if (!strcmp(a, "--max-side") && i + 1 < argc) {
+            char *end;
+            long v = strtol(argv[++i], &end, 10);
+            if (*end || v < 16 || v > 8192) {
+                fprintf(stderr, "svbrdf report: --max-side needs a whole number from 16 to 8192, not '%s'\n",
+                        argv[i]);
+                return 2;
+            }
+            o.max_side = (int)v;
+        } else if ((!strcmp(a, "--capture") || !strcmp(a, "--out")) && i + 1 < argc) {
+            *(!strcmp(a, "--capture") ? &o.capture : &o.out_dir) = argv[++i];
+        } else if (a[0] == '-' || o.maps_dir) {
+            fprintf(stderr, "svbrdf report: unexpected argument '%s'\n%s", a, usage_report);
+            return 2;
+        } else {
+            o.maps_dir = a;
+        }
+    }
+    if (!o.maps_dir) {
+        fprintf(stderr, "svbrdf report: give MAPS_DIR\n%s", usage_report);
+        return 2;
+    }
+    if (sv_run_report(&o)) {
+        fprintf(stderr, "svbrdf report: %s\n", sv_error_message());
         return 1;
     }
     return 0;
@@ -310,6 +436,16 @@ static int cmd_fit(int argc, char **argv)
     rc = sv_run_fit(&cfg);
     if (rc)
         fprintf(stderr, "svbrdf fit: %s\n", sv_error_message());
+    if (!rc && cfg.output.report) {
+        /* the report reads the capture again for its chosen pixels' samples */
+        sv_report_opts ro;
+        memset(&ro, 0, sizeof ro);
+        ro.maps_dir = cfg.output.folder;
+        ro.capture = file;
+        ro.max_side = 512;
+        if ((rc = sv_run_report(&ro)))
+            fprintf(stderr, "svbrdf fit: the maps are complete; the report failed: %s\n", sv_error_message());
+    }
     sv_fit_config_free(&cfg);
     return rc ? 1 : 0;
 }
@@ -488,6 +624,10 @@ int main(int argc, char **argv)
         return cmd_render(argc, argv);
     if (!strcmp(argv[1], "compare"))
         return cmd_compare(argc, argv);
+    if (!strcmp(argv[1], "export"))
+        return cmd_export(argc, argv);
+    if (!strcmp(argv[1], "report"))
+        return cmd_report(argc, argv);
     fprintf(stderr, "svbrdf: unknown command '%s'\n%s", argv[1], usage_main);
     return 2;
 }

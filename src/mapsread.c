@@ -27,6 +27,62 @@ static int load_map(const char *dir, const char *name, int nch, const sv_maps_da
     return 0;
 }
 
+/* A map the folder may lack: 0 with img left empty when its file is not there. */
+static int load_optional(const char *dir, const char *name, int nch, const sv_maps_data *m,
+                         sv_exr_image *img)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s.exr", dir, name);
+    if (access(path, F_OK) != 0)
+        return 0;
+    return load_map(dir, name, nch, m, img);
+}
+
+/* Residual, standard errors and flags, where the folder has them. */
+static int load_fit_maps(const char *dir, sv_maps_data *m)
+{
+    static const struct { const char *name; int plane; } sig[] = {
+        {"sigma_phi_a", SV_P_SIG_PHIA}, {"sigma_alpha_x", SV_P_SIG_AX}, {"sigma_alpha_y", SV_P_SIG_AY},
+        {"sigma_normal", SV_P_SIG_N}, {"sigma_p", SV_P_SIG_P}};
+    const size_t np = (size_t)m->width * m->height;
+    sv_exr_image img = {0};
+    int rc = -1;
+    if (load_optional(dir, "residual", 1, m, &img))
+        return -1;
+    if ((m->has_residual = img.data != NULL))
+        memcpy(m->params + SV_P_RESID * np, img.data, sizeof(float) * np);
+    sv_exr_image_free(&img);
+    for (size_t i = 0; i < sizeof sig / sizeof sig[0]; i++) {
+        if (load_optional(dir, sig[i].name, 1, m, &img))
+            return -1;
+        if (img.data) {
+            memcpy(m->params + sig[i].plane * np, img.data, sizeof(float) * np);
+            m->has_sigma = 1;
+        }
+        sv_exr_image_free(&img);
+    }
+    if (load_optional(dir, "sigma_ks", m->channels, m, &img))
+        return -1;
+    for (size_t p = 0; img.data && p < np; p++)
+        for (int c = 0; c < 3; c++)
+            m->params[(SV_P_SIG_KS + c) * np + p] =
+                img.data[p * img.nch + sv_exr_component(&img, m->channels == 3 ? c : 0)];
+    sv_exr_image_free(&img);
+    if (load_optional(dir, "flags", 1, m, &img))
+        return -1;
+    if (img.data) {
+        /* the reader gives the uint32 words as float values (exact below 2^24) */
+        if ((m->flags = malloc(sizeof(uint32_t) * np)))
+            for (size_t p = 0; p < np; p++)
+                m->flags[p] = (uint32_t)img.data[p];
+        else
+            sv_error("out of memory");
+    }
+    rc = img.data && !m->flags ? -1 : 0;
+    sv_exr_image_free(&img);
+    return rc;
+}
+
 int sv_maps_load(const char *dir, sv_maps_data *m)
 {
     char path[4096], *text = NULL;
@@ -89,6 +145,8 @@ int sv_maps_load(const char *dir, sv_maps_data *m)
         P[SV_P_PHIN * np + p] = atan2f(ny, nx);
         P[SV_P_P * np + p] = pe.data ? pe.data[p] : 1.0f;
     }
+    if (load_fit_maps(dir, m))
+        goto done;
     rc = 0;
 done:
     if (rc)
@@ -109,4 +167,6 @@ void sv_maps_data_free(sv_maps_data *m)
 {
     free(m->params);
     m->params = NULL;
+    free(m->flags);
+    m->flags = NULL;
 }

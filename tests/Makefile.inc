@@ -22,7 +22,7 @@ TEST_LDADD = libsvbrdf.la
 check_PROGRAMS += tests/test_dft tests/test_ndf_norm tests/test_canonical tests/test_png_capture \
 	tests/test_exr_roundtrip tests/mapstat tests/synth_check tests/maps_check tests/test_jacobian \
 	tests/relight_check tests/dump_pixels tests/png2ppm tests/test_exr_inputs tests/test_regressions \
-	tests/nanscan tests/flagfrac
+	tests/nanscan tests/flagfrac tests/gltf_check
 tests_test_dft_LDADD = $(TEST_LDADD)
 tests_test_ndf_norm_LDADD = $(TEST_LDADD)
 tests_test_canonical_LDADD = $(TEST_LDADD)
@@ -39,6 +39,7 @@ tests_test_exr_inputs_LDADD = $(TEST_LDADD)
 tests_test_regressions_LDADD = $(TEST_LDADD)
 tests_nanscan_LDADD = $(TEST_LDADD)
 tests_flagfrac_LDADD = $(TEST_LDADD)
+tests_gltf_check_LDADD = $(TEST_LDADD)
 nodist_EXTRA_tests_test_dft_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_ndf_norm_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_canonical_SOURCES = src/cxx-link.cxx
@@ -54,6 +55,7 @@ nodist_EXTRA_tests_test_exr_inputs_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_regressions_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_nanscan_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_flagfrac_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_gltf_check_SOURCES = src/cxx-link.cxx
 
 TESTS += tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/test_exr_roundtrip \
 	tests/test_dft tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
@@ -64,7 +66,8 @@ TESTS += tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/t
 	tests/test_extremes.sh tests/test_bad_captures.sh tests/test_device_memory.sh \
 	tests/test_full_disk.sh tests/test_environment.sh tests/test_mask.sh tests/test_bands.sh \
 	tests/test_calibration.sh tests/test_align.sh tests/test_memory_4096.sh \
-	tests/test_render.sh tests/test_compare.sh
+	tests/test_render.sh tests/test_compare.sh tests/test_export.sh tests/test_report.sh \
+	tests/test_browser.sh
 
 EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_fit_one_ring.sh \
@@ -75,7 +78,8 @@ EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.s
 	tests/test_full_disk.sh tests/test_environment.sh tests/test_mask.sh tests/test_bands.sh \
 	tests/test_calibration.sh tests/test_align.sh tests/warp_check.py \
 	tests/test_memory_4096.sh tests/test_render.sh tests/png_compare.py \
-	tests/test_compare.sh
+	tests/test_compare.sh tests/test_export.sh tests/gltf_validate.js tests/test_report.sh \
+	tests/test_browser.sh tests/browser_check.js tests/pngread.py tests/png_psnr.py tests/report_data.py
 
 clean-local:
 	rm -rf tests/work tests/cache fuzz/work fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr
