@@ -6,7 +6,7 @@ AM_CPPFLAGS = -include $(top_builddir)/config.h \
 	-DSVBRDF_BUILD_DIR='"$(abs_top_builddir)"' \
 	-DSVBRDF_SOURCE_KERNEL_DIR='"$(abs_top_srcdir)/kernels"' \
 	-DSVBRDF_KERNEL_DIR='"$(pkgdatadir)/kernels"' \
-	$(OPENCL_CFLAGS) $(PNG_CFLAGS) $(CJSON_CFLAGS) $(OPENEXR_CFLAGS) $(OPENCV_CFLAGS)
+	$(OPENCL_CFLAGS) $(PNG_CFLAGS) $(CJSON_CFLAGS) $(OPENEXR_CFLAGS) $(OPENCV_CFLAGS) $(MPI_CFLAGS)
 AM_CXXFLAGS = -Wall -Wextra $(SANITIZE_CFLAGS)
 AM_LDFLAGS = $(SANITIZE_LDFLAGS)
 # make distcheck (the README's test command, so CI) builds with the
@@ -34,6 +34,9 @@ libsvbrdf_la_SOURCES = \
 	src/mapsread.c src/mapsread.h \
 	src/render.c src/render.h \
 	src/export.c src/export.h \
+	src/fitdev.c src/fitdev.h \
+	src/fitshare.c src/fitshare.h \
+	src/mpisplit.c src/mpisplit.h \
 	src/report.c src/report.h \
 	src/compare.c src/compare.h \
 	src/fsutil.c src/fsutil.h src/hash.h \
@@ -44,7 +47,7 @@ libsvbrdf_la_SOURCES = \
 if HAVE_OPENCV
 libsvbrdf_la_SOURCES += src/cvio.cpp src/ecc.cpp
 endif
-libsvbrdf_la_LIBADD = $(OPENCL_LIBS) $(PNG_LIBS) $(CJSON_LIBS) $(OPENEXR_LIBS) $(OPENCV_LIBS) -lm
+libsvbrdf_la_LIBADD = $(OPENCL_LIBS) $(PNG_LIBS) $(CJSON_LIBS) $(OPENEXR_LIBS) $(OPENCV_LIBS) $(MPI_LIBS) -lm
 
 bin_PROGRAMS = src/svbrdf
 src_svbrdf_SOURCES = src/main.c

@@ -34,6 +34,25 @@ AS_IF([test "x$with_opencv" != xno], [
 ])
 AM_CONDITIONAL([HAVE_OPENCV], [test "x$have_opencv" = xyes])
 
+# MPI is optional: `mpirun -np K svbrdf fit` splits the bands among K
+# processes (docs/fit.md, "Several machines").  Used when Open MPI's
+# pkg-config module is there, unless --without-mpi; --with-mpi requires it.
+AC_ARG_WITH([mpi],
+  [AS_HELP_STRING([--with-mpi], [build with MPI (Open MPI, pkg-config ompi-c; default: when found)])],
+  [], [with_mpi=check])
+have_mpi=no
+AS_IF([test "x$with_mpi" = xyes], [
+  SV_REQUIRE_PKG([MPI], [ompi-c], [libopenmpi-dev openmpi-bin])
+  have_mpi=yes
+], [test "x$with_mpi" = xcheck], [
+  PKG_CHECK_MODULES([MPI], [ompi-c], [have_mpi=yes], [have_mpi=no])
+])
+AS_IF([test "x$have_mpi" = xyes], [
+  AC_DEFINE([HAVE_MPI], [1], [Define to 1 when built with MPI (bands split among processes)])
+])
+AM_CONDITIONAL([HAVE_MPI], [test "x$have_mpi" = xyes])
+AC_MSG_NOTICE([MPI: $have_mpi])
+
 # AddressSanitizer and UndefinedBehaviorSanitizer on the host code (the
 # kernels run in the OpenCL driver and are not instrumented).  make
 # distcheck builds this way, so the test suite runs under them in CI.

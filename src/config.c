@@ -71,14 +71,12 @@ int sv_device_sel_parse(const char *text, sv_device_sel *sel)
     return 0;
 }
 
-static int parse_device(const cJSON *root, sv_device_sel *sel)
+/* One device selection: an index, a string, or an object. */
+static int parse_device_value(const cJSON *v, sv_device_sel *sel)
 {
     static const char *const keys[] = {"index", "name", "type", NULL};
     static const char *const types[] = {"cpu", "gpu", "accelerator", "default", NULL};
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(root, "device");
     memset(sel, 0, sizeof *sel);
-    if (!v)
-        return 0;
     if (cJSON_IsNumber(v)) {
         if (v->valuedouble < 0 || v->valuedouble != floor(v->valuedouble))
             return sv_error("device: %g is not a device index (see `svbrdf devices`)",
@@ -117,6 +115,58 @@ static int parse_device(const cJSON *root, sv_device_sel *sel)
     return sv_error("device: expected an index, a name or type string, or an object, got %s",
                     sv_jtype(v));
 }
+
+/* "device": one selection, or (fit only: max > 1) an array of them, whose
+ * devices then share every band's tiles (docs/fit.md, "Several devices"). */
+static int parse_device(const cJSON *root, sv_device_sel *sels, int max, int *n)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(root, "device"), *it;
+    char p[SV_JPATH];
+    int i = 0;
+    memset(sels, 0, sizeof *sels);
+    *n = 1;
+    if (!v)
+        return 0;
+    if (!cJSON_IsArray(v))
+        return parse_device_value(v, sels);
+    if (max == 1)
+        return sv_error("device: one device, not an array (only a fit shares its work among devices)");
+    if (cJSON_GetArraySize(v) < 1 || cJSON_GetArraySize(v) > max)
+        return sv_error("device: an array of 1 to %d devices, got %d", max, cJSON_GetArraySize(v));
+    cJSON_ArrayForEach(it, v) {
+        sv_jpath_index(p, "device", i);
+        if (parse_device_value(it, &sels[i]))
+            return sv_error_prefix("%s: ", p);
+        i++;
+    }
+    *n = i;
+    return 0;
+}
+
+/* --device A[,B...]: a comma-separated list of selections (fit), or one. */
+static int parse_device_list(const char *text, sv_device_sel *sels, int max, int *n)
+{
+    char buf[256];
+    const char *s = text;
+    *n = 0;
+    for (;;) {
+        const char *comma = strchr(s, ',');
+        size_t len = comma ? (size_t)(comma - s) : strlen(s);
+        if (*n == max)
+            return max == 1 ? sv_error("one device only (a list of devices is for fit)")
+                            : sv_error("at most %d devices", max);
+        if (len >= sizeof buf)
+            return sv_error("device name too long");
+        memcpy(buf, s, len);
+        buf[len] = '\0';
+        if (sv_device_sel_parse(buf, &sels[(*n)++]))
+            return -1;
+        if (!comma)
+            return 0;
+        s = comma + 1;
+    }
+}
+
 
 static int parse_rings(const cJSON *root, sv_ring *rings, int *nrings)
 {
@@ -517,7 +567,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         parse_align(root, &cfg->align) ||
         sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||
         sv_jnumber(root, "", "alpha_min", 0.01, 0.001, 0.5, &cfg->alpha_min) ||
-        sv_jnumber(root, "", "theta_max", 20, 0, 60, &deg) || parse_device(root, &cfg->device) ||
+        sv_jnumber(root, "", "theta_max", 20, 0, 60, &deg) || parse_device(root, cfg->devices, SV_MAX_DEVICES, &cfg->ndevices) ||
         parse_tile(root, ov ? ov->tile_rows : 0, 0, &cfg->tile_rows) ||
         sv_jnumber(root, "", "memory_limit_mb", 2048, 64, 1048576, &cfg->memory_limit_mb) ||
         sv_jnumber(root, "", "device_memory_limit_mb", 0, 0, 1048576, &cfg->device_memory_limit_mb) ||
@@ -545,10 +595,11 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_error("align.reference: %d, but there are %d images", cfg->align.reference, cfg->ninputs);
         goto done;
     }
-    if (ov && ov->device && sv_device_sel_parse(ov->device, &cfg->device)) {
+    if (ov && ov->device && parse_device_list(ov->device, cfg->devices, SV_MAX_DEVICES, &cfg->ndevices)) {
         sv_error_prefix("--device: ");
         goto done;
     }
+    cfg->device = cfg->devices[0];
     rc = 0;
 done:
     cJSON_Delete(root);
@@ -651,7 +702,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
                                        "prefix", "irradiance", "white_patch", "misalign",
                                        "comment", NULL};
     cJSON *root = NULL;
-    int rc = -1, seed;
+    int rc = -1, seed, one;
     memset(cfg, 0, sizeof *cfg);
     if (load_root(file, &root, &cfg->file, &cfg->dir))
         return -1; /* the message names the file already */
@@ -668,7 +719,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         sv_jint(root, "", "seed", 1, 0, 0x7fffffff, &seed) ||
         sv_jenum(root, "", "transfer", sv_transfer_names, SV_TRANSFER_LINEAR, &cfg->transfer) ||
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
-        parse_population(root, &cfg->population) || parse_device(root, &cfg->device) ||
+        parse_population(root, &cfg->population) || parse_device(root, &cfg->device, 1, &one) ||
         parse_tile(root, ov ? ov->tile_rows : 0, 64, &cfg->tile_rows) ||
         parse_output(root, cfg->dir, "capture", ov ? ov->out : NULL, 0, &cfg->output) ||
         sv_jstring(root, "", "prefix", "capture", &cfg->prefix) || parse_synth_light(root, cfg))
@@ -696,7 +747,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         sv_error("prefix: '%s' must be a plain file name prefix", cfg->prefix);
         goto done;
     }
-    if (ov && ov->device && sv_device_sel_parse(ov->device, &cfg->device)) {
+    if (ov && ov->device && parse_device_list(ov->device, &cfg->device, 1, &one)) {
         sv_error_prefix("--device: ");
         goto done;
     }

@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #define SV_MAX_RINGS 8
+#define SV_MAX_DEVICES 8
 #define SV_MIN_RING_N 8
 #define SV_MAX_IMAGES (SV_MAX_RINGS * 64)
 
@@ -91,7 +92,9 @@ typedef struct {
     int distribution;          /* SV_DIST_* (kernels/params.h) */
     double alpha_min;          /* lower bound of alpha_y */
     double theta_max;          /* bound of the shading normal's elevation, radians */
-    sv_device_sel device;
+    sv_device_sel device;      /* = devices[0] */
+    sv_device_sel devices[SV_MAX_DEVICES];   /* several: they share each band's tiles */
+    int ndevices;
     int tile_rows;             /* rows per band; 0: as many as memory_limit_mb allows */
     double memory_limit_mb;    /* bound of the run's resident memory, MiB */
     int resume;                /* finish an interrupted run from its stored bands */

@@ -7,10 +7,13 @@
 #include "capture.h"
 #include "checkpoint.h"
 #include "clrt.h"
+#include "fitdev.h"
+#include "fitshare.h"
 #include "fsutil.h"
 #include "geometry.h"
 #include "hash.h"
 #include "maps.h"
+#include "mpisplit.h"
 #include "msg.h"
 #include "prefetch.h"
 #include "../kernels/flags.h"
@@ -25,222 +28,7 @@
 #include <time.h>
 #include <unistd.h>
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
-
-typedef struct {
-    sv_cl *cl;
-    cl_program p_dft, p_est, p_lm;
-    cl_kernel k_dft, k_est, k_spec, k_diff, k_full;
-    cl_mem samples, mask, lights, rings, twiddle, spectra, params, flags, settings, estimate;
-} fit_device;
-
-enum { ST_DFT, ST_EST, ST_SPEC, ST_DIFF, ST_FULL, ST_COUNT };
-static const char *const stage_names[ST_COUNT] = {"dft", "estimate", "spectral", "diffuse", "full"};
-
-/* The buffers sized by the tile (the rest are small and kept). */
-static void fit_device_release_tile(fit_device *d)
-{
-    SV_CL_RELEASE_MEM(d->samples);
-    SV_CL_RELEASE_MEM(d->mask);
-    SV_CL_RELEASE_MEM(d->spectra);
-    SV_CL_RELEASE_MEM(d->params);
-    SV_CL_RELEASE_MEM(d->flags);
-    SV_CL_RELEASE_MEM(d->estimate);
-}
-
-static void fit_device_release(fit_device *d)
-{
-    SV_CL_RELEASE_MEM(d->samples);
-    SV_CL_RELEASE_MEM(d->mask);
-    SV_CL_RELEASE_MEM(d->lights);
-    SV_CL_RELEASE_MEM(d->rings);
-    SV_CL_RELEASE_MEM(d->twiddle);
-    SV_CL_RELEASE_MEM(d->spectra);
-    SV_CL_RELEASE_MEM(d->params);
-    SV_CL_RELEASE_MEM(d->flags);
-    SV_CL_RELEASE_MEM(d->settings);
-    SV_CL_RELEASE_MEM(d->estimate);
-    SV_CL_RELEASE_KERNEL(d->k_dft);
-    SV_CL_RELEASE_KERNEL(d->k_est);
-    SV_CL_RELEASE_KERNEL(d->k_spec);
-    SV_CL_RELEASE_KERNEL(d->k_diff);
-    SV_CL_RELEASE_KERNEL(d->k_full);
-    SV_CL_RELEASE_PROGRAM(d->p_dft);
-    SV_CL_RELEASE_PROGRAM(d->p_est);
-    SV_CL_RELEASE_PROGRAM(d->p_lm);
-    sv_cl_close(d->cl);
-    d->cl = NULL;
-}
-
-/* Device memory a tile of npix pixels takes. */
-static size_t device_bytes(const sv_fit_config *cfg, const sv_geometry *g, int channels, size_t npix)
-{
-    size_t per = sizeof(float) * g->nimages * channels + g->nimages +
-                 sizeof(float) * 2 * g->nharmonics * channels + sizeof(float) * SV_P_COUNT +
-                 sizeof(cl_uint) + (cfg->fit.estimate_only ? 0 : sizeof(float) * SV_P_COUNT);
-    return per * npix;
-}
-
-/* The buffers for tiles of maxpix pixels.  With device_memory_limit_mb set,
- * a set of buffers above it fails as the device itself would (so that the
- * retry with smaller tiles can be exercised and a shared device spared). */
-static int fit_device_tile(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
-                           int channels, size_t maxpix)
-{
-    size_t need = device_bytes(cfg, g, channels, maxpix);
-    if (cfg->device_memory_limit_mb > 0 && need > cfg->device_memory_limit_mb * 1048576.0) {
-        d->cl->last_error = CL_MEM_OBJECT_ALLOCATION_FAILURE;
-        return sv_error("buffers for %zu pixels (%.2f MiB) exceed device_memory_limit_mb %g: %s",
-                        maxpix, need / 1048576.0, cfg->device_memory_limit_mb,
-                        sv_cl_strerror(CL_MEM_OBJECT_ALLOCATION_FAILURE));
-    }
-    if (!(d->samples = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY,
-                                    sizeof(float) * g->nimages * channels * maxpix, "samples")) ||
-        !(d->mask = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, (size_t)g->nimages * maxpix, "mask")) ||
-        !(d->spectra = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE,
-                                    sizeof(float) * 2 * g->nharmonics * channels * maxpix, "spectra")) ||
-        !(d->params = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(float) * SV_P_COUNT * maxpix, "parameters")) ||
-        !(d->flags = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(cl_uint) * maxpix, "flags")) ||
-        (!cfg->fit.estimate_only &&
-         !(d->estimate = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(float) * SV_P_COUNT * maxpix,
-                                      "estimates"))))
-        return -1;
-    return 0;
-}
-
-/* Programs, kernels and the small buffers (the tile's come from
- * fit_device_tile). */
-static int fit_device_open(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
-                           int channels)
-{
-    char opts[128];
-    sv_kernel_options(opts, sizeof opts, channels, cfg->distribution);
-    if (!(d->p_dft = sv_cl_program(d->cl, "dft.cl", opts)) ||
-        !(d->k_dft = sv_cl_kernel(d->p_dft, "sv_dft")) ||
-        !(d->p_est = sv_cl_program(d->cl, "estimate.cl", opts)) ||
-        !(d->k_est = sv_cl_kernel(d->p_est, "sv_estimate")))
-        return -1;
-    if (!cfg->fit.estimate_only &&
-        (!(d->p_lm = sv_cl_program(d->cl, "lm.cl", opts)) ||
-         !(d->k_spec = sv_cl_kernel(d->p_lm, "sv_lm_spectral")) ||
-         !(d->k_diff = sv_cl_kernel(d->p_lm, "sv_lm_diffuse")) ||
-         !(d->k_full = sv_cl_kernel(d->p_lm, "sv_lm_full"))))
-        return -1;
-    if (!(d->lights = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 4 * g->nimages, "lights")) ||
-        !(d->rings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(int) * 4 * g->nrings, "rings")) ||
-        !(d->twiddle = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 2 * g->ntwiddle, "twiddles")) ||
-        !(d->settings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * SV_S_COUNT, "settings")))
-        return -1;
-    {
-        float s[SV_S_COUNT];
-        s[SV_S_ALPHA_MIN] = (float)cfg->alpha_min;
-        s[SV_S_THETA_MAX] = (float)cfg->theta_max;
-        s[SV_S_PRIOR_W] = (float)cfg->fit.prior_weight;
-        s[SV_S_PRIOR_LA] = (float)log(cfg->fit.prior_alpha);
-        s[SV_S_TOL] = (float)cfg->fit.tolerance;
-        s[SV_S_MAX_ITER] = (float)cfg->fit.max_iterations;
-        s[SV_S_RETRY] = (float)cfg->fit.retry_residual;
-        if (sv_cl_write(d->cl, d->settings, sizeof s, s, "settings"))
-            return -1;
-    }
-    return sv_cl_write(d->cl, d->lights, sizeof(float) * 4 * g->nimages, g->lights, "lights") ||
-           sv_cl_write(d->cl, d->rings, sizeof(int) * 4 * g->nrings, g->rings, "rings") ||
-           sv_cl_write(d->cl, d->twiddle, sizeof(float) * 2 * g->ntwiddle, g->twiddle, "twiddles");
-}
-
-static int fit_dft(fit_device *d, const sv_geometry *g, int npix)
-{
-    cl_kernel k = d->k_dft;
-    int nr = g->nrings;
-    return sv_cl_arg(k, 0, sizeof(cl_mem), &d->samples, "sv_dft") ||
-           sv_cl_arg(k, 1, sizeof(cl_mem), &d->mask, "sv_dft") ||
-           sv_cl_arg(k, 2, sizeof(cl_mem), &d->twiddle, "sv_dft") ||
-           sv_cl_arg(k, 3, sizeof(cl_mem), &d->rings, "sv_dft") ||
-           sv_cl_arg(k, 4, sizeof nr, &nr, "sv_dft") ||
-           sv_cl_arg(k, 5, sizeof npix, &npix, "sv_dft") ||
-           sv_cl_arg(k, 6, sizeof(cl_mem), &d->spectra, "sv_dft") ||
-           sv_cl_run(d->cl, k, (size_t)npix, "sv_dft") ? -1 : 0;
-}
-
-static int fit_estimate(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix)
-{
-    cl_kernel k = d->k_est;
-    int nr = g->nrings, ni = g->nimages;
-    float amin = (float)cfg->alpha_min, tmax = (float)cfg->theta_max, p0 = 1.0f;
-    return sv_cl_arg(k, 0, sizeof(cl_mem), &d->samples, "sv_estimate") ||
-           sv_cl_arg(k, 1, sizeof(cl_mem), &d->mask, "sv_estimate") ||
-           sv_cl_arg(k, 2, sizeof(cl_mem), &d->lights, "sv_estimate") ||
-           sv_cl_arg(k, 3, sizeof(cl_mem), &d->rings, "sv_estimate") ||
-           sv_cl_arg(k, 4, sizeof(cl_mem), &d->twiddle, "sv_estimate") ||
-           sv_cl_arg(k, 5, sizeof(cl_mem), &d->spectra, "sv_estimate") ||
-           sv_cl_arg(k, 6, sizeof nr, &nr, "sv_estimate") ||
-           sv_cl_arg(k, 7, sizeof ni, &ni, "sv_estimate") ||
-           sv_cl_arg(k, 8, sizeof npix, &npix, "sv_estimate") ||
-           sv_cl_arg(k, 9, sizeof amin, &amin, "sv_estimate") ||
-           sv_cl_arg(k, 10, sizeof tmax, &tmax, "sv_estimate") ||
-           sv_cl_arg(k, 11, sizeof p0, &p0, "sv_estimate") ||
-           sv_cl_arg(k, 12, sizeof(cl_mem), &d->params, "sv_estimate") ||
-           sv_cl_arg(k, 13, sizeof(cl_mem), &d->flags, "sv_estimate") ||
-           sv_cl_run(d->cl, k, (size_t)npix, "sv_estimate") ? -1 : 0;
-}
-
-/* The arguments every LM kernel shares (lm.cl, LM_KARGS), then its own. */
-static int lm_args(fit_device *d, cl_kernel k, const sv_geometry *g, int npix, const char *name)
-{
-    int nr = g->nrings, ni = g->nimages;
-    return sv_cl_arg(k, 0, sizeof(cl_mem), &d->samples, name) ||
-           sv_cl_arg(k, 1, sizeof(cl_mem), &d->mask, name) ||
-           sv_cl_arg(k, 2, sizeof(cl_mem), &d->lights, name) ||
-           sv_cl_arg(k, 3, sizeof(cl_mem), &d->rings, name) ||
-           sv_cl_arg(k, 4, sizeof(cl_mem), &d->twiddle, name) ||
-           sv_cl_arg(k, 5, sizeof(cl_mem), &d->spectra, name) ||
-           sv_cl_arg(k, 6, sizeof nr, &nr, name) || sv_cl_arg(k, 7, sizeof ni, &ni, name) ||
-           sv_cl_arg(k, 8, sizeof npix, &npix, name) ||
-           sv_cl_arg(k, 9, sizeof(cl_mem), &d->settings, name) ? -1 : 0;
-}
-
-/* Steps 3-6 of MODEL.md: `loops` rounds of spectral, diffuse, full fits. */
-static int fit_lm(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
-                  double *t_stage)
-{
-    /* keep the Fourier estimates: one of the full fit's starts */
-    cl_int err = clEnqueueCopyBuffer(d->cl->queue, d->params, d->estimate, 0, 0,
-                                     sizeof(float) * SV_P_COUNT * (size_t)npix, 0, NULL, NULL);
-    if (err != CL_SUCCESS)
-        return sv_error("copy of the estimates: %s", sv_cl_strerror(err));
-    for (int loop = 0; loop < cfg->fit.loops; loop++) {
-        int use_normal = loop > 0, first = loop == 0 && cfg->fit.second_start;
-        double t = now();
-        if (lm_args(d, d->k_spec, g, npix, "sv_lm_spectral") ||
-            sv_cl_arg(d->k_spec, 10, sizeof use_normal, &use_normal, "sv_lm_spectral") ||
-            sv_cl_arg(d->k_spec, 11, sizeof(cl_mem), &d->params, "sv_lm_spectral") ||
-            sv_cl_run(d->cl, d->k_spec, (size_t)npix, "sv_lm_spectral"))
-            return -1;
-        t_stage[ST_SPEC] += now() - t;
-        t = now();
-        if (lm_args(d, d->k_diff, g, npix, "sv_lm_diffuse") ||
-            sv_cl_arg(d->k_diff, 10, sizeof(cl_mem), &d->params, "sv_lm_diffuse") ||
-            sv_cl_run(d->cl, d->k_diff, (size_t)npix, "sv_lm_diffuse"))
-            return -1;
-        t_stage[ST_DIFF] += now() - t;
-        t = now();
-        if (lm_args(d, d->k_full, g, npix, "sv_lm_full") ||
-            sv_cl_arg(d->k_full, 10, sizeof first, &first, "sv_lm_full") ||
-            sv_cl_arg(d->k_full, 11, sizeof(cl_mem), &d->estimate, "sv_lm_full") ||
-            sv_cl_arg(d->k_full, 12, sizeof(cl_mem), &d->params, "sv_lm_full") ||
-            sv_cl_arg(d->k_full, 13, sizeof(cl_mem), &d->flags, "sv_lm_full") ||
-            sv_cl_run(d->cl, d->k_full, (size_t)npix, "sv_lm_full"))
-            return -1;
-        t_stage[ST_FULL] += now() - t;
-    }
-    return 0;
-}
 
 /* Memory a band needs per pixel, host and device together (PoCL's device
  * memory is host memory): samples, mask, parameters (twice on the device:
@@ -303,9 +91,9 @@ static double res_median(const long *hist, long total)
 }
 
 /* Names the run for --resume: the configuration's text, the band height,
- * the region's size, the device and the stages. */
-static void run_key(const sv_fit_config *cfg, const sv_cl *cl, int band, int w, int h, char *out,
-                    size_t n)
+ * the region's size, the devices and the stages. */
+static void run_key(const sv_fit_config *cfg, const sv_fit_device *devs, int ndev, int band, int w,
+                    int h, char *out, size_t n)
 {
     uint64_t hash = SV_FNV_SEED;
     char extra[512], buf[4096];
@@ -316,117 +104,28 @@ static void run_key(const sv_fit_config *cfg, const sv_cl *cl, int band, int w, 
             hash = sv_fnv1a(hash, buf, got);
         fclose(f);
     }
-    snprintf(extra, sizeof extra, "|band %d|%dx%d|%s|%s|estimate %d", band, w, h, cl->info.name,
-             cl->info.driver, cfg->fit.estimate_only);
+    snprintf(extra, sizeof extra, "|band %d|%dx%d|estimate %d", band, w, h, cfg->fit.estimate_only);
     hash = sv_fnv1a(hash, extra, strlen(extra));
+    for (int k = 0; k < ndev; k++) {
+        snprintf(extra, sizeof extra, "|%s|%s", devs[k].cl->info.name, devs[k].cl->info.driver);
+        hash = sv_fnv1a(hash, extra, strlen(extra));
+    }
     snprintf(out, n, "%016llx", (unsigned long long)hash);
 }
 
-/* One band on the device: upload, DFT, estimate, LM stages (timed). */
-static int fit_band(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
-                    int nch, const float *samples, const uint8_t *mask, double *t_stage)
+/* Opens the selected devices (several: docs/fit.md, "Several devices"). */
+static int open_devices(const sv_device_sel *sel, sv_fit_device *devs, int ndev)
 {
-    double t;
-    if (sv_cl_write(d->cl, d->samples, sizeof(float) * g->nimages * nch * (size_t)npix, samples,
-                    "samples") ||
-        sv_cl_write(d->cl, d->mask, (size_t)g->nimages * npix, mask, "mask"))
-        return -1;
-    t = now();
-    if (fit_dft(d, g, npix))
-        return -1;
-    t_stage[ST_DFT] += now() - t;
-    t = now();
-    if (fit_estimate(d, cfg, g, npix))
-        return -1;
-    t_stage[ST_EST] += now() - t;
-    return cfg->fit.estimate_only ? 0 : fit_lm(d, cfg, g, npix, t_stage);
-}
-
-/* A band through the device in tiles of *tile pixels: one tile when the
- * band fits, else planes packed per tile (the kernels are per pixel, so
- * the results are the same bit for bit whatever the tiling).  When the
- * device runs out of memory the buffers are made again for half the
- * pixels, it is said, and the band starts over; *tile keeps the size that
- * worked for the next bands. */
-static int fit_band_tiled(fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
-                          int nch, const float *samples, const uint8_t *mask, float *params,
-                          uint32_t *flags, int *tile, double *t_stage)
-{
-    const int planes = g->nimages * nch;
-    float *ts = NULL, *tp = NULL;
-    uint8_t *tm = NULL;
-    uint32_t *tf = NULL;
-    int rc = -1;
-    for (;;) {
-        int failed = 0;
-        for (int p0 = 0; p0 < npix && !failed; p0 += *tile) {
-            int n = npix - p0 < *tile ? npix - p0 : *tile;
-            const float *s = samples;
-            const uint8_t *m = mask;
-            if (n < npix) {   /* pack this tile's pixels, plane by plane */
-                if (!ts && (!(ts = malloc(sizeof *ts * planes * (size_t)*tile)) ||
-                            !(tm = malloc((size_t)g->nimages * *tile)) ||
-                            !(tp = malloc(sizeof *tp * SV_P_COUNT * (size_t)*tile)) ||
-                            !(tf = malloc(sizeof *tf * (size_t)*tile)))) {
-                    sv_error("out of memory for a tile of %d pixels", *tile);
-                    goto done;
-                }
-                for (int k = 0; k < planes; k++)
-                    memcpy(ts + (size_t)k * n, samples + (size_t)k * npix + p0, sizeof *ts * n);
-                for (int k = 0; k < g->nimages; k++)
-                    memcpy(tm + (size_t)k * n, mask + (size_t)k * npix + p0, (size_t)n);
-                s = ts;
-                m = tm;
-            }
-            if (fit_band(d, cfg, g, n, nch, s, m, t_stage) ||
-                sv_cl_read(d->cl, d->params, sizeof(float) * SV_P_COUNT * (size_t)n,
-                           n < npix ? tp : params, "parameters") ||
-                sv_cl_read(d->cl, d->flags, sizeof(uint32_t) * (size_t)n, n < npix ? tf : flags,
-                           "flags")) {
-                failed = 1;
-                break;
-            }
-            if (n < npix) {
-                for (int j = 0; j < SV_P_COUNT; j++)
-                    memcpy(params + (size_t)j * npix + p0, tp + (size_t)j * n, sizeof *tp * n);
-                memcpy(flags + p0, tf, sizeof *tf * n);
-            }
-        }
-        if (!failed)
-            break;
-        if (!sv_cl_is_out_of_memory(d->cl->last_error) || *tile <= 256)
-            goto done;
-        sv_info("fit: the device ran out of memory with tiles of %d pixels (%s); "
-                "retrying with %d\n", *tile, sv_error_message(), *tile / 2);
-        *tile /= 2;
-        d->cl->last_error = CL_SUCCESS;
-        free(ts);
-        free(tm);
-        free(tp);
-        free(tf);
-        ts = tp = NULL;
-        tm = NULL;
-        tf = NULL;
-        fit_device_release_tile(d);
-        if (fit_device_tile(d, cfg, g, nch, (size_t)*tile)) {
-            if (sv_cl_is_out_of_memory(d->cl->last_error) && *tile > 256)
-                continue;   /* the buffers themselves: halve again */
-            goto done;
-        }
-    }
-    rc = 0;
-done:
-    free(ts);
-    free(tm);
-    free(tp);
-    free(tf);
-    return rc;
+    for (int k = 0; k < ndev; k++)
+        if (!(devs[k].cl = sv_cl_open(&sel[k])))
+            return ndev > 1 ? sv_error_prefix("device %d of %d: ", k + 1, ndev) : -1;
+    return 0;
 }
 
 /* One line, rewritten in place, on a terminal only. */
 static void progress(int band, int nbands, long long done, long long total, double t0)
 {
-    double el = now() - t0, rate = el > 0 ? done / el : 0;
+    double el = sv_now() - t0, rate = el > 0 ? done / el : 0;
     if (sv_quiet || !isatty(2))
         return;
     fprintf(stderr, "\rfit: band %d/%d, %lld/%lld pixels (%d%%), %.0f px/s, %.0f s left   ", band,
@@ -440,7 +139,13 @@ int sv_run_fit(const sv_fit_config *cfg)
 {
     sv_capture *cap = NULL;
     sv_geometry geo = {0};
-    fit_device dev = {0};
+    sv_fit_device devs[SV_MAX_DEVICES] = {{0}};
+    sv_share_stats share[SV_MAX_DEVICES] = {{0}};
+    int ndev = cfg->ndevices > 0 ? cfg->ndevices : 1, chunk = 0;
+    const sv_device_sel *sel = cfg->ndevices > 0 ? cfg->devices : &cfg->device;
+    /* under mpirun: rank 0 alone writes; each rank takes one device of the
+     * list in turn and fits the bands b with b mod size = rank */
+    const int me = sv_mpi_world.rank, ranks = sv_mpi_world.size, root = me == 0;
     sv_maps *maps = NULL;
     sv_checkpoint *ck = NULL;
     int reused = 0;
@@ -468,9 +173,17 @@ int sv_run_fit(const sv_fit_config *cfg)
     h = cap->roi.height;
     nch = cap->channels;
     total = (long long)w * h;
-    if (sv_make_output_dir(cfg->output.folder) || sv_geometry_build(cfg->rings, cfg->nrings, &geo) ||
-        !(dev.cl = sv_cl_open(&cfg->device)) ||
-        (band = band_rows(cfg, dev.cl, &geo, nch, w, h)) < 0)
+    if (ranks > 1) {
+        if (cfg->resume) {
+            sv_error("--resume: not under mpirun (resume the run as one process)");
+            goto done;
+        }
+        sel += me % ndev;
+        ndev = 1;
+    }
+    if ((root && sv_make_output_dir(cfg->output.folder)) || sv_geometry_build(cfg->rings, cfg->nrings, &geo) ||
+        open_devices(sel, devs, ndev) || (band = band_rows(cfg, devs[0].cl, &geo, nch, w, h)) < 0 ||
+        (ranks > 1 && sv_mpi_min_int(&band)))   /* every rank cuts the same bands */
         goto done;
     if (cfg->calibration.mode) {
         if (sv_calibrate(cfg, &geo, nch, irradiance))
@@ -496,8 +209,8 @@ int sv_run_fit(const sv_fit_config *cfg)
             memcpy(wmat + 9 * k, warps[k].w, sizeof(double) * 9);
         if (sv_capture_set_warps(cap, wmat, band) || !(text = sv_align_json(cfg, warps)))
             goto done;
-        int failed = sv_write_file_atomic(sv_join(path, sizeof path, cfg->output.folder, "warps.json"),
-                                          text);
+        int failed = root && sv_write_file_atomic(sv_join(path, sizeof path, cfg->output.folder,
+                                                          "warps.json"), text);
         free(text);
         if (failed)
             goto done;
@@ -514,67 +227,100 @@ int sv_run_fit(const sv_fit_config *cfg)
         goto done;
     }
     tile = (int)maxpix;
-    if (fit_device_open(&dev, cfg, &geo, nch))
-        goto done;
-    while (fit_device_tile(&dev, cfg, &geo, nch, (size_t)tile)) {
-        /* not even the first tile's buffers: try smaller tiles now */
-        if (!sv_cl_is_out_of_memory(dev.cl->last_error) || tile <= 256)
+    if (ndev > 1) {
+        /* shared bands go in chunks: several per device per band, so that
+         * a fast device can take more */
+        chunk = (int)(maxpix / (4 * (size_t)ndev));
+        chunk = chunk < 64 ? 64 : chunk > 65536 ? 65536 : chunk;
+        tile = chunk;
+    }
+    for (int k = 0; k < ndev; k++) {
+        int t_k = tile;
+        if (sv_fitdev_open(&devs[k], cfg, &geo, nch))
             goto done;
-        sv_info("fit: the device ran out of memory with tiles of %d pixels (%s); retrying with %d\n",
-                tile, sv_error_message(), tile / 2);
-        tile /= 2;
-        dev.cl->last_error = CL_SUCCESS;
-        fit_device_release_tile(&dev);
+        while (sv_fitdev_tile(&devs[k], cfg, &geo, nch, (size_t)t_k)) {
+            /* not even the first tile's buffers: try smaller tiles now */
+            if (!sv_cl_is_out_of_memory(devs[k].cl->last_error) || t_k <= 256)
+                goto done;
+            sv_info("fit: the device ran out of memory with tiles of %d pixels (%s); retrying with %d\n",
+                    t_k, sv_error_message(), t_k / 2);
+            t_k /= 2;
+            devs[k].cl->last_error = CL_SUCCESS;
+            sv_fitdev_release_tile(&devs[k]);
+        }
+        if (ndev > 1 && t_k < chunk)   /* every device must take a whole chunk */
+            chunk = t_k;
+        if (ndev == 1)
+            tile = t_k;
     }
     sv_info("fit: %dx%d pixels, %d images in %d ring%s, %s, %d-row bands, on '%s' (%s)\n", w, h,
             geo.nimages, geo.nrings, geo.nrings > 1 ? "s" : "",
-            sv_distribution_names[cfg->distribution], band, dev.cl->info.name,
-            dev.cl->info.platform_name);
+            sv_distribution_names[cfg->distribution], band, devs[0].cl->info.name,
+            devs[0].cl->info.platform_name);
+    if (ranks > 1)
+        sv_info("fit: %d processes (mpirun): band b is fitted by rank b mod %d, each on its own device; "
+                "rank 0 writes (its own figures below)\n", ranks, ranks);
+    for (int k = 1; k < ndev; k++)
+        sv_info("fit: and on '%s' (%s): the devices share each band in chunks of %d pixels\n",
+                devs[k].cl->info.name, devs[k].cl->info.platform_name, chunk);
     {
         sv_maps_spec spec = {cfg->output.folder, w, h, nch, cfg->distribution, cfg->output.formats,
                              cfg->fit.estimate_only ? "fourier-estimate" : "fit", 1, cfg->file,
                              cap->roi.x, cap->roi.y, cfg->calibration.mode ? "absolute" : "image",
                              {irradiance[0], irradiance[1], irradiance[2]}, !cfg->fit.estimate_only,
                              warps ? "warps.json" : NULL};
-        if (!(maps = sv_maps_create(&spec)))
+        if (root && !(maps = sv_maps_create(&spec)))
             goto done;
     }
     {
         char key[64];
-        run_key(cfg, dev.cl, band, w, h, key, sizeof key);
-        if (!(ck = sv_checkpoint_open(cfg->output.folder, key, cfg->resume)))
+        run_key(cfg, devs, ndev, band, w, h, key, sizeof key);
+        if (root && !(ck = sv_checkpoint_open(cfg->output.folder, key, cfg->resume)))
             goto done;
     }
-    t0 = now();
+    t0 = sv_now();
     if (sv_prefetch_start(&pf, cap, h < band ? h : band, samples[0], mask[0]))
         goto done;
     for (int y0 = 0; y0 < h; y0 += band) {
         int rows = h - y0 < band ? h - y0 : band, npix = rows * w;
-        t = now();
+        t = sv_now();
         if (sv_prefetch_wait(&pf))   /* this band's rows */
             goto done;
-        t_wait += now() - t;
+        t_wait += sv_now() - t;
         t_read += pf.seconds;
         if (y0 + band < h &&   /* the next band's, while the device works */
             sv_prefetch_start(&pf, cap, h - y0 - band < band ? h - y0 - band : band,
                               samples[cur ^ 1], mask[cur ^ 1]))
             goto done;
-        t = now();
-        if (cfg->resume && sv_checkpoint_has(ck, y0 / band, npix)) {
+        const int bi = y0 / band, owner = bi % ranks;
+        t = sv_now();
+        if (owner != me) {
+            /* another rank's band: rank 0 receives it, the others go on */
+            if (root && sv_mpi_recv_band(bi, owner, params, (size_t)SV_P_COUNT * npix, flags, (size_t)npix))
+                goto done;
+        } else if (cfg->resume && sv_checkpoint_has(ck, y0 / band, npix)) {
             /* done before the interruption: the stored values, bit for bit */
             if (sv_checkpoint_load(ck, y0 / band, npix, params, flags))
                 goto done;
             reused++;
-        } else if (fit_band_tiled(&dev, cfg, &geo, npix, nch, samples[cur], mask[cur], params, flags,
-                                  &tile, t_stage) ||
-                   sv_checkpoint_save(ck, y0 / band, npix, params, flags)) {
+        } else if ((ndev == 1 ? sv_fitdev_band_tiled(&devs[0], cfg, &geo, npix, nch, samples[cur],
+                                                     mask[cur], params, flags, &tile, t_stage)
+                              : sv_fit_band_shared(devs, ndev, cfg, &geo, npix, nch, samples[cur], mask[cur],
+                                                   params, flags, chunk, share)) ||
+                   (!root && sv_mpi_send_band(bi, params, (size_t)SV_P_COUNT * npix, flags, (size_t)npix))) {
             goto done;
         }
-        t_dev += now() - t;
-        t = now();
+        if (root && sv_checkpoint_save(ck, y0 / band, npix, params, flags))
+            goto done;
+        t_dev += sv_now() - t;
+        if (!root) {   /* the other ranks write nothing */
+            cur ^= 1;
+            continue;
+        }
+        t = sv_now();
         if (sv_maps_write_band(maps, rows, params, flags))
             goto done;
-        t_write += now() - t;
+        t_write += sv_now() - t;
         for (int p = 0; p < npix; p++) {
             res_hist[res_bin(params[SV_P_RESID * npix + p])]++;
             for (int b = 0; b < SV_FLAG_COUNT; b++)
@@ -584,9 +330,9 @@ int sv_run_fit(const sv_fit_config *cfg)
         progress(y0 / band + 1, (h + band - 1) / band, done, total, t0);
         cur ^= 1;
     }
-    rc = sv_maps_finish(maps);
+    rc = root ? sv_maps_finish(maps) : 0;
     maps = NULL;
-    if (rc == 0) {
+    if (rc == 0 && root) {
         sv_checkpoint_remove(ck);
         ck = NULL;
         if (reused)
@@ -595,15 +341,24 @@ int sv_run_fit(const sv_fit_config *cfg)
         static const char *const names[SV_FLAG_COUNT] = {
             "masked", "isotropic", "no_signal", "at_bound", "not_converged", "ill_determined",
             "estimate_only", "too_few_samples", "background"};
-        double el = now() - t0;
+        double el = sv_now() - t0;
         struct rusage ru;
         sv_info("fit: %lld pixels in %.2f s (%.0f px/s): read %.2f s (waited for %.2f s of it: the "
                 "rest overlapped the device), device %.2f s, write %.2f s\n",
                 total, el, el > 0 ? total / el : 0.0, t_read, t_wait, t_dev, t_write);
-        sv_info("fit: device time per stage:");
+        if (ndev > 1) {
+            sv_info("fit: shared among %d devices:", ndev);
+            for (int k = 0; k < ndev; k++) {
+                sv_info(" '%s' %.1f%%", devs[k].cl->info.name, 100.0 * share[k].pixels / (double)total);
+                for (int st = 0; st < ST_COUNT; st++)
+                    t_stage[st] += share[k].t_stage[st];
+            }
+            sv_info(" of the pixels\n");
+        }
+        sv_info("fit: device time per stage%s:", ndev > 1 ? " (summed over the devices)" : "");
         for (int st = 0; st < ST_COUNT; st++)
             if (t_stage[st] > 0)
-                sv_info(" %s %.2f s (%.0f px/s)", stage_names[st], t_stage[st], total / t_stage[st]);
+                sv_info(" %s %.2f s (%.0f px/s)", sv_stage_names[st], t_stage[st], total / t_stage[st]);
         sv_info("\n");
         getrusage(RUSAGE_SELF, &ru);
         sv_info("fit: peak memory %.0f MiB (memory_limit_mb %.0f)\n", ru.ru_maxrss / 1024.0,
@@ -627,7 +382,8 @@ done:
     }
     sv_checkpoint_close(ck);   /* kept on failure: --resume continues from it */
     sv_maps_abort(maps);
-    fit_device_release(&dev);
+    for (int k = 0; k < ndev; k++)
+        sv_fitdev_release(&devs[k]);
     sv_capture_close(cap);
     free(warps);
     free(wmat);
@@ -638,5 +394,7 @@ done:
     }
     free(params);
     free(flags);
+    if (rc && ranks > 1)
+        sv_error_prefix("rank %d of %d: ", me, ranks);
     return rc;
 }

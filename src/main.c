@@ -7,6 +7,7 @@
 #include "export.h"
 #include "report.h"
 #include "fsutil.h"
+#include "mpisplit.h"
 #include "msg.h"
 #include "pipeline.h"
 
@@ -25,6 +26,11 @@ static void version(void)
     printf("features: OpenCL, PNG, PPM/PGM, OpenEXR; no OpenCV (no other input formats, no alignment)\n");
 #endif
     printf("kernels: %s\n", sv_kernel_dir());
+#ifdef HAVE_MPI
+    printf("MPI: yes (mpirun -np K svbrdf fit splits the bands)\n");
+#else
+    printf("MPI: no (./configure --with-mpi)\n");
+#endif
 #ifdef SV_SANITIZERS
     printf("build: AddressSanitizer and UndefinedBehaviorSanitizer (--enable-sanitizers)\n");
 #endif
@@ -80,7 +86,8 @@ static const char usage_fit[] =
     "Fits the capture described by the JSON run configuration CONFIG (docs/config.md,\n"
     "docs/fit.md) and writes the maps and maps.json into the output folder.\n"
     "\n"
-    "  --device SEL      device index, type (cpu, gpu, accelerator) or name substring\n"
+    "  --device SEL      device index, type (cpu, gpu, accelerator) or name substring;\n"
+    "                    SEL,SEL,...: several devices sharing every band\n"
     "  --out DIR         output folder (relative to the current folder)\n"
     "  --tile ROWS       rows per band streamed through the device\n"
     "  --estimate-only   stop after the Fourier estimates (fast; no LM refinement)\n"
@@ -595,11 +602,40 @@ static int cmd_synth(int argc, char **argv)
     return rc ? 1 : 0;
 }
 
+static int run_command(int argc, char **argv);
+
 int main(int argc, char **argv)
 {
+    sv_mpi mpi;
+    int rc;
     /* a file-size limit (ulimit -f) or a quota should fail a write with
      * EFBIG and a message, not kill the run by SIGXFSZ */
     signal(SIGXFSZ, SIG_IGN);
+    if (sv_mpi_init(&argc, &argv, &mpi)) {
+        fprintf(stderr, "svbrdf: %s\n", sv_error_message());
+        return 1;
+    }
+    if (mpi.size > 1) {
+        /* several processes share a fit's bands; any other command would
+         * run K times over the same files */
+        if (argc < 2 || strcmp(argv[1], "fit")) {
+            if (mpi.rank == 0)
+                fprintf(stderr, "svbrdf: under mpirun only `svbrdf fit` runs (%d processes)\n", mpi.size);
+            sv_mpi_finalize();
+            return 2;
+        }
+        if (mpi.rank > 0)
+            sv_quiet = 1;   /* rank 0 reports; the others speak only of errors */
+    }
+    rc = run_command(argc, argv);
+    if (rc && mpi.size > 1)
+        sv_mpi_abort(rc);   /* the other ranks would wait for this one forever */
+    sv_mpi_finalize();
+    return rc;
+}
+
+static int run_command(int argc, char **argv)
+{
     if (argc < 2) {
         fputs(usage_main, stderr);
         return 2;

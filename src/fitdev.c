@@ -1,0 +1,312 @@
+/* fitdev.c: one OpenCL device's side of the fit (fitdev.h). */
+#include "fitdev.h"
+#include "msg.h"
+#include "pipeline.h"
+#include "../kernels/params.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const sv_stage_names[ST_COUNT] = {"dft", "estimate", "spectral", "diffuse", "full"};
+
+/* The buffers sized by the tile (the rest are small and kept). */
+void sv_fitdev_release_tile(sv_fit_device *d)
+{
+    SV_CL_RELEASE_MEM(d->samples);
+    SV_CL_RELEASE_MEM(d->mask);
+    SV_CL_RELEASE_MEM(d->spectra);
+    SV_CL_RELEASE_MEM(d->params);
+    SV_CL_RELEASE_MEM(d->flags);
+    SV_CL_RELEASE_MEM(d->estimate);
+}
+
+void sv_fitdev_release(sv_fit_device *d)
+{
+    SV_CL_RELEASE_MEM(d->samples);
+    SV_CL_RELEASE_MEM(d->mask);
+    SV_CL_RELEASE_MEM(d->lights);
+    SV_CL_RELEASE_MEM(d->rings);
+    SV_CL_RELEASE_MEM(d->twiddle);
+    SV_CL_RELEASE_MEM(d->spectra);
+    SV_CL_RELEASE_MEM(d->params);
+    SV_CL_RELEASE_MEM(d->flags);
+    SV_CL_RELEASE_MEM(d->settings);
+    SV_CL_RELEASE_MEM(d->estimate);
+    SV_CL_RELEASE_KERNEL(d->k_dft);
+    SV_CL_RELEASE_KERNEL(d->k_est);
+    SV_CL_RELEASE_KERNEL(d->k_spec);
+    SV_CL_RELEASE_KERNEL(d->k_diff);
+    SV_CL_RELEASE_KERNEL(d->k_full);
+    SV_CL_RELEASE_PROGRAM(d->p_dft);
+    SV_CL_RELEASE_PROGRAM(d->p_est);
+    SV_CL_RELEASE_PROGRAM(d->p_lm);
+    sv_cl_close(d->cl);
+    d->cl = NULL;
+}
+
+/* Device memory a tile of npix pixels takes. */
+static size_t device_bytes(const sv_fit_config *cfg, const sv_geometry *g, int channels, size_t npix)
+{
+    size_t per = sizeof(float) * g->nimages * channels + g->nimages +
+                 sizeof(float) * 2 * g->nharmonics * channels + sizeof(float) * SV_P_COUNT +
+                 sizeof(cl_uint) + (cfg->fit.estimate_only ? 0 : sizeof(float) * SV_P_COUNT);
+    return per * npix;
+}
+
+/* The buffers for tiles of maxpix pixels.  With device_memory_limit_mb set,
+ * a set of buffers above it fails as the device itself would (so that the
+ * retry with smaller tiles can be exercised and a shared device spared). */
+int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
+                           int channels, size_t maxpix)
+{
+    size_t need = device_bytes(cfg, g, channels, maxpix);
+    if (cfg->device_memory_limit_mb > 0 && need > cfg->device_memory_limit_mb * 1048576.0) {
+        d->cl->last_error = CL_MEM_OBJECT_ALLOCATION_FAILURE;
+        return sv_error("buffers for %zu pixels (%.2f MiB) exceed device_memory_limit_mb %g: %s",
+                        maxpix, need / 1048576.0, cfg->device_memory_limit_mb,
+                        sv_cl_strerror(CL_MEM_OBJECT_ALLOCATION_FAILURE));
+    }
+    if (!(d->samples = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY,
+                                    sizeof(float) * g->nimages * channels * maxpix, "samples")) ||
+        !(d->mask = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, (size_t)g->nimages * maxpix, "mask")) ||
+        !(d->spectra = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE,
+                                    sizeof(float) * 2 * g->nharmonics * channels * maxpix, "spectra")) ||
+        !(d->params = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(float) * SV_P_COUNT * maxpix, "parameters")) ||
+        !(d->flags = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(cl_uint) * maxpix, "flags")) ||
+        (!cfg->fit.estimate_only &&
+         !(d->estimate = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(float) * SV_P_COUNT * maxpix,
+                                      "estimates"))))
+        return -1;
+    return 0;
+}
+
+/* Programs, kernels and the small buffers (the tile's come from
+ * sv_fitdev_tile). */
+int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
+                           int channels)
+{
+    char opts[128];
+    sv_kernel_options(opts, sizeof opts, channels, cfg->distribution);
+    if (!(d->p_dft = sv_cl_program(d->cl, "dft.cl", opts)) ||
+        !(d->k_dft = sv_cl_kernel(d->p_dft, "sv_dft")) ||
+        !(d->p_est = sv_cl_program(d->cl, "estimate.cl", opts)) ||
+        !(d->k_est = sv_cl_kernel(d->p_est, "sv_estimate")))
+        return -1;
+    if (!cfg->fit.estimate_only &&
+        (!(d->p_lm = sv_cl_program(d->cl, "lm.cl", opts)) ||
+         !(d->k_spec = sv_cl_kernel(d->p_lm, "sv_lm_spectral")) ||
+         !(d->k_diff = sv_cl_kernel(d->p_lm, "sv_lm_diffuse")) ||
+         !(d->k_full = sv_cl_kernel(d->p_lm, "sv_lm_full"))))
+        return -1;
+    if (!(d->lights = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 4 * g->nimages, "lights")) ||
+        !(d->rings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(int) * 4 * g->nrings, "rings")) ||
+        !(d->twiddle = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 2 * g->ntwiddle, "twiddles")) ||
+        !(d->settings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * SV_S_COUNT, "settings")))
+        return -1;
+    {
+        float s[SV_S_COUNT];
+        s[SV_S_ALPHA_MIN] = (float)cfg->alpha_min;
+        s[SV_S_THETA_MAX] = (float)cfg->theta_max;
+        s[SV_S_PRIOR_W] = (float)cfg->fit.prior_weight;
+        s[SV_S_PRIOR_LA] = (float)log(cfg->fit.prior_alpha);
+        s[SV_S_TOL] = (float)cfg->fit.tolerance;
+        s[SV_S_MAX_ITER] = (float)cfg->fit.max_iterations;
+        s[SV_S_RETRY] = (float)cfg->fit.retry_residual;
+        if (sv_cl_write(d->cl, d->settings, sizeof s, s, "settings"))
+            return -1;
+    }
+    return sv_cl_write(d->cl, d->lights, sizeof(float) * 4 * g->nimages, g->lights, "lights") ||
+           sv_cl_write(d->cl, d->rings, sizeof(int) * 4 * g->nrings, g->rings, "rings") ||
+           sv_cl_write(d->cl, d->twiddle, sizeof(float) * 2 * g->ntwiddle, g->twiddle, "twiddles");
+}
+
+static int fit_dft(sv_fit_device *d, const sv_geometry *g, int npix)
+{
+    cl_kernel k = d->k_dft;
+    int nr = g->nrings;
+    return sv_cl_arg(k, 0, sizeof(cl_mem), &d->samples, "sv_dft") ||
+           sv_cl_arg(k, 1, sizeof(cl_mem), &d->mask, "sv_dft") ||
+           sv_cl_arg(k, 2, sizeof(cl_mem), &d->twiddle, "sv_dft") ||
+           sv_cl_arg(k, 3, sizeof(cl_mem), &d->rings, "sv_dft") ||
+           sv_cl_arg(k, 4, sizeof nr, &nr, "sv_dft") ||
+           sv_cl_arg(k, 5, sizeof npix, &npix, "sv_dft") ||
+           sv_cl_arg(k, 6, sizeof(cl_mem), &d->spectra, "sv_dft") ||
+           sv_cl_run(d->cl, k, (size_t)npix, "sv_dft") ? -1 : 0;
+}
+
+static int fit_estimate(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix)
+{
+    cl_kernel k = d->k_est;
+    int nr = g->nrings, ni = g->nimages;
+    float amin = (float)cfg->alpha_min, tmax = (float)cfg->theta_max, p0 = 1.0f;
+    return sv_cl_arg(k, 0, sizeof(cl_mem), &d->samples, "sv_estimate") ||
+           sv_cl_arg(k, 1, sizeof(cl_mem), &d->mask, "sv_estimate") ||
+           sv_cl_arg(k, 2, sizeof(cl_mem), &d->lights, "sv_estimate") ||
+           sv_cl_arg(k, 3, sizeof(cl_mem), &d->rings, "sv_estimate") ||
+           sv_cl_arg(k, 4, sizeof(cl_mem), &d->twiddle, "sv_estimate") ||
+           sv_cl_arg(k, 5, sizeof(cl_mem), &d->spectra, "sv_estimate") ||
+           sv_cl_arg(k, 6, sizeof nr, &nr, "sv_estimate") ||
+           sv_cl_arg(k, 7, sizeof ni, &ni, "sv_estimate") ||
+           sv_cl_arg(k, 8, sizeof npix, &npix, "sv_estimate") ||
+           sv_cl_arg(k, 9, sizeof amin, &amin, "sv_estimate") ||
+           sv_cl_arg(k, 10, sizeof tmax, &tmax, "sv_estimate") ||
+           sv_cl_arg(k, 11, sizeof p0, &p0, "sv_estimate") ||
+           sv_cl_arg(k, 12, sizeof(cl_mem), &d->params, "sv_estimate") ||
+           sv_cl_arg(k, 13, sizeof(cl_mem), &d->flags, "sv_estimate") ||
+           sv_cl_run(d->cl, k, (size_t)npix, "sv_estimate") ? -1 : 0;
+}
+
+/* The arguments every LM kernel shares (lm.cl, LM_KARGS), then its own. */
+static int lm_args(sv_fit_device *d, cl_kernel k, const sv_geometry *g, int npix, const char *name)
+{
+    int nr = g->nrings, ni = g->nimages;
+    return sv_cl_arg(k, 0, sizeof(cl_mem), &d->samples, name) ||
+           sv_cl_arg(k, 1, sizeof(cl_mem), &d->mask, name) ||
+           sv_cl_arg(k, 2, sizeof(cl_mem), &d->lights, name) ||
+           sv_cl_arg(k, 3, sizeof(cl_mem), &d->rings, name) ||
+           sv_cl_arg(k, 4, sizeof(cl_mem), &d->twiddle, name) ||
+           sv_cl_arg(k, 5, sizeof(cl_mem), &d->spectra, name) ||
+           sv_cl_arg(k, 6, sizeof nr, &nr, name) || sv_cl_arg(k, 7, sizeof ni, &ni, name) ||
+           sv_cl_arg(k, 8, sizeof npix, &npix, name) ||
+           sv_cl_arg(k, 9, sizeof(cl_mem), &d->settings, name) ? -1 : 0;
+}
+
+/* Steps 3-6 of MODEL.md: `loops` rounds of spectral, diffuse, full fits. */
+static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
+                  double *t_stage)
+{
+    /* keep the Fourier estimates: one of the full fit's starts */
+    cl_int err = clEnqueueCopyBuffer(d->cl->queue, d->params, d->estimate, 0, 0,
+                                     sizeof(float) * SV_P_COUNT * (size_t)npix, 0, NULL, NULL);
+    if (err != CL_SUCCESS)
+        return sv_error("copy of the estimates: %s", sv_cl_strerror(err));
+    for (int loop = 0; loop < cfg->fit.loops; loop++) {
+        int use_normal = loop > 0, first = loop == 0 && cfg->fit.second_start;
+        double t = sv_now();
+        if (lm_args(d, d->k_spec, g, npix, "sv_lm_spectral") ||
+            sv_cl_arg(d->k_spec, 10, sizeof use_normal, &use_normal, "sv_lm_spectral") ||
+            sv_cl_arg(d->k_spec, 11, sizeof(cl_mem), &d->params, "sv_lm_spectral") ||
+            sv_cl_run(d->cl, d->k_spec, (size_t)npix, "sv_lm_spectral"))
+            return -1;
+        t_stage[ST_SPEC] += sv_now() - t;
+        t = sv_now();
+        if (lm_args(d, d->k_diff, g, npix, "sv_lm_diffuse") ||
+            sv_cl_arg(d->k_diff, 10, sizeof(cl_mem), &d->params, "sv_lm_diffuse") ||
+            sv_cl_run(d->cl, d->k_diff, (size_t)npix, "sv_lm_diffuse"))
+            return -1;
+        t_stage[ST_DIFF] += sv_now() - t;
+        t = sv_now();
+        if (lm_args(d, d->k_full, g, npix, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 10, sizeof first, &first, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 11, sizeof(cl_mem), &d->estimate, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 12, sizeof(cl_mem), &d->params, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 13, sizeof(cl_mem), &d->flags, "sv_lm_full") ||
+            sv_cl_run(d->cl, d->k_full, (size_t)npix, "sv_lm_full"))
+            return -1;
+        t_stage[ST_FULL] += sv_now() - t;
+    }
+    return 0;
+}
+
+/* One band on the device: upload, DFT, estimate, LM stages (timed). */
+int sv_fitdev_band(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
+                    int nch, const float *samples, const uint8_t *mask, double *t_stage)
+{
+    double t;
+    if (sv_cl_write(d->cl, d->samples, sizeof(float) * g->nimages * nch * (size_t)npix, samples,
+                    "samples") ||
+        sv_cl_write(d->cl, d->mask, (size_t)g->nimages * npix, mask, "mask"))
+        return -1;
+    t = sv_now();
+    if (fit_dft(d, g, npix))
+        return -1;
+    t_stage[ST_DFT] += sv_now() - t;
+    t = sv_now();
+    if (fit_estimate(d, cfg, g, npix))
+        return -1;
+    t_stage[ST_EST] += sv_now() - t;
+    return cfg->fit.estimate_only ? 0 : fit_lm(d, cfg, g, npix, t_stage);
+}
+
+/* A band through the device in tiles of *tile pixels: one tile when the
+ * band fits, else planes packed per tile (the kernels are per pixel, so
+ * the results are the same bit for bit whatever the tiling).  When the
+ * device runs out of memory the buffers are made again for half the
+ * pixels, it is said, and the band starts over; *tile keeps the size that
+ * worked for the next bands. */
+int sv_fitdev_band_tiled(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
+                          int nch, const float *samples, const uint8_t *mask, float *params,
+                          uint32_t *flags, int *tile, double *t_stage)
+{
+    const int planes = g->nimages * nch;
+    float *ts = NULL, *tp = NULL;
+    uint8_t *tm = NULL;
+    uint32_t *tf = NULL;
+    int rc = -1;
+    for (;;) {
+        int failed = 0;
+        for (int p0 = 0; p0 < npix && !failed; p0 += *tile) {
+            int n = npix - p0 < *tile ? npix - p0 : *tile;
+            const float *s = samples;
+            const uint8_t *m = mask;
+            if (n < npix) {   /* pack this tile's pixels, plane by plane */
+                if (!ts && (!(ts = malloc(sizeof *ts * planes * (size_t)*tile)) ||
+                            !(tm = malloc((size_t)g->nimages * *tile)) ||
+                            !(tp = malloc(sizeof *tp * SV_P_COUNT * (size_t)*tile)) ||
+                            !(tf = malloc(sizeof *tf * (size_t)*tile)))) {
+                    sv_error("out of memory for a tile of %d pixels", *tile);
+                    goto done;
+                }
+                for (int k = 0; k < planes; k++)
+                    memcpy(ts + (size_t)k * n, samples + (size_t)k * npix + p0, sizeof *ts * n);
+                for (int k = 0; k < g->nimages; k++)
+                    memcpy(tm + (size_t)k * n, mask + (size_t)k * npix + p0, (size_t)n);
+                s = ts;
+                m = tm;
+            }
+            if (sv_fitdev_band(d, cfg, g, n, nch, s, m, t_stage) ||
+                sv_cl_read(d->cl, d->params, sizeof(float) * SV_P_COUNT * (size_t)n,
+                           n < npix ? tp : params, "parameters") ||
+                sv_cl_read(d->cl, d->flags, sizeof(uint32_t) * (size_t)n, n < npix ? tf : flags,
+                           "flags")) {
+                failed = 1;
+                break;
+            }
+            if (n < npix) {
+                for (int j = 0; j < SV_P_COUNT; j++)
+                    memcpy(params + (size_t)j * npix + p0, tp + (size_t)j * n, sizeof *tp * n);
+                memcpy(flags + p0, tf, sizeof *tf * n);
+            }
+        }
+        if (!failed)
+            break;
+        if (!sv_cl_is_out_of_memory(d->cl->last_error) || *tile <= 256)
+            goto done;
+        sv_info("fit: the device ran out of memory with tiles of %d pixels (%s); "
+                "retrying with %d\n", *tile, sv_error_message(), *tile / 2);
+        *tile /= 2;
+        d->cl->last_error = CL_SUCCESS;
+        free(ts);
+        free(tm);
+        free(tp);
+        free(tf);
+        ts = tp = NULL;
+        tm = NULL;
+        tf = NULL;
+        sv_fitdev_release_tile(d);
+        if (sv_fitdev_tile(d, cfg, g, nch, (size_t)*tile)) {
+            if (sv_cl_is_out_of_memory(d->cl->last_error) && *tile > 256)
+                continue;   /* the buffers themselves: halve again */
+            goto done;
+        }
+    }
+    rc = 0;
+done:
+    free(ts);
+    free(tm);
+    free(tp);
+    free(tf);
+    return rc;
+}
+

@@ -1,0 +1,48 @@
+/* fitdev.h: one OpenCL device's side of the fit (docs/fit.md): its
+ * programs, kernels and buffers, and one band (or tile) through the DFT,
+ * the Fourier estimate and the Levenberg-Marquardt stages. */
+#ifndef SV_FITDEV_H
+#define SV_FITDEV_H
+
+#include "clrt.h"
+#include "config.h"
+#include "geometry.h"
+
+#include <stdint.h>
+#include <time.h>
+
+static inline double sv_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+typedef struct {
+    sv_cl *cl;
+    cl_program p_dft, p_est, p_lm;
+    cl_kernel k_dft, k_est, k_spec, k_diff, k_full;
+    cl_mem samples, mask, lights, rings, twiddle, spectra, params, flags, settings, estimate;
+} sv_fit_device;
+
+enum { ST_DFT, ST_EST, ST_SPEC, ST_DIFF, ST_FULL, ST_COUNT };
+extern const char *const sv_stage_names[ST_COUNT];
+
+/* The buffers sized by the tile, and everything. */
+void sv_fitdev_release_tile(sv_fit_device *d);
+void sv_fitdev_release(sv_fit_device *d);
+/* Buffers for tiles of maxpix pixels (device_memory_limit_mb honoured). */
+int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int channels,
+                   size_t maxpix);
+/* Programs, kernels and the small buffers; d->cl must be open. */
+int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int channels);
+/* npix pixels (at most the tile) through every stage; results stay on the device. */
+int sv_fitdev_band(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix, int nch,
+                   const float *samples, const uint8_t *mask, double *t_stage);
+/* A band in tiles of *tile pixels, halving them when the device runs out
+ * of memory; params and flags receive the band's results. */
+int sv_fitdev_band_tiled(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
+                         int nch, const float *samples, const uint8_t *mask, float *params,
+                         uint32_t *flags, int *tile, double *t_stage);
+
+#endif

@@ -1,0 +1,132 @@
+/* fitshare.c: a band shared among devices, chunk by chunk (fitshare.h). */
+#include "fitshare.h"
+#include "msg.h"
+#include "../kernels/params.h"
+
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+    /* the band, shared */
+    const sv_fit_config *cfg;
+    const sv_geometry *g;
+    int npix, nch, chunk;
+    const float *samples;
+    const uint8_t *mask;
+    float *params;
+    uint32_t *flags;
+    pthread_mutex_t lock;
+    int next;                 /* first pixel of the next chunk to hand out */
+} band_share;
+
+typedef struct {
+    band_share *b;
+    sv_fit_device *d;
+    sv_share_stats *stats;
+    int rc;
+    char err[1024];
+} worker;
+
+/* The next chunk's first pixel, or -1 when the band is handed out. */
+static int take(band_share *b)
+{
+    int p0;
+    pthread_mutex_lock(&b->lock);
+    p0 = b->next < b->npix ? b->next : -1;
+    if (p0 >= 0)
+        b->next += b->chunk;
+    pthread_mutex_unlock(&b->lock);
+    return p0;
+}
+
+static void stop_all(band_share *b)
+{
+    pthread_mutex_lock(&b->lock);
+    b->next = b->npix;
+    pthread_mutex_unlock(&b->lock);
+}
+
+static void *run_worker(void *arg)
+{
+    worker *wk = arg;
+    band_share *b = wk->b;
+    const sv_geometry *g = b->g;
+    const int planes = g->nimages * b->nch, c = b->chunk;
+    float *ts = malloc(sizeof *ts * planes * (size_t)c), *tp = malloc(sizeof *tp * SV_P_COUNT * (size_t)c);
+    uint8_t *tm = malloc((size_t)g->nimages * c);
+    uint32_t *tf = malloc(sizeof *tf * (size_t)c);
+    int p0;
+    wk->rc = -1;
+    if (!ts || !tp || !tm || !tf) {
+        sv_error("out of memory for a chunk of %d pixels", c);
+        goto done;
+    }
+    while ((p0 = take(b)) >= 0) {
+        int n = b->npix - p0 < c ? b->npix - p0 : c;
+        /* pack the chunk's pixels plane by plane, fit, unpack: chunks are
+         * disjoint, so the writes need no lock */
+        for (int k = 0; k < planes; k++)
+            memcpy(ts + (size_t)k * n, b->samples + (size_t)k * b->npix + p0, sizeof *ts * n);
+        for (int k = 0; k < g->nimages; k++)
+            memcpy(tm + (size_t)k * n, b->mask + (size_t)k * b->npix + p0, (size_t)n);
+        if (sv_fitdev_band(wk->d, b->cfg, g, n, b->nch, ts, tm, wk->stats->t_stage) ||
+            sv_cl_read(wk->d->cl, wk->d->params, sizeof(float) * SV_P_COUNT * (size_t)n, tp, "parameters") ||
+            sv_cl_read(wk->d->cl, wk->d->flags, sizeof(uint32_t) * (size_t)n, tf, "flags"))
+            goto done;
+        for (int j = 0; j < SV_P_COUNT; j++)
+            memcpy(b->params + (size_t)j * b->npix + p0, tp + (size_t)j * n, sizeof *tp * n);
+        memcpy(b->flags + p0, tf, sizeof *tf * n);
+        wk->stats->pixels += n;
+    }
+    wk->rc = 0;
+done:
+    if (wk->rc) {
+        /* messages are per thread: keep this one for the caller */
+        snprintf(wk->err, sizeof wk->err, "device '%s': %s", wk->d->cl->info.name, sv_error_message());
+        stop_all(b);
+    }
+    free(ts);
+    free(tp);
+    free(tm);
+    free(tf);
+    return NULL;
+}
+
+int sv_fit_band_shared(sv_fit_device *devs, int ndev, const sv_fit_config *cfg, const sv_geometry *g,
+                       int npix, int nch, const float *samples, const uint8_t *mask, float *params,
+                       uint32_t *flags, int chunk, sv_share_stats *stats)
+{
+    band_share b = {cfg, g, npix, nch, chunk, samples, mask, params, flags, PTHREAD_MUTEX_INITIALIZER, 0};
+    worker wk[SV_MAX_DEVICES];
+    pthread_t th[SV_MAX_DEVICES];
+    int started = 0, rc = 0;
+    for (int k = 0; k < ndev; k++) {
+        wk[k].b = &b;
+        wk[k].d = &devs[k];
+        wk[k].stats = &stats[k];
+        wk[k].rc = 0;
+        wk[k].err[0] = '\0';
+        /* device 0 runs on this thread, the others on their own */
+        if (k > 0) {
+            if (pthread_create(&th[k], NULL, run_worker, &wk[k]) != 0) {
+                stop_all(&b);
+                rc = sv_error("cannot start the thread of device '%s'", devs[k].cl->info.name);
+                break;
+            }
+            started = k;
+        }
+    }
+    if (rc == 0)
+        run_worker(&wk[0]);
+    else
+        stop_all(&b);
+    for (int k = 1; k <= started; k++)
+        pthread_join(th[k], NULL);
+    pthread_mutex_destroy(&b.lock);
+    for (int k = 0; k < ndev && rc == 0; k++)
+        if (wk[k].rc)
+            rc = sv_error("%s", wk[k].err);
+    return rc;
+}
