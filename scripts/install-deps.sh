@@ -1,7 +1,7 @@
 #!/bin/sh
 # Installs the Debian 12 packages svbrdf needs to build, run and test, when
-# any is missing (run as root), and the two npm packages the browser and
-# glTF tests use (gltf-validator, playwright-core: installed globally, with
+# any is missing (run as root), and the npm packages the browser and glTF
+# tests use (gltf-validator, playwright-core, three: installed globally, with
 # their versions pinned; Debian's chromium is the browser).
 set -e
 packages="build-essential pkg-config autoconf automake libtool
@@ -24,7 +24,7 @@ else
     echo "install-deps: all packages present"
 fi
 
-npm_packages="gltf-validator@2.0.0-dev.3.10 playwright-core@1.66.0"
+npm_packages="gltf-validator@2.0.0-dev.3.10 playwright-core@1.66.0 three@0.187.0"
 root=$(npm root -g)
 missing=
 for p in $npm_packages; do
