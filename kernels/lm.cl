@@ -624,6 +624,9 @@ SV_FN void grid_search(const float *x, LM_ARGS, float inv, float gq[GRID_KEEP][S
     float gmax = tan(cfg[SV_S_THETA_MAX]);
     for (int i = 0; i < NP; i++)
         xt[i] = x[i];
+#if SV_NQ > 5
+    xt[IQ(SV_Q_LP)] = 0.0f;   /* the grid at p = 1: the fit's p may sit in a wrong basin */
+#endif
     for (int k = 0; k < GRID_KEEP; k++) {
         gc[k] = INFINITY;
         for (int j = 0; j < SV_NQ; j++)
@@ -714,6 +717,23 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
                     try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
                 }
             }
+#if SV_NQ > 5
+            /* exppow: the shape exponent can take a start to a basin of its
+             * own; the best lobe so far with p = 0.5, 1 and 2 */
+            if (relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
+                const float pz[3] = {0.5f, 1.0f, 2.0f};
+                float xb[NP];
+                for (int i = 0; i < NP; i++)
+                    xb[i] = x[i];
+                for (int k = 0; k < 3; k++) {
+                    for (int i = 0; i < NP; i++)
+                        xs[i] = xb[i];
+                    xs[IQ(SV_Q_LP)] = log(pz[k]);
+                    linear_fit(xs, LM_PASS, inv);
+                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+                }
+            }
+#endif
             if (relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
                 float gq[GRID_KEEP][SV_NQ];
                 grid_search(x, LM_PASS, inv, gq);
