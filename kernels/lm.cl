@@ -252,22 +252,65 @@ SV_FN float lm_cost(int mode, const float *x, LM_ARGS, float inv, float pw)
 
 /* One residual row e with derivatives jd (kd_c), js (ks_c), jq (q): adds its
  * outer product to the upper triangle of A and e J to g. */
-SV_FN void acc_row(float *A, float *g, int c, float e, float jd, float js, const sv_real *jq)
+/* The normal equations J^T J, J^T e have a block structure: kd_c and ks_c
+ * meet only their own channel and the shared unknowns q.  The blocks are
+ * accumulated in fixed places (which the compiler keeps in registers, where
+ * index lists into A would go through memory) and go into A once. */
+typedef struct {
+    float aqq[SV_NQ][SV_NQ], gq[SV_NQ];
+    float add[SV_NCH], ads[SV_NCH], ass[SV_NCH], gd[SV_NCH], gs[SV_NCH];
+    float adq[SV_NCH][SV_NQ], asq[SV_NCH][SV_NQ];
+} normal_acc;
+
+SV_FN void acc_zero(normal_acc *n)
 {
-    int idx[2 + SV_NQ];
-    float v[2 + SV_NQ];
-    idx[0] = IKD(c);
-    idx[1] = IKS(c);
-    v[0] = jd;
-    v[1] = js;
-    for (int j = 0; j < SV_NQ; j++) {
-        idx[2 + j] = IQ(j);
-        v[2 + j] = jq[j];
+    for (int a = 0; a < SV_NQ; a++) {
+        n->gq[a] = 0.0f;
+        for (int b = 0; b < SV_NQ; b++)
+            n->aqq[a][b] = 0.0f;
     }
-    for (int a = 0; a < 2 + SV_NQ; a++) {
-        g[idx[a]] += v[a] * e;
-        for (int b = a; b < 2 + SV_NQ; b++)
-            A[idx[a] * NP + idx[b]] += v[a] * v[b];
+    for (int c = 0; c < SV_NCH; c++) {
+        n->add[c] = n->ads[c] = n->ass[c] = n->gd[c] = n->gs[c] = 0.0f;
+        for (int a = 0; a < SV_NQ; a++)
+            n->adq[c][a] = n->asq[c][a] = 0.0f;
+    }
+}
+
+/* One residual e of channel c, with its derivatives by kd_c, log ks_c, q. */
+SV_FN void acc_row(normal_acc *n, int c, float e, float jd, float js, const sv_real *jq)
+{
+    n->gd[c] += jd * e;
+    n->gs[c] += js * e;
+    n->add[c] += jd * jd;
+    n->ads[c] += jd * js;
+    n->ass[c] += js * js;
+    for (int a = 0; a < SV_NQ; a++) {
+        n->gq[a] += jq[a] * e;
+        n->adq[c][a] += jd * jq[a];
+        n->asq[c][a] += js * jq[a];
+        for (int b = a; b < SV_NQ; b++)
+            n->aqq[a][b] += jq[a] * jq[b];
+    }
+}
+
+/* Adds the blocks to A (upper triangle, row-major NP x NP) and g. */
+SV_FN void acc_store(const normal_acc *n, float *A, float *g)
+{
+    for (int c = 0; c < SV_NCH; c++) {
+        g[IKD(c)] += n->gd[c];
+        g[IKS(c)] += n->gs[c];
+        A[IKD(c) * NP + IKD(c)] += n->add[c];
+        A[IKD(c) * NP + IKS(c)] += n->ads[c];
+        A[IKS(c) * NP + IKS(c)] += n->ass[c];
+        for (int a = 0; a < SV_NQ; a++) {
+            A[IKD(c) * NP + IQ(a)] += n->adq[c][a];
+            A[IKS(c) * NP + IQ(a)] += n->asq[c][a];
+        }
+    }
+    for (int a = 0; a < SV_NQ; a++) {
+        g[IQ(a)] += n->gq[a];
+        for (int b = a; b < SV_NQ; b++)
+            A[IQ(a) * NP + IQ(b)] += n->aqq[a][b];
     }
 }
 
@@ -281,6 +324,8 @@ SV_FN void normal_full(const float *x, LM_ARGS, float inv, float *A, float *g)
 {
     sv_real q[SV_NQ], jq[SV_NQ];
     sv_dpix px;
+    normal_acc n;
+    acc_zero(&n);
     q_of(x, q);
     px = sv_dpix_make(SV_DIST, q);
     for (int k = 0; k < nimages; k++) {
@@ -294,15 +339,18 @@ SV_FN void normal_full(const float *x, LM_ARGS, float inv, float *A, float *g)
             float e = (w.wd.v * x[IKD(c)] + w.ws.v * ks - samples[(k * SV_NCH + c) * npix + p]) * inv;
             for (int j = 0; j < SV_NQ; j++)
                 jq[j] = (x[IKD(c)] * w.wd.d[j] + ks * w.ws.d[j]) * inv;
-            acc_row(A, g, c, e, w.wd.v * inv, w.ws.v * ks * inv, jq);
+            acc_row(&n, c, e, w.wd.v * inv, w.ws.v * ks * inv, jq);
         }
     }
+    acc_store(&n, A, g);
 }
 
 SV_FN void normal_harmonic(int mode, const float *x, LM_ARGS, float inv, float *A, float *g)
 {
     sv_real q[SV_NQ], jq[SV_NQ];
     sv_dpix px;
+    normal_acc acc;
+    acc_zero(&acc);
     q_of(x, q);
     px = sv_dpix_make(SV_DIST, q);
     for (int r = 0; r < nrings; r++) {
@@ -331,13 +379,14 @@ SV_FN void normal_harmonic(int mode, const float *x, LM_ARGS, float inv, float *
                 float ei = (kd * wdi[h].v + ks * wsi[h].v - cm.y) * s;
                 for (int j = 0; j < SV_NQ; j++)
                     jq[j] = (kd * wdr[h].d[j] + ks * wsr[h].d[j]) * s;
-                acc_row(A, g, c, er, wdr[h].v * s, wsr[h].v * ks * s, jq);
+                acc_row(&acc, c, er, wdr[h].v * s, wsr[h].v * ks * s, jq);
                 for (int j = 0; j < SV_NQ; j++)
                     jq[j] = (kd * wdi[h].d[j] + ks * wsi[h].d[j]) * s;
-                acc_row(A, g, c, ei, wdi[h].v * s, wsi[h].v * ks * s, jq);
+                acc_row(&acc, c, ei, wdi[h].v * s, wsi[h].v * ks * s, jq);
             }
         }
     }
+    acc_store(&acc, A, g);
 }
 
 SV_FN void lm_normal(int mode, const float *x, LM_ARGS, float inv, float pw, float *A, float *g)

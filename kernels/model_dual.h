@@ -25,6 +25,7 @@
 typedef struct {
     sv_dvec3 n, t, b;
     sv_dual ax, ay, p, inv_gamma, lam_o, on;
+    sv_dual inv_ax, inv_ay;   /* 1 / alpha: the lobe divides by them at every light */
 } sv_dpix;
 
 SV_FN sv_dual d_lambda(int dist, sv_dual vt, sv_dual vb, sv_dual vn, sv_dual ax, sv_dual ay)
@@ -68,6 +69,8 @@ SV_FN sv_dpix sv_dpix_make(int dist, const sv_real *q)
         px.p = d_const(1);
         px.inv_gamma = d_const(1);
     }
+    px.inv_ax = d_inv(px.ax);
+    px.inv_ay = d_inv(px.ay);
     px.on = px.n.z;   /* o = (0, 0, 1) */
     px.lam_o = d_lambda(dist, px.t.z, px.b.z, px.on, px.ax, px.ay);
     return px;
@@ -86,11 +89,14 @@ SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy,
         return w;
     }
     {
-        sv_real hx = ix, hy = iy, hz = iz + 1;
-        sv_real hl = 1 / sqrt(hx * hx + hy * hy + hz * hz);
-        sv_dual hn = dv_dotc(px->n, hx * hl, hy * hl, hz * hl);
-        sv_dual ht = d_div(dv_dotc(px->t, hx * hl, hy * hl, hz * hl), px->ax);
-        sv_dual hb = d_div(dv_dotc(px->b, hx * hl, hy * hl, hz * hl), px->ay);
+        /* h = (i + o) hl with o = +z, so v.h = (v.i + v_z) hl: three dot
+         * products with the light serve the half vector and the masking */
+        sv_real hz = iz + 1;
+        sv_real hl = 1 / sqrt(ix * ix + iy * iy + hz * hz);
+        sv_dual ti = dv_dotc(px->t, ix, iy, iz), bi = dv_dotc(px->b, ix, iy, iz);
+        sv_dual hn = d_scale(d_add(ni, px->n.z), hl);
+        sv_dual ht = d_mul(d_scale(d_add(ti, px->t.z), hl), px->inv_ax);
+        sv_dual hb = d_mul(d_scale(d_add(bi, px->b.z), hl), px->inv_ay);
         sv_dual hn2 = d_sq(hn);
         sv_dual x = d_div(d_add(d_sq(ht), d_sq(hb)), hn2);
         sv_dual norm = d_mul(d_mul(d_scale(px->ax, SV_PI), px->ay), d_sq(hn2));
@@ -105,8 +111,7 @@ SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy,
             sv_dual xp = d_exp(d_mul(px->p, d_log(x)));
             D = d_mul(d_div(d_exp(d_scale(xp, -1)), norm), px->inv_gamma);
         }
-        sv_dual lam_i = d_lambda(dist, dv_dotc(px->t, ix, iy, iz), dv_dotc(px->b, ix, iy, iz), ni,
-                                 px->ax, px->ay);
+        sv_dual lam_i = d_lambda(dist, ti, bi, ni, px->ax, px->ay);
         sv_dual G = d_inv(d_addc(d_add(lam_i, px->lam_o), 1));
         w.ws = d_div(d_mul(D, G), d_scale(px->on, 4));
         w.wd = d_scale(ni, 1 / SV_PI);
