@@ -15,14 +15,14 @@ SV_FN float sv_linear_kdks(__global const float *samples, __global const uchar *
                            sv_frame f, float ax, float ay, float pe, float *kd, float *ks)
 {
     sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
-    float ig = sv_ndf_norm(SV_DIST, pe);
+    float ig = sv_ndf_norm(SV_DIST, pe), lam_o = sv_smith_lambda(SV_DIST, f, o, ax, ay);
     float add[SV_NCH], ads[SV_NCH], ass[SV_NCH], bd[SV_NCH], bs[SV_NCH], ss[SV_NCH];
     float cost = 0.0f;
     for (int c = 0; c < SV_NCH; c++)
         add[c] = ads[c] = ass[c] = bd[c] = bs[c] = ss[c] = 0.0f;
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];
-        sv_weights w = sv_shade_n(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig);
+        sv_weights w = sv_shade_nl(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig, lam_o);
         uchar mk = mask[k * npix + p];
         for (int c = 0; c < SV_NCH; c++) {
             float ok = ((mk >> c) & 1) ? 0.0f : 1.0f;

@@ -160,12 +160,12 @@ SV_FN float cost_full(const float *x, LM_ARGS, float inv, int *rows)
     sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
     float ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]), pe = x_p(x);
     sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
-    float ig = sv_ndf_norm(SV_DIST, pe);
+    float ig = sv_ndf_norm(SV_DIST, pe), lam_o = sv_smith_lambda(SV_DIST, f, o, ax, ay);
     float cost = 0.0f;
     int n = 0;
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];
-        sv_weights w = sv_shade_n(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig);
+        sv_weights w = sv_shade_nl(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig, lam_o);
         uchar mk = mask[k * npix + p];
         for (int c = 0; c < SV_NCH; c++) {
             float e = (w.wd * x[IKD(c)] + w.ws * KS(x, c) - samples[(k * SV_NCH + c) * npix + p]) * inv;
@@ -204,7 +204,7 @@ SV_FN float cost_harmonic(int mode, const float *x, LM_ARGS, float inv)
     sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
     float ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]), pe = x_p(x);
     sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
-    float ig = sv_ndf_norm(SV_DIST, pe);
+    float ig = sv_ndf_norm(SV_DIST, pe), lam_o = sv_smith_lambda(SV_DIST, f, o, ax, ay);
     float cost = 0.0f;
     for (int r = 0; r < nrings; r++) {
         int4 ring = rings[r];
@@ -215,7 +215,7 @@ SV_FN float cost_harmonic(int mode, const float *x, LM_ARGS, float inv)
             wdr[h] = wdi[h] = wsr[h] = wsi[h] = 0.0f;
         for (int j = 0; j < n; j++) {
             float4 l = lights[k0 + j];
-            sv_weights w = sv_shade_n(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig);
+            sv_weights w = sv_shade_nl(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig, lam_o);
             for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
                 float2 t = twiddle[toff + m * n + j];
                 wdr[h] += w.wd * t.x;

@@ -111,8 +111,11 @@ SV_FN float sv_smith_lambda(int dist, sv_frame f, sv_vec3 v, float ax, float ay)
  * measures", with E folded into kd and ks). */
 typedef struct { float wd, ws; } sv_weights;
 
-SV_FN sv_weights sv_shade_n(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, float ay,
-                            float p, float inv_gamma)
+/* As sv_shade_n, with the view's Lambda given: it is the same for every
+ * light, so loops over the lights compute it once (sv_smith_lambda(dist, f,
+ * o, ax, ay)). */
+SV_FN sv_weights sv_shade_nl(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, float ay,
+                             float p, float inv_gamma, float lam_o)
 {
     sv_weights w;
     float ni = sv_dot(f.n, i);
@@ -122,11 +125,17 @@ SV_FN sv_weights sv_shade_n(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax
     if (ni > 0.0f && no > 0.0f) {
         sv_vec3 h = sv_normalize(sv_add(i, o));
         float d = sv_ndf_n(dist, f, h, ax, ay, p, inv_gamma);
-        float g = 1.0f / (1.0f + sv_smith_lambda(dist, f, i, ax, ay) + sv_smith_lambda(dist, f, o, ax, ay));
+        float g = 1.0f / (1.0f + sv_smith_lambda(dist, f, i, ax, ay) + lam_o);
         w.wd = ni / SV_PI;
         w.ws = d * g / (4.0f * no);   /* = max(0, n.i) * D G / (4 (n.i)(n.o)) */
     }
     return w;
+}
+
+SV_FN sv_weights sv_shade_n(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, float ay,
+                            float p, float inv_gamma)
+{
+    return sv_shade_nl(dist, f, i, o, ax, ay, p, inv_gamma, sv_smith_lambda(dist, f, o, ax, ay));
 }
 
 SV_FN sv_weights sv_shade(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, float ay, float p)
