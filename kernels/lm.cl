@@ -39,6 +39,9 @@
 #define LKS_MIN (-18.0f)
 #define IQ(j) (2 * SV_NCH + (j))
 #define HMAX (SV_MAX_RING_N / 4 + 1)
+/* Iterations a one-ring ridge start gets before it must be below the best
+ * cost so far to go on (docs/fit.md, "Starts"). */
+#define RIDGE_ITER 10
 
 #define MODE_SPECTRAL 0
 #define MODE_DIFFUSE 1
@@ -515,10 +518,9 @@ SV_FN int damped_step(int mode, const float *x, const float *A, const float *g, 
 
 /* Runs LM from x (updated in place); returns the final cost.  *converged is
  * 0 when the iteration limit ended it. */
-SV_FN float lm_run(int mode, float *x, LM_ARGS, float inv, float pw, int *converged)
+SV_FN float lm_run_n(int mode, float *x, LM_ARGS, float inv, float pw, int *converged, int max_iter)
 {
     float A[NP * NP], g[NP], d[NP], xt[NP];
-    const int max_iter = (int)cfg[SV_S_MAX_ITER];
     const float tol = cfg[SV_S_TOL];
     float lambda = 1e-3f, nu = 2.0f;
     float cost;
@@ -571,6 +573,11 @@ SV_FN float lm_run(int mode, float *x, LM_ARGS, float inv, float pw, int *conver
         }
     }
     return cost;
+}
+
+SV_FN float lm_run(int mode, float *x, LM_ARGS, float inv, float pw, int *converged)
+{
+    return lm_run_n(mode, x, LM_PASS, inv, pw, converged, (int)cfg[SV_S_MAX_ITER]);
 }
 
 /* ---- kernels --------------------------------------------------------------- */
@@ -810,7 +817,20 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
             xs[IQ(SV_Q_LAY)] += (float)k * log(4.0f);
             project(xs, cfg);
             linear_fit(xs, LM_PASS, inv);
-            try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+            /* a ridge start that is not below the best cost after RIDGE_ITER
+             * iterations is dropped; one that is goes on to convergence */
+            int c;
+            float cs = lm_run_n(MODE_FULL, xs, LM_PASS, inv, pw, &c, RIDGE_ITER);
+            if (cs < cost) {
+                if (!c)
+                    cs = lm_run(MODE_FULL, xs, LM_PASS, inv, pw, &c);
+                if (cs < cost) {
+                    cost = cs;
+                    conv = c;
+                    for (int i = 0; i < NP; i++)
+                        x[i] = xs[i];
+                }
+            }
         }
     }
 
