@@ -2,7 +2,7 @@
 # The full fit on a noise-free one-ring capture (N = 20, theta_i 45, GGX,
 # tilt up to 15 deg) reproduces its input and finds phi_a and the normal.
 # Issue 3 asks for 99% of pixels within 1e-3 relative RMS, phi_a within
-# 0.05 deg and the normal within 0.1 deg (measured: 99.4%, 99.4%, 99.1%).
+# 0.05 deg and the normal within 0.1 deg (measured: 100%, 100%, 99.5%).
 # Beckmann on a float (OpenEXR) capture, free of quantisation: the signal
 # and the normal on 99%; phi_a is reported, not asserted: about 1.8% of
 # its pixels (sharp lobes, alpha_y near 0.05, seen by two or three of the
