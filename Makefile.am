@@ -32,7 +32,7 @@ libsvbrdf_la_SOURCES = \
 	src/reduce.c src/reduce.h \
 	src/align.c src/align.h \
 	src/mapsread.c src/mapsread.h \
-	src/render.c src/render.h \
+	src/render.c src/render.h src/srgb.h \
 	src/export.c src/export.h \
 	src/fitdev.c src/fitdev.h \
 	src/fitshare.c src/fitshare.h \

@@ -1,5 +1,6 @@
 /* capture.c: band-by-band reading of all capture images in lockstep. */
 #include "capture.h"
+#include "srgb.h"
 #include "msg.h"
 #include "../kernels/flags.h"
 
@@ -7,15 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-static double srgb_to_linear(double v)
-{
-    return v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4);
-}
-
 double sv_linearize(int code, int transfer, int black, int maxcode)
 {
     if (transfer == SV_TRANSFER_SRGB)
-        return srgb_to_linear((double)code / maxcode) - srgb_to_linear((double)black / maxcode);
+        return sv_srgb_decode((double)code / maxcode) - sv_srgb_decode((double)black / maxcode);
     return (double)(code - black) / maxcode;
 }
 

@@ -11,6 +11,7 @@
 #include "mapsread.h"
 #include "msg.h"
 #include "pngio.h"
+#include "srgb.h"
 #include "../kernels/params.h"
 
 #include <cjson/cJSON.h>
@@ -44,11 +45,6 @@ static double clamp01(double v, long *clipped)
         return v < 0 ? 0 : 1;
     }
     return v;
-}
-
-static double srgb_encode(double v)
-{
-    return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
 }
 
 enum { TEX_BASE, TEX_MR, TEX_NORMAL, TEX_ANISO, TEX_SPEC, TEX_COUNT };
@@ -140,7 +136,7 @@ static int write_texture(int t, const sv_maps_data *m, double s, const char *pat
             double v[3];
             texel(t, m, s, (size_t)y * m->width + x, v, clipped);
             for (int c = 0; c < 3; c++)
-                row[3 * x + c] = (uint16_t)lrint(65535.0 * (textures[t].srgb ? srgb_encode(v[c]) : v[c]));
+                row[3 * x + c] = (uint16_t)lrint(65535.0 * (textures[t].srgb ? sv_srgb_encode(v[c]) : v[c]));
         }
         if (sv_png_write_row(png, row))
             goto done;

@@ -10,6 +10,7 @@
 #include "msg.h"
 #include "pipeline.h"
 #include "pngio.h"
+#include "srgb.h"
 #include "../kernels/model.h"
 #include "../kernels/params.h"
 
@@ -21,11 +22,6 @@
 #include <string.h>
 
 #define DEG (M_PI / 180.0)
-
-static double srgb_encode(double v)
-{
-    return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
-}
 
 /* The parameter planes of rows y0 .. y0 + rows - 1, packed as a band. */
 static void band_params(const sv_maps_data *m, int y0, int rows, float *out)
@@ -73,7 +69,7 @@ static int render_light(const sv_render_opts *o, const sv_maps_data *m, sv_cl *c
             for (int c = 0; c < nch; c++) {
                 double val = out[c * np + (size_t)y * m->width + x] * o->scale * m->irradiance[c];
                 val = val < 0 ? 0 : val > 1 ? 1 : val;
-                row[x * nch + c] = (uint16_t)lrint(65535.0 * (o->srgb ? srgb_encode(val) : val));
+                row[x * nch + c] = (uint16_t)lrint(65535.0 * (o->srgb ? sv_srgb_encode(val) : val));
             }
         if (sv_png_write_row(png, row))
             goto done;

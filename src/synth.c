@@ -11,6 +11,7 @@
 #include "exrio.h"
 #include "pngio.h"
 #include "scenes.h"
+#include "srgb.h"
 #include "../kernels/params.h"
 
 #include <cjson/cJSON.h>
@@ -26,11 +27,6 @@ const char *sv_kernel_options(char *buf, size_t n, int channels, int distributio
     return buf;
 }
 
-static double srgb_encode(double v)
-{
-    return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
-}
-
 static uint16_t quantize(double v, const sv_synth_config *cfg)
 {
     if (cfg->bit_depth > 16)
@@ -39,9 +35,9 @@ static uint16_t quantize(double v, const sv_synth_config *cfg)
     double code;
     if (cfg->transfer == SV_TRANSFER_SRGB) {
         double b = cfg->black_level / maxcode;
-        double blin = b <= 0.04045 ? b / 12.92 : pow((b + 0.055) / 1.055, 2.4);
+        double blin = sv_srgb_decode(b);
         double e = v + blin;
-        code = maxcode * srgb_encode(e < 0 ? 0 : e);
+        code = maxcode * sv_srgb_encode(e < 0 ? 0 : e);
     } else {
         code = v * maxcode + cfg->black_level;
     }
