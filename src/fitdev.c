@@ -229,6 +229,57 @@ int sv_fitdev_band(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
     return cfg->fit.estimate_only ? 0 : fit_lm(d, cfg, g, npix, t_stage);
 }
 
+int sv_tile_scratch_alloc(sv_tile_scratch *t, const sv_geometry *g, int nch, int cap)
+{
+    memset(t, 0, sizeof *t);
+    t->cap = cap;
+    if (!(t->samples = malloc(sizeof(float) * g->nimages * nch * (size_t)cap)) ||
+        !(t->mask = malloc((size_t)g->nimages * cap)) ||
+        !(t->params = malloc(sizeof(float) * SV_P_COUNT * (size_t)cap)) ||
+        !(t->flags = malloc(sizeof(uint32_t) * (size_t)cap))) {
+        sv_tile_scratch_free(t);
+        return sv_error("out of memory for a tile of %d pixels", cap);
+    }
+    return 0;
+}
+
+void sv_tile_scratch_free(sv_tile_scratch *t)
+{
+    free(t->samples);
+    free(t->mask);
+    free(t->params);
+    free(t->flags);
+    memset(t, 0, sizeof *t);
+}
+
+int sv_fitdev_chunk(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int nch, int npix,
+                    int p0, int n, const float *samples, const uint8_t *mask, float *params,
+                    uint32_t *flags, sv_tile_scratch *t, double *t_stage)
+{
+    const int planes = g->nimages * nch, whole = n == npix;
+    const float *s = samples;
+    const uint8_t *m = mask;
+    if (!whole) {   /* pack the chunk's pixels, plane by plane */
+        for (int k = 0; k < planes; k++)
+            memcpy(t->samples + (size_t)k * n, samples + (size_t)k * npix + p0, sizeof(float) * n);
+        for (int k = 0; k < g->nimages; k++)
+            memcpy(t->mask + (size_t)k * n, mask + (size_t)k * npix + p0, (size_t)n);
+        s = t->samples;
+        m = t->mask;
+    }
+    if (sv_fitdev_band(d, cfg, g, n, nch, s, m, t_stage) ||
+        sv_cl_read(d->cl, d->params, sizeof(float) * SV_P_COUNT * (size_t)n, whole ? params : t->params,
+                   "parameters") ||
+        sv_cl_read(d->cl, d->flags, sizeof(uint32_t) * (size_t)n, whole ? flags : t->flags, "flags"))
+        return -1;
+    if (!whole) {   /* and the results back at their place */
+        for (int j = 0; j < SV_P_COUNT; j++)
+            memcpy(params + (size_t)j * npix + p0, t->params + (size_t)j * n, sizeof(float) * n);
+        memcpy(flags + p0, t->flags, sizeof(uint32_t) * n);
+    }
+    return 0;
+}
+
 /* A band through the device in tiles of *tile pixels: one tile when the
  * band fits, else planes packed per tile (the kernels are per pixel, so
  * the results are the same bit for bit whatever the tiling).  When the
@@ -239,45 +290,16 @@ int sv_fitdev_band_tiled(sv_fit_device *d, const sv_fit_config *cfg, const sv_ge
                           int nch, const float *samples, const uint8_t *mask, float *params,
                           uint32_t *flags, int *tile, double *t_stage)
 {
-    const int planes = g->nimages * nch;
-    float *ts = NULL, *tp = NULL;
-    uint8_t *tm = NULL;
-    uint32_t *tf = NULL;
+    sv_tile_scratch t = {0};
     int rc = -1;
     for (;;) {
         int failed = 0;
+        if (*tile < npix && !t.samples && sv_tile_scratch_alloc(&t, g, nch, *tile))
+            goto done;
         for (int p0 = 0; p0 < npix && !failed; p0 += *tile) {
             int n = npix - p0 < *tile ? npix - p0 : *tile;
-            const float *s = samples;
-            const uint8_t *m = mask;
-            if (n < npix) {   /* pack this tile's pixels, plane by plane */
-                if (!ts && (!(ts = malloc(sizeof *ts * planes * (size_t)*tile)) ||
-                            !(tm = malloc((size_t)g->nimages * *tile)) ||
-                            !(tp = malloc(sizeof *tp * SV_P_COUNT * (size_t)*tile)) ||
-                            !(tf = malloc(sizeof *tf * (size_t)*tile)))) {
-                    sv_error("out of memory for a tile of %d pixels", *tile);
-                    goto done;
-                }
-                for (int k = 0; k < planes; k++)
-                    memcpy(ts + (size_t)k * n, samples + (size_t)k * npix + p0, sizeof *ts * n);
-                for (int k = 0; k < g->nimages; k++)
-                    memcpy(tm + (size_t)k * n, mask + (size_t)k * npix + p0, (size_t)n);
-                s = ts;
-                m = tm;
-            }
-            if (sv_fitdev_band(d, cfg, g, n, nch, s, m, t_stage) ||
-                sv_cl_read(d->cl, d->params, sizeof(float) * SV_P_COUNT * (size_t)n,
-                           n < npix ? tp : params, "parameters") ||
-                sv_cl_read(d->cl, d->flags, sizeof(uint32_t) * (size_t)n, n < npix ? tf : flags,
-                           "flags")) {
-                failed = 1;
-                break;
-            }
-            if (n < npix) {
-                for (int j = 0; j < SV_P_COUNT; j++)
-                    memcpy(params + (size_t)j * npix + p0, tp + (size_t)j * n, sizeof *tp * n);
-                memcpy(flags + p0, tf, sizeof *tf * n);
-            }
+            failed = sv_fitdev_chunk(d, cfg, g, nch, npix, p0, n, samples, mask, params, flags, &t,
+                                     t_stage) != 0;
         }
         if (!failed)
             break;
@@ -287,13 +309,7 @@ int sv_fitdev_band_tiled(sv_fit_device *d, const sv_fit_config *cfg, const sv_ge
                 "retrying with %d\n", *tile, sv_error_message(), *tile / 2);
         *tile /= 2;
         d->cl->last_error = CL_SUCCESS;
-        free(ts);
-        free(tm);
-        free(tp);
-        free(tf);
-        ts = tp = NULL;
-        tm = NULL;
-        tf = NULL;
+        sv_tile_scratch_free(&t);
         sv_fitdev_release_tile(d);
         if (sv_fitdev_tile(d, cfg, g, nch, (size_t)*tile)) {
             if (sv_cl_is_out_of_memory(d->cl->last_error) && *tile > 256)
@@ -303,10 +319,7 @@ int sv_fitdev_band_tiled(sv_fit_device *d, const sv_fit_config *cfg, const sv_ge
     }
     rc = 0;
 done:
-    free(ts);
-    free(tm);
-    free(tp);
-    free(tf);
+    sv_tile_scratch_free(&t);
     return rc;
 }
 

@@ -39,6 +39,21 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
 /* npix pixels (at most the tile) through every stage; results stay on the device. */
 int sv_fitdev_band(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix, int nch,
                    const float *samples, const uint8_t *mask, double *t_stage);
+/* Host buffers to pack a tile of up to cap pixels into. */
+typedef struct {
+    float *samples, *params;
+    uint8_t *mask;
+    uint32_t *flags;
+    int cap;
+} sv_tile_scratch;
+int sv_tile_scratch_alloc(sv_tile_scratch *t, const sv_geometry *g, int nch, int cap);
+void sv_tile_scratch_free(sv_tile_scratch *t);   /* zeroed or allocated; fine twice */
+/* Pixels p0 .. p0 + n - 1 of a band of npix (n at most the device's tile
+ * and t->cap): packed plane by plane when they are not the whole band,
+ * fitted, and their results put back at their place in params and flags. */
+int sv_fitdev_chunk(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int nch, int npix,
+                    int p0, int n, const float *samples, const uint8_t *mask, float *params,
+                    uint32_t *flags, sv_tile_scratch *t, double *t_stage);
 /* A band in tiles of *tile pixels, halving them when the device runs out
  * of memory; params and flags receive the band's results. */
 int sv_fitdev_band_tiled(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,

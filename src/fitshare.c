@@ -1,7 +1,6 @@
 /* fitshare.c: a band shared among devices, chunk by chunk (fitshare.h). */
 #include "fitshare.h"
 #include "msg.h"
-#include "../kernels/params.h"
 
 #include <pthread.h>
 #include <stdio.h>
@@ -52,32 +51,17 @@ static void *run_worker(void *arg)
 {
     worker *wk = arg;
     band_share *b = wk->b;
-    const sv_geometry *g = b->g;
-    const int planes = g->nimages * b->nch, c = b->chunk;
-    float *ts = malloc(sizeof *ts * planes * (size_t)c), *tp = malloc(sizeof *tp * SV_P_COUNT * (size_t)c);
-    uint8_t *tm = malloc((size_t)g->nimages * c);
-    uint32_t *tf = malloc(sizeof *tf * (size_t)c);
+    sv_tile_scratch t;
     int p0;
     wk->rc = -1;
-    if (!ts || !tp || !tm || !tf) {
-        sv_error("out of memory for a chunk of %d pixels", c);
+    if (sv_tile_scratch_alloc(&t, b->g, b->nch, b->chunk))
         goto done;
-    }
+    /* chunks are disjoint, so their results go back without a lock */
     while ((p0 = take(b)) >= 0) {
-        int n = b->npix - p0 < c ? b->npix - p0 : c;
-        /* pack the chunk's pixels plane by plane, fit, unpack: chunks are
-         * disjoint, so the writes need no lock */
-        for (int k = 0; k < planes; k++)
-            memcpy(ts + (size_t)k * n, b->samples + (size_t)k * b->npix + p0, sizeof *ts * n);
-        for (int k = 0; k < g->nimages; k++)
-            memcpy(tm + (size_t)k * n, b->mask + (size_t)k * b->npix + p0, (size_t)n);
-        if (sv_fitdev_band(wk->d, b->cfg, g, n, b->nch, ts, tm, wk->stats->t_stage) ||
-            sv_cl_read(wk->d->cl, wk->d->params, sizeof(float) * SV_P_COUNT * (size_t)n, tp, "parameters") ||
-            sv_cl_read(wk->d->cl, wk->d->flags, sizeof(uint32_t) * (size_t)n, tf, "flags"))
+        int n = b->npix - p0 < b->chunk ? b->npix - p0 : b->chunk;
+        if (sv_fitdev_chunk(wk->d, b->cfg, b->g, b->nch, b->npix, p0, n, b->samples, b->mask, b->params,
+                            b->flags, &t, wk->stats->t_stage))
             goto done;
-        for (int j = 0; j < SV_P_COUNT; j++)
-            memcpy(b->params + (size_t)j * b->npix + p0, tp + (size_t)j * n, sizeof *tp * n);
-        memcpy(b->flags + p0, tf, sizeof *tf * n);
         wk->stats->pixels += n;
     }
     wk->rc = 0;
@@ -87,10 +71,7 @@ done:
         snprintf(wk->err, sizeof wk->err, "device '%s': %s", wk->d->cl->info.name, sv_error_message());
         stop_all(b);
     }
-    free(ts);
-    free(tp);
-    free(tm);
-    free(tf);
+    sv_tile_scratch_free(&t);
     return NULL;
 }
 
