@@ -719,11 +719,20 @@ SV_FN void grid_search(const float *x, LM_ARGS, float inv, float gq[GRID_KEEP][S
     }
 }
 
-/* Runs the full fit from xs and keeps it in x if it ends lower. */
-SV_FN void try_start(float *xs, float *x, float *cost, int *conv, LM_ARGS, float inv, float pw)
+/* LM from xs, kept in x when it ends below *cost.  With trial > 0 it gets
+ * that many iterations first and goes on to convergence only if it is
+ * below *cost by then (a start that cannot win is dropped early). */
+SV_FN void try_start(float *xs, float *x, float *cost, int *conv, LM_ARGS, float inv, float pw, int trial)
 {
     int c;
-    float cs = lm_run(MODE_FULL, xs, LM_PASS, inv, pw, &c);
+    float cs;
+    if (trial > 0) {
+        cs = lm_run_n(MODE_FULL, xs, LM_PASS, inv, pw, &c, trial);
+        if (cs < *cost && !c)
+            cs = lm_run(MODE_FULL, xs, LM_PASS, inv, pw, &c);
+    } else {
+        cs = lm_run(MODE_FULL, xs, LM_PASS, inv, pw, &c);
+    }
     if (cs < *cost) {
         *cost = cs;
         *conv = c;
@@ -755,9 +764,9 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
     float cost = lm_run(MODE_FULL, x, LM_PASS, inv, pw, &conv);
     if (more_starts && relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
         xs[IQ(SV_Q_PHIA)] += 0.5f * SV_PI;
-        try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+        try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, 0);
         load_x(estimate, npix, p, xs);
-        try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+        try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, 0);
         if (relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
             /* tilted normals, with the best lobe so far and with the
              * estimate's (a wrong normal can bend the lobe out of shape) */
@@ -770,7 +779,7 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
                         xs[i] = lobe ? xe[i] : x[i];
                     xs[IQ(SV_Q_GX)] = dir < 8 ? gl * cos(0.25f * SV_PI * (float)dir) : 0.0f;
                     xs[IQ(SV_Q_GY)] = dir < 8 ? gl * sin(0.25f * SV_PI * (float)dir) : 0.0f;
-                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, 0);
                 }
             }
 #if SV_NQ > 5
@@ -786,7 +795,7 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
                         xs[i] = xb[i];
                     xs[IQ(SV_Q_LP)] = log(pz[k]);
                     linear_fit(xs, LM_PASS, inv);
-                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, 0);
                 }
             }
 #endif
@@ -797,7 +806,7 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
                     for (int j = 0; j < SV_NQ; j++)
                         xs[IQ(j)] = gq[k][j];
                     linear_fit(xs, LM_PASS, inv);
-                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw);
+                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, 0);
                 }
             }
         }
@@ -817,20 +826,7 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
             xs[IQ(SV_Q_LAY)] += (float)k * log(4.0f);
             project(xs, cfg);
             linear_fit(xs, LM_PASS, inv);
-            /* a ridge start that is not below the best cost after RIDGE_ITER
-             * iterations is dropped; one that is goes on to convergence */
-            int c;
-            float cs = lm_run_n(MODE_FULL, xs, LM_PASS, inv, pw, &c, RIDGE_ITER);
-            if (cs < cost) {
-                if (!c)
-                    cs = lm_run(MODE_FULL, xs, LM_PASS, inv, pw, &c);
-                if (cs < cost) {
-                    cost = cs;
-                    conv = c;
-                    for (int i = 0; i < NP; i++)
-                        x[i] = xs[i];
-                }
-            }
+            try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, RIDGE_ITER);
         }
     }
 
