@@ -267,7 +267,7 @@ static int cmd_report(int argc, char **argv)
 {
     sv_report_opts o;
     memset(&o, 0, sizeof o);
-    o.max_side = 512;
+    o.max_side = SV_REPORT_MAX_SIDE;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
         int finished = 0;
@@ -449,7 +449,7 @@ static int cmd_fit(int argc, char **argv)
         memset(&ro, 0, sizeof ro);
         ro.maps_dir = cfg.output.folder;
         ro.capture = file;
-        ro.max_side = 512;
+        ro.max_side = SV_REPORT_MAX_SIDE;
         if ((rc = sv_run_report(&ro)))
             fprintf(stderr, "svbrdf fit: the maps are complete; the report failed: %s\n", sv_error_message());
     }

@@ -5,6 +5,7 @@
 #define SV_REPORT_H
 
 #define SV_REPORT_MAX_PIXELS 16
+#define SV_REPORT_MAX_SIDE 512   /* default decimation of the embedded planes */
 
 typedef struct {
     const char *maps_dir;
