@@ -719,25 +719,127 @@ SV_FN void grid_search(const float *x, LM_ARGS, float inv, float gq[GRID_KEEP][S
     }
 }
 
-/* LM from xs, kept in x when it ends below *cost.  With trial > 0 it gets
- * that many iterations first and goes on to convergence only if it is
- * below *cost by then (a start that cannot win is dropped early). */
-SV_FN void try_start(float *xs, float *x, float *cost, int *conv, LM_ARGS, float inv, float pw, int trial)
+/* The starts of the full fit, in the order they are tried (docs/fit.md,
+ * "Starts").  Each is one LM run from its own xs; they all go through one
+ * call of lm_run_n in sv_lm_full, because compilers that inline every call
+ * (Mesa's rusticl, GPU compilers) would otherwise build a copy of the whole
+ * solver per start. */
+#define S_PRIMARY 0                 /* the staged values, in place */
+#define S_TURN 1                    /* doubtful: phi_a + 90 degrees */
+#define S_EST 2                     /*           the raw Fourier estimate */
+#define S_TILT 3                    /* still doubtful: 3 lobes x 9 normals */
+#define S_PEXP (S_TILT + 27)        /* still doubtful, exppow: p = 0.5, 1, 2 */
+#define S_GRID (S_PEXP + 3)         /* still doubtful: the grid's best points */
+#define S_RIDGE (S_GRID + GRID_KEEP)/* one ring: 4x rougher, 4x sharper (trial) */
+#define S_RULE (S_RIDGE + 2)        /* the one-ring rule, in place */
+#define S_END (S_RULE + 1)
+
+/* The first start from s on that applies to this pixel, set up in xs;
+ * returns its number, or S_END.  x is the best so far, x0 the staged values;
+ * the "doubtful" tests are made once, where a block of starts begins.
+ * *trial > 0: the start gets that many iterations first and goes on only
+ * when below the best cost by then.  *in_place: the result replaces x
+ * whatever its cost.  *pws: the prior's weight for this run. */
+SV_FN int plan_start(int s, int more_starts, const float *x, const float *x0,
+                     __global const float *estimate, float *xs, float *xb,
+                     float gq[GRID_KEEP][SV_NQ], int *trial, int *in_place, float *pws,
+                     LM_ARGS, float inv)
 {
-    int c;
-    float cs;
-    if (trial > 0) {
-        cs = lm_run_n(MODE_FULL, xs, LM_PASS, inv, pw, &c, trial);
-        if (cs < *cost && !c)
-            cs = lm_run(MODE_FULL, xs, LM_PASS, inv, pw, &c);
-    } else {
-        cs = lm_run(MODE_FULL, xs, LM_PASS, inv, pw, &c);
-    }
-    if (cs < *cost) {
-        *cost = cs;
-        *conv = c;
-        for (int i = 0; i < NP; i++)
-            x[i] = xs[i];
+    *trial = 0;
+    *in_place = 0;
+    *pws = 0.0f;   /* the starts compete on the data alone */
+    for (;;) {
+        int doubtful = s == S_TURN || s == S_TILT || s == S_PEXP || s == S_GRID;
+        if (s > S_PRIMARY && s < S_RIDGE &&
+            (!more_starts || (doubtful && relative_rms(x, LM_PASS, inv) <= cfg[SV_S_RETRY]))) {
+            /* a block whose test fails is skipped; exppow's only to the grid's test */
+            s = more_starts && s == S_PEXP ? S_GRID : S_RIDGE;
+            continue;
+        }
+        if (s == S_PRIMARY || s == S_RULE) {
+            float pw = s == S_RULE ? prior_weight(x, LM_PASS, inv) : 0.0f;
+            if (s == S_RULE && pw <= 0.0f)
+                return S_END;
+            for (int i = 0; i < NP; i++)
+                xs[i] = x[i];
+            *pws = pw;
+            *in_place = 1;
+            return s;
+        }
+        if (s == S_TURN) {
+            for (int i = 0; i < NP; i++)
+                xs[i] = x0[i];
+            xs[IQ(SV_Q_PHIA)] += 0.5f * SV_PI;
+            return s;
+        }
+        if (s == S_EST) {
+            load_x(estimate, npix, p, xs);
+            return s;
+        }
+        if (s < S_PEXP) {
+            /* tilted normals, with the best lobe so far and with the
+             * estimate's (a wrong normal can bend the lobe out of shape) */
+            int lobe = (s - S_TILT) / 9, dir = (s - S_TILT) % 9;
+            float gl = tan((lobe == 2 ? 0.8f : 0.5f) * cfg[SV_S_THETA_MAX]);
+            if (lobe)
+                load_x(estimate, npix, p, xs);
+            else
+                for (int i = 0; i < NP; i++)
+                    xs[i] = x[i];
+            xs[IQ(SV_Q_GX)] = dir < 8 ? gl * cos(0.25f * SV_PI * (float)dir) : 0.0f;
+            xs[IQ(SV_Q_GY)] = dir < 8 ? gl * sin(0.25f * SV_PI * (float)dir) : 0.0f;
+            return s;
+        }
+        if (s < S_GRID) {
+#if SV_NQ > 5
+            /* exppow: the shape exponent can take a start to a basin of its
+             * own; the best lobe so far with p = 0.5, 1 and 2 */
+            const float pz[3] = {0.5f, 1.0f, 2.0f};
+            if (s == S_PEXP)
+                for (int i = 0; i < NP; i++)
+                    xb[i] = x[i];
+            for (int i = 0; i < NP; i++)
+                xs[i] = xb[i];
+            xs[IQ(SV_Q_LP)] = log(pz[s - S_PEXP]);
+            linear_fit(xs, LM_PASS, inv);
+            return s;
+#else
+            s = S_GRID;
+            continue;
+#endif
+        }
+        if (s < S_RIDGE) {
+            if (s == S_GRID)
+                grid_search(x, LM_PASS, inv, gq);
+            for (int i = 0; i < NP; i++)
+                xs[i] = x[i];
+            for (int j = 0; j < SV_NQ; j++)
+                xs[IQ(j)] = gq[s - S_GRID][j];
+            linear_fit(xs, LM_PASS, inv);
+            return s;
+        }
+        if (s < S_RULE) {
+            /* One ring leaves a ridge along which the cost is nearly flat
+             * and LM crawls: also start from the lobe four times rougher and
+             * four times sharper, with kd and ks refitted linearly there
+             * (which puts the start on the ridge, so LM has less to crawl),
+             * and keep the lowest cost: the data's own minimum on the ridge
+             * is found rather than the end the Fourier start happened to
+             * pick.  A start that cannot win is dropped early. */
+            if (nrings != 1 || !more_starts) {
+                s = S_RULE;
+                continue;
+            }
+            for (int i = 0; i < NP; i++)
+                xs[i] = x[i];
+            xs[IQ(SV_Q_LAX)] += (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f);
+            xs[IQ(SV_Q_LAY)] += (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f);
+            project(xs, cfg);
+            linear_fit(xs, LM_PASS, inv);
+            *trial = RIDGE_ITER;
+            return s;
+        }
+        return S_END;
     }
 }
 
@@ -745,95 +847,44 @@ SV_FN void try_start(float *xs, float *x, float *cost, int *conv, LM_ARGS, float
  * where its relative RMS residual is above the retry level (a cheap sign of
  * a wrong basin), also from the same with the lobe's long axis turned by 90
  * degrees and from the Fourier estimate, then, if still doubtful, from
- * tilted normals with two lobes; on one-ring captures always from the lobe
- * four times rougher and sharper.  The lowest cost on the data wins; then
- * the one-ring rule, the standard errors and the flags. */
+ * tilted normals with two lobes, exppow's shapes and a coarse grid; on
+ * one-ring captures always from the lobe four times rougher and sharper.
+ * The lowest cost on the data wins; then the one-ring rule, the standard
+ * errors and the flags. */
 __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estimate,
                          __global float *params, __global uint *flags)
 {
-    float x[NP], xs[NP];
-    int conv, rows;
+    float x[NP], x0[NP], xs[NP], xb[NP], gq[GRID_KEEP][SV_NQ];
+    float cost = INFINITY, pws = 0.0f;
+    int conv = 0, rows, trial = 0, in_place = 0, going_on = 0;
     int p = get_global_id(0);
     if (p >= npix || (mask[p] & SV_MASK_BACKGROUND))
         return;
     float inv = 1.0f / pixel_scale(samples, mask, nimages, npix, p);
     load_x(params, npix, p, x);
     for (int i = 0; i < NP; i++)
-        xs[i] = x[i];
-    float pw = 0.0f;   /* the starts compete on the data alone */
-    float cost = lm_run(MODE_FULL, x, LM_PASS, inv, pw, &conv);
-    if (more_starts && relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
-        xs[IQ(SV_Q_PHIA)] += 0.5f * SV_PI;
-        try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, 0);
-        load_x(estimate, npix, p, xs);
-        try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, 0);
-        if (relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
-            /* tilted normals, with the best lobe so far and with the
-             * estimate's (a wrong normal can bend the lobe out of shape) */
-            float gt = tan(0.5f * cfg[SV_S_THETA_MAX]), xe[NP];
-            load_x(estimate, npix, p, xe);
-            for (int lobe = 0; lobe < 3; lobe++) {
-                float gl = lobe == 2 ? tan(0.8f * cfg[SV_S_THETA_MAX]) : gt;
-                for (int dir = 0; dir <= 8; dir++) {
-                    for (int i = 0; i < NP; i++)
-                        xs[i] = lobe ? xe[i] : x[i];
-                    xs[IQ(SV_Q_GX)] = dir < 8 ? gl * cos(0.25f * SV_PI * (float)dir) : 0.0f;
-                    xs[IQ(SV_Q_GY)] = dir < 8 ? gl * sin(0.25f * SV_PI * (float)dir) : 0.0f;
-                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, 0);
-                }
-            }
-#if SV_NQ > 5
-            /* exppow: the shape exponent can take a start to a basin of its
-             * own; the best lobe so far with p = 0.5, 1 and 2 */
-            if (relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
-                const float pz[3] = {0.5f, 1.0f, 2.0f};
-                float xb[NP];
-                for (int i = 0; i < NP; i++)
-                    xb[i] = x[i];
-                for (int k = 0; k < 3; k++) {
-                    for (int i = 0; i < NP; i++)
-                        xs[i] = xb[i];
-                    xs[IQ(SV_Q_LP)] = log(pz[k]);
-                    linear_fit(xs, LM_PASS, inv);
-                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, 0);
-                }
-            }
-#endif
-            if (relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]) {
-                float gq[GRID_KEEP][SV_NQ];
-                grid_search(x, LM_PASS, inv, gq);
-                for (int k = 0; k < GRID_KEEP; k++) {
-                    for (int j = 0; j < SV_NQ; j++)
-                        xs[IQ(j)] = gq[k][j];
-                    linear_fit(xs, LM_PASS, inv);
-                    try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, 0);
-                }
-            }
+        x0[i] = x[i];
+    for (int s = S_PRIMARY; s < S_END;) {
+        int c;
+        if (!going_on && (s = plan_start(s, more_starts, x, x0, estimate, xs, xb, gq, &trial,
+                                         &in_place, &pws, LM_PASS, inv)) == S_END)
+            break;
+        /* the one call of the solver (see S_PRIMARY) */
+        float cs = lm_run_n(MODE_FULL, xs, LM_PASS, inv, pws, &c,
+                            trial > 0 && !going_on ? trial : (int)cfg[SV_S_MAX_ITER]);
+        if (trial > 0 && !going_on && cs < cost && !c) {
+            going_on = 1;   /* a trial start below the best: on to convergence */
+            continue;
         }
-    }
-
-    /* One ring leaves a ridge along which the cost is nearly flat and LM
-     * crawls: also start from the lobe four times rougher and four times
-     * sharper, with kd and ks refitted linearly there (which puts the start
-     * on the ridge, so LM has less to crawl), and keep the lowest cost: the
-     * data's own minimum on the ridge is found rather than the end the
-     * Fourier start happened to pick. */
-    if (nrings == 1 && more_starts) {
-        for (int k = -1; k <= 1; k += 2) {
+        going_on = 0;
+        if (in_place || cs < cost) {
+            cost = cs;
+            conv = c;
             for (int i = 0; i < NP; i++)
-                xs[i] = x[i];
-            xs[IQ(SV_Q_LAX)] += (float)k * log(4.0f);
-            xs[IQ(SV_Q_LAY)] += (float)k * log(4.0f);
-            project(xs, cfg);
-            linear_fit(xs, LM_PASS, inv);
-            try_start(xs, x, &cost, &conv, LM_PASS, inv, pw, RIDGE_ITER);
+                x[i] = xs[i];
         }
+        s++;
     }
-
-    /* The one-ring rule last: with the noise now measured by the residual,
-     * the prior moves the fit along the ridge the data leave free. */
-    if ((pw = prior_weight(x, LM_PASS, inv)) > 0.0f)
-        cost = lm_run(MODE_FULL, x, LM_PASS, inv, pw, &conv);
 
     float var[NP], cov_gxy, cov_lxy, data_cost;
     int singular = covariance(x, LM_PASS, inv, var, &cov_gxy, &cov_lxy, &rows, &data_cost);

@@ -6,7 +6,8 @@
 # estimates for all but a few near-tied grid searches: at most 2% of any
 # map's values outside (measured 1.3%).  The rusticl part is skipped where
 # rusticl is not installed.  (The whole fit on rusticl is not run: llvmpipe
-# takes more than 10 minutes to compile lm.cl.)
+# compiles lm.cl in about two minutes, but Debian 12's Mesa 22.3 then gives
+# wrong maps; docs/compare.md.)
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
