@@ -7,6 +7,10 @@
 #ifndef SV_DUAL_H
 #define SV_DUAL_H
 
+/* No function here writes to a parameter passed by value: Mesa's rusticl
+ * (22.3) passes structs by reference, so such a write would change the
+ * caller's copy (a by-value argument came back as exp of itself). */
+
 #include "sv_port.h"
 #include "params.h"
 
@@ -40,18 +44,20 @@ SV_FN sv_dual d_var(sv_real v, int which)
 
 SV_FN sv_dual d_add(sv_dual a, sv_dual b)
 {
+    sv_dual r;
     for (int j = 0; j < SV_NQ; j++)
-        a.d[j] += b.d[j];
-    a.v += b.v;
-    return a;
+        r.d[j] = a.d[j] + b.d[j];
+    r.v = a.v + b.v;
+    return r;
 }
 
 SV_FN sv_dual d_sub(sv_dual a, sv_dual b)
 {
+    sv_dual r;
     for (int j = 0; j < SV_NQ; j++)
-        a.d[j] -= b.d[j];
-    a.v -= b.v;
-    return a;
+        r.d[j] = a.d[j] - b.d[j];
+    r.v = a.v - b.v;
+    return r;
 }
 
 SV_FN sv_dual d_mul(sv_dual a, sv_dual b)
@@ -65,25 +71,28 @@ SV_FN sv_dual d_mul(sv_dual a, sv_dual b)
 
 SV_FN sv_dual d_scale(sv_dual a, sv_real s)
 {
-    a.v *= s;
+    sv_dual r;
+    r.v = a.v * s;
     for (int j = 0; j < SV_NQ; j++)
-        a.d[j] *= s;
-    return a;
+        r.d[j] = a.d[j] * s;
+    return r;
 }
 
 SV_FN sv_dual d_addc(sv_dual a, sv_real s)
 {
-    a.v += s;
-    return a;
+    sv_dual r = a;
+    r.v += s;
+    return r;
 }
 
 /* f(a) with f(a.v) = fv and f'(a.v) = dfv */
 SV_FN sv_dual d_chain(sv_dual a, sv_real fv, sv_real dfv)
 {
-    a.v = fv;
+    sv_dual r;
+    r.v = fv;
     for (int j = 0; j < SV_NQ; j++)
-        a.d[j] *= dfv;
-    return a;
+        r.d[j] = a.d[j] * dfv;
+    return r;
 }
 
 SV_FN sv_dual d_inv(sv_dual a) { sv_real i = 1 / a.v; return d_chain(a, i, -i * i); }

@@ -739,108 +739,104 @@ SV_FN void grid_search(const float *x, LM_ARGS, float inv, float gq[GRID_KEEP][S
  * the "doubtful" tests are made once, where a block of starts begins.
  * *trial > 0: the start gets that many iterations first and goes on only
  * when below the best cost by then.  *in_place: the result replaces x
- * whatever its cost.  *pws: the prior's weight for this run. */
+ * whatever its cost.  *pws: the prior's weight for this run.  Written
+ * without loops, breaks or early returns: Mesa's rusticl (22.3) loses
+ * work-items in such divergent control flow. */
 SV_FN int plan_start(int s, int more_starts, const float *x, const float *x0,
                      __global const float *estimate, float *xs, float *xb,
                      float gq[GRID_KEEP][SV_NQ], int *trial, int *in_place, float *pws,
                      LM_ARGS, float inv)
 {
+    int refit = 0;
     *trial = 0;
     *in_place = 0;
     *pws = 0.0f;   /* the starts compete on the data alone */
-    for (;;) {
-        int doubtful = s == S_TURN || s == S_TILT || s == S_PEXP || s == S_GRID;
-        if (s > S_PRIMARY && s < S_RIDGE &&
-            (!more_starts || (doubtful && relative_rms(x, LM_PASS, inv) <= cfg[SV_S_RETRY]))) {
-            /* a block whose test fails is skipped; exppow's only to the grid's test */
-            s = more_starts && s == S_PEXP ? S_GRID : S_RIDGE;
-            continue;
-        }
-        if (s == S_PRIMARY || s == S_RULE) {
-            float pw = s == S_RULE ? prior_weight(x, LM_PASS, inv) : 0.0f;
-            if (s == S_RULE && pw <= 0.0f)
-                return S_END;
-            for (int i = 0; i < NP; i++)
-                xs[i] = x[i];
-            *pws = pw;
-            *in_place = 1;
-            return s;
-        }
-        if (s == S_TURN) {
-            for (int i = 0; i < NP; i++)
-                xs[i] = x0[i];
-            xs[IQ(SV_Q_PHIA)] += 0.5f * SV_PI;
-            return s;
-        }
-        if (s == S_EST) {
-            load_x(estimate, npix, p, xs);
-            return s;
-        }
-        if (s < S_PEXP) {
-            /* tilted normals, with the best lobe so far and with the
-             * estimate's (a wrong normal can bend the lobe out of shape) */
-            int lobe = (s - S_TILT) / 9, dir = (s - S_TILT) % 9;
-            float gl = tan((lobe == 2 ? 0.8f : 0.5f) * cfg[SV_S_THETA_MAX]);
-            if (lobe)
-                load_x(estimate, npix, p, xs);
-            else
-                for (int i = 0; i < NP; i++)
-                    xs[i] = x[i];
-            xs[IQ(SV_Q_GX)] = dir < 8 ? gl * cos(0.25f * SV_PI * (float)dir) : 0.0f;
-            xs[IQ(SV_Q_GY)] = dir < 8 ? gl * sin(0.25f * SV_PI * (float)dir) : 0.0f;
-            return s;
-        }
-        if (s < S_GRID) {
+
+    /* which start applies: a block whose test fails is skipped (exppow's
+     * only to the grid's test, which then fails too: the same x) */
+    int block = s == S_TURN || s == S_TILT || s == S_PEXP || s == S_GRID;
+    int sure = !(more_starts && block && relative_rms(x, LM_PASS, inv) > cfg[SV_S_RETRY]);
+    if (s > S_PRIMARY && s < S_RIDGE && !more_starts)
+        s = S_RIDGE;
+    if ((s == S_TURN || s == S_TILT) && sure)
+        s = S_RIDGE;
 #if SV_NQ > 5
-            /* exppow: the shape exponent can take a start to a basin of its
-             * own; the best lobe so far with p = 0.5, 1 and 2 */
-            const float pz[3] = {0.5f, 1.0f, 2.0f};
-            if (s == S_PEXP)
-                for (int i = 0; i < NP; i++)
-                    xb[i] = x[i];
-            for (int i = 0; i < NP; i++)
-                xs[i] = xb[i];
-            xs[IQ(SV_Q_LP)] = log(pz[s - S_PEXP]);
-            linear_fit(xs, LM_PASS, inv);
-            return s;
+    if (s == S_PEXP && sure)
+        s = S_GRID;
 #else
-            s = S_GRID;
-            continue;
+    if (s == S_PEXP)
+        s = S_GRID;
 #endif
-        }
-        if (s < S_RIDGE) {
-            if (s == S_GRID)
-                grid_search(x, LM_PASS, inv, gq);
+    if (s == S_GRID && sure)
+        s = S_RIDGE;
+    if (s >= S_RIDGE && s < S_RULE && (nrings != 1 || !more_starts))
+        s = S_RULE;
+    float pw = s == S_RULE ? prior_weight(x, LM_PASS, inv) : 0.0f;
+    if (s == S_RULE && pw <= 0.0f)
+        s = S_END;
+
+    if (s == S_PRIMARY || s == S_RULE) {
+        for (int i = 0; i < NP; i++)
+            xs[i] = x[i];
+        *pws = pw;
+        *in_place = 1;
+    } else if (s == S_TURN) {
+        for (int i = 0; i < NP; i++)
+            xs[i] = x0[i];
+        xs[IQ(SV_Q_PHIA)] += 0.5f * SV_PI;
+    } else if (s == S_EST) {
+        load_x(estimate, npix, p, xs);
+    } else if (s < S_PEXP) {
+        /* tilted normals, with the best lobe so far and with the
+         * estimate's (a wrong normal can bend the lobe out of shape) */
+        int lobe = (s - S_TILT) / 9, dir = (s - S_TILT) % 9;
+        float gl = tan((lobe == 2 ? 0.8f : 0.5f) * cfg[SV_S_THETA_MAX]);
+        if (lobe)
+            load_x(estimate, npix, p, xs);
+        else
             for (int i = 0; i < NP; i++)
                 xs[i] = x[i];
-            for (int j = 0; j < SV_NQ; j++)
-                xs[IQ(j)] = gq[s - S_GRID][j];
-            linear_fit(xs, LM_PASS, inv);
-            return s;
-        }
-        if (s < S_RULE) {
-            /* One ring leaves a ridge along which the cost is nearly flat
-             * and LM crawls: also start from the lobe four times rougher and
-             * four times sharper, with kd and ks refitted linearly there
-             * (which puts the start on the ridge, so LM has less to crawl),
-             * and keep the lowest cost: the data's own minimum on the ridge
-             * is found rather than the end the Fourier start happened to
-             * pick.  A start that cannot win is dropped early. */
-            if (nrings != 1 || !more_starts) {
-                s = S_RULE;
-                continue;
-            }
+        xs[IQ(SV_Q_GX)] = dir < 8 ? gl * cos(0.25f * SV_PI * (float)dir) : 0.0f;
+        xs[IQ(SV_Q_GY)] = dir < 8 ? gl * sin(0.25f * SV_PI * (float)dir) : 0.0f;
+    } else if (s < S_GRID) {
+#if SV_NQ > 5
+        /* exppow: the shape exponent can take a start to a basin of its
+         * own; the best lobe so far with p = 0.5, 1 and 2 */
+        if (s == S_PEXP)
             for (int i = 0; i < NP; i++)
-                xs[i] = x[i];
-            xs[IQ(SV_Q_LAX)] += (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f);
-            xs[IQ(SV_Q_LAY)] += (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f);
-            project(xs, cfg);
-            linear_fit(xs, LM_PASS, inv);
-            *trial = RIDGE_ITER;
-            return s;
-        }
-        return S_END;
+                xb[i] = x[i];
+        for (int i = 0; i < NP; i++)
+            xs[i] = xb[i];
+        xs[IQ(SV_Q_LP)] = log(s == S_PEXP ? 0.5f : (s == S_PEXP + 1 ? 1.0f : 2.0f));
+        refit = 1;
+#endif
+    } else if (s < S_RIDGE) {
+        if (s == S_GRID)
+            grid_search(x, LM_PASS, inv, gq);
+        for (int i = 0; i < NP; i++)
+            xs[i] = x[i];
+        for (int j = 0; j < SV_NQ; j++)
+            xs[IQ(j)] = gq[s - S_GRID][j];
+        refit = 1;
+    } else if (s < S_RULE) {
+        /* One ring leaves a ridge along which the cost is nearly flat and
+         * LM crawls: also start from the lobe four times rougher and four
+         * times sharper, with kd and ks refitted linearly there (which puts
+         * the start on the ridge, so LM has less to crawl), and keep the
+         * lowest cost: the data's own minimum on the ridge is found rather
+         * than the end the Fourier start happened to pick.  A start that
+         * cannot win is dropped early. */
+        for (int i = 0; i < NP; i++)
+            xs[i] = x[i];
+        xs[IQ(SV_Q_LAX)] += (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f);
+        xs[IQ(SV_Q_LAY)] += (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f);
+        project(xs, cfg);
+        refit = 1;
+        *trial = RIDGE_ITER;
     }
+    if (refit)
+        linear_fit(xs, LM_PASS, inv);
+    return s;
 }
 
 /* The full fit from the staged values.  With more_starts (the first loop):
@@ -856,7 +852,7 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
 {
     float x[NP], x0[NP], xs[NP], xb[NP], gq[GRID_KEEP][SV_NQ];
     float cost = INFINITY, pws = 0.0f;
-    int conv = 0, rows, trial = 0, in_place = 0, going_on = 0;
+    int conv = 0, rows, trial = 0, in_place = 0;
     int p = get_global_id(0);
     if (p >= npix || (mask[p] & SV_MASK_BACKGROUND))
         return;
@@ -864,26 +860,29 @@ __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estima
     load_x(params, npix, p, x);
     for (int i = 0; i < NP; i++)
         x0[i] = x[i];
-    for (int s = S_PRIMARY; s < S_END;) {
-        int c;
-        if (!going_on && (s = plan_start(s, more_starts, x, x0, estimate, xs, xb, gq, &trial,
-                                         &in_place, &pws, LM_PASS, inv)) == S_END)
-            break;
-        /* the one call of the solver (see S_PRIMARY) */
-        float cs = lm_run_n(MODE_FULL, xs, LM_PASS, inv, pws, &c,
-                            trial > 0 && !going_on ? trial : (int)cfg[SV_S_MAX_ITER]);
-        if (trial > 0 && !going_on && cs < cost && !c) {
-            going_on = 1;   /* a trial start below the best: on to convergence */
-            continue;
+    /* plan: a new start is due; else the trial start in xs goes on */
+    for (int s = S_PRIMARY, plan = 1; s < S_END;) {
+        if (plan)
+            s = plan_start(s, more_starts, x, x0, estimate, xs, xb, gq, &trial, &in_place, &pws,
+                           LM_PASS, inv);
+        if (s < S_END) {
+            /* the one call of the solver (see S_PRIMARY) */
+            int c;
+            float cs = lm_run_n(MODE_FULL, xs, LM_PASS, inv, pws, &c,
+                                trial > 0 && plan ? trial : (int)cfg[SV_S_MAX_ITER]);
+            if (trial > 0 && plan && cs < cost && !c) {
+                plan = 0;   /* a trial start below the best: on to convergence */
+            } else {
+                plan = 1;
+                if (in_place || cs < cost) {
+                    cost = cs;
+                    conv = c;
+                    for (int i = 0; i < NP; i++)
+                        x[i] = xs[i];
+                }
+                s++;
+            }
         }
-        going_on = 0;
-        if (in_place || cs < cost) {
-            cost = cs;
-            conv = c;
-            for (int i = 0; i < NP; i++)
-                x[i] = xs[i];
-        }
-        s++;
     }
 
     float var[NP], cov_gxy, cov_lxy, data_cost;
