@@ -739,9 +739,9 @@ SV_FN void grid_search(const float *x, LM_ARGS, float inv, float gq[GRID_KEEP][S
  * the "doubtful" tests are made once, where a block of starts begins.
  * *trial > 0: the start gets that many iterations first and goes on only
  * when below the best cost by then.  *in_place: the result replaces x
- * whatever its cost.  *pws: the prior's weight for this run.  Written
- * without loops, breaks or early returns: Mesa's rusticl (22.3) loses
- * work-items in such divergent control flow. */
+ * whatever its cost.  *pws: the prior's weight for this run.  Written as
+ * straight-line tests, with no break, continue or early return: Mesa's
+ * rusticl (22.3) lost work-items in a loop of that kind (docs/compare.md). */
 SV_FN int plan_start(int s, int more_starts, const float *x, const float *x0,
                      __global const float *estimate, float *xs, float *xb,
                      float gq[GRID_KEEP][SV_NQ], int *trial, int *in_place, float *pws,
