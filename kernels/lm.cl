@@ -522,6 +522,10 @@ SV_FN float lm_run_n(int mode, float *x, LM_ARGS, float inv, float pw, int *conv
 {
     float A[NP * NP], g[NP], d[NP], xt[NP];
     const float tol = cfg[SV_S_TOL];
+    /* an accepted step gaining less than this ends the run: the full fit
+     * needs its minimum, the staged fits (which only start it) do not, and
+     * on one ring they would crawl along the ridge to the iteration limit */
+    const float stop = mode == MODE_FULL ? 0.1f * tol : cfg[SV_S_STAGED_TOL];
     float lambda = 1e-3f, nu = 2.0f;
     float cost;
     project(x, cfg);
@@ -558,7 +562,7 @@ SV_FN float lm_run_n(int mode, float *x, LM_ARGS, float inv, float pw, int *conv
             lambda *= fmax(1.0f / 3.0f, 1.0f - t * t * t);
             lambda = fmax(lambda, 1e-9f);
             nu = 2.0f;
-            if (rel < 0.1f * tol || cost < 1e-14f) {
+            if (rel < stop || cost < 1e-14f) {
                 *converged = 1;
                 break;
             }

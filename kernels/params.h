@@ -31,7 +31,9 @@
 #define SV_S_TOL         4   /* relative cost decrease that ends the iterations */
 #define SV_S_MAX_ITER    5
 #define SV_S_RETRY       6   /* relative RMS residual above which more starts are tried */
-#define SV_S_COUNT       7
+#define SV_S_STAGED_TOL  7   /* relative decrease of an accepted step that ends a spectral or
+                                diffuse run (they only start the full fit) */
+#define SV_S_COUNT       8
 
 /* Distributions (MODEL.md): the kernels get one as -DSV_DIST=... */
 #define SV_DIST_GGX      0

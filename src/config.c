@@ -507,7 +507,8 @@ static int parse_mask(const cJSON *root, sv_fit_config *cfg)
 static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
 {
     static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
-                                       "second_start", "retry_residual", "one_ring_rule", NULL};
+                                       "staged_tolerance", "second_start", "retry_residual",
+                                       "one_ring_rule", NULL};
     static const char *const stages[] = {"full", "estimate", NULL};
     static const char *const rkeys[] = {"prior", "alpha", "weight", NULL};
     static const char *const priors[] = {"roughness", "none", NULL};
@@ -519,6 +520,7 @@ static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
         sv_jint(f, "fit", "loops", 2, 1, 10, &fs->loops) ||
         sv_jint(f, "fit", "max_iterations", 100, 1, 1000, &fs->max_iterations) ||
         sv_jnumber(f, "fit", "tolerance", 1e-6, 1e-12, 1e-2, &fs->tolerance) ||
+        sv_jnumber(f, "fit", "staged_tolerance", 1e-4, 1e-12, 1e-1, &fs->staged_tolerance) ||
         sv_jbool(f, "fit", "second_start", 1, &fs->second_start) ||
         sv_jnumber(f, "fit", "retry_residual", 0.02, 0, 10, &fs->retry_residual))
         return -1;

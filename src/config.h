@@ -63,6 +63,8 @@ typedef struct {
     int loops;                 /* feedback loops of spectral, diffuse and full fits */
     int max_iterations;        /* per LM run */
     double tolerance;          /* relative cost decrease that ends an LM run */
+    double staged_tolerance;   /* relative decrease of an accepted step that ends a spectral or
+                                  diffuse run (they only start the full fit) */
     int second_start;          /* more starts for the full fit (phi_a + 90 deg, the estimate) */
     double retry_residual;     /* relative RMS residual above which tilted starts are tried */
     double prior_weight;       /* one-ring rule: weight of the roughness prior, 0 = off */

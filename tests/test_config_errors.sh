@@ -37,6 +37,10 @@ expect_error "wrong type" out "distribution: expected a string, got a number" "$
 fit_config enum.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "distribution": "phong"'
 expect_error "unknown distribution" out "distribution: 'phong' is not one of: ggx, beckmann, exppow" "$SVBRDF" fit enum.json
 
+fit_config staged.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"staged_tolerance": 0.5}'
+expect_error "staged tolerance out of range" out "fit.staged_tolerance: 0.5 is out of range [1e-12, 0.1]" \
+    "$SVBRDF" fit staged.json
+
 good_rings='[{"theta_i": 95, "n": 20}]'
 fit_config range.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
 expect_error "out of range" out "rings[0].theta_i: 95 is out of range [1, 85]" "$SVBRDF" fit range.json
