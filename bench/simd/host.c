@@ -79,12 +79,13 @@ int main(int argc, char **argv)
         lights[4 * i + 2] = 0.70710678f;
         lights[4 * i + 3] = 0.0f;
     }
-    cl_mem bs = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof samples, samples, &err);
-    cl_mem bl = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof lights, lights, &err);
-    cl_mem bp = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof par, par, &err);
+    cl_int e1, e2, e3;
+    cl_mem bs = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof samples, samples, &e1);
+    cl_mem bl = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof lights, lights, &e2);
+    cl_mem bp = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof par, par, &e3);
     cl_mem bo = clCreateBuffer(ctx, CL_MEM_WRITE_ONLY, sizeof out, NULL, &err);
-    if (err)
-        return fail("buffers", err);
+    if (e1 || e2 || e3 || err)
+        return fail("buffers (samples, lights, parameters, costs)", e1 ? e1 : e2 ? e2 : e3 ? e3 : err);
 
     double t1 = 0.0;
     printf("simd: %s, %d pixels x %d lights x %d evaluations\n", name, npix, nimg, reps);
