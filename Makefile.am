@@ -59,7 +59,7 @@ nodist_EXTRA_src_svbrdf_SOURCES = src/cxx-link.cxx
 kernelsdir = $(pkgdatadir)/kernels
 dist_kernels_DATA = \
 	kernels/sv_port.h kernels/params.h kernels/flags.h kernels/model.h \
-	kernels/rng.h kernels/capture.h kernels/dual.h kernels/model_dual.h kernels/linfit.h \
+	kernels/rng.h kernels/capture.h kernels/dual.h kernels/model_dual.h kernels/linfit.h kernels/lanes.h \
 	kernels/dft.cl kernels/estimate.cl kernels/synth.cl kernels/lm.cl kernels/render.cl
 
 # ---- report and viewer templates: under $(pkgdatadir)/html, beside kernels/ -

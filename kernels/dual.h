@@ -2,8 +2,10 @@
  * A sv_dual carries a value and its partial derivatives with respect to the
  * SV_NQ nonlinear unknowns of a pixel, so the model written once in
  * model_dual.h yields exact analytic derivatives (checked against finite
- * differences in tests/test_jacobian.c).  sv_real is float in the kernels;
- * the host test builds it as double. */
+ * differences in tests/test_jacobian.c).  sv_real is float in the kernels
+ * (a vector of floats in lm.cl, one pixel per lane: SV_REAL and SV_RMASK,
+ * the mask type of its comparisons); the host test builds it as double.
+ * As in model.h, choices that depend on the data are ?: on comparisons. */
 #ifndef SV_DUAL_H
 #define SV_DUAL_H
 
@@ -17,7 +19,11 @@
 #ifndef SV_REAL
 #define SV_REAL float
 #endif
+#ifndef SV_RMASK
+#define SV_RMASK int
+#endif
 typedef SV_REAL sv_real;
+typedef SV_RMASK sv_rmask;
 
 #ifndef SV_NQ
 #define SV_NQ 6
@@ -30,7 +36,7 @@ SV_FN sv_dual d_const(sv_real v)
 {
     sv_dual r;
     r.v = v;
-    for (int j = 0; j < SV_NQ; j++)
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++)
         r.d[j] = 0;
     return r;
 }
@@ -45,7 +51,7 @@ SV_FN sv_dual d_var(sv_real v, int which)
 SV_FN sv_dual d_add(sv_dual a, sv_dual b)
 {
     sv_dual r;
-    for (int j = 0; j < SV_NQ; j++)
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++)
         r.d[j] = a.d[j] + b.d[j];
     r.v = a.v + b.v;
     return r;
@@ -54,7 +60,7 @@ SV_FN sv_dual d_add(sv_dual a, sv_dual b)
 SV_FN sv_dual d_sub(sv_dual a, sv_dual b)
 {
     sv_dual r;
-    for (int j = 0; j < SV_NQ; j++)
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++)
         r.d[j] = a.d[j] - b.d[j];
     r.v = a.v - b.v;
     return r;
@@ -64,7 +70,7 @@ SV_FN sv_dual d_mul(sv_dual a, sv_dual b)
 {
     sv_dual r;
     r.v = a.v * b.v;
-    for (int j = 0; j < SV_NQ; j++)
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++)
         r.d[j] = a.d[j] * b.v + a.v * b.d[j];
     return r;
 }
@@ -73,7 +79,7 @@ SV_FN sv_dual d_scale(sv_dual a, sv_real s)
 {
     sv_dual r;
     r.v = a.v * s;
-    for (int j = 0; j < SV_NQ; j++)
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++)
         r.d[j] = a.d[j] * s;
     return r;
 }
@@ -90,7 +96,7 @@ SV_FN sv_dual d_chain(sv_dual a, sv_real fv, sv_real dfv)
 {
     sv_dual r;
     r.v = fv;
-    for (int j = 0; j < SV_NQ; j++)
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++)
         r.d[j] = a.d[j] * dfv;
     return r;
 }
@@ -98,11 +104,21 @@ SV_FN sv_dual d_chain(sv_dual a, sv_real fv, sv_real dfv)
 SV_FN sv_dual d_inv(sv_dual a) { sv_real i = 1 / a.v; return d_chain(a, i, -i * i); }
 SV_FN sv_dual d_div(sv_dual a, sv_dual b) { return d_mul(a, d_inv(b)); }
 SV_FN sv_dual d_sq(sv_dual a) { return d_chain(a, a.v * a.v, 2 * a.v); }
-SV_FN sv_dual d_sqrt(sv_dual a) { sv_real s = sqrt(a.v); return d_chain(a, s, s > 0 ? (sv_real)0.5 / s : 0); }
+SV_FN sv_dual d_sqrt(sv_dual a) { sv_real s = sqrt(a.v); return d_chain(a, s, s > 0 ? (sv_real)0.5 / s : (sv_real)0); }
 SV_FN sv_dual d_exp(sv_dual a) { sv_real e = exp(a.v); return d_chain(a, e, e); }
 SV_FN sv_dual d_log(sv_dual a) { return d_chain(a, log(a.v), 1 / a.v); }
 SV_FN sv_dual d_sin(sv_dual a) { return d_chain(a, sin(a.v), cos(a.v)); }
 SV_FN sv_dual d_cos(sv_dual a) { return d_chain(a, cos(a.v), -sin(a.v)); }
+
+/* m ? a : b, lane by lane */
+SV_FN sv_dual d_sel(sv_rmask m, sv_dual a, sv_dual b)
+{
+    sv_dual r;
+    r.v = m ? a.v : b.v;
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+        r.d[j] = m ? a.d[j] : b.d[j];
+    return r;
+}
 
 SV_FN sv_dvec3 dv_make(sv_dual x, sv_dual y, sv_dual z)
 {
@@ -132,14 +148,13 @@ SV_FN sv_dvec3 dv_normalize(sv_dvec3 a) { return dv_scale(a, d_inv(d_sqrt(dv_dot
 
 /* digamma for z in [1, 10] (the exppow normalisation's derivative):
  * recurrence up to z >= 6, then the asymptotic series. */
-SV_FN sv_real sv_digamma(sv_real z)
+SV_FN sv_real sv_digamma(sv_real z0)
 {
-    sv_real acc = 0;
+    sv_real acc = 0, z = z0;
     for (int k = 0; k < 6; k++) {
-        if (z < 6) {
-            acc -= 1 / z;
-            z += 1;
-        }
+        sv_real step = z < 6 ? (sv_real)1 : (sv_real)0;
+        acc -= step / z;
+        z += step;
     }
     {
         sv_real i = 1 / z, i2 = i * i;

@@ -77,7 +77,7 @@ SV_FN float tilt_fit(__global const float *samples, __global const uchar *mask,
                      float phi_a, float theta_n, float phi_n, float ax, float ay, float pe,
                      float *kd, float *ks)
 {
-    return sv_linear_kdks(samples, mask, lights, nimages, npix, p,
+    return sv_linear_kdks(samples, mask, npix, p, lights, nimages,
                           sv_make_frame(phi_a, theta_n, phi_n), ax, ay, pe, kd, ks);
 }
 

@@ -9,24 +9,34 @@
 #include "model.h"
 #include "capture.h"
 
+/* A pixel's samples: by default pixel p of the global arrays; lm.cl, whose
+ * lanes are several pixels, defines these first (SV_SAMPLE: channel c of
+ * image k; SV_MASKBITS: image k's mask byte). */
+#ifndef SV_PIXEL_ARGS
+#define SV_PIXEL_ARGS __global const float *samples, __global const uchar *mask, int npix, int p
+#define SV_PIXEL_PASS samples, mask, npix, p
+#define SV_SAMPLE(k, c) samples[((k) * SV_NCH + (c)) * npix + p]
+#define SV_MASKBITS(k) ((int)mask[(k) * npix + p])
+#endif
+
 /* Returns the sum of squared residuals, in sample units. */
-SV_FN float sv_linear_kdks(__global const float *samples, __global const uchar *mask,
-                           __global const float4 *lights, int nimages, int npix, int p,
-                           sv_frame f, float ax, float ay, float pe, float *kd, float *ks)
+SV_FN sv_f sv_linear_kdks(SV_PIXEL_ARGS, __global const float4 *lights, int nimages,
+                          sv_frame f, sv_f ax, sv_f ay, sv_f pe, sv_f *kd, sv_f *ks)
 {
-    sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
-    float ig = sv_ndf_norm(SV_DIST, pe), lam_o = sv_smith_lambda(SV_DIST, f, o, ax, ay);
-    float add[SV_NCH], ads[SV_NCH], ass[SV_NCH], bd[SV_NCH], bs[SV_NCH], ss[SV_NCH];
-    float cost = 0.0f;
+    sv_vec3 o = sv_v3((sv_f)0.0f, (sv_f)0.0f, (sv_f)1.0f);
+    sv_f ig = sv_ndf_norm(SV_DIST, pe), lam_o = sv_smith_lambda(SV_DIST, f, o, ax, ay);
+    sv_f add[SV_NCH], ads[SV_NCH], ass[SV_NCH], bd[SV_NCH], bs[SV_NCH], ss[SV_NCH];
+    sv_f cost = 0.0f;
     for (int c = 0; c < SV_NCH; c++)
         add[c] = ads[c] = ass[c] = bd[c] = bs[c] = ss[c] = 0.0f;
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];
-        sv_weights w = sv_shade_nl(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig, lam_o);
-        uchar mk = mask[k * npix + p];
+        sv_weights w = sv_shade_nl(SV_DIST, f, sv_v3((sv_f)l.x, (sv_f)l.y, (sv_f)l.z), o, ax, ay, pe, ig,
+                                   lam_o);
+        sv_m mk = SV_MASKBITS(k);
         for (int c = 0; c < SV_NCH; c++) {
-            float ok = ((mk >> c) & 1) ? 0.0f : 1.0f;
-            float s = samples[(k * SV_NCH + c) * npix + p];
+            sv_f ok = ((mk >> c) & 1) != 0 ? (sv_f)0.0f : (sv_f)1.0f;
+            sv_f s = SV_SAMPLE(k, c);
             add[c] += ok * w.wd * w.wd;
             ads[c] += ok * w.wd * w.ws;
             ass[c] += ok * w.ws * w.ws;
@@ -36,18 +46,19 @@ SV_FN float sv_linear_kdks(__global const float *samples, __global const uchar *
         }
     }
     for (int c = 0; c < SV_NCH; c++) {
-        float det = add[c] * ass[c] - ads[c] * ads[c];
-        float d = det > 1e-12f * add[c] * ass[c] ? (ass[c] * bd[c] - ads[c] * bs[c]) / det : -1.0f;
-        float e = det > 1e-12f * add[c] * ass[c] ? (add[c] * bs[c] - ads[c] * bd[c]) / det : -1.0f;
-        if (d < 0.0f || e < 0.0f) {
-            /* the best non-negative pair lies on an edge: one term alone */
-            float d1 = add[c] > 0.0f ? fmax(bd[c] / add[c], 0.0f) : 0.0f;
-            float e1 = ass[c] > 0.0f ? fmax(bs[c] / ass[c], 0.0f) : 0.0f;
-            float c1 = ss[c] - 2.0f * d1 * bd[c] + d1 * d1 * add[c];
-            float c2 = ss[c] - 2.0f * e1 * bs[c] + e1 * e1 * ass[c];
-            d = c1 <= c2 ? d1 : 0.0f;
-            e = c1 <= c2 ? 0.0f : e1;
-        }
+        sv_f det = add[c] * ass[c] - ads[c] * ads[c];
+        sv_m solved = det > 1e-12f * add[c] * ass[c];
+        sv_f d = solved ? (ass[c] * bd[c] - ads[c] * bs[c]) / det : (sv_f)-1.0f;
+        sv_f e = solved ? (add[c] * bs[c] - ads[c] * bd[c]) / det : (sv_f)-1.0f;
+        /* where the pair is negative, the best non-negative one lies on an
+         * edge: one term alone */
+        sv_f d1 = add[c] > 0.0f ? fmax(bd[c] / add[c], 0.0f) : (sv_f)0.0f;
+        sv_f e1 = ass[c] > 0.0f ? fmax(bs[c] / ass[c], 0.0f) : (sv_f)0.0f;
+        sv_f c1 = ss[c] - 2.0f * d1 * bd[c] + d1 * d1 * add[c];
+        sv_f c2 = ss[c] - 2.0f * e1 * bs[c] + e1 * e1 * ass[c];
+        sv_m edge = d < 0.0f || e < 0.0f;
+        d = edge ? (c1 <= c2 ? d1 : (sv_f)0.0f) : d;
+        e = edge ? (c1 <= c2 ? (sv_f)0.0f : e1) : e;
         kd[c] = d;
         ks[c] = e;
         cost += fmax(ss[c] - 2.0f * (d * bd[c] + e * bs[c]) + d * d * add[c] +

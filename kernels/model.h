@@ -1,18 +1,33 @@
 /* model.h: the reflectance model of docs/model.md (MODEL.md), written once
  * for the kernels and the host.  Frame: +x = increasing column, +y = up on
  * screen (decreasing row), +z = towards the camera; azimuths counter-clockwise
- * from +x.  Every function is pure and float. */
+ * from +x.  Every function is pure.
+ *
+ * The number type sv_f is float, except in lm.cl, which defines SV_F as a
+ * vector of floats before including this file: one pixel per lane
+ * (lm.cl, "Lanes").  So the text is written once for both: every choice
+ * that depends on the data is a ?: on a comparison (which a vector
+ * evaluates lane by lane), never an if; sv_m is the matching mask type. */
 #ifndef SV_MODEL_H
 #define SV_MODEL_H
 
 #include "sv_port.h"
 #include "params.h"
 
-typedef struct { float x, y, z; } sv_vec3;
+#ifndef SV_F
+#define SV_F float
+#endif
+#ifndef SV_M
+#define SV_M int
+#endif
+typedef SV_F sv_f;
+typedef SV_M sv_m;
 
-SV_FN sv_vec3 sv_v3(float x, float y, float z) { sv_vec3 v; v.x = x; v.y = y; v.z = z; return v; }
-SV_FN float sv_dot(sv_vec3 a, sv_vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-SV_FN sv_vec3 sv_scale(sv_vec3 a, float s) { return sv_v3(a.x * s, a.y * s, a.z * s); }
+typedef struct { sv_f x, y, z; } sv_vec3;
+
+SV_FN sv_vec3 sv_v3(sv_f x, sv_f y, sv_f z) { sv_vec3 v; v.x = x; v.y = y; v.z = z; return v; }
+SV_FN sv_f sv_dot(sv_vec3 a, sv_vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+SV_FN sv_vec3 sv_scale(sv_vec3 a, sv_f s) { return sv_v3(a.x * s, a.y * s, a.z * s); }
 SV_FN sv_vec3 sv_sub(sv_vec3 a, sv_vec3 b) { return sv_v3(a.x - b.x, a.y - b.y, a.z - b.z); }
 SV_FN sv_vec3 sv_add(sv_vec3 a, sv_vec3 b) { return sv_v3(a.x + b.x, a.y + b.y, a.z + b.z); }
 SV_FN sv_vec3 sv_cross(sv_vec3 a, sv_vec3 b)
@@ -22,9 +37,9 @@ SV_FN sv_vec3 sv_cross(sv_vec3 a, sv_vec3 b)
 SV_FN sv_vec3 sv_normalize(sv_vec3 a) { return sv_scale(a, 1.0f / sqrt(sv_dot(a, a))); }
 
 /* Unit vector from elevation theta (from +z) and azimuth phi. */
-SV_FN sv_vec3 sv_dir(float theta, float phi)
+SV_FN sv_vec3 sv_dir(sv_f theta, sv_f phi)
 {
-    float st = sin(theta);
+    sv_f st = sin(theta);
     return sv_v3(st * cos(phi), st * sin(phi), cos(theta));
 }
 
@@ -32,10 +47,10 @@ SV_FN sv_vec3 sv_dir(float theta, float phi)
  * projected onto the tangent plane; b = n x t. */
 typedef struct { sv_vec3 n, t, b; } sv_frame;
 
-SV_FN sv_frame sv_make_frame(float phi_a, float theta_n, float phi_n)
+SV_FN sv_frame sv_make_frame(sv_f phi_a, sv_f theta_n, sv_f phi_n)
 {
     sv_frame f;
-    sv_vec3 t0 = sv_v3(cos(phi_a), sin(phi_a), 0.0f);
+    sv_vec3 t0 = sv_v3(cos(phi_a), sin(phi_a), (sv_f)0.0f);
     f.n = sv_dir(theta_n, phi_n);
     f.t = sv_normalize(sv_sub(t0, sv_scale(f.n, sv_dot(t0, f.n))));
     f.b = sv_cross(f.n, f.t);
@@ -43,11 +58,11 @@ SV_FN sv_frame sv_make_frame(float phi_a, float theta_n, float phi_n)
 }
 
 /* The same frame from the normal's slopes: n = (gx, gy, 1) / |(gx, gy, 1)|. */
-SV_FN sv_frame sv_make_frame_slopes(float phi_a, float gx, float gy)
+SV_FN sv_frame sv_make_frame_slopes(sv_f phi_a, sv_f gx, sv_f gy)
 {
     sv_frame f;
-    sv_vec3 t0 = sv_v3(cos(phi_a), sin(phi_a), 0.0f);
-    f.n = sv_normalize(sv_v3(gx, gy, 1.0f));
+    sv_vec3 t0 = sv_v3(cos(phi_a), sin(phi_a), (sv_f)0.0f);
+    f.n = sv_normalize(sv_v3(gx, gy, (sv_f)1.0f));
     f.t = sv_normalize(sv_sub(t0, sv_scale(f.n, sv_dot(t0, f.n))));
     f.b = sv_cross(f.n, f.t);
     return f;
@@ -55,90 +70,87 @@ SV_FN sv_frame sv_make_frame_slopes(float phi_a, float gx, float gy)
 
 /* exppow's normalisation 1 / Gamma(1 + 1/p) (1 for the other
  * distributions): constant per pixel, so loops compute it once. */
-SV_FN float sv_ndf_norm(int dist, float p)
+SV_FN sv_f sv_ndf_norm(int dist, sv_f p)
 {
-    return dist == SV_DIST_EXPPOW ? 1.0f / tgamma(1.0f + 1.0f / p) : 1.0f;
+    if (dist == SV_DIST_EXPPOW)
+        return 1.0f / tgamma(1.0f + 1.0f / p);
+    return (sv_f)1.0f;
 }
 
 /* Microfacet distribution D(h), normalised so that  int D(h) (h.n) dw = 1;
  * inv_gamma = sv_ndf_norm(dist, p). */
-SV_FN float sv_ndf_n(int dist, sv_frame f, sv_vec3 h, float ax, float ay, float p, float inv_gamma)
+SV_FN sv_f sv_ndf_n(int dist, sv_frame f, sv_vec3 h, sv_f ax, sv_f ay, sv_f p, sv_f inv_gamma)
 {
-    float hn = sv_dot(h, f.n);
-    float ht = sv_dot(h, f.t) / ax;
-    float hb = sv_dot(h, f.b) / ay;
-    float hn2 = hn * hn;
-    float x = (ht * ht + hb * hb) / hn2;
-    float norm = SV_PI * ax * ay * hn2 * hn2;
-    if (hn <= 0.0f)
-        return 0.0f;
+    sv_f hn = sv_dot(h, f.n);
+    sv_f ht = sv_dot(h, f.t) / ax;
+    sv_f hb = sv_dot(h, f.b) / ay;
+    sv_f hn2 = hn * hn;
+    sv_f x = (ht * ht + hb * hb) / hn2;
+    sv_f norm = SV_PI * ax * ay * hn2 * hn2;
+    sv_f d;
     if (dist == SV_DIST_GGX) {
-        float q = 1.0f + x;
-        return 1.0f / (norm * q * q);
+        sv_f q = 1.0f + x;
+        d = 1.0f / (norm * q * q);
+    } else if (dist == SV_DIST_BECKMANN) {
+        d = exp(-x) / norm;
+    } else {
+        d = exp(-pow(x, p)) * inv_gamma / norm;
     }
-    if (dist == SV_DIST_BECKMANN)
-        return exp(-x) / norm;
-    return exp(-pow(x, p)) * inv_gamma / norm;
+    return hn > 0.0f ? d : (sv_f)0.0f;
 }
 
-SV_FN float sv_ndf(int dist, sv_frame f, sv_vec3 h, float ax, float ay, float p)
+SV_FN sv_f sv_ndf(int dist, sv_frame f, sv_vec3 h, sv_f ax, sv_f ay, sv_f p)
 {
     return sv_ndf_n(dist, f, h, ax, ay, p, sv_ndf_norm(dist, p));
 }
 
 /* Smith Lambda for direction v (height-correlated G uses it). */
-SV_FN float sv_smith_lambda(int dist, sv_frame f, sv_vec3 v, float ax, float ay)
+SV_FN sv_f sv_smith_lambda(int dist, sv_frame f, sv_vec3 v, sv_f ax, sv_f ay)
 {
-    float vn = sv_dot(v, f.n);
-    float vt = sv_dot(v, f.t) * ax;
-    float vb = sv_dot(v, f.b) * ay;
-    float a2 = (vt * vt + vb * vb) / (vn * vn);
+    sv_f vn = sv_dot(v, f.n);
+    sv_f vt = sv_dot(v, f.t) * ax;
+    sv_f vb = sv_dot(v, f.b) * ay;
+    sv_f a2 = (vt * vt + vb * vb) / (vn * vn);
     if (dist == SV_DIST_GGX)
         return 0.5f * (-1.0f + sqrt(1.0f + a2));
-    /* beckmann, and exppow as its approximation */
-    if (a2 <= 0.0f)
-        return 0.0f;
+    /* beckmann, and exppow as its approximation: none where a2 = 0 or m >= 1.6 */
     {
-        float m = 1.0f / sqrt(a2);
-        if (m >= 1.6f)
-            return 0.0f;
-        return (1.0f - 1.259f * m + 0.396f * m * m) / (3.535f * m + 2.181f * m * m);
+        sv_f m = 1.0f / sqrt(a2);
+        sv_f r = (1.0f - 1.259f * m + 0.396f * m * m) / (3.535f * m + 2.181f * m * m);
+        return a2 > 0.0f && m < 1.6f ? r : (sv_f)0.0f;
     }
 }
 
 /* What one pixel measures for light i and view o, split into the weights of
  * the linear unknowns:  I_c = wd * kd_c + ws * ks_c  (MODEL.md, "What a pixel
  * measures", with E folded into kd and ks). */
-typedef struct { float wd, ws; } sv_weights;
+typedef struct { sv_f wd, ws; } sv_weights;
 
 /* As sv_shade_n, with the view's Lambda given: it is the same for every
  * light, so loops over the lights compute it once (sv_smith_lambda(dist, f,
  * o, ax, ay)). */
-SV_FN sv_weights sv_shade_nl(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, float ay,
-                             float p, float inv_gamma, float lam_o)
+SV_FN sv_weights sv_shade_nl(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, sv_f ax, sv_f ay,
+                             sv_f p, sv_f inv_gamma, sv_f lam_o)
 {
     sv_weights w;
-    float ni = sv_dot(f.n, i);
-    float no = sv_dot(f.n, o);
-    w.wd = 0.0f;
-    w.ws = 0.0f;
-    if (ni > 0.0f && no > 0.0f) {
-        sv_vec3 h = sv_normalize(sv_add(i, o));
-        float d = sv_ndf_n(dist, f, h, ax, ay, p, inv_gamma);
-        float g = 1.0f / (1.0f + sv_smith_lambda(dist, f, i, ax, ay) + lam_o);
-        w.wd = ni / SV_PI;
-        w.ws = d * g / (4.0f * no);   /* = max(0, n.i) * D G / (4 (n.i)(n.o)) */
-    }
+    sv_f ni = sv_dot(f.n, i);
+    sv_f no = sv_dot(f.n, o);
+    sv_vec3 h = sv_normalize(sv_add(i, o));
+    sv_f d = sv_ndf_n(dist, f, h, ax, ay, p, inv_gamma);
+    sv_f g = 1.0f / (1.0f + sv_smith_lambda(dist, f, i, ax, ay) + lam_o);
+    sv_m lit = ni > 0.0f && no > 0.0f;
+    w.wd = lit ? ni / SV_PI : (sv_f)0.0f;
+    w.ws = lit ? d * g / (4.0f * no) : (sv_f)0.0f;   /* = max(0, n.i) * D G / (4 (n.i)(n.o)) */
     return w;
 }
 
-SV_FN sv_weights sv_shade_n(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, float ay,
-                            float p, float inv_gamma)
+SV_FN sv_weights sv_shade_n(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, sv_f ax, sv_f ay,
+                            sv_f p, sv_f inv_gamma)
 {
     return sv_shade_nl(dist, f, i, o, ax, ay, p, inv_gamma, sv_smith_lambda(dist, f, o, ax, ay));
 }
 
-SV_FN sv_weights sv_shade(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, float ay, float p)
+SV_FN sv_weights sv_shade(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, sv_f ax, sv_f ay, sv_f p)
 {
     return sv_shade_n(dist, f, i, o, ax, ay, p, sv_ndf_norm(dist, p));
 }
@@ -147,22 +159,18 @@ SV_FN sv_weights sv_shade(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, 
  * phi_a.  When the pair is the wrong way round, the tangent moves to b and
  * the new phi_a is the azimuth of t0' ~ b - (b_z / n_z) n.  Returns the new
  * phi_a in [0, pi) and swaps *ax, *ay when needed. */
-SV_FN float sv_canonicalize(float *ax, float *ay, float phi_a, float theta_n, float phi_n)
+SV_FN sv_f sv_canonicalize(sv_f *ax, sv_f *ay, sv_f phi_a, sv_f theta_n, sv_f phi_n)
 {
-    float pa = phi_a;
-    if (*ay > *ax) {
-        sv_frame f = sv_make_frame(phi_a, theta_n, phi_n);
-        sv_vec3 t0 = sv_sub(f.b, sv_scale(f.n, f.b.z / f.n.z));
-        float tmp = *ax;
-        *ax = *ay;
-        *ay = tmp;
-        pa = atan2(t0.y, t0.x);
-    }
+    sv_frame f = sv_make_frame(phi_a, theta_n, phi_n);
+    sv_vec3 t0 = sv_sub(f.b, sv_scale(f.n, f.b.z / f.n.z));
+    sv_m swap = *ay > *ax;
+    sv_f a = *ax, b = *ay;
+    sv_f pa = swap ? atan2(t0.y, t0.x) : phi_a;
+    *ax = swap ? b : a;
+    *ay = swap ? a : b;
     pa = fmod(pa, SV_PI);
-    if (pa < 0.0f)
-        pa += SV_PI;
-    if (pa >= SV_PI)
-        pa -= SV_PI;
+    pa = pa < 0.0f ? pa + SV_PI : pa;
+    pa = pa >= SV_PI ? pa - SV_PI : pa;
     return pa;
 }
 

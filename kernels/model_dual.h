@@ -33,16 +33,13 @@ SV_FN sv_dual d_lambda(int dist, sv_dual vt, sv_dual vb, sv_dual vn, sv_dual ax,
     sv_dual a2 = d_div(d_add(d_sq(d_mul(vt, ax)), d_sq(d_mul(vb, ay))), d_sq(vn));
     if (dist == SV_DIST_GGX)
         return d_scale(d_addc(d_sqrt(d_addc(a2, 1)), -1), (sv_real)0.5);
-    if (a2.v <= 0)
-        return d_const(0);
+    /* none where a2 = 0 or m >= 1.6 */
     {
         sv_dual m = d_inv(d_sqrt(a2));
-        if (m.v >= (sv_real)1.6)
-            return d_const(0);
         sv_dual m2 = d_mul(m, m);
         sv_dual num = d_add(d_addc(d_scale(m, (sv_real)-1.259), 1), d_scale(m2, (sv_real)0.396));
         sv_dual den = d_add(d_scale(m, (sv_real)3.535), d_scale(m2, (sv_real)2.181));
-        return d_div(num, den);
+        return d_sel(a2.v > 0 && m.v < (sv_real)1.6, d_div(num, den), d_const(0));
     }
 }
 
@@ -83,11 +80,7 @@ SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy,
 {
     sv_dweights w;
     sv_dual ni = dv_dotc(px->n, ix, iy, iz);
-    if (ni.v <= 0 || px->on.v <= 0) {
-        w.wd = d_const(0);
-        w.ws = d_const(0);
-        return w;
-    }
+    sv_rmask lit = ni.v > 0 && px->on.v > 0;
     {
         /* h = (i + o) hl with o = +z, so v.h = (v.i + v_z) hl: three dot
          * products with the light serve the half vector and the masking */
@@ -106,15 +99,14 @@ SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy,
         } else if (dist == SV_DIST_BECKMANN) {
             D = d_div(d_exp(d_scale(x, -1)), norm);
         } else {
-            if (x.v < (sv_real)1e-20)
-                x.v = (sv_real)1e-20;
+            x.v = fmax(x.v, (sv_real)1e-20);
             sv_dual xp = d_exp(d_mul(px->p, d_log(x)));
             D = d_mul(d_div(d_exp(d_scale(xp, -1)), norm), px->inv_gamma);
         }
         sv_dual lam_i = d_lambda(dist, ti, bi, ni, px->ax, px->ay);
         sv_dual G = d_inv(d_addc(d_add(lam_i, px->lam_o), 1));
-        w.ws = d_div(d_mul(D, G), d_scale(px->on, 4));
-        w.wd = d_scale(ni, 1 / SV_PI);
+        w.ws = d_sel(lit, d_div(d_mul(D, G), d_scale(px->on, 4)), d_const(0));
+        w.wd = d_sel(lit, d_scale(ni, 1 / SV_PI), d_const(0));
     }
     return w;
 }

@@ -8,11 +8,16 @@
 #ifdef __OPENCL_VERSION__
 #define SV_FN
 #define SV_GLOBAL __global
+/* Loops over a fixed handful (derivatives, channels, unknowns) unrolled, so
+ * that their arrays live in registers: PoCL left them in loops over the
+ * stack once the numbers were vectors (lm.cl ran 2.8x faster unrolled). */
+#define SV_UNROLL _Pragma("unroll")
 #else
 #include <tgmath.h>
 #include <stdint.h>
 #define SV_FN static inline
 #define SV_GLOBAL
+#define SV_UNROLL
 typedef uint32_t uint;
 #endif
 

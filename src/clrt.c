@@ -127,6 +127,9 @@ int sv_cl_list(sv_cl_device_info **list, int *count)
                             &info->max_alloc, NULL);
             clGetDeviceInfo(ids[d], CL_DEVICE_MAX_WORK_GROUP_SIZE, sizeof info->max_work_group,
                             &info->max_work_group, NULL);
+            info->float_width = 1;
+            clGetDeviceInfo(ids[d], CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT, sizeof info->float_width,
+                            &info->float_width, NULL);
             n++;
         }
     }

@@ -20,6 +20,7 @@ typedef struct {
     cl_uint compute_units;
     cl_ulong global_mem, max_alloc;
     size_t max_work_group;
+    cl_uint float_width;         /* CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT */
     int has_double;
 } sv_cl_device_info;
 

@@ -69,6 +69,7 @@ typedef struct {
     double retry_residual;     /* relative RMS residual above which tilted starts are tried */
     double prior_weight;       /* one-ring rule: weight of the roughness prior, 0 = off */
     double prior_alpha;        /* its mean roughness sqrt(alpha_x alpha_y) */
+    int lanes;                 /* pixels per work-item of the LM kernels; 0: from the device */
 } sv_fit_settings;
 
 typedef struct {

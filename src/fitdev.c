@@ -5,6 +5,7 @@
 #include "../kernels/params.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -81,20 +82,49 @@ int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
     return 0;
 }
 
+/* Pixels per work-item of the LM kernels (kernels/lanes.h): the config's
+ * fit.lanes, or the device's preferred float vector width (a CPU's SIMD
+ * registers; 1 on GPUs and on llvmpipe, which spread work-items over their
+ * lanes themselves), at most 8: 16 lanes measured no faster than 8 on
+ * AVX-512 (bench/simd.sh) and hold twice the registers. */
+static int lm_lanes(const sv_fit_config *cfg, const sv_cl_device_info *info)
+{
+    int w = (int)info->float_width;
+    if (cfg->fit.lanes > 0)
+        return cfg->fit.lanes;
+    return w >= 8 ? 8 : (w >= 4 ? 4 : 1);
+}
+
+/* Pixels per work-item: lanes that are refilled need a chunk of pixels to
+ * take from (the tail, where lanes run dry, is a small part of 16 pixels a
+ * lane), while every compute unit needs several work-groups of 64. */
+static int lm_chunk(const sv_fit_device *d, int npix)
+{
+    int cu = d->cl->info.compute_units > 0 ? (int)d->cl->info.compute_units : 1;
+    int chunk = npix / (4 * 64 * cu);
+    if (d->lanes == 1)
+        return 1;
+    if (chunk > 16 * d->lanes)
+        chunk = 16 * d->lanes;
+    return chunk < d->lanes ? d->lanes : chunk;
+}
+
 /* Programs, kernels and the small buffers (the tile's come from
  * sv_fitdev_tile). */
 int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
                            int channels)
 {
-    char opts[128];
+    char opts[128], lm_opts[160];
     sv_kernel_options(opts, sizeof opts, channels, cfg->distribution);
+    d->lanes = lm_lanes(cfg, &d->cl->info);
+    snprintf(lm_opts, sizeof lm_opts, "%s -DSV_LANES=%d", opts, d->lanes);
     if (!(d->p_dft = sv_cl_program(d->cl, "dft.cl", opts)) ||
         !(d->k_dft = sv_cl_kernel(d->p_dft, "sv_dft")) ||
         !(d->p_est = sv_cl_program(d->cl, "estimate.cl", opts)) ||
         !(d->k_est = sv_cl_kernel(d->p_est, "sv_estimate")))
         return -1;
     if (!cfg->fit.estimate_only &&
-        (!(d->p_lm = sv_cl_program(d->cl, "lm.cl", opts)) ||
+        (!(d->p_lm = sv_cl_program(d->cl, "lm.cl", lm_opts)) ||
          !(d->k_spec = sv_cl_kernel(d->p_lm, "sv_lm_spectral")) ||
          !(d->k_diff = sv_cl_kernel(d->p_lm, "sv_lm_diffuse")) ||
          !(d->k_full = sv_cl_kernel(d->p_lm, "sv_lm_full"))))
@@ -182,19 +212,23 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
                                      sizeof(float) * SV_P_COUNT * (size_t)npix, 0, NULL, NULL);
     if (err != CL_SUCCESS)
         return sv_error("copy of the estimates: %s", sv_cl_strerror(err));
+    int chunk = lm_chunk(d, npix);
+    size_t items = ((size_t)npix + chunk - 1) / chunk;
     for (int loop = 0; loop < cfg->fit.loops; loop++) {
         int use_normal = loop > 0, first = loop == 0 && cfg->fit.second_start;
         double t = sv_now();
         if (lm_args(d, d->k_spec, g, npix, "sv_lm_spectral") ||
             sv_cl_arg(d->k_spec, 10, sizeof use_normal, &use_normal, "sv_lm_spectral") ||
             sv_cl_arg(d->k_spec, 11, sizeof(cl_mem), &d->params, "sv_lm_spectral") ||
-            sv_cl_run(d->cl, d->k_spec, (size_t)npix, "sv_lm_spectral"))
+            sv_cl_arg(d->k_spec, 12, sizeof chunk, &chunk, "sv_lm_spectral") ||
+            sv_cl_run(d->cl, d->k_spec, items, "sv_lm_spectral"))
             return -1;
         t_stage[ST_SPEC] += sv_now() - t;
         t = sv_now();
         if (lm_args(d, d->k_diff, g, npix, "sv_lm_diffuse") ||
             sv_cl_arg(d->k_diff, 10, sizeof(cl_mem), &d->params, "sv_lm_diffuse") ||
-            sv_cl_run(d->cl, d->k_diff, (size_t)npix, "sv_lm_diffuse"))
+            sv_cl_arg(d->k_diff, 11, sizeof chunk, &chunk, "sv_lm_diffuse") ||
+            sv_cl_run(d->cl, d->k_diff, items, "sv_lm_diffuse"))
             return -1;
         t_stage[ST_DIFF] += sv_now() - t;
         t = sv_now();
@@ -203,7 +237,8 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
             sv_cl_arg(d->k_full, 11, sizeof(cl_mem), &d->estimate, "sv_lm_full") ||
             sv_cl_arg(d->k_full, 12, sizeof(cl_mem), &d->params, "sv_lm_full") ||
             sv_cl_arg(d->k_full, 13, sizeof(cl_mem), &d->flags, "sv_lm_full") ||
-            sv_cl_run(d->cl, d->k_full, (size_t)npix, "sv_lm_full"))
+            sv_cl_arg(d->k_full, 14, sizeof chunk, &chunk, "sv_lm_full") ||
+            sv_cl_run(d->cl, d->k_full, items, "sv_lm_full"))
             return -1;
         t_stage[ST_FULL] += sv_now() - t;
     }

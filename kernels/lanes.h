@@ -1,0 +1,104 @@
+/* lanes.h: several pixels per work-item, one per lane of a float vector.
+ *
+ * A CPU runs a work-item's floats in SIMD registers only when the code is
+ * written in vectors: PoCL does not vectorise across work-items whose
+ * loops run a different number of times (bench/simd.sh measured 5.5x at
+ * 8 lanes on the trial cost alone).  So lm.cl is written once over vf, a
+ * vector of SV_LANES floats (vi: its mask type), and every lane is a pixel
+ * of its own; SV_LANES 1 makes vf a float and gives one pixel per
+ * work-item, which is what a GPU wants (the host picks it from the
+ * device's preferred float vector width, docs/fit.md "Lanes").
+ *
+ * Masks are what comparisons give: -1 (all bits) where true on a vector,
+ * 1 on a scalar; a mask set lane by lane uses -1 (LANE_TRUE), true for
+ * both.  A choice between lanes is always m ? a : b with m a mask, never
+ * an if. */
+#ifndef SV_LANES_H
+#define SV_LANES_H
+
+#include "sv_port.h"
+
+#ifndef SV_LANES
+#define SV_LANES 1
+#endif
+
+#if SV_LANES == 1
+typedef float vf;
+typedef int vi;
+#define ANY(m) ((m) != 0)
+#define VI_LOAD(a) ((a)[0])
+#define VF_OF_VI(m) ((float)(m))
+#elif SV_LANES == 4
+typedef float4 vf;
+typedef int4 vi;
+#define ANY(m) any(m)
+#define VI_LOAD(a) vload4(0, a)
+#define VF_OF_VI(m) convert_float4(m)
+#elif SV_LANES == 8
+typedef float8 vf;
+typedef int8 vi;
+#define ANY(m) any(m)
+#define VI_LOAD(a) vload8(0, a)
+#define VF_OF_VI(m) convert_float8(m)
+#elif SV_LANES == 16
+typedef float16 vf;
+typedef int16 vi;
+#define ANY(m) any(m)
+#define VI_LOAD(a) vload16(0, a)
+#define VF_OF_VI(m) convert_float16(m)
+#else
+#error "SV_LANES must be 1, 4, 8 or 16"
+#endif
+
+#define LANE_TRUE (-1)
+/* Lane l of a vf or vi lvalue (a scalar is its own lane 0). */
+#define LF(v, l) (((float *)&(v))[l])
+#define LI(v, l) (((int *)&(v))[l])
+
+/* The model and its derivatives in vf (model.h, dual.h). */
+#define SV_F vf
+#define SV_M vi
+#define SV_REAL vf
+#define SV_RMASK vi
+
+/* a[base + pixel] for the pixel of every lane */
+SV_FN vf gather_f(__global const float *a, int base, vi pv)
+{
+    vf r;
+    for (int l = 0; l < SV_LANES; l++)
+        LF(r, l) = a[base + LI(pv, l)];
+    return r;
+}
+
+SV_FN vi gather_u8(__global const uchar *a, int base, vi pv)
+{
+    vi r;
+    for (int l = 0; l < SV_LANES; l++)
+        LI(r, l) = a[base + LI(pv, l)];
+    return r;
+}
+
+SV_FN void gather_f2(__global const float2 *a, int base, vi pv, vf *re, vf *im)
+{
+    for (int l = 0; l < SV_LANES; l++) {
+        float2 v = a[base + LI(pv, l)];
+        LF(*re, l) = v.x;
+        LF(*im, l) = v.y;
+    }
+}
+
+/* A mask true in lane l only. */
+SV_FN vi lane_only(int l)
+{
+    vi m = (vi)0;
+    LI(m, l) = LANE_TRUE;
+    return m;
+}
+
+/* linfit.h's view of a pixel: the lanes' pixels pv. */
+#define SV_PIXEL_ARGS __global const float *samples, __global const uchar *mask, int npix, vi pv
+#define SV_PIXEL_PASS samples, mask, npix, pv
+#define SV_SAMPLE(k, c) gather_f(samples, ((k) * SV_NCH + (c)) * npix, pv)
+#define SV_MASKBITS(k) gather_u8(mask, (k) * npix, pv)
+
+#endif
