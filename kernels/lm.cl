@@ -21,14 +21,14 @@
  * derivatives).  Bounds are kept by projection after each step, and an
  * unknown on a bound that the descent would push out is held (docs/fit.md).
  *
- * Lanes (lanes.h): a work-item fits the pixels of a chunk SV_LANES at a
- * time, one per lane, and every number below is a vf.  A lane whose pixel
- * is done takes the chunk's next pixel at once, so that no lane waits for
- * the slowest of its neighbours (the iteration counts of neighbouring
- * pixels differ by a factor of two and more: bench/README.md).  Each lane
- * goes through the phases below; the solver's arithmetic is the same for
- * every lane, and a lane's pixel gets the same answer whichever lane and
- * chunk it falls in. */
+ * Lanes (lanes.h): a work-item fits SV_LANES pixels at a time, one per
+ * lane, and every number below is a vf.  A lane whose pixel is done takes
+ * the next pixel of a queue that all work-items share, so that no lane
+ * waits for a slower one (iteration counts differ by a factor of two
+ * between neighbouring pixels, and by a hundred for the few pixels that
+ * need more starts: bench/README.md).  Each lane goes through the phases
+ * below; the solver's arithmetic is the same for every lane, so a pixel
+ * gets the same answer whichever lane and work-item take it. */
 #include "params.h"
 #include "flags.h"
 #include "capture.h"
@@ -132,9 +132,15 @@ SV_FN void copy_lane(vf *to, vf *from, int l)
 
 /* ---- bounds ---------------------------------------------------------------- */
 
-/* Keeps the lanes m of x inside the bounds of MODEL.md. */
+/* Keeps the lanes m of x inside the bounds of MODEL.md, and phi_a (free:
+ * the lobe turns with it) within a thousand radians: a vector's sin and
+ * cos take a slower path for every lane when one lane's angle is huge, and
+ * the other lanes' last bits change (PoCL 3.1), which would make a pixel's
+ * fit depend on its neighbours in the vector. */
 SV_FN void project(vf *x, vi m, __global const float *cfg)
 {
+    vf pa = x[IQ(SV_Q_PHIA)];
+    x[IQ(SV_Q_PHIA)] = m && !(fabs(pa) < 1e3f) ? fmod(pa, 2.0f * SV_PI) : pa;
     float lmin = log(cfg[SV_S_ALPHA_MIN]);
     float gmax = tan(cfg[SV_S_THETA_MAX]);
     SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
@@ -524,17 +530,34 @@ SV_FN vi covariance(const vf *A, vf data_cost, vf rows, vf *var, vf *cov_gxy, vf
         SV_UNROLL for (int j = i; j < NP; j++)
             M[i * NP + j] = i == j ? (vf)(1.0f + 1e-7f) : A[i * NP + j] * sc[i] * sc[j];
     singular = singular | cholesky(M);
-    *cov_gxy = *cov_lxy = 0.0f;
-    SV_UNROLL for (int i = 0; i < NP; i++) {
-        vf e[NP];
-        SV_UNROLL for (int k = 0; k < NP; k++)
-            e[k] = (vf)(k == i ? 1.0f : 0.0f);
-        cholesky_solve(M, e);
-        var[i] = fmax(e[i], 0.0f) * sc[i] * sc[i] * s2;
-        if (i == IQ(SV_Q_GX))
-            *cov_gxy = e[IQ(SV_Q_GY)] * sc[IQ(SV_Q_GX)] * sc[IQ(SV_Q_GY)] * s2;
-        if (i == IQ(SV_Q_LAX))
-            *cov_lxy = e[IQ(SV_Q_LAY)] * sc[IQ(SV_Q_LAX)] * sc[IQ(SV_Q_LAY)] * s2;
+    /* A^-1 = L^-T L^-1 with L^-1 from the factor (lower triangle of M,
+     * rows below the diagonal; N below is L^-1, upper part unused): one
+     * triangular inverse instead of NP solves */
+    vf N[NP * NP];
+    for (int i = 0; i < NP; i++) {
+        N[i * NP + i] = 1.0f / M[i * NP + i];
+        for (int j = 0; j < i; j++) {
+            vf t = 0.0f;
+            for (int k = j; k < i; k++)
+                t += M[i * NP + k] * N[k * NP + j];
+            N[i * NP + j] = -t * N[i * NP + i];
+        }
+    }
+    for (int i = 0; i < NP; i++) {
+        vf d = 0.0f;
+        for (int k = i; k < NP; k++)
+            d += N[k * NP + i] * N[k * NP + i];
+        var[i] = fmax(d, 0.0f) * sc[i] * sc[i] * s2;
+    }
+    {
+        int a = IQ(SV_Q_GX), b = IQ(SV_Q_GY), u = IQ(SV_Q_LAX), v = IQ(SV_Q_LAY);
+        vf cg = 0.0f, cl = 0.0f;
+        for (int k = b; k < NP; k++)
+            cg += N[k * NP + a] * N[k * NP + b];
+        for (int k = v; k < NP; k++)
+            cl += N[k * NP + u] * N[k * NP + v];
+        *cov_gxy = cg * sc[a] * sc[b] * s2;
+        *cov_lxy = cl * sc[u] * sc[v] * s2;
     }
     return singular;
 }
@@ -575,7 +598,7 @@ SV_FN vf linear_fit(vf *x, vi m, LM_ARGS, vf inv)
  * lanes' pixels (errors, flags, outputs) and a new pixel for them; one LM
  * step for RUN lanes; the linear kd, ks of REFIT lanes; then one cost for
  * the RUN lanes' trial points and the COST lanes' starts. */
-#define P_IDLE 0        /* no pixel left in the chunk */
+#define P_IDLE 0        /* the queue is empty */
 #define P_REFIT 1       /* a start whose kd, ks are fitted first, then COST */
 #define P_COST 2        /* the cost at xs, then NORMAL_RUN (or NORMAL_FIN) */
 #define P_NORMAL_RUN 3  /* J^T J at xs, then RUN */
@@ -805,18 +828,19 @@ SV_FN void next_start(lane_set *L, int l, int more_starts, __global const float 
     }
 }
 
-/* Lane l takes the chunk's next pixel to fit (background pixels are left
- * as they are), or goes idle. */
-SV_FN void take_pixel(lane_set *L, int l, int *next, int end, int mode, int option,
+/* Lane l takes the next pixel to fit from the queue that every work-item
+ * shares (background pixels are left as they are), or goes idle. */
+SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode, int option,
                       __global const float *estimate, __global float *params, LM_KARGS)
 {
-    while (*next < end && (mask[*next] & SV_MASK_BACKGROUND))
-        (*next)++;
-    if (*next >= end) {
+    int p = atomic_inc(queue);
+    while (p < npix && (mask[p] & SV_MASK_BACKGROUND))
+        p = atomic_inc(queue);
+    if (p >= npix) {
         L->phase[l] = P_IDLE;
         return;
     }
-    int p = (*next)++, count, masked;
+    int count, masked;
     float mean = sv_pixel_mean(samples, mask, nimages, npix, p, &count, &masked);
     LI(L->pv, l) = p;
     LF(L->inv, l) = 1.0f / fmax(mean, 1e-6f);   /* residuals relative to the pixel's scale */
@@ -844,7 +868,7 @@ SV_FN void take_pixel(lane_set *L, int l, int *next, int end, int mode, int opti
 /* Lane l's run has ended: the staged fits store their pixel; the full fit
  * keeps the best and plans its next start (a trial start below the best
  * goes on instead, from where it got to). */
-SV_FN void run_ended(lane_set *L, int l, int *next, int end, int mode, int option,
+SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode, int option,
                      __global const float *estimate, __global float *params, LM_KARGS)
 {
     int p = LI(L->pv, l);
@@ -854,7 +878,7 @@ SV_FN void run_ended(lane_set *L, int l, int *next, int end, int mode, int optio
             LF(L->xs[IQ(SV_Q_GY)], l) = L->gy[l];
         }
         store_lane(params, npix, p, L->xs, l);
-        take_pixel(L, l, next, end, mode, option, estimate, params, LM_KPASS);
+        take_pixel(L, l, queue, mode, option, estimate, params, LM_KPASS);
         return;
     }
     float cs = LF(L->cost, l);
@@ -957,11 +981,11 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
     }
 }
 
-/* Every pixel of this work-item's chunk through the mode's fit, SV_LANES
- * at a time (see the phases above).  option: the spectral fit's use of
- * the current normal; the full fit's more starts. */
+/* Pixels from the queue through the mode's fit, SV_LANES at a time (see
+ * the phases above), until the queue is empty.  option: the spectral
+ * fit's use of the current normal; the full fit's more starts. */
 SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estimate,
-                    __global float *params, __global uint *flags, int chunk)
+                    __global float *params, __global uint *flags, volatile __global int *queue)
 {
     lane_set L;
     const float tol = cfg[SV_S_TOL];
@@ -969,10 +993,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
      * needs its minimum, the staged fits (which only start it) do not, and
      * on one ring they would crawl along the ridge to the iteration limit */
     const float stop = mode == MODE_FULL ? 0.1f * tol : cfg[SV_S_STAGED_TOL];
-    int next = get_global_id(0) * chunk, end = min(npix, next + chunk);
-    if (next >= npix)
-        return;
-    L.pv = (vi)next;   /* idle lanes read a real pixel, and their results go nowhere */
+    L.pv = (vi)0;   /* idle lanes read a real pixel, and their results go nowhere */
     L.cost = L.best = L.lambda = L.nu = L.pw = L.inv = L.rows = 0.0f;
     SV_UNROLL for (int i = 0; i < NP; i++) {
         L.x[i] = L.x0[i] = L.xs[i] = L.xb[i] = L.g[i] = 0.0f;
@@ -980,7 +1001,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
             L.A[i * NP + j] = 0.0f;
     }
     for (int l = 0; l < SV_LANES; l++)
-        take_pixel(&L, l, &next, end, mode, option, estimate, params, LM_KPASS);
+        take_pixel(&L, l, queue, mode, option, estimate, params, LM_KPASS);
     for (;;) {
         int live = 0;
         for (int l = 0; l < SV_LANES; l++)
@@ -1007,7 +1028,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
             finish_pixels(&L, mf, params, flags, cfg, npix);
             for (int l = 0; l < SV_LANES; l++)
                 if (L.phase[l] == P_NORMAL_FIN)
-                    take_pixel(&L, l, &next, end, mode, option, estimate, params, LM_KPASS);
+                    take_pixel(&L, l, queue, mode, option, estimate, params, LM_KPASS);
         }
         for (int l = 0; l < SV_LANES; l++)
             if (L.phase[l] == P_NORMAL_RUN)
@@ -1030,8 +1051,10 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
                     ad += (i <= j ? L.A[i * NP + j] : L.A[j * NP + i]) * d[j];
                 pred -= 2.0f * d[i] * L.g[i] + d[i] * ad;
             }
+            /* only the lanes with a step move: every lane keeps sane numbers
+             * (see project) */
             SV_UNROLL for (int i = 0; i < NP; i++)
-                xt[i] = L.xs[i] + d[i];
+                xt[i] = mr && !fail ? L.xs[i] + d[i] : L.xs[i];
             project(xt, mr, cfg);
         }
 
@@ -1077,7 +1100,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
                 L.it[l]++;
                 if (LI(conv, l) || L.it[l] >= L.max_it[l]) {
                     L.run_conv[l] = LI(conv, l) != 0;
-                    run_ended(&L, l, &next, end, mode, option, estimate, params, LM_KPASS);
+                    run_ended(&L, l, queue, mode, option, estimate, params, LM_KPASS);
                 } else if (LI(accept, l)) {
                     L.phase[l] = P_NORMAL_RUN;
                 }
@@ -1086,20 +1109,22 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
     }
 }
 
-/* ---- kernels: each work-item fits the pixels [chunk * id, chunk * (id + 1)) */
+/* ---- kernels: queue[0] is 0 at the start, and the pixel of the next
+ * lane that asks (atomic_inc) after */
 
-__kernel void sv_lm_spectral(LM_KARGS, int use_normal, __global float *params, int chunk)
+__kernel void sv_lm_spectral(LM_KARGS, int use_normal, __global float *params,
+                             volatile __global int *queue)
 {
-    lm_lanes(MODE_SPECTRAL, LM_KPASS, use_normal, params, params, 0, chunk);
+    lm_lanes(MODE_SPECTRAL, LM_KPASS, use_normal, params, params, 0, queue);
 }
 
-__kernel void sv_lm_diffuse(LM_KARGS, __global float *params, int chunk)
+__kernel void sv_lm_diffuse(LM_KARGS, __global float *params, volatile __global int *queue)
 {
-    lm_lanes(MODE_DIFFUSE, LM_KPASS, 0, params, params, 0, chunk);
+    lm_lanes(MODE_DIFFUSE, LM_KPASS, 0, params, params, 0, queue);
 }
 
 __kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estimate,
-                         __global float *params, __global uint *flags, int chunk)
+                         __global float *params, __global uint *flags, volatile __global int *queue)
 {
-    lm_lanes(MODE_FULL, LM_KPASS, more_starts, estimate, params, flags, chunk);
+    lm_lanes(MODE_FULL, LM_KPASS, more_starts, estimate, params, flags, queue);
 }

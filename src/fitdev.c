@@ -33,6 +33,7 @@ void sv_fitdev_release(sv_fit_device *d)
     SV_CL_RELEASE_MEM(d->params);
     SV_CL_RELEASE_MEM(d->flags);
     SV_CL_RELEASE_MEM(d->settings);
+    SV_CL_RELEASE_MEM(d->queue);
     SV_CL_RELEASE_MEM(d->estimate);
     SV_CL_RELEASE_KERNEL(d->k_dft);
     SV_CL_RELEASE_KERNEL(d->k_est);
@@ -95,18 +96,19 @@ static int lm_lanes(const sv_fit_config *cfg, const sv_cl_device_info *info)
     return w >= 8 ? 8 : (w >= 4 ? 4 : 1);
 }
 
-/* Pixels per work-item: lanes that are refilled need a chunk of pixels to
- * take from (the tail, where lanes run dry, is a small part of 16 pixels a
- * lane), while every compute unit needs several work-groups of 64. */
-static int lm_chunk(const sv_fit_device *d, int npix)
+/* Work-items of an LM kernel: they share a queue of the tile's pixels
+ * (kernels/lm.cl), so one per pixel on a device of one lane (a GPU's
+ * work-items are its lanes), and on a CPU enough work-groups of 64 to keep
+ * every compute unit busy until the queue is empty (a CPU runs the
+ * work-items of a group one after the other, and the first takes nearly
+ * every pixel it is given time for). */
+static size_t lm_items(const sv_fit_device *d, int npix)
 {
-    int cu = d->cl->info.compute_units > 0 ? (int)d->cl->info.compute_units : 1;
-    int chunk = npix / (4 * 64 * cu);
+    size_t cu = d->cl->info.compute_units > 0 ? d->cl->info.compute_units : 1;
+    size_t groups = (size_t)npix / ((size_t)64 * d->lanes) + 1;
     if (d->lanes == 1)
-        return 1;
-    if (chunk > 16 * d->lanes)
-        chunk = 16 * d->lanes;
-    return chunk < d->lanes ? d->lanes : chunk;
+        return (size_t)npix;
+    return 64 * (groups < 4 * cu ? groups : 4 * cu);
 }
 
 /* Programs, kernels and the small buffers (the tile's come from
@@ -114,17 +116,17 @@ static int lm_chunk(const sv_fit_device *d, int npix)
 int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
                            int channels)
 {
-    char opts[128], lm_opts[160];
+    char opts[128], lane_opts[160];
     sv_kernel_options(opts, sizeof opts, channels, cfg->distribution);
     d->lanes = lm_lanes(cfg, &d->cl->info);
-    snprintf(lm_opts, sizeof lm_opts, "%s -DSV_LANES=%d", opts, d->lanes);
+    snprintf(lane_opts, sizeof lane_opts, "%s -DSV_LANES=%d", opts, d->lanes);
     if (!(d->p_dft = sv_cl_program(d->cl, "dft.cl", opts)) ||
         !(d->k_dft = sv_cl_kernel(d->p_dft, "sv_dft")) ||
-        !(d->p_est = sv_cl_program(d->cl, "estimate.cl", opts)) ||
+        !(d->p_est = sv_cl_program(d->cl, "estimate.cl", lane_opts)) ||
         !(d->k_est = sv_cl_kernel(d->p_est, "sv_estimate")))
         return -1;
     if (!cfg->fit.estimate_only &&
-        (!(d->p_lm = sv_cl_program(d->cl, "lm.cl", lm_opts)) ||
+        (!(d->p_lm = sv_cl_program(d->cl, "lm.cl", lane_opts)) ||
          !(d->k_spec = sv_cl_kernel(d->p_lm, "sv_lm_spectral")) ||
          !(d->k_diff = sv_cl_kernel(d->p_lm, "sv_lm_diffuse")) ||
          !(d->k_full = sv_cl_kernel(d->p_lm, "sv_lm_full"))))
@@ -132,7 +134,8 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
     if (!(d->lights = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 4 * g->nimages, "lights")) ||
         !(d->rings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(int) * 4 * g->nrings, "rings")) ||
         !(d->twiddle = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 2 * g->ntwiddle, "twiddles")) ||
-        !(d->settings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * SV_S_COUNT, "settings")))
+        !(d->settings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * SV_S_COUNT, "settings")) ||
+        !(d->queue = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(cl_int), "pixel queue")))
         return -1;
     {
         float s[SV_S_COUNT];
@@ -185,7 +188,7 @@ static int fit_estimate(sv_fit_device *d, const sv_fit_config *cfg, const sv_geo
            sv_cl_arg(k, 11, sizeof p0, &p0, "sv_estimate") ||
            sv_cl_arg(k, 12, sizeof(cl_mem), &d->params, "sv_estimate") ||
            sv_cl_arg(k, 13, sizeof(cl_mem), &d->flags, "sv_estimate") ||
-           sv_cl_run(d->cl, k, (size_t)npix, "sv_estimate") ? -1 : 0;
+           sv_cl_run(d->cl, k, ((size_t)npix + d->lanes - 1) / d->lanes, "sv_estimate") ? -1 : 0;
 }
 
 /* The arguments every LM kernel shares (lm.cl, LM_KARGS), then its own. */
@@ -203,6 +206,13 @@ static int lm_args(sv_fit_device *d, cl_kernel k, const sv_geometry *g, int npix
            sv_cl_arg(k, 9, sizeof(cl_mem), &d->settings, name) ? -1 : 0;
 }
 
+/* The LM kernels' queue of pixels back to the first (kernels/lm.cl). */
+static int reset_queue(sv_fit_device *d)
+{
+    int zero = 0;
+    return sv_cl_write(d->cl, d->queue, sizeof zero, &zero, "pixel queue");
+}
+
 /* Steps 3-6 of MODEL.md: `loops` rounds of spectral, diffuse, full fits. */
 static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
                   double *t_stage)
@@ -212,22 +222,23 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
                                      sizeof(float) * SV_P_COUNT * (size_t)npix, 0, NULL, NULL);
     if (err != CL_SUCCESS)
         return sv_error("copy of the estimates: %s", sv_cl_strerror(err));
-    int chunk = lm_chunk(d, npix);
-    size_t items = ((size_t)npix + chunk - 1) / chunk;
+    size_t items = lm_items(d, npix);
     for (int loop = 0; loop < cfg->fit.loops; loop++) {
         int use_normal = loop > 0, first = loop == 0 && cfg->fit.second_start;
         double t = sv_now();
         if (lm_args(d, d->k_spec, g, npix, "sv_lm_spectral") ||
             sv_cl_arg(d->k_spec, 10, sizeof use_normal, &use_normal, "sv_lm_spectral") ||
             sv_cl_arg(d->k_spec, 11, sizeof(cl_mem), &d->params, "sv_lm_spectral") ||
-            sv_cl_arg(d->k_spec, 12, sizeof chunk, &chunk, "sv_lm_spectral") ||
+            sv_cl_arg(d->k_spec, 12, sizeof(cl_mem), &d->queue, "sv_lm_spectral") ||
+            reset_queue(d) ||
             sv_cl_run(d->cl, d->k_spec, items, "sv_lm_spectral"))
             return -1;
         t_stage[ST_SPEC] += sv_now() - t;
         t = sv_now();
         if (lm_args(d, d->k_diff, g, npix, "sv_lm_diffuse") ||
             sv_cl_arg(d->k_diff, 10, sizeof(cl_mem), &d->params, "sv_lm_diffuse") ||
-            sv_cl_arg(d->k_diff, 11, sizeof chunk, &chunk, "sv_lm_diffuse") ||
+            sv_cl_arg(d->k_diff, 11, sizeof(cl_mem), &d->queue, "sv_lm_diffuse") ||
+            reset_queue(d) ||
             sv_cl_run(d->cl, d->k_diff, items, "sv_lm_diffuse"))
             return -1;
         t_stage[ST_DIFF] += sv_now() - t;
@@ -237,7 +248,8 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
             sv_cl_arg(d->k_full, 11, sizeof(cl_mem), &d->estimate, "sv_lm_full") ||
             sv_cl_arg(d->k_full, 12, sizeof(cl_mem), &d->params, "sv_lm_full") ||
             sv_cl_arg(d->k_full, 13, sizeof(cl_mem), &d->flags, "sv_lm_full") ||
-            sv_cl_arg(d->k_full, 14, sizeof chunk, &chunk, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 14, sizeof(cl_mem), &d->queue, "sv_lm_full") ||
+            reset_queue(d) ||
             sv_cl_run(d->cl, d->k_full, items, "sv_lm_full"))
             return -1;
         t_stage[ST_FULL] += sv_now() - t;

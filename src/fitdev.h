@@ -23,6 +23,7 @@ typedef struct {
     cl_program p_dft, p_est, p_lm;
     cl_kernel k_dft, k_est, k_spec, k_diff, k_full;
     cl_mem samples, mask, lights, rings, twiddle, spectra, params, flags, settings, estimate;
+    cl_mem queue;   /* the LM kernels' next pixel (one int) */
     int lanes;   /* pixels per work-item of the LM kernels (kernels/lanes.h) */
 } sv_fit_device;
 
