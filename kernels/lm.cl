@@ -140,7 +140,9 @@ SV_FN void copy_lane(vf *to, vf *from, int l)
 SV_FN void project(vf *x, vi m, __global const float *cfg)
 {
     vf pa = x[IQ(SV_Q_PHIA)];
-    x[IQ(SV_Q_PHIA)] = m && !(fabs(pa) < 1e3f) ? fmod(pa, 2.0f * SV_PI) : pa;
+    vi wild = m && !(fabs(pa) < 1e3f);
+    if (ANY(wild))
+        x[IQ(SV_Q_PHIA)] = wild ? fmod(pa, 2.0f * SV_PI) : pa;
     float lmin = log(cfg[SV_S_ALPHA_MIN]);
     float gmax = tan(cfg[SV_S_THETA_MAX]);
     SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
@@ -524,7 +526,7 @@ SV_FN vi covariance(const vf *A, vf data_cost, vf rows, vf *var, vf *cov_gxy, vf
      * meaningful when unknowns differ by orders of magnitude */
     SV_UNROLL for (int i = 0; i < NP; i++) {
         sc[i] = A[i * NP + i] > 0.0f ? 1.0f / sqrt(A[i * NP + i]) : (vf)0.0f;
-        singular = singular | sc[i] == 0.0f;
+        singular = singular | (sc[i] == 0.0f);
     }
     SV_UNROLL for (int i = 0; i < NP; i++)
         SV_UNROLL for (int j = i; j < NP; j++)

@@ -75,38 +75,111 @@ SV_FN sv_dpix sv_dpix_make(int dist, const sv_real *q)
 
 typedef struct { sv_dual wd, ws; } sv_dweights;
 
-/* The weights of kd and ks for light direction (ix, iy, iz), o = +z. */
+/* Smith Lambda as a function of a2 (d_lambda's), and its derivative by a2
+ * in *dl. */
+SV_FN sv_real sv_lambda_a2(int dist, sv_real a2, sv_real *dl)
+{
+    if (dist == SV_DIST_GGX) {
+        sv_real s = sqrt(a2 + 1);
+        *dl = (sv_real)0.25 / s;
+        return (s - 1) * (sv_real)0.5;
+    }
+    {
+        sv_real m = 1 / sqrt(a2), m2 = m * m;
+        sv_real num = (m * (sv_real)-1.259 + 1) + m2 * (sv_real)0.396;
+        sv_real den = m * (sv_real)3.535 + m2 * (sv_real)2.181;
+        sv_real dnum = (sv_real)-1.259 + (sv_real)0.792 * m, dden = (sv_real)3.535 + (sv_real)4.362 * m;
+        sv_rmask on = a2 > 0 && m < (sv_real)1.6;
+        /* dm/da2 = -m^3 / 2 */
+        *dl = on ? (dnum * den - num * dden) / (den * den) * ((sv_real)-0.5 * m2 * m) : (sv_real)0;
+        return on ? num * (1 / den) : (sv_real)0;
+    }
+}
+
+/* The weights of kd and ks for light direction (ix, iy, iz), o = +z, with
+ * their derivatives by q.  The pixel's frame, roughness and view term come
+ * with derivatives (sv_dpix, dual numbers); this light's part is written
+ * out by hand, backwards: the derivatives of ws by the handful of numbers it
+ * is made of (n.i, t.i, b.i, the frame's z components, the roughness, the
+ * view's Lambda, exppow's p), then through the pixel's duals to q.  That
+ * is a third of the work of carrying five derivatives through every step
+ * (tests/test_jacobian.c checks it against finite differences). */
 SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy, sv_real iz)
 {
     sv_dweights w;
-    sv_dual ni = dv_dotc(px->n, ix, iy, iz);
-    sv_rmask lit = ni.v > 0 && px->on.v > 0;
-    {
-        /* h = (i + o) hl with o = +z, so v.h = (v.i + v_z) hl: three dot
-         * products with the light serve the half vector and the masking */
-        sv_real hz = iz + 1;
-        sv_real hl = 1 / sqrt(ix * ix + iy * iy + hz * hz);
-        sv_dual ti = dv_dotc(px->t, ix, iy, iz), bi = dv_dotc(px->b, ix, iy, iz);
-        sv_dual hn = d_scale(d_add(ni, px->n.z), hl);
-        sv_dual ht = d_mul(d_scale(d_add(ti, px->t.z), hl), px->inv_ax);
-        sv_dual hb = d_mul(d_scale(d_add(bi, px->b.z), hl), px->inv_ay);
-        sv_dual hn2 = d_sq(hn);
-        sv_dual x = d_div(d_add(d_sq(ht), d_sq(hb)), hn2);
-        sv_dual norm = d_mul(d_mul(d_scale(px->ax, SV_PI), px->ay), d_sq(hn2));
-        sv_dual D;
-        if (dist == SV_DIST_GGX) {
-            D = d_inv(d_mul(norm, d_sq(d_addc(x, 1))));
-        } else if (dist == SV_DIST_BECKMANN) {
-            D = d_div(d_exp(d_scale(x, -1)), norm);
-        } else {
-            x.v = fmax(x.v, (sv_real)1e-20);
-            sv_dual xp = d_exp(d_mul(px->p, d_log(x)));
-            D = d_mul(d_div(d_exp(d_scale(xp, -1)), norm), px->inv_gamma);
-        }
-        sv_dual lam_i = d_lambda(dist, ti, bi, ni, px->ax, px->ay);
-        sv_dual G = d_inv(d_addc(d_add(lam_i, px->lam_o), 1));
-        w.ws = d_sel(lit, d_div(d_mul(D, G), d_scale(px->on, 4)), d_const(0));
-        w.wd = d_sel(lit, d_scale(ni, 1 / SV_PI), d_const(0));
+    const sv_dvec3 *n = &px->n, *t = &px->t, *b = &px->b;
+    sv_real ni = (n->x.v * ix + n->y.v * iy) + n->z.v * iz;
+    sv_real ti = (t->x.v * ix + t->y.v * iy) + t->z.v * iz;
+    sv_real bi = (b->x.v * ix + b->y.v * iy) + b->z.v * iz;
+    sv_real ax = px->ax.v, ay = px->ay.v, iax = px->inv_ax.v, iay = px->inv_ay.v, on = px->on.v;
+    sv_rmask lit = ni > 0 && on > 0;
+    /* h = (i + o) hl with o = +z, so v.h = (v.i + v_z) hl: three dot
+     * products with the light serve the half vector and the masking */
+    sv_real hz = iz + 1;
+    sv_real hl = 1 / sqrt(ix * ix + iy * iy + hz * hz);
+    sv_real hn = (ni + n->z.v) * hl;
+    sv_real ht = ((ti + t->z.v) * hl) * iax;
+    sv_real hb = ((bi + b->z.v) * hl) * iay;
+    sv_real hn2 = hn * hn;
+    sv_real x = (ht * ht + hb * hb) * (1 / hn2);
+    sv_real norm = ((ax * SV_PI) * ay) * (hn2 * hn2);
+    /* D and its derivatives by x and norm (and exppow's p, 1/Gamma) */
+    sv_real D, dD_x, dD_p = 0, dD_ig = 0;
+    if (dist == SV_DIST_GGX) {
+        sv_real x1 = x + 1;
+        D = 1 / (norm * (x1 * x1));
+        dD_x = -2 * D / x1;
+    } else if (dist == SV_DIST_BECKMANN) {
+        D = exp(x * -1) * (1 / norm);
+        dD_x = -D;
+    } else {
+        sv_real xc = fmax(x, (sv_real)1e-20), lx = log(xc), p = px->p.v;
+        sv_real xp = exp(p * lx), d0 = exp(xp * -1) * (1 / norm);
+        D = d0 * px->inv_gamma.v;
+        dD_x = -D * p * xp / xc;
+        dD_p = -D * xp * lx;
+        dD_ig = d0;
+    }
+    sv_real inv_ni2 = 1 / (ni * ni);
+    sv_real tax = ti * ax, bay = bi * ay;
+    sv_real a2 = (tax * tax + bay * bay) * inv_ni2;
+    sv_real dl, lam = sv_lambda_a2(dist, a2, &dl);
+    sv_real G = 1 / ((lam + px->lam_o.v) + 1);
+    sv_real q4 = 1 / (on * 4);
+    sv_real ws = (D * G) * q4;
+
+    /* backwards: g_u = d ws / d u */
+    sv_real gD = G * q4;
+    sv_real g_lam = -(D * q4) * G * G;      /* the light's Lambda and the view's */
+    sv_real g_a2 = g_lam * dl;
+    sv_real g_ti = g_a2 * 2 * tax * ax * inv_ni2, g_bi = g_a2 * 2 * bay * ay * inv_ni2;
+    sv_real g_ax = g_a2 * 2 * tax * ti * inv_ni2, g_ay = g_a2 * 2 * bay * bi * inv_ni2;
+    sv_real g_ni = -g_a2 * 2 * a2 / ni;
+    sv_real g_x = gD * dD_x, g_dn = -gD * D;  /* g_dn = d ws / d norm times norm */
+    sv_real g_hn = 4 * g_dn / hn - g_x * 2 * x / hn;
+    sv_real g_ht = g_x * 2 * ht / hn2, g_hb = g_x * 2 * hb / hn2;
+    g_ax += g_dn / ax - g_ht * ht / ax;
+    g_ay += g_dn / ay - g_hb * hb / ay;
+    sv_real g_tz = g_ht * hl * iax, g_bz = g_hb * hl * iay;
+    g_ti += g_tz;
+    g_bi += g_bz;
+    g_ni += g_hn * hl;
+    sv_real g_nz = g_hn * hl - ws / on;     /* on = n.z: the half vector and 1 / (4 n.o) */
+    sv_real g_p = gD * dD_p, g_ig = gD * dD_ig;
+
+    /* then to q through the pixel's derivatives */
+    w.ws.v = lit ? ws : (sv_real)0;
+    w.wd.v = lit ? ni * (1 / SV_PI) : (sv_real)0;
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++) {
+        sv_real dni = (n->x.d[j] * ix + n->y.d[j] * iy) + n->z.d[j] * iz;
+        sv_real dti = (t->x.d[j] * ix + t->y.d[j] * iy) + t->z.d[j] * iz;
+        sv_real dbi = (b->x.d[j] * ix + b->y.d[j] * iy) + b->z.d[j] * iz;
+        sv_real d = g_ni * dni + g_ti * dti + g_bi * dbi + g_nz * n->z.d[j] + g_tz * t->z.d[j] +
+                    g_bz * b->z.d[j] + g_ax * px->ax.d[j] + g_ay * px->ay.d[j] + g_lam * px->lam_o.d[j];
+        if (dist == SV_DIST_EXPPOW)
+            d += g_p * px->p.d[j] + g_ig * px->inv_gamma.d[j];
+        w.ws.d[j] = lit ? d : (sv_real)0;
+        w.wd.d[j] = lit ? dni * (1 / SV_PI) : (sv_real)0;
     }
     return w;
 }

@@ -253,16 +253,17 @@ int sv_run_fit(const sv_fit_config *cfg)
         if (ndev == 1)
             tile = t_k;
     }
-    sv_info("fit: %dx%d pixels, %d images in %d ring%s, %s, %d-row bands, on '%s' (%s)\n", w, h,
-            geo.nimages, geo.nrings, geo.nrings > 1 ? "s" : "",
+    sv_info("fit: %dx%d pixels, %d images in %d ring%s, %s, %d-row bands, on '%s' (%s), "
+            "%d pixel%s per work-item\n", w, h, geo.nimages, geo.nrings, geo.nrings > 1 ? "s" : "",
             sv_distribution_names[cfg->distribution], band, devs[0].cl->info.name,
-            devs[0].cl->info.platform_name);
+            devs[0].cl->info.platform_name, devs[0].lanes, devs[0].lanes > 1 ? "s" : "");
     if (ranks > 1)
         sv_info("fit: %d processes (mpirun): band b is fitted by rank b mod %d, each on its own device; "
                 "rank 0 writes (its own figures below)\n", ranks, ranks);
     for (int k = 1; k < ndev; k++)
-        sv_info("fit: and on '%s' (%s): the devices share each band in chunks of %d pixels\n",
-                devs[k].cl->info.name, devs[k].cl->info.platform_name, chunk);
+        sv_info("fit: and on '%s' (%s), %d pixel%s per work-item: the devices share each band in "
+                "chunks of %d pixels\n", devs[k].cl->info.name, devs[k].cl->info.platform_name,
+                devs[k].lanes, devs[k].lanes > 1 ? "s" : "", chunk);
     {
         sv_maps_spec spec = {cfg->output.folder, w, h, nch, cfg->distribution, cfg->output.formats,
                              cfg->fit.estimate_only ? "fourier-estimate" : "fit", 1, cfg->file,

@@ -1,0 +1,44 @@
+#!/bin/sh
+# Lanes (docs/fit.md, "Lanes"): the estimate and LM kernels fit several
+# pixels per work-item, one per lane of a float vector, each lane taking
+# the next pixel of a shared queue when its own is done. A bug that let one
+# lane read another's numbers, or a lane keep its last pixel's state, would
+# make the maps depend on the lane count: here a two-ring capture fitted
+# with 1 lane (the plain per-pixel code), 4 lanes and the device's default
+# gives maps that agree within the tolerances of svbrdf compare; the run
+# says how many pixels a work-item takes; a lane count that is not offered
+# is refused before any work.
+. "$SRCDIR/tests/lib.sh"
+
+cat >s.json <<'JSON'
+{"scene": "population", "width": 48, "height": 40, "seed": 11,
+ "rings": [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10}],
+ "noise": {"relative": 0.01}, "output": {"folder": "c", "formats": ["exr"]}}
+JSON
+run_ok "synth" "$SVBRDF" synth --quiet s.json
+with_lanes() {   # N OUT: c/fit.json with fit.lanes N
+    sed "s/\"fit\":[[:space:]]*{/\"fit\": {\"lanes\": $1, /" c/fit.json >"$2"
+    grep -q "\"lanes\": $1" "$2" || fail "could not set fit.lanes in $2"
+}
+with_lanes 1 c/fit1.json
+with_lanes 4 c/fit4.json
+with_lanes 3 c/fit3.json
+
+run_ok "fit, the device's lanes" "$SVBRDF" fit c/fit.json --out dflt
+w=$(sed -n 's/.*, \([0-9]*\) pixels* per work-item.*/\1/p' err.txt)
+[ -n "$w" ] && pass "the default run says $w pixel(s) per work-item" || fail "no 'per work-item' in the summary"
+run_ok "fit, 1 lane" "$SVBRDF" fit c/fit1.json --out one
+grep -q ", 1 pixel per work-item" err.txt && pass "fit.lanes 1 is used" || fail "fit.lanes 1 not reported"
+run_ok "fit, 4 lanes" "$SVBRDF" fit c/fit4.json --out four
+grep -q ", 4 pixels per work-item" err.txt && pass "fit.lanes 4 is used" || fail "fit.lanes 4 not reported"
+
+for pair in "one dflt" "four dflt"; do
+    set -- $pair
+    run_ok "compare $1 with $2" "$SVBRDF" compare --maps "$1" "$2"
+    grep -E "^compare: (alpha_x|ks|phi_a|normal|flags) " out.txt
+    grep -q "the maps agree" out.txt && pass "$1 lane(s) against the default: the maps agree" ||
+        fail "$1 lane(s) against the default: the maps differ"
+done
+
+expect_error "a lane count not offered" bad "fit.lanes: 3 is not one of" "$SVBRDF" fit c/fit3.json --out bad
+finish
