@@ -7,7 +7,8 @@
 #                   Debian packages (found by ldd; the C library itself
 #                   excepted), the OpenCL ICD loader among them
 #   share/kernels, share/html
-#   ref/            a 256 x 256, N = 20 capture and its maps fitted here on
+#   ref/, ref2/     a 256 x 256, N = 20 one-ring capture and a 128 x 128
+#                   two-ring one (10 + 10), with their maps fitted here on
 #                   PoCL, for the cross-device comparison
 #   gpu.sh          the script to run there (bench/gpu.sh)
 # Run from the source tree after ./configure && make.  Then, with the device
@@ -43,9 +44,21 @@ cat >"$out/ref/synth.json" <<'JSON'
  "noise": {"relative": 0.01}, "population": {"tilt_max": 15},
  "output": {"folder": "capture", "formats": ["exr"]}}
 JSON
-SVBRDF_KERNEL_DIR="$out/share/kernels" "$out/bin/svbrdf" synth --quiet --device pthread "$out/ref/synth.json"
-SVBRDF_KERNEL_DIR="$out/share/kernels" "$out/bin/svbrdf" fit --device pthread --out "$out/ref/pocl" \
-    "$out/ref/capture/fit.json" 2>"$out/ref/pocl.log" >/dev/null
-rm -rf "$out/ref/capture/truth"
-grep "^fit: [0-9]* pixels" "$out/ref/pocl.log"
+# and two rings, where the capture determines every map: there the GPU's
+# and PoCL's maps must agree; on one ring they may part along the ridge
+# (docs/fit.md, "Lanes")
+mkdir -p "$out/ref2"
+cat >"$out/ref2/synth.json" <<'JSON'
+{"scene": "population", "width": 128, "height": 128, "seed": 6,
+ "rings": [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10}], "distribution": "ggx",
+ "noise": {"relative": 0.01}, "population": {"tilt_max": 15},
+ "output": {"folder": "capture", "formats": ["exr"]}}
+JSON
+for r in ref ref2; do
+    SVBRDF_KERNEL_DIR="$out/share/kernels" "$out/bin/svbrdf" synth --quiet --device pthread "$out/$r/synth.json"
+    SVBRDF_KERNEL_DIR="$out/share/kernels" "$out/bin/svbrdf" fit --device pthread --out "$out/$r/pocl" \
+        "$out/$r/capture/fit.json" 2>"$out/$r/pocl.log" >/dev/null
+    rm -rf "$out/$r/capture/truth"
+    grep "^fit: [0-9]* pixels" "$out/$r/pocl.log"
+done
 du -sh "$out"

@@ -66,9 +66,14 @@ echo "end to end: $(echo "$(date +%s.%N) - $t" | bc 2>/dev/null || echo '?') s (
     tee -a "$res/bench.txt"
 rm -rf "$res/capture" "$res/maps"
 
-echo "== the GPU's maps of the reference capture against PoCL's" | tee "$res/compare.txt"
-"$svbrdf" fit --device "$device" --out "$res/ref-gpu" "$here/ref/capture/fit.json" 2>&1 | grep "^fit: [0-9]* pixels" |
-    tee -a "$res/compare.txt"
-"$svbrdf" compare --maps "$here/ref/pocl" "$res/ref-gpu" 2>&1 | tee -a "$res/compare.txt"
-rm -rf "$res/ref-gpu" "$res/cache"
+: >"$res/compare.txt"
+for r in ref ref2; do
+    echo "== the GPU's maps of the reference capture $r against PoCL's ($(grep -o '"rings": [^]]*]' "$here/$r/synth.json"))" |
+        tee -a "$res/compare.txt"
+    "$svbrdf" fit --device "$device" --out "$res/$r-gpu" "$here/$r/capture/fit.json" 2>&1 |
+        grep "^fit: [0-9]* pixels" | tee -a "$res/compare.txt"
+    "$svbrdf" compare --maps "$here/$r/pocl" "$res/$r-gpu" 2>&1 | tee -a "$res/compare.txt"
+    rm -rf "$res/$r-gpu"
+done
+rm -rf "$res/cache"
 echo "gpu.sh: results in $res"

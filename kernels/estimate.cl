@@ -31,10 +31,10 @@ SV_FN void ring_weights(__global const float4 *lights, int k0, int n, sv_frame f
                          vf ax, vf ay, vf pe, vf *ws)
 {
     sv_vec3 o = sv_v3((vf)0.0f, (vf)0.0f, (vf)1.0f);
-    vf ig = sv_ndf_norm(SV_DIST, pe);
+    vf ig = sv_ndf_norm(SV_DIST, pe), lam_o = sv_smith_lambda(SV_DIST, f, o, ax, ay);
     for (int j = 0; j < n; j++) {
         float4 l = lights[k0 + j];
-        sv_weights w = sv_shade_n(SV_DIST, f, sv_v3((vf)l.x, (vf)l.y, (vf)l.z), o, ax, ay, pe, ig);
+        sv_weights w = sv_shade_nl(SV_DIST, f, sv_v3((vf)l.x, (vf)l.y, (vf)l.z), o, ax, ay, pe, ig, lam_o);
         ws[j] = w.ws;
     }
 }

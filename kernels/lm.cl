@@ -50,7 +50,7 @@
 #define HMAX (SV_MAX_RING_N / 4 + 1)
 /* Iterations a one-ring ridge start gets before it must be below the best
  * cost so far to go on (docs/fit.md, "Starts"). */
-#define RIDGE_ITER 10
+#define RIDGE_ITER 6
 
 #define MODE_SPECTRAL 0
 #define MODE_DIFFUSE 1

@@ -15,6 +15,7 @@
 #include "maps.h"
 #include "mpisplit.h"
 #include "msg.h"
+#include "postwrite.h"
 #include "prefetch.h"
 #include "../kernels/flags.h"
 #include "../kernels/params.h"
@@ -31,11 +32,12 @@
 
 
 /* Memory a band needs per pixel, host and device together (PoCL's device
- * memory is host memory): samples, mask, parameters (twice on the device:
- * the estimates are kept), flags, spectra. */
+ * memory is host memory): samples, mask, parameters (twice on the host: the
+ * band being written and the band being fitted; twice on the device: the
+ * estimates are kept), flags, spectra. */
 static size_t bytes_per_pixel(const sv_geometry *g, int nch)
 {
-    size_t host = sizeof(float) * g->nimages * nch + g->nimages + sizeof(float) * SV_P_COUNT + 4;
+    size_t host = sizeof(float) * g->nimages * nch + g->nimages + 2 * (sizeof(float) * SV_P_COUNT + 4);
     size_t dev = sizeof(float) * g->nimages * nch + g->nimages + 2 * sizeof(float) * SV_P_COUNT + 4 +
                  2 * sizeof(float) * g->nharmonics * nch;
     return host + dev;
@@ -149,12 +151,13 @@ int sv_run_fit(const sv_fit_config *cfg)
     sv_maps *maps = NULL;
     sv_checkpoint *ck = NULL;
     int reused = 0;
-    float *samples[2] = {NULL, NULL}, *params = NULL;
+    float *samples[2] = {NULL, NULL}, *params_buf[2] = {NULL, NULL};
     long res_hist[RES_BINS] = {0};
     uint8_t *mask[2] = {NULL, NULL};
     sv_prefetch pf = {0};
-    int cur = 0;
-    uint32_t *flags = NULL;
+    sv_postwrite pw = {0};
+    int cur = 0, out = 0;   /* cur: the samples being fitted; out: the parameters being filled */
+    uint32_t *flags_buf[2] = {NULL, NULL};
     int rc = -1, band, w, h, nch, tile;
     long long total, done = 0;   /* a huge capture's pixel count passes 2^31 */
     size_t maxpix;
@@ -220,9 +223,12 @@ int sv_run_fit(const sv_fit_config *cfg)
         samples[b] = malloc(sizeof(float) * geo.nimages * nch * maxpix);
         mask[b] = malloc((size_t)geo.nimages * maxpix);
     }
-    params = malloc(sizeof(float) * SV_P_COUNT * maxpix);
-    flags = malloc(sizeof(uint32_t) * maxpix);
-    if (!samples[0] || !samples[1] || !mask[0] || !mask[1] || !params || !flags) {
+    for (int b = 0; b < 2; b++) {   /* the band being fitted, and the last being written */
+        params_buf[b] = malloc(sizeof(float) * SV_P_COUNT * maxpix);
+        flags_buf[b] = malloc(sizeof(uint32_t) * maxpix);
+    }
+    if (!samples[0] || !samples[1] || !mask[0] || !mask[1] || !params_buf[0] || !params_buf[1] ||
+        !flags_buf[0] || !flags_buf[1]) {
         sv_error("out of memory for a band of %d rows of %d pixels", band, w);
         goto done;
     }
@@ -284,6 +290,8 @@ int sv_run_fit(const sv_fit_config *cfg)
         goto done;
     for (int y0 = 0; y0 < h; y0 += band) {
         int rows = h - y0 < band ? h - y0 : band, npix = rows * w;
+        float *params = params_buf[out];
+        uint32_t *flags = flags_buf[out];
         t = sv_now();
         if (sv_prefetch_wait(&pf))   /* this band's rows */
             goto done;
@@ -318,19 +326,26 @@ int sv_run_fit(const sv_fit_config *cfg)
             cur ^= 1;
             continue;
         }
-        t = sv_now();
-        if (sv_maps_write_band(maps, rows, params, flags))
-            goto done;
-        t_write += sv_now() - t;
         for (int p = 0; p < npix; p++) {
             res_hist[res_bin(params[SV_P_RESID * npix + p])]++;
             for (int b = 0; b < SV_FLAG_COUNT; b++)
                 nflag[b] += (flags[p] >> b) & 1;
         }
+        /* the last band's write ends, and this one's begins while the
+         * device fits the next */
+        t = sv_now();
+        if (sv_postwrite_wait(&pw) || sv_postwrite_start(&pw, maps, rows, params, flags))
+            goto done;
+        t_write += sv_now() - t;
         done += npix;
         progress(y0 / band + 1, (h + band - 1) / band, done, total, t0);
         cur ^= 1;
+        out ^= 1;
     }
+    t = sv_now();
+    if (sv_postwrite_wait(&pw))
+        goto done;
+    t_write += sv_now() - t;
     rc = root ? sv_maps_finish(maps) : 0;
     maps = NULL;
     if (rc == 0 && root) {
@@ -345,8 +360,8 @@ int sv_run_fit(const sv_fit_config *cfg)
         double el = sv_now() - t0;
         struct rusage ru;
         sv_info("fit: %lld pixels in %.2f s (%.0f px/s): read %.2f s (waited for %.2f s of it: the "
-                "rest overlapped the device), device %.2f s, write %.2f s\n",
-                total, el, el > 0 ? total / el : 0.0, t_read, t_wait, t_dev, t_write);
+                "rest overlapped the device), device %.2f s, write %.2f s (waited for %.2f s of it)\n",
+                total, el, el > 0 ? total / el : 0.0, t_read, t_wait, t_dev, pw.seconds, t_write);
         if (ndev > 1) {
             sv_info("fit: shared among %d devices:", ndev);
             for (int k = 0; k < ndev; k++) {
@@ -375,10 +390,11 @@ int sv_run_fit(const sv_fit_config *cfg)
         printf("maps written to %s (manifest %s/maps.json)\n", shown, shown);
     }
 done:
-    if (pf.running) {   /* a failure while the next band was being read */
+    if (pf.running || pw.running) {   /* a failure while a band was being read or written */
         char keep[2048];
         snprintf(keep, sizeof keep, "%s", sv_error_message());
         sv_prefetch_wait(&pf);
+        sv_postwrite_wait(&pw);
         sv_error("%s", keep);
     }
     sv_checkpoint_close(ck);   /* kept on failure: --resume continues from it */
@@ -393,8 +409,10 @@ done:
         free(samples[b]);
         free(mask[b]);
     }
-    free(params);
-    free(flags);
+    for (int b = 0; b < 2; b++) {
+        free(params_buf[b]);
+        free(flags_buf[b]);
+    }
     if (rc && ranks > 1)
         sv_error_prefix("rank %d of %d: ", me, ranks);
     return rc;

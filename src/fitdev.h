@@ -4,19 +4,14 @@
 #ifndef SV_FITDEV_H
 #define SV_FITDEV_H
 
+#include "clock.h"
 #include "clrt.h"
 #include "config.h"
 #include "geometry.h"
 
 #include <stdint.h>
-#include <time.h>
 
-static inline double sv_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+
 
 typedef struct {
     sv_cl *cl;

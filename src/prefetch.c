@@ -1,26 +1,19 @@
 /* prefetch.c: the band reader thread. */
 #include "prefetch.h"
+#include "clock.h"
 #include "msg.h"
 
 #include <stdio.h>
 #include <string.h>
-#include <time.h>
-
-static double seconds_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static void *reader(void *arg)
 {
     sv_prefetch *pf = arg;
-    double t = seconds_now();
+    double t = sv_now();
     pf->rc = sv_capture_read_band(pf->cap, pf->rows, pf->samples, pf->mask);
     if (pf->rc)
         snprintf(pf->error, sizeof pf->error, "%s", sv_error_message());
-    pf->seconds = seconds_now() - t;
+    pf->seconds = sv_now() - t;
     return NULL;
 }
 

@@ -8,7 +8,8 @@
 # its pixels (sharp lobes, alpha_y near 0.05, seen by two or three of the
 # 20 samples) are fitted to float rounding (residual < 1e-7) with phi_a
 # off by up to a few degrees, so the capture itself does not determine it
-# (docs/fit.md).  exppow is too slow for make check (docs/fit.md).
+# (docs/fit.md).  exppow (p = 1) the same way: the signal and the normal
+# on 99%, phi_a reported (97.4% within 0.05 deg: the same sharp lobes).
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -39,4 +40,14 @@ grep "^fit:" err.txt | tail -3
 "$TOOLS/mapstat" normal b/maps/normal.exr b/truth/normal.exr --frac-within 0.1 0.99 &&
     pass "beckmann: normal" || fail "beckmann: normal"
 "$TOOLS/mapstat" angle-pi b/maps/phi_a.exr b/truth/phi_a.exr --frac-within 0.05 0
+
+sed 's/"beckmann"/"exppow"/; s/"folder": "b"/"folder": "e"/' b.json >e.json
+run_ok "synth exppow (float)" "$SVBRDF" synth --quiet e.json
+run_ok "fit exppow" "$SVBRDF" fit e/fit.json
+grep "^fit:" err.txt | tail -3
+"$TOOLS/relight_check" e/maps e/truth --rings e/fit.json --frac-within 1e-3 0.99 &&
+    pass "exppow: signal reproduced" || fail "exppow: signal reproduced"
+"$TOOLS/mapstat" normal e/maps/normal.exr e/truth/normal.exr --frac-within 0.1 0.99 &&
+    pass "exppow: normal" || fail "exppow: normal"
+"$TOOLS/mapstat" angle-pi e/maps/phi_a.exr e/truth/phi_a.exr --frac-within 0.05 0
 finish
