@@ -30,12 +30,11 @@ SV_FN void spec(__global const float2 *spectra, int npix, vi pv, int h0, int m, 
 SV_FN void ring_weights(__global const float4 *lights, int k0, int n, sv_frame f,
                          vf ax, vf ay, vf pe, vf *ws)
 {
-    sv_vec3 o = sv_v3((vf)0.0f, (vf)0.0f, (vf)1.0f);
-    vf ig = sv_ndf_norm(SV_DIST, pe), lam_o = sv_smith_lambda(SV_DIST, f, o, ax, ay);
+    sv_lobe lb = sv_make_lobe(SV_DIST, f, ax, ay, pe);
     for (int j = 0; j < n; j++) {
-        float4 l = lights[k0 + j];
-        sv_weights w = sv_shade_nl(SV_DIST, f, sv_v3((vf)l.x, (vf)l.y, (vf)l.z), o, ax, ay, pe, ig, lam_o);
-        ws[j] = w.ws;
+        sv_vec3 i, h;
+        sv_light_vectors(lights[k0 + j], &i, &h);
+        ws[j] = sv_shade_lobe(SV_DIST, &lb, i, h).ws;
     }
 }
 

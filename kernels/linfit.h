@@ -23,16 +23,15 @@
 SV_FN sv_f sv_linear_kdks(SV_PIXEL_ARGS, __global const float4 *lights, int nimages,
                           sv_frame f, sv_f ax, sv_f ay, sv_f pe, sv_f *kd, sv_f *ks)
 {
-    sv_vec3 o = sv_v3((sv_f)0.0f, (sv_f)0.0f, (sv_f)1.0f);
-    sv_f ig = sv_ndf_norm(SV_DIST, pe), lam_o = sv_smith_lambda(SV_DIST, f, o, ax, ay);
+    sv_lobe lb = sv_make_lobe(SV_DIST, f, ax, ay, pe);
     sv_f add[SV_NCH], ads[SV_NCH], ass[SV_NCH], bd[SV_NCH], bs[SV_NCH], ss[SV_NCH];
     sv_f cost = 0.0f;
     for (int c = 0; c < SV_NCH; c++)
         add[c] = ads[c] = ass[c] = bd[c] = bs[c] = ss[c] = 0.0f;
     for (int k = 0; k < nimages; k++) {
-        float4 l = lights[k];
-        sv_weights w = sv_shade_nl(SV_DIST, f, sv_v3((sv_f)l.x, (sv_f)l.y, (sv_f)l.z), o, ax, ay, pe, ig,
-                                   lam_o);
+        sv_vec3 i, h;
+        sv_light_vectors(lights[k], &i, &h);
+        sv_weights w = sv_shade_lobe(SV_DIST, &lb, i, h);
         sv_m mk = SV_MASKBITS(k);
         for (int c = 0; c < SV_NCH; c++) {
             sv_f ok = ((mk >> c) & 1) != 0 ? (sv_f)0.0f : (sv_f)1.0f;

@@ -183,16 +183,15 @@ SV_FN vf prior_residual(const vf *x, vf pw, __global const float *cfg)
 SV_FN vf cost_full(const vf *x, LM_ARGS, vf inv)
 {
     sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
-    vf ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]), pe = x_p(x);
-    sv_vec3 o = sv_v3((vf)0.0f, (vf)0.0f, (vf)1.0f);
-    vf ig = sv_ndf_norm(SV_DIST, pe), lam_o = sv_smith_lambda(SV_DIST, f, o, ax, ay);
+    sv_lobe lb = sv_make_lobe(SV_DIST, f, exp(x[IQ(SV_Q_LAX)]), exp(x[IQ(SV_Q_LAY)]), x_p(x));
     vf ks[SV_NCH];
     vf cost = 0.0f;
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
         ks[c] = exp(x[IKS(c)]);
     for (int k = 0; k < nimages; k++) {
-        float4 l = lights[k];
-        sv_weights w = sv_shade_nl(SV_DIST, f, sv_v3((vf)l.x, (vf)l.y, (vf)l.z), o, ax, ay, pe, ig, lam_o);
+        sv_vec3 i, h;
+        sv_light_vectors(lights[k], &i, &h);
+        sv_weights w = sv_shade_lobe(SV_DIST, &lb, i, h);
         vi mk = SV_MASKBITS(k);
         SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
             vf e = (w.wd * x[IKD(c)] + w.ws * ks[c] - SV_SAMPLE(k, c)) * inv;
@@ -210,9 +209,7 @@ SV_FN int last_m(int mode, int n) { return mode == MODE_SPECTRAL ? n / 2 : 1; }
 SV_FN vf cost_harmonic(int mode, const vf *x, LM_ARGS, vf inv)
 {
     sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
-    vf ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]), pe = x_p(x);
-    sv_vec3 o = sv_v3((vf)0.0f, (vf)0.0f, (vf)1.0f);
-    vf ig = sv_ndf_norm(SV_DIST, pe), lam_o = sv_smith_lambda(SV_DIST, f, o, ax, ay);
+    sv_lobe lb = sv_make_lobe(SV_DIST, f, exp(x[IQ(SV_Q_LAX)]), exp(x[IQ(SV_Q_LAY)]), x_p(x));
     vf cost = 0.0f;
     for (int r = 0; r < nrings; r++) {
         int4 ring = rings[r];
@@ -222,9 +219,9 @@ SV_FN vf cost_harmonic(int mode, const vf *x, LM_ARGS, vf inv)
         for (int h = 0; h < HMAX; h++)
             wdr[h] = wdi[h] = wsr[h] = wsi[h] = 0.0f;
         for (int j = 0; j < n; j++) {
-            float4 l = lights[k0 + j];
-            sv_weights w = sv_shade_nl(SV_DIST, f, sv_v3((vf)l.x, (vf)l.y, (vf)l.z), o, ax, ay, pe, ig,
-                                       lam_o);
+            sv_vec3 i, h;
+            sv_light_vectors(lights[k0 + j], &i, &h);
+            sv_weights w = sv_shade_lobe(SV_DIST, &lb, i, h);
             for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
                 float2 t = twiddle[toff + m * n + j];
                 wdr[h] += w.wd * t.x;

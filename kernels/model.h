@@ -155,6 +155,88 @@ SV_FN sv_weights sv_shade(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, sv_f ax, s
     return sv_shade_n(dist, f, i, o, ax, ay, p, sv_ndf_norm(dist, p));
 }
 
+/* The same weights for the view o = +z, arranged for a loop over the lights
+ * at one lobe: what depends on the lobe alone is computed once
+ * (sv_make_lobe), and the light's half vector h = (i + o) / |i + o| comes
+ * with the light, so that a light costs three divisions and one square
+ * root instead of eight and two (the fit evaluates this millions of times
+ * a second; sv_shade_nl is the reference, and the two agree to float
+ * rounding: tests/test_jacobian.c). */
+typedef struct {
+    sv_frame f;
+    sv_f ax, ay, iax, iay, p, ig, lam_o, no;
+    sv_f k;        /* 4 pi alpha_x alpha_y n.o: ws = D' G / k with D' = pi alpha_x alpha_y D */
+} sv_lobe;
+
+SV_FN sv_lobe sv_make_lobe(int dist, sv_frame f, sv_f ax, sv_f ay, sv_f p)
+{
+    sv_lobe lb;
+    sv_vec3 o = sv_v3((sv_f)0.0f, (sv_f)0.0f, (sv_f)1.0f);
+    lb.f = f;
+    lb.ax = ax;
+    lb.ay = ay;
+    lb.iax = 1.0f / ax;
+    lb.iay = 1.0f / ay;
+    lb.p = p;
+    lb.ig = sv_ndf_norm(dist, p);
+    lb.lam_o = sv_smith_lambda(dist, f, o, ax, ay);
+    lb.no = f.n.z;
+    lb.k = 4.0f * SV_PI * ax * ay * lb.no;
+    return lb;
+}
+
+/* The half vector (hx, hy, hz) of light (ix, iy, iz) with o = +z, in
+ * plain floats: the same for every pixel, so a loop over the lights
+ * computes it once per light, not once per lane. */
+SV_FN void sv_half_z(float ix, float iy, float iz, float *hx, float *hy, float *hz)
+{
+    float hl = 1.0f / sqrt(ix * ix + iy * iy + (iz + 1.0f) * (iz + 1.0f));
+    *hx = ix * hl;
+    *hy = iy * hl;
+    *hz = (iz + 1.0f) * hl;
+}
+
+#ifdef __OPENCL_VERSION__
+/* A kernel's light, lights[k] = (ix, iy, iz, ring), as its direction and
+ * half vector. */
+SV_FN void sv_light_vectors(float4 l, sv_vec3 *i, sv_vec3 *h)
+{
+    float hx, hy, hz;
+    sv_half_z(l.x, l.y, l.z, &hx, &hy, &hz);
+    *i = sv_v3((sv_f)l.x, (sv_f)l.y, (sv_f)l.z);
+    *h = sv_v3((sv_f)hx, (sv_f)hy, (sv_f)hz);
+}
+#endif
+
+SV_FN sv_weights sv_shade_lobe(int dist, const sv_lobe *lb, sv_vec3 i, sv_vec3 h)
+{
+    sv_weights w;
+    sv_f ni = sv_dot(lb->f.n, i);
+    sv_f hn = sv_dot(h, lb->f.n), ht = sv_dot(h, lb->f.t) * lb->iax, hb = sv_dot(h, lb->f.b) * lb->iay;
+    sv_f it = sv_dot(i, lb->f.t) * lb->ax, ib = sv_dot(i, lb->f.b) * lb->ay;
+    sv_f hn2 = hn * hn;
+    sv_f x = (ht * ht + hb * hb) / hn2;
+    sv_f a2 = (it * it + ib * ib) / (ni * ni);
+    /* D = e / (pi alpha_x alpha_y hn^4 d) */
+    sv_f lam, e, d;
+    if (dist == SV_DIST_GGX) {
+        sv_f q = 1.0f + x;
+        e = 1.0f;
+        d = q * q;
+        lam = 0.5f * (-1.0f + sqrt(1.0f + a2));
+    } else {
+        sv_f m = 1.0f / sqrt(a2);
+        sv_f r = (1.0f - 1.259f * m + 0.396f * m * m) / (3.535f * m + 2.181f * m * m);
+        lam = a2 > 0.0f && m < 1.6f ? r : (sv_f)0.0f;
+        e = dist == SV_DIST_BECKMANN ? exp(-x) : exp(-pow(x, lb->p)) * lb->ig;
+        d = 1.0f;
+    }
+    sv_m lit = ni > 0.0f && lb->no > 0.0f;
+    w.wd = lit ? ni * (1.0f / SV_PI) : (sv_f)0.0f;
+    w.ws = lit && hn > 0.0f ? e / (lb->k * hn2 * hn2 * d * (1.0f + lam + lb->lam_o)) : (sv_f)0.0f;
+    return w;
+}
+
 /* Canonical form (MODEL.md): alpha_x >= alpha_y and alpha_x lies along
  * phi_a.  When the pair is the wrong way round, the tangent moves to b and
  * the new phi_a is the azimuth of t0' ~ b - (b_z / n_z) n.  Returns the new

@@ -2,7 +2,9 @@
  * (kernels/model_dual.h, the code the LM kernels run) equal central finite
  * differences, for every distribution, at random pixels with tilted normals
  * and many light directions; and its value equals kernels/model.h's. Built
- * with sv_real = double so the finite differences are meaningful. */
+ * with sv_real = double so the finite differences are meaningful.  And
+ * model.h's sv_shade_lobe (the fit's trial costs and linear fits) equals
+ * its reference sv_shade to float rounding. */
 #define SV_REAL double
 #define SV_NQ 6
 #include "../kernels/model_dual.h"
@@ -81,6 +83,32 @@ int main(void)
             if (worst[j] > 1e-4)
                 fail = 1;
         }
+    }
+    for (int dist = 0; dist < 3; dist++) {
+        double worst = 0;
+        for (int trial = 0; trial < 3000; trial++) {
+            float pa = (float)(3.2 * rnd(&seed)), tn = (float)(0.26 * rnd(&seed)),
+                  pn = (float)(6.283 * rnd(&seed));
+            float ax = (float)(0.03 + 0.97 * rnd(&seed)), ay = (float)(0.03 + 0.97 * rnd(&seed));
+            float pe = dist == SV_DIST_EXPPOW ? (float)(0.3 + 2.5 * rnd(&seed)) : 1.0f;
+            double ti = 1.4 * rnd(&seed), pi_ = 6.283 * rnd(&seed);
+            sv_vec3 i = sv_v3((float)(sin(ti) * cos(pi_)), (float)(sin(ti) * sin(pi_)), (float)cos(ti)), h;
+            sv_frame f = sv_make_frame(pa, tn, pn);
+            sv_lobe lb = sv_make_lobe(dist, f, ax, ay, pe);
+            sv_half_z(i.x, i.y, i.z, &h.x, &h.y, &h.z);
+            sv_weights r = sv_shade(dist, f, i, sv_v3(0, 0, 1), ax, ay, pe), w = sv_shade_lobe(dist, &lb, i, h);
+            /* relative, where float does not underflow */
+            double e = fabs(w.wd - r.wd) / (fabs(r.wd) + 1e-30);
+            if (r.ws > 1e-30)
+                e += fabs(w.ws - r.ws) / r.ws;
+            else if (w.ws > 1e-28)
+                e += 1;
+            if (e > worst)
+                worst = e;
+        }
+        printf("%-8s sv_shade_lobe vs sv_shade: worst relative difference %.2e\n", names[dist], worst);
+        if (worst > 1e-4)
+            fail = 1;
     }
     printf(fail ? "FAIL\n" : "ok\n");
     return fail;
