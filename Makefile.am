@@ -27,7 +27,7 @@ libsvbrdf_la_SOURCES = \
 	src/geometry.c src/geometry.h \
 	src/capture.c src/capture.h \
 	src/warpread.c \
-	src/prefetch.c src/prefetch.h src/postwrite.c src/postwrite.h src/clock.h \
+	src/prefetch.c src/prefetch.h src/postwrite.c src/postwrite.h src/bgtask.c src/bgtask.h src/clock.h \
 	src/calibrate.c src/calibrate.h \
 	src/reduce.c src/reduce.h \
 	src/align.c src/align.h \

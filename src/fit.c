@@ -165,7 +165,8 @@ int sv_run_fit(const sv_fit_config *cfg)
     double irradiance[3] = {1, 1, 1};
     sv_warp *warps = NULL;
     double *wmat = NULL;
-    double t0, t_read = 0, t_wait = 0, t_dev = 0, t_write = 0, t, t_stage[ST_COUNT] = {0};
+    /* t_write: the fit's waits for the writer; t_writer: the writes' own time */
+    double t0, t_read = 0, t_wait = 0, t_dev = 0, t_write = 0, t_writer = 0, t, t_stage[ST_COUNT] = {0};
 
     /* everything that can be wrong with the input is found before any work */
     if (!(cap = sv_capture_open(cfg))) {
@@ -296,7 +297,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         if (sv_prefetch_wait(&pf))   /* this band's rows */
             goto done;
         t_wait += sv_now() - t;
-        t_read += pf.seconds;
+        t_read += pf.task.seconds;
         if (y0 + band < h &&   /* the next band's, while the device works */
             sv_prefetch_start(&pf, cap, h - y0 - band < band ? h - y0 - band : band,
                               samples[cur ^ 1], mask[cur ^ 1]))
@@ -334,9 +335,12 @@ int sv_run_fit(const sv_fit_config *cfg)
         /* the last band's write ends, and this one's begins while the
          * device fits the next */
         t = sv_now();
-        if (sv_postwrite_wait(&pw) || sv_postwrite_start(&pw, maps, rows, params, flags))
+        if (sv_postwrite_wait(&pw))
             goto done;
         t_write += sv_now() - t;
+        t_writer += pw.task.seconds;   /* the last band's (0 before the first) */
+        if (sv_postwrite_start(&pw, maps, rows, params, flags))
+            goto done;
         done += npix;
         progress(y0 / band + 1, (h + band - 1) / band, done, total, t0);
         cur ^= 1;
@@ -346,6 +350,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     if (sv_postwrite_wait(&pw))
         goto done;
     t_write += sv_now() - t;
+    t_writer += pw.task.seconds;
     rc = root ? sv_maps_finish(maps) : 0;
     maps = NULL;
     if (rc == 0 && root) {
@@ -361,7 +366,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         struct rusage ru;
         sv_info("fit: %lld pixels in %.2f s (%.0f px/s): read %.2f s (waited for %.2f s of it: the "
                 "rest overlapped the device), device %.2f s, write %.2f s (waited for %.2f s of it)\n",
-                total, el, el > 0 ? total / el : 0.0, t_read, t_wait, t_dev, pw.seconds, t_write);
+                total, el, el > 0 ? total / el : 0.0, t_read, t_wait, t_dev, t_writer, t_write);
         if (ndev > 1) {
             sv_info("fit: shared among %d devices:", ndev);
             for (int k = 0; k < ndev; k++) {
@@ -390,7 +395,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         printf("maps written to %s (manifest %s/maps.json)\n", shown, shown);
     }
 done:
-    if (pf.running || pw.running) {   /* a failure while a band was being read or written */
+    if (pf.task.running || pw.task.running) {   /* a failure while a band was being read or written */
         char keep[2048];
         snprintf(keep, sizeof keep, "%s", sv_error_message());
         sv_prefetch_wait(&pf);

@@ -6,9 +6,9 @@
 #ifndef SV_POSTWRITE_H
 #define SV_POSTWRITE_H
 
-#include <pthread.h>
 #include <stdint.h>
 
+#include "bgtask.h"
 #include "maps.h"
 
 typedef struct {
@@ -16,10 +16,7 @@ typedef struct {
     int rows;
     const float *params;
     const uint32_t *flags;
-    pthread_t thread;
-    int running, rc;
-    double seconds;          /* the writes' own time, summed over the bands */
-    char error[2048];        /* its message (messages are per thread) */
+    sv_bgtask task;          /* task.seconds: the last write's own time */
 } sv_postwrite;
 
 /* Starts writing `rows` rows of params and flags into maps. */

@@ -5,9 +5,9 @@
 #ifndef SV_PREFETCH_H
 #define SV_PREFETCH_H
 
-#include <pthread.h>
 #include <stdint.h>
 
+#include "bgtask.h"
 #include "capture.h"
 
 typedef struct {
@@ -15,10 +15,7 @@ typedef struct {
     int rows;
     float *samples;
     uint8_t *mask;
-    pthread_t thread;
-    int running, rc;
-    double seconds;          /* the read's own time */
-    char error[2048];        /* its message (messages are per thread) */
+    sv_bgtask task;          /* task.seconds: the last read's own time */
 } sv_prefetch;
 
 /* Starts reading `rows` rows into samples and mask. */

@@ -27,27 +27,23 @@ grep "^fit:" err.txt | tail -3
 "$TOOLS/mapstat" normal c/maps/normal.exr c/truth/normal.exr --frac-within 0.1 0.99 &&
     pass "normal" || fail "normal"
 
-cat >b.json <<'JSON'
+# A float capture of distribution $1 into folder $2: the signal and the
+# normal on 99% of pixels, phi_a reported.
+float_capture() {
+    cat >"$2.json" <<JSON
 {"scene": "population", "width": 100, "height": 100, "seed": 7, "bit_depth": 32,
- "rings": [{"theta_i": 45, "n": 20}], "distribution": "beckmann", "population": {"tilt_max": 15},
- "output": {"folder": "b", "formats": ["exr"]}}
+ "rings": [{"theta_i": 45, "n": 20}], "distribution": "$1", "population": {"tilt_max": 15},
+ "output": {"folder": "$2", "formats": ["exr"]}}
 JSON
-run_ok "synth beckmann (float)" "$SVBRDF" synth --quiet b.json
-run_ok "fit beckmann" "$SVBRDF" fit b/fit.json
-grep "^fit:" err.txt | tail -3
-"$TOOLS/relight_check" b/maps b/truth --rings b/fit.json --frac-within 1e-3 0.99 &&
-    pass "beckmann: signal reproduced" || fail "beckmann: signal reproduced"
-"$TOOLS/mapstat" normal b/maps/normal.exr b/truth/normal.exr --frac-within 0.1 0.99 &&
-    pass "beckmann: normal" || fail "beckmann: normal"
-"$TOOLS/mapstat" angle-pi b/maps/phi_a.exr b/truth/phi_a.exr --frac-within 0.05 0
-
-sed 's/"beckmann"/"exppow"/; s/"folder": "b"/"folder": "e"/' b.json >e.json
-run_ok "synth exppow (float)" "$SVBRDF" synth --quiet e.json
-run_ok "fit exppow" "$SVBRDF" fit e/fit.json
-grep "^fit:" err.txt | tail -3
-"$TOOLS/relight_check" e/maps e/truth --rings e/fit.json --frac-within 1e-3 0.99 &&
-    pass "exppow: signal reproduced" || fail "exppow: signal reproduced"
-"$TOOLS/mapstat" normal e/maps/normal.exr e/truth/normal.exr --frac-within 0.1 0.99 &&
-    pass "exppow: normal" || fail "exppow: normal"
-"$TOOLS/mapstat" angle-pi e/maps/phi_a.exr e/truth/phi_a.exr --frac-within 0.05 0
+    run_ok "synth $1 (float)" "$SVBRDF" synth --quiet "$2.json"
+    run_ok "fit $1" "$SVBRDF" fit "$2/fit.json"
+    grep "^fit:" err.txt | tail -3
+    "$TOOLS/relight_check" "$2/maps" "$2/truth" --rings "$2/fit.json" --frac-within 1e-3 0.99 &&
+        pass "$1: signal reproduced" || fail "$1: signal reproduced"
+    "$TOOLS/mapstat" normal "$2/maps/normal.exr" "$2/truth/normal.exr" --frac-within 0.1 0.99 &&
+        pass "$1: normal" || fail "$1: normal"
+    "$TOOLS/mapstat" angle-pi "$2/maps/phi_a.exr" "$2/truth/phi_a.exr" --frac-within 0.05 0
+}
+float_capture beckmann b
+float_capture exppow e
 finish
