@@ -16,9 +16,14 @@ cat >"$work/synth.json" <<JSON
  "noise": {"relative": 0.01}, "population": {"tilt_max": 15},
  "output": {"folder": "capture", "formats": ["exr"]}}
 JSON
-if [ ! -f "$work/capture/fit.json" ]; then
+# a capture left by another build (another synth, another fit.json) is made
+# again: its stamp is the recipe and the binary's checksum
+stamp=$( (cat "$work/synth.json"; cksum <"$svbrdf") | cksum)
+if [ ! -f "$work/capture/fit.json" ] || [ "$(cat "$work/capture/.bench-stamp" 2>/dev/null)" != "$stamp" ]; then
     echo "bench/fit: making the ${size}x${size} capture in $work/capture"
+    rm -rf "$work/capture"
     "$svbrdf" synth --quiet --device "$device" --tile 128 "$work/synth.json"
+    echo "$stamp" >"$work/capture/.bench-stamp"
 fi
 # warm the kernel cache so the timing is the fit alone
 "$svbrdf" fit --quiet --device "$device" --out "$work/warm" "$work/capture/fit.json" >/dev/null
