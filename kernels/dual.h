@@ -106,7 +106,6 @@ SV_FN sv_dual d_div(sv_dual a, sv_dual b) { return d_mul(a, d_inv(b)); }
 SV_FN sv_dual d_sq(sv_dual a) { return d_chain(a, a.v * a.v, 2 * a.v); }
 SV_FN sv_dual d_sqrt(sv_dual a) { sv_real s = sqrt(a.v); return d_chain(a, s, s > 0 ? (sv_real)0.5 / s : (sv_real)0); }
 SV_FN sv_dual d_exp(sv_dual a) { sv_real e = exp(a.v); return d_chain(a, e, e); }
-SV_FN sv_dual d_log(sv_dual a) { return d_chain(a, log(a.v), 1 / a.v); }
 SV_FN sv_dual d_sin(sv_dual a) { return d_chain(a, sin(a.v), cos(a.v)); }
 SV_FN sv_dual d_cos(sv_dual a) { return d_chain(a, cos(a.v), -sin(a.v)); }
 
@@ -131,11 +130,6 @@ SV_FN sv_dvec3 dv_make(sv_dual x, sv_dual y, sv_dual z)
 SV_FN sv_dual dv_dot(sv_dvec3 a, sv_dvec3 b)
 {
     return d_add(d_add(d_mul(a.x, b.x), d_mul(a.y, b.y)), d_mul(a.z, b.z));
-}
-/* dot with a constant vector */
-SV_FN sv_dual dv_dotc(sv_dvec3 a, sv_real x, sv_real y, sv_real z)
-{
-    return d_add(d_add(d_scale(a.x, x), d_scale(a.y, y)), d_scale(a.z, z));
 }
 SV_FN sv_dvec3 dv_scale(sv_dvec3 a, sv_dual s) { return dv_make(d_mul(a.x, s), d_mul(a.y, s), d_mul(a.z, s)); }
 SV_FN sv_dvec3 dv_sub(sv_dvec3 a, sv_dvec3 b) { return dv_make(d_sub(a.x, b.x), d_sub(a.y, b.y), d_sub(a.z, b.z)); }

@@ -27,25 +27,21 @@ typedef float vf;
 typedef int vi;
 #define ANY(m) ((m) != 0)
 #define VI_LOAD(a) ((a)[0])
-#define VF_OF_VI(m) ((float)(m))
 #elif SV_LANES == 4
 typedef float4 vf;
 typedef int4 vi;
 #define ANY(m) any(m)
 #define VI_LOAD(a) vload4(0, a)
-#define VF_OF_VI(m) convert_float4(m)
 #elif SV_LANES == 8
 typedef float8 vf;
 typedef int8 vi;
 #define ANY(m) any(m)
 #define VI_LOAD(a) vload8(0, a)
-#define VF_OF_VI(m) convert_float8(m)
 #elif SV_LANES == 16
 typedef float16 vf;
 typedef int16 vi;
 #define ANY(m) any(m)
 #define VI_LOAD(a) vload16(0, a)
-#define VF_OF_VI(m) convert_float16(m)
 #else
 #error "SV_LANES must be 1, 4, 8 or 16"
 #endif

@@ -72,6 +72,17 @@ static int band_rows(const sv_fit_config *cfg, const sv_cl *cl, const sv_geometr
     return (int)rows;
 }
 
+/* Waits for the band being written, if any: *waited gets the time the fit
+ * waited, *own the write's own time (0 before the first band). */
+static int wait_writer(sv_postwrite *pw, double *waited, double *own)
+{
+    double t = sv_now();
+    int rc = sv_postwrite_wait(pw);
+    *waited += sv_now() - t;
+    *own += pw->task.seconds;
+    return rc;
+}
+
 /* The median relative residual from a histogram (bounded memory, whatever
  * the image size): 20 bins per decade from 1e-8 to 10. */
 #define RES_BINS 180
@@ -334,23 +345,16 @@ int sv_run_fit(const sv_fit_config *cfg)
         }
         /* the last band's write ends, and this one's begins while the
          * device fits the next */
-        t = sv_now();
-        if (sv_postwrite_wait(&pw))
-            goto done;
-        t_write += sv_now() - t;
-        t_writer += pw.task.seconds;   /* the last band's (0 before the first) */
-        if (sv_postwrite_start(&pw, maps, rows, params, flags))
+        if (wait_writer(&pw, &t_write, &t_writer) ||
+            sv_postwrite_start(&pw, maps, rows, params, flags))
             goto done;
         done += npix;
         progress(y0 / band + 1, (h + band - 1) / band, done, total, t0);
         cur ^= 1;
         out ^= 1;
     }
-    t = sv_now();
-    if (sv_postwrite_wait(&pw))
+    if (wait_writer(&pw, &t_write, &t_writer))
         goto done;
-    t_write += sv_now() - t;
-    t_writer += pw.task.seconds;
     rc = root ? sv_maps_finish(maps) : 0;
     maps = NULL;
     if (rc == 0 && root) {
