@@ -27,21 +27,35 @@ typedef float vf;
 typedef int vi;
 #define ANY(m) ((m) != 0)
 #define VI_LOAD(a) ((a)[0])
+#define LANE_IDS 0
 #elif SV_LANES == 4
 typedef float4 vf;
 typedef int4 vi;
 #define ANY(m) any(m)
 #define VI_LOAD(a) vload4(0, a)
+#define LANE_IDS ((int4)(0, 1, 2, 3))
+#define VF_RUN(a) vload4(0, a)
+#define VI_RUN_U8(a) convert_int4(vload4(0, a))
+#define VF2_RUN(a, re, im) do { float8 v_ = vload8(0, a); *(re) = v_.even; *(im) = v_.odd; } while (0)
 #elif SV_LANES == 8
 typedef float8 vf;
 typedef int8 vi;
 #define ANY(m) any(m)
 #define VI_LOAD(a) vload8(0, a)
+#define LANE_IDS ((int8)(0, 1, 2, 3, 4, 5, 6, 7))
+#define VF_RUN(a) vload8(0, a)
+#define VI_RUN_U8(a) convert_int8(vload8(0, a))
+#define VF2_RUN(a, re, im) do { float16 v_ = vload16(0, a); *(re) = v_.even; *(im) = v_.odd; } while (0)
 #elif SV_LANES == 16
 typedef float16 vf;
 typedef int16 vi;
 #define ANY(m) any(m)
 #define VI_LOAD(a) vload16(0, a)
+#define LANE_IDS ((int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+#define VF_RUN(a) vload16(0, a)
+#define VI_RUN_U8(a) convert_int16(vload16(0, a))
+#define VF2_RUN(a, re, im) do { float16 v0_ = vload16(0, a), v1_ = vload16(1, a); \
+        *(re) = (float16)(v0_.even, v1_.even); *(im) = (float16)(v0_.odd, v1_.odd); } while (0)
 #else
 #error "SV_LANES must be 1, 4, 8 or 16"
 #endif
@@ -57,10 +71,30 @@ typedef int16 vi;
 #define SV_REAL vf
 #define SV_RMASK vi
 
-/* a[base + pixel] for the pixel of every lane */
+/* a[base + pixel] for the pixel of every lane: one vector load where the
+ * lanes hold consecutive pixels (the estimate's always, but for the last
+ * work-item; the LM's when the queue handed them out in a row), else one
+ * load per lane. */
+#if SV_LANES == 1
+SV_FN vf gather_f(__global const float *a, int base, vi pv) { return a[base + pv]; }
+SV_FN vi gather_u8(__global const uchar *a, int base, vi pv) { return a[base + pv]; }
+SV_FN void gather_f2(__global const float2 *a, int base, vi pv, vf *re, vf *im)
+{
+    float2 v = a[base + pv];
+    *re = v.x;
+    *im = v.y;
+}
+#else
+SV_FN int lanes_in_a_row(vi pv)
+{
+    return all(pv == (vi)LI(pv, 0) + LANE_IDS);
+}
+
 SV_FN vf gather_f(__global const float *a, int base, vi pv)
 {
     vf r;
+    if (lanes_in_a_row(pv))
+        return VF_RUN(a + base + LI(pv, 0));
     for (int l = 0; l < SV_LANES; l++)
         LF(r, l) = a[base + LI(pv, l)];
     return r;
@@ -69,6 +103,8 @@ SV_FN vf gather_f(__global const float *a, int base, vi pv)
 SV_FN vi gather_u8(__global const uchar *a, int base, vi pv)
 {
     vi r;
+    if (lanes_in_a_row(pv))
+        return VI_RUN_U8(a + base + LI(pv, 0));
     for (int l = 0; l < SV_LANES; l++)
         LI(r, l) = a[base + LI(pv, l)];
     return r;
@@ -76,12 +112,17 @@ SV_FN vi gather_u8(__global const uchar *a, int base, vi pv)
 
 SV_FN void gather_f2(__global const float2 *a, int base, vi pv, vf *re, vf *im)
 {
+    if (lanes_in_a_row(pv)) {
+        VF2_RUN((__global const float *)(a + base + LI(pv, 0)), re, im);
+        return;
+    }
     for (int l = 0; l < SV_LANES; l++) {
         float2 v = a[base + LI(pv, l)];
         LF(*re, l) = v.x;
         LF(*im, l) = v.y;
     }
 }
+#endif
 
 /* A mask true in lane l only. */
 SV_FN vi lane_only(int l)
@@ -92,9 +133,11 @@ SV_FN vi lane_only(int l)
 }
 
 /* linfit.h's view of a pixel: the lanes' pixels pv. */
+#ifndef SV_PIXEL_ARGS
 #define SV_PIXEL_ARGS __global const float *samples, __global const uchar *mask, int npix, vi pv
 #define SV_PIXEL_PASS samples, mask, npix, pv
 #define SV_SAMPLE(k, c) gather_f(samples, ((k) * SV_NCH + (c)) * npix, pv)
 #define SV_MASKBITS(k) gather_u8(mask, (k) * npix, pv)
+#endif
 
 #endif

@@ -37,6 +37,17 @@
 #else
 #define SV_NQ 5
 #endif
+/* A lane's samples and mask bytes (linfit.h's view of a pixel): copied
+ * into the lane when it takes its pixel, where the capture has at most
+ * YCAP images and lanes are vectors (ys, ym not 0), so that the trial
+ * costs and normal equations read them in one vector load rather than one
+ * load per lane from pixels spread over the tile; else read in place. */
+#define YCAP 64
+#define SV_PIXEL_ARGS __global const float *samples, __global const uchar *mask, int npix, vi pv, \
+    const vf *ys, const vi *ym
+#define SV_PIXEL_PASS samples, mask, npix, pv, ys, ym
+#define SV_SAMPLE(k, c) (ys ? ys[(k) * SV_NCH + (c)] : gather_f(samples, ((k) * SV_NCH + (c)) * npix, pv))
+#define SV_MASKBITS(k) (ym ? ym[k] : gather_u8(mask, (k) * npix, pv))
 #include "lanes.h"
 #include "model.h"
 #include "model_dual.h"
@@ -61,9 +72,9 @@
 #define LM_KARGS __global const float *samples, __global const uchar *mask, \
     __global const float4 *lights, __global const int4 *rings, __global const float2 *twiddle, \
     __global const float2 *spectra, int nrings, int nimages, int npix, __global const float *cfg
-#define LM_ARGS LM_KARGS, vi pv
+#define LM_ARGS LM_KARGS, vi pv, const vf *ys, const vi *ym
 #define LM_KPASS samples, mask, lights, rings, twiddle, spectra, nrings, nimages, npix, cfg
-#define LM_PASS LM_KPASS, pv
+#define LM_PASS LM_KPASS, pv, ys, ym
 
 SV_FN int is_active(int mode, int i)
 {
@@ -319,11 +330,132 @@ SV_FN void acc_store(const normal_acc *n, vf *A, vf *g)
     }
 }
 
+/* Rows that share a channel-independent model.  A row of channel c is
+ * e = kd_c wd + ks_c ws - y_c (a sample, or a harmonic's real or
+ * imaginary part, in the residual's units), so its derivatives by q are
+ * kd_c dwd + ks_c dws and those by kd_c, log ks_c are wd and ks_c ws:
+ * every block of J^T J is a per-pixel combination of a few sums over the
+ * row groups alone (wd^2, wd ws, dwd dwd^T, dwd dws^T, dws dws^T, ...),
+ * which costs less than half of accumulating the channels' rows one by one
+ * (the full fit 8% faster).  wd depends on the normal alone (MODEL.md:
+ * kd n.i / pi), so dwd has two entries, by gx and gy. */
+#define NQD 2
+SV_FN int qd(int a) { return a == 0 ? SV_Q_GX : SV_Q_GY; }
+
+typedef struct {
+    vf dd, ds, ss;                      /* wd^2, wd ws, ws^2 */
+    vf dD[NQD], sD[NQD], dS[SV_NQ], sS[SV_NQ]; /* wd dwd, ws dwd, wd dws, ws dws */
+    vf DD[NQD][NQD], DS[NQD][SV_NQ], SS[SV_NQ][SV_NQ];
+    vf eD[SV_NCH], eS[SV_NCH];          /* wd e_c, ws e_c */
+    vf gD[NQD], gS[SV_NQ];              /* dwd sum_c kd_c e_c, dws sum_c ks_c e_c */
+} row_sums;
+
+SV_FN void sums_zero(row_sums *r)
+{
+    r->dd = r->ds = r->ss = 0.0f;
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++) {
+        r->dS[j] = r->sS[j] = r->gS[j] = 0.0f;
+        SV_UNROLL for (int k = 0; k < SV_NQ; k++)
+            r->SS[j][k] = 0.0f;
+    }
+    SV_UNROLL for (int a = 0; a < NQD; a++) {
+        r->dD[a] = r->sD[a] = r->gD[a] = 0.0f;
+        SV_UNROLL for (int b = 0; b < NQD; b++)
+            r->DD[a][b] = 0.0f;
+        SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+            r->DS[a][j] = 0.0f;
+    }
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+        r->eD[c] = r->eS[c] = 0.0f;
+}
+
+/* One group of rows, one per channel: weights D, S with derivatives dD (by
+ * gx, gy) and dS (by q), targets y[c]. */
+SV_FN void sums_add(row_sums *r, vf D, const vf *dD, vf S, const vf *dS, const vf *x,
+                    const vf *ks, const vf *y)
+{
+    vf ekd = 0.0f, eks = 0.0f;
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
+        vf e = D * x[IKD(c)] + S * ks[c] - y[c];
+        r->eD[c] += D * e;
+        r->eS[c] += S * e;
+        ekd += x[IKD(c)] * e;
+        eks += ks[c] * e;
+    }
+    r->dd += D * D;
+    r->ds += D * S;
+    r->ss += S * S;
+    SV_UNROLL for (int a = 0; a < NQD; a++) {
+        r->dD[a] += D * dD[a];
+        r->sD[a] += S * dD[a];
+        r->gD[a] += dD[a] * ekd;
+        SV_UNROLL for (int b = a; b < NQD; b++)
+            r->DD[a][b] += dD[a] * dD[b];
+        SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+            r->DS[a][j] += dD[a] * dS[j];
+    }
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++) {
+        r->dS[j] += D * dS[j];
+        r->sS[j] += S * dS[j];
+        r->gS[j] += dS[j] * eks;
+        SV_UNROLL for (int i = j; i < SV_NQ; i++)
+            r->SS[j][i] += dS[j] * dS[i];
+    }
+}
+
+/* The sums into the blocks, with the channels' kd, ks, every row scaled by
+ * sc (sc2 = sc^2). */
+SV_FN void sums_store(const row_sums *r, const vf *x, const vf *ks, vf sc2, normal_acc *n)
+{
+    vf wdd = 0.0f, wds = 0.0f, wss = 0.0f;
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
+        vf kd = x[IKD(c)], s = ks[c];
+        wdd += kd * kd;
+        wds += kd * s;
+        wss += s * s;
+        n->gd[c] += r->eD[c] * sc2;
+        n->gs[c] += s * r->eS[c] * sc2;
+        n->add[c] += r->dd * sc2;
+        n->ads[c] += s * r->ds * sc2;
+        n->ass[c] += s * s * r->ss * sc2;
+        SV_UNROLL for (int j = 0; j < SV_NQ; j++) {
+            vf dj = 0.0f, sj = 0.0f;   /* sum wd dwd_j, sum ws dwd_j */
+            SV_UNROLL for (int a = 0; a < NQD; a++) {
+                dj = qd(a) == j ? r->dD[a] : dj;
+                sj = qd(a) == j ? r->sD[a] : sj;
+            }
+            n->adq[c][j] += (kd * dj + s * r->dS[j]) * sc2;
+            n->asq[c][j] += s * (kd * sj + s * r->sS[j]) * sc2;
+        }
+    }
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++) {
+        vf gdj = 0.0f;
+        SV_UNROLL for (int a = 0; a < NQD; a++)
+            gdj = qd(a) == j ? r->gD[a] : gdj;
+        n->gq[j] += (gdj + r->gS[j]) * sc2;
+        SV_UNROLL for (int i = j; i < SV_NQ; i++) {
+            /* dwd dwd^T, and the cross terms dwd dws^T + dws dwd^T */
+            vf dd = 0.0f, ds = 0.0f;
+            SV_UNROLL for (int a = 0; a < NQD; a++) {
+                SV_UNROLL for (int b = a; b < NQD; b++)
+                    dd = ((qd(a) == j && qd(b) == i) || (qd(b) == j && qd(a) == i)) ? r->DD[a][b] : dd;
+                ds += qd(a) == j ? r->DS[a][i] : (vf)0.0f;
+                ds += qd(a) == i ? r->DS[a][j] : (vf)0.0f;
+            }
+            n->aqq[j][i] += (wdd * dd + wds * ds + wss * r->SS[j][i]) * sc2;
+        }
+    }
+}
+
+/* The full fit's normal equations: a light where a channel is masked in
+ * any lane takes its rows one by one (a masked row is zero). */
 SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
 {
     sv_real q[SV_NQ], jq[SV_NQ];
     sv_dpix px;
+    row_sums r;
     vf ks[SV_NCH];
+    sums_zero(&r);
     SV_UNROLL for (int j = 0; j < SV_NQ; j++)
         q[j] = x[IQ(j)];
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
@@ -333,57 +465,88 @@ SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
         float4 l = lights[k];
         sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z);
         vi mk = SV_MASKBITS(k);
-        SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
-            /* a masked sample's row is zero */
-            vf ok = ((mk >> c) & 1) == 0 ? inv : (vf)0.0f;
-            vf e = (w.wd.v * x[IKD(c)] + w.ws.v * ks[c] - SV_SAMPLE(k, c)) * ok;
-            SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-                jq[j] = (x[IKD(c)] * w.wd.d[j] + ks[c] * w.ws.d[j]) * ok;
-            acc_row(n, c, e, w.wd.v * ok, w.ws.v * ks[c] * ok, jq);
+        if (ANY((mk & ((1 << SV_NCH) - 1)) != 0)) {
+            SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
+                vf ok = ((mk >> c) & 1) == 0 ? inv : (vf)0.0f;
+                vf e = (w.wd.v * x[IKD(c)] + w.ws.v * ks[c] - SV_SAMPLE(k, c)) * ok;
+                SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+                    jq[j] = (x[IKD(c)] * w.wd.d[j] + ks[c] * w.ws.d[j]) * ok;
+                acc_row(n, c, e, w.wd.v * ok, w.ws.v * ks[c] * ok, jq);
+            }
+        } else {
+            vf dD[NQD], y[SV_NCH];
+            SV_UNROLL for (int a = 0; a < NQD; a++)
+                dD[a] = w.wd.d[qd(a)];
+            SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+                y[c] = SV_SAMPLE(k, c);
+            sums_add(&r, w.wd.v, dD, w.ws.v, w.ws.d, x, ks, y);
         }
     }
+    sums_store(&r, x, ks, inv * inv, n);
 }
 
+/* The harmonic fits' normal equations: each harmonic's real and imaginary
+ * parts are a group of rows (scaled by inv / N per ring, folded in). */
 SV_FN void normal_harmonic(int mode, const vf *x, LM_ARGS, vf inv, normal_acc *acc)
 {
-    sv_real q[SV_NQ], jq[SV_NQ];
+    sv_real q[SV_NQ];
     sv_dpix px;
+    row_sums r;
+    vf ks[SV_NCH];
+    sums_zero(&r);
     SV_UNROLL for (int j = 0; j < SV_NQ; j++)
         q[j] = x[IQ(j)];
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+        ks[c] = exp(x[IKS(c)]);
     px = sv_dpix_make(SV_DIST, q);
-    for (int r = 0; r < nrings; r++) {
-        int4 ring = rings[r];
+    for (int r_ = 0; r_ < nrings; r_++) {
+        int4 ring = rings[r_];
         int n = ring.x, k0 = ring.y, toff = ring.z, h0 = ring.w;
-        sv_dual wdr[HMAX], wdi[HMAX], wsr[HMAX], wsi[HMAX];
+        /* the harmonics of wd (value and derivatives by gx, gy) and of ws */
+        vf wd[HMAX][2][1 + NQD];
+        sv_dual ws[HMAX][2];
         vf s = inv / (float)n;
         for (int h = 0; h < HMAX; h++)
-            wdr[h] = wdi[h] = wsr[h] = wsi[h] = d_const((vf)0.0f);
+            SV_UNROLL for (int ri = 0; ri < 2; ri++) {
+                ws[h][ri] = d_const((vf)0.0f);
+                SV_UNROLL for (int a = 0; a <= NQD; a++)
+                    wd[h][ri][a] = 0.0f;
+            }
         for (int j = 0; j < n; j++) {
             float4 l = lights[k0 + j];
             sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z);
+            vf wdv[1 + NQD];
+            wdv[0] = w.wd.v;
+            SV_UNROLL for (int a = 0; a < NQD; a++)
+                wdv[1 + a] = w.wd.d[qd(a)];
             for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
                 float2 t = twiddle[toff + m * n + j];
-                wdr[h] = d_add(wdr[h], d_scale(w.wd, (vf)t.x));
-                wdi[h] = d_add(wdi[h], d_scale(w.wd, (vf)t.y));
-                wsr[h] = d_add(wsr[h], d_scale(w.ws, (vf)t.x));
-                wsi[h] = d_add(wsi[h], d_scale(w.ws, (vf)t.y));
+                SV_UNROLL for (int a = 0; a <= NQD; a++) {
+                    wd[h][0][a] += wdv[a] * t.x;
+                    wd[h][1][a] += wdv[a] * t.y;
+                }
+                ws[h][0] = d_add(ws[h][0], d_scale(w.ws, (vf)t.x));
+                ws[h][1] = d_add(ws[h][1], d_scale(w.ws, (vf)t.y));
             }
         }
         for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
+            vf cr[SV_NCH], ci[SV_NCH];
             SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
-                vf cr, ci, kd = x[IKD(c)], ks = exp(x[IKS(c)]);
-                gather_f2(spectra, ((h0 + m) * SV_NCH + c) * npix, pv, &cr, &ci);
-                vf er = (kd * wdr[h].v + ks * wsr[h].v - cr) * s;
-                vf ei = (kd * wdi[h].v + ks * wsi[h].v - ci) * s;
+                gather_f2(spectra, ((h0 + m) * SV_NCH + c) * npix, pv, &cr[c], &ci[c]);
+                cr[c] *= s;
+                ci[c] *= s;
+            }
+            SV_UNROLL for (int ri = 0; ri < 2; ri++) {
+                vf dD[NQD], dS[SV_NQ];
+                SV_UNROLL for (int a = 0; a < NQD; a++)
+                    dD[a] = wd[h][ri][1 + a] * s;
                 SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-                    jq[j] = (kd * wdr[h].d[j] + ks * wsr[h].d[j]) * s;
-                acc_row(acc, c, er, wdr[h].v * s, wsr[h].v * ks * s, jq);
-                SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-                    jq[j] = (kd * wdi[h].d[j] + ks * wsi[h].d[j]) * s;
-                acc_row(acc, c, ei, wdi[h].v * s, wsi[h].v * ks * s, jq);
+                    dS[j] = ws[h][ri].d[j] * s;
+                sums_add(&r, wd[h][ri][0] * s, dD, ws[h][ri].v * s, dS, x, ks, ri ? ci : cr);
             }
         }
     }
+    sums_store(&r, x, ks, (vf)1.0f, acc);
 }
 
 SV_FN void lm_normal(int mode, const vf *x, LM_ARGS, vf inv, vf pw, vf *A, vf *g)
@@ -613,17 +776,23 @@ typedef struct {
     vf gq[GRID_KEEP][SV_NQ];        /* the grid's best points */
     vf A[NP * NP], g[NP];           /* normal equations at xs */
     vf cost, best, lambda, nu, pw, inv, rows;
+    vf stop;                        /* an accepted step gaining less ends the run */
     vi pv;                          /* the lanes' pixels */
     /* per lane */
     int phase[SV_LANES], fin[SV_LANES];
     int s[SV_LANES], plan[SV_LANES], trial[SV_LANES], in_place[SV_LANES];
     int it[SV_LANES], max_it[SV_LANES], run_conv[SV_LANES], conv[SV_LANES];
     float gx[SV_LANES], gy[SV_LANES];   /* the spectral fit's normal, kept */
+#if SV_LANES > 1
+    vf ys[YCAP * SV_NCH];           /* the lanes' samples (see YCAP) */
+    vi ym[YCAP];
+#endif
 } lane_set;
 
 /* A new LM run of lane l from its xs. */
-SV_FN void begin_run(lane_set *L, int l, int max_it, float pw, int refit)
+SV_FN void begin_run(lane_set *L, int l, int max_it, float pw, int refit, float stop)
 {
+    LF(L->stop, l) = stop;
     LF(L->lambda, l) = 1e-3f;
     LF(L->nu, l) = 2.0f;
     LF(L->pw, l) = pw;
@@ -679,7 +848,7 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
                     for (int m = 0; m < SV_LANES; m++)
                         SV_UNROLL for (int j = 0; j < SV_NQ; j++)
                             LF(xt[IQ(j)], m) = cand[m < n ? m : 0][j];
-                    vf c = linear_fit(xt, (vi)LANE_TRUE, LM_KPASS, pv, inv);
+                    vf c = linear_fit(xt, (vi)LANE_TRUE, LM_KPASS, pv, 0, 0, inv);
                     for (int m = 0; m < n; m++) {
                         float cm = LF(c, m);
                         int k = GRID_KEEP;
@@ -806,6 +975,21 @@ SV_FN int plan_start(lane_set *L, int l, int s, int more_starts, __global const 
     return s;
 }
 
+/* Where an accepted step that gains less than the returned fraction of the
+ * cost ends start s's run.  The rule's run, and every run where no rule
+ * follows, go on to the minimum (a tenth of fit.tolerance).  Where the
+ * one-ring rule follows, the data-only runs before it only pick the basin
+ * and the best start, and give the residual that sets the rule's weight:
+ * they stop at fit.staged_tolerance, as the staged fits do, rather than
+ * crawl along the ridge, and the rule's run, which starts from the best
+ * of them, finishes the fit.  A fifth fewer iterations of the full fit on
+ * one ring; the accuracy tests' figures within their last digits. */
+SV_FN float run_stop(int s, int nrings, __global const float *cfg)
+{
+    int rule_follows = nrings == 1 && cfg[SV_S_PRIOR_W] > 0.0f && s != S_RULE;
+    return rule_follows ? cfg[SV_S_STAGED_TOL] : 0.1f * cfg[SV_S_TOL];
+}
+
 /* Lane l's next start from L->s[l] on, or the end of its fit: the best x
  * is priced on the data alone and its J^T J built (COST, then
  * NORMAL_FIN). */
@@ -818,7 +1002,7 @@ SV_FN void next_start(lane_set *L, int l, int more_starts, __global const float 
     L->trial[l] = trial;
     L->in_place[l] = in_place;
     if (s < S_END) {
-        begin_run(L, l, trial > 0 ? trial : (int)cfg[SV_S_MAX_ITER], pws, refit);
+        begin_run(L, l, trial > 0 ? trial : (int)cfg[SV_S_MAX_ITER], pws, refit, run_stop(s, nrings, cfg));
     } else {
         copy_lane(L->xs, L->x, l);
         LF(L->pw, l) = 0.0f;
@@ -844,6 +1028,15 @@ SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode
     LI(L->pv, l) = p;
     LF(L->inv, l) = 1.0f / fmax(mean, 1e-6f);   /* residuals relative to the pixel's scale */
     LF(L->rows, l) = (float)count;
+#if SV_LANES > 1
+    if (mode == MODE_FULL && nimages <= YCAP) {   /* the staged fits read harmonics */
+        for (int k = 0; k < nimages; k++) {
+            LI(L->ym[k], l) = mask[k * npix + p];
+            SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+                LF(L->ys[k * SV_NCH + c], l) = samples[(k * SV_NCH + c) * npix + p];
+        }
+    }
+#endif
     load_lane(params, npix, p, L->xs, l);
     if (mode == MODE_SPECTRAL) {
         L->gx[l] = LF(L->xs[IQ(SV_Q_GX)], l);
@@ -852,7 +1045,7 @@ SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode
             LF(L->xs[IQ(SV_Q_GX)], l) = LF(L->xs[IQ(SV_Q_GY)], l) = 0.0f;
     }
     if (mode != MODE_FULL) {
-        begin_run(L, l, (int)cfg[SV_S_MAX_ITER], 0.0f, 0);
+        begin_run(L, l, (int)cfg[SV_S_MAX_ITER], 0.0f, 0, cfg[SV_S_STAGED_TOL]);
         return;
     }
     copy_lane(L->x, L->xs, l);
@@ -884,7 +1077,7 @@ SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode,
     int c = L->run_conv[l];
     if (L->trial[l] > 0 && L->plan[l] && cs < LF(L->best, l) && !c) {
         L->plan[l] = 0;   /* a trial start below the best: on to convergence */
-        begin_run(L, l, (int)cfg[SV_S_MAX_ITER], LF(L->pw, l), 0);
+        begin_run(L, l, (int)cfg[SV_S_MAX_ITER], LF(L->pw, l), 0, LF(L->stop, l));
         return;
     }
     L->plan[l] = 1;
@@ -988,17 +1181,25 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
 {
     lane_set L;
     const float tol = cfg[SV_S_TOL];
-    /* an accepted step gaining less than this ends the run: the full fit
-     * needs its minimum, the staged fits (which only start it) do not, and
-     * on one ring they would crawl along the ridge to the iteration limit */
-    const float stop = mode == MODE_FULL ? 0.1f * tol : cfg[SV_S_STAGED_TOL];
     L.pv = (vi)0;   /* idle lanes read a real pixel, and their results go nowhere */
-    L.cost = L.best = L.lambda = L.nu = L.pw = L.inv = L.rows = 0.0f;
+    L.cost = L.best = L.lambda = L.nu = L.pw = L.inv = L.rows = L.stop = 0.0f;
     SV_UNROLL for (int i = 0; i < NP; i++) {
         L.x[i] = L.x0[i] = L.xs[i] = L.xb[i] = L.g[i] = 0.0f;
         SV_UNROLL for (int j = 0; j < NP; j++)
             L.A[i * NP + j] = 0.0f;
     }
+#if SV_LANES > 1
+    for (int k = 0; k < YCAP; k++) {
+        L.ym[k] = (vi)0;
+        SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+            L.ys[k * SV_NCH + c] = 0.0f;
+    }
+    const vf *ys = mode == MODE_FULL && nimages <= YCAP ? L.ys : 0;
+    const vi *ym = mode == MODE_FULL && nimages <= YCAP ? L.ym : 0;
+#else
+    const vf *ys = 0;
+    const vi *ym = 0;
+#endif
     for (int l = 0; l < SV_LANES; l++)
         take_pixel(&L, l, queue, mode, option, estimate, params, LM_KPASS);
     for (;;) {
@@ -1084,7 +1285,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
             vf rel = (L.cost - ct) / fmax(L.cost, 1e-30f);
             vf la = fmax(L.lambda * fmax(1.0f / 3.0f, 1.0f - t * t * t), 1e-9f);
             vf lr = L.lambda * L.nu;
-            conv = conv || (accept && (rel < stop || ct < 1e-14f)) ||
+            conv = conv || (accept && (rel < L.stop || ct < 1e-14f)) ||
                    (reject && lr > 1e7f);   /* no step along the damped gradient helps */
             L.lambda = accept ? la : (reject ? lr : (mr && fail ? L.lambda * 10.0f : L.lambda));
             L.nu = accept ? (vf)2.0f : (reject ? L.nu * 2.0f : L.nu);

@@ -170,16 +170,33 @@ SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy,
     /* then to q through the pixel's derivatives */
     w.ws.v = lit ? ws : (sv_real)0;
     w.wd.v = lit ? ni * (1 / SV_PI) : (sv_real)0;
+    /* Only the terms that can differ from zero: n depends on the slopes
+     * alone, t and b on them and phi_a, each roughness on its own log, the
+     * view's Lambda on all but p, p and 1/Gamma on log p.  Writing the
+     * zeros out would cost their multiplications, which a compiler may not
+     * drop (0 * x is not 0 for an infinite x). */
     SV_UNROLL for (int j = 0; j < SV_NQ; j++) {
-        sv_real dni = (n->x.d[j] * ix + n->y.d[j] * iy) + n->z.d[j] * iz;
-        sv_real dti = (t->x.d[j] * ix + t->y.d[j] * iy) + t->z.d[j] * iz;
-        sv_real dbi = (b->x.d[j] * ix + b->y.d[j] * iy) + b->z.d[j] * iz;
-        sv_real d = g_ni * dni + g_ti * dti + g_bi * dbi + g_nz * n->z.d[j] + g_tz * t->z.d[j] +
-                    g_bz * b->z.d[j] + g_ax * px->ax.d[j] + g_ay * px->ay.d[j] + g_lam * px->lam_o.d[j];
-        if (dist == SV_DIST_EXPPOW)
-            d += g_p * px->p.d[j] + g_ig * px->inv_gamma.d[j];
+        const int on_n = j == SV_Q_GX || j == SV_Q_GY, on_tb = on_n || j == SV_Q_PHIA;
+        sv_real d = 0, dni = 0;
+        if (j != SV_Q_LP)
+            d = g_lam * px->lam_o.d[j];
+        if (on_n) {
+            dni = (n->x.d[j] * ix + n->y.d[j] * iy) + n->z.d[j] * iz;
+            d += g_ni * dni + g_nz * n->z.d[j];
+        }
+        if (on_tb) {
+            sv_real dti = (t->x.d[j] * ix + t->y.d[j] * iy) + t->z.d[j] * iz;
+            sv_real dbi = (b->x.d[j] * ix + b->y.d[j] * iy) + b->z.d[j] * iz;
+            d += g_ti * dti + g_bi * dbi + g_tz * t->z.d[j] + g_bz * b->z.d[j];
+        }
+        if (j == SV_Q_LAX)
+            d += g_ax * px->ax.d[j];
+        if (j == SV_Q_LAY)
+            d += g_ay * px->ay.d[j];
+        if (dist == SV_DIST_EXPPOW && j == SV_Q_LP)
+            d = g_p * px->p.d[j] + g_ig * px->inv_gamma.d[j];
         w.ws.d[j] = lit ? d : (sv_real)0;
-        w.wd.d[j] = lit ? dni * (1 / SV_PI) : (sv_real)0;
+        w.wd.d[j] = on_n && lit ? dni * (1 / SV_PI) : (sv_real)0;
     }
     return w;
 }
