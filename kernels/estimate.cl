@@ -26,15 +26,17 @@ SV_FN void spec(__global const float2 *spectra, int npix, vi pv, int h0, int m, 
     gather_f2(spectra, ((h0 + m) * SV_NCH + c) * npix, pv, re, im);
 }
 
-/* Flat-normal specular weights of ring r at the candidate shape. */
-SV_FN void ring_weights(__global const float4 *lights, int k0, int n, sv_frame f,
+/* Flat-normal specular weights of ring r at the candidate shape, its axis
+ * at phi_a (ca, sa: the cosine and sine, computed once a pixel). */
+SV_FN void ring_weights(__global const float4 *lights, int k0, int n, vf ca, vf sa,
                          vf ax, vf ay, vf pe, vf *ws)
 {
-    sv_lobe lb = sv_make_lobe(SV_DIST, f, ax, ay, pe);
+    sv_flat_lobe lb = sv_make_flat_lobe(SV_DIST, ca, sa, ax, ay, pe);
     for (int j = 0; j < n; j++) {
-        sv_vec3 i, h;
-        sv_light_vectors(lights[k0 + j], &i, &h);
-        ws[j] = sv_shade_lobe(SV_DIST, &lb, i, h).ws;
+        float4 l = lights[k0 + j];
+        float hx, hy, hz;
+        sv_half_z(l.x, l.y, l.z, &hx, &hy, &hz);
+        ws[j] = sv_flat_ws(SV_DIST, &lb, l.x, l.y, l.z, hx, hy, hz);
     }
 }
 
@@ -42,7 +44,7 @@ SV_FN void ring_weights(__global const float4 *lights, int k0, int n, sv_frame f
  * even harmonics m >= 2 of every ring; num and den give ks_c = num_c / den. */
 SV_FN vf shape_score(__global const float2 *spectra, __global const float4 *lights,
                       __global const int4 *rings, __global const float2 *twiddle,
-                      int nrings, int npix, vi pv, sv_frame f,
+                      int nrings, int npix, vi pv, vf ca, vf sa,
                       vf ax, vf ay, vf pe, vf *num, vf *den)
 {
     vf ws[SV_MAX_RING_N];
@@ -52,7 +54,7 @@ SV_FN vf shape_score(__global const float2 *spectra, __global const float4 *ligh
     for (int r = 0; r < nrings; r++) {
         int4 ring = rings[r];
         int n = ring.x, k0 = ring.y, toff = ring.z, h0 = ring.w;
-        ring_weights(lights, k0, n, f, ax, ay, pe, ws);
+        ring_weights(lights, k0, n, ca, sa, ax, ay, pe, ws);
         for (int m = 2; m <= n / 2; m += 2) {
             vf mre = 0.0f, mim = 0.0f;
             for (int j = 0; j < n; j++) {
@@ -143,7 +145,7 @@ __kernel void sv_estimate(__global const float *samples,
     phi_n = phi_n < 0.0f ? phi_n + 2.0f * SV_PI : phi_n;
 
     /* Step 3: lobe shape, coarse grid then two local refinements. */
-    sv_frame flat = sv_make_frame(phi_a, (vf)0.0f, (vf)0.0f);
+    vf ca = cos(phi_a), sa = sin(phi_a);
     vf num[SV_NCH], den, pe = (vf)p_start;
     float la_lo = log(alpha_min);
     float step_a = -la_lo / 11.0f;            /* 12 values of alpha_y in [alpha_min, 1] */
@@ -154,7 +156,7 @@ __kernel void sv_estimate(__global const float *samples,
             float la = la_lo + step_a * (float)ja;
             float lr = step_r * (float)jr;
             vf ay = (vf)exp(la), ax = (vf)fmin(exp(la + lr), 1.0f);
-            vf s = shape_score(spectra, lights, rings, twiddle, nrings, npix, pv, flat, ax, ay, pe,
+            vf s = shape_score(spectra, lights, rings, twiddle, nrings, npix, pv, ca, sa, ax, ay, pe,
                                num, &den);
             keep_shape(s, (vf)la, (vf)lr, &best, &best_la, &best_lr);
         }
@@ -168,14 +170,14 @@ __kernel void sv_estimate(__global const float *samples,
                 vf la = clamp(cla + step_a * (float)da, la_lo, 0.0f);
                 vf lr = fmax(clr + step_r * (float)dr, 0.0f);
                 vf ay = exp(la), ax = fmin(exp(la + lr), 1.0f);
-                vf s = shape_score(spectra, lights, rings, twiddle, nrings, npix, pv, flat, ax, ay,
+                vf s = shape_score(spectra, lights, rings, twiddle, nrings, npix, pv, ca, sa, ax, ay,
                                    pe, num, &den);
                 keep_shape(s, la, lr, &best, &best_la, &best_lr);
             }
         }
     }
     vf ay = exp(best_la), ax = fmin(exp(best_la + best_lr), 1.0f);
-    shape_score(spectra, lights, rings, twiddle, nrings, npix, pv, flat, ax, ay, pe, num, &den);
+    shape_score(spectra, lights, rings, twiddle, nrings, npix, pv, ca, sa, ax, ay, pe, num, &den);
     vf ks[SV_NCH];
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
         ks[c] = den > 0.0f ? fmax(num[c], 0.0f) / den : (vf)0.0f;
@@ -192,7 +194,7 @@ __kernel void sv_estimate(__global const float *samples,
         vf ws[SV_MAX_RING_N];
         int4 ring = rings[r];
         int n = ring.x, k0 = ring.y, toff = ring.z, h0 = ring.w;
-        ring_weights(lights, k0, n, flat, ax, ay, pe, ws);
+        ring_weights(lights, k0, n, ca, sa, ax, ay, pe, ws);
         vf m0 = 0.0f, m1re = 0.0f, m1im = 0.0f;
         for (int j = 0; j < n; j++) {
             float2 w = twiddle[toff + n + j];

@@ -266,6 +266,12 @@ SV_FN vf lm_cost(int mode, const vf *x, LM_ARGS, vf inv, vf pw)
 
 /* ---- normal equations (model_dual.h, exact derivatives) ------------------ */
 
+/* 1 / |i + o| for light l (o = +z): sv_dshade's hl, once per light. */
+SV_FN float half_len(float4 l)
+{
+    return 1.0f / sqrt(l.x * l.x + l.y * l.y + (l.z + 1.0f) * (l.z + 1.0f));
+}
+
 /* The normal equations J^T J, J^T e have a block structure: kd_c and ks_c
  * meet only their own channel and the shared unknowns q.  The blocks are
  * accumulated in fixed places (which the compiler keeps in registers, where
@@ -463,7 +469,7 @@ SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
     px = sv_dpix_make(SV_DIST, q);
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];
-        sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z);
+        sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)half_len(l));
         vi mk = SV_MASKBITS(k);
         if (ANY((mk & ((1 << SV_NCH) - 1)) != 0)) {
             SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
@@ -514,7 +520,7 @@ SV_FN void normal_harmonic(int mode, const vf *x, LM_ARGS, vf inv, normal_acc *a
             }
         for (int j = 0; j < n; j++) {
             float4 l = lights[k0 + j];
-            sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z);
+            sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)half_len(l));
             vf wdv[1 + NQD];
             wdv[0] = w.wd.v;
             SV_UNROLL for (int a = 0; a < NQD; a++)
@@ -584,11 +590,12 @@ SV_FN vi cholesky(vf *M)
         bad = bad | !(d > 0.0f);
         d = sqrt(d > 0.0f ? d : (vf)1.0f);
         M[j * NP + j] = d;
+        vf id = 1.0f / d;   /* one division a column, not one an element */
         for (int i = j + 1; i < NP; i++) {
             vf s = M[j * NP + i];   /* upper triangle holds A[j][i] */
             for (int k = 0; k < j; k++)
                 s -= M[i * NP + k] * M[j * NP + k];
-            M[i * NP + j] = s / d;
+            M[i * NP + j] = s * id;
         }
     }
     return bad;
@@ -596,17 +603,20 @@ SV_FN vi cholesky(vf *M)
 
 SV_FN void cholesky_solve(const vf *L, vf *b)
 {
+    vf id[NP];
+    SV_UNROLL for (int i = 0; i < NP; i++)
+        id[i] = 1.0f / L[i * NP + i];
     SV_UNROLL for (int i = 0; i < NP; i++) {
         vf s = b[i];
         for (int k = 0; k < i; k++)
             s -= L[i * NP + k] * b[k];
-        b[i] = s / L[i * NP + i];
+        b[i] = s * id[i];
     }
     for (int i = NP - 1; i >= 0; i--) {
         vf s = b[i];
         for (int k = i + 1; k < NP; k++)
             s -= L[k * NP + i] * b[k];
-        b[i] = s / L[i * NP + i];
+        b[i] = s * id[i];
     }
 }
 

@@ -237,6 +237,55 @@ SV_FN sv_weights sv_shade_lobe(int dist, const sv_lobe *lb, sv_vec3 i, sv_vec3 h
     return w;
 }
 
+/* sv_shade_lobe's ws for the flat normal n = o = +z, which the Fourier
+ * estimate's shape search prices for a hundred lobes a pixel: n.i and n.h
+ * are then the light's own iz and hz (plain floats, the same for every
+ * pixel), the frame is t = (cos phi_a, sin phi_a, 0), b = (-sin phi_a,
+ * cos phi_a, 0), and the view's Lambda is 0, so a light costs one
+ * division and one square root (tests/test_jacobian.c checks it against
+ * sv_shade_lobe). */
+typedef struct { sv_f c, s, ax, ay, iax, iay, p, ig, k; } sv_flat_lobe;
+
+/* ca, sa: cos and sin of phi_a */
+SV_FN sv_flat_lobe sv_make_flat_lobe(int dist, sv_f ca, sv_f sa, sv_f ax, sv_f ay, sv_f p)
+{
+    sv_flat_lobe lb;
+    lb.c = ca;
+    lb.s = sa;
+    lb.ax = ax;
+    lb.ay = ay;
+    lb.iax = 1.0f / ax;
+    lb.iay = 1.0f / ay;
+    lb.p = p;
+    lb.ig = sv_ndf_norm(dist, p);
+    lb.k = 4.0f * SV_PI * ax * ay;
+    return lb;
+}
+
+SV_FN sv_f sv_flat_ws(int dist, const sv_flat_lobe *lb, float ix, float iy, float iz, float hx,
+                      float hy, float hz)
+{
+    float ihz2 = 1.0f / (hz * hz), iiz2 = 1.0f / (iz * iz);
+    sv_f ht = (hx * lb->c + hy * lb->s) * lb->iax, hb = (hy * lb->c - hx * lb->s) * lb->iay;
+    sv_f it = (ix * lb->c + iy * lb->s) * lb->ax, ib = (iy * lb->c - ix * lb->s) * lb->ay;
+    sv_f x = (ht * ht + hb * hb) * ihz2;
+    sv_f a2 = (it * it + ib * ib) * iiz2;
+    sv_f lam, e, d;
+    if (dist == SV_DIST_GGX) {
+        sv_f q = 1.0f + x;
+        e = 1.0f;
+        d = q * q;
+        lam = 0.5f * (-1.0f + sqrt(1.0f + a2));
+    } else {
+        sv_f m = 1.0f / sqrt(a2);
+        sv_f r = (1.0f - 1.259f * m + 0.396f * m * m) / (3.535f * m + 2.181f * m * m);
+        lam = a2 > 0.0f && m < 1.6f ? r : (sv_f)0.0f;
+        e = dist == SV_DIST_BECKMANN ? exp(-x) : exp(-pow(x, lb->p)) * lb->ig;
+        d = 1.0f;
+    }
+    return iz > 0.0f && hz > 0.0f ? e / (lb->k * (hz * hz) * (hz * hz) * d * (1.0f + lam)) : (sv_f)0.0f;
+}
+
 /* Canonical form (MODEL.md): alpha_x >= alpha_y and alpha_x lies along
  * phi_a.  When the pair is the wrong way round, the tangent moves to b and
  * the new phi_a is the azimuth of t0' ~ b - (b_z / n_z) n.  Returns the new

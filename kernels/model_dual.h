@@ -26,6 +26,7 @@ typedef struct {
     sv_dvec3 n, t, b;
     sv_dual ax, ay, p, inv_gamma, lam_o, on;
     sv_dual inv_ax, inv_ay;   /* 1 / alpha: the lobe divides by them at every light */
+    sv_real inv_on, q4, inv_norm;   /* 1 / n.o, 1 / (4 n.o), 1 / (pi alpha_x alpha_y) */
 } sv_dpix;
 
 SV_FN sv_dual d_lambda(int dist, sv_dual vt, sv_dual vb, sv_dual vn, sv_dual ax, sv_dual ay)
@@ -69,6 +70,9 @@ SV_FN sv_dpix sv_dpix_make(int dist, const sv_real *q)
     px.inv_ax = d_inv(px.ax);
     px.inv_ay = d_inv(px.ay);
     px.on = px.n.z;   /* o = (0, 0, 1) */
+    px.inv_on = 1 / px.on.v;
+    px.q4 = px.inv_on * (sv_real)0.25;
+    px.inv_norm = (px.inv_ax.v * px.inv_ay.v) * (sv_real)(1 / SV_PI);
     px.lam_o = d_lambda(dist, px.t.z, px.b.z, px.on, px.ax, px.ay);
     return px;
 }
@@ -97,14 +101,16 @@ SV_FN sv_real sv_lambda_a2(int dist, sv_real a2, sv_real *dl)
 }
 
 /* The weights of kd and ks for light direction (ix, iy, iz), o = +z, with
- * their derivatives by q.  The pixel's frame, roughness and view term come
+ * their derivatives by q; hl = 1 / |i + o| (the same for every pixel, so a
+ * kernel computes it once per light).  The pixel's frame, roughness and view term come
  * with derivatives (sv_dpix, dual numbers); this light's part is written
  * out by hand, backwards: the derivatives of ws by the handful of numbers it
  * is made of (n.i, t.i, b.i, the frame's z components, the roughness, the
  * view's Lambda, exppow's p), then through the pixel's duals to q.  That
  * is a third of the work of carrying five derivatives through every step
  * (tests/test_jacobian.c checks it against finite differences). */
-SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy, sv_real iz)
+SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy, sv_real iz,
+                            sv_real hl)
 {
     sv_dweights w;
     const sv_dvec3 *n = &px->n, *t = &px->t, *b = &px->b;
@@ -114,38 +120,37 @@ SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy,
     sv_real ax = px->ax.v, ay = px->ay.v, iax = px->inv_ax.v, iay = px->inv_ay.v, on = px->on.v;
     sv_rmask lit = ni > 0 && on > 0;
     /* h = (i + o) hl with o = +z, so v.h = (v.i + v_z) hl: three dot
-     * products with the light serve the half vector and the masking */
-    sv_real hz = iz + 1;
-    sv_real hl = 1 / sqrt(ix * ix + iy * iy + hz * hz);
-    sv_real hn = (ni + n->z.v) * hl;
+     * products with the light serve the half vector and the masking.
+     * Divisions are few (reciprocals of hn, ni, 1 + x and G, the pixel's
+     * own in sv_dpix): a vector division costs a dozen multiplications. */
+    sv_real hn = (ni + n->z.v) * hl, ihn = 1 / hn, ihn2 = ihn * ihn;
     sv_real ht = ((ti + t->z.v) * hl) * iax;
     sv_real hb = ((bi + b->z.v) * hl) * iay;
-    sv_real hn2 = hn * hn;
-    sv_real x = (ht * ht + hb * hb) * (1 / hn2);
-    sv_real norm = ((ax * SV_PI) * ay) * (hn2 * hn2);
+    sv_real x = (ht * ht + hb * hb) * ihn2;
+    sv_real inorm = px->inv_norm * (ihn2 * ihn2);   /* 1 / (pi alpha_x alpha_y hn^4) */
     /* D and its derivatives by x and norm (and exppow's p, 1/Gamma) */
     sv_real D, dD_x, dD_p = 0, dD_ig = 0;
     if (dist == SV_DIST_GGX) {
-        sv_real x1 = x + 1;
-        D = 1 / (norm * (x1 * x1));
-        dD_x = -2 * D / x1;
+        sv_real ix1 = 1 / (x + 1);
+        D = inorm * (ix1 * ix1);
+        dD_x = -2 * D * ix1;
     } else if (dist == SV_DIST_BECKMANN) {
-        D = exp(x * -1) * (1 / norm);
+        D = exp(x * -1) * inorm;
         dD_x = -D;
     } else {
         sv_real xc = fmax(x, (sv_real)1e-20), lx = log(xc), p = px->p.v;
-        sv_real xp = exp(p * lx), d0 = exp(xp * -1) * (1 / norm);
+        sv_real xp = exp(p * lx), d0 = exp(xp * -1) * inorm;
         D = d0 * px->inv_gamma.v;
         dD_x = -D * p * xp / xc;
         dD_p = -D * xp * lx;
         dD_ig = d0;
     }
-    sv_real inv_ni2 = 1 / (ni * ni);
+    sv_real ini = 1 / ni, inv_ni2 = ini * ini;
     sv_real tax = ti * ax, bay = bi * ay;
     sv_real a2 = (tax * tax + bay * bay) * inv_ni2;
     sv_real dl, lam = sv_lambda_a2(dist, a2, &dl);
     sv_real G = 1 / ((lam + px->lam_o.v) + 1);
-    sv_real q4 = 1 / (on * 4);
+    sv_real q4 = px->q4;
     sv_real ws = (D * G) * q4;
 
     /* backwards: g_u = d ws / d u */
@@ -154,17 +159,17 @@ SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy,
     sv_real g_a2 = g_lam * dl;
     sv_real g_ti = g_a2 * 2 * tax * ax * inv_ni2, g_bi = g_a2 * 2 * bay * ay * inv_ni2;
     sv_real g_ax = g_a2 * 2 * tax * ti * inv_ni2, g_ay = g_a2 * 2 * bay * bi * inv_ni2;
-    sv_real g_ni = -g_a2 * 2 * a2 / ni;
+    sv_real g_ni = -g_a2 * 2 * a2 * ini;
     sv_real g_x = gD * dD_x, g_dn = -gD * D;  /* g_dn = d ws / d norm times norm */
-    sv_real g_hn = 4 * g_dn / hn - g_x * 2 * x / hn;
-    sv_real g_ht = g_x * 2 * ht / hn2, g_hb = g_x * 2 * hb / hn2;
-    g_ax += g_dn / ax - g_ht * ht / ax;
-    g_ay += g_dn / ay - g_hb * hb / ay;
+    sv_real g_hn = (4 * g_dn - g_x * 2 * x) * ihn;
+    sv_real g_ht = g_x * 2 * ht * ihn2, g_hb = g_x * 2 * hb * ihn2;
+    g_ax += (g_dn - g_ht * ht) * iax;
+    g_ay += (g_dn - g_hb * hb) * iay;
     sv_real g_tz = g_ht * hl * iax, g_bz = g_hb * hl * iay;
     g_ti += g_tz;
     g_bi += g_bz;
     g_ni += g_hn * hl;
-    sv_real g_nz = g_hn * hl - ws / on;     /* on = n.z: the half vector and 1 / (4 n.o) */
+    sv_real g_nz = g_hn * hl - ws * px->inv_on;   /* on = n.z: the half vector and 1 / (4 n.o) */
     sv_real g_p = gD * dD_p, g_ig = gD * dD_ig;
 
     /* then to q through the pixel's derivatives */

@@ -4,7 +4,8 @@
  * and many light directions; and its value equals kernels/model.h's. Built
  * with sv_real = double so the finite differences are meaningful.  And
  * model.h's sv_shade_lobe (the fit's trial costs and linear fits) equals
- * its reference sv_shade to float rounding. */
+ * its reference sv_shade to float rounding, and sv_flat_ws (the
+ * estimate's shape search) equals sv_shade_lobe at n = z. */
 #define SV_REAL double
 #define SV_NQ 6
 #include "../kernels/model_dual.h"
@@ -37,8 +38,9 @@ int main(void)
             q[SV_Q_LP] = log(0.3 + 2.5 * rnd(&seed));
             double ti = 0.3 + 0.9 * rnd(&seed), pi_ = 6.283 * rnd(&seed);
             double ix = sin(ti) * cos(pi_), iy = sin(ti) * sin(pi_), iz = cos(ti);
+            double hl = 1 / sqrt(ix * ix + iy * iy + (iz + 1) * (iz + 1));   /* 1 / |i + o| */
             sv_dpix px = sv_dpix_make(dist, q);
-            sv_dweights w = sv_dshade(dist, &px, ix, iy, iz);
+            sv_dweights w = sv_dshade(dist, &px, ix, iy, iz, hl);
             if (w.ws.v <= 0)
                 continue;
             /* value against model.h (float) */
@@ -63,7 +65,7 @@ int main(void)
                 qp[j] += h;
                 qm[j] -= h;
                 sv_dpix pp = sv_dpix_make(dist, qp), pm = sv_dpix_make(dist, qm);
-                sv_dweights wp = sv_dshade(dist, &pp, ix, iy, iz), wm = sv_dshade(dist, &pm, ix, iy, iz);
+                sv_dweights wp = sv_dshade(dist, &pp, ix, iy, iz, hl), wm = sv_dshade(dist, &pm, ix, iy, iz, hl);
                 double fds = (wp.ws.v - wm.ws.v) / (2 * h), fdd = (wp.wd.v - wm.wd.v) / (2 * h);
                 /* relative to the function's own size: derivatives can vanish */
                 double es = fabs(fds - w.ws.d[j]) / (fabs(w.ws.v) + 1e-12);
@@ -108,6 +110,31 @@ int main(void)
         }
         printf("%-8s sv_shade_lobe vs sv_shade: worst relative difference %.2e\n", names[dist], worst);
         if (worst > 1e-4)
+            fail = 1;
+    }
+    /* the estimate's flat-normal weight against sv_shade_lobe at n = z */
+    for (int dist = 0; dist < 3; dist++) {
+        double worst = 0;
+        int compared = 0;
+        for (int trial = 0; trial < 3000; trial++) {
+            float pa = (float)(3.2 * rnd(&seed));
+            float ax = (float)(0.03 + 0.97 * rnd(&seed)), ay = (float)(0.03 + 0.97 * rnd(&seed));
+            float pe = dist == SV_DIST_EXPPOW ? (float)(0.3 + 2.5 * rnd(&seed)) : 1.0f;
+            double ti = 1.4 * rnd(&seed), pi_ = 6.283 * rnd(&seed);
+            sv_vec3 i = sv_v3((float)(sin(ti) * cos(pi_)), (float)(sin(ti) * sin(pi_)), (float)cos(ti)), h;
+            sv_lobe lb = sv_make_lobe(dist, sv_make_frame(pa, 0.0f, 0.0f), ax, ay, pe);
+            sv_flat_lobe fl = sv_make_flat_lobe(dist, cosf(pa), sinf(pa), ax, ay, pe);
+            sv_half_z(i.x, i.y, i.z, &h.x, &h.y, &h.z);
+            float r = sv_shade_lobe(dist, &lb, i, h).ws;
+            float w = sv_flat_ws(dist, &fl, i.x, i.y, i.z, h.x, h.y, h.z);
+            double e = r > 1e-30f ? fabs(w - r) / r : (w > 1e-28f ? 1.0 : 0.0);
+            compared += r > 1e-30f;
+            if (e > worst)
+                worst = e;
+        }
+        printf("%-8s sv_flat_ws vs sv_shade_lobe (n = z): worst relative difference %.2e over %d lights\n",
+               names[dist], worst, compared);
+        if (worst > 1e-4 || compared < 1000)
             fail = 1;
     }
     printf(fail ? "FAIL\n" : "ok\n");
