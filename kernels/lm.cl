@@ -824,41 +824,85 @@ SV_FN void begin_run(lane_set *L, int l, int max_it, float pw, int refit, float 
 SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
 {
     const float al[6] = {0.05f, 0.1f, 0.2f, 0.4f, 0.7f, 1.0f};
-    vf xt[NP];
+    /* the grid's values, with the logs, sines and cosines once, not once a
+     * point: a doubtful pixel prices 4284 points */
+    float ga[6], lga[6], ca[12], sa[12], gxs[17], gys[17];
     float gc[GRID_KEEP], cand[SV_LANES][SV_NQ];
     float gmax = tan(cfg[SV_S_THETA_MAX]);
     int n = 0;
     vi pv = (vi)LI(L->pv, l);
     vf inv = (vf)LF(L->inv, l);
-    SV_UNROLL for (int i = 0; i < NP; i++)
-        xt[i] = (vf)LF(L->x[i], l);
+    for (int i = 0; i < 6; i++) {
+        ga[i] = fmax(al[i], cfg[SV_S_ALPHA_MIN]);
+        lga[i] = log(ga[i]);
+    }
+    for (int a = 0; a < 12; a++) {
+        ca[a] = cos((float)a * SV_PI / 12.0f);
+        sa[a] = sin((float)a * SV_PI / 12.0f);
+    }
+    for (int nd = 0; nd < 17; nd++) {
+        float g = nd == 0 ? 0.0f : (nd <= 8 ? gmax / 3.0f : 2.0f * gmax / 3.0f);
+        float az = 0.25f * SV_PI * (float)(nd % 8);
+        gxs[nd] = g * cos(az);
+        gys[nd] = g * sin(az);
+    }
+    /* the lane's samples in every lane (the points share its pixel) */
+#if SV_LANES > 1
+    vf yb[YCAP * SV_NCH];
+    vi mb[YCAP];
+    const vf *ys = nimages <= YCAP ? yb : 0;
+    const vi *ym = nimages <= YCAP ? mb : 0;
+    if (ys) {
+        for (int k = 0; k < nimages; k++) {
+            mb[k] = (vi)LI(L->ym[k], l);
+            SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+                yb[k * SV_NCH + c] = (vf)LF(L->ys[k * SV_NCH + c], l);
+        }
+    }
+#else
+    const vf *ys = 0;
+    const vi *ym = 0;
+#endif
     SV_UNROLL for (int k = 0; k < GRID_KEEP; k++) {
         gc[k] = INFINITY;
         SV_UNROLL for (int j = 0; j < SV_NQ; j++)
             LF(L->gq[k][j], l) = LF(L->x[IQ(j)], l);
     }
+    vf vca, vsa, vgx, vgy, vax, vay;
     for (int nd = 0; nd < 17; nd++) {
-        float g = nd == 0 ? 0.0f : (nd <= 8 ? gmax / 3.0f : 2.0f * gmax / 3.0f);
-        float az = 0.25f * SV_PI * (float)(nd % 8);
         for (int a = 0; a < 12; a++) {
             for (int ix = 0; ix < 6; ix++) {
                 for (int iy = 0; iy <= ix; iy++) {
                     /* the next point into lane n; a full set (or the last) is priced */
-                    cand[n][SV_Q_LAX] = log(fmax(al[ix], cfg[SV_S_ALPHA_MIN]));
-                    cand[n][SV_Q_LAY] = log(fmax(al[iy], cfg[SV_S_ALPHA_MIN]));
+                    cand[n][SV_Q_LAX] = lga[ix];
+                    cand[n][SV_Q_LAY] = lga[iy];
                     cand[n][SV_Q_PHIA] = (float)a * SV_PI / 12.0f;
-                    cand[n][SV_Q_GX] = g * cos(az);
-                    cand[n][SV_Q_GY] = g * sin(az);
+                    cand[n][SV_Q_GX] = gxs[nd];
+                    cand[n][SV_Q_GY] = gys[nd];
 #if SV_NQ > 5
                     cand[n][SV_Q_LP] = 0.0f;   /* the grid at p = 1: the fit's p may sit in a wrong basin */
 #endif
+                    LF(vca, n) = ca[a];
+                    LF(vsa, n) = sa[a];
+                    LF(vgx, n) = gxs[nd];
+                    LF(vgy, n) = gys[nd];
+                    LF(vax, n) = ga[ix];
+                    LF(vay, n) = ga[iy];
                     n++;
                     if (n < SV_LANES && !(nd == 16 && a == 11 && ix == 5 && iy == 5))
                         continue;
-                    for (int m = 0; m < SV_LANES; m++)
-                        SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-                            LF(xt[IQ(j)], m) = cand[m < n ? m : 0][j];
-                    vf c = linear_fit(xt, (vi)LANE_TRUE, LM_KPASS, pv, 0, 0, inv);
+                    for (int m = n; m < SV_LANES; m++) {   /* a short last set repeats its first */
+                        LF(vca, m) = LF(vca, 0);
+                        LF(vsa, m) = LF(vsa, 0);
+                        LF(vgx, m) = LF(vgx, 0);
+                        LF(vgy, m) = LF(vgy, 0);
+                        LF(vax, m) = LF(vax, 0);
+                        LF(vay, m) = LF(vay, 0);
+                    }
+                    vf kd[SV_NCH], ks[SV_NCH];
+                    vf c = sv_linear_kdks(SV_PIXEL_PASS, lights, nimages,
+                                          sv_make_frame_slopes_cs(vca, vsa, vgx, vgy), vax, vay,
+                                          (vf)1.0f, kd, ks) * inv * inv;
                     for (int m = 0; m < n; m++) {
                         float cm = LF(c, m);
                         int k = GRID_KEEP;

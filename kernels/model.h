@@ -57,15 +57,21 @@ SV_FN sv_frame sv_make_frame(sv_f phi_a, sv_f theta_n, sv_f phi_n)
     return f;
 }
 
-/* The same frame from the normal's slopes: n = (gx, gy, 1) / |(gx, gy, 1)|. */
-SV_FN sv_frame sv_make_frame_slopes(sv_f phi_a, sv_f gx, sv_f gy)
+/* The same frame from the normal's slopes: n = (gx, gy, 1) / |(gx, gy, 1)|;
+ * ca, sa: the cosine and sine of phi_a. */
+SV_FN sv_frame sv_make_frame_slopes_cs(sv_f ca, sv_f sa, sv_f gx, sv_f gy)
 {
     sv_frame f;
-    sv_vec3 t0 = sv_v3(cos(phi_a), sin(phi_a), (sv_f)0.0f);
+    sv_vec3 t0 = sv_v3(ca, sa, (sv_f)0.0f);
     f.n = sv_normalize(sv_v3(gx, gy, (sv_f)1.0f));
     f.t = sv_normalize(sv_sub(t0, sv_scale(f.n, sv_dot(t0, f.n))));
     f.b = sv_cross(f.n, f.t);
     return f;
+}
+
+SV_FN sv_frame sv_make_frame_slopes(sv_f phi_a, sv_f gx, sv_f gy)
+{
+    return sv_make_frame_slopes_cs(cos(phi_a), sin(phi_a), gx, gy);
 }
 
 /* exppow's normalisation 1 / Gamma(1 + 1/p) (1 for the other
