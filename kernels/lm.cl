@@ -947,23 +947,17 @@ SV_FN int plan_start(lane_set *L, int l, int s, int more_starts, __global const 
     *refit = 0;
     *pws = 0.0f;   /* the starts compete on the data alone */
 
-    /* which start applies: a block whose test fails is skipped (exppow's
-     * only to the grid's test, which then fails too: the same x) */
-    int block = s == S_TURN || s == S_TILT || s == S_PEXP || s == S_GRID;
-    int sure = !(more_starts && block && rms > cfg[SV_S_RETRY]);
-    if (s > S_PRIMARY && s < S_RIDGE && !more_starts)
+    /* which start applies: a doubtful pixel's extra starts go on while its
+     * residual stays above the retry level, and end at the first start that
+     * brings it below (of the iterations the blocks took when they ran to
+     * their end, 73% came after that point) */
+    int doubtful = more_starts && rms > cfg[SV_S_RETRY];
+    if (s > S_PRIMARY && s < S_RIDGE && !doubtful)
         s = S_RIDGE;
-    if ((s == S_TURN || s == S_TILT) && sure)
-        s = S_RIDGE;
-#if SV_NQ > 5
-    if (s == S_PEXP && sure)
-        s = S_GRID;
-#else
-    if (s == S_PEXP)
+#if SV_NQ == 5
+    if (s >= S_PEXP && s < S_GRID)   /* exppow's p starts */
         s = S_GRID;
 #endif
-    if (s == S_GRID && sure)
-        s = S_RIDGE;
     if (s >= S_RIDGE && s < S_RULE && (nrings != 1 || !more_starts))
         s = S_RULE;
     /* the rule's weight: the configured strength times the pixel's
