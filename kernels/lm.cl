@@ -37,11 +37,13 @@
 #else
 #define SV_NQ 5
 #endif
-/* A lane's samples and mask bytes (linfit.h's view of a pixel): copied
- * into the lane when it takes its pixel, where the capture has at most
- * YCAP images and lanes are vectors (ys, ym not 0), so that the trial
- * costs and normal equations read them in one vector load rather than one
- * load per lane from pixels spread over the tile; else read in place. */
+/* A lane's data, copied into the lane when it takes its pixel where lanes
+ * are vectors and the data fit (ys, ym not 0), so that the costs and
+ * normal equations read them in one vector load rather than one load per
+ * lane from pixels spread over the tile; else read in place.  The full fit
+ * keeps its samples and mask bytes (linfit.h's view of a pixel: at most
+ * YCAP images), the staged fits its spectra (spec_of: at most YCAP / 2
+ * harmonics over the rings). */
 #define YCAP 64
 #define SV_PIXEL_ARGS __global const float *samples, __global const uchar *mask, int npix, vi pv, \
     const vf *ys, const vi *ym
@@ -58,10 +60,16 @@
 #define IKS(c) (SV_NCH + (c))   /* holds log ks: keeps the one-ring ridge straight */
 #define LKS_MIN (-18.0f)
 #define IQ(j) (2 * SV_NCH + (j))
-#define HMAX (SV_MAX_RING_N / 4 + 1)
 /* Iterations a one-ring ridge start gets before it must be below the best
  * cost so far to go on (docs/fit.md, "Starts"). */
 #define RIDGE_ITER 6
+/* Iterations the previous loop's fit gets in a later loop before it must be
+ * below the primary run's cost to go on. */
+#define PREV_ITER 2
+/* sv_lm_full's option bits: the doubtful pixels' extra starts (the first
+ * loop); a later loop (its estimate argument holds the previous loop's fit) */
+#define OPT_MORE_STARTS 1
+#define OPT_LATER_LOOP 2
 
 #define MODE_SPECTRAL 0
 #define MODE_DIFFUSE 1
@@ -217,36 +225,52 @@ SV_FN int first_m(int mode) { return mode == MODE_SPECTRAL ? 2 : 0; }
 SV_FN int step_m(int mode) { return mode == MODE_SPECTRAL ? 2 : 1; }
 SV_FN int last_m(int mode, int n) { return mode == MODE_SPECTRAL ? n / 2 : 1; }
 
+/* Harmonic h (over all rings) of channel c for the lanes' pixels. */
+SV_FN void spec_of(__global const float2 *spectra, int npix, vi pv, const vf *ys, int h, int c,
+                   vf *re, vf *im)
+{
+    if (ys) {
+        *re = ys[2 * (h * SV_NCH + c)];
+        *im = ys[2 * (h * SV_NCH + c) + 1];
+    } else {
+        gather_f2(spectra, (h * SV_NCH + c) * npix, pv, re, im);
+    }
+}
+
 SV_FN vf cost_harmonic(int mode, const vf *x, LM_ARGS, vf inv)
 {
     sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
     sv_lobe lb = sv_make_lobe(SV_DIST, f, exp(x[IQ(SV_Q_LAX)]), exp(x[IQ(SV_Q_LAY)]), x_p(x));
-    vf cost = 0.0f;
+    vf cost = 0.0f, ks[SV_NCH];
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+        ks[c] = exp(x[IKS(c)]);
     for (int r = 0; r < nrings; r++) {
         int4 ring = rings[r];
         int n = ring.x, k0 = ring.y, toff = ring.z, h0 = ring.w;
-        vf wdr[HMAX], wdi[HMAX], wsr[HMAX], wsi[HMAX];
+        /* the ring's model first, then each harmonic's sums in registers */
+        vf wd[SV_MAX_RING_N], ws[SV_MAX_RING_N];
         vf s = inv / (float)n;
-        for (int h = 0; h < HMAX; h++)
-            wdr[h] = wdi[h] = wsr[h] = wsi[h] = 0.0f;
         for (int j = 0; j < n; j++) {
             sv_vec3 i, h;
             sv_light_vectors(lights[k0 + j], &i, &h);
             sv_weights w = sv_shade_lobe(SV_DIST, &lb, i, h);
-            for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
-                float2 t = twiddle[toff + m * n + j];
-                wdr[h] += w.wd * t.x;
-                wdi[h] += w.wd * t.y;
-                wsr[h] += w.ws * t.x;
-                wsi[h] += w.ws * t.y;
-            }
+            wd[j] = w.wd;
+            ws[j] = w.ws;
         }
-        for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
+        for (int m = first_m(mode); m <= last_m(mode, n); m += step_m(mode)) {
+            vf dr = 0.0f, di = 0.0f, sr = 0.0f, si = 0.0f;
+            for (int j = 0; j < n; j++) {
+                float2 t = twiddle[toff + m * n + j];
+                dr += wd[j] * t.x;
+                di += wd[j] * t.y;
+                sr += ws[j] * t.x;
+                si += ws[j] * t.y;
+            }
             SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
-                vf cr, ci, ks = exp(x[IKS(c)]);
-                gather_f2(spectra, ((h0 + m) * SV_NCH + c) * npix, pv, &cr, &ci);
-                vf er = (x[IKD(c)] * wdr[h] + ks * wsr[h] - cr) * s;
-                vf ei = (x[IKD(c)] * wdi[h] + ks * wsi[h] - ci) * s;
+                vf cr, ci;
+                spec_of(spectra, npix, pv, ys, h0 + m, c, &cr, &ci);
+                vf er = (x[IKD(c)] * dr + ks[c] * sr - cr) * s;
+                vf ei = (x[IKD(c)] * di + ks[c] * si - ci) * s;
                 cost += er * er + ei * ei;
             }
         }
@@ -508,47 +532,53 @@ SV_FN void normal_harmonic(int mode, const vf *x, LM_ARGS, vf inv, normal_acc *a
     for (int r_ = 0; r_ < nrings; r_++) {
         int4 ring = rings[r_];
         int n = ring.x, k0 = ring.y, toff = ring.z, h0 = ring.w;
-        /* the harmonics of wd (value and derivatives by gx, gy) and of ws */
-        vf wd[HMAX][2][1 + NQD];
-        sv_dual ws[HMAX][2];
+        /* the ring's model with its derivatives first (wd: value and by gx,
+         * gy), then each harmonic's sums in registers */
+        vf wd[SV_MAX_RING_N][1 + NQD];
+        sv_dual ws[SV_MAX_RING_N];
         vf s = inv / (float)n;
-        for (int h = 0; h < HMAX; h++)
-            SV_UNROLL for (int ri = 0; ri < 2; ri++) {
-                ws[h][ri] = d_const((vf)0.0f);
-                SV_UNROLL for (int a = 0; a <= NQD; a++)
-                    wd[h][ri][a] = 0.0f;
-            }
         for (int j = 0; j < n; j++) {
             float4 l = lights[k0 + j];
             sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)half_len(l));
-            vf wdv[1 + NQD];
-            wdv[0] = w.wd.v;
+            wd[j][0] = w.wd.v;
             SV_UNROLL for (int a = 0; a < NQD; a++)
-                wdv[1 + a] = w.wd.d[qd(a)];
-            for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
+                wd[j][1 + a] = w.wd.d[qd(a)];
+            ws[j] = w.ws;
+        }
+        for (int m = first_m(mode); m <= last_m(mode, n); m += step_m(mode)) {
+            vf hd[2][1 + NQD];
+            sv_dual hs[2];
+            SV_UNROLL for (int ri = 0; ri < 2; ri++) {
+                hs[ri] = d_const((vf)0.0f);
+                SV_UNROLL for (int a = 0; a <= NQD; a++)
+                    hd[ri][a] = 0.0f;
+            }
+            for (int j = 0; j < n; j++) {
                 float2 t = twiddle[toff + m * n + j];
                 SV_UNROLL for (int a = 0; a <= NQD; a++) {
-                    wd[h][0][a] += wdv[a] * t.x;
-                    wd[h][1][a] += wdv[a] * t.y;
+                    hd[0][a] += wd[j][a] * t.x;
+                    hd[1][a] += wd[j][a] * t.y;
                 }
-                ws[h][0] = d_add(ws[h][0], d_scale(w.ws, (vf)t.x));
-                ws[h][1] = d_add(ws[h][1], d_scale(w.ws, (vf)t.y));
+                hs[0].v += ws[j].v * t.x;
+                hs[1].v += ws[j].v * t.y;
+                SV_UNROLL for (int q_ = 0; q_ < SV_NQ; q_++) {
+                    hs[0].d[q_] += ws[j].d[q_] * t.x;
+                    hs[1].d[q_] += ws[j].d[q_] * t.y;
+                }
             }
-        }
-        for (int m = first_m(mode), h = 0; m <= last_m(mode, n); m += step_m(mode), h++) {
             vf cr[SV_NCH], ci[SV_NCH];
             SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
-                gather_f2(spectra, ((h0 + m) * SV_NCH + c) * npix, pv, &cr[c], &ci[c]);
+                spec_of(spectra, npix, pv, ys, h0 + m, c, &cr[c], &ci[c]);
                 cr[c] *= s;
                 ci[c] *= s;
             }
             SV_UNROLL for (int ri = 0; ri < 2; ri++) {
                 vf dD[NQD], dS[SV_NQ];
                 SV_UNROLL for (int a = 0; a < NQD; a++)
-                    dD[a] = wd[h][ri][1 + a] * s;
+                    dD[a] = hd[ri][1 + a] * s;
                 SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-                    dS[j] = ws[h][ri].d[j] * s;
-                sums_add(&r, wd[h][ri][0] * s, dD, ws[h][ri].v * s, dS, x, ks, ri ? ci : cr);
+                    dS[j] = hs[ri].d[j] * s;
+                sums_add(&r, hd[ri][0] * s, dD, hs[ri].v * s, dS, x, ks, ri ? ci : cr);
             }
         }
     }
@@ -752,12 +782,19 @@ SV_FN vf linear_fit(vf *x, vi m, LM_ARGS, vf inv)
 
 /* ---- the lanes ------------------------------------------------------------ */
 
+/* The spectra's harmonics over all rings (m = 0 .. n/2 of each). */
+SV_FN int harmonics(__global const int4 *rings, int nrings)
+{
+    return rings[nrings - 1].w + rings[nrings - 1].x / 2 + 1;
+}
+
 /* The starts of the full fit, in the order they are tried (docs/fit.md,
  * "Starts"); each is one LM run from the lane's xs. */
 #define S_PRIMARY 0                 /* the staged values, in place */
-#define S_TURN 1                    /* doubtful: phi_a + 90 degrees */
-#define S_EST 2                     /*           the raw Fourier estimate */
-#define S_TILT 3                    /* still doubtful: 3 lobes x 9 normals */
+#define S_PREV 1                    /* a later loop: the previous loop's fit (trial) */
+#define S_TURN 2                    /* doubtful: phi_a + 90 degrees */
+#define S_EST 3                     /*           the raw Fourier estimate */
+#define S_TILT 4                    /* still doubtful: 3 lobes x 9 normals */
 #define S_PEXP (S_TILT + 27)        /* still doubtful, exppow: p = 0.5, 1, 2 */
 #define GRID_KEEP 3
 #define S_GRID (S_PEXP + 3)         /* still doubtful: the grid's best points */
@@ -794,7 +831,7 @@ typedef struct {
     int it[SV_LANES], max_it[SV_LANES], run_conv[SV_LANES], conv[SV_LANES];
     float gx[SV_LANES], gy[SV_LANES];   /* the spectral fit's normal, kept */
 #if SV_LANES > 1
-    vf ys[YCAP * SV_NCH];           /* the lanes' samples (see YCAP) */
+    vf ys[YCAP * SV_NCH];           /* the lanes' samples or spectra (see YCAP) */
     vi ym[YCAP];
 #endif
 } lane_set;
@@ -825,7 +862,7 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
 {
     const float al[6] = {0.05f, 0.1f, 0.2f, 0.4f, 0.7f, 1.0f};
     /* the grid's values, with the logs, sines and cosines once, not once a
-     * point: a doubtful pixel prices 4284 points */
+     * point: a doubtful pixel prices 3162 points */
     float ga[6], lga[6], ca[12], sa[12], gxs[17], gys[17];
     float gc[GRID_KEEP], cand[SV_LANES][SV_NQ];
     float gmax = tan(cfg[SV_S_THETA_MAX]);
@@ -873,6 +910,9 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
         for (int a = 0; a < 12; a++) {
             for (int ix = 0; ix < 6; ix++) {
                 for (int iy = 0; iy <= ix; iy++) {
+                    /* a round lobe is the same at every phi_a: once */
+                    if (iy == ix && a > 0)
+                        continue;
                     /* the next point into lane n; a full set (or the last) is priced */
                     cand[n][SV_Q_LAX] = lga[ix];
                     cand[n][SV_Q_LAY] = lga[iy];
@@ -889,7 +929,7 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
                     LF(vax, n) = ga[ix];
                     LF(vay, n) = ga[iy];
                     n++;
-                    if (n < SV_LANES && !(nd == 16 && a == 11 && ix == 5 && iy == 5))
+                    if (n < SV_LANES && !(nd == 16 && a == 11 && ix == 5 && iy == 4))
                         continue;
                     for (int m = n; m < SV_LANES; m++) {   /* a short last set repeats its first */
                         LF(vca, m) = LF(vca, 0);
@@ -935,7 +975,7 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
  * run.  *refit: kd and ks are fitted linearly before the run.  Written as
  * straight-line tests, with no break, continue or early return: Mesa's
  * rusticl (22.3) lost work-items in a loop of that kind (docs/compare.md). */
-SV_FN int plan_start(lane_set *L, int l, int s, int more_starts, __global const float *estimate,
+SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float *estimate,
                      int *trial, int *in_place, float *pws, int *refit, LM_KARGS)
 {
     int p = LI(L->pv, l);
@@ -951,8 +991,11 @@ SV_FN int plan_start(lane_set *L, int l, int s, int more_starts, __global const 
      * residual stays above the retry level, and end at the first start that
      * brings it below (of the iterations the blocks took when they ran to
      * their end, 73% came after that point) */
+    int more_starts = option & OPT_MORE_STARTS, later = option & OPT_LATER_LOOP;
     int doubtful = more_starts && rms > cfg[SV_S_RETRY];
-    if (s > S_PRIMARY && s < S_RIDGE && !doubtful)
+    if (s == S_PREV && !later)
+        s = S_TURN;
+    if (s > S_PREV && s < S_RIDGE && !doubtful)
         s = S_RIDGE;
 #if SV_NQ == 5
     if (s >= S_PEXP && s < S_GRID)   /* exppow's p starts */
@@ -972,6 +1015,13 @@ SV_FN int plan_start(lane_set *L, int l, int s, int more_starts, __global const 
         copy_lane(L->xs, L->x, l);
         *pws = pw;
         *in_place = 1;
+    } else if (s == S_PREV) {
+        /* the staged fits of this loop start from the previous loop's fit
+         * and can lead the primary run into a worse basin than that fit's:
+         * it competes too (a few iterations, on to the end only where
+         * below the primary's cost), so a loop never makes a pixel worse */
+        load_lane(estimate, npix, p, L->xs, l);
+        *trial = PREV_ITER;
     } else if (s == S_TURN) {
         copy_lane(L->xs, L->x0, l);
         LF(L->xs[IQ(SV_Q_PHIA)], l) += 0.5f * SV_PI;
@@ -1041,11 +1091,11 @@ SV_FN float run_stop(int s, int nrings, __global const float *cfg)
 /* Lane l's next start from L->s[l] on, or the end of its fit: the best x
  * is priced on the data alone and its J^T J built (COST, then
  * NORMAL_FIN). */
-SV_FN void next_start(lane_set *L, int l, int more_starts, __global const float *estimate, LM_KARGS)
+SV_FN void next_start(lane_set *L, int l, int option, __global const float *estimate, LM_KARGS)
 {
     int trial, in_place, refit;
     float pws;
-    int s = plan_start(L, l, L->s[l], more_starts, estimate, &trial, &in_place, &pws, &refit, LM_KPASS);
+    int s = plan_start(L, l, L->s[l], option, estimate, &trial, &in_place, &pws, &refit, LM_KPASS);
     L->s[l] = s;
     L->trial[l] = trial;
     L->in_place[l] = in_place;
@@ -1077,7 +1127,16 @@ SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode
     LF(L->inv, l) = 1.0f / fmax(mean, 1e-6f);   /* residuals relative to the pixel's scale */
     LF(L->rows, l) = (float)count;
 #if SV_LANES > 1
-    if (mode == MODE_FULL && nimages <= YCAP) {   /* the staged fits read harmonics */
+    if (mode != MODE_FULL && harmonics(rings, nrings) <= YCAP / 2) {
+        for (int h = 0; h < harmonics(rings, nrings); h++) {
+            SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
+                float2 v = spectra[(h * SV_NCH + c) * npix + p];
+                LF(L->ys[2 * (h * SV_NCH + c)], l) = v.x;
+                LF(L->ys[2 * (h * SV_NCH + c) + 1], l) = v.y;
+            }
+        }
+    }
+    if (mode == MODE_FULL && nimages <= YCAP) {
         for (int k = 0; k < nimages; k++) {
             LI(L->ym[k], l) = mask[k * npix + p];
             SV_UNROLL for (int c = 0; c < SV_NCH; c++)
@@ -1223,7 +1282,7 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
 
 /* Pixels from the queue through the mode's fit, SV_LANES at a time (see
  * the phases above), until the queue is empty.  option: the spectral
- * fit's use of the current normal; the full fit's more starts. */
+ * fit's use of the current normal; the full fit's OPT_ bits. */
 SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estimate,
                     __global float *params, __global uint *flags, volatile __global int *queue)
 {
@@ -1242,7 +1301,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
         SV_UNROLL for (int c = 0; c < SV_NCH; c++)
             L.ys[k * SV_NCH + c] = 0.0f;
     }
-    const vf *ys = mode == MODE_FULL && nimages <= YCAP ? L.ys : 0;
+    const vf *ys = (mode == MODE_FULL ? nimages <= YCAP : harmonics(rings, nrings) <= YCAP / 2) ? L.ys : 0;
     const vi *ym = mode == MODE_FULL && nimages <= YCAP ? L.ym : 0;
 #else
     const vf *ys = 0;
@@ -1371,8 +1430,10 @@ __kernel void sv_lm_diffuse(LM_KARGS, __global float *params, volatile __global 
     lm_lanes(MODE_DIFFUSE, LM_KPASS, 0, params, params, 0, queue);
 }
 
-__kernel void sv_lm_full(LM_KARGS, int more_starts, __global const float *estimate,
+/* option: OPT_ bits; estimate: the Fourier estimates in the first loop,
+ * the previous loop's fit in later ones */
+__kernel void sv_lm_full(LM_KARGS, int option, __global const float *estimate,
                          __global float *params, __global uint *flags, volatile __global int *queue)
 {
-    lm_lanes(MODE_FULL, LM_KPASS, more_starts, estimate, params, flags, queue);
+    lm_lanes(MODE_FULL, LM_KPASS, option, estimate, params, flags, queue);
 }

@@ -224,7 +224,10 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
         return sv_error("copy of the estimates: %s", sv_cl_strerror(err));
     size_t items = lm_items(d, npix);
     for (int loop = 0; loop < cfg->fit.loops; loop++) {
-        int use_normal = loop > 0, first = loop == 0 && cfg->fit.second_start;
+        /* the full fit's option bits (kernels/lm.cl OPT_): the extra starts
+         * of doubtful pixels in the first loop; in later ones, the previous
+         * loop's fit competes with the primary run */
+        int use_normal = loop > 0, option = (loop == 0 && cfg->fit.second_start) | (loop > 0) << 1;
         double t = sv_now();
         if (lm_args(d, d->k_spec, g, npix, "sv_lm_spectral") ||
             sv_cl_arg(d->k_spec, 10, sizeof use_normal, &use_normal, "sv_lm_spectral") ||
@@ -244,7 +247,7 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
         t_stage[ST_DIFF] += sv_now() - t;
         t = sv_now();
         if (lm_args(d, d->k_full, g, npix, "sv_lm_full") ||
-            sv_cl_arg(d->k_full, 10, sizeof first, &first, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 10, sizeof option, &option, "sv_lm_full") ||
             sv_cl_arg(d->k_full, 11, sizeof(cl_mem), &d->estimate, "sv_lm_full") ||
             sv_cl_arg(d->k_full, 12, sizeof(cl_mem), &d->params, "sv_lm_full") ||
             sv_cl_arg(d->k_full, 13, sizeof(cl_mem), &d->flags, "sv_lm_full") ||
@@ -252,6 +255,12 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
             reset_queue(d) ||
             sv_cl_run(d->cl, d->k_full, items, "sv_lm_full"))
             return -1;
+        /* the next loop's start from this loop's fit (the estimates are
+         * a start of the first loop only) */
+        if (loop + 1 < cfg->fit.loops &&
+            (err = clEnqueueCopyBuffer(d->cl->queue, d->params, d->estimate, 0, 0,
+                                       sizeof(float) * SV_P_COUNT * (size_t)npix, 0, NULL, NULL)) != CL_SUCCESS)
+            return sv_error("copy of loop %d's fit: %s", loop + 1, sv_cl_strerror(err));
         t_stage[ST_FULL] += sv_now() - t;
     }
     return 0;

@@ -78,7 +78,7 @@ static int write_fit_config(const sv_synth_config *cfg)
          * explains; without noise, what quantisation explains (16-bit and
          * 8-bit codes relative to a pixel's mean), or float rounding */
         cJSON *fit = cJSON_AddObjectToObject(root, "fit");
-        double r = 2.5 * (cfg->noise_relative + sqrt(cfg->noise_shot));
+        double r = 2.0 * (cfg->noise_relative + sqrt(cfg->noise_shot));
         double floor = cfg->bit_depth == 32 ? 1e-5 : 1e-3;
         cJSON_AddNumberToObject(fit, "retry_residual", r > floor ? r : floor);
     }
