@@ -98,13 +98,18 @@ SV_FN void try_tilt(__global const float *samples, __global const uchar *mask,
     }
 }
 
-/* The lanes' shape search keeps the candidate (la, lr) where s beats best. */
-SV_FN void keep_shape(vf s, vf la, vf lr, vf *best, vf *best_la, vf *best_lr)
+/* The lanes' shape search keeps the candidate (la, lr), with its sums
+ * num, den, where s beats best. */
+SV_FN void keep_shape(vf s, vf la, vf lr, const vf *num, vf den, vf *best, vf *best_la,
+                      vf *best_lr, vf *bnum, vf *bden)
 {
     vi better = s > *best;
     *best = better ? s : *best;
     *best_la = better ? la : *best_la;
     *best_lr = better ? lr : *best_lr;
+    *bden = better ? den : *bden;
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+        bnum[c] = better ? num[c] : bnum[c];
 }
 
 __kernel void sv_estimate(__global const float *samples,
@@ -151,14 +156,21 @@ __kernel void sv_estimate(__global const float *samples,
     float step_a = -la_lo / 11.0f;            /* 12 values of alpha_y in [alpha_min, 1] */
     float step_r = log(8.0f) / 7.0f;          /* 8 values of alpha_x/alpha_y in [1, 8] */
     vf best = -1.0f, best_la = la_lo, best_lr = 0.0f;
+    vf bnum[SV_NCH], bden = 0.0f;   /* the best candidate's sums, for ks */
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+        bnum[c] = 0.0f;
     for (int ja = 0; ja < 12; ja++) {
         for (int jr = 0; jr < 8; jr++) {
             float la = la_lo + step_a * (float)ja;
             float lr = step_r * (float)jr;
+            /* alpha_x is clamped to 1: once there, the larger ratios give
+             * the same lobe, and the same score cannot beat it */
+            if (jr > 0 && exp(la + step_r * (float)(jr - 1)) >= 1.0f)
+                continue;
             vf ay = (vf)exp(la), ax = (vf)fmin(exp(la + lr), 1.0f);
             vf s = shape_score(spectra, lights, rings, twiddle, nrings, npix, pv, ca, sa, ax, ay, pe,
                                num, &den);
-            keep_shape(s, (vf)la, (vf)lr, &best, &best_la, &best_lr);
+            keep_shape(s, (vf)la, (vf)lr, num, den, &best, &best_la, &best_lr, bnum, &bden);
         }
     }
     for (int round = 0; round < 2; round++) {
@@ -167,17 +179,21 @@ __kernel void sv_estimate(__global const float *samples,
         vf cla = best_la, clr = best_lr;
         for (int da = -1; da <= 1; da++) {
             for (int dr = -1; dr <= 1; dr++) {
+                if (da == 0 && dr == 0)   /* the best so far: priced */
+                    continue;
                 vf la = clamp(cla + step_a * (float)da, la_lo, 0.0f);
                 vf lr = fmax(clr + step_r * (float)dr, 0.0f);
                 vf ay = exp(la), ax = fmin(exp(la + lr), 1.0f);
                 vf s = shape_score(spectra, lights, rings, twiddle, nrings, npix, pv, ca, sa, ax, ay,
                                    pe, num, &den);
-                keep_shape(s, la, lr, &best, &best_la, &best_lr);
+                keep_shape(s, la, lr, num, den, &best, &best_la, &best_lr, bnum, &bden);
             }
         }
     }
     vf ay = exp(best_la), ax = fmin(exp(best_la + best_lr), 1.0f);
-    shape_score(spectra, lights, rings, twiddle, nrings, npix, pv, ca, sa, ax, ay, pe, num, &den);
+    den = bden;
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+        num[c] = bnum[c];
     vf ks[SV_NCH];
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
         ks[c] = den > 0.0f ? fmax(num[c], 0.0f) / den : (vf)0.0f;
