@@ -162,8 +162,8 @@ SV_FN void project(vf *x, vi m, __global const float *cfg)
     vi wild = m && !(fabs(pa) < 1e3f);
     if (ANY(wild))
         x[IQ(SV_Q_PHIA)] = wild ? fmod(pa, 2.0f * SV_PI) : pa;
-    float lmin = log(cfg[SV_S_ALPHA_MIN]);
-    float gmax = tan(cfg[SV_S_THETA_MAX]);
+    float lmin = cfg[SV_S_LOG_ALPHA_MIN];
+    float gmax = cfg[SV_S_TAN_THETA_MAX];
     SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
         x[IKD(c)] = m ? fmax(x[IKD(c)], 0.0f) : x[IKD(c)];
         x[IKS(c)] = m ? clamp(x[IKS(c)], LKS_MIN, 5.0f) : x[IKS(c)];
@@ -664,7 +664,7 @@ SV_FN vi frozen(int i, const vf *x, const vf *g, __global const float *cfg)
         lo = LKS_MIN;
         hi = 5.0f;
     } else if (i == IQ(SV_Q_LAX) || i == IQ(SV_Q_LAY)) {
-        lo = log(cfg[SV_S_ALPHA_MIN]);
+        lo = cfg[SV_S_LOG_ALPHA_MIN];
         hi = 0.0f;
 #if SV_NQ > 5
     } else if (i == IQ(SV_Q_LP)) {
@@ -673,7 +673,7 @@ SV_FN vi frozen(int i, const vf *x, const vf *g, __global const float *cfg)
 #endif
     } else if (i == IQ(SV_Q_GX) || i == IQ(SV_Q_GY)) {
         vf gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)];
-        float gmax = tan(cfg[SV_S_THETA_MAX]);
+        float gmax = cfg[SV_S_TAN_THETA_MAX];
         /* on the cone of theta_max, with -g pointing outwards */
         return gx * gx + gy * gy >= gmax * gmax * (1.0f - 1e-4f) &&
                -(g[IQ(SV_Q_GX)] * gx + g[IQ(SV_Q_GY)] * gy) > 0.0f;
@@ -865,7 +865,7 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
      * point: a doubtful pixel prices 3162 points */
     float ga[6], lga[6], ca[12], sa[12], gxs[17], gys[17];
     float gc[GRID_KEEP], cand[SV_LANES][SV_NQ];
-    float gmax = tan(cfg[SV_S_THETA_MAX]);
+    float gmax = cfg[SV_S_TAN_THETA_MAX];
     int n = 0;
     vi pv = (vi)LI(L->pv, l);
     vf inv = (vf)LF(L->inv, l);
@@ -1242,7 +1242,7 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
                         : sqrt(fmax(var[IQ(SV_Q_LAX)] + var[IQ(SV_Q_LAY)] - 2.0f * cov_lxy, 0.0f));
     vi iso = cax < 1.05f * cay || log(cax / cay) < 2.0f * sd_lr;
     vf resid = sqrt(L->cost / fmax(L->rows, 1.0f));
-    float lmin = log(cfg[SV_S_ALPHA_MIN]), gmax = tan(cfg[SV_S_THETA_MAX]);
+    float lmin = cfg[SV_S_LOG_ALPHA_MIN], gmax = cfg[SV_S_TAN_THETA_MAX];
     for (int l = 0; l < SV_LANES; l++) {
         if (!LI(m, l))
             continue;

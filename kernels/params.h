@@ -33,7 +33,9 @@
 #define SV_S_RETRY       6   /* relative RMS residual above which more starts are tried */
 #define SV_S_STAGED_TOL  7   /* relative decrease of an accepted step that ends a spectral or
                                 diffuse run (they only start the full fit) */
-#define SV_S_COUNT       8
+#define SV_S_LOG_ALPHA_MIN 8 /* log alpha_min and tan theta_max, the bounds as the fit */
+#define SV_S_TAN_THETA_MAX 9 /* keeps them (computed once, not every step) */
+#define SV_S_COUNT       10
 
 /* Distributions (MODEL.md): the kernels get one as -DSV_DIST=... */
 #define SV_DIST_GGX      0
