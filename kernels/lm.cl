@@ -66,6 +66,10 @@
 /* Iterations the previous loop's fit gets in a later loop before it must be
  * below the primary run's cost to go on. */
 #define PREV_ITER 2
+/* Pixels a work-item takes from the shared queue at a time: one atomic per
+ * SV_LANES pixels, not one a pixel (the cores fought over the counter's
+ * cache line: a third of the time of taking a pixel went to the atomic). */
+#define QBATCH SV_LANES
 /* sv_lm_full's option bits: the doubtful pixels' extra starts (the first
  * loop); a later loop (its estimate argument holds the previous loop's fit) */
 #define OPT_MORE_STARTS 1
@@ -827,6 +831,7 @@ typedef struct {
     vi pv;                          /* the lanes' pixels */
     /* per lane */
     int phase[SV_LANES], fin[SV_LANES];
+    int next, end;                  /* the work-item's pixels taken from the queue, not yet handed out */
     int s[SV_LANES], plan[SV_LANES], trial[SV_LANES], in_place[SV_LANES];
     int it[SV_LANES], max_it[SV_LANES], run_conv[SV_LANES], conv[SV_LANES];
     float gx[SV_LANES], gy[SV_LANES];   /* the spectral fit's normal, kept */
@@ -1114,9 +1119,14 @@ SV_FN void next_start(lane_set *L, int l, int option, __global const float *esti
 SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode, int option,
                       __global const float *estimate, __global float *params, LM_KARGS)
 {
-    int p = atomic_inc(queue);
-    while (p < npix && (mask[p] & SV_MASK_BACKGROUND))
-        p = atomic_inc(queue);
+    int p;
+    do {
+        if (L->next >= L->end && L->end < npix) {
+            L->next = atomic_add(queue, QBATCH);
+            L->end = min(L->next + QBATCH, npix);
+        }
+        p = L->next < L->end ? L->next++ : npix;
+    } while (p < npix && (mask[p] & SV_MASK_BACKGROUND));
     if (p >= npix) {
         L->phase[l] = P_IDLE;
         return;
@@ -1289,6 +1299,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
     lane_set L;
     const float tol = cfg[SV_S_TOL];
     L.pv = (vi)0;   /* idle lanes read a real pixel, and their results go nowhere */
+    L.next = L.end = 0;
     L.cost = L.best = L.lambda = L.nu = L.pw = L.inv = L.rows = L.stop = 0.0f;
     SV_UNROLL for (int i = 0; i < NP; i++) {
         L.x[i] = L.x0[i] = L.xs[i] = L.xb[i] = L.g[i] = 0.0f;

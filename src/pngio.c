@@ -167,7 +167,7 @@ static int write_header(sv_png_writer *w)
     if (setjmp(png_jmpbuf(w->png)))
         return sv_error("'%s': %s", w->partial, w->err);
     png_init_io(w->png, w->f);
-    png_set_compression_level(w->png, 6);
+    png_set_compression_level(w->png, 1);
     png_set_IHDR(w->png, w->info, (png_uint_32)w->width, (png_uint_32)w->height, w->bits,
                  w->channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
