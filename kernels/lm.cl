@@ -1006,7 +1006,17 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
     if (s >= S_PEXP && s < S_GRID)   /* exppow's p starts */
         s = S_GRID;
 #endif
-    if (s >= S_RIDGE && s < S_RULE && (nrings != 1 || !more_starts))
+    /* the ridge starts look for the data's own minimum along the one-ring
+     * ridge.  Where the rule follows and the pixel's residual is noise (at
+     * least 0.3 retry_residual, which is 2-3 times the noise, and at least
+     * 0.3%, above what 16-bit codes explain), the rule places the fit on
+     * the ridge and where they start does not change the maps
+     * (tests/test_fit_one_ring.sh: the same figures to their last digits;
+     * the full fit takes 15% fewer iterations); noise-free pixels keep them
+     * (without them, 1% of the noise-free GGX capture's normals were off by
+     * more than 0.1 degree) */
+    int rule_decides = cfg[SV_S_PRIOR_W] > 0.0f && rms >= fmax(0.3f * cfg[SV_S_RETRY], 0.003f);
+    if (s >= S_RIDGE && s < S_RULE && (nrings != 1 || !more_starts || rule_decides))
         s = S_RULE;
     /* the rule's weight: the configured strength times the pixel's
      * relative RMS residual at the data-only fit, so that the prior counts
