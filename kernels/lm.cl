@@ -1013,7 +1013,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
      * the ridge and where they start does not change the maps
      * (tests/test_fit_one_ring.sh: the same figures to their last digits;
      * the full fit takes 15% fewer iterations); noise-free pixels keep them
-     * (without them, 1% of the noise-free GGX capture's normals were off by
+     * (without them, 0.4% more of the noise-free GGX capture's normals were off by
      * more than 0.1 degree) */
     int rule_decides = cfg[SV_S_PRIOR_W] > 0.0f && rms >= fmax(0.3f * cfg[SV_S_RETRY], 0.003f);
     if (s >= S_RIDGE && s < S_RULE && (nrings != 1 || !more_starts || rule_decides))
