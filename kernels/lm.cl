@@ -84,9 +84,9 @@
 #define LM_KARGS __global const float *samples, __global const uchar *mask, \
     __global const float4 *lights, __global const int4 *rings, __global const float2 *twiddle, \
     __global const float2 *spectra, int nrings, int nimages, int npix, __global const float *cfg
-#define LM_ARGS LM_KARGS, vi pv, const vf *ys, const vi *ym
+#define LM_ARGS LM_KARGS, vi pv, const vf *ys, const vi *ym, const float4 *hv
 #define LM_KPASS samples, mask, lights, rings, twiddle, spectra, nrings, nimages, npix, cfg
-#define LM_PASS LM_KPASS, pv, ys, ym
+#define LM_PASS LM_KPASS, pv, ys, ym, hv
 
 SV_FN int is_active(int mode, int i)
 {
@@ -203,6 +203,26 @@ SV_FN vf prior_residual(const vf *x, vf pw, __global const float *cfg)
 
 /* ---- costs (model.h, no derivatives) ------------------------------------ */
 
+/* 1 / |i + o| for light l (o = +z): sv_dshade's hl. */
+SV_FN float half_len(float4 l)
+{
+    return 1.0f / sqrt(l.x * l.x + l.y * l.y + (l.z + 1.0f) * (l.z + 1.0f));
+}
+
+/* Light k's direction and half vector, from the lights' table hv (half
+ * vector, half_len) where the work-item made one (lm_lanes), else computed. */
+SV_FN void light_vectors(__global const float4 *lights, const float4 *hv, int k, sv_vec3 *i,
+                         sv_vec3 *h)
+{
+    if (hv) {
+        float4 l = lights[k], q = hv[k];
+        *i = sv_v3((vf)l.x, (vf)l.y, (vf)l.z);
+        *h = sv_v3((vf)q.x, (vf)q.y, (vf)q.z);
+    } else {
+        sv_light_vectors(lights[k], i, h);
+    }
+}
+
 SV_FN vf cost_full(const vf *x, LM_ARGS, vf inv)
 {
     sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
@@ -213,7 +233,7 @@ SV_FN vf cost_full(const vf *x, LM_ARGS, vf inv)
         ks[c] = exp(x[IKS(c)]);
     for (int k = 0; k < nimages; k++) {
         sv_vec3 i, h;
-        sv_light_vectors(lights[k], &i, &h);
+        light_vectors(lights, hv, k, &i, &h);
         sv_weights w = sv_shade_lobe(SV_DIST, &lb, i, h);
         vi mk = SV_MASKBITS(k);
         SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
@@ -256,7 +276,7 @@ SV_FN vf cost_harmonic(int mode, const vf *x, LM_ARGS, vf inv)
         vf s = inv / (float)n;
         for (int j = 0; j < n; j++) {
             sv_vec3 i, h;
-            sv_light_vectors(lights[k0 + j], &i, &h);
+            light_vectors(lights, hv, k0 + j, &i, &h);
             sv_weights w = sv_shade_lobe(SV_DIST, &lb, i, h);
             wd[j] = w.wd;
             ws[j] = w.ws;
@@ -293,12 +313,6 @@ SV_FN vf lm_cost(int mode, const vf *x, LM_ARGS, vf inv, vf pw)
 }
 
 /* ---- normal equations (model_dual.h, exact derivatives) ------------------ */
-
-/* 1 / |i + o| for light l (o = +z): sv_dshade's hl, once per light. */
-SV_FN float half_len(float4 l)
-{
-    return 1.0f / sqrt(l.x * l.x + l.y * l.y + (l.z + 1.0f) * (l.z + 1.0f));
-}
 
 /* The normal equations J^T J, J^T e have a block structure: kd_c and ks_c
  * meet only their own channel and the shared unknowns q.  The blocks are
@@ -497,7 +511,7 @@ SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
     px = sv_dpix_make(SV_DIST, q);
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];
-        sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)half_len(l));
+        sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)(hv ? hv[k].w : half_len(l)));
         vi mk = SV_MASKBITS(k);
         if (ANY((mk & ((1 << SV_NCH) - 1)) != 0)) {
             SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
@@ -543,7 +557,8 @@ SV_FN void normal_harmonic(int mode, const vf *x, LM_ARGS, vf inv, normal_acc *a
         vf s = inv / (float)n;
         for (int j = 0; j < n; j++) {
             float4 l = lights[k0 + j];
-            sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)half_len(l));
+            sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z,
+                                      (vf)(hv ? hv[k0 + j].w : half_len(l)));
             wd[j][0] = w.wd.v;
             SV_UNROLL for (int a = 0; a < NQD; a++)
                 wd[j][1 + a] = w.wd.d[qd(a)];
@@ -1322,11 +1337,22 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
         SV_UNROLL for (int c = 0; c < SV_NCH; c++)
             L.ys[k * SV_NCH + c] = 0.0f;
     }
+    /* the lights' half vectors once, not once an evaluation (the same
+     * bytes: the same arithmetic) */
+    float4 hvt[YCAP];
+    for (int k = 0; k < nimages && k < YCAP; k++) {
+        float4 l = lights[k];
+        float hx, hy, hz;
+        sv_half_z(l.x, l.y, l.z, &hx, &hy, &hz);
+        hvt[k] = (float4)(hx, hy, hz, half_len(l));
+    }
+    const float4 *hv = nimages <= YCAP ? hvt : 0;
     const vf *ys = (mode == MODE_FULL ? nimages <= YCAP : harmonics(rings, nrings) <= YCAP / 2) ? L.ys : 0;
     const vi *ym = mode == MODE_FULL && nimages <= YCAP ? L.ym : 0;
 #else
     const vf *ys = 0;
     const vi *ym = 0;
+    const float4 *hv = 0;
 #endif
     for (int l = 0; l < SV_LANES; l++)
         take_pixel(&L, l, queue, mode, option, estimate, params, LM_KPASS);
