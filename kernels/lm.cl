@@ -513,22 +513,39 @@ SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
         float4 l = lights[k];
         sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)(hv ? hv[k].w : half_len(l)));
         vi mk = SV_MASKBITS(k);
-        if (ANY((mk & ((1 << SV_NCH) - 1)) != 0)) {
+        vi own = (mk & ((1 << SV_NCH) - 1)) != 0;   /* a channel of this lane's sample is masked */
+        vf D = w.wd.v, S = w.ws.v, dD[NQD], dS[SV_NQ], y[SV_NCH];
+        SV_UNROLL for (int a = 0; a < NQD; a++)
+            dD[a] = w.wd.d[qd(a)];
+        SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+            dS[j] = w.ws.d[j];
+        SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+            y[c] = SV_SAMPLE(k, c);
+        if (ANY(own)) {
+            /* the lanes with a masked channel take this light's rows one by
+             * one (a masked row is zero), and their part of the sums is
+             * zero; the other lanes add nothing to the rows.  Adding a zero
+             * leaves a sum as it was, bit for bit, so a lane's normal
+             * equations never depend on its neighbours' masks (which lanes
+             * share a vector changes from run to run) */
             SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
-                vf ok = ((mk >> c) & 1) == 0 ? inv : (vf)0.0f;
-                vf e = (w.wd.v * x[IKD(c)] + w.ws.v * ks[c] - SV_SAMPLE(k, c)) * ok;
+                vf ok = own && ((mk >> c) & 1) == 0 ? inv : (vf)0.0f;
+                vf e = (D * x[IKD(c)] + S * ks[c] - y[c]) * ok;
                 SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-                    jq[j] = (x[IKD(c)] * w.wd.d[j] + ks[c] * w.ws.d[j]) * ok;
-                acc_row(n, c, e, w.wd.v * ok, w.ws.v * ks[c] * ok, jq);
+                    jq[j] = (x[IKD(c)] * w.wd.d[j] + ks[c] * dS[j]) * ok;
+                acc_row(n, c, e, D * ok, S * ks[c] * ok, jq);
             }
-        } else {
-            vf dD[NQD], y[SV_NCH];
+            vf keep = own ? (vf)0.0f : (vf)1.0f;
+            D *= keep;
+            S *= keep;
             SV_UNROLL for (int a = 0; a < NQD; a++)
-                dD[a] = w.wd.d[qd(a)];
+                dD[a] *= keep;
+            SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+                dS[j] *= keep;
             SV_UNROLL for (int c = 0; c < SV_NCH; c++)
-                y[c] = SV_SAMPLE(k, c);
-            sums_add(&r, w.wd.v, dD, w.ws.v, w.ws.d, x, ks, y);
+                y[c] *= keep;
         }
+        sums_add(&r, D, dD, S, dS, x, ks, y);
     }
     sums_store(&r, x, ks, inv * inv, n);
 }

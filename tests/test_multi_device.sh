@@ -39,6 +39,18 @@ run_ok "fit on PoCL twice, 7-row bands" "$SVBRDF" fit c/fit.json --out two7 --de
 share_ok "PoCL twice, 7-row bands"
 same_maps one two7 "7-row bands shared against one device"
 
+# Masked samples (codes at or above saturation_level 50000: a fifth of the
+# pixels have one): a lane with a masked sample takes another path through
+# the normal equations than its neighbours, and its result must not depend
+# on which pixels share its vector (an earlier version did, on 0.1% of a
+# two-ring capture's pixels).
+sed 's/^{/{"saturation_level": 50000,/' c/fit.json >c/sat.json
+run_ok "fit with masked samples" "$SVBRDF" fit c/sat.json --out sat1
+grep -q "masked [1-9]" err.txt && pass "some pixels masked: $(grep -o 'masked [0-9.]*%' err.txt)" ||
+    fail "no pixel masked: $(grep flagged err.txt)"
+run_ok "fit with masked samples, shared, 7-row bands" "$SVBRDF" fit c/sat.json --out sat7 --device 0,0 --tile 7
+same_maps sat1 sat7 "masked samples, 7-row bands shared against one device"
+
 if RUSTICL_ENABLE=llvmpipe "$SVBRDF" devices 2>/dev/null | grep -q llvmpipe; then
     RUSTICL_ENABLE=llvmpipe
     export RUSTICL_ENABLE
