@@ -495,20 +495,27 @@ SV_FN void sums_store(const row_sums *r, const vf *x, const vf *ks, vf sc2, norm
     }
 }
 
-/* The full fit's normal equations: a light where a channel is masked in
- * any lane takes its rows one by one (a masked row is zero). */
-SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
+/* What both normal-equation builders start from: the sums at zero, the
+ * channels' ks, and the pixel's dual numbers at x. */
+SV_FN sv_dpix normal_start(const vf *x, row_sums *r, vf *ks)
 {
-    sv_real q[SV_NQ], jq[SV_NQ];
-    sv_dpix px;
-    row_sums r;
-    vf ks[SV_NCH];
-    sums_zero(&r);
+    sv_real q[SV_NQ];
+    sums_zero(r);
     SV_UNROLL for (int j = 0; j < SV_NQ; j++)
         q[j] = x[IQ(j)];
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
         ks[c] = exp(x[IKS(c)]);
-    px = sv_dpix_make(SV_DIST, q);
+    return sv_dpix_make(SV_DIST, q);
+}
+
+/* The full fit's normal equations: a light where a channel is masked in
+ * any lane takes its rows one by one (a masked row is zero). */
+SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
+{
+    sv_real jq[SV_NQ];
+    row_sums r;
+    vf ks[SV_NCH];
+    sv_dpix px = normal_start(x, &r, ks);
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];
         sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)(hv ? hv[k].w : half_len(l)));
@@ -554,16 +561,9 @@ SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
  * parts are a group of rows (scaled by inv / N per ring, folded in). */
 SV_FN void normal_harmonic(int mode, const vf *x, LM_ARGS, vf inv, normal_acc *acc)
 {
-    sv_real q[SV_NQ];
-    sv_dpix px;
     row_sums r;
     vf ks[SV_NCH];
-    sums_zero(&r);
-    SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-        q[j] = x[IQ(j)];
-    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
-        ks[c] = exp(x[IKS(c)]);
-    px = sv_dpix_make(SV_DIST, q);
+    sv_dpix px = normal_start(x, &r, ks);
     for (int r_ = 0; r_ < nrings; r_++) {
         int4 ring = rings[r_];
         int n = ring.x, k0 = ring.y, toff = ring.z, h0 = ring.w;

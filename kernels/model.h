@@ -161,6 +161,26 @@ SV_FN sv_weights sv_shade(int dist, sv_frame f, sv_vec3 i, sv_vec3 o, sv_f ax, s
     return sv_shade_n(dist, f, i, o, ax, ay, p, sv_ndf_norm(dist, p));
 }
 
+/* What the lobe's weight is made of, from x = (h.t / alpha_x)^2 +
+ * (h.b / alpha_y)^2 over (h.n)^2 and the light's a2 (Smith): D = e / (pi
+ * alpha_x alpha_y (h.n)^4 d), and the light's Lambda.  sv_shade_lobe and
+ * sv_flat_ws share it. */
+SV_FN void sv_lobe_terms(int dist, sv_f x, sv_f a2, sv_f p, sv_f ig, sv_f *e, sv_f *d, sv_f *lam)
+{
+    if (dist == SV_DIST_GGX) {
+        sv_f q = 1.0f + x;
+        *e = 1.0f;
+        *d = q * q;
+        *lam = 0.5f * (-1.0f + sqrt(1.0f + a2));
+    } else {
+        sv_f m = 1.0f / sqrt(a2);
+        sv_f r = (1.0f - 1.259f * m + 0.396f * m * m) / (3.535f * m + 2.181f * m * m);
+        *lam = a2 > 0.0f && m < 1.6f ? r : (sv_f)0.0f;
+        *e = dist == SV_DIST_BECKMANN ? exp(-x) : exp(-pow(x, p)) * ig;
+        *d = 1.0f;
+    }
+}
+
 /* The same weights for the view o = +z, arranged for a loop over the lights
  * at one lobe: what depends on the lobe alone is computed once
  * (sv_make_lobe), and the light's half vector h = (i + o) / |i + o| comes
@@ -225,18 +245,7 @@ SV_FN sv_weights sv_shade_lobe(int dist, const sv_lobe *lb, sv_vec3 i, sv_vec3 h
     sv_f a2 = (it * it + ib * ib) / (ni * ni);
     /* D = e / (pi alpha_x alpha_y hn^4 d) */
     sv_f lam, e, d;
-    if (dist == SV_DIST_GGX) {
-        sv_f q = 1.0f + x;
-        e = 1.0f;
-        d = q * q;
-        lam = 0.5f * (-1.0f + sqrt(1.0f + a2));
-    } else {
-        sv_f m = 1.0f / sqrt(a2);
-        sv_f r = (1.0f - 1.259f * m + 0.396f * m * m) / (3.535f * m + 2.181f * m * m);
-        lam = a2 > 0.0f && m < 1.6f ? r : (sv_f)0.0f;
-        e = dist == SV_DIST_BECKMANN ? exp(-x) : exp(-pow(x, lb->p)) * lb->ig;
-        d = 1.0f;
-    }
+    sv_lobe_terms(dist, x, a2, lb->p, lb->ig, &e, &d, &lam);
     sv_m lit = ni > 0.0f && lb->no > 0.0f;
     w.wd = lit ? ni * (1.0f / SV_PI) : (sv_f)0.0f;
     w.ws = lit && hn > 0.0f ? e / (lb->k * hn2 * hn2 * d * (1.0f + lam + lb->lam_o)) : (sv_f)0.0f;
@@ -277,18 +286,7 @@ SV_FN sv_f sv_flat_ws(int dist, const sv_flat_lobe *lb, float ix, float iy, floa
     sv_f x = (ht * ht + hb * hb) * ihz2;
     sv_f a2 = (it * it + ib * ib) * iiz2;
     sv_f lam, e, d;
-    if (dist == SV_DIST_GGX) {
-        sv_f q = 1.0f + x;
-        e = 1.0f;
-        d = q * q;
-        lam = 0.5f * (-1.0f + sqrt(1.0f + a2));
-    } else {
-        sv_f m = 1.0f / sqrt(a2);
-        sv_f r = (1.0f - 1.259f * m + 0.396f * m * m) / (3.535f * m + 2.181f * m * m);
-        lam = a2 > 0.0f && m < 1.6f ? r : (sv_f)0.0f;
-        e = dist == SV_DIST_BECKMANN ? exp(-x) : exp(-pow(x, lb->p)) * lb->ig;
-        d = 1.0f;
-    }
+    sv_lobe_terms(dist, x, a2, lb->p, lb->ig, &e, &d, &lam);
     return iz > 0.0f && hz > 0.0f ? e / (lb->k * (hz * hz) * (hz * hz) * d * (1.0f + lam)) : (sv_f)0.0f;
 }
 
