@@ -70,10 +70,6 @@
  * SV_LANES pixels, not one a pixel (the cores fought over the counter's
  * cache line: a third of the time of taking a pixel went to the atomic). */
 #define QBATCH SV_LANES
-/* sv_lm_full's option bits: the doubtful pixels' extra starts (the first
- * loop); a later loop (its estimate argument holds the previous loop's fit) */
-#define OPT_MORE_STARTS 1
-#define OPT_LATER_LOOP 2
 
 #define MODE_SPECTRAL 0
 #define MODE_DIFFUSE 1
@@ -203,14 +199,9 @@ SV_FN vf prior_residual(const vf *x, vf pw, __global const float *cfg)
 
 /* ---- costs (model.h, no derivatives) ------------------------------------ */
 
-/* 1 / |i + o| for light l (o = +z): sv_dshade's hl. */
-SV_FN float half_len(float4 l)
-{
-    return 1.0f / sqrt(l.x * l.x + l.y * l.y + (l.z + 1.0f) * (l.z + 1.0f));
-}
-
-/* Light k's direction and half vector, from the lights' table hv (half
- * vector, half_len) where the work-item made one (lm_lanes), else computed. */
+/* Light k's direction and half vector, and 1 / |i + o| (sv_dshade's hl),
+ * from the lights' table hv (half vector, its length's inverse) where the
+ * work-item made one (lm_lanes), else computed. */
 SV_FN void light_vectors(__global const float4 *lights, const float4 *hv, int k, sv_vec3 *i,
                          sv_vec3 *h)
 {
@@ -221,6 +212,12 @@ SV_FN void light_vectors(__global const float4 *lights, const float4 *hv, int k,
     } else {
         sv_light_vectors(lights[k], i, h);
     }
+}
+
+SV_FN float light_hl(__global const float4 *lights, const float4 *hv, int k)
+{
+    float4 l = lights[k];
+    return hv ? hv[k].w : sv_half_len(l.x, l.y, l.z);
 }
 
 SV_FN vf cost_full(const vf *x, LM_ARGS, vf inv)
@@ -508,8 +505,9 @@ SV_FN sv_dpix normal_start(const vf *x, row_sums *r, vf *ks)
     return sv_dpix_make(SV_DIST, q);
 }
 
-/* The full fit's normal equations: a light where a channel is masked in
- * any lane takes its rows one by one (a masked row is zero). */
+/* The full fit's normal equations: from the shared sums, but for a lane
+ * with a masked channel at a light, which takes that light's rows one by
+ * one (a masked row is zero). */
 SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
 {
     sv_real jq[SV_NQ];
@@ -518,7 +516,7 @@ SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
     sv_dpix px = normal_start(x, &r, ks);
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];
-        sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)(hv ? hv[k].w : half_len(l)));
+        sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)light_hl(lights, hv, k));
         vi mk = SV_MASKBITS(k);
         vi own = (mk & ((1 << SV_NCH) - 1)) != 0;   /* a channel of this lane's sample is masked */
         vf D = w.wd.v, S = w.ws.v, dD[NQD], dS[SV_NQ], y[SV_NCH];
@@ -575,7 +573,7 @@ SV_FN void normal_harmonic(int mode, const vf *x, LM_ARGS, vf inv, normal_acc *a
         for (int j = 0; j < n; j++) {
             float4 l = lights[k0 + j];
             sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z,
-                                      (vf)(hv ? hv[k0 + j].w : half_len(l)));
+                                      (vf)light_hl(lights, hv, k0 + j));
             wd[j][0] = w.wd.v;
             SV_UNROLL for (int a = 0; a < NQD; a++)
                 wd[j][1 + a] = w.wd.d[qd(a)];
@@ -824,6 +822,14 @@ SV_FN int harmonics(__global const int4 *rings, int nrings)
     return rings[nrings - 1].w + rings[nrings - 1].x / 2 + 1;
 }
 
+/* Whether the lanes keep their pixel's data in mode (see YCAP): the full
+ * fit its samples, the staged fits their spectra, where they fit. */
+SV_FN int lanes_keep_data(int mode, int nimages, __global const int4 *rings, int nrings)
+{
+    return SV_LANES > 1 &&
+           (mode == MODE_FULL ? nimages <= YCAP : harmonics(rings, nrings) <= YCAP / 2);
+}
+
 /* The starts of the full fit, in the order they are tried (docs/fit.md,
  * "Starts"); each is one LM run from the lane's xs. */
 #define S_PRIMARY 0                 /* the staged values, in place */
@@ -1028,7 +1034,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
      * residual stays above the retry level, and end at the first start that
      * brings it below (of the iterations the blocks took when they ran to
      * their end, 73% came after that point) */
-    int more_starts = option & OPT_MORE_STARTS, later = option & OPT_LATER_LOOP;
+    int more_starts = option & SV_FULL_MORE_STARTS, later = option & SV_FULL_LATER_LOOP;
     int doubtful = more_starts && rms > cfg[SV_S_RETRY];
     if (s == S_PREV && !later)
         s = S_TURN;
@@ -1179,7 +1185,8 @@ SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode
     LF(L->inv, l) = 1.0f / fmax(mean, 1e-6f);   /* residuals relative to the pixel's scale */
     LF(L->rows, l) = (float)count;
 #if SV_LANES > 1
-    if (mode != MODE_FULL && harmonics(rings, nrings) <= YCAP / 2) {
+    int keep = lanes_keep_data(mode, nimages, rings, nrings);
+    if (keep && mode != MODE_FULL) {
         for (int h = 0; h < harmonics(rings, nrings); h++) {
             SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
                 float2 v = spectra[(h * SV_NCH + c) * npix + p];
@@ -1188,7 +1195,7 @@ SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode
             }
         }
     }
-    if (mode == MODE_FULL && nimages <= YCAP) {
+    if (keep && mode == MODE_FULL) {
         for (int k = 0; k < nimages; k++) {
             LI(L->ym[k], l) = mask[k * npix + p];
             SV_UNROLL for (int c = 0; c < SV_NCH; c++)
@@ -1334,7 +1341,7 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
 
 /* Pixels from the queue through the mode's fit, SV_LANES at a time (see
  * the phases above), until the queue is empty.  option: the spectral
- * fit's use of the current normal; the full fit's OPT_ bits. */
+ * fit's use of the current normal; the full fit's SV_FULL_ bits (params.h). */
 SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estimate,
                     __global float *params, __global uint *flags, volatile __global int *queue)
 {
@@ -1361,11 +1368,12 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
         float4 l = lights[k];
         float hx, hy, hz;
         sv_half_z(l.x, l.y, l.z, &hx, &hy, &hz);
-        hvt[k] = (float4)(hx, hy, hz, half_len(l));
+        hvt[k] = (float4)(hx, hy, hz, sv_half_len(l.x, l.y, l.z));
     }
     const float4 *hv = nimages <= YCAP ? hvt : 0;
-    const vf *ys = (mode == MODE_FULL ? nimages <= YCAP : harmonics(rings, nrings) <= YCAP / 2) ? L.ys : 0;
-    const vi *ym = mode == MODE_FULL && nimages <= YCAP ? L.ym : 0;
+    int keep = lanes_keep_data(mode, nimages, rings, nrings);
+    const vf *ys = keep ? L.ys : 0;
+    const vi *ym = keep && mode == MODE_FULL ? L.ym : 0;
 #else
     const vf *ys = 0;
     const vi *ym = 0;
@@ -1494,7 +1502,7 @@ __kernel void sv_lm_diffuse(LM_KARGS, __global float *params, volatile __global 
     lm_lanes(MODE_DIFFUSE, LM_KPASS, 0, params, params, 0, queue);
 }
 
-/* option: OPT_ bits; estimate: the Fourier estimates in the first loop,
+/* option: SV_FULL_ bits (params.h); estimate: the Fourier estimates in the first loop,
  * the previous loop's fit in later ones */
 __kernel void sv_lm_full(LM_KARGS, int option, __global const float *estimate,
                          __global float *params, __global uint *flags, volatile __global int *queue)

@@ -214,9 +214,15 @@ SV_FN sv_lobe sv_make_lobe(int dist, sv_frame f, sv_f ax, sv_f ay, sv_f p)
 /* The half vector (hx, hy, hz) of light (ix, iy, iz) with o = +z, in
  * plain floats: the same for every pixel, so a loop over the lights
  * computes it once per light, not once per lane. */
+/* 1 / |i + o| for light (ix, iy, iz), o = +z. */
+SV_FN float sv_half_len(float ix, float iy, float iz)
+{
+    return 1.0f / sqrt(ix * ix + iy * iy + (iz + 1.0f) * (iz + 1.0f));
+}
+
 SV_FN void sv_half_z(float ix, float iy, float iz, float *hx, float *hy, float *hz)
 {
-    float hl = 1.0f / sqrt(ix * ix + iy * iy + (iz + 1.0f) * (iz + 1.0f));
+    float hl = sv_half_len(ix, iy, iz);
     *hx = ix * hl;
     *hy = iy * hl;
     *hz = (iz + 1.0f) * hl;

@@ -37,6 +37,12 @@
 #define SV_S_TAN_THETA_MAX 9 /* keeps them (computed once, not every step) */
 #define SV_S_COUNT       10
 
+/* sv_lm_full's option bits: the doubtful pixels' extra starts (the first
+ * loop); a later loop (its estimate argument then holds the previous
+ * loop's fit). */
+#define SV_FULL_MORE_STARTS 1
+#define SV_FULL_LATER_LOOP  2
+
 /* Distributions (MODEL.md): the kernels get one as -DSV_DIST=... */
 #define SV_DIST_GGX      0
 #define SV_DIST_BECKMANN 1

@@ -215,21 +215,30 @@ static int reset_queue(sv_fit_device *d)
     return sv_cl_write(d->cl, d->queue, sizeof zero, &zero, "pixel queue");
 }
 
+/* The current parameters into the estimates' buffer, which the full fit
+ * reads as a start (what: for the message). */
+static int keep_params(sv_fit_device *d, int npix, const char *what)
+{
+    cl_int err = clEnqueueCopyBuffer(d->cl->queue, d->params, d->estimate, 0, 0,
+                                     sizeof(float) * SV_P_COUNT * (size_t)npix, 0, NULL, NULL);
+    return err == CL_SUCCESS ? 0 : sv_error("copy of %s: %s", what, sv_cl_strerror(err));
+}
+
 /* Steps 3-6 of MODEL.md: `loops` rounds of spectral, diffuse, full fits. */
 static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
                   double *t_stage)
 {
     /* keep the Fourier estimates: one of the full fit's starts */
-    cl_int err = clEnqueueCopyBuffer(d->cl->queue, d->params, d->estimate, 0, 0,
-                                     sizeof(float) * SV_P_COUNT * (size_t)npix, 0, NULL, NULL);
-    if (err != CL_SUCCESS)
-        return sv_error("copy of the estimates: %s", sv_cl_strerror(err));
+    if (keep_params(d, npix, "the estimates"))
+        return -1;
     size_t items = lm_items(d, npix);
     for (int loop = 0; loop < cfg->fit.loops; loop++) {
-        /* the full fit's option bits (kernels/lm.cl OPT_): the extra starts
-         * of doubtful pixels in the first loop; in later ones, the previous
-         * loop's fit competes with the primary run */
-        int use_normal = loop > 0, option = (loop == 0 && cfg->fit.second_start) | (loop > 0) << 1;
+        /* the full fit's option bits: the extra starts of doubtful pixels
+         * in the first loop; in later ones, the previous loop's fit
+         * competes with the primary run */
+        int use_normal = loop > 0;
+        int option = (loop == 0 && cfg->fit.second_start ? SV_FULL_MORE_STARTS : 0) |
+                     (loop > 0 ? SV_FULL_LATER_LOOP : 0);
         double t = sv_now();
         if (lm_args(d, d->k_spec, g, npix, "sv_lm_spectral") ||
             sv_cl_arg(d->k_spec, 10, sizeof use_normal, &use_normal, "sv_lm_spectral") ||
@@ -259,10 +268,8 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
             return -1;
         /* the next loop's start from this loop's fit (the estimates are
          * a start of the first loop only) */
-        if (loop + 1 < cfg->fit.loops &&
-            (err = clEnqueueCopyBuffer(d->cl->queue, d->params, d->estimate, 0, 0,
-                                       sizeof(float) * SV_P_COUNT * (size_t)npix, 0, NULL, NULL)) != CL_SUCCESS)
-            return sv_error("copy of loop %d's fit: %s", loop + 1, sv_cl_strerror(err));
+        if (loop + 1 < cfg->fit.loops && keep_params(d, npix, "a loop's fit"))
+            return -1;
         t_stage[ST_FULL] += sv_now() - t;
     }
     return 0;
