@@ -1339,28 +1339,44 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
     }
 }
 
+/* A work-item's lanes before its first pixel: every number set, so that
+ * idle lanes compute on sane values. */
+SV_FN void lanes_clear(lane_set *L)
+{
+    L->pv = (vi)0;   /* idle lanes read a real pixel, and their results go nowhere */
+    L->next = L->end = 0;
+    L->cost = L->best = L->lambda = L->nu = L->pw = L->inv = L->rows = L->stop = 0.0f;
+    SV_UNROLL for (int i = 0; i < NP; i++) {
+        L->x[i] = L->x0[i] = L->xs[i] = L->xb[i] = L->g[i] = 0.0f;
+        SV_UNROLL for (int j = 0; j < NP; j++)
+            L->A[i * NP + j] = 0.0f;
+    }
+#if SV_LANES > 1
+    for (int k = 0; k < YCAP; k++) {
+        L->ym[k] = (vi)0;
+        SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+            L->ys[k * SV_NCH + c] = 0.0f;
+    }
+#endif
+}
+
 /* Pixels from the queue through the mode's fit, SV_LANES at a time (see
  * the phases above), until the queue is empty.  option: the spectral
  * fit's use of the current normal; the full fit's SV_FULL_ bits (params.h). */
 SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estimate,
-                    __global float *params, __global uint *flags, volatile __global int *queue)
+                    __global float *params, __global uint *flags, volatile __global int *queue,
+                    __global lane_set *state)
 {
     lane_set L;
     const float tol = cfg[SV_S_TOL];
-    L.pv = (vi)0;   /* idle lanes read a real pixel, and their results go nowhere */
-    L.next = L.end = 0;
-    L.cost = L.best = L.lambda = L.nu = L.pw = L.inv = L.rows = L.stop = 0.0f;
-    SV_UNROLL for (int i = 0; i < NP; i++) {
-        L.x[i] = L.x0[i] = L.xs[i] = L.xb[i] = L.g[i] = 0.0f;
-        SV_UNROLL for (int j = 0; j < NP; j++)
-            L.A[i * NP + j] = 0.0f;
-    }
+    /* a step budget (see SV_S_STEP_BUDGET): the work-item goes on from
+     * where the previous launch left it */
+    const int budget = (int)cfg[SV_S_STEP_BUDGET], resume = budget > 0 && queue[1];
+    if (resume)
+        L = state[get_global_id(0)];
+    else
+        lanes_clear(&L);
 #if SV_LANES > 1
-    for (int k = 0; k < YCAP; k++) {
-        L.ym[k] = (vi)0;
-        SV_UNROLL for (int c = 0; c < SV_NCH; c++)
-            L.ys[k * SV_NCH + c] = 0.0f;
-    }
     /* the lights' half vectors once, not once an evaluation (the same
      * bytes: the same arithmetic) */
     float4 hvt[YCAP];
@@ -1379,13 +1395,15 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
     const vi *ym = 0;
     const float4 *hv = 0;
 #endif
-    for (int l = 0; l < SV_LANES; l++)
-        take_pixel(&L, l, queue, mode, option, estimate, params, LM_KPASS);
-    for (;;) {
-        int live = 0;
+    if (!resume)
+        for (int l = 0; l < SV_LANES; l++)
+            take_pixel(&L, l, queue, mode, option, estimate, params, LM_KPASS);
+    int live = 1;
+    for (int steps = 0;; steps++) {
+        live = 0;
         for (int l = 0; l < SV_LANES; l++)
             live |= L.phase[l] != P_IDLE;
-        if (!live)
+        if (!live || (budget > 0 && steps >= budget))
             break;
         vi pv = L.pv;
         vi ph = VI_LOAD(L.phase);
@@ -1486,26 +1504,48 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
             }
         }
     }
+    if (budget > 0) {
+        state[get_global_id(0)] = L;
+        if (live)
+            queue[2] = 1;   /* the host launches the kernel again */
+    }
 }
 
 /* ---- kernels: queue[0] is 0 at the start, and the pixel of the next
- * lane that asks (atomic_inc) after */
+ * lane that asks (atomic_add) after; with a step budget (SV_S_STEP_BUDGET),
+ * queue[1] is 1 where a launch goes on from the saved state (state[], one
+ * lane_set a work-item), and a launch that left work sets queue[2] */
 
 __kernel void sv_lm_spectral(LM_KARGS, int use_normal, __global float *params,
-                             volatile __global int *queue)
+                             volatile __global int *queue, __global lane_set *state)
 {
-    lm_lanes(MODE_SPECTRAL, LM_KPASS, use_normal, params, params, 0, queue);
+    lm_lanes(MODE_SPECTRAL, LM_KPASS, use_normal, params, params, 0, queue, state);
 }
 
-__kernel void sv_lm_diffuse(LM_KARGS, __global float *params, volatile __global int *queue)
+__kernel void sv_lm_diffuse(LM_KARGS, __global float *params, volatile __global int *queue,
+                            __global lane_set *state)
 {
-    lm_lanes(MODE_DIFFUSE, LM_KPASS, 0, params, params, 0, queue);
+    lm_lanes(MODE_DIFFUSE, LM_KPASS, 0, params, params, 0, queue, state);
 }
 
 /* option: SV_FULL_ bits (params.h); estimate: the Fourier estimates in the first loop,
  * the previous loop's fit in later ones */
 __kernel void sv_lm_full(LM_KARGS, int option, __global const float *estimate,
-                         __global float *params, __global uint *flags, volatile __global int *queue)
+                         __global float *params, __global uint *flags, volatile __global int *queue,
+                         __global lane_set *state)
 {
-    lm_lanes(MODE_FULL, LM_KPASS, option, estimate, params, flags, queue);
+    lm_lanes(MODE_FULL, LM_KPASS, option, estimate, params, flags, queue, state);
+}
+
+/* The bytes a work-item's saved state takes (the host sizes the state
+ * buffer with it), and the device's loop limit: out[1] gets the count a
+ * loop of n iterations reached (llvmpipe ends every loop of a work-item
+ * once all of them together have run 65535 iterations). */
+__kernel void sv_lm_probe(__global int *out, int n)
+{
+    int a = 0;
+    for (int i = 0; i < n; i++)
+        a += 1;
+    out[0] = (int)sizeof(lane_set);
+    out[1] = a;
 }

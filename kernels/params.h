@@ -35,7 +35,9 @@
                                 diffuse run (they only start the full fit) */
 #define SV_S_LOG_ALPHA_MIN 8 /* log alpha_min and tan theta_max, the bounds as the fit */
 #define SV_S_TAN_THETA_MAX 9 /* keeps them (computed once, not every step) */
-#define SV_S_COUNT       10
+#define SV_S_STEP_BUDGET 10  /* steps of the LM kernels' loop a launch runs (0: all), on
+                              * devices that end loops after a number of iterations */
+#define SV_S_COUNT       11
 
 /* sv_lm_full's option bits: the doubtful pixels' extra starts (the first
  * loop); a later loop (its estimate argument then holds the previous

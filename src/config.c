@@ -508,7 +508,7 @@ static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
 {
     static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
                                        "staged_tolerance", "second_start", "retry_residual",
-                                       "one_ring_rule", "lanes", NULL};
+                                       "one_ring_rule", "lanes", "step_budget", NULL};
     static const char *const stages[] = {"full", "estimate", NULL};
     static const char *const rkeys[] = {"prior", "alpha", "weight", NULL};
     static const char *const priors[] = {"roughness", "none", NULL};
@@ -523,7 +523,8 @@ static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
         sv_jnumber(f, "fit", "staged_tolerance", 1e-4, 1e-12, 1e-1, &fs->staged_tolerance) ||
         sv_jbool(f, "fit", "second_start", 1, &fs->second_start) ||
         sv_jnumber(f, "fit", "retry_residual", 0.02, 0, 10, &fs->retry_residual) ||
-        sv_jint(f, "fit", "lanes", 0, 0, 16, &fs->lanes))
+        sv_jint(f, "fit", "lanes", 0, 0, 16, &fs->lanes) ||
+        sv_jint(f, "fit", "step_budget", 0, 0, 1000000, &fs->step_budget))
         return -1;
     if (fs->lanes != 0 && fs->lanes != 1 && fs->lanes != 4 && fs->lanes != 8 && fs->lanes != 16)
         return sv_error("fit.lanes: %d is not one of 0 (the device's preferred width), 1, 4, 8, 16",

@@ -70,6 +70,8 @@ typedef struct {
     double prior_weight;       /* one-ring rule: weight of the roughness prior, 0 = off */
     double prior_alpha;        /* its mean roughness sqrt(alpha_x alpha_y) */
     int lanes;                 /* pixels per work-item of the LM kernels; 0: from the device */
+    int step_budget;           /* steps of the LM kernels a launch runs; 0: all, or what the
+                                  device's loop limit allows (docs/fit.md, "Loop limits") */
 } sv_fit_settings;
 
 typedef struct {

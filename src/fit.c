@@ -282,6 +282,15 @@ int sv_run_fit(const sv_fit_config *cfg)
         sv_info("fit: and on '%s' (%s), %d pixel%s per work-item: the devices share each band in "
                 "chunks of %d pixels\n", devs[k].cl->info.name, devs[k].cl->info.platform_name,
                 devs[k].lanes, devs[k].lanes > 1 ? "s" : "", chunk);
+    for (int k = 0; k < ndev; k++) {
+        if (devs[k].step_budget > 0 && devs[k].loop_limit > 0)
+            sv_info("fit: '%s' ends a work-item's loops after %d iterations: its LM kernels run %d "
+                    "steps a launch and go on in the next (docs/fit.md, \"Loop limits\")\n",
+                    devs[k].cl->info.name, devs[k].loop_limit, devs[k].step_budget);
+        else if (devs[k].step_budget > 0)
+            sv_info("fit: on '%s' the LM kernels run %d steps a launch (fit.step_budget) and go on "
+                    "in the next\n", devs[k].cl->info.name, devs[k].step_budget);
+    }
     {
         sv_maps_spec spec = {cfg->output.folder, w, h, nch, cfg->distribution, cfg->output.formats,
                              cfg->fit.estimate_only ? "fourier-estimate" : "fit", 1, cfg->file,

@@ -20,6 +20,7 @@ void sv_fitdev_release_tile(sv_fit_device *d)
     SV_CL_RELEASE_MEM(d->params);
     SV_CL_RELEASE_MEM(d->flags);
     SV_CL_RELEASE_MEM(d->estimate);
+    SV_CL_RELEASE_MEM(d->state);
 }
 
 void sv_fitdev_release(sv_fit_device *d)
@@ -35,6 +36,7 @@ void sv_fitdev_release(sv_fit_device *d)
     SV_CL_RELEASE_MEM(d->settings);
     SV_CL_RELEASE_MEM(d->queue);
     SV_CL_RELEASE_MEM(d->estimate);
+    SV_CL_RELEASE_MEM(d->state);
     SV_CL_RELEASE_KERNEL(d->k_dft);
     SV_CL_RELEASE_KERNEL(d->k_est);
     SV_CL_RELEASE_KERNEL(d->k_spec);
@@ -56,13 +58,31 @@ static size_t device_bytes(const sv_fit_config *cfg, const sv_geometry *g, int c
     return per * npix;
 }
 
+/* Work-items of an LM kernel: they share a queue of the tile's pixels
+ * (kernels/lm.cl), so one per pixel on a device of one lane (a GPU's
+ * work-items are its lanes), and on a CPU enough work-groups of 64 to keep
+ * every compute unit busy until the queue is empty (a CPU runs the
+ * work-items of a group one after the other, and the first takes nearly
+ * every pixel it is given time for). */
+static size_t lm_items(const sv_fit_device *d, int npix)
+{
+    size_t cu = d->cl->info.compute_units > 0 ? d->cl->info.compute_units : 1;
+    size_t groups = (size_t)npix / ((size_t)64 * d->lanes) + 1;
+    if (d->lanes == 1)
+        return (size_t)npix;
+    return 64 * (groups < 4 * cu ? groups : 4 * cu);
+}
+
 /* The buffers for tiles of maxpix pixels.  With device_memory_limit_mb set,
  * a set of buffers above it fails as the device itself would (so that the
  * retry with smaller tiles can be exercised and a shared device spared). */
 int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
                            int channels, size_t maxpix)
 {
-    size_t need = device_bytes(cfg, g, channels, maxpix);
+    /* every work-item of the launch saves its state: items rounded up to
+     * the local size (sv_cl_run: at most 64, a power of two) */
+    size_t items = (lm_items(d, (int)maxpix) + 63) / 64 * 64;
+    size_t need = device_bytes(cfg, g, channels, maxpix) + (d->step_budget > 0 ? items * d->state_bytes : 0);
     if (cfg->device_memory_limit_mb > 0 && need > cfg->device_memory_limit_mb * 1048576.0) {
         d->cl->last_error = CL_MEM_OBJECT_ALLOCATION_FAILURE;
         return sv_error("buffers for %zu pixels (%.2f MiB) exceed device_memory_limit_mb %g: %s",
@@ -78,7 +98,10 @@ int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         !(d->flags = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(cl_uint) * maxpix, "flags")) ||
         (!cfg->fit.estimate_only &&
          !(d->estimate = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(float) * SV_P_COUNT * maxpix,
-                                      "estimates"))))
+                                      "estimates"))) ||
+        (!cfg->fit.estimate_only && d->step_budget > 0 &&
+         !(d->state = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, items * d->state_bytes,
+                                   "LM kernels' saved state"))))
         return -1;
     return 0;
 }
@@ -96,19 +119,43 @@ static int lm_lanes(const sv_fit_config *cfg, const sv_cl_device_info *info)
     return w >= 8 ? 8 : (w >= 4 ? 4 : 1);
 }
 
-/* Work-items of an LM kernel: they share a queue of the tile's pixels
- * (kernels/lm.cl), so one per pixel on a device of one lane (a GPU's
- * work-items are its lanes), and on a CPU enough work-groups of 64 to keep
- * every compute unit busy until the queue is empty (a CPU runs the
- * work-items of a group one after the other, and the first takes nearly
- * every pixel it is given time for). */
-static size_t lm_items(const sv_fit_device *d, int npix)
+
+/* Some devices end a work-item's loops once they have run a number of
+ * iterations together: llvmpipe (Mesa's gallivm) after 65535, a guard
+ * against shaders that hang, which cut the LM kernels' fits short and left
+ * pixels unwritten.  The probe finds the limit (a loop of PROBE_N
+ * iterations that stops early); there each launch of an LM kernel runs a
+ * budget of steps, saves its work-items' state, and the host launches it
+ * again until every pixel is done (fit_lm).  The budget allows
+ * loops_per_step(nimages) iterations a step: measured on llvmpipe with 20
+ * images, 24 steps a launch gave PoCL's maps and 32 did not (so steps
+ * take up to 2,000-2,700 iterations), and the model's loops grow with the
+ * images; this bound is 1.7 times that. */
+#define PROBE_N (1 << 17)
+static int loops_per_step(int nimages)
 {
-    size_t cu = d->cl->info.compute_units > 0 ? d->cl->info.compute_units : 1;
-    size_t groups = (size_t)npix / ((size_t)64 * d->lanes) + 1;
-    if (d->lanes == 1)
-        return (size_t)npix;
-    return 64 * (groups < 4 * cu ? groups : 4 * cu);
+    return 2048 + 128 * nimages;
+}
+
+static int probe_loops(sv_fit_device *d, int nimages, int asked)
+{
+    cl_kernel k = sv_cl_kernel(d->p_lm, "sv_lm_probe");
+    cl_mem out = k ? sv_cl_buffer(d->cl, CL_MEM_WRITE_ONLY, 2 * sizeof(cl_int), "loop probe") : NULL;
+    int n = PROBE_N, r[2] = {0, 0}, rc = -1;
+    if (out && !sv_cl_arg(k, 0, sizeof(cl_mem), &out, "sv_lm_probe") &&
+        !sv_cl_arg(k, 1, sizeof n, &n, "sv_lm_probe") && !sv_cl_run(d->cl, k, 1, "sv_lm_probe") &&
+        !sv_cl_read(d->cl, out, sizeof r, r, "loop probe")) {
+        d->state_bytes = (size_t)r[0];
+        d->loop_limit = r[1] < n ? r[1] : 0;
+        int per = loops_per_step(nimages);
+        d->step_budget = r[1] < n ? (r[1] / per > 1 ? r[1] / per : 1) : 0;
+        if (asked > 0 && (d->step_budget == 0 || asked < d->step_budget))
+            d->step_budget = asked;   /* fit.step_budget: shorter launches */
+        rc = 0;
+    }
+    SV_CL_RELEASE_MEM(out);
+    SV_CL_RELEASE_KERNEL(k);
+    return rc;
 }
 
 /* Programs, kernels and the small buffers (the tile's come from
@@ -129,13 +176,13 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         (!(d->p_lm = sv_cl_program(d->cl, "lm.cl", lane_opts)) ||
          !(d->k_spec = sv_cl_kernel(d->p_lm, "sv_lm_spectral")) ||
          !(d->k_diff = sv_cl_kernel(d->p_lm, "sv_lm_diffuse")) ||
-         !(d->k_full = sv_cl_kernel(d->p_lm, "sv_lm_full"))))
+         !(d->k_full = sv_cl_kernel(d->p_lm, "sv_lm_full")) || probe_loops(d, g->nimages, cfg->fit.step_budget)))
         return -1;
     if (!(d->lights = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 4 * g->nimages, "lights")) ||
         !(d->rings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(int) * 4 * g->nrings, "rings")) ||
         !(d->twiddle = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 2 * g->ntwiddle, "twiddles")) ||
         !(d->settings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * SV_S_COUNT, "settings")) ||
-        !(d->queue = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, sizeof(cl_int), "pixel queue")))
+        !(d->queue = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, 3 * sizeof(cl_int), "pixel queue")))
         return -1;
     {
         float s[SV_S_COUNT];
@@ -149,6 +196,7 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         s[SV_S_STAGED_TOL] = (float)cfg->fit.staged_tolerance;
         s[SV_S_LOG_ALPHA_MIN] = logf(s[SV_S_ALPHA_MIN]);
         s[SV_S_TAN_THETA_MAX] = tanf(s[SV_S_THETA_MAX]);
+        s[SV_S_STEP_BUDGET] = (float)d->step_budget;
         if (sv_cl_write(d->cl, d->settings, sizeof s, s, "settings"))
             return -1;
     }
@@ -208,11 +256,28 @@ static int lm_args(sv_fit_device *d, cl_kernel k, const sv_geometry *g, int npix
            sv_cl_arg(k, 9, sizeof(cl_mem), &d->settings, name) ? -1 : 0;
 }
 
-/* The LM kernels' queue of pixels back to the first (kernels/lm.cl). */
-static int reset_queue(sv_fit_device *d)
+/* An LM kernel over the tile: its queue of pixels back to the first
+ * (kernels/lm.cl), one launch, and where the device limits loops
+ * (probe_loops) more launches, each going on from the saved state, until
+ * no work-item has pixels left.  The state buffer is the last argument. */
+static int run_lm(sv_fit_device *d, cl_kernel k, cl_uint state_arg, size_t items, const char *name)
 {
-    int zero = 0;
-    return sv_cl_write(d->cl, d->queue, sizeof zero, &zero, "pixel queue");
+    cl_int q[3] = {0, 0, 0};   /* next pixel, resume, work left */
+    cl_mem state = d->state ? d->state : d->queue;   /* not read without a budget */
+    if (sv_cl_arg(k, state_arg, sizeof(cl_mem), &state, name) ||
+        sv_cl_write(d->cl, d->queue, sizeof q, q, "pixel queue") || sv_cl_run(d->cl, k, items, name))
+        return -1;
+    while (d->step_budget > 0) {
+        if (sv_cl_read(d->cl, d->queue, sizeof q, q, "pixel queue"))
+            return -1;
+        if (!q[2])
+            break;
+        q[1] = 1;
+        q[2] = 0;
+        if (sv_cl_write(d->cl, d->queue, sizeof q, q, "pixel queue") || sv_cl_run(d->cl, k, items, name))
+            return -1;
+    }
+    return 0;
 }
 
 /* The current parameters into the estimates' buffer, which the full fit
@@ -244,16 +309,14 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
             sv_cl_arg(d->k_spec, 10, sizeof use_normal, &use_normal, "sv_lm_spectral") ||
             sv_cl_arg(d->k_spec, 11, sizeof(cl_mem), &d->params, "sv_lm_spectral") ||
             sv_cl_arg(d->k_spec, 12, sizeof(cl_mem), &d->queue, "sv_lm_spectral") ||
-            reset_queue(d) ||
-            sv_cl_run(d->cl, d->k_spec, items, "sv_lm_spectral"))
+            run_lm(d, d->k_spec, 13, items, "sv_lm_spectral"))
             return -1;
         t_stage[ST_SPEC] += sv_now() - t;
         t = sv_now();
         if (lm_args(d, d->k_diff, g, npix, "sv_lm_diffuse") ||
             sv_cl_arg(d->k_diff, 10, sizeof(cl_mem), &d->params, "sv_lm_diffuse") ||
             sv_cl_arg(d->k_diff, 11, sizeof(cl_mem), &d->queue, "sv_lm_diffuse") ||
-            reset_queue(d) ||
-            sv_cl_run(d->cl, d->k_diff, items, "sv_lm_diffuse"))
+            run_lm(d, d->k_diff, 12, items, "sv_lm_diffuse"))
             return -1;
         t_stage[ST_DIFF] += sv_now() - t;
         t = sv_now();
@@ -263,8 +326,7 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
             sv_cl_arg(d->k_full, 12, sizeof(cl_mem), &d->params, "sv_lm_full") ||
             sv_cl_arg(d->k_full, 13, sizeof(cl_mem), &d->flags, "sv_lm_full") ||
             sv_cl_arg(d->k_full, 14, sizeof(cl_mem), &d->queue, "sv_lm_full") ||
-            reset_queue(d) ||
-            sv_cl_run(d->cl, d->k_full, items, "sv_lm_full"))
+            run_lm(d, d->k_full, 15, items, "sv_lm_full"))
             return -1;
         /* the next loop's start from this loop's fit (the estimates are
          * a start of the first loop only) */

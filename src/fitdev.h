@@ -18,8 +18,14 @@ typedef struct {
     cl_program p_dft, p_est, p_lm;
     cl_kernel k_dft, k_est, k_spec, k_diff, k_full;
     cl_mem samples, mask, lights, rings, twiddle, spectra, params, flags, settings, estimate;
-    cl_mem queue;   /* the LM kernels' next pixel (one int) */
+    cl_mem queue;   /* the LM kernels' next pixel, and whether to go on (three ints, lm.cl) */
     int lanes;   /* pixels per work-item of the LM kernels (kernels/lanes.h) */
+    /* Where the device ends loops after a number of iterations (llvmpipe):
+     * the LM kernels' steps per launch, and their saved state between
+     * launches; 0 and none elsewhere. */
+    int step_budget, loop_limit;
+    size_t state_bytes;   /* one work-item's */
+    cl_mem state;
 } sv_fit_device;
 
 enum { ST_DFT, ST_EST, ST_SPEC, ST_DIFF, ST_FULL, ST_COUNT };

@@ -11,6 +11,9 @@
  * --scale S multiplies the fitted values first.
  *       sigma      |fitted - truth| / sigma, with --sigma SIGMA.exr; --coverage K LO HI
  *                  requires the fraction of pixels within K sigma to lie in [LO, HI]
+ * --where MAP.exr LO HI keeps only the pixels whose value in MAP (its first
+ *       channel) lies in [LO, HI): say the true alpha_y, to see how the
+ *       standard errors hold for sharp and for broad lobes.
  * Prints median, p95, p99, worst and the fraction within T; exits 1 when a
  * bound is not met, so a test fails on it. */
 #include "../src/exrio.h"
@@ -32,8 +35,9 @@ int main(int argc, char **argv)
     const char *mode, *channel = NULL;
     double frac_t = -1, frac_min = 0, median_max = -1, p95_max = -1;
     double cov_k = -1, cov_lo = 0, cov_hi = 1, scale = 1;
-    const char *sigma_file = NULL;
-    sv_exr_image sig = {0};
+    const char *sigma_file = NULL, *where_file = NULL;
+    double where_lo = 0, where_hi = 0;
+    sv_exr_image sig = {0}, where = {0};
     double *err;
     size_t n = 0, within = 0;
     int fail = 0, cf, ct;
@@ -56,6 +60,10 @@ int main(int argc, char **argv)
             cov_k = atof(argv[++i]);
             cov_lo = atof(argv[++i]);
             cov_hi = atof(argv[++i]);
+        } else if (!strcmp(argv[i], "--where") && i + 3 < argc) {
+            where_file = argv[++i];
+            where_lo = atof(argv[++i]);
+            where_hi = atof(argv[++i]);
         } else if (!strcmp(argv[i], "--median-max") && i + 1 < argc)
             median_max = atof(argv[++i]);
         else if (!strcmp(argv[i], "--p95-max") && i + 1 < argc)
@@ -71,6 +79,14 @@ int main(int argc, char **argv)
     }
     if (sigma_file && sv_exr_read(sigma_file, &sig)) {
         fprintf(stderr, "mapstat: cannot read %s\n", sigma_file);
+        return 2;
+    }
+    if (where_file && sv_exr_read(where_file, &where)) {
+        fprintf(stderr, "mapstat: cannot read %s\n", where_file);
+        return 2;
+    }
+    if (where_file && (where.width != fit.width || where.height != fit.height)) {
+        fprintf(stderr, "mapstat: %s is not the maps' size\n", where_file);
         return 2;
     }
     if (!strcmp(mode, "sigma") && (!sigma_file || cov_k < 0)) {
@@ -94,6 +110,8 @@ int main(int argc, char **argv)
     err = malloc(sizeof(double) * (size_t)fit.width * fit.height);
     for (size_t p = 0; p < (size_t)fit.width * fit.height; p++) {
         double a = scale * fit.data[p * fit.nch + cf], b = truth.data[p * truth.nch + ct], e;
+        if (where_file && !(where.data[p * where.nch] >= where_lo && where.data[p * where.nch] < where_hi))
+            continue;
         if (!strcmp(mode, "normal")) {
             double d = 0;
             for (int c = 0; c < 3; c++)
@@ -116,6 +134,10 @@ int main(int argc, char **argv)
         err[n++] = e;
         if (frac_t >= 0 && e <= frac_t)
             within++;
+    }
+    if (n == 0) {
+        fprintf(stderr, "mapstat: no pixel left to measure\n");
+        return 2;
     }
     qsort(err, n, sizeof *err, cmp);
     printf("%s %s: n %zu median %.4g p95 %.4g p99 %.4g worst %.4g", mode, argv[2], n, err[n / 2],
@@ -148,5 +170,7 @@ int main(int argc, char **argv)
     free(err);
     sv_exr_image_free(&fit);
     sv_exr_image_free(&truth);
+    sv_exr_image_free(&sig);
+    sv_exr_image_free(&where);
     return fail;
 }

@@ -3,11 +3,14 @@
 # compared against documented tolerances (docs/compare.md).  PoCL with
 # itself agrees exactly; PoCL and Mesa's rusticl (llvmpipe), two
 # independent OpenCL implementations on this CPU, agree on the Fourier
-# estimates for all but a few near-tied grid searches: at most 2% of any
-# map's values outside (measured 1.3%).  The rusticl part is skipped where
-# rusticl is not installed.  (The whole fit on rusticl is not run: llvmpipe
-# compiles lm.cl in about two minutes, but Debian 12's Mesa 22.3 then gives
-# wrong maps; docs/compare.md.)
+# estimates of a one-ring capture for all but a few near-tied grid
+# searches, and on the whole fit of a two-ring capture (one ring leaves
+# ks and the roughnesses free, docs/fit.md, so there float rounding moves
+# them along the free direction): at most 2% of any map's values outside
+# (measured 1.3% and 1.0%).  llvmpipe ends a work-item's loops after
+# 65535 iterations, so its LM kernels run in budgets of steps (docs/fit.md,
+# "Loop limits"); it compiles lm.cl in about two minutes the first time.
+# The rusticl part is skipped where rusticl is not installed.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -35,6 +38,20 @@ if RUSTICL_ENABLE=llvmpipe "$SVBRDF" devices 2>/dev/null | grep -q llvmpipe; the
         --estimate-only --max-outside 0.02 --out cross
     grep "^compare:" out.txt
     grep -q "the maps agree" out.txt && pass "PoCL and rusticl agree" || fail "PoCL and rusticl disagree"
+    cat >r.json <<'JSON'
+{"scene": "population", "width": 48, "height": 32, "seed": 11,
+ "rings": [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10}], "distribution": "ggx",
+ "noise": {"relative": 0.01}, "population": {"tilt_max": 15},
+ "output": {"folder": "r", "formats": ["exr"]}}
+JSON
+    run_ok "synth two rings" "$SVBRDF" synth --quiet r.json
+    run_ok "PoCL against rusticl (whole fit, two rings)" "$SVBRDF" compare r/fit.json \
+        --devices pthread,llvmpipe --max-outside 0.02 --out cross2
+    grep "loops after" err.txt | head -1
+    grep "^compare:" out.txt
+    grep -q "estimate_only" err.txt && fail "pixels left unfitted: $(grep -o 'estimate_only [0-9.]*%' err.txt)"
+    grep -q "the maps agree" out.txt && pass "PoCL and rusticl agree on the whole fit" ||
+        fail "PoCL and rusticl disagree on the whole fit"
     unset RUSTICL_ENABLE
 else
     echo "rusticl (mesa-opencl-icd) not installed: cross-implementation part skipped"

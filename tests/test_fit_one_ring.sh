@@ -5,6 +5,9 @@
 #           p95 <= 2 deg; the re-rendered signal's RMS distance to the
 #           noise-free truth: median <= 0.6 x noise, p99 <= 1.2 x noise;
 #   N = 10: phi_a median <= 0.3 deg.
+#   The standard errors hold where one ring leaves alpha_x free too: N = 20,
+#   alpha_x within 2 sigma_alpha_x on 85-99% of the pixels (as issue 3 asks
+#   of two rings).
 . "$SRCDIR/tests/lib.sh"
 
 for n in 20 10; do
@@ -26,7 +29,15 @@ done
     pass "N = 20 signal within the noise" || fail "N = 20 signal"
 "$TOOLS/mapstat" angle-pi c10/maps/phi_a.exr c10/truth/phi_a.exr --median-max 0.3 &&
     pass "N = 10 phi_a" || fail "N = 10 phi_a"
+"$TOOLS/mapstat" sigma c20/maps/alpha_x.exr c20/truth/alpha_x.exr --sigma c20/maps/sigma_alpha_x.exr \
+    --coverage 2 0.85 0.99 && pass "N = 20 sigma_alpha_x honest" || fail "N = 20 sigma_alpha_x"
 # Reported, not asserted (docs/fit.md): one ring does not determine ks and
-# the alphas separately, so relighting under new elevations is not promised.
+# the alphas separately, so relighting under new elevations is not promised;
+# and the standard errors of sharp lobes (true alpha_y < 0.1) and of broad
+# ones (> 0.25), which the flag's coverage depends on.
 "$TOOLS/relight_check" c20/maps c20/truth --relight --flag-coverage 0.1 0
+for band in "0 0.1" "0.25 1"; do
+    "$TOOLS/mapstat" sigma c20/maps/alpha_x.exr c20/truth/alpha_x.exr --sigma c20/maps/sigma_alpha_x.exr \
+        --coverage 2 0 1 --where c20/truth/alpha_y.exr $band | sed "s/^/true alpha_y in [${band% *}, ${band#* }): /"
+done
 finish

@@ -7,7 +7,10 @@
 # with 1 lane (the plain per-pixel code), 4 lanes and the device's default
 # gives maps that agree within the tolerances of svbrdf compare; the run
 # says how many pixels a work-item takes; a lane count that is not offered
-# is refused before any work.
+# is refused before any work.  Step budgets (docs/fit.md, "Loop limits":
+# each launch of an LM kernel runs a few steps, saves its work-items'
+# state, and the next launch goes on from it) give maps byte-identical to
+# one launch, with the default lanes and with 1.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -39,6 +42,23 @@ for pair in "one dflt" "four dflt"; do
     grep -q "the maps agree" out.txt && pass "$1 lane(s) against the default: the maps agree" ||
         fail "$1 lane(s) against the default: the maps differ"
 done
+
+same_maps() {   # DIR_A DIR_B DESCRIPTION
+    bad=
+    for f in "$1"/*.exr; do
+        cmp -s "$f" "$2/$(basename "$f")" || bad="$bad $(basename "$f")"
+    done
+    [ -z "$bad" ] && pass "$3: every map byte-identical" || fail "$3: differ:$bad"
+}
+sed 's/"fit":[[:space:]]*{/"fit": {"step_budget": 3, /' c/fit.json >c/fitb.json
+sed 's/"fit":[[:space:]]*{/"fit": {"step_budget": 2, /' c/fit1.json >c/fit1b.json
+grep -q '"step_budget": 3' c/fitb.json && grep -q '"step_budget": 2' c/fit1b.json ||
+    fail "could not set fit.step_budget"
+run_ok "fit, 3 steps a launch" "$SVBRDF" fit c/fitb.json --out budget
+grep -q "run 3 steps a launch" err.txt && pass "the budget is used and said" || fail "no budget line: $(head -3 err.txt)"
+same_maps dflt budget "3 steps a launch against one launch"
+run_ok "fit, 1 lane, 2 steps a launch" "$SVBRDF" fit c/fit1b.json --out one_budget
+same_maps one one_budget "1 lane, 2 steps a launch against one launch"
 
 expect_error "a lane count not offered" bad "fit.lanes: 3 is not one of" "$SVBRDF" fit c/fit3.json --out bad
 finish

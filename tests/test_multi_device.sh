@@ -3,8 +3,9 @@
 # every band, chunk by chunk, each taking the next chunk when it is free.
 # PoCL opened twice (two contexts on one device) gives outputs byte-identical
 # to a single-device run, whatever the band height, and both take a share;
-# PoCL and Mesa's rusticl together (Fourier estimates: rusticl's whole fit
-# is wrong on Debian 12's Mesa, docs/compare.md) agree with PoCL alone within the
+# PoCL and Mesa's rusticl together (Fourier estimates: test_compare.sh
+# compares the whole fit, and llvmpipe's first build of lm.cl takes minutes,
+# once is enough in make check) agree with PoCL alone within the
 # tolerances of svbrdf compare (docs/compare.md), each taking a share (the
 # rusticl part is skipped where rusticl is not installed); a device that is
 # not there stops the run before any work, naming it.
