@@ -1016,8 +1016,9 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
  * and goes on only when below the best cost by then.  *in_place: the
  * result replaces x whatever its cost.  *pws: the prior's weight for this
  * run.  *refit: kd and ks are fitted linearly before the run.  Written as
- * straight-line tests, with no break, continue or early return: Mesa's
- * rusticl (22.3) lost work-items in a loop of that kind (docs/compare.md). */
+ * straight-line tests, with no break, continue or early return (once
+ * thought to be why rusticl lost work-items; the cause was llvmpipe's loop
+ * limit, docs/fit.md "Loop limits"). */
 SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float *estimate,
                      int *trial, int *in_place, float *pws, int *refit, LM_KARGS)
 {
@@ -1360,6 +1361,43 @@ SV_FN void lanes_clear(lane_set *L)
 #endif
 }
 
+/* A work-item's lanes to and from the state buffer between launches (see
+ * SV_S_STEP_BUDGET), member by member: a whole-struct copy made llvmpipe
+ * treat the lane set as one block of memory. */
+#define LANE_ARRAYS(X) X(x, NP) X(x0, NP) X(xs, NP) X(xb, NP) X(A, NP * NP) X(g, NP) \
+    X(phase, SV_LANES) X(fin, SV_LANES) X(s, SV_LANES) X(plan, SV_LANES) X(trial, SV_LANES) \
+    X(in_place, SV_LANES) X(it, SV_LANES) X(max_it, SV_LANES) X(run_conv, SV_LANES) \
+    X(conv, SV_LANES) X(gx, SV_LANES) X(gy, SV_LANES)
+#define LANE_SCALARS(X) X(cost) X(best) X(lambda) X(nu) X(pw) X(inv) X(rows) X(stop) X(pv) \
+    X(next) X(end)
+#define SAVE_ARRAY(m, n) for (int i = 0; i < (n); i++) G->m[i] = L->m[i];
+#define LOAD_ARRAY(m, n) for (int i = 0; i < (n); i++) L->m[i] = G->m[i];
+#define SAVE_SCALAR(m) G->m = L->m;
+#define LOAD_SCALAR(m) L->m = G->m;
+SV_FN void lanes_save(__global lane_set *G, const lane_set *L)
+{
+    LANE_ARRAYS(SAVE_ARRAY)
+    LANE_SCALARS(SAVE_SCALAR)
+    for (int k = 0; k < GRID_KEEP; k++)
+        SAVE_ARRAY(gq[k], SV_NQ)
+#if SV_LANES > 1
+    SAVE_ARRAY(ys, YCAP * SV_NCH)
+    SAVE_ARRAY(ym, YCAP)
+#endif
+}
+
+SV_FN void lanes_load(lane_set *L, __global const lane_set *G)
+{
+    LANE_ARRAYS(LOAD_ARRAY)
+    LANE_SCALARS(LOAD_SCALAR)
+    for (int k = 0; k < GRID_KEEP; k++)
+        LOAD_ARRAY(gq[k], SV_NQ)
+#if SV_LANES > 1
+    LOAD_ARRAY(ys, YCAP * SV_NCH)
+    LOAD_ARRAY(ym, YCAP)
+#endif
+}
+
 /* Pixels from the queue through the mode's fit, SV_LANES at a time (see
  * the phases above), until the queue is empty.  option: the spectral
  * fit's use of the current normal; the full fit's SV_FULL_ bits (params.h). */
@@ -1373,7 +1411,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
      * where the previous launch left it */
     const int budget = (int)cfg[SV_S_STEP_BUDGET], resume = budget > 0 && queue[1];
     if (resume)
-        L = state[get_global_id(0)];
+        lanes_load(&L, state + get_global_id(0));
     else
         lanes_clear(&L);
 #if SV_LANES > 1
@@ -1505,7 +1543,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
         }
     }
     if (budget > 0) {
-        state[get_global_id(0)] = L;
+        lanes_save(state + get_global_id(0), &L);
         if (live)
             queue[2] = 1;   /* the host launches the kernel again */
     }

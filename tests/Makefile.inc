@@ -57,7 +57,9 @@ nodist_EXTRA_tests_nanscan_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_flagfrac_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_gltf_check_SOURCES = src/cxx-link.cxx
 
-TESTS += tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/test_exr_roundtrip \
+# test_compare.sh first: its rusticl part waits minutes for llvmpipe to
+# build lm.cl, on one core, while the other tests run beside it.
+TESTS += tests/test_compare.sh tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/test_exr_roundtrip \
 	tests/test_dft tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
 	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_jacobian \
 	tests/test_fit_one_ring.sh tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh \
@@ -66,7 +68,7 @@ TESTS += tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/t
 	tests/test_extremes.sh tests/test_bad_captures.sh tests/test_device_memory.sh \
 	tests/test_full_disk.sh tests/test_environment.sh tests/test_mask.sh tests/test_bands.sh \
 	tests/test_calibration.sh tests/test_align.sh tests/test_memory_4096.sh \
-	tests/test_render.sh tests/test_compare.sh tests/test_export.sh tests/test_report.sh \
+	tests/test_render.sh tests/test_export.sh tests/test_report.sh \
 	tests/test_browser.sh tests/test_multi_device.sh tests/test_mpi.sh tests/test_gltf_render.sh \
 	tests/test_lanes.sh
 
