@@ -62,6 +62,16 @@ inputs_with() {
     done
 }
 
+# same_maps DIR_A DIR_B DESCRIPTION: every OpenEXR map of A has a
+# byte-identical twin in B.
+same_maps() {
+    bad=
+    for f in "$1"/*.exr; do
+        cmp -s "$f" "$2/$(basename "$f")" || bad="$bad $(basename "$f")"
+    done
+    [ -z "$bad" ] && pass "$3: every map byte-identical" || fail "$3: differ:$bad"
+}
+
 finish() {
     if [ "$failures" -gt 0 ]; then
         echo "$name: $failures check(s) failed"

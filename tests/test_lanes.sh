@@ -43,13 +43,6 @@ for pair in "one dflt" "four dflt"; do
         fail "$1 lane(s) against the default: the maps differ"
 done
 
-same_maps() {   # DIR_A DIR_B DESCRIPTION
-    bad=
-    for f in "$1"/*.exr; do
-        cmp -s "$f" "$2/$(basename "$f")" || bad="$bad $(basename "$f")"
-    done
-    [ -z "$bad" ] && pass "$3: every map byte-identical" || fail "$3: differ:$bad"
-}
 sed 's/"fit":[[:space:]]*{/"fit": {"step_budget": 3, /' c/fit.json >c/fitb.json
 sed 's/"fit":[[:space:]]*{/"fit": {"step_budget": 2, /' c/fit1.json >c/fit1b.json
 grep -q '"step_budget": 3' c/fitb.json && grep -q '"step_budget": 2' c/fit1b.json ||

@@ -26,13 +26,6 @@ share_ok() {   # DESCRIPTION: every device of the summary took some pixels
         fail "$1: no share line, or a device took nothing: $line"
     fi
 }
-same_maps() {   # DIR_A DIR_B DESCRIPTION
-    bad=
-    for f in "$1"/*.exr; do
-        cmp -s "$f" "$2/$(basename "$f")" || bad="$bad $(basename "$f")"
-    done
-    [ -z "$bad" ] && pass "$3: every map byte-identical" || fail "$3: differ:$bad"
-}
 run_ok "fit on PoCL twice" "$SVBRDF" fit c/fit.json --out two --device 0,0
 share_ok "PoCL twice"
 same_maps one two "PoCL twice against PoCL once"
