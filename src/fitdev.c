@@ -63,13 +63,15 @@ static size_t device_bytes(const sv_fit_config *cfg, const sv_geometry *g, int c
  * work-items are its lanes), and on a CPU enough work-groups of 64 to keep
  * every compute unit busy until the queue is empty (a CPU runs the
  * work-items of a group one after the other, and the first takes nearly
- * every pixel it is given time for). */
+ * every pixel it is given time for).  A multiple of 64, the largest local
+ * size sv_cl_run uses, so that the launch has exactly these work-items
+ * (each has a place in the saved state, run_lm). */
 static size_t lm_items(const sv_fit_device *d, int npix)
 {
     size_t cu = d->cl->info.compute_units > 0 ? d->cl->info.compute_units : 1;
     size_t groups = (size_t)npix / ((size_t)64 * d->lanes) + 1;
     if (d->lanes == 1)
-        return (size_t)npix;
+        return ((size_t)npix + 63) / 64 * 64;
     return 64 * (groups < 4 * cu ? groups : 4 * cu);
 }
 
@@ -79,9 +81,7 @@ static size_t lm_items(const sv_fit_device *d, int npix)
 int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
                            int channels, size_t maxpix)
 {
-    /* every work-item of the launch saves its state: items rounded up to
-     * the local size (sv_cl_run: at most 64, a power of two) */
-    size_t items = (lm_items(d, (int)maxpix) + 63) / 64 * 64;
+    size_t items = lm_items(d, (int)maxpix);   /* each saves its state (run_lm) */
     size_t need = device_bytes(cfg, g, channels, maxpix) + (d->step_budget > 0 ? items * d->state_bytes : 0);
     if (cfg->device_memory_limit_mb > 0 && need > cfg->device_memory_limit_mb * 1048576.0) {
         d->cl->last_error = CL_MEM_OBJECT_ALLOCATION_FAILURE;
@@ -118,7 +118,6 @@ static int lm_lanes(const sv_fit_config *cfg, const sv_cl_device_info *info)
         return cfg->fit.lanes;
     return w >= 8 ? 8 : (w >= 4 ? 4 : 1);
 }
-
 
 /* Some devices end a work-item's loops once they have run a number of
  * iterations together: llvmpipe (Mesa's gallivm) after 65535, a guard
