@@ -164,9 +164,10 @@ SV_FN void project(vf *x, vi m, __global const float *cfg)
         x[IQ(SV_Q_PHIA)] = wild ? fmod(pa, 2.0f * SV_PI) : pa;
     float lmin = cfg[SV_S_LOG_ALPHA_MIN];
     float gmax = cfg[SV_S_TAN_THETA_MAX];
+    float lks_max = cfg[SV_S_LOG_KS_MAX];
     SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
         x[IKD(c)] = m ? fmax(x[IKD(c)], 0.0f) : x[IKD(c)];
-        x[IKS(c)] = m ? clamp(x[IKS(c)], LKS_MIN, 5.0f) : x[IKS(c)];
+        x[IKS(c)] = m ? clamp(x[IKS(c)], LKS_MIN, lks_max) : x[IKS(c)];
     }
     x[IQ(SV_Q_LAX)] = m ? clamp(x[IQ(SV_Q_LAX)], lmin, 0.0f) : x[IQ(SV_Q_LAX)];
     x[IQ(SV_Q_LAY)] = m ? clamp(x[IQ(SV_Q_LAY)], lmin, 0.0f) : x[IQ(SV_Q_LAY)];
@@ -696,7 +697,7 @@ SV_FN vi frozen(int i, const vf *x, const vf *g, __global const float *cfg)
         hi = 1e30f;
     } else if (i < 2 * SV_NCH) {
         lo = LKS_MIN;
-        hi = 5.0f;
+        hi = cfg[SV_S_LOG_KS_MAX];
     } else if (i == IQ(SV_Q_LAX) || i == IQ(SV_Q_LAY)) {
         lo = cfg[SV_S_LOG_ALPHA_MIN];
         hi = 0.0f;
@@ -1301,6 +1302,13 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
     vf sd_lr = singular ? (vf)1e3f
                         : sqrt(fmax(var[IQ(SV_Q_LAX)] + var[IQ(SV_Q_LAY)] - 2.0f * cov_lxy, 0.0f));
     vi iso = cax < 1.05f * cay || log(cax / cay) < 2.0f * sd_lr;
+    /* the lobe itself: where no channel's ks is known within a factor e,
+     * the lobe may be one that fits the noise (a pure diffuse pixel can
+     * take a sharp lobe far from every light, with a huge ks) */
+    vf sd_lks = (vf)1e3f;
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+        sd_lks = fmin(sd_lks, sqrt(fmax(var[IKS(c)], 0.0f)));
+    vi no_lobe = singular || !(sd_lks <= 1.0f);
     vf resid = sqrt(L->cost / fmax(L->rows, 1.0f));
     float lmin = cfg[SV_S_LOG_ALPHA_MIN], gmax = cfg[SV_S_TAN_THETA_MAX];
     for (int l = 0; l < SV_LANES; l++) {
@@ -1314,7 +1322,7 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
         if (lax <= lmin + 1e-4f || lay <= lmin + 1e-4f || lax >= -1e-4f || lay >= -1e-4f ||
             LF(g2, l) >= gmax * gmax * 0.999f)
             flag |= SV_FLAG_AT_BOUND;
-        if (LI(singular, l) || fmax(LF(sig_ax, l) / LF(ax, l), LF(sig_ay, l) / LF(ay, l)) > 0.1f)
+        if (LI(no_lobe, l) || fmax(LF(sig_ax, l) / LF(ax, l), LF(sig_ay, l) / LF(ay, l)) > 0.1f)
             flag |= SV_FLAG_ILL_DETERMINED;
         if (LF(L->rows, l) < (float)NP)
             flag |= SV_FLAG_TOO_FEW_SAMPLES;

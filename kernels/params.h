@@ -37,7 +37,8 @@
 #define SV_S_TAN_THETA_MAX 9 /* keeps them (computed once, not every step) */
 #define SV_S_STEP_BUDGET 10  /* steps of the LM kernels' loop a launch runs (0: all), on
                               * devices that end loops after a number of iterations */
-#define SV_S_COUNT       11
+#define SV_S_LOG_KS_MAX  11  /* log of fit.ks_max, the upper bound of ks */
+#define SV_S_COUNT       12
 
 /* sv_lm_full's option bits: the doubtful pixels' extra starts (the first
  * loop); a later loop (its estimate argument then holds the previous

@@ -196,6 +196,7 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         s[SV_S_LOG_ALPHA_MIN] = logf(s[SV_S_ALPHA_MIN]);
         s[SV_S_TAN_THETA_MAX] = tanf(s[SV_S_THETA_MAX]);
         s[SV_S_STEP_BUDGET] = (float)d->step_budget;
+        s[SV_S_LOG_KS_MAX] = (float)log(cfg->fit.ks_max);
         if (sv_cl_write(d->cl, d->settings, sizeof s, s, "settings"))
             return -1;
     }

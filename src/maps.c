@@ -240,7 +240,7 @@ static cJSON *manifest(const sv_maps *m)
         {SV_FLAG_NO_SIGNAL, "no_signal", "almost no light reflected: values are not meaningful"},
         {SV_FLAG_AT_BOUND, "at_bound", "a parameter sits at a bound of its range"},
         {SV_FLAG_NOT_CONVERGED, "not_converged", "the iterative fit stopped before converging"},
-        {SV_FLAG_ILL_DETERMINED, "ill_determined", "the capture does not determine every parameter: sigma_alpha / alpha > 0.1 after a fit (one ring: ks, alpha_x, alpha_y lie on a one-parameter family); every one-ring pixel in estimate-only maps"},
+        {SV_FLAG_ILL_DETERMINED, "ill_determined", "the capture does not determine every parameter: sigma_alpha / alpha > 0.1, or no channel's ks known within a factor e, after a fit (one ring: ks, alpha_x, alpha_y lie on a one-parameter family); every one-ring pixel in estimate-only maps"},
         {SV_FLAG_ESTIMATE_ONLY, "estimate_only", "values are Fourier estimates, not a full fit"},
         {SV_FLAG_TOO_FEW_SAMPLES, "too_few_samples", "fewer valid samples than unknowns"},
         {SV_FLAG_BACKGROUND, "background", "outside the mask image: not fitted, every value 0"},

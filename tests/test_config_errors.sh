@@ -40,6 +40,8 @@ expect_error "unknown distribution" out "distribution: 'phong' is not one of: gg
 fit_config staged.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"staged_tolerance": 0.5}'
 expect_error "staged tolerance out of range" out "fit.staged_tolerance: 0.5 is out of range [1e-12, 0.1]" \
     "$SVBRDF" fit staged.json
+fit_config ksmax.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"ks_max": 0.5}'
+expect_error "ks_max out of range" out "fit.ks_max: 0.5 is out of range [1, 1e+17]" "$SVBRDF" fit ksmax.json
 
 good_rings='[{"theta_i": 95, "n": 20}]'
 fit_config range.json '{"pattern": "cap/capture_%02d.png", "count": 20}'

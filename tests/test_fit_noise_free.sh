@@ -3,13 +3,13 @@
 # tilt up to 15 deg) reproduces its input and finds phi_a and the normal.
 # Issue 3 asks for 99% of pixels within 1e-3 relative RMS, phi_a within
 # 0.05 deg and the normal within 0.1 deg (measured: 100%, 100%, 99.5%).
-# Beckmann on a float (OpenEXR) capture, free of quantisation: the signal
-# and the normal on 99%; phi_a is reported, not asserted: about 1.8% of
-# its pixels (sharp lobes, alpha_y near 0.05, seen by two or three of the
-# 20 samples) are fitted to float rounding (residual < 1e-7) with phi_a
-# off by up to a few degrees, so the capture itself does not determine it
-# (docs/fit.md).  exppow (p = 1) the same way: the signal and the normal
-# on 99%, phi_a reported (97.4% within 0.05 deg: the same sharp lobes).
+# Beckmann on a float (OpenEXR) capture, free of quantisation, with
+# fit.ks_max raised for the sharp lobes the ring sees by their tails: the
+# signal and the normal on 99% (measured 99.8%, 99.7%); phi_a is reported,
+# not asserted: 1.5% of its pixels (sharp lobes, alpha_y near 0.05) end
+# beyond 0.05 deg, where the float LM stops in a long curved valley or the
+# float data do not decide (docs/fit.md).  exppow (p = 1) the same way:
+# the signal and the normal on 99%, phi_a reported (97.7%).
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -36,7 +36,10 @@ float_capture() {
  "output": {"folder": "$2", "formats": ["exr"]}}
 JSON
     run_ok "synth $1 (float)" "$SVBRDF" synth --quiet "$2.json"
-    run_ok "fit $1" "$SVBRDF" fit "$2/fit.json"
+    # sharp lobes that the ring sees by their tails need ks far above the
+    # default bound (docs/fit.md, "Why ks may be huge")
+    sed 's/"retry_residual"/"ks_max": 1e17, "retry_residual"/' "$2/fit.json" >"$2/fit_ks.json"
+    run_ok "fit $1" "$SVBRDF" fit "$2/fit_ks.json"
     grep "^fit:" err.txt | tail -3
     "$TOOLS/relight_check" "$2/maps" "$2/truth" --rings "$2/fit.json" --frac-within 1e-3 0.99 &&
         pass "$1: signal reproduced" || fail "$1: signal reproduced"
