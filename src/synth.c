@@ -75,10 +75,12 @@ static int write_fit_config(const sv_synth_config *cfg)
     cJSON_AddStringToObject(root, "distribution", sv_distribution_names[cfg->distribution]);
     {
         /* more starts where a pixel's residual exceeds what the noise
-         * explains; without noise, what quantisation explains (16-bit and
-         * 8-bit codes relative to a pixel's mean), or float rounding */
+         * explains (a right basin's residual is 0.8-0.9 times the noise,
+         * with a spread of 0.1-0.15: 1.3 times is 3-4 spreads above it);
+         * without noise, what quantisation explains (16-bit and 8-bit
+         * codes relative to a pixel's mean), or float rounding */
         cJSON *fit = cJSON_AddObjectToObject(root, "fit");
-        double r = 2.0 * (cfg->noise_relative + sqrt(cfg->noise_shot));
+        double r = 1.3 * (cfg->noise_relative + sqrt(cfg->noise_shot));
         double floor = cfg->bit_depth == 32 ? 1e-5 : 1e-3;
         cJSON_AddNumberToObject(fit, "retry_residual", r > floor ? r : floor);
     }

@@ -8,6 +8,10 @@
 #   The standard errors hold where one ring leaves alpha_x free too: N = 20,
 #   alpha_x within 2 sigma_alpha_x on 85-99% of the pixels (as issue 3 asks
 #   of two rings).
+#   Beckmann and exppow, N = 20: the re-rendered signal within the same
+#   bounds as GGX's (broad lobes at the alpha_x = 1 bound with a large tilt
+#   fell into a sharper, upright basin at 1.5-2 times the noise, which a
+#   retry threshold of 2 times the noise let through: p99 1.6 x noise).
 . "$SRCDIR/tests/lib.sh"
 
 for n in 20 10; do
@@ -31,6 +35,20 @@ done
     pass "N = 10 phi_a" || fail "N = 10 phi_a"
 "$TOOLS/mapstat" sigma c20/maps/alpha_x.exr c20/truth/alpha_x.exr --sigma c20/maps/sigma_alpha_x.exr \
     --coverage 2 0.85 0.99 && pass "N = 20 sigma_alpha_x honest" || fail "N = 20 sigma_alpha_x"
+for d in beckmann exppow; do
+    cat >s_$d.json <<JSON
+{"scene": "population", "width": 100, "height": 100, "seed": 131,
+ "rings": [{"theta_i": 45, "n": 20, "phi0": 5}], "distribution": "$d", "noise": {"relative": 0.01},
+ "population": {"alpha_y": [0.05, 0.5], "anisotropy": [1.25, 4], "peak_ratio": [1, 10], "tilt_max": 15},
+ "output": {"folder": "c_$d", "formats": ["exr"]}}
+JSON
+    run_ok "synth $d" "$SVBRDF" synth --quiet s_$d.json
+    run_ok "fit $d" "$SVBRDF" fit c_$d/fit.json
+    "$TOOLS/relight_check" c_$d/maps c_$d/truth --rings c_$d/fit.json --median-max 0.006 --p99-max 0.012 &&
+        pass "$d: signal within the noise" || fail "$d: signal"
+    "$TOOLS/mapstat" angle-pi c_$d/maps/phi_a.exr c_$d/truth/phi_a.exr
+    "$TOOLS/mapstat" normal c_$d/maps/normal.exr c_$d/truth/normal.exr
+done
 # Reported, not asserted (docs/fit.md): one ring does not determine ks and
 # the alphas separately, so relighting under new elevations is not promised;
 # and the standard errors of sharp lobes (true alpha_y < 0.1) and of broad
