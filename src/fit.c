@@ -83,24 +83,62 @@ static int wait_writer(sv_postwrite *pw, double *waited, double *own)
     return rc;
 }
 
-/* The median relative residual from a histogram (bounded memory, whatever
- * the image size): 20 bins per decade from 1e-8 to 10. */
-#define RES_BINS 180
+/* Quantiles of the relative residual from a histogram (bounded memory,
+ * whatever the image size): 100 bins per decade (2.3% wide) from 1e-8 to
+ * 10, fine enough to see the spread of the right basins' residuals. */
+#define RES_PER_DECADE 100
+#define RES_BINS (9 * RES_PER_DECADE)
+static double res_centre(int b) { return pow(10.0, (b + 0.5) / RES_PER_DECADE - 8.0); }
+
 static int res_bin(float r)
 {
-    double b = r > 1e-8f ? 20.0 * (log10(r) + 8.0) : 0.0;
+    double b = r > 1e-8f ? RES_PER_DECADE * (log10(r) + 8.0) : 0.0;
     return b < 0 ? 0 : b >= RES_BINS ? RES_BINS - 1 : (int)b;
 }
 
-static double res_median(const long *hist, long total)
+static double res_quantile(const long *hist, long total, double q)
 {
     long acc = 0;
     for (int b = 0; b < RES_BINS; b++) {
         acc += hist[b];
-        if (2 * acc >= total)
-            return pow(10.0, (b + 0.5) / 20.0 - 8.0);
+        if (acc >= q * total)
+            return res_centre(b);
     }
     return 0;
+}
+
+static double res_median(const long *hist, long total) { return res_quantile(hist, total, 0.5); }
+
+/* The pixels whose residual lies in [lo, hi), from the same histogram. */
+static long res_between(const long *hist, double lo, double hi)
+{
+    long n = 0;
+    for (int b = 0; b < RES_BINS; b++)
+        n += res_centre(b) >= lo && res_centre(b) < hi ? hist[b] : 0;
+    return n;
+}
+
+/* A hint where fit.retry_residual sits far above the residual most pixels
+ * reach.  Where the model is right, residuals gather around the noise
+ * level with a spread of 10-15%; pixels more than four spreads above the
+ * median (the median minus the 16th percentile) and below the threshold
+ * had no extra starts, and wrong basins hide there (docs/fit.md, "Starts":
+ * broad Beckmann lobes with a large tilt at 1.5-2 times the noise).  Said
+ * where at least 1% of the pixels lie there. */
+static void retry_hint(const sv_fit_config *cfg, const long *hist, long total)
+{
+    double med = res_median(hist, total), spread = med - res_quantile(hist, total, 0.16);
+    double lo = fmax(med + 4.0 * spread, 1.2 * med), hi = cfg->fit.retry_residual;
+    if (cfg->fit.estimate_only || total <= 0 || med <= 0 || hi <= lo)
+        return;
+    long n = res_between(hist, lo, hi);
+    if (n < total / 100)
+        return;
+    sv_info("fit: %.1f%% of the pixels have a residual between %.3g (the median %.3g plus four "
+            "spreads) and fit.retry_residual %.3g, so they had no extra starts; where the median "
+            "is the noise level, wrong basins may hide there: fit.retry_residual %.2g retries "
+            "them (docs/fit.md, \"Starts\")\n",
+            100.0 * n / total, lo, med, hi, lo);
 }
 
 /* Names the run for --resume: the configuration's text, the band height,
@@ -402,6 +440,7 @@ int sv_run_fit(const sv_fit_config *cfg)
             if (nflag[b])
                 sv_info(" %s %.1f%%", names[b], 100.0 * nflag[b] / total);
         sv_info("\n");
+        retry_hint(cfg, res_hist, total);
         char shown[PATH_MAX];
         if (!realpath(cfg->output.folder, shown))
             snprintf(shown, sizeof shown, "%s", cfg->output.folder);

@@ -23,6 +23,7 @@ for n in 20 10; do
 JSON
     run_ok "synth N = $n" "$SVBRDF" synth --quiet s$n.json
     run_ok "fit N = $n" "$SVBRDF" fit c$n/fit.json
+    grep -q "wrong basins may hide" err.txt && fail "N = $n: a retry hint at synth's threshold"
     grep "^fit:" err.txt | tail -3
 done
 "$TOOLS/mapstat" angle-pi c20/maps/phi_a.exr c20/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
@@ -44,11 +45,24 @@ for d in beckmann exppow; do
 JSON
     run_ok "synth $d" "$SVBRDF" synth --quiet s_$d.json
     run_ok "fit $d" "$SVBRDF" fit c_$d/fit.json
+    grep -q "wrong basins may hide" "$work/err.txt" && fail "$d: a retry hint at synth's threshold"
     "$TOOLS/relight_check" c_$d/maps c_$d/truth --rings c_$d/fit.json --median-max 0.006 --p99-max 0.012 &&
         pass "$d: signal within the noise" || fail "$d: signal"
     "$TOOLS/mapstat" angle-pi c_$d/maps/phi_a.exr c_$d/truth/phi_a.exr
     "$TOOLS/mapstat" normal c_$d/maps/normal.exr c_$d/truth/normal.exr
 done
+# With the old threshold, 2 times the noise, those Beckmann pixels stay in
+# their wrong basins, and the summary says where a lower one would look.
+sed 's/"retry_residual":[^,}]*/"retry_residual": 0.02/; s/"folder":[^,}]*/"folder": "maps2"/' \
+    c_beckmann/fit.json >c_beckmann/fit2.json
+run_ok "fit beckmann, retry_residual 0.02" "$SVBRDF" fit c_beckmann/fit2.json
+grep "wrong basins may hide" "$work/err.txt" && pass "beckmann: the summary suggests a lower retry_residual" ||
+    fail "beckmann: no retry hint at 2 times the noise"
+"$TOOLS/relight_check" c_beckmann/maps2 c_beckmann/truth --rings c_beckmann/fit.json --p99-max 0.012 \
+    >at2.txt 2>&1 &&
+    fail "beckmann: the signal within the noise even at 2 times (the check above would prove nothing)" ||
+    pass "beckmann: at 2 times the noise the signal's p99 is beyond 1.2 x noise"
+sed 's/^/   (at 2 times the noise) /' at2.txt
 # Reported, not asserted (docs/fit.md): one ring does not determine ks and
 # the alphas separately, so relighting under new elevations is not promised;
 # and the standard errors of sharp lobes (true alpha_y < 0.1) and of broad
