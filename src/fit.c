@@ -113,8 +113,10 @@ static double res_median(const long *hist, long total) { return res_quantile(his
 static long res_between(const long *hist, double lo, double hi)
 {
     long n = 0;
-    for (int b = 0; b < RES_BINS; b++)
-        n += res_centre(b) >= lo && res_centre(b) < hi ? hist[b] : 0;
+    for (int b = 0; b < RES_BINS; b++) {
+        double c = res_centre(b);
+        n += c >= lo && c < hi ? hist[b] : 0;
+    }
     return n;
 }
 
