@@ -45,7 +45,7 @@ for d in beckmann exppow; do
 JSON
     run_ok "synth $d" "$SVBRDF" synth --quiet s_$d.json
     run_ok "fit $d" "$SVBRDF" fit c_$d/fit.json
-    grep -q "wrong basins may hide" "$work/err.txt" && fail "$d: a retry hint at synth's threshold"
+    grep -q "wrong basins may hide" err.txt && fail "$d: a retry hint at synth's threshold"
     "$TOOLS/relight_check" c_$d/maps c_$d/truth --rings c_$d/fit.json --median-max 0.006 --p99-max 0.012 &&
         pass "$d: signal within the noise" || fail "$d: signal"
     "$TOOLS/mapstat" angle-pi c_$d/maps/phi_a.exr c_$d/truth/phi_a.exr
@@ -56,7 +56,7 @@ done
 sed 's/"retry_residual":[^,}]*/"retry_residual": 0.02/; s/"folder":[^,}]*/"folder": "maps2"/' \
     c_beckmann/fit.json >c_beckmann/fit2.json
 run_ok "fit beckmann, retry_residual 0.02" "$SVBRDF" fit c_beckmann/fit2.json
-grep "wrong basins may hide" "$work/err.txt" && pass "beckmann: the summary suggests a lower retry_residual" ||
+grep "wrong basins may hide" err.txt && pass "beckmann: the summary suggests a lower retry_residual" ||
     fail "beckmann: no retry hint at 2 times the noise"
 "$TOOLS/relight_check" c_beckmann/maps2 c_beckmann/truth --rings c_beckmann/fit.json --p99-max 0.012 \
     >at2.txt 2>&1 &&
