@@ -72,7 +72,7 @@ SV_FN vf shape_score(__global const float2 *spectra, __global const float4 *ligh
     }
     *den = d;
     SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
-        vf q = fmax(num[c], 0.0f);
+        vf q = fmax(num[c], (vf)0.0f);
         score += d > 0.0f ? q * q / d : (vf)0.0f;
     }
     return score;
@@ -181,22 +181,22 @@ __kernel void sv_estimate(__global const float *samples,
             for (int dr = -1; dr <= 1; dr++) {
                 if (da == 0 && dr == 0)   /* the best so far: priced */
                     continue;
-                vf la = clamp(cla + step_a * (float)da, la_lo, 0.0f);
-                vf lr = fmax(clr + step_r * (float)dr, 0.0f);
-                vf ay = exp(la), ax = fmin(exp(la + lr), 1.0f);
+                vf la = clamp(cla + step_a * (float)da, (vf)la_lo, (vf)0.0f);
+                vf lr = fmax(clr + step_r * (float)dr, (vf)0.0f);
+                vf ay = exp(la), ax = fmin(exp(la + lr), (vf)1.0f);
                 vf s = shape_score(spectra, lights, rings, twiddle, nrings, npix, pv, ca, sa, ax, ay,
                                    pe, num, &den);
                 keep_shape(s, la, lr, num, den, &best, &best_la, &best_lr, bnum, &bden);
             }
         }
     }
-    vf ay = exp(best_la), ax = fmin(exp(best_la + best_lr), 1.0f);
+    vf ay = exp(best_la), ax = fmin(exp(best_la + best_lr), (vf)1.0f);
     den = bden;
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
         num[c] = bnum[c];
     vf ks[SV_NCH];
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
-        ks[c] = den > 0.0f ? fmax(num[c], 0.0f) / den : (vf)0.0f;
+        ks[c] = den > 0.0f ? fmax(num[c], (vf)0.0f) / den : (vf)0.0f;
 
     /* Step 4: diffuse and tilt from c_0 and c_1 minus the specular model's. */
     vf a[SV_NCH], b[SV_NCH];
@@ -240,7 +240,7 @@ __kernel void sv_estimate(__global const float *samples,
     /* theta_n from c_1 is biased where the tilted lobe itself has a c_1, so
      * it is one candidate among a few elevations; the full model's residual
      * (kd, ks linear at each) picks, and two bisections refine. */
-    vf th_c1 = fmin(atan2(fmax(lb, 0.0f), fmax(la, 1e-12f)), theta_max);
+    vf th_c1 = fmin(atan2(fmax(lb, (vf)0.0f), fmax(la, (vf)1e-12f)), (vf)theta_max);
     vf kd[SV_NCH];
     vf theta_n = th_c1;
     vf best_cost = sv_linear_kdks(SV_PIXEL_PASS, lights, nimages, sv_make_frame(phi_a, th_c1, phi_n),
@@ -252,7 +252,7 @@ __kernel void sv_estimate(__global const float *samples,
         vf c0 = theta_n;
         for (int sgn = -1; sgn <= 1; sgn += 2)
             try_tilt(samples, mask, lights, nimages, npix, pv, phi_a,
-                     clamp(c0 + (float)sgn * step, 0.0f, theta_max), phi_n, ax, ay, pe,
+                     clamp(c0 + (float)sgn * step, (vf)0.0f, (vf)theta_max), phi_n, ax, ay, pe,
                      &best_cost, &theta_n, kd, ks);
     }
 

@@ -22,7 +22,21 @@
 #define SV_LANES 1
 #endif
 
-#if SV_LANES == 1
+/* SV_DOUBLE (fit.precision "double", docs/fit.md "Precision"): one pixel
+ * per work-item in double, on devices with cl_khr_fp64.  sf is the type of
+ * one lane of a vf. */
+#if defined(SV_DOUBLE) && SV_LANES != 1
+#error "SV_DOUBLE needs SV_LANES 1"
+#endif
+#if SV_LANES == 1 && defined(SV_DOUBLE)
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double vf;
+typedef double sf;
+typedef int vi;
+#define ANY(m) ((m) != 0)
+#define VI_LOAD(a) ((a)[0])
+#define LANE_IDS 0
+#elif SV_LANES == 1
 typedef float vf;
 typedef int vi;
 #define ANY(m) ((m) != 0)
@@ -60,9 +74,13 @@ typedef int16 vi;
 #error "SV_LANES must be 1, 4, 8 or 16"
 #endif
 
+#ifndef SV_DOUBLE
+typedef float sf;
+#endif
+
 #define LANE_TRUE (-1)
 /* Lane l of a vf or vi lvalue (a scalar is its own lane 0). */
-#define LF(v, l) (((float *)&(v))[l])
+#define LF(v, l) (((sf *)&(v))[l])
 #define LI(v, l) (((int *)&(v))[l])
 
 /* The model and its derivatives in vf (model.h, dual.h). */

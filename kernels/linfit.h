@@ -51,8 +51,8 @@ SV_FN sv_f sv_linear_kdks(SV_PIXEL_ARGS, __global const float4 *lights, int nima
         sv_f e = solved ? (add[c] * bs[c] - ads[c] * bd[c]) / det : (sv_f)-1.0f;
         /* where the pair is negative, the best non-negative one lies on an
          * edge: one term alone */
-        sv_f d1 = add[c] > 0.0f ? fmax(bd[c] / add[c], 0.0f) : (sv_f)0.0f;
-        sv_f e1 = ass[c] > 0.0f ? fmax(bs[c] / ass[c], 0.0f) : (sv_f)0.0f;
+        sv_f d1 = add[c] > 0.0f ? fmax(bd[c] / add[c], (sv_f)0.0f) : (sv_f)0.0f;
+        sv_f e1 = ass[c] > 0.0f ? fmax(bs[c] / ass[c], (sv_f)0.0f) : (sv_f)0.0f;
         sv_f c1 = ss[c] - 2.0f * d1 * bd[c] + d1 * d1 * add[c];
         sv_f c2 = ss[c] - 2.0f * e1 * bs[c] + e1 * e1 * ass[c];
         sv_m edge = d < 0.0f || e < 0.0f;
@@ -61,7 +61,7 @@ SV_FN sv_f sv_linear_kdks(SV_PIXEL_ARGS, __global const float4 *lights, int nima
         kd[c] = d;
         ks[c] = e;
         cost += fmax(ss[c] - 2.0f * (d * bd[c] + e * bs[c]) + d * d * add[c] +
-                     2.0f * d * e * ads[c] + e * e * ass[c], 0.0f);
+                     2.0f * d * e * ads[c] + e * e * ass[c], (sv_f)0.0f);
     }
     return cost;
 }

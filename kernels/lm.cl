@@ -161,18 +161,18 @@ SV_FN void project(vf *x, vi m, __global const float *cfg)
     vf pa = x[IQ(SV_Q_PHIA)];
     vi wild = m && !(fabs(pa) < 1e3f);
     if (ANY(wild))
-        x[IQ(SV_Q_PHIA)] = wild ? fmod(pa, 2.0f * SV_PI) : pa;
+        x[IQ(SV_Q_PHIA)] = wild ? fmod(pa, (vf)(2.0f * SV_PI)) : pa;
     float lmin = cfg[SV_S_LOG_ALPHA_MIN];
     float gmax = cfg[SV_S_TAN_THETA_MAX];
     float lks_max = cfg[SV_S_LOG_KS_MAX];
     SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
-        x[IKD(c)] = m ? fmax(x[IKD(c)], 0.0f) : x[IKD(c)];
-        x[IKS(c)] = m ? clamp(x[IKS(c)], LKS_MIN, lks_max) : x[IKS(c)];
+        x[IKD(c)] = m ? fmax(x[IKD(c)], (vf)0.0f) : x[IKD(c)];
+        x[IKS(c)] = m ? clamp(x[IKS(c)], (vf)LKS_MIN, (vf)lks_max) : x[IKS(c)];
     }
-    x[IQ(SV_Q_LAX)] = m ? clamp(x[IQ(SV_Q_LAX)], lmin, 0.0f) : x[IQ(SV_Q_LAX)];
-    x[IQ(SV_Q_LAY)] = m ? clamp(x[IQ(SV_Q_LAY)], lmin, 0.0f) : x[IQ(SV_Q_LAY)];
+    x[IQ(SV_Q_LAX)] = m ? clamp(x[IQ(SV_Q_LAX)], (vf)lmin, (vf)0.0f) : x[IQ(SV_Q_LAX)];
+    x[IQ(SV_Q_LAY)] = m ? clamp(x[IQ(SV_Q_LAY)], (vf)lmin, (vf)0.0f) : x[IQ(SV_Q_LAY)];
 #if SV_NQ > 5
-    x[IQ(SV_Q_LP)] = m ? clamp(x[IQ(SV_Q_LP)], log(0.2f), log(3.0f)) : x[IQ(SV_Q_LP)];
+    x[IQ(SV_Q_LP)] = m ? clamp(x[IQ(SV_Q_LP)], (vf)log(0.2f), (vf)log(3.0f)) : x[IQ(SV_Q_LP)];
 #endif
     {
         vf g = sqrt(x[IQ(SV_Q_GX)] * x[IQ(SV_Q_GX)] + x[IQ(SV_Q_GY)] * x[IQ(SV_Q_GY)]);
@@ -731,7 +731,7 @@ SV_FN vi damped_step(int mode, const vf *x, const vf *A, const vf *g, vf lambda,
         act[i] = is_active(mode, i) ? !frozen(i, x, g, cfg) : (vi)0;
         trace += act[i] ? A[i * NP + i] : (vf)0.0f;
     }
-    trace = fmax(trace / (float)NP, 1e-30f);
+    trace = fmax(trace / (float)NP, (vf)1e-30f);
     SV_UNROLL for (int i = 0; i < NP; i++)
         sc[i] = act[i] ? 1.0f / sqrt(A[i * NP + i] + 1e-6f * trace) : (vf)0.0f;
     SV_UNROLL for (int i = 0; i < NP; i++) {
@@ -756,7 +756,7 @@ SV_FN vi covariance(const vf *A, vf data_cost, vf rows, vf *var, vf *cov_gxy, vf
 {
     vf M[NP * NP], sc[NP];
     vi singular = (vi)0;
-    vf s2 = data_cost / fmax(rows - (float)NP, 1.0f);
+    vf s2 = data_cost / fmax(rows - (float)NP, (vf)1.0f);
     /* A^-1 in Jacobi-scaled form: unit diagonal keeps float Cholesky
      * meaningful when unknowns differ by orders of magnitude */
     SV_UNROLL for (int i = 0; i < NP; i++) {
@@ -784,7 +784,7 @@ SV_FN vi covariance(const vf *A, vf data_cost, vf rows, vf *var, vf *cov_gxy, vf
         vf d = 0.0f;
         for (int k = i; k < NP; k++)
             d += N[k * NP + i] * N[k * NP + i];
-        var[i] = fmax(d, 0.0f) * sc[i] * sc[i] * s2;
+        var[i] = fmax(d, (vf)0.0f) * sc[i] * sc[i] * s2;
     }
     {
         int a = IQ(SV_Q_GX), b = IQ(SV_Q_GY), u = IQ(SV_Q_LAX), v = IQ(SV_Q_LAY);
@@ -810,7 +810,7 @@ SV_FN vf linear_fit(vf *x, vi m, LM_ARGS, vf inv)
                              exp(x[IQ(SV_Q_LAY)]), x_p(x), kd, ks);
     SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
         x[IKD(c)] = m ? kd[c] : x[IKD(c)];
-        x[IKS(c)] = m ? log(fmax(ks[c], exp(LKS_MIN))) : x[IKS(c)];
+        x[IKS(c)] = m ? log(fmax(ks[c], (vf)exp(LKS_MIN))) : x[IKS(c)];
     }
     return cost * inv * inv;
 }
@@ -840,7 +840,8 @@ SV_FN int lanes_keep_data(int mode, int nimages, __global const int4 *rings, int
 #define S_TILT 4                    /* still doubtful: 3 lobes x 9 normals */
 #define S_PEXP (S_TILT + 27)        /* still doubtful, exppow: p = 0.5, 1, 2 */
 #define GRID_KEEP 3
-#define S_GRID (S_PEXP + 3)         /* still doubtful: the grid's best points */
+#define S_BROAD (S_PEXP + 3)        /* still doubtful: the best lobe broadened to alpha_x = 1 */
+#define S_GRID (S_BROAD + 1)        /* still doubtful: the grid's best points */
 #define S_RIDGE (S_GRID + GRID_KEEP)/* one ring: 4x rougher, 4x sharper (trial) */
 #define S_RULE (S_RIDGE + 2)        /* the one-ring rule, in place */
 #define S_END (S_RULE + 1)
@@ -1026,7 +1027,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
     int p = LI(L->pv, l);
     /* the data's relative RMS residual at the best x (every start but the
      * rule's, which comes last, runs on the data alone) */
-    float rms = sqrt(LF(L->best, l) / fmax(LF(L->rows, l), 1.0f));
+    sf rms = sqrt(LF(L->best, l) / fmax(LF(L->rows, l), (sf)1.0f));
     *trial = 0;
     *in_place = 0;
     *refit = 0;
@@ -1043,8 +1044,8 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
     if (s > S_PREV && s < S_RIDGE && !doubtful)
         s = S_RIDGE;
 #if SV_NQ == 5
-    if (s >= S_PEXP && s < S_GRID)   /* exppow's p starts */
-        s = S_GRID;
+    if (s >= S_PEXP && s < S_BROAD)   /* exppow's p starts */
+        s = S_BROAD;
 #endif
     /* the ridge starts look for the data's own minimum along the one-ring
      * ridge.  Where the rule follows and the pixel's residual is noise (at
@@ -1093,7 +1094,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
             copy_lane(L->xs, L->x, l);
         LF(L->xs[IQ(SV_Q_GX)], l) = dir < 8 ? gl * cos(0.25f * SV_PI * (float)dir) : 0.0f;
         LF(L->xs[IQ(SV_Q_GY)], l) = dir < 8 ? gl * sin(0.25f * SV_PI * (float)dir) : 0.0f;
-    } else if (s < S_GRID) {
+    } else if (s < S_BROAD) {
 #if SV_NQ > 5
         /* exppow: the shape exponent can take a start to a basin of its
          * own; the best lobe so far with p = 0.5, 1 and 2 */
@@ -1103,6 +1104,20 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
         LF(L->xs[IQ(SV_Q_LP)], l) = log(s == S_PEXP ? 0.5f : (s == S_PEXP + 1 ? 1.0f : 2.0f));
         *refit = 1;
 #endif
+    } else if (s == S_BROAD) {
+        /* a broad lobe at the alpha_x bound (where the population's
+         * roughest lobes lie) is missed from sharper starts, which settle
+         * on a rounder lobe with a slightly wrong normal (exppow: a larger
+         * p); from the best lobe so far with alpha_x = 1, alpha_y 1.5
+         * times broader, p = 1, LM reaches it (docs/fit.md, "Starts") */
+        copy_lane(L->xs, L->x, l);
+        LF(L->xs[IQ(SV_Q_LAX)], l) = 0.0f;
+        LF(L->xs[IQ(SV_Q_LAY)], l) += log(1.5f);
+#if SV_NQ > 5
+        LF(L->xs[IQ(SV_Q_LP)], l) = 0.0f;
+#endif
+        project(L->xs, lane_only(l), cfg);
+        *refit = 1;
     } else if (s < S_RIDGE) {
         if (s == S_GRID)
             grid_search(L, l, LM_KPASS);
@@ -1270,9 +1285,9 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
     const float big = 1e3f;   /* "unknown", finite so that maps stay finite */
     vf ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]);
     vf gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)], g2 = gx * gx + gy * gy;
-    vf sig_ax = singular ? (vf)big : fmin(ax * sqrt(var[IQ(SV_Q_LAX)]), big);
-    vf sig_ay = singular ? (vf)big : fmin(ay * sqrt(var[IQ(SV_Q_LAY)]), big);
-    vf sig_phia = singular ? (vf)big : fmin(sqrt(var[IQ(SV_Q_PHIA)]), big);
+    vf sig_ax = singular ? (vf)big : fmin(ax * sqrt(var[IQ(SV_Q_LAX)]), (vf)big);
+    vf sig_ay = singular ? (vf)big : fmin(ay * sqrt(var[IQ(SV_Q_LAY)]), (vf)big);
+    vf sig_phia = singular ? (vf)big : fmin(sqrt(var[IQ(SV_Q_PHIA)]), (vf)big);
     vf sig_n, sig_p = 0.0f;
     {
         /* radial and tangential parts of the slope's covariance */
@@ -1280,10 +1295,10 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
         vf vxx = var[IQ(SV_Q_GX)], vyy = var[IQ(SV_Q_GY)];
         vf vr = ux * ux * vxx + 2.0f * ux * uy * cov_gxy + uy * uy * vyy;
         vf vt = uy * uy * vxx - 2.0f * ux * uy * cov_gxy + ux * ux * vyy;
-        sig_n = fmin(sqrt(fmax(vr, 0.0f) / ((1.0f + g2) * (1.0f + g2)) + fmax(vt, 0.0f) / (1.0f + g2)), big);
+        sig_n = fmin(sqrt(fmax(vr, (vf)0.0f) / ((1.0f + g2) * (1.0f + g2)) + fmax(vt, (vf)0.0f) / (1.0f + g2)), (vf)big);
         sig_n = singular ? (vf)big : sig_n;
 #if SV_NQ > 5
-        sig_p = singular ? (vf)0.0f : fmin(x_p(x) * sqrt(var[IQ(SV_Q_LP)]), big);
+        sig_p = singular ? (vf)0.0f : fmin(x_p(x) * sqrt(var[IQ(SV_Q_LP)]), (vf)big);
 #endif
     }
     /* the stored normal's angles, and the canonical form: alpha_x >=
@@ -1300,16 +1315,16 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
      * log(alpha_x / alpha_y) is within two standard errors of none (the
      * capture cannot tell it from a round lobe) */
     vf sd_lr = singular ? (vf)1e3f
-                        : sqrt(fmax(var[IQ(SV_Q_LAX)] + var[IQ(SV_Q_LAY)] - 2.0f * cov_lxy, 0.0f));
+                        : sqrt(fmax(var[IQ(SV_Q_LAX)] + var[IQ(SV_Q_LAY)] - 2.0f * cov_lxy, (vf)0.0f));
     vi iso = cax < 1.05f * cay || log(cax / cay) < 2.0f * sd_lr;
     /* the lobe itself: where no channel's ks is known within a factor e,
      * the lobe may be one that fits the noise (a pure diffuse pixel can
      * take a sharp lobe far from every light, with a huge ks) */
     vf sd_lks = (vf)1e3f;
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
-        sd_lks = fmin(sd_lks, sqrt(fmax(var[IKS(c)], 0.0f)));
+        sd_lks = fmin(sd_lks, sqrt(fmax(var[IKS(c)], (vf)0.0f)));
     vi no_lobe = singular || !(sd_lks <= 1.0f);
-    vf resid = sqrt(L->cost / fmax(L->rows, 1.0f));
+    vf resid = sqrt(L->cost / fmax(L->rows, (vf)1.0f));
     float lmin = cfg[SV_S_LOG_ALPHA_MIN], gmax = cfg[SV_S_TAN_THETA_MAX];
     for (int l = 0; l < SV_LANES; l++) {
         if (!LI(m, l))
@@ -1340,7 +1355,7 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
             int cc = c < SV_NCH ? c : SV_NCH - 1;
             float ks = exp(LF(x[IKS(cc)], l));
             params[(SV_P_SIG_KS + c) * npix + p] =
-                LI(singular, l) ? big : fmin(ks * sqrt(LF(var[IKS(cc)], l)), big);
+                LI(singular, l) ? big : fmin(ks * sqrt(LF(var[IKS(cc)], l)), (sf)big);
         }
         params[SV_P_SIG_N * npix + p] = LF(sig_n, l);
         params[SV_P_SIG_P * npix + p] = LF(sig_p, l);
@@ -1524,9 +1539,9 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
         vi accept = ok && !conv && ct < L.cost;
         vi reject = ok && !conv && !(ct < L.cost);
         {
-            vf rho = fmin((L.cost - ct) / pred, 1.0f), t = 2.0f * rho - 1.0f;
-            vf rel = (L.cost - ct) / fmax(L.cost, 1e-30f);
-            vf la = fmax(L.lambda * fmax(1.0f / 3.0f, 1.0f - t * t * t), 1e-9f);
+            vf rho = fmin((L.cost - ct) / pred, (vf)1.0f), t = 2.0f * rho - 1.0f;
+            vf rel = (L.cost - ct) / fmax(L.cost, (vf)1e-30f);
+            vf la = fmax(L.lambda * fmax((vf)(1.0f / 3.0f), 1.0f - t * t * t), (vf)1e-9f);
             vf lr = L.lambda * L.nu;
             conv = conv || (accept && (rel < L.stop || ct < 1e-14f)) ||
                    (reject && lr > 1e7f);   /* no step along the damped gradient helps */

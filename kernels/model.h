@@ -4,7 +4,8 @@
  * from +x.  Every function is pure.
  *
  * The number type sv_f is float, except in lm.cl, which defines SV_F as a
- * vector of floats before including this file: one pixel per lane
+ * vector of floats (or double, SV_DOUBLE) before including this file, and
+ * synth.cl in double (SV_DOUBLE): one pixel per lane
  * (lm.cl, "Lanes").  So the text is written once for both: every choice
  * that depends on the data is a ?: on a comparison (which a vector
  * evaluates lane by lane), never an if; sv_m is the matching mask type. */
@@ -309,7 +310,7 @@ SV_FN sv_f sv_canonicalize(sv_f *ax, sv_f *ay, sv_f phi_a, sv_f theta_n, sv_f ph
     sv_f pa = swap ? atan2(t0.y, t0.x) : phi_a;
     *ax = swap ? b : a;
     *ay = swap ? a : b;
-    pa = fmod(pa, SV_PI);
+    pa = fmod(pa, (sv_f)SV_PI);
     pa = pa < 0.0f ? pa + SV_PI : pa;
     pa = pa >= SV_PI ? pa - SV_PI : pa;
     return pa;

@@ -1,7 +1,10 @@
 /* sv_port.h: the few definitions that let the same C compile as OpenCL C
  * (kernels) and as C99 on the host (unit tests call the very code the
  * kernels run).  Everything is float on both sides, and every literal carries
- * an 'f' suffix: some devices (rusticl on llvmpipe) have no double at all. */
+ * an 'f' suffix: some devices (rusticl on llvmpipe) have no double at all.
+ * Where SV_DOUBLE asks for double (lanes.h, synth.cl) the numbers of a pixel
+ * are double and the constants given to fmax, fmin, clamp and fmod are cast
+ * to their type, as those have no mixed double-float form. */
 #ifndef SV_PORT_H
 #define SV_PORT_H
 

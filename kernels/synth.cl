@@ -4,6 +4,14 @@
  * Noise: v += relative * mean_c * g1 + sqrt(shot * max(v, 0)) * g2, with g1, g2
  * standard normals from rng.h keyed on (seed, absolute pixel index, image,
  * channel): the capture does not depend on band sizes or the device. */
+/* SV_DOUBLE (synth's "precision": "double", on devices with cl_khr_fp64):
+ * the model in double, so that a noise-free capture is the model to the
+ * rounding of its float32 images rather than to float arithmetic, which for
+ * the sharpest lobes is 1e-5 of the peak (docs/synth.md). */
+#ifdef SV_DOUBLE
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#define SV_F double
+#endif
 #include "model.h"
 #include "rng.h"
 #include "capture.h"
@@ -18,24 +26,24 @@ __kernel void sv_synth(__global const float *params,
     int p = get_global_id(0);
     if (p >= npix)
         return;
-    float kd[SV_NCH], ks[SV_NCH], mean[SV_NCH];
+    sv_f kd[SV_NCH], ks[SV_NCH], mean[SV_NCH];
     for (int c = 0; c < SV_NCH; c++) {
         kd[c] = params[(SV_P_KD + c) * npix + p];
         ks[c] = params[(SV_P_KS + c) * npix + p];
         mean[c] = 0.0f;
     }
-    float ax = params[SV_P_AX * npix + p], ay = params[SV_P_AY * npix + p];
-    float pe = params[SV_P_P * npix + p];
+    sv_f ax = params[SV_P_AX * npix + p], ay = params[SV_P_AY * npix + p];
+    sv_f pe = params[SV_P_P * npix + p];
     sv_frame f = sv_make_frame(params[SV_P_PHIA * npix + p], params[SV_P_THN * npix + p],
                                params[SV_P_PHIN * npix + p]);
     sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
-    float ig = sv_ndf_norm(SV_DIST, pe);
+    sv_f ig = sv_ndf_norm(SV_DIST, pe);
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];
         sv_weights w = sv_shade_n(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig);
         for (int c = 0; c < SV_NCH; c++) {
-            float v = w.wd * kd[c] + w.ws * ks[c];
-            out[(k * SV_NCH + c) * npix + p] = v;
+            sv_f v = w.wd * kd[c] + w.ws * ks[c];
+            out[(k * SV_NCH + c) * npix + p] = (float)v;
             mean[c] += v;
         }
     }
@@ -44,11 +52,11 @@ __kernel void sv_synth(__global const float *params,
         for (int k = 0; k < nimages; k++) {
             for (int c = 0; c < SV_NCH; c++) {
                 uint stream = (uint)(k * 4 + c);
-                float v = out[(k * SV_NCH + c) * npix + p];
+                sv_f v = out[(k * SV_NCH + c) * npix + p];
                 float g1 = sv_gauss(seed, pix, 2u * stream);
                 float g2 = sv_gauss(seed, pix, 2u * stream + 1u);
-                v += relative * (mean[c] / (float)nimages) * g1 + sqrt(shot * fmax(v, 0.0f)) * g2;
-                out[(k * SV_NCH + c) * npix + p] = v;
+                v += relative * (mean[c] / (float)nimages) * g1 + sqrt(shot * fmax(v, (sv_f)0.0f)) * g2;
+                out[(k * SV_NCH + c) * npix + p] = (float)v;
             }
         }
     }

@@ -508,12 +508,13 @@ static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
 {
     static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
                                        "staged_tolerance", "second_start", "retry_residual",
-                                       "one_ring_rule", "lanes", "step_budget", "ks_max", NULL};
+                                       "one_ring_rule", "lanes", "step_budget", "ks_max", "precision", NULL};
     static const char *const stages[] = {"full", "estimate", NULL};
+    static const char *const precisions[] = {"single", "double", NULL};
     static const char *const rkeys[] = {"prior", "alpha", "weight", NULL};
     static const char *const priors[] = {"roughness", "none", NULL};
     const cJSON *f = cJSON_GetObjectItemCaseSensitive(root, "fit"), *r;
-    int st, prior;
+    int st, prior, prec;
     if (f && sv_jkeys(f, "fit", keys))
         return -1;
     if (sv_jenum(f, "fit", "stages", stages, 0, &st) ||
@@ -525,11 +526,17 @@ static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
         sv_jnumber(f, "fit", "retry_residual", 0.02, 0, 10, &fs->retry_residual) ||
         sv_jnumber(f, "fit", "ks_max", exp(5.0), 1, 1e17, &fs->ks_max) ||
         sv_jint(f, "fit", "lanes", 0, 0, 16, &fs->lanes) ||
-        sv_jint(f, "fit", "step_budget", 0, 0, 1000000, &fs->step_budget))
+        sv_jint(f, "fit", "step_budget", 0, 0, 1000000, &fs->step_budget) ||
+        sv_jenum(f, "fit", "precision", precisions, 0, &prec))
         return -1;
     if (fs->lanes != 0 && fs->lanes != 1 && fs->lanes != 4 && fs->lanes != 8 && fs->lanes != 16)
         return sv_error("fit.lanes: %d is not one of 0 (the device's preferred width), 1, 4, 8, 16",
                         fs->lanes);
+    fs->double_precision = prec == 1;
+    /* double runs one pixel per work-item (kernels/lanes.h) */
+    if (fs->double_precision && fs->lanes > 1)
+        return sv_error("fit.lanes: %d with fit.precision \"double\": double precision runs one pixel "
+                        "per work-item; set lanes to 0 or 1", fs->lanes);
     fs->estimate_only = st == 1;
     r = f ? cJSON_GetObjectItemCaseSensitive(f, "one_ring_rule") : NULL;
     if (r && sv_jkeys(r, "fit.one_ring_rule", rkeys))
@@ -708,9 +715,10 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
                                        "rings", "distribution", "p", "noise", "seed", "transfer",
                                        "black_level", "population", "device", "tile", "output",
                                        "prefix", "irradiance", "white_patch", "misalign",
-                                       "comment", NULL};
+                                       "comment", "precision", NULL};
+    static const char *const precisions[] = {"single", "double", NULL};
     cJSON *root = NULL;
-    int rc = -1, seed, one;
+    int rc = -1, seed, one, prec;
     memset(cfg, 0, sizeof *cfg);
     if (load_root(file, &root, &cfg->file, &cfg->dir))
         return -1; /* the message names the file already */
@@ -720,6 +728,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         sv_jint(root, "", "height", 256, 1, 1 << 16, &cfg->height) ||
         sv_jint(root, "", "channels", 3, 1, 3, &cfg->channels) ||
         sv_jint(root, "", "bit_depth", 16, 8, 32, &cfg->bit_depth) ||
+        sv_jenum(root, "", "precision", precisions, 0, &prec) ||
         parse_rings(root, cfg->rings, &cfg->nrings) ||
         sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||
         sv_jnumber(root, "", "p", 1.0, 0.2, 3.0, &cfg->exppow_p) ||
@@ -733,6 +742,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         sv_jstring(root, "", "prefix", "capture", &cfg->prefix) || parse_synth_light(root, cfg))
         goto done;
     cfg->seed = (uint32_t)seed;
+    cfg->double_precision = prec == 1;
     if (cfg->channels == 2) {
         sv_error("channels: 2 is not supported: use 1 (gray) or 3 (RGB)");
         goto done;

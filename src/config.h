@@ -71,6 +71,8 @@ typedef struct {
     double prior_weight;       /* one-ring rule: weight of the roughness prior, 0 = off */
     double prior_alpha;        /* its mean roughness sqrt(alpha_x alpha_y) */
     int lanes;                 /* pixels per work-item of the LM kernels; 0: from the device */
+    int double_precision;      /* fit.precision "double": the fit's kernels in double, one pixel
+                                  per work-item, on devices with cl_khr_fp64 (docs/fit.md) */
     int step_budget;           /* steps of the LM kernels a launch runs; 0: all, or what the
                                   device's loop limit allows (docs/fit.md, "Loop limits") */
 } sv_fit_settings;
@@ -125,6 +127,7 @@ typedef struct {
     sv_roi white_patch;        /* width 0: none; else flat, diffuse, kd = white_albedo */
     double white_albedo;
     int width, height, channels, bit_depth;
+    int double_precision;      /* "precision": "double": rendered in double (cl_khr_fp64) */
     int nrings;
     sv_ring rings[SV_MAX_RINGS];
     int distribution;

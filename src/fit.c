@@ -312,9 +312,10 @@ int sv_run_fit(const sv_fit_config *cfg)
             tile = t_k;
     }
     sv_info("fit: %dx%d pixels, %d images in %d ring%s, %s, %d-row bands, on '%s' (%s), "
-            "%d pixel%s per work-item\n", w, h, geo.nimages, geo.nrings, geo.nrings > 1 ? "s" : "",
+            "%d pixel%s per work-item%s\n", w, h, geo.nimages, geo.nrings, geo.nrings > 1 ? "s" : "",
             sv_distribution_names[cfg->distribution], band, devs[0].cl->info.name,
-            devs[0].cl->info.platform_name, devs[0].lanes, devs[0].lanes > 1 ? "s" : "");
+            devs[0].cl->info.platform_name, devs[0].lanes, devs[0].lanes > 1 ? "s" : "",
+            cfg->fit.double_precision ? ", in double precision" : "");
     if (ranks > 1)
         sv_info("fit: %d processes (mpirun): band b is fitted by rank b mod %d, each on its own device; "
                 "rank 0 writes (its own figures below)\n", ranks, ranks);

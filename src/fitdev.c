@@ -114,6 +114,8 @@ int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
 static int lm_lanes(const sv_fit_config *cfg, const sv_cl_device_info *info)
 {
     int w = (int)info->float_width;
+    if (cfg->fit.double_precision)
+        return 1;   /* kernels/lanes.h: double is one pixel per work-item */
     if (cfg->fit.lanes > 0)
         return cfg->fit.lanes;
     return w >= 8 ? 8 : (w >= 4 ? 4 : 1);
@@ -162,10 +164,15 @@ static int probe_loops(sv_fit_device *d, int nimages, int asked)
 int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
                            int channels)
 {
-    char opts[128], lane_opts[160];
+    char opts[128], lane_opts[176];
     sv_kernel_options(opts, sizeof opts, channels, cfg->distribution);
+    if (cfg->fit.double_precision && !d->cl->info.has_double)
+        return sv_error("fit.precision \"double\": device '%s' (%s) has no double precision "
+                        "(cl_khr_fp64); use \"single\" or another device (see `svbrdf devices`)",
+                        d->cl->info.name, d->cl->info.platform_name);
     d->lanes = lm_lanes(cfg, &d->cl->info);
-    snprintf(lane_opts, sizeof lane_opts, "%s -DSV_LANES=%d", opts, d->lanes);
+    snprintf(lane_opts, sizeof lane_opts, "%s -DSV_LANES=%d%s", opts, d->lanes,
+             cfg->fit.double_precision ? " -DSV_DOUBLE" : "");
     if (!(d->p_dft = sv_cl_program(d->cl, "dft.cl", opts)) ||
         !(d->k_dft = sv_cl_kernel(d->p_dft, "sv_dft")) ||
         !(d->p_est = sv_cl_program(d->cl, "estimate.cl", lane_opts)) ||

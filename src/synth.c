@@ -78,11 +78,16 @@ static int write_fit_config(const sv_synth_config *cfg)
          * explains (a right basin's residual is 0.8-0.9 times the noise,
          * with a spread of 0.1-0.15: 1.3 times is 3-4 spreads above it);
          * without noise, what quantisation explains (16-bit and 8-bit
-         * codes relative to a pixel's mean), or float rounding */
+         * codes relative to a pixel's mean), or float rounding: of the
+         * fit's arithmetic, or in double of the float32 images (a right
+         * basin's residual is then 1e-7, p90 1.5e-7: docs/fit.md,
+         * "Precision") */
         cJSON *fit = cJSON_AddObjectToObject(root, "fit");
         double r = 1.3 * (cfg->noise_relative + sqrt(cfg->noise_shot));
-        double floor = cfg->bit_depth == 32 ? 1e-5 : 1e-3;
+        double floor = cfg->bit_depth < 32 ? 1e-3 : cfg->double_precision ? 3e-7 : 1e-5;
         cJSON_AddNumberToObject(fit, "retry_residual", r > floor ? r : floor);
+        if (cfg->double_precision)   /* the device has double: the fit may use it too */
+            cJSON_AddStringToObject(fit, "precision", "double");
     }
     cJSON_AddObjectToObject(root, "output");
     cJSON_AddStringToObject(cJSON_GetObjectItem(root, "output"), "folder", "maps");
@@ -172,10 +177,19 @@ int sv_run_synth(const sv_synth_config *cfg)
         goto done;
     if (!(cl = sv_cl_open(&cfg->device)))
         goto done;
-    sv_info("synth: %s scene, %dx%d, %d images, %s, on '%s'\n", sv_scene_names[cfg->scene], w,
-            cfg->height, nimg, sv_distribution_names[cfg->distribution], cl->info.name);
-    if (!(prog = sv_cl_program(cl, "synth.cl",
-                               sv_kernel_options(opts, sizeof opts, nch, cfg->distribution))) ||
+    sv_info("synth: %s scene, %dx%d, %d images, %s, on '%s'%s\n", sv_scene_names[cfg->scene], w,
+            cfg->height, nimg, sv_distribution_names[cfg->distribution], cl->info.name,
+            cfg->double_precision ? ", in double precision" : "");
+    if (cfg->double_precision && !cl->info.has_double) {
+        sv_error("precision \"double\": device '%s' (%s) has no double precision (cl_khr_fp64); "
+                 "use \"single\" or another device (see `svbrdf devices`)", cl->info.name,
+                 cl->info.platform_name);
+        goto done;
+    }
+    sv_kernel_options(opts, sizeof opts, nch, cfg->distribution);
+    if (cfg->double_precision)
+        strncat(opts, " -DSV_DOUBLE", sizeof opts - strlen(opts) - 1);
+    if (!(prog = sv_cl_program(cl, "synth.cl", opts)) ||
         !(k = sv_cl_kernel(prog, "sv_synth")))
         goto done;
     if (cfg->misalign_shift > 0 || cfg->misalign_angle > 0) {

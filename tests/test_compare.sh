@@ -44,6 +44,10 @@ if RUSTICL_ENABLE=llvmpipe "$SVBRDF" devices 2>/dev/null | grep -q llvmpipe; the
  "noise": {"relative": 0.01}, "population": {"tilt_max": 15},
  "output": {"folder": "r", "formats": ["exr"]}}
 JSON
+    # llvmpipe has no double: fit.precision "double" is refused before any work
+    sed 's/"fit":[[:space:]]*{/"fit": {"precision": "double", /' c/fit.json >c/fitd.json
+    expect_error "double on a device without it" nodbl "has no double precision (cl_khr_fp64)" \
+        "$SVBRDF" fit c/fitd.json --device llvmpipe --out nodbl
     run_ok "synth two rings" "$SVBRDF" synth --quiet r.json
     run_ok "PoCL against rusticl (whole fit, two rings)" "$SVBRDF" compare r/fit.json \
         --devices pthread,llvmpipe --max-outside 0.02 --out cross2

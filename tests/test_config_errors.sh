@@ -42,6 +42,8 @@ expect_error "staged tolerance out of range" out "fit.staged_tolerance: 0.5 is o
     "$SVBRDF" fit staged.json
 fit_config ksmax.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"ks_max": 0.5}'
 expect_error "ks_max out of range" out "fit.ks_max: 0.5 is out of range [1, 1e+17]" "$SVBRDF" fit ksmax.json
+fit_config prec.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"precision": "half"}'
+expect_error "unknown precision" out "fit.precision: 'half' is not one of: single, double" "$SVBRDF" fit prec.json
 
 good_rings='[{"theta_i": 95, "n": 20}]'
 fit_config range.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
@@ -111,4 +113,8 @@ cat >synth_rings.json <<'JSON'
 {"scene": "disc", "output": {"folder": "sout"}}
 JSON
 expect_error "synth: no rings" sout "rings: missing" "$SVBRDF" synth synth_rings.json
+cat >synth_prec.json <<'JSON'
+{"scene": "disc", "precision": 64, "rings": [{"theta_i": 45, "n": 20}], "output": {"folder": "sout"}}
+JSON
+expect_error "synth: precision not a name" sout "precision: expected a string, got a number" "$SVBRDF" synth synth_prec.json
 finish

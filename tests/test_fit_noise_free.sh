@@ -3,13 +3,14 @@
 # tilt up to 15 deg) reproduces its input and finds phi_a and the normal.
 # Issue 3 asks for 99% of pixels within 1e-3 relative RMS, phi_a within
 # 0.05 deg and the normal within 0.1 deg (measured: 100%, 100%, 99.5%).
-# Beckmann on a float (OpenEXR) capture, free of quantisation, with
-# fit.ks_max raised for the sharp lobes the ring sees by their tails: the
-# signal and the normal on 99% (measured 99.8%, 99.7%); phi_a is reported,
-# not asserted: 1.5% of its pixels (sharp lobes, alpha_y near 0.05) end
-# beyond 0.05 deg, where the float LM stops in a long curved valley or the
-# float data do not decide (docs/fit.md).  exppow (p = 1) the same way:
-# the signal and the normal on 99%, phi_a reported (97.7%).
+# Beckmann and exppow (p = 1) on float (OpenEXR) captures rendered in
+# double precision, so free of quantisation and of float arithmetic (which
+# is 1e-5 of a sharp lobe's peak), fitted in double with fit.ks_max raised
+# for the sharp lobes the ring sees by their tails, tolerance 1e-12 and up
+# to 1000 iterations (long curved valleys): the signal, phi_a and the normal
+# on 99% (measured: Beckmann 99.9%, 99.4%, 99.9%; exppow 99.9%, 99.1%,
+# 99.9%).  Rendered and fitted in float, phi_a reaches 98.6% and 97.9% (docs/fit.md,
+# "Precision").
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -27,25 +28,31 @@ grep "^fit:" err.txt | tail -3
 "$TOOLS/mapstat" normal c/maps/normal.exr c/truth/normal.exr --frac-within 0.1 0.99 &&
     pass "normal" || fail "normal"
 
-# A float capture of distribution $1 into folder $2: the signal and the
-# normal on 99% of pixels, phi_a reported.
+# A float capture of distribution $1, rendered in double, into folder $2:
+# the signal, the normal and phi_a on 99% of pixels.
 float_capture() {
     cat >"$2.json" <<JSON
-{"scene": "population", "width": 100, "height": 100, "seed": 7, "bit_depth": 32,
+{"scene": "population", "width": 100, "height": 100, "seed": 7, "bit_depth": 32, "precision": "double",
  "rings": [{"theta_i": 45, "n": 20}], "distribution": "$1", "population": {"tilt_max": 15},
  "output": {"folder": "$2", "formats": ["exr"]}}
 JSON
     run_ok "synth $1 (float)" "$SVBRDF" synth --quiet "$2.json"
     # sharp lobes that the ring sees by their tails need ks far above the
     # default bound (docs/fit.md, "Why ks may be huge")
-    sed 's/"retry_residual"/"ks_max": 1e17, "retry_residual"/' "$2/fit.json" >"$2/fit_ks.json"
+    sed 's/"retry_residual"/"ks_max": 1e17, "tolerance": 1e-12, "max_iterations": 1000, "retry_residual"/' \
+        "$2/fit.json" >"$2/fit_ks.json"
+    grep -q '"precision":.*"double"' "$2/fit.json" &&
+        pass "$1: synth's fit.json asks for double" || fail "$1: synth's fit.json asks for double"
     run_ok "fit $1" "$SVBRDF" fit "$2/fit_ks.json"
     grep "^fit:" err.txt | tail -3
+    grep -q "per work-item, in double precision" err.txt &&
+        pass "$1: fitted in double" || fail "$1: fitted in double"
     "$TOOLS/relight_check" "$2/maps" "$2/truth" --rings "$2/fit.json" --frac-within 1e-3 0.99 &&
         pass "$1: signal reproduced" || fail "$1: signal reproduced"
     "$TOOLS/mapstat" normal "$2/maps/normal.exr" "$2/truth/normal.exr" --frac-within 0.1 0.99 &&
         pass "$1: normal" || fail "$1: normal"
-    "$TOOLS/mapstat" angle-pi "$2/maps/phi_a.exr" "$2/truth/phi_a.exr" --frac-within 0.05 0
+    "$TOOLS/mapstat" angle-pi "$2/maps/phi_a.exr" "$2/truth/phi_a.exr" --frac-within 0.05 0.99 &&
+        pass "$1: phi_a" || fail "$1: phi_a"
 }
 float_capture beckmann b
 float_capture exppow e
