@@ -22,13 +22,26 @@
 #define SV_LANES 1
 #endif
 
-/* SV_DOUBLE (fit.precision "double", docs/fit.md "Precision"): one pixel
- * per work-item in double, on devices with cl_khr_fp64.  sf is the type of
- * one lane of a vf. */
-#if defined(SV_DOUBLE) && SV_LANES != 1
-#error "SV_DOUBLE needs SV_LANES 1"
+/* SV_DOUBLE (fit.precision "double", docs/fit.md "Precision"): the pixels
+ * in double, one or 4 per work-item (a CPU's 256-bit registers hold 4), on
+ * devices with cl_khr_fp64; the masks of double comparisons are longs.  sf
+ * and si are the types of one lane of a vf and of a vi. */
+#if defined(SV_DOUBLE) && SV_LANES != 1 && SV_LANES != 4
+#error "SV_DOUBLE needs SV_LANES 1 or 4"
 #endif
-#if SV_LANES == 1 && defined(SV_DOUBLE)
+#if SV_LANES == 4 && defined(SV_DOUBLE)
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double4 vf;
+typedef double sf;
+typedef long4 vi;
+typedef long si;
+#define ANY(m) any(m)
+#define VI_LOAD(a) convert_long4(vload4(0, a))
+#define LANE_IDS ((long4)(0, 1, 2, 3))
+#define VF_RUN(a) convert_double4(vload4(0, a))
+#define VI_RUN_U8(a) convert_long4(vload4(0, a))
+#define VF2_RUN(a, re, im) do { float8 v_ = vload8(0, a); *(re) = convert_double4(v_.even); *(im) = convert_double4(v_.odd); } while (0)
+#elif SV_LANES == 1 && defined(SV_DOUBLE)
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 typedef double vf;
 typedef double sf;
@@ -77,11 +90,14 @@ typedef int16 vi;
 #ifndef SV_DOUBLE
 typedef float sf;
 #endif
+#if !defined(SV_DOUBLE) || SV_LANES == 1
+typedef int si;
+#endif
 
 #define LANE_TRUE (-1)
 /* Lane l of a vf or vi lvalue (a scalar is its own lane 0). */
 #define LF(v, l) (((sf *)&(v))[l])
-#define LI(v, l) (((int *)&(v))[l])
+#define LI(v, l) (((si *)&(v))[l])
 
 /* The model and its derivatives in vf (model.h, dual.h). */
 #define SV_F vf

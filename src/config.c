@@ -533,10 +533,10 @@ static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
         return sv_error("fit.lanes: %d is not one of 0 (the device's preferred width), 1, 4, 8, 16",
                         fs->lanes);
     fs->double_precision = prec == 1;
-    /* double runs one pixel per work-item (kernels/lanes.h) */
-    if (fs->double_precision && fs->lanes > 1)
-        return sv_error("fit.lanes: %d with fit.precision \"double\": double precision runs one pixel "
-                        "per work-item; set lanes to 0 or 1", fs->lanes);
+    /* double runs 4 pixels per work-item at most (kernels/lanes.h) */
+    if (fs->double_precision && fs->lanes > 4)
+        return sv_error("fit.lanes: %d with fit.precision \"double\": double precision runs at most 4 "
+                        "pixels per work-item; set lanes to 0, 1 or 4", fs->lanes);
     fs->estimate_only = st == 1;
     r = f ? cJSON_GetObjectItemCaseSensitive(f, "one_ring_rule") : NULL;
     if (r && sv_jkeys(r, "fit.one_ring_rule", rkeys))

@@ -11,9 +11,10 @@
 # each launch of an LM kernel runs a few steps, saves its work-items'
 # state, and the next launch goes on from it) give maps byte-identical to
 # one launch, with the default lanes and with 1.  fit.precision "double"
-# (docs/fit.md, "Precision": one pixel per work-item in double) gives maps
-# that agree with single precision within the same tolerances, is said in
-# the summary, and with step budgets is byte-identical to one launch.
+# (docs/fit.md, "Precision": 4 pixels per work-item on a CPU, or 1) gives
+# maps that agree with single precision, and its 1 and 4 lanes with each
+# other, within the same tolerances; it is said in the summary, and with
+# step budgets is byte-identical to one launch; 8 lanes are refused.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -58,10 +59,17 @@ same_maps one one_budget "1 lane, 2 steps a launch against one launch"
 
 sed 's/"fit":[[:space:]]*{/"fit": {"precision": "double", /' c/fit.json >c/fitd.json
 sed 's/"fit":[[:space:]]*{/"fit": {"precision": "double", "step_budget": 2, /' c/fit.json >c/fitdb.json
-sed 's/"fit":[[:space:]]*{/"fit": {"precision": "double", "lanes": 4, /' c/fit.json >c/fitd4.json
+sed 's/"fit":[[:space:]]*{/"fit": {"precision": "double", "lanes": 1, /' c/fit.json >c/fitd1.json
+sed 's/"fit":[[:space:]]*{/"fit": {"precision": "double", "lanes": 8, /' c/fit.json >c/fitd8.json
 run_ok "fit in double" "$SVBRDF" fit c/fitd.json --out dbl
-grep -q ", 1 pixel per work-item, in double precision" err.txt && pass "double precision is used and said" ||
+grep -Eq ", [14] pixels? per work-item, in double precision" err.txt && pass "double precision is used and said" ||
     fail "no double precision in the summary: $(grep per.work-item err.txt)"
+run_ok "fit in double, 1 lane" "$SVBRDF" fit c/fitd1.json --out dbl1
+grep -q ", 1 pixel per work-item, in double precision" err.txt && pass "double with fit.lanes 1 is used" ||
+    fail "double with 1 lane not reported: $(grep per.work-item err.txt)"
+run_ok "compare double's 1 lane with its default" "$SVBRDF" compare --maps dbl1 dbl
+grep -q "the maps agree" out.txt && pass "double, 1 lane against the default: the maps agree" ||
+    fail "double, 1 lane against the default: the maps differ"
 run_ok "compare double with single" "$SVBRDF" compare --maps dbl dflt
 grep -E "^compare: (alpha_x|ks|phi_a|normal|flags) " out.txt
 grep -q "the maps agree" out.txt && pass "double against single: the maps agree" ||
@@ -70,7 +78,7 @@ cmp -s dbl/alpha_x.exr one/alpha_x.exr && fail "double gave single's bytes: was 
     pass "double's maps are not single's bytes"
 run_ok "fit in double, 2 steps a launch" "$SVBRDF" fit c/fitdb.json --out dbl_budget
 same_maps dbl dbl_budget "double, 2 steps a launch against one launch"
-expect_error "double with 4 lanes" bad4 'fit.lanes: 4 with fit.precision "double"' "$SVBRDF" fit c/fitd4.json --out bad4
+expect_error "double with 8 lanes" bad8 'fit.lanes: 8 with fit.precision "double"' "$SVBRDF" fit c/fitd8.json --out bad8
 
 expect_error "a lane count not offered" bad "fit.lanes: 3 is not one of" "$SVBRDF" fit c/fit3.json --out bad
 finish
