@@ -48,6 +48,9 @@ JSON
     sed 's/"fit":[[:space:]]*{/"fit": {"precision": "double", /' c/fit.json >c/fitd.json
     expect_error "double on a device without it" nodbl "has no double precision (cl_khr_fp64)" \
         "$SVBRDF" fit c/fitd.json --device llvmpipe --out nodbl
+    sed 's/"seed": 9,/"seed": 9, "precision": "double",/; s/"folder": "c"/"folder": "cd"/' s.json >sd.json
+    expect_error "synth in double on a device without it" cd "has no double precision (cl_khr_fp64)" \
+        "$SVBRDF" synth sd.json --device llvmpipe
     run_ok "synth two rings" "$SVBRDF" synth --quiet r.json
     run_ok "PoCL against rusticl (whole fit, two rings)" "$SVBRDF" compare r/fit.json \
         --devices pthread,llvmpipe --max-outside 0.02 --out cross2
