@@ -9,7 +9,11 @@
 #      spent decoding the PNGs beside the whole run's (issue 5's goals:
 #      5,000,000 px/s for the fit kernels, end to end <= 2 x decode);
 #   3. the GPU's maps of the carried 256 x 256 capture against PoCL's
-#      (fitted where the bundle was made): `svbrdf compare --maps`.
+#      (fitted where the bundle was made): `svbrdf compare --maps`;
+#   4. the two-ring capture (ref2) fitted on the GPU in double precision
+#      (fit.precision, docs/fit.md "Precision"), its time, and its maps
+#      against PoCL's single-precision ones (skipped where the GPU has no
+#      cl_khr_fp64: the fit says so).
 # DEVICE (default gpu) picks the device; DEVICE=cpu runs it all on a CPU
 # driver, as a rehearsal.
 set -u
@@ -75,5 +79,14 @@ for r in ref ref2; do
     "$svbrdf" compare --maps "$here/$r/pocl" "$res/$r-gpu" 2>&1 | tee -a "$res/compare.txt"
     rm -rf "$res/$r-gpu"
 done
+echo "== the two-ring reference capture ref2 in double precision on the GPU, against PoCL's single" | tee "$res/double.txt"
+sed 's/"fit":[[:space:]]*{/"fit": {"precision": "double", /' "$here/ref2/capture/fit.json" >"$here/ref2/capture/fit_double.json"
+if "$svbrdf" fit --device "$device" --out "$res/ref-double" "$here/ref2/capture/fit_double.json" >"$res/double.log" 2>&1; then
+    grep -E "^fit: ([0-9]* pixels|device time|.*per work-item)" "$res/double.log" | tee -a "$res/double.txt"
+    "$svbrdf" compare --maps "$here/ref2/pocl" "$res/ref-double" 2>&1 | tee -a "$res/double.txt"
+else
+    tail -3 "$res/double.log" | tee -a "$res/double.txt"
+fi
+rm -rf "$res/ref-double" "$here/ref2/capture/fit_double.json"
 rm -rf "$res/cache"
 echo "gpu.sh: results in $res"
