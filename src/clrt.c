@@ -52,6 +52,15 @@ const char *sv_cl_type_name(cl_device_type type)
     return "other";
 }
 
+int sv_cl_need_double(const sv_cl *cl, const char *setting)
+{
+    if (cl->info.has_double)
+        return 0;
+    return sv_error("%s \"double\": device '%s' (%s) has no double precision (cl_khr_fp64); "
+                    "use \"single\" or another device (see `svbrdf devices`)", setting,
+                    cl->info.name, cl->info.platform_name);
+}
+
 static void device_string(cl_device_id d, cl_device_info what, char *buf, size_t n)
 {
     buf[0] = '\0';

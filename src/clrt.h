@@ -36,6 +36,9 @@ int sv_cl_is_out_of_memory(cl_int err);
 
 const char *sv_cl_strerror(cl_int err);
 const char *sv_cl_type_name(cl_device_type type);
+/* 0 if the device has double precision (cl_khr_fp64); else -1, with a
+ * message naming the setting that asked for it and the device. */
+int sv_cl_need_double(const sv_cl *cl, const char *setting);
 
 /* Every device of every platform; a platform that fails is skipped with a
  * warning.  *list is malloc'ed. Returns 0 with *count = 0 when there is none. */

@@ -504,13 +504,15 @@ static int parse_mask(const cJSON *root, sv_fit_config *cfg)
     return 0;
 }
 
+/* fit.precision and synth's precision: 1 is double (docs/fit.md, "Precision") */
+static const char *const precisions[] = {"single", "double", NULL};
+
 static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
 {
     static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
                                        "staged_tolerance", "second_start", "retry_residual",
                                        "one_ring_rule", "lanes", "step_budget", "ks_max", "precision", NULL};
     static const char *const stages[] = {"full", "estimate", NULL};
-    static const char *const precisions[] = {"single", "double", NULL};
     static const char *const rkeys[] = {"prior", "alpha", "weight", NULL};
     static const char *const priors[] = {"roughness", "none", NULL};
     const cJSON *f = cJSON_GetObjectItemCaseSensitive(root, "fit"), *r;
@@ -716,7 +718,6 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
                                        "black_level", "population", "device", "tile", "output",
                                        "prefix", "irradiance", "white_patch", "misalign",
                                        "comment", "precision", NULL};
-    static const char *const precisions[] = {"single", "double", NULL};
     cJSON *root = NULL;
     int rc = -1, seed, one, prec;
     memset(cfg, 0, sizeof *cfg);

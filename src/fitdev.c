@@ -167,10 +167,8 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
 {
     char opts[128], lane_opts[176];
     sv_kernel_options(opts, sizeof opts, channels, cfg->distribution);
-    if (cfg->fit.double_precision && !d->cl->info.has_double)
-        return sv_error("fit.precision \"double\": device '%s' (%s) has no double precision "
-                        "(cl_khr_fp64); use \"single\" or another device (see `svbrdf devices`)",
-                        d->cl->info.name, d->cl->info.platform_name);
+    if (cfg->fit.double_precision && sv_cl_need_double(d->cl, "fit.precision"))
+        return -1;
     d->lanes = lm_lanes(cfg, &d->cl->info);
     snprintf(lane_opts, sizeof lane_opts, "%s -DSV_LANES=%d%s", opts, d->lanes,
              cfg->fit.double_precision ? " -DSV_DOUBLE" : "");

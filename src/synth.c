@@ -177,12 +177,8 @@ int sv_run_synth(const sv_synth_config *cfg)
         goto done;
     if (!(cl = sv_cl_open(&cfg->device)))
         goto done;
-    if (cfg->double_precision && !cl->info.has_double) {
-        sv_error("precision \"double\": device '%s' (%s) has no double precision (cl_khr_fp64); "
-                 "use \"single\" or another device (see `svbrdf devices`)", cl->info.name,
-                 cl->info.platform_name);
+    if (cfg->double_precision && sv_cl_need_double(cl, "precision"))
         goto done;
-    }
     sv_info("synth: %s scene, %dx%d, %d images, %s, on '%s'%s\n", sv_scene_names[cfg->scene], w,
             cfg->height, nimg, sv_distribution_names[cfg->distribution], cl->info.name,
             cfg->double_precision ? ", in double precision" : "");
