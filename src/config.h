@@ -71,8 +71,8 @@ typedef struct {
     double prior_weight;       /* one-ring rule: weight of the roughness prior, 0 = off */
     double prior_alpha;        /* its mean roughness sqrt(alpha_x alpha_y) */
     int lanes;                 /* pixels per work-item of the LM kernels; 0: from the device */
-    int double_precision;      /* fit.precision "double": the fit's kernels in double, one pixel
-                                  per work-item, on devices with cl_khr_fp64 (docs/fit.md) */
+    int double_precision;      /* fit.precision "double": the fit's kernels in double, at most 4
+                                  pixels per work-item, on devices with cl_khr_fp64 (docs/fit.md) */
     int step_budget;           /* steps of the LM kernels a launch runs; 0: all, or what the
                                   device's loop limit allows (docs/fit.md, "Loop limits") */
 } sv_fit_settings;

@@ -107,19 +107,17 @@ int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
 }
 
 /* Pixels per work-item of the LM kernels (kernels/lanes.h): the config's
- * fit.lanes, or the device's preferred float vector width (in double, 4
- * where that is 4 or more, else 1: lanes.h has no wider doubles; a CPU's SIMD
+ * fit.lanes, or the device's preferred float vector width (a CPU's SIMD
  * registers; 1 on GPUs and on llvmpipe, which spread work-items over their
  * lanes themselves), at most 8: 16 lanes measured no faster than 8 on
- * AVX-512 (bench/simd.sh) and hold twice the registers. */
+ * AVX-512 (bench/simd.sh) and hold twice the registers.  In double at most
+ * 4: lanes.h has no wider vectors of doubles. */
 static int lm_lanes(const sv_fit_config *cfg, const sv_cl_device_info *info)
 {
-    int w = (int)info->float_width;
-    if (cfg->fit.double_precision)   /* kernels/lanes.h: 4 doubles a vector at most */
-        return cfg->fit.lanes > 0 ? cfg->fit.lanes : (w >= 4 ? 4 : 1);
+    int w = (int)info->float_width, cap = cfg->fit.double_precision ? 4 : 8;
     if (cfg->fit.lanes > 0)
         return cfg->fit.lanes;
-    return w >= 8 ? 8 : (w >= 4 ? 4 : 1);
+    return w >= cap ? cap : (w >= 4 ? 4 : 1);
 }
 
 /* Some devices end a work-item's loops once they have run a number of
