@@ -14,17 +14,24 @@
 #   retry threshold of 2 times the noise let through: p99 1.6 x noise).
 . "$SRCDIR/tests/lib.sh"
 
-for n in 20 10; do
-    cat >s$n.json <<JSON
-{"scene": "population", "width": 100, "height": 100, "seed": 1$n,
- "rings": [{"theta_i": 45, "n": $n, "phi0": 5}], "distribution": "ggx", "noise": {"relative": 0.01},
+# capture SEED N DISTRIBUTION FOLDER DESC: the issue's population, one ring
+# of N at 45 degrees, 1% noise, synthesised and fitted with synth's
+# fit.json; at synth's retry threshold the summary gives no retry hint.
+capture() {
+    cat >"$4.json" <<JSON
+{"scene": "population", "width": 100, "height": 100, "seed": $1,
+ "rings": [{"theta_i": 45, "n": $2, "phi0": 5}], "distribution": "$3", "noise": {"relative": 0.01},
  "population": {"alpha_y": [0.05, 0.5], "anisotropy": [1.25, 4], "peak_ratio": [1, 10], "tilt_max": 15},
- "output": {"folder": "c$n", "formats": ["exr"]}}
+ "output": {"folder": "$4", "formats": ["exr"]}}
 JSON
-    run_ok "synth N = $n" "$SVBRDF" synth --quiet s$n.json
-    run_ok "fit N = $n" "$SVBRDF" fit c$n/fit.json
-    grep -q "wrong basins may hide" err.txt && fail "N = $n: a retry hint at synth's threshold"
+    run_ok "synth $5" "$SVBRDF" synth --quiet "$4.json"
+    run_ok "fit $5" "$SVBRDF" fit "$4/fit.json"
+    grep -q "wrong basins may hide" err.txt && fail "$5: a retry hint at synth's threshold"
     grep "^fit:" err.txt | tail -3
+}
+
+for n in 20 10; do
+    capture 1$n $n ggx c$n "N = $n"
 done
 "$TOOLS/mapstat" angle-pi c20/maps/phi_a.exr c20/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
     pass "N = 20 phi_a" || fail "N = 20 phi_a"
@@ -37,15 +44,7 @@ done
 "$TOOLS/mapstat" sigma c20/maps/alpha_x.exr c20/truth/alpha_x.exr --sigma c20/maps/sigma_alpha_x.exr \
     --coverage 2 0.85 0.99 && pass "N = 20 sigma_alpha_x honest" || fail "N = 20 sigma_alpha_x"
 for d in beckmann exppow; do
-    cat >s_$d.json <<JSON
-{"scene": "population", "width": 100, "height": 100, "seed": 131,
- "rings": [{"theta_i": 45, "n": 20, "phi0": 5}], "distribution": "$d", "noise": {"relative": 0.01},
- "population": {"alpha_y": [0.05, 0.5], "anisotropy": [1.25, 4], "peak_ratio": [1, 10], "tilt_max": 15},
- "output": {"folder": "c_$d", "formats": ["exr"]}}
-JSON
-    run_ok "synth $d" "$SVBRDF" synth --quiet s_$d.json
-    run_ok "fit $d" "$SVBRDF" fit c_$d/fit.json
-    grep -q "wrong basins may hide" err.txt && fail "$d: a retry hint at synth's threshold"
+    capture 131 20 $d c_$d $d
     "$TOOLS/relight_check" c_$d/maps c_$d/truth --rings c_$d/fit.json --median-max 0.006 --p99-max 0.012 &&
         pass "$d: signal within the noise" || fail "$d: signal"
     "$TOOLS/mapstat" angle-pi c_$d/maps/phi_a.exr c_$d/truth/phi_a.exr
