@@ -66,6 +66,13 @@
 /* Iterations the previous loop's fit gets in a later loop before it must be
  * below the primary run's cost to go on. */
 #define PREV_ITER 2
+/* Iterations the rule's start at its own roughness gets before it must be
+ * below the rule's run to go on. */
+#define RULE_AT_ITER 6
+/* That start is made where the normal is tilted by less than 5 degrees
+ * (this is tan^2): a tilt sweeps the half vector's elevation around the
+ * ring, which fixes the roughness; without one the ridge is flat. */
+#define RULE_AT_TILT2 0.00765f
 /* Pixels a work-item takes from the shared queue at a time: one atomic per
  * SV_LANES pixels, not one a pixel (the cores fought over the counter's
  * cache line: a third of the time of taking a pixel went to the atomic). */
@@ -685,10 +692,8 @@ SV_FN void cholesky_solve(const vf *L, vf *b)
     }
 }
 
-/* Unknown i sits on a bound and the descent direction (-g) points out of
- * the box: it stays where it is for this step (a projected step would only
- * stall there). */
-SV_FN vi frozen(int i, const vf *x, const vf *g, __global const float *cfg)
+/* Unknown i sits on a bound and the direction v points out of the box. */
+SV_FN vi leaves(int i, const vf *x, const vf *v, __global const float *cfg)
 {
     const float eps = 1e-5f;
     float lo, hi;
@@ -709,28 +714,25 @@ SV_FN vi frozen(int i, const vf *x, const vf *g, __global const float *cfg)
     } else if (i == IQ(SV_Q_GX) || i == IQ(SV_Q_GY)) {
         vf gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)];
         float gmax = cfg[SV_S_TAN_THETA_MAX];
-        /* on the cone of theta_max, with -g pointing outwards */
+        /* on the cone of theta_max, with v pointing outwards */
         return gx * gx + gy * gy >= gmax * gmax * (1.0f - 1e-4f) &&
-               -(g[IQ(SV_Q_GX)] * gx + g[IQ(SV_Q_GY)] * gy) > 0.0f;
+               v[IQ(SV_Q_GX)] * gx + v[IQ(SV_Q_GY)] * gy > 0.0f;
     } else {
         return (vi)0;
     }
-    return (x[i] <= lo + eps && g[i] > 0.0f) || (x[i] >= hi - eps && g[i] < 0.0f);
+    return (x[i] <= lo + eps && v[i] < 0.0f) || (x[i] >= hi - eps && v[i] > 0.0f);
 }
 
-/* Solves (A + lambda diag(A)) d = -g on the mode's active unknowns, in
- * Jacobi-scaled form (unit diagonal) so that float Cholesky copes with
- * unknowns of very different scales.  Returns the lanes where it failed. */
-SV_FN vi damped_step(int mode, const vf *x, const vf *A, const vf *g, vf lambda,
-                     __global const float *cfg, vf *d)
+/* Solves (A + lambda diag(A)) d = -g on the unknowns act, in Jacobi-scaled
+ * form (unit diagonal) so that float Cholesky copes with unknowns of very
+ * different scales; d is 0 on the others.  Returns the lanes where it
+ * failed. */
+SV_FN vi solve_damped(const vi *act, const vf *A, const vf *g, vf lambda, vf *d)
 {
     vf M[NP * NP], sc[NP];
-    vi act[NP];
     vf trace = 0.0f;
-    SV_UNROLL for (int i = 0; i < NP; i++) {
-        act[i] = is_active(mode, i) ? !frozen(i, x, g, cfg) : (vi)0;
+    SV_UNROLL for (int i = 0; i < NP; i++)
         trace += act[i] ? A[i * NP + i] : (vf)0.0f;
-    }
     trace = fmax(trace / (float)NP, (vf)1e-30f);
     SV_UNROLL for (int i = 0; i < NP; i++)
         sc[i] = act[i] ? 1.0f / sqrt(A[i * NP + i] + 1e-6f * trace) : (vf)0.0f;
@@ -745,6 +747,47 @@ SV_FN vi damped_step(int mode, const vf *x, const vf *A, const vf *g, vf lambda,
     cholesky_solve(M, d);
     SV_UNROLL for (int i = 0; i < NP; i++)
         d[i] *= sc[i];
+    return bad;
+}
+
+/* The damped step on the mode's unknowns.  An unknown on a bound whose
+ * descent direction (-g) points out of the box stays where it is for this
+ * step (a projected step would only stall there), unless the quadratic
+ * model at the step then falls by moving it inwards (the sign of its
+ * Lagrange multiplier): it is let go and the step solved again.  At
+ * ks = fit.ks_max a lobe seen by its tails wants a larger ks, and at kd = 0
+ * a lobe wants less diffuse, yet ks, kd and the roughness moving together,
+ * along the one-ring ridge, lower the cost; held, the fit stayed in that
+ * corner (docs/fit.md, "The Levenberg-Marquardt solver"). */
+SV_FN vi damped_step(int mode, const vf *x, const vf *A, const vf *g, vf lambda,
+                     __global const float *cfg, vf *d)
+{
+    vi act[NP], held[NP], free_[NP], any_let = (vi)0;
+    vf v[NP];
+    SV_UNROLL for (int i = 0; i < NP; i++)
+        v[i] = -g[i];
+    SV_UNROLL for (int i = 0; i < NP; i++) {
+        act[i] = is_active(mode, i) ? (vi)-1 : (vi)0;
+        held[i] = act[i] && leaves(i, x, v, cfg);
+        free_[i] = act[i] && !held[i];
+    }
+    vi bad = solve_damped(free_, A, g, lambda, d);
+    /* -(the model's gradient at the step) on the held unknowns (the rows
+     * where no lane holds one are skipped: most steps hold none) */
+    SV_UNROLL for (int i = 0; i < NP; i++) {
+        vf m = g[i];
+        if (ANY(held[i]))
+            SV_UNROLL for (int j = 0; j < NP; j++)
+                m += (i <= j ? A[i * NP + j] : A[j * NP + i]) * d[j];
+        v[i] = -m;
+    }
+    SV_UNROLL for (int i = 0; i < NP; i++) {
+        vi let = held[i] && !leaves(i, x, v, cfg);
+        free_[i] = free_[i] || let;
+        any_let = any_let | let;
+    }
+    if (ANY(any_let))
+        bad = solve_damped(free_, A, g, lambda, d);
     return bad;
 }
 
@@ -844,7 +887,8 @@ SV_FN int lanes_keep_data(int mode, int nimages, __global const int4 *rings, int
 #define S_GRID (S_BROAD + 1)        /* still doubtful: the grid's best points */
 #define S_RIDGE (S_GRID + GRID_KEEP)/* one ring: 4x rougher, 4x sharper (trial) */
 #define S_RULE (S_RIDGE + 2)        /* the one-ring rule, in place */
-#define S_END (S_RULE + 1)
+#define S_RULE_AT (S_RULE + 1)      /* the rule again, from its own roughness on the ridge (trial) */
+#define S_END (S_RULE_AT + 1)
 
 /* What a lane is doing.  One round of the loop in lm_lanes: the normal
  * equations for NORMAL_RUN and NORMAL_FIN lanes; the end of NORMAL_FIN
@@ -1011,6 +1055,31 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
     }
 }
 
+/* Lane l's lobe moved along the one-ring ridge to the rule's mean
+ * roughness sqrt(alpha_x alpha_y) = g, keeping what one ring determines
+ * of it at the ring's half-vector elevation (MODEL.md, "What one ring can
+ * and cannot tell"): with u = 1/alpha_x^2, v = 1/alpha_y^2 and
+ * t = tan(theta_i / 2), A = t^2 (u + v) / 2 and B = t^2 (v - u) / 2, ggx
+ * keeps r = B / (1 + A), beckmann and exppow keep B; with u v = 1/g^4 each
+ * is a quadratic in u.  kd and ks are refitted linearly after. */
+SV_FN void ridge_point(vf *x, int l, float la, __global const float4 *lights)
+{
+    float cz = clamp(lights[0].z, 1e-3f, 1.0f);
+    float t2 = (1.0f - cz) / (1.0f + cz);   /* tan^2(theta_i / 2) */
+    float u0 = exp(-2.0f * (float)LF(x[IQ(SV_Q_LAX)], l)), v0 = exp(-2.0f * (float)LF(x[IQ(SV_Q_LAY)], l));
+    float g4 = exp(4.0f * la), u;
+#if SV_DIST == SV_DIST_GGX
+    float r = 0.5f * t2 * (v0 - u0) / (1.0f + 0.5f * t2 * (u0 + v0));
+    u = (-r / t2 + sqrt(r * r / (t2 * t2) + (1.0f - r * r) / g4)) / (1.0f + r);
+#else
+    float c = v0 - u0;
+    u = 0.5f * (-c + sqrt(c * c + 4.0f / g4));
+#endif
+    u = fmax(u, 1e-30f);
+    LF(x[IQ(SV_Q_LAX)], l) = -0.5f * log(u);
+    LF(x[IQ(SV_Q_LAY)], l) = -0.5f * log(1.0f / (g4 * u));
+}
+
 /* The first start from s on that applies to lane l's pixel, set up in its
  * xs; returns its number, or S_END.  x is the best so far (of cost best),
  * x0 the staged values; the "doubtful" tests are made once, where a block
@@ -1066,6 +1135,18 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
     float pw = s == S_RULE && cfg[SV_S_PRIOR_W] > 0.0f ? cfg[SV_S_PRIOR_W] * rms : 0.0f;
     if (s == S_RULE && pw <= 0.0f)
         s = S_END;
+    /* the rule's run crawls along the ridge from where the data-only runs
+     * stopped, and on a flat ridge (an untilted normal) it stopped short of
+     * the rule's minimum on half the demo's pixels: a start at the rule's
+     * own roughness on the ridge competes, on the same cost (data and the
+     * prior of the rule's run), where the run ended more than 10% from it
+     * over a normal tilted by less than 5 degrees */
+    if (s == S_RULE_AT) {
+        sf off = fabs(0.5f * (LF(L->x[IQ(SV_Q_LAX)], l) + LF(L->x[IQ(SV_Q_LAY)], l)) - cfg[SV_S_PRIOR_LA]);
+        sf gx = LF(L->x[IQ(SV_Q_GX)], l), gy = LF(L->x[IQ(SV_Q_GY)], l);
+        if (!(off > 0.1f && gx * gx + gy * gy < RULE_AT_TILT2))
+            s = S_END;
+    }
 
     if (s == S_PRIMARY || s == S_RULE) {
         copy_lane(L->xs, L->x, l);
@@ -1134,11 +1215,18 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
          * than the end the Fourier start happened to pick.  A start that
          * cannot win is dropped early. */
         copy_lane(L->xs, L->x, l);
-        LF(L->xs[IQ(SV_Q_LAX)], l) += (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f);
-        LF(L->xs[IQ(SV_Q_LAY)], l) += (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f);
+        float la = 0.5f * (float)(LF(L->x[IQ(SV_Q_LAX)], l) + LF(L->x[IQ(SV_Q_LAY)], l));
+        ridge_point(L->xs, l, la + (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f), lights);
         project(L->xs, lane_only(l), cfg);
         *refit = 1;
         *trial = RIDGE_ITER;
+    } else if (s == S_RULE_AT) {
+        copy_lane(L->xs, L->x, l);
+        ridge_point(L->xs, l, cfg[SV_S_PRIOR_LA], lights);
+        project(L->xs, lane_only(l), cfg);
+        *pws = LF(L->pw, l);   /* the rule's run's weight, so that the costs compare */
+        *refit = 1;
+        *trial = RULE_AT_ITER;
     }
     return s;
 }
@@ -1154,7 +1242,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
  * one ring; the accuracy tests' figures within their last digits. */
 SV_FN float run_stop(int s, int nrings, __global const float *cfg)
 {
-    int rule_follows = nrings == 1 && cfg[SV_S_PRIOR_W] > 0.0f && s != S_RULE;
+    int rule_follows = nrings == 1 && cfg[SV_S_PRIOR_W] > 0.0f && s < S_RULE;
     return rule_follows ? cfg[SV_S_STAGED_TOL] : 0.1f * cfg[SV_S_TOL];
 }
 
@@ -1325,7 +1413,7 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
         sd_lks = fmin(sd_lks, sqrt(fmax(var[IKS(c)], (vf)0.0f)));
     vi no_lobe = singular || !(sd_lks <= 1.0f);
     vf resid = sqrt(L->cost / fmax(L->rows, (vf)1.0f));
-    float lmin = cfg[SV_S_LOG_ALPHA_MIN], gmax = cfg[SV_S_TAN_THETA_MAX];
+    float lmin = cfg[SV_S_LOG_ALPHA_MIN], gmax = cfg[SV_S_TAN_THETA_MAX], lks_max = cfg[SV_S_LOG_KS_MAX];
     for (int l = 0; l < SV_LANES; l++) {
         if (!LI(m, l))
             continue;
@@ -1334,8 +1422,19 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
         float lax = LF(x[IQ(SV_Q_LAX)], l), lay = LF(x[IQ(SV_Q_LAY)], l);
         if (!L->conv[l])
             flag |= SV_FLAG_NOT_CONVERGED;
+        /* ks within 0.1% of fit.ks_max counts (a lobe seen by its tails
+         * that the bound holds back; fit.c's summary counts the same); ks
+         * near 0 does not: ks >= 0 is the range, e^-18 only keeps log ks
+         * finite */
+        int other_bound = 0;
+        SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+            other_bound |= LF(x[IKS(c)], l) >= lks_max - 1e-3f;
+#if SV_NQ > 5
+        float lp = LF(x[IQ(SV_Q_LP)], l);
+        other_bound |= lp <= log(0.2f) + 1e-4f || lp >= log(3.0f) - 1e-4f;   /* p at [0.2, 3]'s ends */
+#endif
         if (lax <= lmin + 1e-4f || lay <= lmin + 1e-4f || lax >= -1e-4f || lay >= -1e-4f ||
-            LF(g2, l) >= gmax * gmax * 0.999f)
+            LF(g2, l) >= gmax * gmax * 0.999f || other_bound)
             flag |= SV_FLAG_AT_BOUND;
         if (LI(no_lobe, l) || fmax(LF(sig_ax, l) / LF(ax, l), LF(sig_ay, l) / LF(ay, l)) > 0.1f)
             flag |= SV_FLAG_ILL_DETERMINED;

@@ -143,6 +143,21 @@ static void retry_hint(const sv_fit_config *cfg, const long *hist, long total)
             100.0 * n / total, lo, med, hi, lo);
 }
 
+/* A hint where ks reached fit.ks_max on at least 0.1% of the pixels
+ * (they carry the flag at_bound): lobes seen only by their tails, whose ks
+ * the bound holds back, or lobes fitted to the noise, which it is there to
+ * keep bounded (docs/fit.md, "Why ks may be huge"). */
+static void ks_max_hint(const sv_fit_config *cfg, long capped, long long total)
+{
+    if (cfg->fit.estimate_only || total <= 0 || capped * 1000 < total)
+        return;
+    sv_info("fit: %.2f%% of the pixels have ks at fit.ks_max %.4g (flag at_bound): lobes seen only "
+            "by their tails, whose ks the bound holds back, or lobes fitted to the noise; on a "
+            "clean capture a larger fit.ks_max lets the first reach their ks (docs/fit.md, \"Why "
+            "ks may be huge\")\n",
+            100.0 * capped / total, cfg->fit.ks_max);
+}
+
 /* Names the run for --resume: the configuration's text, the band height,
  * the region's size, the devices and the stages. */
 static void run_key(const sv_fit_config *cfg, const sv_fit_device *devs, int ndev, int band, int w,
@@ -212,7 +227,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     int rc = -1, band, w, h, nch, tile;
     long long total, done = 0;   /* a huge capture's pixel count passes 2^31 */
     size_t maxpix;
-    long nflag[SV_FLAG_COUNT] = {0};
+    long nflag[SV_FLAG_COUNT] = {0}, ks_capped = 0;
     double irradiance[3] = {1, 1, 1};
     sv_warp *warps = NULL;
     double *wmat = NULL;
@@ -392,6 +407,10 @@ int sv_run_fit(const sv_fit_config *cfg)
             res_hist[res_bin(params[SV_P_RESID * npix + p])]++;
             for (int b = 0; b < SV_FLAG_COUNT; b++)
                 nflag[b] += (flags[p] >> b) & 1;
+            int capped = 0;
+            for (int c = 0; c < nch; c++)
+                capped |= params[(SV_P_KS + c) * npix + p] >= cfg->fit.ks_max * exp(-1e-3);   /* as lm.cl's at_bound */
+            ks_capped += capped;
         }
         /* the last band's write ends, and this one's begins while the
          * device fits the next */
@@ -444,6 +463,7 @@ int sv_run_fit(const sv_fit_config *cfg)
                 sv_info(" %s %.1f%%", names[b], 100.0 * nflag[b] / total);
         sv_info("\n");
         retry_hint(cfg, res_hist, total);
+        ks_max_hint(cfg, ks_capped, total);
         char shown[PATH_MAX];
         if (!realpath(cfg->output.folder, shown))
             snprintf(shown, sizeof shown, "%s", cfg->output.folder);

@@ -8,8 +8,9 @@
 #   The standard errors hold where one ring leaves alpha_x free too: N = 20,
 #   alpha_x within 2 sigma_alpha_x on 85-99% of the pixels (as issue 3 asks
 #   of two rings).
-#   Beckmann and exppow, N = 20: the re-rendered signal within the same
-#   bounds as GGX's (broad lobes at the alpha_x = 1 bound with a large tilt
+#   Beckmann and exppow, N = 20: every pixel with ks at fit.ks_max flagged
+#   at_bound, and the summary says how many; the re-rendered signal within
+#   the same bounds as GGX's (broad lobes at the alpha_x = 1 bound with a large tilt
 #   fell into a sharper, upright basin at 1.5-2 times the noise, which a
 #   retry threshold of 2 times the noise let through: p99 1.6 x noise).
 . "$SRCDIR/tests/lib.sh"
@@ -45,6 +46,13 @@ done
     --coverage 2 0.85 0.99 && pass "N = 20 sigma_alpha_x honest" || fail "N = 20 sigma_alpha_x"
 for d in beckmann exppow; do
     capture 131 20 $d c_$d $d
+    # ks held at fit.ks_max (sharp lobes seen by their tails, 1.2-1.4% of
+    # these pixels) is a bound like the others: flagged at_bound, and
+    # counted in the summary
+    grep -q "of the pixels have ks at fit.ks_max" err.txt && pass "$d: the summary counts ks at fit.ks_max" ||
+        fail "$d: no ks_max line in the summary"
+    "$TOOLS/flagfrac" c_$d/maps/flags.exr 0 100 3 --min 1 --where c_$d/maps/ks.exr 148.27 1e30 &&
+        pass "$d: ks at fit.ks_max is at_bound" || fail "$d: ks at fit.ks_max without at_bound"
     "$TOOLS/relight_check" c_$d/maps c_$d/truth --rings c_$d/fit.json --median-max 0.006 --p99-max 0.012 &&
         pass "$d: signal within the noise" || fail "$d: signal"
     "$TOOLS/mapstat" angle-pi c_$d/maps/phi_a.exr c_$d/truth/phi_a.exr
