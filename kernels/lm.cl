@@ -69,10 +69,12 @@
 /* Iterations the rule's start at its own roughness gets before it must be
  * below the rule's run to go on. */
 #define RULE_AT_ITER 6
-/* That start is made where the normal is tilted by less than 5 degrees
+/* That start is made where the normal is tilted by less than 2 degrees
  * (this is tan^2): a tilt sweeps the half vector's elevation around the
- * ring, which fixes the roughness; without one the ridge is flat. */
-#define RULE_AT_TILT2 0.00765f
+ * ring, which fixes the roughness; without one the ridge is flat.  (At 5
+ * degrees a third of the population's pixels took it, for 25% more
+ * instructions, with the same maps on untilted captures.) */
+#define RULE_AT_TILT2 0.00122f
 /* Pixels a work-item takes from the shared queue at a time: one atomic per
  * SV_LANES pixels, not one a pixel (the cores fought over the counter's
  * cache line: a third of the time of taking a pixel went to the atomic). */
@@ -1140,7 +1142,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
      * the rule's minimum on half the demo's pixels: a start at the rule's
      * own roughness on the ridge competes, on the same cost (data and the
      * prior of the rule's run), where the run ended more than 10% from it
-     * over a normal tilted by less than 5 degrees */
+     * over a normal tilted by less than 2 degrees */
     if (s == S_RULE_AT) {
         sf off = fabs(0.5f * (LF(L->x[IQ(SV_Q_LAX)], l) + LF(L->x[IQ(SV_Q_LAY)], l)) - cfg[SV_S_PRIOR_LA]);
         sf gx = LF(L->x[IQ(SV_Q_GX)], l), gy = LF(L->x[IQ(SV_Q_GY)], l);
