@@ -160,6 +160,32 @@ SV_FN void copy_lane(vf *to, vf *from, int l)
 
 /* ---- bounds ---------------------------------------------------------------- */
 
+/* The box of MODEL.md for unknown i: 1 with [*lo, *hi] for the unknowns
+ * bounded one by one (kd >= 0, log ks, log alpha, log p), 0 for the
+ * slopes (a cone, not a box) and phi_a (free).  project(), leaves() and
+ * finish_pixels()'s at_bound all read it, so the bounds live here only. */
+SV_FN int bound_range(int i, __global const float *cfg, float *lo, float *hi)
+{
+    if (i < SV_NCH) {
+        *lo = 0.0f;
+        *hi = 1e30f;   /* kd has no upper bound */
+    } else if (i < 2 * SV_NCH) {
+        *lo = LKS_MIN;   /* ks >= 0 is the range: e^-18 only keeps log ks finite */
+        *hi = cfg[SV_S_LOG_KS_MAX];
+    } else if (i == IQ(SV_Q_LAX) || i == IQ(SV_Q_LAY)) {
+        *lo = cfg[SV_S_LOG_ALPHA_MIN];
+        *hi = 0.0f;
+#if SV_NQ > 5
+    } else if (i == IQ(SV_Q_LP)) {
+        *lo = log(0.2f);
+        *hi = log(3.0f);
+#endif
+    } else {
+        return 0;
+    }
+    return 1;
+}
+
 /* Keeps the lanes m of x inside the bounds of MODEL.md, and phi_a (free:
  * the lobe turns with it) within a thousand radians: a vector's sin and
  * cos take a slower path for every lane when one lane's angle is huge, and
@@ -171,18 +197,12 @@ SV_FN void project(vf *x, vi m, __global const float *cfg)
     vi wild = m && !(fabs(pa) < 1e3f);
     if (ANY(wild))
         x[IQ(SV_Q_PHIA)] = wild ? fmod(pa, (vf)(2.0f * SV_PI)) : pa;
-    float lmin = cfg[SV_S_LOG_ALPHA_MIN];
     float gmax = cfg[SV_S_TAN_THETA_MAX];
-    float lks_max = cfg[SV_S_LOG_KS_MAX];
-    SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
-        x[IKD(c)] = m ? fmax(x[IKD(c)], (vf)0.0f) : x[IKD(c)];
-        x[IKS(c)] = m ? clamp(x[IKS(c)], (vf)LKS_MIN, (vf)lks_max) : x[IKS(c)];
+    SV_UNROLL for (int i = 0; i < NP; i++) {
+        float lo, hi;
+        if (bound_range(i, cfg, &lo, &hi))
+            x[i] = m ? clamp(x[i], (vf)lo, (vf)hi) : x[i];
     }
-    x[IQ(SV_Q_LAX)] = m ? clamp(x[IQ(SV_Q_LAX)], (vf)lmin, (vf)0.0f) : x[IQ(SV_Q_LAX)];
-    x[IQ(SV_Q_LAY)] = m ? clamp(x[IQ(SV_Q_LAY)], (vf)lmin, (vf)0.0f) : x[IQ(SV_Q_LAY)];
-#if SV_NQ > 5
-    x[IQ(SV_Q_LP)] = m ? clamp(x[IQ(SV_Q_LP)], (vf)log(0.2f), (vf)log(3.0f)) : x[IQ(SV_Q_LP)];
-#endif
     {
         vf g = sqrt(x[IQ(SV_Q_GX)] * x[IQ(SV_Q_GX)] + x[IQ(SV_Q_GY)] * x[IQ(SV_Q_GY)]);
         vi out = m && g > gmax;
@@ -699,30 +719,16 @@ SV_FN vi leaves(int i, const vf *x, const vf *v, __global const float *cfg)
 {
     const float eps = 1e-5f;
     float lo, hi;
-    if (i < SV_NCH) {
-        lo = 0.0f;
-        hi = 1e30f;
-    } else if (i < 2 * SV_NCH) {
-        lo = LKS_MIN;
-        hi = cfg[SV_S_LOG_KS_MAX];
-    } else if (i == IQ(SV_Q_LAX) || i == IQ(SV_Q_LAY)) {
-        lo = cfg[SV_S_LOG_ALPHA_MIN];
-        hi = 0.0f;
-#if SV_NQ > 5
-    } else if (i == IQ(SV_Q_LP)) {
-        lo = log(0.2f);
-        hi = log(3.0f);
-#endif
-    } else if (i == IQ(SV_Q_GX) || i == IQ(SV_Q_GY)) {
+    if (bound_range(i, cfg, &lo, &hi))
+        return (x[i] <= lo + eps && v[i] < 0.0f) || (x[i] >= hi - eps && v[i] > 0.0f);
+    if (i == IQ(SV_Q_GX) || i == IQ(SV_Q_GY)) {
         vf gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)];
         float gmax = cfg[SV_S_TAN_THETA_MAX];
         /* on the cone of theta_max, with v pointing outwards */
         return gx * gx + gy * gy >= gmax * gmax * (1.0f - 1e-4f) &&
                v[IQ(SV_Q_GX)] * gx + v[IQ(SV_Q_GY)] * gy > 0.0f;
-    } else {
-        return (vi)0;
     }
-    return (x[i] <= lo + eps && v[i] < 0.0f) || (x[i] >= hi - eps && v[i] > 0.0f);
+    return (vi)0;
 }
 
 /* Solves (A + lambda diag(A)) d = -g on the unknowns act, in Jacobi-scaled
@@ -1415,28 +1421,30 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
         sd_lks = fmin(sd_lks, sqrt(fmax(var[IKS(c)], (vf)0.0f)));
     vi no_lobe = singular || !(sd_lks <= 1.0f);
     vf resid = sqrt(L->cost / fmax(L->rows, (vf)1.0f));
-    float lmin = cfg[SV_S_LOG_ALPHA_MIN], gmax = cfg[SV_S_TAN_THETA_MAX], lks_max = cfg[SV_S_LOG_KS_MAX];
+    float gmax = cfg[SV_S_TAN_THETA_MAX];
     for (int l = 0; l < SV_LANES; l++) {
         if (!LI(m, l))
             continue;
         int p = LI(L->pv, l);
         uint flag = flags[p] & (SV_FLAG_MASKED | SV_FLAG_NO_SIGNAL);
-        float lax = LF(x[IQ(SV_Q_LAX)], l), lay = LF(x[IQ(SV_Q_LAY)], l);
         if (!L->conv[l])
             flag |= SV_FLAG_NOT_CONVERGED;
-        /* ks within 0.1% of fit.ks_max counts (a lobe seen by its tails
-         * that the bound holds back; fit.c's summary counts the same); ks
-         * near 0 does not: ks >= 0 is the range, e^-18 only keeps log ks
-         * finite */
-        int other_bound = 0;
-        SV_UNROLL for (int c = 0; c < SV_NCH; c++)
-            other_bound |= LF(x[IKS(c)], l) >= lks_max - 1e-3f;
-#if SV_NQ > 5
-        float lp = LF(x[IQ(SV_Q_LP)], l);
-        other_bound |= lp <= log(0.2f) + 1e-4f || lp >= log(3.0f) - 1e-4f;   /* p at [0.2, 3]'s ends */
-#endif
-        if (lax <= lmin + 1e-4f || lay <= lmin + 1e-4f || lax >= -1e-4f || lay >= -1e-4f ||
-            LF(g2, l) >= gmax * gmax * 0.999f || other_bound)
+        /* at a bound: the roughnesses and p within 1e-4 of either end, ks
+         * within 0.1% of fit.ks_max (a lobe seen by its tails that the
+         * bound holds back; fit.c's summary counts the same), the normal on
+         * the cone; kd at 0 and ks at its floor do not count: they are
+         * the range's own ends (no light, no lobe), not limits */
+        int at_bound = LF(g2, l) >= gmax * gmax * 0.999f;
+        SV_UNROLL for (int i = SV_NCH; i < NP; i++) {
+            float lo, hi, xi = LF(x[i], l);
+            if (!bound_range(i, cfg, &lo, &hi))
+                continue;
+            if (i < 2 * SV_NCH)
+                at_bound |= xi >= hi - 1e-3f;
+            else
+                at_bound |= xi <= lo + 1e-4f || xi >= hi - 1e-4f;
+        }
+        if (at_bound)
             flag |= SV_FLAG_AT_BOUND;
         if (LI(no_lobe, l) || fmax(LF(sig_ax, l) / LF(ax, l), LF(sig_ay, l) / LF(ay, l)) > 0.1f)
             flag |= SV_FLAG_ILL_DETERMINED;

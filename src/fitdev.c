@@ -109,15 +109,15 @@ int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
 /* Pixels per work-item of the LM kernels (kernels/lanes.h): the config's
  * fit.lanes, or the device's preferred float vector width (a CPU's SIMD
  * registers; 1 on GPUs and on llvmpipe, which spread work-items over their
- * lanes themselves), at most 8: 16 lanes measured no faster than 8 on
- * AVX-512 (bench/simd.sh) and hold twice the registers.  In double at most
- * 4: lanes.h has no wider vectors of doubles. */
+ * lanes themselves): 16 on an AVX-512 CPU, where a Zen 5 EPYC fits 1.3-1.45
+ * times faster with 16 than with 8 (bench/README.md; an AVX-512 Xeon's
+ * microbenchmark, bench/simd.sh, timed 16 and 8 alike).  In double at most 4: lanes.h has no wider vectors of doubles. */
 static int lm_lanes(const sv_fit_config *cfg, const sv_cl_device_info *info)
 {
-    int w = (int)info->float_width, cap = cfg->fit.double_precision ? 4 : 8;
+    int w = (int)info->float_width, cap = cfg->fit.double_precision ? 4 : 16;
     if (cfg->fit.lanes > 0)
         return cfg->fit.lanes;
-    return w >= cap ? cap : (w >= 4 ? 4 : 1);
+    return w >= cap ? cap : (w >= 8 ? 8 : (w >= 4 ? 4 : 1));
 }
 
 /* Some devices end a work-item's loops once they have run a number of
