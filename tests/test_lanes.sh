@@ -6,7 +6,8 @@
 # make the maps depend on the lane count: here a two-ring capture fitted
 # with 1 lane (the plain per-pixel code), 4 lanes and the device's default
 # gives maps that agree within the tolerances of svbrdf compare; the run
-# says how many pixels a work-item takes; a lane count that is not offered
+# says how many pixels a work-item takes, by default the device's preferred
+# float vector width as clinfo reads it; a lane count that is not offered
 # is refused before any work.  Step budgets (docs/fit.md, "Loop limits":
 # each launch of an LM kernel runs a few steps, saves its work-items'
 # state, and the next launch goes on from it) give maps byte-identical to
@@ -34,6 +35,20 @@ with_lanes 3 c/fit3.json
 run_ok "fit, the device's lanes" "$SVBRDF" fit c/fit.json --out dflt
 w=$(sed -n 's/.*, \([0-9]*\) pixels* per work-item.*/\1/p' err.txt)
 [ -n "$w" ] && pass "the default run says $w pixel(s) per work-item" || fail "no 'per work-item' in the summary"
+# ... and it is the device's preferred float vector width as clinfo reads
+# it (1, 4, 8 or 16 below it): 16 on an AVX-512 CPU, no longer capped at 8
+dev=$(sed -n "s/.* on '\([^']*\)' (.*/\1/p" err.txt | head -1)
+pref=$(clinfo 2>/dev/null | awk -v d="$dev" '
+    /Device Name/ { sub(/^[ \t]*Device Name[ \t]*/, ""); here = ($0 == d) }
+    here && $1 == "float" && $3 == "/" { print $2; exit }')
+if [ -n "$pref" ]; then
+    want=1
+    for k in 4 8 16; do [ "$pref" -ge $k ] && want=$k; done
+    [ "$w" = "$want" ] && pass "$dev prefers $pref floats: $w lanes by default" ||
+        fail "$dev prefers $pref floats (clinfo) but the fit took $w lanes (want $want)"
+else
+    echo "note: clinfo gave no float width for '$dev': the default's rule not checked"
+fi
 run_ok "fit, 1 lane" "$SVBRDF" fit c/fit1.json --out one
 grep -q ", 1 pixel per work-item" err.txt && pass "fit.lanes 1 is used" || fail "fit.lanes 1 not reported"
 run_ok "fit, 4 lanes" "$SVBRDF" fit c/fit4.json --out four

@@ -49,8 +49,12 @@ if RUSTICL_ENABLE=llvmpipe "$SVBRDF" devices 2>/dev/null | grep -q llvmpipe; the
     RUSTICL_ENABLE=llvmpipe
     export RUSTICL_ENABLE
     run_ok "estimates on PoCL" "$SVBRDF" fit --quiet --estimate-only c/fit.json --out est1 --device pthread
+    # 8-row bands: 30 chunks of 64 pixels rather than 8 of 240, so that
+    # llvmpipe, slower to start and to run, still finds some left (with
+    # one band, PoCL at 16 lanes took all 8 chunks in a sanitizer build
+    # before llvmpipe asked for its first)
     run_ok "estimates on PoCL and rusticl together" "$SVBRDF" fit --estimate-only c/fit.json --out est2 \
-        --device pthread,llvmpipe
+        --tile 8 --device pthread,llvmpipe
     share_ok "PoCL and rusticl"
     run_ok "compare them" "$SVBRDF" compare --maps est1 est2 --max-outside 0.02
     grep "^compare:" out.txt | tail -4
