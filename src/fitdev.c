@@ -109,9 +109,10 @@ int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
 /* Pixels per work-item of the LM kernels (kernels/lanes.h): the config's
  * fit.lanes, or the device's preferred float vector width (a CPU's SIMD
  * registers; 1 on GPUs and on llvmpipe, which spread work-items over their
- * lanes themselves): 16 on an AVX-512 CPU, where a Zen 5 EPYC fits 1.3-1.45
+ * lanes themselves): 16 on an AVX-512 CPU, where a Zen 5 EPYC fits 1.2-1.55
  * times faster with 16 than with 8 (bench/README.md; an AVX-512 Xeon's
- * microbenchmark, bench/simd.sh, timed 16 and 8 alike).  In double at most 4: lanes.h has no wider vectors of doubles. */
+ * microbenchmark, bench/simd.sh, timed 16 and 8 alike).  In double at most
+ * 4: lanes.h has no wider vectors of doubles. */
 static int lm_lanes(const sv_fit_config *cfg, const sv_cl_device_info *info)
 {
     int w = (int)info->float_width, cap = cfg->fit.double_precision ? 4 : 16;
