@@ -13,7 +13,8 @@
 #define SV_FLAG_ESTIMATE_ONLY (1u << 6)  /* values are the Fourier estimates, not a full fit */
 #define SV_FLAG_TOO_FEW_SAMPLES (1u << 7) /* fewer valid samples than unknowns in some ring */
 #define SV_FLAG_BACKGROUND    (1u << 8)  /* outside the mask image: not fitted, every value 0 */
-#define SV_FLAG_COUNT 9
+#define SV_FLAG_RELIGHT_UNCERTAIN (1u << 9) /* sigma_relight > 0.1: relit elsewhere, may be 10% off */
+#define SV_FLAG_COUNT 10
 
 /* In the per-sample mask bytes (capture.h): the mask image marks the pixel
  * as background, on every image's byte. */

@@ -802,12 +802,17 @@ SV_FN vi damped_step(int mode, const vf *x, const vf *A, const vf *g, vf lambda,
 /* Standard errors from the data alone (no prior), from A = J^T J at the
  * fit: Cov = s^2 A^-1 with s^2 = cost / (rows - unknowns); var[] gets the
  * diagonal, *cov_gxy the slopes' covariance, *cov_lxy the log roughnesses'.
- * Returns the lanes where A is singular. */
-SV_FN vi covariance(const vf *A, vf data_cost, vf rows, vf *var, vf *cov_gxy, vf *cov_lxy)
+ * N[] (NP x NP, lower triangle) and sc[] get A^-1's factors, A^-1 =
+ * S N^T N S with S = diag(sc), and *s2_out gets s^2, for the variance of
+ * any linear function of the unknowns (relight_sigma).  Returns the lanes
+ * where A is singular. */
+SV_FN vi covariance(const vf *A, vf data_cost, vf rows, vf *var, vf *cov_gxy, vf *cov_lxy,
+                    vf *N, vf *sc, vf *s2_out)
 {
-    vf M[NP * NP], sc[NP];
+    vf M[NP * NP];
     vi singular = (vi)0;
     vf s2 = data_cost / fmax(rows - (float)NP, (vf)1.0f);
+    *s2_out = s2;
     /* A^-1 in Jacobi-scaled form: unit diagonal keeps float Cholesky
      * meaningful when unknowns differ by orders of magnitude */
     SV_UNROLL for (int i = 0; i < NP; i++) {
@@ -821,7 +826,6 @@ SV_FN vi covariance(const vf *A, vf data_cost, vf rows, vf *var, vf *cov_gxy, vf
     /* A^-1 = L^-T L^-1 with L^-1 from the factor (lower triangle of M,
      * rows below the diagonal; N below is L^-1, upper part unused): one
      * triangular inverse instead of NP solves */
-    vf N[NP * NP];
     for (int i = 0; i < NP; i++) {
         N[i * NP + i] = 1.0f / M[i * NP + i];
         for (int j = 0; j < i; j++) {
@@ -1369,15 +1373,99 @@ SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode,
     next_start(L, l, option, estimate, LM_KPASS);
 }
 
+/* The standard error of the pixel's rendering under lights the capture
+ * need not have had, relative to that rendering's mean: the lights of
+ * issue 3's relighting check (polar angles 15, 30, 60 and 75 degrees,
+ * twelve azimuths each from +x, view along +z), every channel, the
+ * unknowns' covariance s^2 S N^T N S (covariance()) carried through the
+ * model's derivatives -- g^T Cov g = |W g|^2 per light and channel, with
+ * W = s N S (lower triangle, row-major NP x NP).
+ * A one-ring capture leaves (ks, alpha_x, alpha_y) on a ridge; this says
+ * how much that freedom changes the pixel's appearance elsewhere, which
+ * the roughness's own standard error tells only for the roughness. */
+SV_FN vf relight_sigma(const vf *x, const vf *W)
+{
+    sv_real q[SV_NQ];
+    vf ks[SV_NCH];
+    SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+        q[j] = x[IQ(j)];
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+        ks[c] = exp(x[IKS(c)]);
+    sv_dpix px = sv_dpix_make(SV_DIST, q);
+    vf var = 0.0f, sum = 0.0f;
+    for (int e = 0; e < 4; e++) {
+        float th = (e == 0 ? 15.0f : e == 1 ? 30.0f : e == 2 ? 60.0f : 75.0f) * (SV_PI / 180.0f);
+        for (int k = 0; k < 12; k++) {
+            float ph = (float)k * (SV_PI / 6.0f);
+            float ix = sin(th) * cos(ph), iy = sin(th) * sin(ph), iz = cos(th);
+            sv_dweights w = sv_dshade(SV_DIST, &px, (vf)ix, (vf)iy, (vf)iz, (vf)sv_half_len(ix, iy, iz));
+            SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
+                vf g[NP];
+                SV_UNROLL for (int i = 0; i < NP; i++)
+                    g[i] = 0.0f;
+                g[IKD(c)] = w.wd.v;
+                g[IKS(c)] = w.ws.v * ks[c];
+                SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+                    g[IQ(j)] = x[IKD(c)] * w.wd.d[j] + ks[c] * w.ws.d[j];
+                for (int i = 0; i < NP; i++) {
+                    vf t = 0.0f;
+                    for (int k2 = 0; k2 <= i; k2++)
+                        t += W[i * NP + k2] * g[k2];
+                    var += t * t;
+                }
+                sum += x[IKD(c)] * w.wd.v + ks[c] * w.ws.v;
+            }
+        }
+    }
+    return sqrt(var * (float)(48 * SV_NCH)) / sum;
+}
+
+/* sigma_relight costs some 50 evaluations of the model with derivatives:
+ * with lanes, finish_pixels runs for all of them whenever one finishes,
+ * so each pixel would pay for a whole vector (the full fit 1.7 times as
+ * slow at 16 lanes).  Finished lanes leave their x and W here instead, and
+ * a whole vector of them is computed at once: when the queue is full, and
+ * at the end of a launch for what is left. */
+#define RQ_W (NP * (NP + 1) / 2)   /* W's lower triangle, packed by rows */
+typedef struct {
+    int n, p[SV_LANES];
+    sf x[SV_LANES][NP], w[SV_LANES][RQ_W];
+} relight_queue;
+
+/* sigma_relight and relight_uncertain for the queued pixels. */
+SV_FN void relight_flush(relight_queue *q, __global float *params, __global uint *flags, int npix)
+{
+    if (q->n == 0)
+        return;
+    vf x[NP], W[NP * NP];
+    for (int l = 0; l < SV_LANES; l++) {
+        int s = l < q->n ? l : 0;   /* idle lanes repeat the first pixel */
+        for (int i = 0; i < NP; i++)
+            LF(x[i], l) = q->x[s][i];
+        for (int i = 0, k = 0; i < NP; i++)
+            for (int j = 0; j <= i; j++, k++)
+                LF(W[i * NP + j], l) = q->w[s][k];
+    }
+    vf rs = relight_sigma(x, W);
+    for (int l = 0; l < q->n; l++) {
+        float v = LF(rs, l);
+        v = v >= 0.0f ? fmin(v, 1e3f) : 1e3f;   /* NaN: unknown */
+        params[SV_P_SIG_RELIGHT * npix + q->p[l]] = v;
+        if (v > 0.1f)
+            flags[q->p[l]] |= SV_FLAG_RELIGHT_UNCERTAIN;
+    }
+    q->n = 0;
+}
+
 /* The end of the full fit for the lanes m (NORMAL_FIN): standard errors,
  * flags and the canonical form of the best x (in xs, with its data cost in
  * cost and J^T J in A), written to the lanes' pixels. */
 SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uint *flags,
-                         __global const float *cfg, int npix)
+                         __global const float *cfg, int npix, relight_queue *rq, int relight)
 {
-    vf var[NP], cov_gxy, cov_lxy;
+    vf var[NP], cov_gxy, cov_lxy, N[NP * NP], sc[NP], s2;
     vf *x = L->xs;
-    vi singular = covariance(L->A, L->cost, L->rows, var, &cov_gxy, &cov_lxy);
+    vi singular = covariance(L->A, L->cost, L->rows, var, &cov_gxy, &cov_lxy, N, sc, &s2);
     const float big = 1e3f;   /* "unknown", finite so that maps stay finite */
     vf ax = exp(x[IQ(SV_Q_LAX)]), ay = exp(x[IQ(SV_Q_LAY)]);
     vf gx = x[IQ(SV_Q_GX)], gy = x[IQ(SV_Q_GY)], g2 = gx * gx + gy * gy;
@@ -1421,6 +1509,13 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
         sd_lks = fmin(sd_lks, sqrt(fmax(var[IKS(c)], (vf)0.0f)));
     vi no_lobe = singular || !(sd_lks <= 1.0f);
     vf resid = sqrt(L->cost / fmax(L->rows, (vf)1.0f));
+    /* W = s N S for sigma_relight (relight_sigma) */
+    {
+        vf s = sqrt(s2);
+        for (int i = 0; i < NP; i++)
+            for (int j = 0; j <= i; j++)
+                N[i * NP + j] *= s * sc[j];
+    }
     float gmax = cfg[SV_S_TAN_THETA_MAX];
     for (int l = 0; l < SV_LANES; l++) {
         if (!LI(m, l))
@@ -1468,7 +1563,23 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
         }
         params[SV_P_SIG_N * npix + p] = LF(sig_n, l);
         params[SV_P_SIG_P * npix + p] = LF(sig_p, l);
+        /* sigma_relight: in the last loop only (earlier loops' maps are
+         * starts), queued (relight_queue); unknown where J^T J is singular */
+        params[SV_P_SIG_RELIGHT * npix + p] = relight && LI(singular, l) ? big : 0.0f;
+        if (relight && LI(singular, l))
+            flag |= SV_FLAG_RELIGHT_UNCERTAIN;
         flags[p] = flag;
+        if (relight && !LI(singular, l)) {
+            int s = rq->n++;
+            rq->p[s] = p;
+            for (int i = 0; i < NP; i++)
+                rq->x[s][i] = LF(x[i], l);
+            for (int i = 0, k = 0; i < NP; i++)
+                for (int j = 0; j <= i; j++, k++)
+                    rq->w[s][k] = LF(N[i * NP + j], l);
+            if (rq->n == SV_LANES)
+                relight_flush(rq, params, flags, npix);
+        }
     }
 }
 
@@ -1538,6 +1649,8 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
                     __global lane_set *state)
 {
     lane_set L;
+    relight_queue rq;
+    rq.n = 0;
     const float tol = cfg[SV_S_TOL];
     /* a step budget (see SV_S_STEP_BUDGET): the work-item goes on from
      * where the previous launch left it */
@@ -1592,7 +1705,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
         /* pixels done, and new ones in their lanes */
         vi mf = ph == P_NORMAL_FIN;
         if (mode == MODE_FULL && ANY(mf)) {
-            finish_pixels(&L, mf, params, flags, cfg, npix);
+            finish_pixels(&L, mf, params, flags, cfg, npix, &rq, (option & SV_FULL_LAST_LOOP) != 0);
             for (int l = 0; l < SV_LANES; l++)
                 if (L.phase[l] == P_NORMAL_FIN)
                     take_pixel(&L, l, queue, mode, option, estimate, params, LM_KPASS);
@@ -1674,6 +1787,8 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
             }
         }
     }
+    if (mode == MODE_FULL)
+        relight_flush(&rq, params, flags, npix);
     if (budget > 0) {
         lanes_save(state + get_global_id(0), &L);
         if (live)

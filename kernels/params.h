@@ -20,7 +20,8 @@
 #define SV_P_SIG_KS 16  /* ks, 3 slots */
 #define SV_P_SIG_N  19  /* the normal's direction, radians */
 #define SV_P_SIG_P  20  /* p (exppow) */
-#define SV_P_COUNT 21
+#define SV_P_SIG_RELIGHT 21 /* the rendering under other lights, relative (lm.cl's relight_sigma) */
+#define SV_P_COUNT 22
 
 /* Settings of the LM kernels, passed as a float array. */
 #define SV_S_ALPHA_MIN   0
@@ -42,9 +43,10 @@
 
 /* sv_lm_full's option bits: the doubtful pixels' extra starts (the first
  * loop); a later loop (its estimate argument then holds the previous
- * loop's fit). */
+ * loop's fit); the last loop. */
 #define SV_FULL_MORE_STARTS 1
 #define SV_FULL_LATER_LOOP  2
+#define SV_FULL_LAST_LOOP   4   /* the loop whose maps are kept: sigma_relight */
 
 /* Distributions (MODEL.md): the kernels get one as -DSV_DIST=... */
 #define SV_DIST_GGX      0

@@ -308,7 +308,8 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
          * competes with the primary run */
         int use_normal = loop > 0;
         int option = (loop == 0 && cfg->fit.second_start ? SV_FULL_MORE_STARTS : 0) |
-                     (loop > 0 ? SV_FULL_LATER_LOOP : 0);
+                     (loop > 0 ? SV_FULL_LATER_LOOP : 0) |
+                     (loop == cfg->fit.loops - 1 ? SV_FULL_LAST_LOOP : 0);
         double t = sv_now();
         if (lm_args(d, d->k_spec, g, npix, "sv_lm_spectral") ||
             sv_cl_arg(d->k_spec, 10, sizeof use_normal, &use_normal, "sv_lm_spectral") ||

@@ -16,7 +16,8 @@
 #include <string.h>
 
 enum { M_KD, M_KS, M_AX, M_AY, M_P, M_PHIA, M_NORMAL, M_ANISO, M_SPEC, M_RESID, M_FLAGS,
-       M_DIRECTION, M_SIG_PHIA, M_SIG_AX, M_SIG_AY, M_SIG_KS, M_SIG_N, M_SIG_P, M_COUNT };
+       M_DIRECTION, M_SIG_PHIA, M_SIG_AX, M_SIG_AY, M_SIG_KS, M_SIG_N, M_SIG_P,
+       M_SIG_RELIGHT, M_COUNT };
 
 typedef struct {
     const char *name, *quantity, *units;
@@ -44,6 +45,7 @@ static const map_def defs[M_COUNT] = {
     [M_SIG_KS] = {"sigma_ks", "standard error of ks", "reflectance", 1, 0, 1, 1, 1},
     [M_SIG_N] = {"sigma_normal", "standard error of the normal's direction", "radians", 0, 0, M_PI / 2, 1, 1},
     [M_SIG_P] = {"sigma_p", "standard error of p (exppow)", "1", 0, 0, 3, 1, 1},
+    [M_SIG_RELIGHT] = {"sigma_relight", "standard error of the pixel's rendering under 48 other lights (polar angles 15, 30, 60, 75 degrees, 12 azimuths each, view +z), RMS over the lights and channels, relative to the rendering's mean", "1", 0, 0, 1, 1, 1},
 };
 
 typedef struct {
@@ -89,6 +91,7 @@ static void map_value(int id, const float *params, const uint32_t *flags, size_t
     case M_SIG_KS: *out = P(SV_P_SIG_KS + c); break;
     case M_SIG_N: *out = P(SV_P_SIG_N); break;
     case M_SIG_P: *out = P(SV_P_SIG_P); break;
+    case M_SIG_RELIGHT: *out = P(SV_P_SIG_RELIGHT); break;
     default: *out = 0.0f;
     }
 #undef P
@@ -244,6 +247,7 @@ static cJSON *manifest(const sv_maps *m)
         {SV_FLAG_ESTIMATE_ONLY, "estimate_only", "values are Fourier estimates, not a full fit"},
         {SV_FLAG_TOO_FEW_SAMPLES, "too_few_samples", "fewer valid samples than unknowns"},
         {SV_FLAG_BACKGROUND, "background", "outside the mask image: not fitted, every value 0"},
+        {SV_FLAG_RELIGHT_UNCERTAIN, "relight_uncertain", "sigma_relight > 0.1: under lights the capture did not have, the maps may render this pixel more than 10% wrong (one ring: most sharp lobes)"},
     };
     cJSON *root = cJSON_CreateObject(), *model, *maps, *flags, *roi;
     cJSON_AddStringToObject(root, "format", "svbrdf-maps");

@@ -43,7 +43,7 @@ static int load_fit_maps(const char *dir, sv_maps_data *m)
 {
     static const struct { const char *name; int plane; } sig[] = {
         {"sigma_phi_a", SV_P_SIG_PHIA}, {"sigma_alpha_x", SV_P_SIG_AX}, {"sigma_alpha_y", SV_P_SIG_AY},
-        {"sigma_normal", SV_P_SIG_N}, {"sigma_p", SV_P_SIG_P}};
+        {"sigma_normal", SV_P_SIG_N}, {"sigma_p", SV_P_SIG_P}, {"sigma_relight", SV_P_SIG_RELIGHT}};
     const size_t np = (size_t)m->width * m->height;
     sv_exr_image img = {0};
     int rc = -1;

@@ -350,7 +350,8 @@ static const quantity quantities[] = {
     {"theta_n", "radians", SV_P_THN, DER_NONE},     {"phi_n", "radians", SV_P_PHIN, DER_NONE},
     {"residual", "1", SV_P_RESID, DER_NONE},        {"sigma_phi_a", "radians", SV_P_SIG_PHIA, DER_NONE},
     {"sigma_alpha_x", "1", SV_P_SIG_AX, DER_NONE},  {"sigma_alpha_y", "1", SV_P_SIG_AY, DER_NONE},
-    {"sigma_normal", "radians", SV_P_SIG_N, DER_NONE}, {"flags", "bits", -1, DER_FLAGS},
+    {"sigma_normal", "radians", SV_P_SIG_N, DER_NONE}, {"sigma_relight", "1", SV_P_SIG_RELIGHT, DER_NONE},
+    {"flags", "bits", -1, DER_FLAGS},
 };
 
 static const quantity stat_quantities[] = {
@@ -363,6 +364,7 @@ static const quantity stat_quantities[] = {
     {"specularity", "1", -1, DER_SPEC},                {"residual", "1", SV_P_RESID, DER_NONE},
     {"sigma_phi_a", "radians", SV_P_SIG_PHIA, DER_NONE}, {"sigma_alpha_x", "1", SV_P_SIG_AX, DER_NONE},
     {"sigma_alpha_y", "1", SV_P_SIG_AY, DER_NONE},     {"sigma_normal", "radians", SV_P_SIG_N, DER_NONE},
+    {"sigma_relight", "1", SV_P_SIG_RELIGHT, DER_NONE},
 };
 
 /* Whether quantity q is there to show: colour channels of a gray capture,

@@ -11,7 +11,14 @@
  *   --frac-within T F          at least a fraction F of pixels within T
  *   --flag-coverage T F        of the pixels whose error exceeds T, at least a
  *                              fraction F have sigma_alpha_x / alpha_x > 0.1
- *   --list-unflagged           prints the badly relit pixels left unflagged */
+ *   --list-unflagged           prints the badly relit pixels left unflagged
+ *   --relight-flag-coverage T F  of the pixels whose error exceeds T, at least
+ *                              a fraction F carry the flag relight_uncertain
+ *                              (flags.exr, bit 9); prints how many of the
+ *                              others carry it too
+ *   --relight-sigma-within LO HI  the fraction of pixels whose error is at
+ *                              most 2 sigma_relight (sigma_relight.exr) lies
+ *                              in [LO, HI]: the predicted error is honest */
 #include "../src/exrio.h"
 #include "testutil.h"
 #include "refmodel.h"
@@ -69,11 +76,12 @@ int main(int argc, char **argv)
     cJSON *man;
     const char *dist;
     mapset F, T;
-    sv_exr_image sig = {0};
+    sv_exr_image sig = {0}, srl = {0}, flg = {0};
     v3 lights[600];
     int nl = 0, fail = 0, has_sig;
     double median_max = -1, p95_max = -1, p99_max = -1, frac_t = -1, frac_min = 0, cov_t = -1, cov_min = 0;
     int list_unflagged = 0;
+    double rcov_t = -1, rcov_min = 0, rsw_lo = -1, rsw_hi = 2;
     if (argc < 4)
         return 2;
     for (int a = 3; a < argc; a++) {
@@ -107,6 +115,12 @@ int main(int argc, char **argv)
             frac_min = atof(argv[++a]);
         } else if (!strcmp(argv[a], "--list-unflagged")) {
             list_unflagged = 1;
+        } else if (!strcmp(argv[a], "--relight-flag-coverage") && a + 2 < argc) {
+            rcov_t = atof(argv[++a]);
+            rcov_min = atof(argv[++a]);
+        } else if (!strcmp(argv[a], "--relight-sigma-within") && a + 2 < argc) {
+            rsw_lo = atof(argv[++a]);
+            rsw_hi = atof(argv[++a]);
         } else if (!strcmp(argv[a], "--flag-coverage") && a + 2 < argc) {
             cov_t = atof(argv[++a]);
             cov_min = atof(argv[++a]);
@@ -123,10 +137,22 @@ int main(int argc, char **argv)
         return 2;
     snprintf(path, sizeof path, "%s/sigma_alpha_x.exr", argv[1]);
     has_sig = sv_exr_read(path, &sig) == 0;
+    if (rcov_t >= 0 || rsw_lo >= 0) {
+        snprintf(path, sizeof path, "%s/sigma_relight.exr", argv[1]);
+        if (sv_exr_read(path, &srl)) {
+            fprintf(stderr, "relight_check: cannot read %s\n", path);
+            return 2;
+        }
+        snprintf(path, sizeof path, "%s/flags.exr", argv[1]);
+        if (sv_exr_read(path, &flg)) {
+            fprintf(stderr, "relight_check: cannot read %s\n", path);
+            return 2;
+        }
+    }
     size_t np = (size_t)F.ax.width * F.ax.height;
     int nch = F.kd.nch;
     double *err = malloc(sizeof(double) * np);
-    size_t over = 0, over_flagged = 0, within = 0;
+    size_t over = 0, over_flagged = 0, within = 0, r_over = 0, r_over_fl = 0, r_under_fl = 0, r_within = 0;
     for (size_t px = 0; px < np; px++) {
         double se = 0, st = 0;
         for (int l = 0; l < nl; l++)
@@ -139,6 +165,16 @@ int main(int argc, char **argv)
         if (!isfinite(err[px]))
             err[px] = INFINITY;
         within += err[px] <= frac_t;
+        if (srl.data) {
+            int fl = ((unsigned)flg.data[px] >> 9) & 1u;
+            r_within += err[px] <= 2 * srl.data[px];
+            if (err[px] > rcov_t) {
+                r_over++;
+                r_over_fl += fl;
+            } else {
+                r_under_fl += fl;
+            }
+        }
         if (cov_t >= 0 && err[px] > cov_t) {
             over++;
             int flagged = has_sig && sig.data[px] / F.ax.data[px] > 0.1;
@@ -159,6 +195,23 @@ int main(int argc, char **argv)
     if (cov_t >= 0)
         printf("pixels with error > %g: %zu (%.2f%%), of which flagged by sigma(alpha_x)/alpha_x > 0.1: %.2f%%\n",
                cov_t, over, 100.0 * over / np, over ? 100.0 * over_flagged / over : 100.0);
+    if (rcov_t >= 0)
+        printf("pixels with error > %g: %zu, of which flagged relight_uncertain: %.2f%%; of the others: %.2f%%\n",
+               rcov_t, r_over, r_over ? 100.0 * r_over_fl / r_over : 100.0,
+               np > r_over ? 100.0 * r_under_fl / (np - r_over) : 0.0);
+    if (rsw_lo >= 0)
+        printf("error within 2 sigma_relight on %.2f%% of the pixels (need %g-%g%%)\n", 100.0 * r_within / np,
+               100 * rsw_lo, 100 * rsw_hi);
+    if (rcov_t >= 0 && r_over && (double)r_over_fl / r_over < rcov_min) {
+        printf("FAIL: only %.2f%% of the pixels relit worse than %g are flagged relight_uncertain (need %g%%)\n",
+               100.0 * r_over_fl / r_over, rcov_t, 100 * rcov_min);
+        fail = 1;
+    }
+    if (rsw_lo >= 0 && ((double)r_within / np < rsw_lo || (double)r_within / np > rsw_hi)) {
+        printf("FAIL: error within 2 sigma_relight on %.2f%% of the pixels, outside %g-%g%%\n",
+               100.0 * r_within / np, 100 * rsw_lo, 100 * rsw_hi);
+        fail = 1;
+    }
     if (median_max >= 0 && med > median_max) {
         printf("FAIL: median %.4g > %g\n", med, median_max);
         fail = 1;

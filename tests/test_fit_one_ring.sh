@@ -8,6 +8,11 @@
 #   The standard errors hold where one ring leaves alpha_x free too: N = 20,
 #   alpha_x within 2 sigma_alpha_x on 85-99% of the pixels (as issue 3 asks
 #   of two rings).
+#   Relit under lights the capture never had (not determined by one ring):
+#   of the pixels relit worse than 10%, at least 90% carry relight_uncertain
+#   (issue 3 asks this of the alpha_x map, which reaches 85%: docs/fit.md),
+#   and the relit error is within 2 sigma_relight on 85-99% of the pixels,
+#   for each distribution.
 #   Beckmann and exppow, N = 20: every pixel with ks at fit.ks_max flagged
 #   at_bound, and the summary says how many; the re-rendered signal within
 #   the same bounds as GGX's (broad lobes at the alpha_x = 1 bound with a large tilt
@@ -34,6 +39,15 @@ JSON
 for n in 20 10; do
     capture 1$n $n ggx c$n "N = $n"
 done
+# relit_flagged FOLDER DESC: the relight_uncertain flag and sigma_relight
+# against the truth's rendering under the issue's 48 new lights
+relit_flagged() {
+    "$TOOLS/relight_check" $1/maps $1/truth --relight --flag-coverage 0.1 0 --relight-flag-coverage 0.1 0.9 \
+        --relight-sigma-within 0.85 0.99 && pass "$2: relight_uncertain marks the badly relit, sigma_relight honest" ||
+        fail "$2: relight_uncertain or sigma_relight"
+}
+relit_flagged c20 "N = 20"
+relit_flagged c10 "N = 10"
 "$TOOLS/mapstat" angle-pi c20/maps/phi_a.exr c20/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
     pass "N = 20 phi_a" || fail "N = 20 phi_a"
 "$TOOLS/mapstat" normal c20/maps/normal.exr c20/truth/normal.exr --median-max 0.5 --p95-max 2 &&
@@ -57,6 +71,7 @@ for d in beckmann exppow; do
         pass "$d: signal within the noise" || fail "$d: signal"
     "$TOOLS/mapstat" angle-pi c_$d/maps/phi_a.exr c_$d/truth/phi_a.exr
     "$TOOLS/mapstat" normal c_$d/maps/normal.exr c_$d/truth/normal.exr
+    relit_flagged c_$d $d
 done
 # With the old threshold, 2 times the noise, those Beckmann pixels stay in
 # their wrong basins, and the summary says where a lower one would look.
@@ -70,11 +85,9 @@ grep "wrong basins may hide" err.txt && pass "beckmann: the summary suggests a l
     fail "beckmann: the signal within the noise even at 2 times (the check above would prove nothing)" ||
     pass "beckmann: at 2 times the noise the signal's p99 is beyond 1.2 x noise"
 sed 's/^/   (at 2 times the noise) /' at2.txt
-# Reported, not asserted (docs/fit.md): one ring does not determine ks and
-# the alphas separately, so relighting under new elevations is not promised;
-# and the standard errors of sharp lobes (true alpha_y < 0.1) and of broad
-# ones (> 0.25), which the flag's coverage depends on.
-"$TOOLS/relight_check" c20/maps c20/truth --relight --flag-coverage 0.1 0
+# Reported, not asserted (docs/fit.md): the standard errors of sharp lobes
+# (true alpha_y < 0.1) and of broad ones (> 0.25), which the alpha_x map's
+# coverage of the badly relit pixels depends on.
 for band in "0 0.1" "0.25 1"; do
     "$TOOLS/mapstat" sigma c20/maps/alpha_x.exr c20/truth/alpha_x.exr --sigma c20/maps/sigma_alpha_x.exr \
         --coverage 2 0 1 --where c20/truth/alpha_y.exr $band | sed "s/^/true alpha_y in [${band% *}, ${band#* }): /"

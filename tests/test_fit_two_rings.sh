@@ -28,4 +28,7 @@ done
     pass "sigma(alpha_x) is honest" || fail "sigma(alpha_x)"
 "$TOOLS/relight_check" c/maps c/truth --relight --median-max 0.01 --p95-max 0.05 &&
     pass "relighting" || fail "relighting"
+# reported (docs/fit.md): how the relight_uncertain flag and sigma_relight
+# do where the capture determines everything
+"$TOOLS/relight_check" c/maps c/truth --relight --relight-flag-coverage 0.1 0 --relight-sigma-within 0 1 | tail -2
 finish
