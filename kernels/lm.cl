@@ -1379,7 +1379,7 @@ SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode,
  * twelve azimuths each from +x, view along +z), every channel, the
  * unknowns' covariance s^2 S N^T N S (covariance()) carried through the
  * model's derivatives -- g^T Cov g = |W g|^2 per light and channel, with
- * W = s N S (lower triangle, row-major NP x NP).
+ * W = s N S (lower triangular, row-major NP x NP, zeros above).
  * A one-ring capture leaves (ks, alpha_x, alpha_y) on a ridge; this says
  * how much that freedom changes the pixel's appearance elsewhere, which
  * the roughness's own standard error tells only for the roughness. */
@@ -1407,9 +1407,11 @@ SV_FN vf relight_sigma(const vf *x, const vf *W)
                 g[IKS(c)] = w.ws.v * ks[c];
                 SV_UNROLL for (int j = 0; j < SV_NQ; j++)
                     g[IQ(j)] = x[IKD(c)] * w.wd.d[j] + ks[c] * w.ws.d[j];
-                for (int i = 0; i < NP; i++) {
+                /* the whole square (W's upper triangle is zero): loops of
+                 * constant length unroll, a triangle's inner ones did not */
+                SV_UNROLL for (int i = 0; i < NP; i++) {
                     vf t = 0.0f;
-                    for (int k2 = 0; k2 <= i; k2++)
+                    SV_UNROLL for (int k2 = 0; k2 < NP; k2++)
                         t += W[i * NP + k2] * g[k2];
                     var += t * t;
                 }
@@ -1425,8 +1427,15 @@ SV_FN vf relight_sigma(const vf *x, const vf *W)
  * so each pixel would pay for a whole vector (the full fit 1.7 times as
  * slow at 16 lanes).  Finished lanes leave their x and W here instead, and
  * a whole vector of them is computed at once: when the queue is full, and
- * at the end of a launch for what is left. */
+ * at the end of a launch for what is left.  One lane (GPUs, llvmpipe)
+ * computes it in finish_pixels and stores it with the other maps.  Its
+ * loops over the unknowns are of constant length, so they unroll:
+ * llvmpipe ends a work-item's loops after 65535 iterations in all
+ * (docs/fit.md, "Loop limits"), and as loops they took some 10,000 a
+ * pixel, beyond the step budget's margin (the fit there then lost samples,
+ * 10% of the pixels differing from PoCL's). */
 #define RQ_W (NP * (NP + 1) / 2)   /* W's lower triangle, packed by rows */
+#if SV_LANES > 1
 typedef struct {
     int n, p[SV_LANES];
     sf x[SV_LANES][NP], w[SV_LANES][RQ_W];
@@ -1440,11 +1449,11 @@ SV_FN void relight_flush(relight_queue *q, __global float *params, __global uint
     vf x[NP], W[NP * NP];
     for (int l = 0; l < SV_LANES; l++) {
         int s = l < q->n ? l : 0;   /* idle lanes repeat the first pixel */
-        for (int i = 0; i < NP; i++)
+        SV_UNROLL for (int i = 0; i < NP; i++)
             LF(x[i], l) = q->x[s][i];
-        for (int i = 0, k = 0; i < NP; i++)
-            for (int j = 0; j <= i; j++, k++)
-                LF(W[i * NP + j], l) = q->w[s][k];
+        SV_UNROLL for (int i = 0; i < NP; i++)
+            SV_UNROLL for (int j = 0; j < NP; j++)
+                LF(W[i * NP + j], l) = j <= i ? q->w[s][i * (i + 1) / 2 + j] : (sf)0;
     }
     vf rs = relight_sigma(x, W);
     for (int l = 0; l < q->n; l++) {
@@ -1456,6 +1465,9 @@ SV_FN void relight_flush(relight_queue *q, __global float *params, __global uint
     }
     q->n = 0;
 }
+#else
+typedef int relight_queue;   /* unused with one lane */
+#endif
 
 /* The end of the full fit for the lanes m (NORMAL_FIN): standard errors,
  * flags and the canonical form of the best x (in xs, with its data cost in
@@ -1512,10 +1524,17 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
     /* W = s N S for sigma_relight (relight_sigma) */
     {
         vf s = sqrt(s2);
-        for (int i = 0; i < NP; i++)
-            for (int j = 0; j <= i; j++)
-                N[i * NP + j] *= s * sc[j];
+        SV_UNROLL for (int i = 0; i < NP; i++)
+            SV_UNROLL for (int j = 0; j < NP; j++)
+                N[i * NP + j] = j <= i ? N[i * NP + j] * s * sc[j] : (vf)0.0f;
     }
+#if SV_LANES == 1
+    vf sig_relight = 0.0f;
+    if (relight) {
+        vf rs = singular ? (vf)big : relight_sigma(x, N);
+        sig_relight = rs >= 0.0f ? fmin(rs, (vf)big) : (vf)big;   /* NaN: unknown */
+    }
+#endif
     float gmax = cfg[SV_S_TAN_THETA_MAX];
     for (int l = 0; l < SV_LANES; l++) {
         if (!LI(m, l))
@@ -1564,7 +1583,14 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
         params[SV_P_SIG_N * npix + p] = LF(sig_n, l);
         params[SV_P_SIG_P * npix + p] = LF(sig_p, l);
         /* sigma_relight: in the last loop only (earlier loops' maps are
-         * starts), queued (relight_queue); unknown where J^T J is singular */
+         * starts), queued with lanes (relight_queue); unknown where J^T J
+         * is singular */
+#if SV_LANES == 1
+        params[SV_P_SIG_RELIGHT * npix + p] = sig_relight;
+        if (sig_relight > 0.1f)
+            flag |= SV_FLAG_RELIGHT_UNCERTAIN;
+        flags[p] = flag;
+#else
         params[SV_P_SIG_RELIGHT * npix + p] = relight && LI(singular, l) ? big : 0.0f;
         if (relight && LI(singular, l))
             flag |= SV_FLAG_RELIGHT_UNCERTAIN;
@@ -1572,14 +1598,16 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
         if (relight && !LI(singular, l)) {
             int s = rq->n++;
             rq->p[s] = p;
-            for (int i = 0; i < NP; i++)
+            SV_UNROLL for (int i = 0; i < NP; i++)
                 rq->x[s][i] = LF(x[i], l);
-            for (int i = 0, k = 0; i < NP; i++)
-                for (int j = 0; j <= i; j++, k++)
-                    rq->w[s][k] = LF(N[i * NP + j], l);
+            SV_UNROLL for (int i = 0; i < NP; i++)
+                SV_UNROLL for (int j = 0; j < NP; j++)
+                    if (j <= i)
+                        rq->w[s][i * (i + 1) / 2 + j] = LF(N[i * NP + j], l);
             if (rq->n == SV_LANES)
                 relight_flush(rq, params, flags, npix);
         }
+#endif
     }
 }
 
@@ -1650,7 +1678,11 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
 {
     lane_set L;
     relight_queue rq;
+#if SV_LANES > 1
     rq.n = 0;
+#else
+    rq = 0;
+#endif
     const float tol = cfg[SV_S_TOL];
     /* a step budget (see SV_S_STEP_BUDGET): the work-item goes on from
      * where the previous launch left it */
@@ -1787,8 +1819,10 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
             }
         }
     }
+#if SV_LANES > 1
     if (mode == MODE_FULL)
         relight_flush(&rq, params, flags, npix);
+#endif
     if (budget > 0) {
         lanes_save(state + get_global_id(0), &L);
         if (live)

@@ -4,7 +4,8 @@
  * independent solver (tests/independent_fit.py):
  *   line 1: "lights K" then K lines "ix iy iz"
  *   then per pixel: "pixel P", "truth kd3 ks3 ax ay phi_a nx ny nz p",
- *   "fit ...same...", "samples" + K lines of C values ("nan" where masked). */
+ *   "fit ...same..." (followed by sigma_relight where FIT_DIR has its map),
+ *   "samples" + K lines of C values ("nan" where masked). */
 #include "../src/capture.h"
 #include "../src/config.h"
 #include "../src/exrio.h"
@@ -16,7 +17,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
-typedef struct { sv_exr_image kd, ks, ax, ay, pa, n, p; int has_p; } maps;
+typedef struct { sv_exr_image kd, ks, ax, ay, pa, n, p, srl; int has_p, has_srl; } maps;
 
 static int load(const char *dir, const char *name, sv_exr_image *img)
 {
@@ -30,6 +31,8 @@ static int load_maps(const char *dir, maps *m)
     char pp[4096];
     snprintf(pp, sizeof pp, "%s/p.exr", dir);
     m->has_p = access(pp, F_OK) == 0 && load(dir, "p", &m->p) == 0;
+    snprintf(pp, sizeof pp, "%s/sigma_relight.exr", dir);
+    m->has_srl = access(pp, F_OK) == 0 && load(dir, "sigma_relight", &m->srl) == 0;
     return load(dir, "kd", &m->kd) || load(dir, "ks", &m->ks) || load(dir, "alpha_x", &m->ax) ||
            load(dir, "alpha_y", &m->ay) || load(dir, "phi_a", &m->pa) || load(dir, "normal", &m->n);
 }
@@ -44,7 +47,10 @@ static void print_params(const char *tag, const maps *m, size_t p, int nch)
     printf(" %.9g %.9g %.9g", m->ax.data[p], m->ay.data[p], m->pa.data[p]);
     for (int c = 0; c < 3; c++)
         printf(" %.9g", m->n.data[3 * p + sv_exr_component(&m->n, c)]);
-    printf(" %.9g\n", m->has_p ? m->p.data[p] : 1.0);
+    printf(" %.9g", m->has_p ? m->p.data[p] : 1.0);
+    if (m->has_srl)
+        printf(" %.9g", m->srl.data[p]);
+    printf("\n");
 }
 
 int main(int argc, char **argv)

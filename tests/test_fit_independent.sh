@@ -5,6 +5,10 @@
 # minimises its own implementation of MODEL.md from the ground truth; the
 # engine's final cost, from its own Fourier start, must be <= 1.01 x that
 # cost on >= 98% of the pixels.
+# And the engine's sigma_relight map against the script relight_sigma.py's
+# own propagation of the data's covariance to the relit rendering: within
+# 0.2% (median) and 3% (p99) where it is below 1, the flag at 0.1 agreeing
+# on 99% of the pixels.
 . "$SRCDIR/tests/lib.sh"
 
 if ! /usr/bin/python3 -c "import numpy, scipy" 2>/dev/null; then
@@ -38,6 +42,11 @@ for c in one two; do
         pass "$c: the engine reaches scipy's minimum"
     else
         fail "$c: the engine's cost exceeds scipy's"
+    fi
+    if /usr/bin/python3 "$SRCDIR/tests/relight_sigma.py" $c.txt 0.002 0.03; then
+        pass "$c: sigma_relight as an independent propagation gives it"
+    else
+        fail "$c: sigma_relight differs from an independent propagation"
     fi
 done
 finish
