@@ -1427,15 +1427,13 @@ SV_FN vf relight_sigma(const vf *x, const vf *W)
  * so each pixel would pay for a whole vector (the full fit 1.7 times as
  * slow at 16 lanes).  Finished lanes leave their x and W here instead, and
  * a whole vector of them is computed at once: when the queue is full, and
- * at the end of a launch for what is left.  One lane (GPUs, llvmpipe)
- * computes it in finish_pixels and stores it with the other maps.  Its
+ * at the end of a launch for what is left (with one lane, at once).  Its
  * loops over the unknowns are of constant length, so they unroll:
  * llvmpipe ends a work-item's loops after 65535 iterations in all
  * (docs/fit.md, "Loop limits"), and as loops they took some 10,000 a
  * pixel, beyond the step budget's margin (the fit there then lost samples,
  * 10% of the pixels differing from PoCL's). */
 #define RQ_W (NP * (NP + 1) / 2)   /* W's lower triangle, packed by rows */
-#if SV_LANES > 1
 typedef struct {
     int n, p[SV_LANES];
     sf x[SV_LANES][NP], w[SV_LANES][RQ_W];
@@ -1465,9 +1463,6 @@ SV_FN void relight_flush(relight_queue *q, __global float *params, __global uint
     }
     q->n = 0;
 }
-#else
-typedef int relight_queue;   /* unused with one lane */
-#endif
 
 /* The end of the full fit for the lanes m (NORMAL_FIN): standard errors,
  * flags and the canonical form of the best x (in xs, with its data cost in
@@ -1528,13 +1523,6 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
             SV_UNROLL for (int j = 0; j < NP; j++)
                 N[i * NP + j] = j <= i ? N[i * NP + j] * s * sc[j] : (vf)0.0f;
     }
-#if SV_LANES == 1
-    vf sig_relight = 0.0f;
-    if (relight) {
-        vf rs = singular ? (vf)big : relight_sigma(x, N);
-        sig_relight = rs >= 0.0f ? fmin(rs, (vf)big) : (vf)big;   /* NaN: unknown */
-    }
-#endif
     float gmax = cfg[SV_S_TAN_THETA_MAX];
     for (int l = 0; l < SV_LANES; l++) {
         if (!LI(m, l))
@@ -1583,14 +1571,8 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
         params[SV_P_SIG_N * npix + p] = LF(sig_n, l);
         params[SV_P_SIG_P * npix + p] = LF(sig_p, l);
         /* sigma_relight: in the last loop only (earlier loops' maps are
-         * starts), queued with lanes (relight_queue); unknown where J^T J
-         * is singular */
-#if SV_LANES == 1
-        params[SV_P_SIG_RELIGHT * npix + p] = sig_relight;
-        if (sig_relight > 0.1f)
-            flag |= SV_FLAG_RELIGHT_UNCERTAIN;
-        flags[p] = flag;
-#else
+         * starts), queued (relight_queue); unknown where J^T J is
+         * singular */
         params[SV_P_SIG_RELIGHT * npix + p] = relight && LI(singular, l) ? big : 0.0f;
         if (relight && LI(singular, l))
             flag |= SV_FLAG_RELIGHT_UNCERTAIN;
@@ -1607,7 +1589,6 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
             if (rq->n == SV_LANES)
                 relight_flush(rq, params, flags, npix);
         }
-#endif
     }
 }
 
@@ -1678,11 +1659,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
 {
     lane_set L;
     relight_queue rq;
-#if SV_LANES > 1
     rq.n = 0;
-#else
-    rq = 0;
-#endif
     const float tol = cfg[SV_S_TOL];
     /* a step budget (see SV_S_STEP_BUDGET): the work-item goes on from
      * where the previous launch left it */
@@ -1819,10 +1796,8 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
             }
         }
     }
-#if SV_LANES > 1
     if (mode == MODE_FULL)
         relight_flush(&rq, params, flags, npix);
-#endif
     if (budget > 0) {
         lanes_save(state + get_global_id(0), &L);
         if (live)
