@@ -1218,27 +1218,24 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
         SV_UNROLL for (int j = 0; j < SV_NQ; j++)
             LF(L->xs[IQ(j)], l) = LF(L->gq[s - S_GRID][j], l);
         *refit = 1;
-    } else if (s < S_RULE) {
+    } else if (s < S_RULE || s == S_RULE_AT) {
         /* One ring leaves a ridge along which the cost is nearly flat and
          * LM crawls: also start from the lobe four times rougher and four
          * times sharper, with kd and ks refitted linearly there (which puts
          * the start on the ridge, so LM has less to crawl), and keep the
          * lowest cost: the data's own minimum on the ridge is found rather
          * than the end the Fourier start happened to pick.  A start that
-         * cannot win is dropped early. */
-        copy_lane(L->xs, L->x, l);
+         * cannot win is dropped early.  S_RULE_AT: the point of the rule's
+         * own roughness on the ridge, on the rule's run's cost (its
+         * weight), so that the costs compare. */
         float la = 0.5f * (float)(LF(L->x[IQ(SV_Q_LAX)], l) + LF(L->x[IQ(SV_Q_LAY)], l));
-        ridge_point(L->xs, l, la + (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f), lights);
-        project(L->xs, lane_only(l), cfg);
-        *refit = 1;
-        *trial = RIDGE_ITER;
-    } else if (s == S_RULE_AT) {
+        la = s == S_RULE_AT ? cfg[SV_S_PRIOR_LA] : la + (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f);
         copy_lane(L->xs, L->x, l);
-        ridge_point(L->xs, l, cfg[SV_S_PRIOR_LA], lights);
+        ridge_point(L->xs, l, la, lights);
         project(L->xs, lane_only(l), cfg);
-        *pws = LF(L->pw, l);   /* the rule's run's weight, so that the costs compare */
+        *pws = s == S_RULE_AT ? LF(L->pw, l) : 0.0f;
         *refit = 1;
-        *trial = RULE_AT_ITER;
+        *trial = s == S_RULE_AT ? RULE_AT_ITER : RIDGE_ITER;
     }
     return s;
 }
@@ -1383,6 +1380,9 @@ SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode,
  * A one-ring capture leaves (ks, alpha_x, alpha_y) on a ridge; this says
  * how much that freedom changes the pixel's appearance elsewhere, which
  * the roughness's own standard error tells only for the roughness. */
+__constant float RELIGHT_SIN_POLAR[4] = {0.25881904510f, 0.5f, 0.86602540378f, 0.96592582629f};
+__constant float RELIGHT_COS_AZ[12] = {1.0f,  0.86602540378f,  0.5f, 0.0f, -0.5f, -0.86602540378f,
+                                       -1.0f, -0.86602540378f, -0.5f, 0.0f, 0.5f,  0.86602540378f};
 SV_FN vf relight_sigma(const vf *x, const vf *W)
 {
     sv_real q[SV_NQ];
@@ -1394,10 +1394,12 @@ SV_FN vf relight_sigma(const vf *x, const vf *W)
     sv_dpix px = sv_dpix_make(SV_DIST, q);
     vf var = 0.0f, sum = 0.0f;
     for (int e = 0; e < 4; e++) {
-        float th = (e == 0 ? 15.0f : e == 1 ? 30.0f : e == 2 ? 60.0f : 75.0f) * (SV_PI / 180.0f);
+        /* sin and cos of the polar angles 15, 30, 60, 75 degrees, and of
+         * the azimuths k 30 degrees (sin(k 30) = cos((k - 3) 30)): a table
+         * instead of 96 sin/cos a pixel */
+        float st = RELIGHT_SIN_POLAR[e], ct = RELIGHT_SIN_POLAR[3 - e];
         for (int k = 0; k < 12; k++) {
-            float ph = (float)k * (SV_PI / 6.0f);
-            float ix = sin(th) * cos(ph), iy = sin(th) * sin(ph), iz = cos(th);
+            float ix = st * RELIGHT_COS_AZ[k], iy = st * RELIGHT_COS_AZ[(k + 9) % 12], iz = ct;
             sv_dweights w = sv_dshade(SV_DIST, &px, (vf)ix, (vf)iy, (vf)iz, (vf)sv_half_len(ix, iy, iz));
             SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
                 vf g[NP];
@@ -1516,8 +1518,8 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
         sd_lks = fmin(sd_lks, sqrt(fmax(var[IKS(c)], (vf)0.0f)));
     vi no_lobe = singular || !(sd_lks <= 1.0f);
     vf resid = sqrt(L->cost / fmax(L->rows, (vf)1.0f));
-    /* W = s N S for sigma_relight (relight_sigma) */
-    {
+    /* W = s N S for sigma_relight (relight_sigma), in the last loop only */
+    if (relight) {
         vf s = sqrt(s2);
         SV_UNROLL for (int i = 0; i < NP; i++)
             SV_UNROLL for (int j = 0; j < NP; j++)
@@ -1542,7 +1544,7 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
             if (!bound_range(i, cfg, &lo, &hi))
                 continue;
             if (i < 2 * SV_NCH)
-                at_bound |= xi >= hi - 1e-3f;
+                at_bound |= xi >= hi - SV_KS_AT_MAX_LOG;
             else
                 at_bound |= xi <= lo + 1e-4f || xi >= hi - 1e-4f;
         }

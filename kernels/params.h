@@ -41,6 +41,10 @@
 #define SV_S_LOG_KS_MAX  11  /* log of fit.ks_max, the upper bound of ks */
 #define SV_S_COUNT       12
 
+/* A channel's ks within this much of log fit.ks_max (0.1%) is at the
+ * bound: flagged at_bound by the LM kernel, counted by the fit's summary. */
+#define SV_KS_AT_MAX_LOG 1e-3f
+
 /* sv_lm_full's option bits: the doubtful pixels' extra starts (the first
  * loop); a later loop (its estimate argument then holds the previous
  * loop's fit); the last loop. */

@@ -409,7 +409,7 @@ int sv_run_fit(const sv_fit_config *cfg)
                 nflag[b] += (flags[p] >> b) & 1;
             int capped = 0;
             for (int c = 0; c < nch; c++)
-                capped |= params[(SV_P_KS + c) * npix + p] >= cfg->fit.ks_max * exp(-1e-3);   /* as lm.cl's at_bound */
+                capped |= params[(SV_P_KS + c) * npix + p] >= cfg->fit.ks_max * exp(-SV_KS_AT_MAX_LOG);   /* lm.cl's at_bound */
             ks_capped += capped;
         }
         /* the last band's write ends, and this one's begins while the
