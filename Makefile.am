@@ -83,9 +83,9 @@ FUZZ_SECONDS = 60
 FUZZ_TARGETS = config png ppm exr
 FUZZ_CPPFLAGS = $(AM_CPPFLAGS) $(CPPFLAGS) -std=gnu11
 fuzz_config_SRC = src/config.c src/jsonv.c src/msg.c
-fuzz_png_SRC = src/pngio.c src/msg.c
+fuzz_png_SRC = src/pngio.c src/fsutil.c src/msg.c
 fuzz_ppm_SRC = src/ppmio.c src/msg.c
-fuzz_exr_SRC = src/exrio.c src/msg.c
+fuzz_exr_SRC = src/exrio.c src/fsutil.c src/msg.c
 fuzz_LIBS = $(CJSON_LIBS) $(PNG_LIBS) $(OPENEXR_LIBS) $(OPENCL_LIBS) -lm
 EXTRA_DIST += fuzz/fuzz_common.h fuzz/fuzz_config.c fuzz/fuzz_png.c fuzz/fuzz_ppm.c fuzz/fuzz_exr.c \
 	fuzz/corpus fuzz/README.md

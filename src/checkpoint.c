@@ -1,5 +1,6 @@
 /* checkpoint.c: band files for resumable fits. */
 #include "checkpoint.h"
+#include "fsutil.h"
 #include "msg.h"
 #include "../kernels/params.h"
 
@@ -128,11 +129,11 @@ int sv_checkpoint_save(const sv_checkpoint *c, int band, int npix, const float *
          fwrite(params, sizeof(float), SV_P_COUNT * n, f) == SV_P_COUNT * n &&
          fwrite(flags, sizeof(uint32_t), n, f) == n;
     ok &= fclose(f) == 0;
-    if (!ok || rename(tmp, path) != 0) {
+    if (!ok) {
         unlink(tmp);
-        return sv_error("cannot write %s: %s", path, strerror(errno));
+        return sv_error("cannot write %s: %s", tmp, strerror(errno));
     }
-    return 0;
+    return sv_commit_partial(tmp, path);
 }
 
 void sv_checkpoint_remove(sv_checkpoint *c)

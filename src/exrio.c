@@ -1,5 +1,6 @@
 /* exrio.c: OpenEXR scanline writing (streamed) and reading (whole). */
 #include "exrio.h"
+#include "fsutil.h"
 #include "msg.h"
 
 #include <openexr.h>
@@ -26,7 +27,6 @@ sv_exr_writer *sv_exr_create(const char *path, int width, int height, int nch,
 {
     sv_exr_writer *w = calloc(1, sizeof *w);
     exr_result_t rc;
-    size_t n = strlen(path) + 16;
     if (!w || nch < 1 || nch > 8) {
         free(w);
         sv_error("'%s': cannot create an EXR writer with %d channels", path, nch);
@@ -36,13 +36,10 @@ sv_exr_writer *sv_exr_create(const char *path, int width, int height, int nch,
     w->height = height;
     w->nch = nch;
     w->is_uint = is_uint;
-    w->path = strdup(path);
-    w->partial = malloc(n);
-    if (!w->path || !w->partial) {
-        sv_error("out of memory");
+    if (!(w->path = strdup(path)) || !(w->partial = sv_partial_path(path))) {
+        sv_error("out of memory for '%s'", path);
         goto fail;
     }
-    snprintf(w->partial, n, "%s.partial", path);
     for (int c = 0; c < nch; c++)
         snprintf(w->names[c], sizeof w->names[c], "%s", names[c]);
     rc = exr_start_write(&w->ctx, w->partial, EXR_WRITE_FILE_DIRECTLY, NULL);
@@ -124,11 +121,7 @@ int sv_exr_finish(sv_exr_writer *w)
         sv_exr_abort(w);
         return -1;
     }
-    if (rename(w->partial, w->path) != 0) {
-        sv_error("cannot rename '%s' to '%s'", w->partial, w->path);
-        unlink(w->partial);
-        out = -1;
-    }
+    out = sv_commit_partial(w->partial, w->path);
     free(w->path);
     free(w->partial);
     free(w);

@@ -41,6 +41,27 @@ int sv_make_output_dir(const char *dir)
     return 0;
 }
 
+char *sv_partial_path(const char *path)
+{
+    size_t n = strlen(path) + sizeof ".partial";
+    char *partial = malloc(n);
+    if (!partial) {
+        sv_error("out of memory for the name of '%s'", path);
+        return NULL;
+    }
+    snprintf(partial, n, "%s.partial", path);
+    return partial;
+}
+
+int sv_commit_partial(const char *partial, const char *path)
+{
+    if (rename(partial, path) == 0)
+        return 0;
+    int e = errno;
+    unlink(partial);
+    return sv_error("cannot rename '%s' to '%s': %s", partial, path, strerror(e));
+}
+
 int sv_write_file_atomic(const char *path, const char *text)
 {
     return sv_write_bytes_atomic(path, text, strlen(text));
@@ -61,11 +82,7 @@ int sv_write_bytes_atomic(const char *path, const void *data, size_t n)
         unlink(tmp);
         return sv_error("cannot write '%s': %s", tmp, strerror(errno));
     }
-    if (rename(tmp, path) != 0) {
-        unlink(tmp);
-        return sv_error("cannot rename '%s': %s", tmp, strerror(errno));
-    }
-    return 0;
+    return sv_commit_partial(tmp, path);
 }
 
 char *sv_read_file(const char *path, size_t *len)

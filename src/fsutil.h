@@ -11,6 +11,13 @@ int sv_make_output_dir(const char *dir);
 int sv_write_file_atomic(const char *path, const char *text);
 /* The same for n bytes of data. */
 int sv_write_bytes_atomic(const char *path, const void *data, size_t n);
+/* "<path>.partial", malloc'ed, where a file is written before it is
+ * renamed onto path (sv_commit_partial), so that no half-written file ever
+ * carries the final name; NULL with a message. */
+char *sv_partial_path(const char *path);
+/* Renames partial onto path; where that fails, removes partial and returns
+ * -1 with a message naming both. */
+int sv_commit_partial(const char *partial, const char *path);
 /* "dir/name" into buf. */
 const char *sv_join(char *buf, size_t n, const char *dir, const char *name);
 /* A whole file (under 64 MiB), malloc'ed and NUL-terminated, its length in

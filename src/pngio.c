@@ -1,6 +1,7 @@
 /* pngio.c: streaming PNG rows through libpng, with its longjmp errors turned
  * into messages that name the file. */
 #include "pngio.h"
+#include "fsutil.h"
 #include "msg.h"
 
 #include <errno.h>
@@ -178,7 +179,6 @@ static int write_header(sv_png_writer *w)
 sv_png_writer *sv_png_create(const char *path, int width, int height, int channels, int bits)
 {
     sv_png_writer *w = calloc(1, sizeof *w);
-    size_t n = strlen(path) + 16;
     if (!w) {
         sv_error("out of memory");
         return NULL;
@@ -187,13 +187,10 @@ sv_png_writer *sv_png_create(const char *path, int width, int height, int channe
     w->height = height;
     w->channels = channels;
     w->bits = bits;
-    w->path = strdup(path);
-    w->partial = malloc(n);
-    if (!w->path || !w->partial) {
-        sv_error("out of memory");
+    if (!(w->path = strdup(path)) || !(w->partial = sv_partial_path(path))) {
+        sv_error("out of memory for '%s'", path);
         goto fail;
     }
-    snprintf(w->partial, n, "%s.partial", path);
     if (!(w->f = fopen(w->partial, "wb"))) {
         sv_error("cannot create '%s': %s", w->partial, strerror(errno));
         goto fail;
@@ -256,11 +253,7 @@ int sv_png_finish(sv_png_writer *w)
         return -1;
     }
     w->f = NULL;
-    if (rename(w->partial, w->path) != 0) {
-        sv_error("cannot rename '%s' to '%s': %s", w->partial, w->path, strerror(errno));
-        rc = -1;
-        unlink(w->partial);
-    }
+    rc = sv_commit_partial(w->partial, w->path);
     free(w->buf);
     free(w->path);
     free(w->partial);
