@@ -84,6 +84,19 @@
 #define MODE_DIFFUSE 1
 #define MODE_FULL 2
 
+/* lm.cl is built once for each of its kernels, with -DSV_LM_MODE= the
+ * kernel's mode (fitdev.c), so that the mode is a constant everywhere and
+ * the other modes' code is never emitted: rusticl (llvmpipe) inlines all
+ * that a kernel can reach before it folds constants, and with the mode an
+ * argument the spectral and diffuse kernels carried the full fit's code
+ * through every pass (building lm.cl there took 8 minutes; docs/fit.md,
+ * "Loop limits").  The mode arguments stay, to say which mode a helper
+ * works for. */
+#ifndef SV_LM_MODE
+#error "lm.cl needs -DSV_LM_MODE=0 (spectral), 1 (diffuse) or 2 (full)"
+#endif
+#define IS_MODE(mode, m) (SV_LM_MODE == (m))
+
 /* What every kernel takes, and what every helper takes (the lanes' pixels
  * added). */
 #define LM_KARGS __global const float *samples, __global const uchar *mask, \
@@ -95,16 +108,16 @@
 
 SV_FN int is_active(int mode, int i)
 {
-    if (mode == MODE_FULL)
+    if (IS_MODE(mode, MODE_FULL))
         return 1;
     if (i < SV_NCH)                               /* kd */
-        return mode == MODE_DIFFUSE;
+        return IS_MODE(mode, MODE_DIFFUSE);
     if (i < 2 * SV_NCH)                           /* ks */
-        return mode == MODE_SPECTRAL;
+        return IS_MODE(mode, MODE_SPECTRAL);
     i -= 2 * SV_NCH;
     if (i == SV_Q_GX || i == SV_Q_GY)
-        return mode == MODE_DIFFUSE;
-    return mode == MODE_SPECTRAL;                 /* alphas, phi_a, p */
+        return IS_MODE(mode, MODE_DIFFUSE);
+    return IS_MODE(mode, MODE_SPECTRAL);                 /* alphas, phi_a, p */
 }
 
 /* ---- one lane's values in and out (plain floats) ------------------------- */
@@ -272,9 +285,9 @@ SV_FN vf cost_full(const vf *x, LM_ARGS, vf inv)
 }
 
 /* Harmonic modes: m = 2, 4, ... (spectral) or m = 0, 1 (diffuse). */
-SV_FN int first_m(int mode) { return mode == MODE_SPECTRAL ? 2 : 0; }
-SV_FN int step_m(int mode) { return mode == MODE_SPECTRAL ? 2 : 1; }
-SV_FN int last_m(int mode, int n) { return mode == MODE_SPECTRAL ? n / 2 : 1; }
+SV_FN int first_m(int mode) { return IS_MODE(mode, MODE_SPECTRAL) ? 2 : 0; }
+SV_FN int step_m(int mode) { return IS_MODE(mode, MODE_SPECTRAL) ? 2 : 1; }
+SV_FN int last_m(int mode, int n) { return IS_MODE(mode, MODE_SPECTRAL) ? n / 2 : 1; }
 
 /* Harmonic h (over all rings) of channel c for the lanes' pixels. */
 SV_FN void spec_of(__global const float2 *spectra, int npix, vi pv, const vf *ys, int h, int c,
@@ -331,8 +344,8 @@ SV_FN vf cost_harmonic(int mode, const vf *x, LM_ARGS, vf inv)
 
 SV_FN vf lm_cost(int mode, const vf *x, LM_ARGS, vf inv, vf pw)
 {
-    vf cost = mode == MODE_FULL ? cost_full(x, LM_PASS, inv) : cost_harmonic(mode, x, LM_PASS, inv);
-    if (mode != MODE_DIFFUSE) {
+    vf cost = IS_MODE(mode, MODE_FULL) ? cost_full(x, LM_PASS, inv) : cost_harmonic(mode, x, LM_PASS, inv);
+    if (!IS_MODE(mode, MODE_DIFFUSE)) {
         vf e = prior_residual(x, pw, cfg);
         cost += pw > 0.0f ? e * e : (vf)0.0f;
     }
@@ -653,12 +666,12 @@ SV_FN void lm_normal(int mode, const vf *x, LM_ARGS, vf inv, vf pw, vf *A, vf *g
 {
     normal_acc n;
     acc_zero(&n);
-    if (mode == MODE_FULL)
+    if (IS_MODE(mode, MODE_FULL))
         normal_full(x, LM_PASS, inv, &n);
     else
         normal_harmonic(mode, x, LM_PASS, inv, &n);
     acc_store(&n, A, g);
-    if (mode != MODE_DIFFUSE) {
+    if (!IS_MODE(mode, MODE_DIFFUSE)) {
         vf w = pw > 0.0f ? pw : (vf)0.0f, e = prior_residual(x, w, cfg);
         int a = IQ(SV_Q_LAX), b = IQ(SV_Q_LAY);
         g[a] += 0.5f * w * e;
@@ -883,7 +896,7 @@ SV_FN int harmonics(__global const int4 *rings, int nrings)
 SV_FN int lanes_keep_data(int mode, int nimages, __global const int4 *rings, int nrings)
 {
     return SV_LANES > 1 &&
-           (mode == MODE_FULL ? nimages <= YCAP : harmonics(rings, nrings) <= YCAP / 2);
+           (IS_MODE(mode, MODE_FULL) ? nimages <= YCAP : harmonics(rings, nrings) <= YCAP / 2);
 }
 
 /* The starts of the full fit, in the order they are tried (docs/fit.md,
@@ -1300,7 +1313,7 @@ SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode
     LF(L->rows, l) = (float)count;
 #if SV_LANES > 1
     int keep = lanes_keep_data(mode, nimages, rings, nrings);
-    if (keep && mode != MODE_FULL) {
+    if (!IS_MODE(mode, MODE_FULL) && keep) {
         for (int h = 0; h < harmonics(rings, nrings); h++) {
             SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
                 float2 v = spectra[(h * SV_NCH + c) * npix + p];
@@ -1309,7 +1322,7 @@ SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode
             }
         }
     }
-    if (keep && mode == MODE_FULL) {
+    if (IS_MODE(mode, MODE_FULL) && keep) {
         for (int k = 0; k < nimages; k++) {
             LI(L->ym[k], l) = mask[k * npix + p];
             SV_UNROLL for (int c = 0; c < SV_NCH; c++)
@@ -1318,13 +1331,13 @@ SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode
     }
 #endif
     load_lane(params, npix, p, L->xs, l);
-    if (mode == MODE_SPECTRAL) {
+    if (IS_MODE(mode, MODE_SPECTRAL)) {
         L->gx[l] = LF(L->xs[IQ(SV_Q_GX)], l);
         L->gy[l] = LF(L->xs[IQ(SV_Q_GY)], l);
         if (!option)   /* MODEL.md step 3: n = z */
             LF(L->xs[IQ(SV_Q_GX)], l) = LF(L->xs[IQ(SV_Q_GY)], l) = 0.0f;
     }
-    if (mode != MODE_FULL) {
+    if (!IS_MODE(mode, MODE_FULL)) {
         begin_run(L, l, (int)cfg[SV_S_MAX_ITER], 0.0f, 0, cfg[SV_S_STAGED_TOL]);
         return;
     }
@@ -1344,8 +1357,8 @@ SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode,
                      __global const float *estimate, __global float *params, LM_KARGS)
 {
     int p = LI(L->pv, l);
-    if (mode != MODE_FULL) {
-        if (mode == MODE_SPECTRAL) {
+    if (!IS_MODE(mode, MODE_FULL)) {
+        if (IS_MODE(mode, MODE_SPECTRAL)) {
             LF(L->xs[IQ(SV_Q_GX)], l) = L->gx[l];
             LF(L->xs[IQ(SV_Q_GY)], l) = L->gy[l];
         }
@@ -1683,7 +1696,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
     const float4 *hv = nimages <= YCAP ? hvt : 0;
     int keep = lanes_keep_data(mode, nimages, rings, nrings);
     const vf *ys = keep ? L.ys : 0;
-    const vi *ym = keep && mode == MODE_FULL ? L.ym : 0;
+    const vi *ym = IS_MODE(mode, MODE_FULL) && keep ? L.ym : 0;
 #else
     const vf *ys = 0;
     const vi *ym = 0;
@@ -1715,7 +1728,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
         }
         /* pixels done, and new ones in their lanes */
         vi mf = ph == P_NORMAL_FIN;
-        if (mode == MODE_FULL && ANY(mf)) {
+        if (IS_MODE(mode, MODE_FULL) && ANY(mf)) {
             finish_pixels(&L, mf, params, flags, cfg, npix, &rq, (option & SV_FULL_LAST_LOOP) != 0);
             for (int l = 0; l < SV_LANES; l++)
                 if (L.phase[l] == P_NORMAL_FIN)
@@ -1798,7 +1811,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
             }
         }
     }
-    if (mode == MODE_FULL)
+    if (IS_MODE(mode, MODE_FULL))
         relight_flush(&rq, params, flags, npix);
     if (budget > 0) {
         lanes_save(state + get_global_id(0), &L);
@@ -1812,18 +1825,19 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
  * queue[1] is 1 where a launch goes on from the saved state (state[], one
  * lane_set a work-item), and a launch that left work sets queue[2] */
 
+#if SV_LM_MODE == MODE_SPECTRAL
 __kernel void sv_lm_spectral(LM_KARGS, int use_normal, __global float *params,
                              volatile __global int *queue, __global lane_set *state)
 {
     lm_lanes(MODE_SPECTRAL, LM_KPASS, use_normal, params, params, 0, queue, state);
 }
-
+#elif SV_LM_MODE == MODE_DIFFUSE
 __kernel void sv_lm_diffuse(LM_KARGS, __global float *params, volatile __global int *queue,
                             __global lane_set *state)
 {
     lm_lanes(MODE_DIFFUSE, LM_KPASS, 0, params, params, 0, queue, state);
 }
-
+#else
 /* option: SV_FULL_ bits (params.h); estimate: the Fourier estimates in the first loop,
  * the previous loop's fit in later ones */
 __kernel void sv_lm_full(LM_KARGS, int option, __global const float *estimate,
@@ -1832,6 +1846,7 @@ __kernel void sv_lm_full(LM_KARGS, int option, __global const float *estimate,
 {
     lm_lanes(MODE_FULL, LM_KPASS, option, estimate, params, flags, queue, state);
 }
+#endif
 
 /* The bytes a work-item's saved state takes (the host sizes the state
  * buffer with it), and the device's loop limit: out[1] gets the count a

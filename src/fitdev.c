@@ -44,7 +44,9 @@ void sv_fitdev_release(sv_fit_device *d)
     SV_CL_RELEASE_KERNEL(d->k_full);
     SV_CL_RELEASE_PROGRAM(d->p_dft);
     SV_CL_RELEASE_PROGRAM(d->p_est);
-    SV_CL_RELEASE_PROGRAM(d->p_lm);
+    SV_CL_RELEASE_PROGRAM(d->p_spec);
+    SV_CL_RELEASE_PROGRAM(d->p_diff);
+    SV_CL_RELEASE_PROGRAM(d->p_full);
     sv_cl_close(d->cl);
     d->cl = NULL;
 }
@@ -140,7 +142,7 @@ static int loops_per_step(int nimages)
 
 static int probe_loops(sv_fit_device *d, int nimages, int asked)
 {
-    cl_kernel k = sv_cl_kernel(d->p_lm, "sv_lm_probe");
+    cl_kernel k = sv_cl_kernel(d->p_full, "sv_lm_probe");
     cl_mem out = k ? sv_cl_buffer(d->cl, CL_MEM_WRITE_ONLY, 2 * sizeof(cl_int), "loop probe") : NULL;
     int n = PROBE_N, r[2] = {0, 0}, rc = -1;
     if (out && !sv_cl_arg(k, 0, sizeof(cl_mem), &out, "sv_lm_probe") &&
@@ -164,7 +166,7 @@ static int probe_loops(sv_fit_device *d, int nimages, int asked)
 int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
                            int channels)
 {
-    char opts[128], lane_opts[176];
+    char opts[128], lane_opts[176], mode_opts[3][200];
     sv_kernel_options(opts, sizeof opts, channels, cfg->distribution);
     if (cfg->fit.double_precision && sv_cl_need_double(d->cl, "fit.precision"))
         return -1;
@@ -176,11 +178,16 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         !(d->p_est = sv_cl_program(d->cl, "estimate.cl", lane_opts)) ||
         !(d->k_est = sv_cl_kernel(d->p_est, "sv_estimate")))
         return -1;
+    /* lm.cl's mode a constant in each program (lm.cl, SV_LM_MODE) */
+    for (int m = 0; m < 3; m++)
+        snprintf(mode_opts[m], sizeof mode_opts[m], "%s -DSV_LM_MODE=%d", lane_opts, m);
     if (!cfg->fit.estimate_only &&
-        (!(d->p_lm = sv_cl_program(d->cl, "lm.cl", lane_opts)) ||
-         !(d->k_spec = sv_cl_kernel(d->p_lm, "sv_lm_spectral")) ||
-         !(d->k_diff = sv_cl_kernel(d->p_lm, "sv_lm_diffuse")) ||
-         !(d->k_full = sv_cl_kernel(d->p_lm, "sv_lm_full")) || probe_loops(d, g->nimages, cfg->fit.step_budget)))
+        (!(d->p_spec = sv_cl_program(d->cl, "lm.cl", mode_opts[0])) ||
+         !(d->k_spec = sv_cl_kernel(d->p_spec, "sv_lm_spectral")) ||
+         !(d->p_diff = sv_cl_program(d->cl, "lm.cl", mode_opts[1])) ||
+         !(d->k_diff = sv_cl_kernel(d->p_diff, "sv_lm_diffuse")) ||
+         !(d->p_full = sv_cl_program(d->cl, "lm.cl", mode_opts[2])) ||
+         !(d->k_full = sv_cl_kernel(d->p_full, "sv_lm_full")) || probe_loops(d, g->nimages, cfg->fit.step_budget)))
         return -1;
     if (!(d->lights = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 4 * g->nimages, "lights")) ||
         !(d->rings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(int) * 4 * g->nrings, "rings")) ||

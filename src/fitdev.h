@@ -15,7 +15,7 @@
 
 typedef struct {
     sv_cl *cl;
-    cl_program p_dft, p_est, p_lm;
+    cl_program p_dft, p_est, p_spec, p_diff, p_full;   /* lm.cl once per kernel (its SV_LM_MODE) */
     cl_kernel k_dft, k_est, k_spec, k_diff, k_full;
     cl_mem samples, mask, lights, rings, twiddle, spectra, params, flags, settings, estimate;
     cl_mem queue;   /* the LM kernels' next pixel, and whether to go on (three ints, lm.cl) */

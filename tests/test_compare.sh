@@ -9,7 +9,8 @@
 # them along the free direction): at most 2% of any map's values outside
 # (measured 1.3% and 1.0%).  llvmpipe ends a work-item's loops after
 # 65535 iterations, so its LM kernels run in budgets of steps (docs/fit.md,
-# "Loop limits"); it compiles lm.cl in about two minutes the first time.
+# "Loop limits"); it builds lm.cl's three kernels in some three minutes
+# the first time.
 # The rusticl part is skipped where rusticl is not installed.
 . "$SRCDIR/tests/lib.sh"
 
