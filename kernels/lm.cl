@@ -1449,6 +1449,7 @@ SV_FN vf relight_sigma(const vf *x, const vf *W)
  * pixel, beyond the step budget's margin (the fit there then lost samples,
  * 10% of the pixels differing from PoCL's). */
 #define RQ_W (NP * (NP + 1) / 2)   /* W's lower triangle, packed by rows */
+#define RQ_AT(i, j) ((i) * ((i) + 1) / 2 + (j))   /* W[i][j], j <= i, in that packing */
 typedef struct {
     int n, p[SV_LANES];
     sf x[SV_LANES][NP], w[SV_LANES][RQ_W];
@@ -1466,7 +1467,7 @@ SV_FN void relight_flush(relight_queue *q, __global float *params, __global uint
             LF(x[i], l) = q->x[s][i];
         SV_UNROLL for (int i = 0; i < NP; i++)
             SV_UNROLL for (int j = 0; j < NP; j++)
-                LF(W[i * NP + j], l) = j <= i ? q->w[s][i * (i + 1) / 2 + j] : (sf)0;
+                LF(W[i * NP + j], l) = j <= i ? q->w[s][RQ_AT(i, j)] : (sf)0;
     }
     vf rs = relight_sigma(x, W);
     for (int l = 0; l < q->n; l++) {
@@ -1600,7 +1601,7 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
             SV_UNROLL for (int i = 0; i < NP; i++)
                 SV_UNROLL for (int j = 0; j < NP; j++)
                     if (j <= i)
-                        rq->w[s][i * (i + 1) / 2 + j] = LF(N[i * NP + j], l);
+                        rq->w[s][RQ_AT(i, j)] = LF(N[i * NP + j], l);
             if (rq->n == SV_LANES)
                 relight_flush(rq, params, flags, npix);
         }
