@@ -1089,11 +1089,11 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
  * is a quadratic in u.  kd and ks are refitted linearly after. */
 SV_FN void ridge_point(vf *x, int l, float la, __global const float4 *lights)
 {
-    float cz = clamp(lights[0].z, 1e-3f, 1.0f);
-    float t2 = (1.0f - cz) / (1.0f + cz);   /* tan^2(theta_i / 2) */
     float u0 = exp(-2.0f * (float)LF(x[IQ(SV_Q_LAX)], l)), v0 = exp(-2.0f * (float)LF(x[IQ(SV_Q_LAY)], l));
     float g4 = exp(4.0f * la), u;
 #if SV_DIST == SV_DIST_GGX
+    float cz = clamp(lights[0].z, 1e-3f, 1.0f);
+    float t2 = (1.0f - cz) / (1.0f + cz);   /* tan^2(theta_i / 2) */
     float r = 0.5f * t2 * (v0 - u0) / (1.0f + 0.5f * t2 * (u0 + v0));
     u = (-r / t2 + sqrt(r * r / (t2 * t2) + (1.0f - r * r) / g4)) / (1.0f + r);
 #else
@@ -1849,10 +1849,12 @@ __kernel void sv_lm_full(LM_KARGS, int option, __global const float *estimate,
 }
 #endif
 
+#if SV_LM_MODE == MODE_FULL
 /* The bytes a work-item's saved state takes (the host sizes the state
  * buffer with it), and the device's loop limit: out[1] gets the count a
  * loop of n iterations reached (llvmpipe ends every loop of a work-item
- * once all of them together have run 65535 iterations). */
+ * once all of them together have run 65535 iterations).  Built in the full
+ * fit's program only, where the host looks for it. */
 __kernel void sv_lm_probe(__global int *out, int n)
 {
     int a = 0;
@@ -1861,3 +1863,4 @@ __kernel void sv_lm_probe(__global int *out, int n)
     out[0] = (int)sizeof(lane_set);
     out[1] = a;
 }
+#endif

@@ -36,10 +36,12 @@ sv_exr_writer *sv_exr_create(const char *path, int width, int height, int nch,
     w->height = height;
     w->nch = nch;
     w->is_uint = is_uint;
-    if (!(w->path = strdup(path)) || !(w->partial = sv_partial_path(path))) {
+    if (!(w->path = strdup(path))) {
         sv_error("out of memory for '%s'", path);
         goto fail;
     }
+    if (!(w->partial = sv_partial_path(path)))
+        goto fail; /* it said why */
     for (int c = 0; c < nch; c++)
         snprintf(w->names[c], sizeof w->names[c], "%s", names[c]);
     rc = exr_start_write(&w->ctx, w->partial, EXR_WRITE_FILE_DIRECTLY, NULL);

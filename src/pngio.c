@@ -187,10 +187,12 @@ sv_png_writer *sv_png_create(const char *path, int width, int height, int channe
     w->height = height;
     w->channels = channels;
     w->bits = bits;
-    if (!(w->path = strdup(path)) || !(w->partial = sv_partial_path(path))) {
+    if (!(w->path = strdup(path))) {
         sv_error("out of memory for '%s'", path);
         goto fail;
     }
+    if (!(w->partial = sv_partial_path(path)))
+        goto fail; /* it said why */
     if (!(w->f = fopen(w->partial, "wb"))) {
         sv_error("cannot create '%s': %s", w->partial, strerror(errno));
         goto fail;
