@@ -1847,9 +1847,7 @@ __kernel void sv_lm_full(LM_KARGS, int option, __global const float *estimate,
 {
     lm_lanes(MODE_FULL, LM_KPASS, option, estimate, params, flags, queue, state);
 }
-#endif
 
-#if SV_LM_MODE == MODE_FULL
 /* The bytes a work-item's saved state takes (the host sizes the state
  * buffer with it), and the device's loop limit: out[1] gets the count a
  * loop of n iterations reached (llvmpipe ends every loop of a work-item

@@ -116,24 +116,31 @@ int sv_checkpoint_load(const sv_checkpoint *c, int band, int npix, float *params
 int sv_checkpoint_save(const sv_checkpoint *c, int band, int npix, const float *params,
                        const uint32_t *flags)
 {
-    char path[PATH_MAX + 32], tmp[PATH_MAX + 48];
+    char path[PATH_MAX + 32], *tmp;
     int32_t head[2] = {band, npix};
     size_t n = (size_t)npix;
     FILE *f;
-    int ok;
+    int ok, rc;
     band_path(c, band, path, sizeof path);
-    snprintf(tmp, sizeof tmp, "%s.partial", path);
-    if (!(f = fopen(tmp, "wb")))
-        return sv_error("cannot create %s: %s", tmp, strerror(errno));
-    ok = fwrite(magic, 1, 8, f) == 8 && fwrite(head, 4, 2, f) == 2 &&
-         fwrite(params, sizeof(float), SV_P_COUNT * n, f) == SV_P_COUNT * n &&
-         fwrite(flags, sizeof(uint32_t), n, f) == n;
-    ok &= fclose(f) == 0;
-    if (!ok) {
-        unlink(tmp);
-        return sv_error("cannot write %s: %s", tmp, strerror(errno));
+    if (!(tmp = sv_partial_path(path)))
+        return -1;
+    if (!(f = fopen(tmp, "wb"))) {
+        rc = sv_error("cannot create %s: %s", tmp, strerror(errno));
+    } else {
+        ok = fwrite(magic, 1, 8, f) == 8 && fwrite(head, 4, 2, f) == 2 &&
+             fwrite(params, sizeof(float), SV_P_COUNT * n, f) == SV_P_COUNT * n &&
+             fwrite(flags, sizeof(uint32_t), n, f) == n;
+        ok &= fclose(f) == 0;
+        if (ok) {
+            rc = sv_commit_partial(tmp, path);
+        } else {
+            int e = errno;
+            unlink(tmp);
+            rc = sv_error("cannot write %s: %s", tmp, strerror(e));
+        }
     }
-    return sv_commit_partial(tmp, path);
+    free(tmp);
+    return rc;
 }
 
 void sv_checkpoint_remove(sv_checkpoint *c)

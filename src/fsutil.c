@@ -69,20 +69,27 @@ int sv_write_file_atomic(const char *path, const char *text)
 
 int sv_write_bytes_atomic(const char *path, const void *data, size_t n)
 {
-    char tmp[PATH_MAX + 16];
+    char *tmp = sv_partial_path(path);
     FILE *f;
-    int ok;
-    snprintf(tmp, sizeof tmp, "%s.partial", path);
-    if (!(f = fopen(tmp, "wb")))
-        return sv_error("cannot create '%s': %s", tmp, strerror(errno));
-    ok = fwrite(data, 1, n, f) == n;
-    ok &= fflush(f) == 0;
-    ok &= fclose(f) == 0;
-    if (!ok) {
-        unlink(tmp);
-        return sv_error("cannot write '%s': %s", tmp, strerror(errno));
+    int ok, rc;
+    if (!tmp)
+        return -1;
+    if (!(f = fopen(tmp, "wb"))) {
+        rc = sv_error("cannot create '%s': %s", tmp, strerror(errno));
+    } else {
+        ok = fwrite(data, 1, n, f) == n;
+        ok &= fflush(f) == 0;
+        ok &= fclose(f) == 0;
+        if (ok) {
+            rc = sv_commit_partial(tmp, path);
+        } else {
+            int e = errno;
+            unlink(tmp);
+            rc = sv_error("cannot write '%s': %s", tmp, strerror(e));
+        }
     }
-    return sv_commit_partial(tmp, path);
+    free(tmp);
+    return rc;
 }
 
 char *sv_read_file(const char *path, size_t *len)
