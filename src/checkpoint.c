@@ -120,27 +120,14 @@ int sv_checkpoint_save(const sv_checkpoint *c, int band, int npix, const float *
     int32_t head[2] = {band, npix};
     size_t n = (size_t)npix;
     FILE *f;
-    int ok, rc;
+    int ok;
     band_path(c, band, path, sizeof path);
-    if (!(tmp = sv_partial_path(path)))
+    if (!(f = sv_open_partial(path, &tmp)))
         return -1;
-    if (!(f = fopen(tmp, "wb"))) {
-        rc = sv_error("cannot create %s: %s", tmp, strerror(errno));
-    } else {
-        ok = fwrite(magic, 1, 8, f) == 8 && fwrite(head, 4, 2, f) == 2 &&
-             fwrite(params, sizeof(float), SV_P_COUNT * n, f) == SV_P_COUNT * n &&
-             fwrite(flags, sizeof(uint32_t), n, f) == n;
-        ok &= fclose(f) == 0;
-        if (ok) {
-            rc = sv_commit_partial(tmp, path);
-        } else {
-            int e = errno;
-            unlink(tmp);
-            rc = sv_error("cannot write %s: %s", tmp, strerror(e));
-        }
-    }
-    free(tmp);
-    return rc;
+    ok = fwrite(magic, 1, 8, f) == 8 && fwrite(head, 4, 2, f) == 2 &&
+         fwrite(params, sizeof(float), SV_P_COUNT * n, f) == SV_P_COUNT * n &&
+         fwrite(flags, sizeof(uint32_t), n, f) == n;
+    return sv_close_partial(f, ok, tmp, path);
 }
 
 void sv_checkpoint_remove(sv_checkpoint *c)

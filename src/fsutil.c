@@ -67,29 +67,41 @@ int sv_write_file_atomic(const char *path, const char *text)
     return sv_write_bytes_atomic(path, text, strlen(text));
 }
 
+FILE *sv_open_partial(const char *path, char **partial)
+{
+    FILE *f;
+    if (!(*partial = sv_partial_path(path)))
+        return NULL;
+    if (!(f = fopen(*partial, "wb"))) {
+        sv_error("cannot create '%s': %s", *partial, strerror(errno));
+        free(*partial);
+        *partial = NULL;
+    }
+    return f;
+}
+
+int sv_close_partial(FILE *f, int ok, char *partial, const char *path)
+{
+    int rc;
+    ok &= fclose(f) == 0;
+    if (ok) {
+        rc = sv_commit_partial(partial, path);
+    } else {
+        int e = errno;   /* the write's, not the unlink's */
+        unlink(partial);
+        rc = sv_error("cannot write '%s': %s", partial, strerror(e));
+    }
+    free(partial);
+    return rc;
+}
+
 int sv_write_bytes_atomic(const char *path, const void *data, size_t n)
 {
-    char *tmp = sv_partial_path(path);
-    FILE *f;
-    int ok, rc;
-    if (!tmp)
+    char *tmp;
+    FILE *f = sv_open_partial(path, &tmp);
+    if (!f)
         return -1;
-    if (!(f = fopen(tmp, "wb"))) {
-        rc = sv_error("cannot create '%s': %s", tmp, strerror(errno));
-    } else {
-        ok = fwrite(data, 1, n, f) == n;
-        ok &= fflush(f) == 0;
-        ok &= fclose(f) == 0;
-        if (ok) {
-            rc = sv_commit_partial(tmp, path);
-        } else {
-            int e = errno;
-            unlink(tmp);
-            rc = sv_error("cannot write '%s': %s", tmp, strerror(e));
-        }
-    }
-    free(tmp);
-    return rc;
+    return sv_close_partial(f, fwrite(data, 1, n, f) == n && fflush(f) == 0, tmp, path);
 }
 
 char *sv_read_file(const char *path, size_t *len)

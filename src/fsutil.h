@@ -3,6 +3,7 @@
 #define SV_FSUTIL_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 /* mkdir -p; then proves the folder is writable by creating and removing a
  * probe file, so an unwritable output folder stops a run before any work. */
@@ -18,6 +19,13 @@ char *sv_partial_path(const char *path);
 /* Renames partial onto path; where that fails, removes partial and returns
  * -1 with a message naming both. */
 int sv_commit_partial(const char *partial, const char *path);
+/* A file opened for writing at sv_partial_path(path), its name in
+ * *partial (malloc'ed); NULL with a message. */
+FILE *sv_open_partial(const char *path, char **partial);
+/* Closes f and, where the writes went well (ok) and so does the close,
+ * renames partial onto path; else removes partial, with a message.  Frees
+ * partial; 0 or -1. */
+int sv_close_partial(FILE *f, int ok, char *partial, const char *path);
 /* "dir/name" into buf. */
 const char *sv_join(char *buf, size_t n, const char *dir, const char *name);
 /* A whole file (under 64 MiB), malloc'ed and NUL-terminated, its length in

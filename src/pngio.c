@@ -191,12 +191,8 @@ sv_png_writer *sv_png_create(const char *path, int width, int height, int channe
         sv_error("out of memory for '%s'", path);
         goto fail;
     }
-    if (!(w->partial = sv_partial_path(path)))
+    if (!(w->f = sv_open_partial(path, &w->partial)))
         goto fail; /* it said why */
-    if (!(w->f = fopen(w->partial, "wb"))) {
-        sv_error("cannot create '%s': %s", w->partial, strerror(errno));
-        goto fail;
-    }
     w->png = png_create_write_struct(PNG_LIBPNG_VER_STRING, w->err, on_error, on_warning);
     w->info = w->png ? png_create_info_struct(w->png) : NULL;
     w->buf = malloc((size_t)width * (size_t)channels * 2);
