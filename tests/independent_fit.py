@@ -50,6 +50,14 @@ def to_params(v, nch):
                                     np.arctan2(n[1], n[0])]])
 
 
+def bounds(nch):
+    """The bounds of MODEL.md on model()'s parameters: kd, ks >= 0,
+    alpha_min = 0.01 <= alpha <= 1, theta_n <= 20 deg."""
+    lo = np.concatenate([np.zeros(2 * nch), [np.log(0.01), np.log(0.01), -np.inf, 0.0, -np.inf]])
+    hi = np.concatenate([np.full(2 * nch, np.inf), [0.0, 0.0, np.inf, np.radians(20), np.inf]])
+    return lo, hi
+
+
 def read(path):
     with open(path) as f:
         head = f.readline().split()
@@ -79,11 +87,8 @@ def main():
         def resid(p):
             return ((model(p, L, nch) - s)[ok]) / scale
 
-        x0 = to_params(truth, nch)
-        # the bounds of MODEL.md: alpha_min = 0.01 <= alpha <= 1, theta_n <= 20 deg
-        lo = np.concatenate([np.zeros(2 * nch), [np.log(0.01), np.log(0.01), -np.inf, 0.0, -np.inf]])
-        hi = np.concatenate([np.full(2 * nch, np.inf), [0.0, 0.0, np.inf, np.radians(20), np.inf]])
-        x0 = np.clip(x0, lo + 1e-9, hi - 1e-9)
+        lo, hi = bounds(nch)
+        x0 = np.clip(to_params(truth, nch), lo + 1e-9, hi - 1e-9)
         r = least_squares(resid, x0, bounds=(lo, hi), x_scale='jac', xtol=1e-12, ftol=1e-12, gtol=1e-12)
         c_ref = np.sum(r.fun ** 2)
         c_eng = np.sum(resid(to_params(fit, nch)) ** 2)
@@ -96,4 +101,5 @@ def main():
     sys.exit(0 if frac >= min_frac else 1)
 
 
-main()
+if __name__ == "__main__":
+    main()
