@@ -6,7 +6,7 @@
 # relight_uncertain flag of the pixels relit worse than 10%
 # (tests/relight_check), then bench/sigma_oracle.py's figure for the exact
 # spread of the fit (SAMPLE pixels, DRAWS noise draws each; defaults 200
-# and 30, some 10-40 minutes on one core). Reported, never asserted. Run
+# and 30: about 50 minutes on one core). Reported, never asserted. Run
 # from the build tree after `make check` has built the test tools.
 set -eu
 seed=${1:-121}
