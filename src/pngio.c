@@ -244,18 +244,12 @@ int sv_png_finish(sv_png_writer *w)
     }
     png_write_end(w->png, w->info);
     png_destroy_write_struct(&w->png, &w->info);
-    if (fflush(w->f) != 0 || fsync(fileno(w->f)) != 0 || fclose(w->f) != 0) {
-        w->f = NULL;
-        sv_error("cannot write '%s': %s", w->partial, strerror(errno));
-        sv_png_abort(w);
-        return -1;
-    }
+    /* on disk before it takes the final name; sv_close_partial closes,
+     * renames or removes, and frees the name */
+    rc = sv_close_partial(w->f, fflush(w->f) == 0 && fsync(fileno(w->f)) == 0, w->partial, w->path);
     w->f = NULL;
-    rc = sv_commit_partial(w->partial, w->path);
-    free(w->buf);
-    free(w->path);
-    free(w->partial);
-    free(w);
+    w->partial = NULL;
+    sv_png_abort(w);   /* frees what is left */
     return rc;
 }
 
