@@ -106,5 +106,6 @@ def main():
               (what, np.median(s), np.percentile(s, 10), np.percentile(s, 90), 100 * frac,
                100 * np.sqrt(frac * (1 - frac) / len(pick))))
 
+
 if __name__ == "__main__":
     main()
