@@ -25,18 +25,12 @@ void sv_fitdev_release_tile(sv_fit_device *d)
 
 void sv_fitdev_release(sv_fit_device *d)
 {
-    SV_CL_RELEASE_MEM(d->samples);
-    SV_CL_RELEASE_MEM(d->mask);
+    sv_fitdev_release_tile(d);   /* the tile's buffers have one release path */
     SV_CL_RELEASE_MEM(d->lights);
     SV_CL_RELEASE_MEM(d->rings);
     SV_CL_RELEASE_MEM(d->twiddle);
-    SV_CL_RELEASE_MEM(d->spectra);
-    SV_CL_RELEASE_MEM(d->params);
-    SV_CL_RELEASE_MEM(d->flags);
     SV_CL_RELEASE_MEM(d->settings);
     SV_CL_RELEASE_MEM(d->queue);
-    SV_CL_RELEASE_MEM(d->estimate);
-    SV_CL_RELEASE_MEM(d->state);
     SV_CL_RELEASE_KERNEL(d->k_dft);
     SV_CL_RELEASE_KERNEL(d->k_est);
     SV_CL_RELEASE_KERNEL(d->k_spec);
