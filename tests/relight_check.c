@@ -10,7 +10,9 @@
  *   --median-max M  --p95-max M  --p99-max M
  *   --frac-within T F          at least a fraction F of pixels within T
  *   --flag-coverage T F        of the pixels whose error exceeds T, at least a
- *                              fraction F have sigma_alpha_x / alpha_x > 0.1
+ *                              fraction F have sigma_alpha_x / alpha_x > S
+ *                              (prints how many of the others have it too)
+ *   --sigma-threshold S        S above (default 0.1, issue 3's figure)
  *   --list-unflagged           prints the badly relit pixels left unflagged
  *   --relight-flag-coverage T F  of the pixels whose error exceeds T, at least
  *                              a fraction F carry the flag relight_uncertain
@@ -81,7 +83,7 @@ int main(int argc, char **argv)
     int nl = 0, fail = 0, has_sig;
     double median_max = -1, p95_max = -1, p99_max = -1, frac_t = -1, frac_min = 0, cov_t = -1, cov_min = 0;
     int list_unflagged = 0;
-    double rcov_t = -1, rcov_min = 0, rsw_lo = -1, rsw_hi = 2;
+    double rcov_t = -1, rcov_min = 0, rsw_lo = -1, rsw_hi = 2, sig_t = 0.1;
     if (argc < 4)
         return 2;
     for (int a = 3; a < argc; a++) {
@@ -121,6 +123,8 @@ int main(int argc, char **argv)
         } else if (!strcmp(argv[a], "--relight-sigma-within") && a + 2 < argc) {
             rsw_lo = atof(argv[++a]);
             rsw_hi = atof(argv[++a]);
+        } else if (!strcmp(argv[a], "--sigma-threshold") && a + 1 < argc) {
+            sig_t = atof(argv[++a]);
         } else if (!strcmp(argv[a], "--flag-coverage") && a + 2 < argc) {
             cov_t = atof(argv[++a]);
             cov_min = atof(argv[++a]);
@@ -152,7 +156,7 @@ int main(int argc, char **argv)
     size_t np = (size_t)F.ax.width * F.ax.height;
     int nch = F.kd.nch;
     double *err = malloc(sizeof(double) * np);
-    size_t over = 0, over_flagged = 0, within = 0, r_over = 0, r_over_fl = 0, r_under_fl = 0, r_within = 0;
+    size_t over = 0, over_flagged = 0, within = 0, r_over = 0, r_over_fl = 0, r_under_fl = 0, r_within = 0, under_flagged = 0;
     for (size_t px = 0; px < np; px++) {
         double se = 0, st = 0;
         for (int l = 0; l < nl; l++)
@@ -175,9 +179,11 @@ int main(int argc, char **argv)
                 r_under_fl += fl;
             }
         }
+        int flagged = has_sig && sig.data[px] / F.ax.data[px] > sig_t;
+        if (cov_t >= 0 && err[px] <= cov_t)
+            under_flagged += flagged;
         if (cov_t >= 0 && err[px] > cov_t) {
             over++;
-            int flagged = has_sig && sig.data[px] / F.ax.data[px] > 0.1;
             over_flagged += flagged;
             if (list_unflagged && !flagged)
                 printf("unflagged pixel %zu: error %.3g alpha_x %.4g (truth %.4g) alpha_y %.4g (truth %.4g) "
@@ -193,8 +199,9 @@ int main(int argc, char **argv)
         printf(", within %g: %.4f", frac_t, (double)within / np);
     printf("\n");
     if (cov_t >= 0)
-        printf("pixels with error > %g: %zu (%.2f%%), of which flagged by sigma(alpha_x)/alpha_x > 0.1: %.2f%%\n",
-               cov_t, over, 100.0 * over / np, over ? 100.0 * over_flagged / over : 100.0);
+        printf("pixels with error > %g: %zu (%.2f%%), of which flagged by sigma(alpha_x)/alpha_x > %g: %.2f%%; "
+               "of the others: %.2f%%\n", cov_t, over, 100.0 * over / np, sig_t,
+               over ? 100.0 * over_flagged / over : 100.0, np > over ? 100.0 * under_flagged / (np - over) : 0.0);
     if (rcov_t >= 0)
         printf("pixels with error > %g: %zu, of which flagged relight_uncertain: %.2f%%; of the others: %.2f%%\n",
                rcov_t, r_over, r_over ? 100.0 * r_over_fl / r_over : 100.0,
