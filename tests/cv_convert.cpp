@@ -1,0 +1,42 @@
+// cv_convert IN OUT [float|alpha]: re-encodes an image with OpenCV alone
+// (cv::imread, cv::imwrite; the format from OUT's extension), so that the
+// engine's OpenCV reader (src/cvio.cpp) can be checked against its own PNG
+// reader on the same codes. Both sides stay in OpenCV's BGR order: nothing
+// of the engine's channel handling is used here. "float" writes 32-bit
+// float samples and "alpha" adds an alpha channel, for the refusals.
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <cstring>
+
+int main(int argc, char **argv)
+{
+    if (argc < 3 || argc > 4) {
+        std::fprintf(stderr, "usage: cv_convert IN OUT [float|alpha]\n");
+        return 2;
+    }
+    cv::Mat m = cv::imread(argv[1], cv::IMREAD_UNCHANGED);
+    if (m.empty()) {
+        std::fprintf(stderr, "cv_convert: cannot read %s\n", argv[1]);
+        return 2;
+    }
+    if (argc == 4 && !std::strcmp(argv[3], "float"))
+        m.convertTo(m, CV_32F, m.depth() == CV_16U ? 1.0 / 65535 : 1.0 / 255);
+    else if (argc == 4 && !std::strcmp(argv[3], "alpha"))
+        cv::cvtColor(m, m, m.channels() == 1 ? cv::COLOR_GRAY2BGRA : cv::COLOR_BGR2BGRA);
+    else if (argc == 4) {
+        std::fprintf(stderr, "cv_convert: unknown mode %s\n", argv[3]);
+        return 2;
+    }
+    try {
+        if (!cv::imwrite(argv[2], m)) {
+            std::fprintf(stderr, "cv_convert: cannot write %s\n", argv[2]);
+            return 2;
+        }
+    } catch (const cv::Exception &e) {
+        std::fprintf(stderr, "cv_convert: %s: %s\n", argv[2], e.what());
+        return 2;
+    }
+    return 0;
+}
