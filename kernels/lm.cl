@@ -1518,12 +1518,23 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
     vf t = sig_ax;
     sig_ax = swapped ? sig_ay : sig_ax;
     sig_ay = swapped ? t : sig_ay;
-    /* isotropic: the lobe is round within 5%, or its anisotropy
-     * log(alpha_x / alpha_y) is within two standard errors of none (the
-     * capture cannot tell it from a round lobe) */
+    /* isotropic: the lobe is round within 5%, or the capture cannot tell
+     * it from a round one.  Two tests of the latter (docs/fit.md,
+     * "Isotropic"):
+     * - the axis is unknown: what the data measure of the anisotropy is the
+     *   lobe's second harmonic in azimuth, a cos 2(phi - phi_a), two
+     *   components (a cos 2 phi_a, a sin 2 phi_a) of one standard error s,
+     *   so sigma(phi_a) = s / (2a), and "a within two standard errors of
+     *   none" is sigma(phi_a) > 1/4 rad;
+     * - log(alpha_x / alpha_y) is within two standard errors of 0, unless
+     *   the axis is known to SV_ISO_SIGMA_PHIA_KNOWN: on one ring that
+     *   standard error runs along the (ks, alpha) ridge, which is flat
+     *   however well the axis is measured (a 4:1 lobe seen by 12 lights,
+     *   its axis known to 0.02 deg, would count as round) */
     vf sd_lr = singular ? (vf)1e3f
                         : sqrt(fmax(var[IQ(SV_Q_LAX)] + var[IQ(SV_Q_LAY)] - 2.0f * cov_lxy, (vf)0.0f));
-    vi iso = cax < 1.05f * cay || log(cax / cay) < 2.0f * sd_lr;
+    vi iso = cax < 1.05f * cay || sig_phia > SV_ISO_SIGMA_PHIA ||
+             (log(cax / cay) < 2.0f * sd_lr && sig_phia > SV_ISO_SIGMA_PHIA_KNOWN);
     /* the lobe itself: where no channel's ks is known within a factor e,
      * the lobe may be one that fits the noise (a pure diffuse pixel can
      * take a sharp lobe far from every light, with a huge ks) */

@@ -239,7 +239,7 @@ static cJSON *manifest(const sv_maps *m)
 {
     static const struct { unsigned bit; const char *name, *meaning; } fl[] = {
         {SV_FLAG_MASKED, "masked", "some samples were masked (saturated or below the black level) and left out"},
-        {SV_FLAG_ISOTROPIC, "isotropic", "alpha_x / alpha_y < 1.05, or log(alpha_x / alpha_y) within 2 standard errors of 0: phi_a is not to be trusted"},
+        {SV_FLAG_ISOTROPIC, "isotropic", "alpha_x / alpha_y < 1.05, or the capture cannot tell the lobe from a round one (sigma_phi_a > 0.25 rad, or log(alpha_x / alpha_y) within 2 standard errors of 0 and sigma_phi_a > 0.005 rad): phi_a is not to be trusted"},
         {SV_FLAG_NO_SIGNAL, "no_signal", "almost no light reflected: values are not meaningful"},
         {SV_FLAG_AT_BOUND, "at_bound", "a parameter sits at a bound of its range"},
         {SV_FLAG_NOT_CONVERGED, "not_converged", "the iterative fit stopped before converging"},

@@ -5,7 +5,12 @@
 # distribution, give finite maps only (tests/nanscan reads every value of
 # every map), and the pixels that cannot be fitted say so by their flags:
 # no light -> no_signal; isotropic and roughest -> isotropic; pure diffuse
-# -> ill_determined (ks and the lobe are free).
+# -> ill_determined (ks and the lobe are free). The reverse too: the
+# stripes (alpha_x / alpha_y = 3.6 everywhere, seen by one ring of 12) are
+# not called isotropic on more than 30% of their pixels, though one ring
+# leaves their roughness ratio uncertain (the rule before session 16, a
+# ratio within two standard errors of 1, called 85-95% of them isotropic
+# with their axis known to 0.02 deg).
 . "$SRCDIR/tests/lib.sh"
 
 for d in ggx beckmann exppow; do
@@ -43,6 +48,11 @@ JSON
         run_ok "fit $scene $d" "$SVBRDF" fit --quiet s_${scene}_$d/fit.json
         "$TOOLS/nanscan" s_${scene}_$d/maps >nan.txt && pass "$scene $d: every value finite" ||
             { cat nan.txt; fail "$scene $d: a map holds NaN or infinity"; }
+        if [ $scene = stripes ]; then
+            "$TOOLS/flagfrac" s_stripes_$d/maps/flags.exr 0 16 1 --max 0.3 &&
+                pass "stripes $d: anisotropic, their axis known, not isotropic" ||
+                fail "stripes $d: anisotropic, their axis known, not isotropic"
+        fi
     done
 done
 finish
