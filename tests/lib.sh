@@ -72,6 +72,34 @@ same_maps() {
     [ -z "$bad" ] && pass "$3: every map byte-identical" || fail "$3: differ:$bad"
 }
 
+# stripes_converted NAME CHANNELS BITS EXT LABEL CONVERT...: a small stripes
+# capture (three colours, so a channel exchange shows) written by synth as
+# PNG into NAME, each image converted by "CONVERT... IN.png OUT" into
+# NAME/EXT/capture_*.EXT; fitted as PNG and as converted (NAME/fit_EXT.json,
+# maps in NAME/maps_EXT), the two sets of maps must be byte-identical.
+stripes_converted() {
+    sc_name=$1 sc_ch=$2 sc_bits=$3 sc_ext=$4 sc_label=$5
+    shift 5
+    cat >$sc_name.json <<JSON
+{"scene": "stripes", "width": 24, "height": 16, "channels": $sc_ch, "bit_depth": $sc_bits,
+ "noise": {"relative": 0.01}, "rings": [{"theta_i": 45, "n": 12}], "output": {"folder": "$sc_name"}}
+JSON
+    run_ok "synth $sc_name" "$SVBRDF" synth --quiet $sc_name.json
+    mkdir -p $sc_name/$sc_ext
+    for f in $sc_name/capture_*.png; do
+        "$@" "$f" "$sc_name/$sc_ext/$(basename "$f" .png).$sc_ext" || fail "$1 $f"
+    done
+    sed "s|capture_%02d.png|$sc_ext/capture_%02d.$sc_ext|; s|\"folder\":[[:space:]]*\"maps\"|\"folder\": \"maps_$sc_ext\"|" \
+        $sc_name/fit.json >$sc_name/fit_$sc_ext.json
+    run_ok "fit $sc_name (PNG)" "$SVBRDF" fit --quiet $sc_name/fit.json
+    run_ok "fit $sc_name ($sc_label)" "$SVBRDF" fit --quiet $sc_name/fit_$sc_ext.json
+    bad=
+    for f in $sc_name/maps/*.exr $sc_name/maps/*.png; do
+        cmp -s "$f" "$sc_name/maps_$sc_ext/$(basename "$f")" || bad="$bad $(basename "$f")"
+    done
+    [ -z "$bad" ] && pass "$sc_name: $sc_label maps identical to PNG maps" || fail "$sc_name: $sc_label maps differ:$bad"
+}
+
 finish() {
     if [ "$failures" -gt 0 ]; then
         echo "$name: $failures check(s) failed"

@@ -13,27 +13,8 @@ if [ ! -x "$TOOLS/cv_convert" ]; then
     exit 77
 fi
 
-for v in rgb16:3:16 gray8:1:8; do
-    name=${v%%:*}; rest=${v#*:}; ch=${rest%%:*}; bits=${rest#*:}
-    cat >$name.json <<JSON
-{"scene": "stripes", "width": 24, "height": 16, "channels": $ch, "bit_depth": $bits,
- "noise": {"relative": 0.01}, "rings": [{"theta_i": 45, "n": 12}], "output": {"folder": "$name"}}
-JSON
-    run_ok "synth $name" "$SVBRDF" synth --quiet $name.json
-    mkdir -p $name/tif
-    for f in $name/capture_*.png; do
-        "$TOOLS/cv_convert" "$f" "$name/tif/$(basename "$f" .png).tif" || fail "cv_convert $f"
-    done
-    sed "s|capture_%02d.png|tif/capture_%02d.tif|; s|\"folder\":[[:space:]]*\"maps\"|\"folder\": \"maps_tif\"|" \
-        $name/fit.json >$name/fit_tif.json
-    run_ok "fit $name (PNG)" "$SVBRDF" fit --quiet $name/fit.json
-    run_ok "fit $name (TIFF through OpenCV)" "$SVBRDF" fit --quiet $name/fit_tif.json
-    same=1
-    for f in $name/maps/*.exr $name/maps/*.png; do
-        cmp -s "$f" "$name/maps_tif/$(basename "$f")" || { same=0; echo "   differs: $(basename "$f")"; }
-    done
-    [ $same -eq 1 ] && pass "$name: TIFF maps identical to PNG maps" || fail "$name: maps differ"
-done
+stripes_converted rgb16 3 16 tif "TIFF through OpenCV" "$TOOLS/cv_convert"
+stripes_converted gray8 1 8 tif "TIFF through OpenCV" "$TOOLS/cv_convert"
 
 for mode in float alpha; do
     mkdir -p $mode
