@@ -24,6 +24,10 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         return nullptr;
     }
     try {
+        // UNCHANGED: the stored depth and channels (alpha shows, to be
+        // refused) and no EXIF rotation: a camera looking down records an
+        // arbitrary orientation that may change between shots, and the
+        // capture's frame is the stored image's (docs/inputs.md)
         im->mat = cv::imread(path, cv::IMREAD_UNCHANGED);
     } catch (const cv::Exception &e) {
         sv_error("'%s': OpenCV cannot read it: %s", path, e.what());

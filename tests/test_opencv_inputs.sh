@@ -4,8 +4,10 @@
 # and 8-bit gray, fits to maps identical, byte for byte, to those of the PNG
 # originals (read by the engine's own libpng reader). The stripes scene has
 # three colours, so a red-blue exchange in the reader (OpenCV hands out BGR)
-# changes kd and ks and shows. Float samples and an alpha channel are
-# refused by name. Skipped in a build without OpenCV.
+# changes kd and ks and shows. An EXIF orientation tag is not applied
+# (docs/inputs.md): JPEGs tagged "rotated 90 degrees" fit to the maps of the
+# same JPEGs untagged. Float samples and an alpha channel are refused by
+# name. Skipped in a build without OpenCV.
 . "$SRCDIR/tests/lib.sh"
 
 if [ ! -x "$TOOLS/cv_convert" ]; then
@@ -15,6 +17,30 @@ fi
 
 stripes_converted rgb16 3 16 tif "TIFF through OpenCV" "$TOOLS/cv_convert"
 stripes_converted gray8 1 8 tif "TIFF through OpenCV" "$TOOLS/cv_convert"
+
+# the gray capture as JPEG, then the same files with an EXIF APP1 segment
+# right after the SOI marker: a little-endian TIFF block whose one IFD
+# entry is Orientation (0x0112, SHORT) = 6, "rotate 90 degrees clockwise"
+mkdir -p gray8/jpg gray8/jpgx
+for f in gray8/capture_*.png; do
+    b=$(basename "$f" .png)
+    "$TOOLS/cv_convert" "$f" gray8/jpg/$b.jpg || fail "cv_convert $f jpg"
+    python3 - gray8/jpg/$b.jpg gray8/jpgx/$b.jpg <<'PY' || fail "tag $b.jpg"
+import struct, sys
+data = open(sys.argv[1], "rb").read()
+assert data[:2] == b"\xff\xd8"
+tiff = b"II*\x00" + struct.pack("<I", 8) + struct.pack("<H", 1) + \
+    struct.pack("<HHIHH", 0x0112, 3, 1, 6, 0) + struct.pack("<I", 0)
+body = b"Exif\x00\x00" + tiff
+open(sys.argv[2], "wb").write(data[:2] + b"\xff\xe1" + struct.pack(">H", len(body) + 2) + body + data[2:])
+PY
+done
+for d in jpg jpgx; do
+    sed "s|capture_%02d.png|$d/capture_%02d.jpg|; s|\"folder\":[[:space:]]*\"maps\"|\"folder\": \"maps_$d\"|" \
+        gray8/fit.json >gray8/fit_$d.json
+    run_ok "fit gray8 ($d)" "$SVBRDF" fit --quiet gray8/fit_$d.json
+done
+same_maps gray8/maps_jpg gray8/maps_jpgx "JPEG tagged orientation 6 read as stored"
 
 for mode in float alpha; do
     mkdir -p $mode
