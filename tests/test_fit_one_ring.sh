@@ -5,6 +5,8 @@
 #           p95 <= 2 deg; the re-rendered signal's RMS distance to the
 #           noise-free truth: median <= 0.6 x noise, p99 <= 1.2 x noise;
 #   N = 10: phi_a median <= 0.3 deg.
+#   N = 19 (odd: the even harmonics alias onto odd ones, MODEL.md): the
+#           same phi_a, normal and signal bounds as N = 20.
 #   The standard errors hold where one ring leaves alpha_x free too: N = 20,
 #   alpha_x within 2 sigma_alpha_x on 85-99% of the pixels (as issue 3 asks
 #   of two rings).
@@ -36,7 +38,7 @@ JSON
     grep "^fit:" err.txt | tail -3
 }
 
-for n in 20 10; do
+for n in 20 10 19; do
     capture 1$n $n ggx c$n "N = $n"
 done
 # relit_flagged FOLDER DESC: the relight_uncertain flag and sigma_relight
@@ -56,6 +58,12 @@ relit_flagged c10 "N = 10"
     pass "N = 20 signal within the noise" || fail "N = 20 signal"
 "$TOOLS/mapstat" angle-pi c10/maps/phi_a.exr c10/truth/phi_a.exr --median-max 0.3 &&
     pass "N = 10 phi_a" || fail "N = 10 phi_a"
+"$TOOLS/mapstat" angle-pi c19/maps/phi_a.exr c19/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
+    pass "N = 19 (odd) phi_a" || fail "N = 19 (odd) phi_a"
+"$TOOLS/mapstat" normal c19/maps/normal.exr c19/truth/normal.exr --median-max 0.5 --p95-max 2 &&
+    pass "N = 19 (odd) normal" || fail "N = 19 (odd) normal"
+"$TOOLS/relight_check" c19/maps c19/truth --rings c19/fit.json --median-max 0.006 --p99-max 0.012 &&
+    pass "N = 19 (odd) signal within the noise" || fail "N = 19 (odd) signal"
 "$TOOLS/mapstat" sigma c20/maps/alpha_x.exr c20/truth/alpha_x.exr --sigma c20/maps/sigma_alpha_x.exr \
     --coverage 2 0.85 0.99 && pass "N = 20 sigma_alpha_x honest" || fail "N = 20 sigma_alpha_x"
 for d in beckmann exppow; do
