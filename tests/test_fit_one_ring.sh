@@ -50,20 +50,20 @@ relit_flagged() {
 }
 relit_flagged c20 "N = 20"
 relit_flagged c10 "N = 10"
-"$TOOLS/mapstat" angle-pi c20/maps/phi_a.exr c20/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
-    pass "N = 20 phi_a" || fail "N = 20 phi_a"
-"$TOOLS/mapstat" normal c20/maps/normal.exr c20/truth/normal.exr --median-max 0.5 --p95-max 2 &&
-    pass "N = 20 normal" || fail "N = 20 normal"
-"$TOOLS/relight_check" c20/maps c20/truth --rings c20/fit.json --median-max 0.006 --p99-max 0.012 &&
-    pass "N = 20 signal within the noise" || fail "N = 20 signal"
+# n20_bounds FOLDER DESC: issue 3's N = 20 bounds on phi_a, the normal and
+# the re-rendered signal
+n20_bounds() {
+    "$TOOLS/mapstat" angle-pi $1/maps/phi_a.exr $1/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
+        pass "$2 phi_a" || fail "$2 phi_a"
+    "$TOOLS/mapstat" normal $1/maps/normal.exr $1/truth/normal.exr --median-max 0.5 --p95-max 2 &&
+        pass "$2 normal" || fail "$2 normal"
+    "$TOOLS/relight_check" $1/maps $1/truth --rings $1/fit.json --median-max 0.006 --p99-max 0.012 &&
+        pass "$2 signal within the noise" || fail "$2 signal"
+}
+n20_bounds c20 "N = 20"
+n20_bounds c19 "N = 19 (odd)"
 "$TOOLS/mapstat" angle-pi c10/maps/phi_a.exr c10/truth/phi_a.exr --median-max 0.3 &&
     pass "N = 10 phi_a" || fail "N = 10 phi_a"
-"$TOOLS/mapstat" angle-pi c19/maps/phi_a.exr c19/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
-    pass "N = 19 (odd) phi_a" || fail "N = 19 (odd) phi_a"
-"$TOOLS/mapstat" normal c19/maps/normal.exr c19/truth/normal.exr --median-max 0.5 --p95-max 2 &&
-    pass "N = 19 (odd) normal" || fail "N = 19 (odd) normal"
-"$TOOLS/relight_check" c19/maps c19/truth --rings c19/fit.json --median-max 0.006 --p99-max 0.012 &&
-    pass "N = 19 (odd) signal within the noise" || fail "N = 19 (odd) signal"
 "$TOOLS/mapstat" sigma c20/maps/alpha_x.exr c20/truth/alpha_x.exr --sigma c20/maps/sigma_alpha_x.exr \
     --coverage 2 0.85 0.99 && pass "N = 20 sigma_alpha_x honest" || fail "N = 20 sigma_alpha_x"
 for d in beckmann exppow; do
