@@ -180,9 +180,9 @@ int main(int argc, char **argv)
             }
         }
         int flagged = has_sig && sig.data[px] / F.ax.data[px] > sig_t;
-        if (cov_t >= 0 && err[px] <= cov_t)
+        if (cov_t >= 0 && err[px] <= cov_t) {
             under_flagged += flagged;
-        if (cov_t >= 0 && err[px] > cov_t) {
+        } else if (cov_t >= 0) {
             over++;
             over_flagged += flagged;
             if (list_unflagged && !flagged)
