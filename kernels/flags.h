@@ -19,9 +19,10 @@
 /* The isotropic flag's standard errors of phi_a, in radians (kernels/lm.cl,
  * finish_pixels; docs/fit.md): above SV_ISO_SIGMA_PHIA the anisotropy the
  * capture sees (its azimuthal second harmonic) is within two standard
- * errors of none; below SV_ISO_SIGMA_PHIA_KNOWN (0.29 deg, twice issue 3's
- * median phi_a error at 1% noise) the axis is measured, and a roughness
- * ratio within two standard errors of 1 does not make the lobe round */
+ * errors of none; below SV_ISO_SIGMA_PHIA_KNOWN (0.29 deg, about twice
+ * issue 3's median phi_a bound at 1% noise) the axis is measured, and a
+ * roughness ratio within two standard errors of 1 does not make the lobe
+ * round */
 #define SV_ISO_SIGMA_PHIA 0.25f
 #define SV_ISO_SIGMA_PHIA_KNOWN 0.005f
 
