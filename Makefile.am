@@ -23,7 +23,7 @@ libsvbrdf_la_SOURCES = \
 	src/pngio.c src/pngio.h \
 	src/ppmio.c src/ppmio.h \
 	src/exrio.c src/exrio.h \
-	src/imgread.c src/imgread.h \
+	src/imgread.c src/imgread.h src/imgsize.h \
 	src/geometry.c src/geometry.h \
 	src/capture.c src/capture.h \
 	src/warpread.c \

@@ -1,6 +1,7 @@
 /* exrio.c: OpenEXR scanline writing (streamed) and reading (whole). */
 #include "exrio.h"
 #include "fsutil.h"
+#include "imgsize.h"
 #include "msg.h"
 
 #include <openexr.h>
@@ -167,9 +168,9 @@ int sv_exr_read(const char *path, sv_exr_image *img)
          * PNG reader has) */
         int64_t w = (int64_t)dw.max.x - dw.min.x + 1, h = (int64_t)dw.max.y - dw.min.y + 1;
         exr_storage_t st;
-        if (w <= 0 || h <= 0 || w > SV_EXR_MAX_SIDE || h > SV_EXR_MAX_SIDE) {
+        if (w <= 0 || h <= 0 || w > SV_IMAGE_MAX_SIDE || h > SV_IMAGE_MAX_SIDE) {
             sv_error("'%s': a data window of %lld x %lld pixels is not supported (at most %d a side)",
-                     path, (long long)w, (long long)h, SV_EXR_MAX_SIDE);
+                     path, (long long)w, (long long)h, SV_IMAGE_MAX_SIDE);
             goto fail;
         }
         if (exr_get_storage(ctx, 0, &st) != EXR_ERR_SUCCESS || st != EXR_STORAGE_SCANLINE) {

@@ -27,9 +27,6 @@ typedef struct {
     float *data;
 } sv_exr_image;
 
-/* The largest width or height the reader accepts (a header that claims more
- * is refused, not allocated). */
-#define SV_EXR_MAX_SIDE 262144
 int sv_exr_read(const char *path, sv_exr_image *img);
 /* Index of the channel called name, or -1. */
 int sv_exr_channel(const sv_exr_image *img, const char *name);

@@ -1,6 +1,7 @@
 /* pngio.c: streaming PNG rows through libpng, with its longjmp errors turned
  * into messages that name the file. */
 #include "pngio.h"
+#include "imgsize.h"
 #include "fsutil.h"
 #include "msg.h"
 
@@ -51,11 +52,17 @@ static int read_header(sv_png_reader *r, const char *path, int *color, int *inte
         return sv_error("'%s': %s", path, r->err);
     png_init_io(r->png, r->f);
     png_set_sig_bytes(r->png, 8);
-    /* refuse decompression bombs: no PNG header may claim more than this */
-    png_set_user_limits(r->png, 1u << 18, 1u << 18);
+    /* libpng's own limits wide open, so that the header is read and a
+     * size beyond ours is refused by name below ("Invalid IHDR data"
+     * otherwise), before png_read_update_info allocates a row */
+    png_set_user_limits(r->png, 0x7fffffffu, 0x7fffffffu);
     png_read_info(r->png, r->info);
-    r->width = (int)png_get_image_width(r->png, r->info);
-    r->height = (int)png_get_image_height(r->png, r->info);
+    png_uint_32 w = png_get_image_width(r->png, r->info), h = png_get_image_height(r->png, r->info);
+    if (w > SV_IMAGE_MAX_SIDE || h > SV_IMAGE_MAX_SIDE)
+        return sv_error("'%s': %ux%u is larger than this tool reads (%d a side)", path, (unsigned)w,
+                        (unsigned)h, SV_IMAGE_MAX_SIDE);
+    r->width = (int)w;
+    r->height = (int)h;
     r->bits = png_get_bit_depth(r->png, r->info);
     *color = png_get_color_type(r->png, r->info);
     *interlace = png_get_interlace_type(r->png, r->info);

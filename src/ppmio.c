@@ -1,5 +1,6 @@
 /* ppmio.c: streaming reader of binary PPM/PGM. */
 #include "ppmio.h"
+#include "imgsize.h"
 #include "msg.h"
 
 #include <ctype.h>
@@ -62,8 +63,8 @@ sv_ppm_reader *sv_ppm_open(const char *path)
         sv_error("'%s': damaged PPM/PGM header", path);
         goto fail;
     }
-    if (w > (1 << 18) || h > (1 << 18)) {
-        sv_error("'%s': %ldx%ld is larger than this tool reads (262144 a side)", path, w, h);
+    if (w > SV_IMAGE_MAX_SIDE || h > SV_IMAGE_MAX_SIDE) {
+        sv_error("'%s': %ldx%ld is larger than this tool reads (%d a side)", path, w, h, SV_IMAGE_MAX_SIDE);
         goto fail;
     }
     if (maxval != 255 && maxval != 65535) {

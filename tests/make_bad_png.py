@@ -2,7 +2,8 @@
 """make_bad_png.py GOOD.png OUTDIR: writes the broken PNGs of
 tests/test_bad_captures.sh into OUTDIR (plain Python: zlib and struct):
 palette, interlaced, alpha (RGBA), a header declaring 200000 x 200000
-16-bit RGB pixels over a few bytes (a decompression bomb), GOOD cut in
+16-bit RGB pixels over a few bytes (a decompression bomb), one declaring
+300000 x 8 (wider than any reader accepts), GOOD cut in
 half (truncated), GOOD with one byte of its image data flipped (bad CRC),
 all black and fully saturated 48x32 16-bit RGB images."""
 import struct
@@ -29,6 +30,7 @@ def main():
         'interlaced.png': png(w, h, 16, 2, [bytes(6 * w)] * (2 * h), interlace=1),
         'alpha.png': png(w, h, 16, 6, [bytes(8 * w)] * h),
         'bomb.png': png(200000, 200000, 16, 2, [bytes(16)]),
+        'wide.png': png(300000, 8, 16, 2, [bytes(16)]),
         'black.png': png(w, h, 16, 2, [bytes(6 * w)] * h),
         'saturated.png': png(w, h, 16, 2, [b'\xff' * (6 * w)] * h),
     }

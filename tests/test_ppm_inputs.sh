@@ -1,8 +1,8 @@
 #!/bin/sh
 # Camera-style inputs: the same capture as 16-bit PPM (RGB) and as 8-bit
 # PGM (gray) streamed by the PPM reader fits to maps identical, byte for
-# byte, to the PNG originals'; a truncated PPM and an unsupported maxval are
-# refused by name.
+# byte, to the PNG originals'; a truncated PPM, an unsupported maxval and a
+# header wider than any reader accepts are refused by name.
 . "$SRCDIR/tests/lib.sh"
 
 stripes_converted rgb16 3 16 ppm "PPM" "$TOOLS/png2ppm"
@@ -17,4 +17,8 @@ cat >odd.json <<'JSON'
  "rings": [{"theta_i": 45, "n": 8}], "output": {"folder": "odd_out"}}
 JSON
 expect_error "unsupported maxval" odd_out "maxval 4095 is not supported" "$SVBRDF" fit --quiet odd.json
+printf 'P6\n300000 8\n65535\n' >wide.ppm
+sed 's/odd.pgm/wide.ppm/g; s/odd_out/wide_out/' odd.json >wide.json
+expect_error "too wide" wide_out "'wide.ppm': 300000x8 is larger than this tool reads (262144 a side)" \
+    "$SVBRDF" fit --quiet wide.json
 finish
