@@ -72,6 +72,13 @@ same_maps() {
     [ -z "$bad" ] && pass "$3: every map byte-identical" || fail "$3: differ:$bad"
 }
 
+# fit_json_for NAME DIR EXT: NAME/fit_DIR.json, synth's NAME/fit.json for
+# the images NAME/DIR/capture_*.EXT, its maps in NAME/maps_DIR.
+fit_json_for() {
+    sed "s|capture_%02d.png|$2/capture_%02d.$3|; s|\"folder\":[[:space:]]*\"maps\"|\"folder\": \"maps_$2\"|" \
+        $1/fit.json >$1/fit_$2.json
+}
+
 # stripes_converted NAME CHANNELS BITS EXT LABEL CONVERT...: a small stripes
 # capture (three colours, so a channel exchange shows) written by synth as
 # PNG into NAME, each image converted by "CONVERT... IN.png OUT" into
@@ -89,8 +96,7 @@ JSON
     for f in $sc_name/capture_*.png; do
         "$@" "$f" "$sc_name/$sc_ext/$(basename "$f" .png).$sc_ext" || fail "$1 $f"
     done
-    sed "s|capture_%02d.png|$sc_ext/capture_%02d.$sc_ext|; s|\"folder\":[[:space:]]*\"maps\"|\"folder\": \"maps_$sc_ext\"|" \
-        $sc_name/fit.json >$sc_name/fit_$sc_ext.json
+    fit_json_for $sc_name $sc_ext $sc_ext
     run_ok "fit $sc_name (PNG)" "$SVBRDF" fit --quiet $sc_name/fit.json
     run_ok "fit $sc_name ($sc_label)" "$SVBRDF" fit --quiet $sc_name/fit_$sc_ext.json
     bad=

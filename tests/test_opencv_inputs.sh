@@ -36,8 +36,7 @@ open(sys.argv[2], "wb").write(data[:2] + b"\xff\xe1" + struct.pack(">H", len(bod
 PY
 done
 for d in jpg jpgx; do
-    sed "s|capture_%02d.png|$d/capture_%02d.jpg|; s|\"folder\":[[:space:]]*\"maps\"|\"folder\": \"maps_$d\"|" \
-        gray8/fit.json >gray8/fit_$d.json
+    fit_json_for gray8 $d jpg
     run_ok "fit gray8 ($d)" "$SVBRDF" fit --quiet gray8/fit_$d.json
 done
 same_maps gray8/maps_jpg gray8/maps_jpgx "JPEG tagged orientation 6 read as stored"
