@@ -295,7 +295,9 @@ static cJSON *manifest(const sv_maps *m)
         cJSON_AddStringToObject(e, "units", d->units);
         cJSON_AddNumberToObject(e, "components", o->nch);
         files = cJSON_AddArrayToObject(e, "files");
-        if (o->exr) {
+        /* by the file names: the writers are closed (NULL) by the time
+         * the manifest is written */
+        if (o->exr_file[0]) {
             f = cJSON_CreateObject();
             cJSON_AddStringToObject(f, "file", o->exr_file);
             cJSON_AddStringToObject(f, "encoding", id == M_FLAGS ? "exr-uint32" : "exr-float32");
@@ -306,7 +308,7 @@ static cJSON *manifest(const sv_maps *m)
                 cJSON_AddStringToObject(f, "note", "R, G, B hold x, y, z");
             cJSON_AddItemToArray(files, f);
         }
-        if (o->png) {
+        if (o->png_file[0]) {
             f = cJSON_CreateObject();
             cJSON_AddStringToObject(f, "file", o->png_file);
             if (d->png_kind == 3) {

@@ -1,5 +1,6 @@
 /* maps_check DIR: the manifest DIR/maps.json describes the files beside it
- * exactly: every listed file exists and has the stated size and channels;
+ * exactly: every map lists at least one file, every .exr and .png in DIR is
+ * listed, once; every listed file exists and has the stated size and channels;
  * every png16-linear file decodes, by the manifest's own formula
  * value = lo + (hi - lo) * code / 65535, to its EXR twin (clamped to
  * [lo, hi]) within half a code step; flags agree between EXR and PNG; the
@@ -9,6 +10,7 @@
 #include "../src/pngio.h"
 
 #include <cjson/cJSON.h>
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,12 +18,47 @@
 
 static int fails;
 
+#define MAX_LISTED 256
+
+/* Every map file in DIR (.exr, .png) is one of the manifest's entries,
+ * and no entry is listed twice: a reader that finds the maps through
+ * maps.json (as docs/maps.md tells it to) then finds all of them. */
+static void check_listing(const char *dir, char listed[][64], int nlisted)
+{
+    DIR *d = opendir(dir);
+    for (int i = 0; i < nlisted; i++)
+        for (int j = 0; j < i; j++)
+            if (!strcmp(listed[i], listed[j])) {
+                printf("FAIL: %s is listed twice\n", listed[i]);
+                fails++;
+            }
+    if (!d) {
+        printf("FAIL: cannot list %s\n", dir);
+        fails++;
+        return;
+    }
+    for (struct dirent *e; (e = readdir(d));) {
+        size_t n = strlen(e->d_name);
+        int found = 0;
+        if (n < 4 || (strcmp(e->d_name + n - 4, ".exr") && strcmp(e->d_name + n - 4, ".png")))
+            continue;
+        for (int i = 0; i < nlisted && !found; i++)
+            found = !strcmp(listed[i], e->d_name);
+        if (!found) {
+            printf("FAIL: %s is in %s but not in its maps.json\n", e->d_name, dir);
+            fails++;
+        }
+    }
+    closedir(d);
+}
+
 
 int main(int argc, char **argv)
 {
     char path[4096], *text;
     cJSON *root, *maps, *m;
-    int W, H, nmaps = 0;
+    int W, H, nmaps = 0, nlisted = 0;
+    static char listed[MAX_LISTED][64];
     if (argc != 2)
         return 2;
     snprintf(path, sizeof path, "%s/maps.json", argv[1]);
@@ -39,9 +76,15 @@ int main(int argc, char **argv)
         sv_exr_image exr = {0};
         int have_exr = 0;
         nmaps++;
+        if (cJSON_GetArraySize(files) < 1) {
+            printf("FAIL: map %s lists no file\n", name);
+            fails++;
+        }
         cJSON_ArrayForEach(f, files) {
             const char *file = cJSON_GetObjectItem(f, "file")->valuestring;
             const char *enc = cJSON_GetObjectItem(f, "encoding")->valuestring;
+            if (nlisted < MAX_LISTED)
+                snprintf(listed[nlisted++], sizeof listed[0], "%s", file);
             snprintf(path, sizeof path, "%s/%s", argv[1], file);
             if (!strncmp(enc, "exr", 3)) {
                 if (sv_exr_read(path, &exr) || exr.width != W || exr.height != H || exr.nch != comps) {
@@ -108,7 +151,8 @@ int main(int argc, char **argv)
         }
         sv_exr_image_free(&exr);
     }
-    printf("%s: %d maps checked in %s\n", fails ? "FAIL" : "ok", nmaps, argv[1]);
+    check_listing(argv[1], listed, nlisted);
+    printf("%s: %d maps, %d files checked in %s\n", fails ? "FAIL" : "ok", nmaps, nlisted, argv[1]);
     cJSON_Delete(root);
     free(text);
     return fails ? 1 : 0;
