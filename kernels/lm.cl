@@ -284,6 +284,49 @@ SV_FN vf cost_full(const vf *x, LM_ARGS, vf inv)
     return cost;
 }
 
+/* How much of the residual at x has the model's shape rather than the
+ * noise's: the larger of its correlation across channels (the sum over
+ * samples and pairs of channels c < c' of e_c e_c') and between
+ * neighbouring lights of a ring (e_k e_k+1, the ring closed), each over
+ * the sum of e^2.  A wrong basin misfits every channel alike, as a smooth
+ * curve around the ring (noise-free captures: median 0.5-0.99); the
+ * noise's residual at a minimum is white, its correlations a little
+ * negative (median -0.1 to -0.17, p99 0.21-0.25).  docs/fit.md, "Starts". */
+SV_FN vf residual_structure(const vf *x, LM_ARGS, vf inv)
+{
+    sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
+    sv_lobe lb = sv_make_lobe(SV_DIST, f, exp(x[IQ(SV_Q_LAX)]), exp(x[IQ(SV_Q_LAY)]), x_p(x));
+    vf ks[SV_NCH];
+    vf total = 0.0f, cross = 0.0f, lag = 0.0f;
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+        ks[c] = exp(x[IKS(c)]);
+    for (int r = 0; r < nrings; r++) {
+        int n = rings[r].x, k0 = rings[r].y;
+        vf first[SV_NCH], prev[SV_NCH];
+        for (int j = 0; j < n; j++) {
+            sv_vec3 i, h;
+            light_vectors(lights, hv, k0 + j, &i, &h);
+            sv_weights w = sv_shade_lobe(SV_DIST, &lb, i, h);
+            vi mk = SV_MASKBITS(k0 + j);
+            vf e[SV_NCH];
+            SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
+                vf v = (w.wd * x[IKD(c)] + w.ws * ks[c] - SV_SAMPLE(k0 + j, c)) * inv;
+                e[c] = ((mk >> c) & 1) == 0 ? v : (vf)0.0f;   /* masked: no residual */
+                total += e[c] * e[c];
+                lag += j > 0 ? e[c] * prev[c] : (vf)0.0f;
+                first[c] = j == 0 ? e[c] : first[c];
+                prev[c] = e[c];
+            }
+            SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+                SV_UNROLL for (int c2 = c + 1; c2 < SV_NCH; c2++)
+                    cross += e[c] * e[c2];
+        }
+        SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+            lag += n > 2 ? prev[c] * first[c] : (vf)0.0f;
+    }
+    return fmax(cross, lag) / fmax(total, (vf)1e-30f);
+}
+
 /* Harmonic modes: m = 2, 4, ... (spectral) or m = 0, 1 (diffuse). */
 SV_FN int first_m(int mode) { return IS_MODE(mode, MODE_SPECTRAL) ? 2 : 0; }
 SV_FN int step_m(int mode) { return IS_MODE(mode, MODE_SPECTRAL) ? 2 : 1; }
@@ -926,7 +969,11 @@ SV_FN int lanes_keep_data(int mode, int nimages, __global const int4 *rings, int
 #define P_NORMAL_RUN 3  /* J^T J at xs, then RUN */
 #define P_RUN 4         /* LM steps until the run ends */
 #define P_NORMAL_FIN 5  /* J^T J at the best x for the standard errors */
+#define P_STRUCT 6      /* the primary run's residual measured (residual_structure), then
+                           the next start */
 
+/* Every member is saved between launches: a new one goes into
+ * LANE_ARRAYS or LANE_SCALARS (lanes_save) as well. */
 typedef struct {
     /* vectors, lane = pixel */
     vf x[NP];                       /* best so far (full fit) */
@@ -937,6 +984,8 @@ typedef struct {
     vf A[NP * NP], g[NP];           /* normal equations at xs */
     vf cost, best, lambda, nu, pw, inv, rows;
     vf stop;                        /* an accepted step gaining less ends the run */
+    vf sres;                        /* the best x's residual_structure (P_STRUCT); 2 until
+                                       measured */
     vi pv;                          /* the lanes' pixels */
     /* per lane */
     int phase[SV_LANES], fin[SV_LANES];
@@ -1132,7 +1181,8 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
      * brings it below (of the iterations the blocks took when they ran to
      * their end, 73% came after that point) */
     int more_starts = option & SV_FULL_MORE_STARTS, later = option & SV_FULL_LATER_LOOP;
-    int doubtful = more_starts && rms > cfg[SV_S_RETRY];
+    int doubtful = more_starts && (rms > cfg[SV_S_RETRY] || (cfg[SV_S_RETRY_CORR] < 1.0f &&
+                                                             LF(L->sres, l) > cfg[SV_S_RETRY_CORR]));
     if (s == S_PREV && !later)
         s = S_TURN;
     if (s > S_PREV && s < S_RIDGE && !doubtful)
@@ -1344,6 +1394,7 @@ SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode
     copy_lane(L->x, L->xs, l);
     copy_lane(L->x0, L->xs, l);
     LF(L->best, l) = INFINITY;
+    LF(L->sres, l) = 2.0f;
     L->conv[l] = 0;
     L->s[l] = S_PRIMARY;
     L->plan[l] = 1;
@@ -1374,12 +1425,24 @@ SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode,
         return;
     }
     L->plan[l] = 1;
-    if (L->in_place[l] || cs < LF(L->best, l)) {
+    int s = L->s[l], better = L->in_place[l] || cs < LF(L->best, l);
+    if (better) {
         LF(L->best, l) = cs;
         L->conv[l] = c;
         copy_lane(L->x, L->xs, l);
     }
     L->s[l]++;
+    /* where the residual is below the retry level, its structure decides
+     * whether the pixel is doubtful: measured after the primary run, and
+     * after each extra start that lowered the cost while the best was
+     * structured or above the retry level (unmeasured), so the extra
+     * starts go on until the best one's residual looks like noise */
+    sf rms = sqrt(LF(L->best, l) / fmax(LF(L->rows, l), (sf)1.0f));
+    int measure = s == S_PRIMARY || (better && s > S_PREV && s < S_RIDGE && LF(L->sres, l) > cfg[SV_S_RETRY_CORR]);
+    if (measure && (option & SV_FULL_MORE_STARTS) && cfg[SV_S_RETRY_CORR] < 1.0f && !(rms > cfg[SV_S_RETRY])) {
+        L->phase[l] = P_STRUCT;
+        return;
+    }
     next_start(L, l, option, estimate, LM_KPASS);
 }
 
@@ -1626,6 +1689,7 @@ SV_FN void lanes_clear(lane_set *L)
     L->pv = (vi)0;   /* idle lanes read a real pixel, and their results go nowhere */
     L->next = L->end = 0;
     L->cost = L->best = L->lambda = L->nu = L->pw = L->inv = L->rows = L->stop = 0.0f;
+    L->sres = 2.0f;
     SV_UNROLL for (int i = 0; i < NP; i++) {
         L->x[i] = L->x0[i] = L->xs[i] = L->xb[i] = L->g[i] = 0.0f;
         SV_UNROLL for (int j = 0; j < NP; j++)
@@ -1647,7 +1711,7 @@ SV_FN void lanes_clear(lane_set *L)
     X(phase, SV_LANES) X(fin, SV_LANES) X(s, SV_LANES) X(plan, SV_LANES) X(trial, SV_LANES) \
     X(in_place, SV_LANES) X(it, SV_LANES) X(max_it, SV_LANES) X(run_conv, SV_LANES) \
     X(conv, SV_LANES) X(gx, SV_LANES) X(gy, SV_LANES)
-#define LANE_SCALARS(X) X(cost) X(best) X(lambda) X(nu) X(pw) X(inv) X(rows) X(stop) X(pv) \
+#define LANE_SCALARS(X) X(cost) X(best) X(lambda) X(nu) X(pw) X(inv) X(rows) X(stop) X(sres) X(pv) \
     X(next) X(end)
 #define SAVE_ARRAY(m, n) for (int i = 0; i < (n); i++) G->m[i] = L->m[i];
 #define LOAD_ARRAY(m, n) for (int i = 0; i < (n); i++) L->m[i] = G->m[i];
@@ -1772,6 +1836,18 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
             SV_UNROLL for (int i = 0; i < NP; i++)
                 xt[i] = mr && !fail ? L.xs[i] + d[i] : L.xs[i];
             project(xt, mr, cfg);
+        }
+
+        /* the best x's residual: structured (a wrong basin's misfit, not
+         * the noise) above fit.retry_correlation, the pixel is doubtful */
+        vi mt = ph == P_STRUCT;
+        if (ANY(mt)) {
+            vf st = residual_structure(L.x, LM_PASS, L.inv);
+            L.sres = mt ? st : L.sres;
+            for (int l = 0; l < SV_LANES; l++)
+                if (L.phase[l] == P_STRUCT)
+                    next_start(&L, l, option, estimate, LM_KPASS);
+            ph = VI_LOAD(L.phase);
         }
 
         /* starts: kd, ks refitted where asked, then priced where they are */

@@ -39,7 +39,9 @@
 #define SV_S_STEP_BUDGET 10  /* steps of the LM kernels' loop a launch runs (0: all), on
                               * devices that end loops after a number of iterations */
 #define SV_S_LOG_KS_MAX  11  /* log of fit.ks_max, the upper bound of ks */
-#define SV_S_COUNT       12
+#define SV_S_RETRY_CORR  12  /* fit.retry_correlation: a residual more structured than this
+                                (residual_structure in lm.cl) also gets more starts; 1: off */
+#define SV_S_COUNT       13
 
 /* A channel's ks within this much of log fit.ks_max (0.1%) is at the
  * bound: flagged at_bound by the LM kernel, counted by the fit's summary. */

@@ -511,6 +511,7 @@ static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
 {
     static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
                                        "staged_tolerance", "second_start", "retry_residual",
+                                       "retry_correlation",
                                        "one_ring_rule", "lanes", "step_budget", "ks_max", "precision", NULL};
     static const char *const stages[] = {"full", "estimate", NULL};
     static const char *const rkeys[] = {"prior", "alpha", "weight", NULL};
@@ -526,6 +527,7 @@ static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
         sv_jnumber(f, "fit", "staged_tolerance", 1e-4, 1e-12, 1e-1, &fs->staged_tolerance) ||
         sv_jbool(f, "fit", "second_start", 1, &fs->second_start) ||
         sv_jnumber(f, "fit", "retry_residual", 0.02, 0, 10, &fs->retry_residual) ||
+        sv_jnumber(f, "fit", "retry_correlation", 0.3, 0, 1, &fs->retry_correlation) ||
         sv_jnumber(f, "fit", "ks_max", exp(5.0), 1, 1e17, &fs->ks_max) ||
         sv_jint(f, "fit", "lanes", 0, 0, 16, &fs->lanes) ||
         sv_jint(f, "fit", "step_budget", 0, 0, 1000000, &fs->step_budget) ||

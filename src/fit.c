@@ -121,7 +121,7 @@ static long res_between(const long *hist, double lo, double hi)
 }
 
 /* A hint where fit.retry_residual sits far above the residual most pixels
- * reach.  Where the model is right, residuals gather around the noise
+ * reach (with fit.retry_correlation 1, the structure test off).  Where the model is right, residuals gather around the noise
  * level with a spread of 10-15%; pixels more than four spreads above the
  * median (the median minus the 16th percentile) and below the threshold
  * had no extra starts, and wrong basins hide there (docs/fit.md, "Starts":
@@ -131,7 +131,9 @@ static void retry_hint(const sv_fit_config *cfg, const long *hist, long total)
 {
     double med = res_median(hist, total), spread = med - res_quantile(hist, total, 0.16);
     double lo = fmax(med + 4.0 * spread, 1.2 * med), hi = cfg->fit.retry_residual;
-    if (cfg->fit.estimate_only || total <= 0 || med <= 0 || hi <= lo)
+    /* with the structure test on, the pixels below the retry level whose
+     * residual is not the noise's had their extra starts already */
+    if (cfg->fit.estimate_only || cfg->fit.retry_correlation < 1.0 || total <= 0 || med <= 0 || hi <= lo)
         return;
     long n = res_between(hist, lo, hi);
     if (n < total / 100)

@@ -198,6 +198,7 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         s[SV_S_TOL] = (float)cfg->fit.tolerance;
         s[SV_S_MAX_ITER] = (float)cfg->fit.max_iterations;
         s[SV_S_RETRY] = (float)cfg->fit.retry_residual;
+        s[SV_S_RETRY_CORR] = (float)cfg->fit.retry_correlation;
         s[SV_S_STAGED_TOL] = (float)cfg->fit.staged_tolerance;
         s[SV_S_LOG_ALPHA_MIN] = logf(s[SV_S_ALPHA_MIN]);
         s[SV_S_TAN_THETA_MAX] = tanf(s[SV_S_THETA_MAX]);

@@ -11,6 +11,12 @@
 # on 99% (measured: Beckmann 99.9%, 99.4%, 99.9%; exppow 99.9%, 99.1%,
 # 99.9%).  Rendered and fitted in float, phi_a reaches 98.6% and 97.9% (docs/fit.md,
 # "Precision").
+# And a 16-bit Beckmann capture fitted with the defaults alone (a
+# hand-written fit.json without synth's retry_residual, so the retry level
+# is 0.02, a hundred times the residual of a right basin): the structure
+# test (fit.retry_correlation, docs/fit.md "Starts") gives the pixels left
+# in wrong basins below that level their extra starts.  Measured: signal
+# 99.25%, normal 99.2%, phi_a 98.0% (without the test: 89.4%, 88.4%, 88.5%).
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -56,4 +62,20 @@ JSON
 }
 float_capture beckmann b
 float_capture exppow e
+
+cat >d.json <<'JSON'
+{"scene": "population", "width": 100, "height": 100, "seed": 7,
+ "rings": [{"theta_i": 45, "n": 20}], "distribution": "beckmann", "population": {"tilt_max": 15},
+ "output": {"folder": "d", "formats": ["exr"]}}
+JSON
+run_ok "synth beckmann (16-bit)" "$SVBRDF" synth --quiet d.json
+sed 's/"retry_residual":[^,}]*,*//' d/fit.json >d/fit_defaults.json
+grep -q retry_residual d/fit_defaults.json && fail "fit_defaults.json still sets retry_residual"
+run_ok "fit beckmann with the defaults" "$SVBRDF" fit --quiet d/fit_defaults.json
+"$TOOLS/relight_check" d/maps d/truth --rings d/fit.json --frac-within 1e-3 0.985 &&
+    pass "defaults: signal reproduced" || fail "defaults: signal reproduced"
+"$TOOLS/mapstat" normal d/maps/normal.exr d/truth/normal.exr --frac-within 0.1 0.985 &&
+    pass "defaults: normal" || fail "defaults: normal"
+"$TOOLS/mapstat" angle-pi d/maps/phi_a.exr d/truth/phi_a.exr --frac-within 0.05 0.97 &&
+    pass "defaults: phi_a" || fail "defaults: phi_a"
 finish

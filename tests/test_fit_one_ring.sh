@@ -19,7 +19,9 @@
 #   at_bound, and the summary says how many; the re-rendered signal within
 #   the same bounds as GGX's (broad lobes at the alpha_x = 1 bound with a large tilt
 #   fell into a sharper, upright basin at 1.5-2 times the noise, which a
-#   retry threshold of 2 times the noise let through: p99 1.6 x noise).
+#   retry threshold of 2 times the noise let through: p99 1.6 x noise;
+#   the structure test of the residual, fit.retry_correlation, catches them
+#   at 2 times too: p99 0.85 x noise).
 . "$SRCDIR/tests/lib.sh"
 
 # capture SEED N DISTRIBUTION FOLDER DESC: the issue's population, one ring
@@ -81,18 +83,28 @@ for d in beckmann exppow; do
     "$TOOLS/mapstat" normal c_$d/maps/normal.exr c_$d/truth/normal.exr
     relit_flagged c_$d $d
 done
-# With the old threshold, 2 times the noise, those Beckmann pixels stay in
-# their wrong basins, and the summary says where a lower one would look.
+# With the old threshold, 2 times the noise, and the structure test off
+# (fit.retry_correlation 1), those Beckmann pixels stay in their wrong
+# basins, and the summary says where a lower threshold would look.
+sed 's/"retry_residual":[^,}]*/"retry_residual": 0.02, "retry_correlation": 1/; s/"folder":[^,}]*/"folder": "maps3"/' \
+    c_beckmann/fit.json >c_beckmann/fit3.json
+run_ok "fit beckmann, retry_residual 0.02, no structure test" "$SVBRDF" fit c_beckmann/fit3.json
+grep "wrong basins may hide" err.txt && pass "beckmann: the summary suggests a lower retry_residual" ||
+    fail "beckmann: no retry hint at 2 times the noise"
+"$TOOLS/relight_check" c_beckmann/maps3 c_beckmann/truth --rings c_beckmann/fit.json --p99-max 0.012 \
+    >at2.txt 2>&1 &&
+    fail "beckmann: the signal within the noise even at 2 times (the checks here would prove nothing)" ||
+    pass "beckmann: at 2 times the noise the signal's p99 is beyond 1.2 x noise"
+sed 's/^/   (at 2 times the noise, no structure test) /' at2.txt
+# With the structure test (the default), 2 times the noise is enough: the
+# wrong basins' residuals are structured, and they get their extra starts.
 sed 's/"retry_residual":[^,}]*/"retry_residual": 0.02/; s/"folder":[^,}]*/"folder": "maps2"/' \
     c_beckmann/fit.json >c_beckmann/fit2.json
 run_ok "fit beckmann, retry_residual 0.02" "$SVBRDF" fit c_beckmann/fit2.json
-grep "wrong basins may hide" err.txt && pass "beckmann: the summary suggests a lower retry_residual" ||
-    fail "beckmann: no retry hint at 2 times the noise"
-"$TOOLS/relight_check" c_beckmann/maps2 c_beckmann/truth --rings c_beckmann/fit.json --p99-max 0.012 \
-    >at2.txt 2>&1 &&
-    fail "beckmann: the signal within the noise even at 2 times (the check above would prove nothing)" ||
-    pass "beckmann: at 2 times the noise the signal's p99 is beyond 1.2 x noise"
-sed 's/^/   (at 2 times the noise) /' at2.txt
+grep "wrong basins may hide" err.txt && fail "beckmann: a retry hint with the structure test on"
+"$TOOLS/relight_check" c_beckmann/maps2 c_beckmann/truth --rings c_beckmann/fit.json --p99-max 0.012 &&
+    pass "beckmann: at 2 times the noise, with the structure test, the signal's p99 within 1.2 x noise" ||
+    fail "beckmann: at 2 times the noise, with the structure test, the signal's p99 beyond 1.2 x noise"
 # Reported, not asserted (docs/fit.md): the standard errors of sharp lobes
 # (true alpha_y < 0.1) and of broad ones (> 0.25), which the alpha_x map's
 # coverage of the badly relit pixels depends on.
