@@ -76,7 +76,8 @@ TESTS += tests/test_compare.sh tests/test_ndf_norm tests/test_canonical tests/te
 	tests/test_calibration.sh tests/test_align.sh tests/test_memory_4096.sh \
 	tests/test_render.sh tests/test_export.sh tests/test_report.sh \
 	tests/test_browser.sh tests/test_multi_device.sh tests/test_mpi.sh tests/test_gltf_render.sh \
-	tests/test_lanes.sh tests/test_fit_flat_ring.sh tests/test_opencv_inputs.sh
+	tests/test_lanes.sh tests/test_fit_flat_ring.sh tests/test_opencv_inputs.sh \
+	tests/test_independent_capture.sh
 
 EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py tests/relight_sigma.py \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_fit_one_ring.sh \
@@ -90,7 +91,8 @@ EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.s
 	tests/test_compare.sh tests/test_export.sh tests/gltf_validate.js tests/test_report.sh \
 	tests/test_browser.sh tests/browser_check.js tests/pngread.py tests/png_psnr.py tests/report_data.py \
 	tests/test_multi_device.sh tests/test_mpi.sh tests/test_gltf_render.sh tests/gltf_threejs.js \
-	tests/test_lanes.sh tests/test_fit_flat_ring.sh tests/test_opencv_inputs.sh
+	tests/test_lanes.sh tests/test_fit_flat_ring.sh tests/test_opencv_inputs.sh \
+	tests/test_independent_capture.sh tests/independent_capture.py
 
 clean-local:
 	rm -rf tests/work tests/cache fuzz/work fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr

@@ -1,0 +1,198 @@
+#!/usr/bin/env python3
+"""independent_capture.py: a capture rendered, and the fitted maps read,
+the way an outside user would do it, with nothing from the engine.
+
+  render DIR CASE   writes DIR/capture_NN.png (16-bit RGB, noise-free),
+                    DIR/fit.json and DIR/truth.json for CASE (below), by
+                    this file's own evaluation of docs/model.md (MODEL.md):
+                    the lights' azimuths phi_k = phi0 + sense 2 pi k / N,
+                    the BRDF, the Smith masking and the frame, written
+                    again from the text in plain Python
+  check MAPS TRUTH  finds each map through MAPS/maps.json alone, by its
+                    name and the encoding png16-linear, decodes it by the
+                    manifest's own lo and hi (docs/maps.md), and compares
+                    it with TRUTH; prints the worst errors and exits 1
+                    where one exceeds the case's bounds
+
+Each case is one material per column (two rows alike): axes and normals
+in all four quadrants, so a sign or frame convention read differently by
+the engine would show.  Plain Python (zlib, struct, math, json)."""
+import json
+import math
+import os
+import struct
+import sys
+import zlib
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pngread import read  # noqa: E402
+
+# kd, ks (relative: the whole capture is scaled below), alpha_x, alpha_y,
+# phi_a (deg), theta_n (deg), phi_n (deg)
+MATERIALS = [
+    ((0.30, 0.20, 0.10), (0.50, 0.50, 0.60), 0.30, 0.10, 30, 10, 120),
+    ((0.10, 0.25, 0.40), (0.80, 0.70, 0.60), 0.20, 0.08, 160, 12, -60),
+    ((0.40, 0.40, 0.40), (0.30, 0.30, 0.30), 0.45, 0.20, 95, 6, 200),
+    ((0.15, 0.10, 0.12), (0.60, 0.55, 0.50), 0.18, 0.07, 3, 8, 10),
+    ((0.25, 0.15, 0.30), (0.40, 0.60, 0.50), 0.60, 0.25, 125, 4, -150),
+    ((0.20, 0.30, 0.20), (0.60, 0.60, 0.70), 0.25, 0.15, 60, 0, 0),
+]
+
+# rings (theta_i, n, phi0, sense), distribution, p, and the bounds checked:
+# docs/fit.md's noise-free figures for one ring (phi_a 0.05 deg, normal
+# 0.1 deg), and two rings' parameters within 1%
+CASES = {
+    'ggx_one_ring': {'rings': [(45, 20, 10, -1)], 'distribution': 'ggx',
+                     'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1}},
+    'beckmann_two_rings': {'rings': [(30, 10, 0, 1), (60, 10, 18, -1)], 'distribution': 'beckmann',
+                           'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1, 'alpha_rel': 0.01,
+                                      'ks_rel': 0.01, 'kd_rel': 0.01}},
+    'exppow_two_rings': {'rings': [(30, 12, 5, 1), (55, 9, 0, 1)], 'distribution': 'exppow', 'p': 0.8,
+                         'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1, 'alpha_rel': 0.01,
+                                    'ks_rel': 0.01, 'kd_rel': 0.01, 'p_rel': 0.01}},
+}
+
+
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+def unit(a):
+    s = math.sqrt(dot(a, a))
+    return [x / s for x in a]
+
+
+def cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def frame(m):
+    """n, t, b of MODEL.md: t0 = (cos phi_a, sin phi_a, 0) made orthogonal to n."""
+    pa, tn, pn = math.radians(m[4]), math.radians(m[5]), math.radians(m[6])
+    n = [math.sin(tn) * math.cos(pn), math.sin(tn) * math.sin(pn), math.cos(tn)]
+    t0 = [math.cos(pa), math.sin(pa), 0.0]
+    t = unit([t0[i] - dot(t0, n) * n[i] for i in range(3)])
+    return n, t, cross(n, t)
+
+
+def lam(dist, v, n, t, b, ax, ay):
+    a2 = ((dot(v, t) * ax) ** 2 + (dot(v, b) * ay) ** 2) / dot(v, n) ** 2
+    if dist == 'ggx':
+        return (-1 + math.sqrt(1 + a2)) / 2
+    m = 1 / math.sqrt(a2) if a2 > 0 else float('inf')
+    return (1 - 1.259 * m + 0.396 * m * m) / (3.535 * m + 2.181 * m * m) if m < 1.6 else 0.0
+
+
+def reflected(case, m, light):
+    """E max(0, n.i) f(i, o) per channel, with E = 1 and o = +z."""
+    dist, p = case['distribution'], case.get('p', 1.0)
+    kd, ks, ax, ay = m[0], m[1], m[2], m[3]
+    n, t, b = frame(m)
+    o = [0.0, 0.0, 1.0]
+    ni = dot(n, light)
+    if ni <= 0:
+        return [0.0] * 3
+    h = unit([light[i] + o[i] for i in range(3)])
+    hn = dot(h, n)
+    x = (dot(h, t) ** 2 / ax ** 2 + dot(h, b) ** 2 / ay ** 2) / hn ** 2
+    norm = math.pi * ax * ay * hn ** 4
+    if dist == 'ggx':
+        d = 1 / (norm * (1 + x) ** 2)
+    elif dist == 'beckmann':
+        d = math.exp(-x) / norm
+    else:
+        d = math.exp(-x ** p) / (norm * math.gamma(1 + 1 / p))
+    g = 1 / (1 + lam(dist, light, n, t, b, ax, ay) + lam(dist, o, n, t, b, ax, ay))
+    spec = d * g / (4 * ni * dot(n, o))
+    return [ni * (kd[c] / math.pi + ks[c] * spec) for c in range(3)]
+
+
+def lights(case):
+    for th, count, phi0, sense in case['rings']:
+        for k in range(count):
+            ph = math.radians(phi0) + sense * 2 * math.pi * k / count
+            yield [math.sin(math.radians(th)) * math.cos(ph), math.sin(math.radians(th)) * math.sin(ph),
+                   math.cos(math.radians(th))]
+
+
+def write_png16(path, pixels, height):
+    """pixels: one RGB triple of codes per column, repeated on every row."""
+    row = b'\x00' + b''.join(struct.pack('>HHH', *px) for px in pixels)
+
+    def chunk(kind, data):
+        return struct.pack('>I', len(data)) + kind + data + struct.pack('>I', zlib.crc32(kind + data) & 0xffffffff)
+    ihdr = struct.pack('>IIBBBBB', len(pixels), height, 16, 2, 0, 0, 0)
+    with open(path, 'wb') as f:
+        f.write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', ihdr) + chunk(b'IDAT', zlib.compress(row * height)) +
+                chunk(b'IEND', b''))
+
+
+def render(out, name):
+    case = CASES[name]
+    os.makedirs(out, exist_ok=True)
+    values = [[reflected(case, m, li) for m in MATERIALS] for li in lights(case)]
+    scale = 0.9 / max(v for img in values for px in img for v in px)   # no sample saturates
+    for k, img in enumerate(values):
+        write_png16(f'{out}/capture_{k:02d}.png', [[round(v * scale * 65535) for v in px] for px in img], 2)
+    rings = [{'theta_i': th, 'n': count, 'phi0': phi0, 'sense': sense} for th, count, phi0, sense in case['rings']]
+    cfg = {'inputs': {'pattern': 'capture_%02d.png', 'count': len(values)}, 'rings': rings,
+           'transfer': 'linear', 'black_level': 0, 'distribution': case['distribution'],
+           'output': {'folder': 'maps', 'formats': ['png']}}
+    json.dump(cfg, open(f'{out}/fit.json', 'w'), indent=1)
+    truth = [{'kd': [c * scale for c in m[0]], 'ks': [c * scale for c in m[1]], 'alpha_x': m[2],
+              'alpha_y': m[3], 'phi_a': m[4], 'normal': frame(m)[0], 'p': case.get('p', 1.0)}
+             for m in MATERIALS]
+    json.dump({'case': name, 'bounds': case['bounds'], 'pixels': truth}, open(f'{out}/truth.json', 'w'), indent=1)
+
+
+def load_map(folder, manifest, name):
+    """The map's values on row 0, found by name and encoding as docs/maps.md
+    says, and half its code step (the PNG's own rounding)."""
+    for m in manifest['maps']:
+        if m['name'] != name:
+            continue
+        for f in m['files']:
+            if f['encoding'] == 'png16-linear':
+                _, _, ch, _, rows = read(os.path.join(folder, f['file']))
+                lo, hi = f['lo'], f['hi']
+                r = [lo + (hi - lo) * c / 65535 for c in rows[0]]
+                return [r[i * ch:(i + 1) * ch] for i in range(len(r) // ch)], 0.5 * (hi - lo) / 65535
+        raise SystemExit(f'maps.json lists no png16-linear file for {name}')
+    raise SystemExit(f'maps.json has no map named {name}')
+
+
+def check(folder, truth_path):
+    manifest = json.load(open(os.path.join(folder, 'maps.json')))
+    truth = json.load(open(truth_path))
+    bounds, pixels = truth['bounds'], truth['pixels']
+    names = ['phi_a', 'normal', 'alpha_x', 'alpha_y', 'ks', 'kd'] + (['p'] if 'p_rel' in bounds else [])
+    loaded = {name: load_map(folder, manifest, name) for name in names}
+    maps = {name: v[0] for name, v in loaded.items()}
+    step = {name: v[1] for name, v in loaded.items()}
+    worst = {key: 0.0 for key in bounds}
+    for i, t in enumerate(pixels):
+        d = abs(math.degrees(maps['phi_a'][i][0]) - t['phi_a']) % 180
+        worst['phi_a_deg'] = max(worst['phi_a_deg'], min(d, 180 - d))
+        c = max(-1.0, min(1.0, dot(unit(maps['normal'][i]), t['normal'])))
+        worst['normal_deg'] = max(worst['normal_deg'], math.degrees(math.acos(c)))
+        # relative errors beyond the map's own rounding (half a code)
+        rel = {'alpha_rel': [('alpha_x', maps['alpha_x'][i][0], t['alpha_x']),
+                             ('alpha_y', maps['alpha_y'][i][0], t['alpha_y'])],
+               'ks_rel': [('ks', a, b) for a, b in zip(maps['ks'][i], t['ks'])],
+               'kd_rel': [('kd', a, b) for a, b in zip(maps['kd'][i], t['kd'])],
+               'p_rel': [('p', maps['p'][i][0], t['p'])] if 'p' in maps else []}
+        for key, triples in rel.items():
+            if key in worst:
+                worst[key] = max([worst[key]] + [max(0.0, abs(a - b) - step[m]) / b for m, a, b in triples])
+    bad = [key for key in bounds if not worst[key] <= bounds[key]]
+    print(f"{truth['case']}: " + ', '.join(f'{key} worst {worst[key]:.3g} (bound {bounds[key]})' for key in bounds))
+    return 1 if bad else 0
+
+
+if __name__ == '__main__':
+    if len(sys.argv) == 4 and sys.argv[1] == 'render':
+        render(sys.argv[2], sys.argv[3])
+    elif len(sys.argv) == 4 and sys.argv[1] == 'check':
+        sys.exit(check(sys.argv[2], sys.argv[3]))
+    else:
+        sys.exit(__doc__)

@@ -1,0 +1,25 @@
+#!/bin/sh
+# A capture as an outside user makes one: rendered by tests/independent_capture.py
+# (MODEL.md written again in plain Python, 16-bit PNGs of its own), fitted
+# with a hand-written fit.json that sets no fit option (the defaults), and
+# the maps read back through maps.json alone (by name and encoding, decoded
+# by the manifest's lo and hi).  Six materials with axes and normals in
+# every quadrant, one ring (GGX, sense -1, phi0 10 deg) and two rings
+# (Beckmann; exppow with p = 0.8, an odd ring of 9): phi_a within 0.05 deg
+# and the normal within 0.1 deg, and on two rings the roughnesses, ks and
+# kd within 1%.  A convention read differently (a light's azimuth, the
+# frame, the sense, a channel order), a manifest without its files
+# (as it was until session 17) or defaults that leave a noise-free pixel
+# in a wrong basin (fit.retry_correlation, docs/fit.md "Starts") fail it.
+. "$SRCDIR/tests/lib.sh"
+
+for c in ggx_one_ring beckmann_two_rings exppow_two_rings; do
+    run_ok "render $c" python3 "$SRCDIR/tests/independent_capture.py" render $c $c
+    run_ok "fit $c" "$SVBRDF" fit --quiet $c/fit.json
+    if python3 "$SRCDIR/tests/independent_capture.py" check $c/maps $c/truth.json >chk.txt; then
+        pass "$(cat chk.txt)"
+    else
+        fail "$(cat chk.txt)"
+    fi
+done
+finish
