@@ -19,30 +19,39 @@
 # 99.25%, normal 99.2%, phi_a 98.0% (without the test: 89.4%, 88.4%, 88.5%).
 . "$SRCDIR/tests/lib.sh"
 
-cat >s.json <<'JSON'
-{"scene": "population", "width": 100, "height": 100, "seed": 7,
- "rings": [{"theta_i": 45, "n": 20}], "distribution": "ggx", "population": {"tilt_max": 15},
- "output": {"folder": "c", "formats": ["exr"]}}
+# population NAME DIST EXTRA: the population capture (100 x 100, one ring
+# of 20 at 45 degrees, tilt up to 15 deg, no noise) into folder NAME, with
+# EXTRA synth keys
+population() {
+    cat >"$1.json" <<JSON
+{"scene": "population", "width": 100, "height": 100, "seed": 7, $3
+ "rings": [{"theta_i": 45, "n": 20}], "distribution": "$2", "population": {"tilt_max": 15},
+ "output": {"folder": "$1", "formats": ["exr"]}}
 JSON
-run_ok "synth" "$SVBRDF" synth --quiet s.json
+    run_ok "synth $1 ($2)" "$SVBRDF" synth --quiet "$1.json"
+}
+
+# accurate LABEL FOLDER SIGNAL NORMAL PHI_A: the re-rendered signal within
+# 1e-3, the normal within 0.1 deg and phi_a within 0.05 deg on at least
+# those fractions of the pixels of FOLDER's maps
+accurate() {
+    "$TOOLS/relight_check" "$2/maps" "$2/truth" --rings "$2/fit.json" --frac-within 1e-3 "$3" &&
+        pass "$1: signal reproduced" || fail "$1: signal reproduced"
+    "$TOOLS/mapstat" normal "$2/maps/normal.exr" "$2/truth/normal.exr" --frac-within 0.1 "$4" &&
+        pass "$1: normal" || fail "$1: normal"
+    "$TOOLS/mapstat" angle-pi "$2/maps/phi_a.exr" "$2/truth/phi_a.exr" --frac-within 0.05 "$5" &&
+        pass "$1: phi_a" || fail "$1: phi_a"
+}
+
+population c ggx ""
 run_ok "fit" "$SVBRDF" fit c/fit.json
 grep "^fit:" err.txt | tail -3
-"$TOOLS/relight_check" c/maps c/truth --rings c/fit.json --frac-within 1e-3 0.99 &&
-    pass "signal reproduced" || fail "signal reproduced"
-"$TOOLS/mapstat" angle-pi c/maps/phi_a.exr c/truth/phi_a.exr --frac-within 0.05 0.99 &&
-    pass "phi_a" || fail "phi_a"
-"$TOOLS/mapstat" normal c/maps/normal.exr c/truth/normal.exr --frac-within 0.1 0.99 &&
-    pass "normal" || fail "normal"
+accurate ggx c 0.99 0.99 0.99
 
 # A float capture of distribution $1, rendered in double, into folder $2:
 # the signal, the normal and phi_a on 99% of pixels.
 float_capture() {
-    cat >"$2.json" <<JSON
-{"scene": "population", "width": 100, "height": 100, "seed": 7, "bit_depth": 32, "precision": "double",
- "rings": [{"theta_i": 45, "n": 20}], "distribution": "$1", "population": {"tilt_max": 15},
- "output": {"folder": "$2", "formats": ["exr"]}}
-JSON
-    run_ok "synth $1 (float)" "$SVBRDF" synth --quiet "$2.json"
+    population "$2" "$1" '"bit_depth": 32, "precision": "double",'
     # sharp lobes that the ring sees by their tails need ks far above the
     # default bound (docs/fit.md, "Why ks may be huge")
     sed 's/"retry_residual"/"ks_max": 1e17, "tolerance": 1e-12, "max_iterations": 1000, "retry_residual"/' \
@@ -53,29 +62,15 @@ JSON
     grep "^fit:" err.txt | tail -3
     grep -q "per work-item, in double precision" err.txt &&
         pass "$1: fitted in double" || fail "$1: fitted in double"
-    "$TOOLS/relight_check" "$2/maps" "$2/truth" --rings "$2/fit.json" --frac-within 1e-3 0.99 &&
-        pass "$1: signal reproduced" || fail "$1: signal reproduced"
-    "$TOOLS/mapstat" normal "$2/maps/normal.exr" "$2/truth/normal.exr" --frac-within 0.1 0.99 &&
-        pass "$1: normal" || fail "$1: normal"
-    "$TOOLS/mapstat" angle-pi "$2/maps/phi_a.exr" "$2/truth/phi_a.exr" --frac-within 0.05 0.99 &&
-        pass "$1: phi_a" || fail "$1: phi_a"
+    accurate "$1" "$2" 0.99 0.99 0.99
 }
 float_capture beckmann b
 float_capture exppow e
 
-cat >d.json <<'JSON'
-{"scene": "population", "width": 100, "height": 100, "seed": 7,
- "rings": [{"theta_i": 45, "n": 20}], "distribution": "beckmann", "population": {"tilt_max": 15},
- "output": {"folder": "d", "formats": ["exr"]}}
-JSON
-run_ok "synth beckmann (16-bit)" "$SVBRDF" synth --quiet d.json
+# 16-bit Beckmann, fitted with the defaults alone
+population d beckmann ""
 sed 's/"retry_residual":[^,}]*,*//' d/fit.json >d/fit_defaults.json
 grep -q retry_residual d/fit_defaults.json && fail "fit_defaults.json still sets retry_residual"
 run_ok "fit beckmann with the defaults" "$SVBRDF" fit --quiet d/fit_defaults.json
-"$TOOLS/relight_check" d/maps d/truth --rings d/fit.json --frac-within 1e-3 0.985 &&
-    pass "defaults: signal reproduced" || fail "defaults: signal reproduced"
-"$TOOLS/mapstat" normal d/maps/normal.exr d/truth/normal.exr --frac-within 0.1 0.985 &&
-    pass "defaults: normal" || fail "defaults: normal"
-"$TOOLS/mapstat" angle-pi d/maps/phi_a.exr d/truth/phi_a.exr --frac-within 0.05 0.97 &&
-    pass "defaults: phi_a" || fail "defaults: phi_a"
+accurate "beckmann, defaults" d 0.985 0.985 0.97
 finish
