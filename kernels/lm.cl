@@ -1438,8 +1438,9 @@ SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode,
      * structured or above the retry level (unmeasured), so the extra
      * starts go on until the best one's residual looks like noise */
     sf rms = sqrt(LF(L->best, l) / fmax(LF(L->rows, l), (sf)1.0f));
-    int measure = s == S_PRIMARY || (better && s > S_PREV && s < S_RIDGE && LF(L->sres, l) > cfg[SV_S_RETRY_CORR]);
-    if (measure && (option & SV_FULL_MORE_STARTS) && cfg[SV_S_RETRY_CORR] < 1.0f && !(rms > cfg[SV_S_RETRY])) {
+    float corr = cfg[SV_S_RETRY_CORR];
+    int measure = s == S_PRIMARY || (better && s > S_PREV && s < S_RIDGE && LF(L->sres, l) > corr);
+    if (measure && (option & SV_FULL_MORE_STARTS) && corr < 1.0f && !(rms > cfg[SV_S_RETRY])) {
         L->phase[l] = P_STRUCT;
         return;
     }

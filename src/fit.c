@@ -121,8 +121,9 @@ static long res_between(const long *hist, double lo, double hi)
 }
 
 /* A hint where fit.retry_residual sits far above the residual most pixels
- * reach (with fit.retry_correlation 1, the structure test off).  Where the model is right, residuals gather around the noise
- * level with a spread of 10-15%; pixels more than four spreads above the
+ * reach, with fit.retry_correlation 1 (the structure test off).  Where the
+ * model is right, residuals gather around the noise level with a spread of
+ * 10-15%; pixels more than four spreads above the
  * median (the median minus the 16th percentile) and below the threshold
  * had no extra starts, and wrong basins hide there (docs/fit.md, "Starts":
  * broad Beckmann lobes with a large tilt at 1.5-2 times the noise).  Said
