@@ -12,6 +12,8 @@
  *   --flag-coverage T F        of the pixels whose error exceeds T, at least a
  *                              fraction F have sigma_alpha_x / alpha_x > S
  *                              (prints how many of the others have it too)
+ *                              (with F > 0 and no pixel beyond T: a failure,
+ *                              not a pass over nothing; so for the next one)
  *   --sigma-threshold S        S above (default 0.1, issue 3's figure)
  *   --list-unflagged           prints the badly relit pixels left unflagged
  *   --relight-flag-coverage T F  of the pixels whose error exceeds T, at least
@@ -209,6 +211,12 @@ int main(int argc, char **argv)
     if (rsw_lo >= 0)
         printf("error within 2 sigma_relight on %.2f%% of the pixels (need %g-%g%%)\n", 100.0 * r_within / np,
                100 * rsw_lo, 100 * rsw_hi);
+    /* a coverage bound over no pixel at all would pass by measuring nothing */
+    if ((rcov_t >= 0 && rcov_min > 0 && !r_over) || (cov_t >= 0 && cov_min > 0 && !over)) {
+        printf("FAIL: no pixel is relit worse than %g: the flag coverage asked measures nothing\n",
+               rcov_t >= 0 && !r_over ? rcov_t : cov_t);
+        fail = 1;
+    }
     if (rcov_t >= 0 && r_over && (double)r_over_fl / r_over < rcov_min) {
         printf("FAIL: only %.2f%% of the pixels relit worse than %g are flagged relight_uncertain (need %g%%)\n",
                100.0 * r_over_fl / r_over, rcov_t, 100 * rcov_min);
