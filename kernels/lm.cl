@@ -327,6 +327,27 @@ SV_FN vf residual_structure(const vf *x, LM_ARGS, vf inv)
     return fmax(cross, lag) / fmax(total, (vf)1e-30f);
 }
 
+/* Below this relative RMS residual a fit is at its own arithmetic's
+ * precision (float: about 1e-5 of a sharp lobe's peak; double: the float32
+ * images' rounding, a right basin's 1e-7, docs/fit.md "Precision"), and
+ * the residual's structure is the rounding's, which the channels share:
+ * it is not measured there. */
+#ifdef SV_DOUBLE
+#define STRUCT_FLOOR 3e-7f
+#else
+#define STRUCT_FLOOR 1e-5f
+#endif
+/* Where the one-ring rule follows, the data-only runs stop at
+ * fit.staged_tolerance along the ridge, and what they leave of the
+ * residual has the model's shape too: on a noise-free float capture the
+ * test then marked most pixels (the full fit 14 times slower); wrong
+ * basins leave 1e-3 and more there (docs/fit.md, "Starts"). */
+#define STRUCT_FLOOR_RULE 1e-4f
+SV_FN float struct_floor(int nrings, __global const float *cfg)
+{
+    return nrings == 1 && cfg[SV_S_PRIOR_W] > 0.0f ? STRUCT_FLOOR_RULE : STRUCT_FLOOR;
+}
+
 /* Harmonic modes: m = 2, 4, ... (spectral) or m = 0, 1 (diffuse). */
 SV_FN int first_m(int mode) { return IS_MODE(mode, MODE_SPECTRAL) ? 2 : 0; }
 SV_FN int step_m(int mode) { return IS_MODE(mode, MODE_SPECTRAL) ? 2 : 1; }
@@ -1181,8 +1202,9 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
      * brings it below (of the iterations the blocks took when they ran to
      * their end, 73% came after that point) */
     int more_starts = option & SV_FULL_MORE_STARTS, later = option & SV_FULL_LATER_LOOP;
-    int doubtful = more_starts && (rms > cfg[SV_S_RETRY] || (cfg[SV_S_RETRY_CORR] < 1.0f &&
-                                                             LF(L->sres, l) > cfg[SV_S_RETRY_CORR]));
+    int doubtful = more_starts && (rms > cfg[SV_S_RETRY] ||
+                                   (cfg[SV_S_RETRY_CORR] < 1.0f && rms > struct_floor(nrings, cfg) &&
+                                    LF(L->sres, l) > cfg[SV_S_RETRY_CORR]));
     if (s == S_PREV && !later)
         s = S_TURN;
     if (s > S_PREV && s < S_RIDGE && !doubtful)
@@ -1440,7 +1462,8 @@ SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode,
     sf rms = sqrt(LF(L->best, l) / fmax(LF(L->rows, l), (sf)1.0f));
     float corr = cfg[SV_S_RETRY_CORR];
     int measure = s == S_PRIMARY || (better && s > S_PREV && s < S_RIDGE && LF(L->sres, l) > corr);
-    if (measure && (option & SV_FULL_MORE_STARTS) && corr < 1.0f && !(rms > cfg[SV_S_RETRY])) {
+    if (measure && (option & SV_FULL_MORE_STARTS) && corr < 1.0f && !(rms > cfg[SV_S_RETRY]) &&
+        rms > struct_floor(nrings, cfg)) {
         L->phase[l] = P_STRUCT;
         return;
     }
