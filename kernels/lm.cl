@@ -343,9 +343,13 @@ SV_FN vf residual_structure(const vf *x, LM_ARGS, vf inv)
  * test then marked most pixels (the full fit 14 times slower); wrong
  * basins leave 1e-3 and more there (docs/fit.md, "Starts"). */
 #define STRUCT_FLOOR_RULE 1e-4f
-SV_FN float struct_floor(int nrings, __global const float *cfg)
+/* Whether the structure test applies to a pixel whose best residual is
+ * rms: switched on, below the retry level (above it the pixel is doubtful
+ * anyway) and above the floor. */
+SV_FN int structure_applies(sf rms, int nrings, __global const float *cfg)
 {
-    return nrings == 1 && cfg[SV_S_PRIOR_W] > 0.0f ? STRUCT_FLOOR_RULE : STRUCT_FLOOR;
+    float floor = nrings == 1 && cfg[SV_S_PRIOR_W] > 0.0f ? STRUCT_FLOOR_RULE : STRUCT_FLOOR;
+    return cfg[SV_S_RETRY_CORR] < 1.0f && !(rms > cfg[SV_S_RETRY]) && rms > floor;
 }
 
 /* Harmonic modes: m = 2, 4, ... (spectral) or m = 0, 1 (diffuse). */
@@ -1202,9 +1206,8 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
      * brings it below (of the iterations the blocks took when they ran to
      * their end, 73% came after that point) */
     int more_starts = option & SV_FULL_MORE_STARTS, later = option & SV_FULL_LATER_LOOP;
-    int doubtful = more_starts && (rms > cfg[SV_S_RETRY] ||
-                                   (cfg[SV_S_RETRY_CORR] < 1.0f && rms > struct_floor(nrings, cfg) &&
-                                    LF(L->sres, l) > cfg[SV_S_RETRY_CORR]));
+    int doubtful = more_starts && (rms > cfg[SV_S_RETRY] || (structure_applies(rms, nrings, cfg) &&
+                                                             LF(L->sres, l) > cfg[SV_S_RETRY_CORR]));
     if (s == S_PREV && !later)
         s = S_TURN;
     if (s > S_PREV && s < S_RIDGE && !doubtful)
@@ -1460,10 +1463,9 @@ SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode,
      * structured or above the retry level (unmeasured), so the extra
      * starts go on until the best one's residual looks like noise */
     sf rms = sqrt(LF(L->best, l) / fmax(LF(L->rows, l), (sf)1.0f));
-    float corr = cfg[SV_S_RETRY_CORR];
-    int measure = s == S_PRIMARY || (better && s > S_PREV && s < S_RIDGE && LF(L->sres, l) > corr);
-    if (measure && (option & SV_FULL_MORE_STARTS) && corr < 1.0f && !(rms > cfg[SV_S_RETRY]) &&
-        rms > struct_floor(nrings, cfg)) {
+    int measure = s == S_PRIMARY ||
+                  (better && s > S_PREV && s < S_RIDGE && LF(L->sres, l) > cfg[SV_S_RETRY_CORR]);
+    if (measure && (option & SV_FULL_MORE_STARTS) && structure_applies(rms, nrings, cfg)) {
         L->phase[l] = P_STRUCT;
         return;
     }
