@@ -2,7 +2,9 @@
 """independent_capture.py: a capture rendered, and the fitted maps read,
 the way an outside user would do it, with nothing from the engine.
 
-  render DIR CASE   writes DIR/capture_NN.png (16-bit RGB, noise-free),
+  render DIR CASE   writes DIR/capture_NN.png (RGB, noise-free; 16-bit
+                    linear, or 8-bit sRGB with a black level and clipped
+                    highlights, as the case says),
                     DIR/fit.json and DIR/truth.json for CASE (below), by
                     this file's own evaluation of docs/model.md (MODEL.md):
                     the lights' azimuths phi_k = phi0 + sense 2 pi k / N,
@@ -50,6 +52,13 @@ CASES = {
     'exppow_two_rings': {'rings': [(30, 12, 5, 1), (55, 9, 0, 1)], 'distribution': 'exppow', 'p': 0.8,
                          'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1, 'alpha_rel': 0.01,
                                     'ks_rel': 0.01, 'kd_rel': 0.01, 'p_rel': 0.01}},
+    # an 8-bit camera's PNGs: sRGB codes, a black level, and the
+    # brightest highlights clipped at 255 (masked, docs/inputs.md), so the
+    # bounds are those of 8-bit quantisation, not of noise-free arithmetic
+    'ggx_two_rings_srgb8': {'rings': [(30, 10, 0, 1), (60, 10, 18, -1)], 'distribution': 'ggx',
+                            'bit_depth': 8, 'transfer': 'srgb', 'black_level': 3, 'peak': 1.15,
+                            'bounds': {'phi_a_deg': 0.2, 'normal_deg': 0.2, 'alpha_rel': 0.025,
+                                       'ks_rel': 0.04, 'kd_rel': 0.035}},
 }
 
 
@@ -115,13 +124,34 @@ def lights(case):
                    math.cos(math.radians(th))]
 
 
-def write_png16(path, pixels, height):
+def srgb_to_linear(x):
+    return x / 12.92 if x <= 0.04045 else ((x + 0.055) / 1.055) ** 2.4
+
+
+def linear_to_srgb(v):
+    return v * 12.92 if v <= 0.0031308 else 1.055 * v ** (1 / 2.4) - 0.055
+
+
+def encode(case, v):
+    """The code whose linearisation (docs/inputs.md) is v, clipped to the
+    largest code as a camera clips."""
+    depth, black = case.get('bit_depth', 16), case.get('black_level', 0)
+    top = (1 << depth) - 1
+    if case.get('transfer', 'linear') == 'srgb':
+        c = top * linear_to_srgb(min(1.0, v + srgb_to_linear(black / top)))
+    else:
+        c = v * top + black
+    return max(0, min(top, round(c)))
+
+
+def write_png(path, pixels, height, depth):
     """pixels: one RGB triple of codes per column, repeated on every row."""
-    row = b'\x00' + b''.join(struct.pack('>HHH', *px) for px in pixels)
+    fmt = '>HHH' if depth == 16 else 'BBB'
+    row = b'\x00' + b''.join(struct.pack(fmt, *px) for px in pixels)
 
     def chunk(kind, data):
         return struct.pack('>I', len(data)) + kind + data + struct.pack('>I', zlib.crc32(kind + data) & 0xffffffff)
-    ihdr = struct.pack('>IIBBBBB', len(pixels), height, 16, 2, 0, 0, 0)
+    ihdr = struct.pack('>IIBBBBB', len(pixels), height, depth, 2, 0, 0, 0)
     with open(path, 'wb') as f:
         f.write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', ihdr) + chunk(b'IDAT', zlib.compress(row * height)) +
                 chunk(b'IEND', b''))
@@ -131,12 +161,15 @@ def render(out, name):
     case = CASES[name]
     os.makedirs(out, exist_ok=True)
     values = [[reflected(case, m, li) for m in MATERIALS] for li in lights(case)]
-    scale = 0.9 / max(v for img in values for px in img for v in px)   # no sample saturates
+    # peak < 1: no sample saturates; above 1 the brightest are clipped
+    scale = case.get('peak', 0.9) / max(v for img in values for px in img for v in px)
     for k, img in enumerate(values):
-        write_png16(f'{out}/capture_{k:02d}.png', [[round(v * scale * 65535) for v in px] for px in img], 2)
+        write_png(f'{out}/capture_{k:02d}.png', [[encode(case, v * scale) for v in px] for px in img], 2,
+                  case.get('bit_depth', 16))
     rings = [{'theta_i': th, 'n': count, 'phi0': phi0, 'sense': sense} for th, count, phi0, sense in case['rings']]
     cfg = {'inputs': {'pattern': 'capture_%02d.png', 'count': len(values)}, 'rings': rings,
-           'transfer': 'linear', 'black_level': 0, 'distribution': case['distribution'],
+           'transfer': case.get('transfer', 'linear'),
+           'black_level': case.get('black_level', 0), 'distribution': case['distribution'],
            'output': {'folder': 'maps', 'formats': ['png']}}
     json.dump(cfg, open(f'{out}/fit.json', 'w'), indent=1)
     truth = [{'kd': [c * scale for c in m[0]], 'ks': [c * scale for c in m[1]], 'alpha_x': m[2],
