@@ -975,10 +975,12 @@ SV_FN int lanes_keep_data(int mode, int nimages, __global const int4 *rings, int
 #define S_EST 3                     /*           the raw Fourier estimate */
 #define S_TILT 4                    /* still doubtful: 3 lobes x 9 normals */
 #define S_PEXP (S_TILT + 27)        /* still doubtful, exppow: p = 0.5, 1, 2 */
-#define GRID_KEEP 3
+#define GRID_KEEP 3                 /* the grid's best points */
+#define GRID_SPREAD 2               /* and the best of two more normals (grid_search) */
+#define GRID_STARTS (GRID_KEEP + GRID_SPREAD)
 #define S_BROAD (S_PEXP + 3)        /* still doubtful: the best lobe broadened to alpha_x = 1 */
-#define S_GRID (S_BROAD + 1)        /* still doubtful: the grid's best points */
-#define S_RIDGE (S_GRID + GRID_KEEP)/* one ring: 4x rougher, 4x sharper (trial) */
+#define S_GRID (S_BROAD + 1)        /* still doubtful: the grid's points */
+#define S_RIDGE (S_GRID + GRID_STARTS)  /* one ring: 4x rougher, 4x sharper (trial) */
 #define S_RULE (S_RIDGE + 2)        /* the one-ring rule, in place */
 #define S_RULE_AT (S_RULE + 1)      /* the rule again, from its own roughness on the ridge (trial) */
 #define S_END (S_RULE_AT + 1)
@@ -1005,7 +1007,7 @@ typedef struct {
     vf x0[NP];                      /* the staged values */
     vf xs[NP];                      /* the run's point */
     vf xb[NP];                      /* exppow's starts: the best lobe they share */
-    vf gq[GRID_KEEP][SV_NQ];        /* the grid's best points */
+    vf gq[GRID_STARTS][SV_NQ];      /* the grid's points (grid_search) */
     vf A[NP * NP], g[NP];           /* normal equations at xs */
     vf cost, best, lambda, nu, pw, inv, rows;
     vf stop;                        /* an accepted step gaining less ends the run */
@@ -1018,6 +1020,7 @@ typedef struct {
     int s[SV_LANES], plan[SV_LANES], trial[SV_LANES], in_place[SV_LANES];
     int it[SV_LANES], max_it[SV_LANES], run_conv[SV_LANES], conv[SV_LANES];
     float gx[SV_LANES], gy[SV_LANES];   /* the spectral fit's normal, kept */
+    int gdup[SV_LANES];             /* bit k: gq[GRID_KEEP + k] is among the GRID_KEEP best (skipped) */
 #if SV_LANES > 1
     vf ys[YCAP * SV_NCH];           /* the lanes' samples or spectra (see YCAP) */
     vi ym[YCAP];
@@ -1044,8 +1047,14 @@ SV_FN void begin_run(lane_set *L, int l, int max_it, float pw, int refit, float 
  * each.  A few thousand cheap evaluations, paid only where every other
  * start ended with a residual above the retry level, SV_LANES points at a
  * time.  Leaves in the lane's gq[k] the q of the GRID_KEEP best points,
- * best first (the linear kd, ks are refitted when a start is made from
- * one). */
+ * best first, then the best points of the GRID_SPREAD normals next after
+ * the best one's (the best point of each normal, ranked): the best points
+ * are often neighbours in one wrong basin, while the right one's best
+ * point is on another normal (on a noise-free Beckmann capture, 5 of the 7
+ * pixels whose residual stayed above 0.02 reach the truth only from
+ * there).  Bit k of gdup says gq[GRID_KEEP + k] is also one of the best,
+ * so it is not started twice.  (The linear kd, ks are refitted when a
+ * start is made from a point.) */
 SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
 {
     const float al[6] = {0.05f, 0.1f, 0.2f, 0.4f, 0.7f, 1.0f};
@@ -1053,6 +1062,10 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
      * point: a doubtful pixel prices 3162 points */
     float ga[6], lga[6], ca[12], sa[12], gxs[17], gys[17];
     float gc[GRID_KEEP], cand[SV_LANES][SV_NQ];
+    /* the best point of each of the 1 + GRID_SPREAD best normals: cost,
+     * normal, q; and the normals of the best points and of the candidates */
+    float vc[1 + GRID_SPREAD], vq[1 + GRID_SPREAD][SV_NQ];
+    int vnd[1 + GRID_SPREAD], gnd[GRID_KEEP], cnd[SV_LANES];
     float gmax = cfg[SV_S_TAN_THETA_MAX];
     int n = 0;
     vi pv = (vi)LI(L->pv, l);
@@ -1090,8 +1103,15 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
 #endif
     SV_UNROLL for (int k = 0; k < GRID_KEEP; k++) {
         gc[k] = INFINITY;
+        gnd[k] = -1;
         SV_UNROLL for (int j = 0; j < SV_NQ; j++)
             LF(L->gq[k][j], l) = LF(L->x[IQ(j)], l);
+    }
+    SV_UNROLL for (int k = 0; k <= GRID_SPREAD; k++) {
+        vc[k] = INFINITY;
+        vnd[k] = -2 - k;
+        SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+            vq[k][j] = LF(L->x[IQ(j)], l);
     }
     vf vca, vsa, vgx, vgy, vax, vay;
     for (int nd = 0; nd < 17; nd++) {
@@ -1107,6 +1127,7 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
                     cand[n][SV_Q_PHIA] = (float)a * SV_PI / 12.0f;
                     cand[n][SV_Q_GX] = gxs[nd];
                     cand[n][SV_Q_GY] = gys[nd];
+                    cnd[n] = nd;
 #if SV_NQ > 5
                     cand[n][SV_Q_LP] = 0.0f;   /* the grid at p = 1: the fit's p may sit in a wrong basin */
 #endif
@@ -1136,21 +1157,54 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
                         int k = GRID_KEEP;
                         while (k > 0 && cm < gc[k - 1])
                             k--;
-                        if (k == GRID_KEEP)
-                            continue;
                         for (int r = GRID_KEEP - 1; r > k; r--) {
                             gc[r] = gc[r - 1];
+                            gnd[r] = gnd[r - 1];
                             SV_UNROLL for (int j = 0; j < SV_NQ; j++)
                                 LF(L->gq[r][j], l) = LF(L->gq[r - 1][j], l);
                         }
-                        gc[k] = cm;
-                        SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-                            LF(L->gq[k][j], l) = cand[m][j];
+                        if (k < GRID_KEEP) {
+                            gc[k] = cm;
+                            gnd[k] = cnd[m];
+                            SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+                                LF(L->gq[k][j], l) = cand[m][j];
+                        }
+                        /* the per-normal ranking: the candidate may only
+                         * displace its own normal's point, or the last */
+                        int last = GRID_SPREAD;
+                        for (int r = 0; r <= GRID_SPREAD; r++)
+                            last = vnd[r] == cnd[m] ? min(last, r) : last;
+                        k = last + 1;
+                        while (k > 0 && cm < vc[k - 1])
+                            k--;
+                        for (int r = last; r > k; r--) {
+                            vc[r] = vc[r - 1];
+                            vnd[r] = vnd[r - 1];
+                            SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+                                vq[r][j] = vq[r - 1][j];
+                        }
+                        if (k <= last) {
+                            vc[k] = cm;
+                            vnd[k] = cnd[m];
+                            SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+                                vq[k][j] = cand[m][j];
+                        }
                     }
                     n = 0;
                 }
             }
         }
+    }
+    /* vq[0] is gq[0]; the next normals' best points follow the best
+     * points, unless they are among them */
+    L->gdup[l] = 0;
+    SV_UNROLL for (int k = 1; k <= GRID_SPREAD; k++) {
+        SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+            LF(L->gq[GRID_KEEP + k - 1][j], l) = vq[k][j];
+        int dup = 0;
+        for (int r = 0; r < GRID_KEEP; r++)
+            dup |= gnd[r] == vnd[k] && gc[r] == vc[k];
+        L->gdup[l] |= dup << (k - 1);
     }
 }
 
@@ -1212,6 +1266,9 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
         s = S_TURN;
     if (s > S_PREV && s < S_RIDGE && !doubtful)
         s = S_RIDGE;
+    /* a next normal's grid point that is one of the best was started */
+    SV_UNROLL for (int k = 0; k < GRID_SPREAD; k++)
+        s += s == S_GRID + GRID_KEEP + k && ((L->gdup[l] >> k) & 1);
 #if SV_NQ == 5
     if (s >= S_PEXP && s < S_BROAD)   /* exppow's p starts */
         s = S_BROAD;
@@ -1736,7 +1793,7 @@ SV_FN void lanes_clear(lane_set *L)
 #define LANE_ARRAYS(X) X(x, NP) X(x0, NP) X(xs, NP) X(xb, NP) X(A, NP * NP) X(g, NP) \
     X(phase, SV_LANES) X(fin, SV_LANES) X(s, SV_LANES) X(plan, SV_LANES) X(trial, SV_LANES) \
     X(in_place, SV_LANES) X(it, SV_LANES) X(max_it, SV_LANES) X(run_conv, SV_LANES) \
-    X(conv, SV_LANES) X(gx, SV_LANES) X(gy, SV_LANES)
+    X(conv, SV_LANES) X(gx, SV_LANES) X(gy, SV_LANES) X(gdup, SV_LANES)
 #define LANE_SCALARS(X) X(cost) X(best) X(lambda) X(nu) X(pw) X(inv) X(rows) X(stop) X(sres) X(pv) \
     X(next) X(end)
 #define SAVE_ARRAY(m, n) for (int i = 0; i < (n); i++) G->m[i] = L->m[i];
@@ -1747,7 +1804,7 @@ SV_FN void lanes_save(__global lane_set *G, const lane_set *L)
 {
     LANE_ARRAYS(SAVE_ARRAY)
     LANE_SCALARS(SAVE_SCALAR)
-    for (int k = 0; k < GRID_KEEP; k++)
+    for (int k = 0; k < GRID_STARTS; k++)
         SAVE_ARRAY(gq[k], SV_NQ)
 #if SV_LANES > 1
     SAVE_ARRAY(ys, YCAP * SV_NCH)
@@ -1759,7 +1816,7 @@ SV_FN void lanes_load(lane_set *L, __global const lane_set *G)
 {
     LANE_ARRAYS(LOAD_ARRAY)
     LANE_SCALARS(LOAD_SCALAR)
-    for (int k = 0; k < GRID_KEEP; k++)
+    for (int k = 0; k < GRID_STARTS; k++)
         LOAD_ARRAY(gq[k], SV_NQ)
 #if SV_LANES > 1
     LOAD_ARRAY(ys, YCAP * SV_NCH)

@@ -40,7 +40,22 @@ MATERIALS = [
     ((0.20, 0.30, 0.20), (0.60, 0.60, 0.70), 0.25, 0.15, 60, 0, 0),
 ]
 
-# rings (theta_i, n, phi0, sense), distribution, p, and the bounds checked:
+# pixels of a noise-free one-ring Beckmann population (tests/
+# test_fit_noise_free.sh's, seed 7) that the defaults left in wrong basins,
+# residuals 0.02-0.12, until session 18: a very rough lobe whose normal had
+# slid along its long axis, where the grid's three best points all lay
+# (docs/fit.md, "Starts"); rendered here, the fit before that session left
+# three of these five at residuals of 0.05-0.12, normals up to 13.6 deg off
+BASINS = [
+    ((0.1739, 0.1997, 0.2274), (0.7370, 0.7179, 0.7930), 0.3401, 0.1763, 64.70, 8.73, 144.10),
+    ((0.2722, 0.2283, 0.1368), (0.6695, 0.6897, 0.6640), 0.3352, 0.0984, 69.73, 9.77, -15.22),
+    ((0.1450, 0.2877, 0.2341), (0.8344, 0.7830, 0.8484), 0.4668, 0.1968, 154.02, 10.13, 45.34),
+    ((0.3979, 0.3357, 0.4511), (1.3014, 1.4795, 1.2631), 0.3307, 0.2228, 131.65, 7.18, -145.07),
+    ((0.4165, 0.2025, 0.3470), (1.2667, 1.3660, 1.2076), 0.6209, 0.2295, 85.25, 12.47, -24.94),
+]
+
+# rings (theta_i, n, phi0, sense), distribution, p, the materials (default
+# MATERIALS), and the bounds checked:
 # docs/fit.md's noise-free figures for one ring (phi_a 0.05 deg, normal
 # 0.1 deg), and two rings' parameters within 1%
 CASES = {
@@ -52,6 +67,8 @@ CASES = {
     'exppow_two_rings': {'rings': [(30, 12, 5, 1), (55, 9, 0, 1)], 'distribution': 'exppow', 'p': 0.8,
                          'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1, 'alpha_rel': 0.01,
                                     'ks_rel': 0.01, 'kd_rel': 0.01, 'p_rel': 0.01}},
+    'beckmann_basins': {'rings': [(45, 20, 0, 1)], 'distribution': 'beckmann', 'materials': BASINS,
+                        'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1}},
     # an 8-bit camera's PNGs: sRGB codes, a black level, and the
     # brightest highlights clipped at 255 (masked, docs/inputs.md), so the
     # bounds are those of 8-bit quantisation, not of noise-free arithmetic
@@ -160,7 +177,7 @@ def write_png(path, pixels, height, depth):
 def render(out, name):
     case = CASES[name]
     os.makedirs(out, exist_ok=True)
-    values = [[reflected(case, m, li) for m in MATERIALS] for li in lights(case)]
+    values = [[reflected(case, m, li) for m in case.get("materials", MATERIALS)] for li in lights(case)]
     # peak < 1: no sample saturates; above 1 the brightest are clipped
     scale = case.get('peak', 0.9) / max(v for img in values for px in img for v in px)
     for k, img in enumerate(values):
@@ -174,7 +191,7 @@ def render(out, name):
     json.dump(cfg, open(f'{out}/fit.json', 'w'), indent=1)
     truth = [{'kd': [c * scale for c in m[0]], 'ks': [c * scale for c in m[1]], 'alpha_x': m[2],
               'alpha_y': m[3], 'phi_a': m[4], 'normal': frame(m)[0], 'p': case.get('p', 1.0)}
-             for m in MATERIALS]
+             for m in case.get("materials", MATERIALS)]
     json.dump({'case': name, 'bounds': case['bounds'], 'pixels': truth}, open(f'{out}/truth.json', 'w'), indent=1)
 
 

@@ -16,7 +16,8 @@
 # is 0.02, a hundred times the residual of a right basin): the structure
 # test (fit.retry_correlation, docs/fit.md "Starts") gives the pixels left
 # in wrong basins below that level their extra starts.  Measured: signal
-# 99.25%, normal 99.2%, phi_a 97.9% (without the test: 89.4%, 88.4%, 88.5%).
+# 99.31%, normal 99.27%, phi_a 97.95% (without the test: 89.4%, 88.4%, 88.5%;
+# without the grid's points of two more normals: 99.25%, 99.21%, 97.89%).
 . "$SRCDIR/tests/lib.sh"
 
 # population NAME DIST EXTRA: the population capture (100 x 100, one ring

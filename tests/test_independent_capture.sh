@@ -9,13 +9,16 @@
 # and the normal within 0.1 deg, and on two rings the roughnesses, ks and
 # kd within 1%.  A fourth case is an 8-bit camera's (sRGB, a black level,
 # highlights clipped at 255 and so masked; two rings of GGX), held to
-# 8-bit quantisation's bounds: misread transfer, black level or mask fail it.  A convention read differently (a light's azimuth, the
+# 8-bit quantisation's bounds: misread transfer, black level or mask fail it.
+# A fifth holds five materials that the defaults once left in wrong basins
+# (one ring of Beckmann; docs/fit.md "Starts", the grid's points of two
+# more normals) to the one-ring bounds.  A convention read differently (a light's azimuth, the
 # frame, the sense, a channel order), a manifest without its files
 # (as it was until session 17) or defaults that leave a noise-free pixel
 # in a wrong basin (fit.retry_correlation, docs/fit.md "Starts") fail it.
 . "$SRCDIR/tests/lib.sh"
 
-for c in ggx_one_ring beckmann_two_rings exppow_two_rings ggx_two_rings_srgb8; do
+for c in ggx_one_ring beckmann_two_rings exppow_two_rings ggx_two_rings_srgb8 beckmann_basins; do
     run_ok "render $c" python3 "$SRCDIR/tests/independent_capture.py" render $c $c
     run_ok "fit $c" "$SVBRDF" fit --quiet $c/fit.json
     if python3 "$SRCDIR/tests/independent_capture.py" check $c/maps $c/truth.json >chk.txt; then
