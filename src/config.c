@@ -198,8 +198,9 @@ static int parse_rings(const cJSON *root, sv_ring *rings, int *nrings)
         if (sv_jint(it, p, "n", 0, 1, 64, &r->n))
             return -1;
         if (r->n < SV_MIN_RING_N)
-            return sv_error("%s.n: a ring of %d images is too few: at least %d are needed", p, r->n,
-                            SV_MIN_RING_N);
+            return sv_error("%s.n: a ring of %d images is too few: at least %d are needed (below, "
+                            "its second harmonic, which gives the anisotropy axis, is not measured)",
+                            p, r->n, SV_MIN_RING_N);
         if (sv_jnumber(it, p, "phi0", 0, -360, 360, &deg))
             return -1;
         r->phi0 = deg * DEG;

@@ -10,7 +10,9 @@
 
 #define SV_MAX_RINGS 8
 #define SV_MAX_DEVICES 8
-#define SV_MIN_RING_N 8
+/* a ring's second harmonic, whose phase gives the anisotropy axis, is
+ * below the Nyquist term only from 5 images on (at 4 it is real) */
+#define SV_MIN_RING_N 5
 #define SV_MAX_IMAGES (SV_MAX_RINGS * 64)
 
 enum { SV_TRANSFER_LINEAR = 0, SV_TRANSFER_SRGB = 1 };

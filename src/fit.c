@@ -43,6 +43,27 @@ static size_t bytes_per_pixel(const sv_geometry *g, int nch)
     return host + dev;
 }
 
+/* Whether a pixel's samples can determine the model at all: nch channels
+ * of every image against the unknowns (kd and ks per channel, two
+ * roughnesses, the axis, the normal's two angles, exppow's p).  Fewer
+ * values than unknowns leave a family of fits, not one, so the run stops
+ * before any work.  A one-ring capture of fewer than 8 images runs, with a
+ * warning: its axis and normal are measured less well (docs/fit.md). */
+static int check_sample_count(const sv_fit_config *cfg, int nch)
+{
+    int unknowns = 2 * nch + 5 + (cfg->distribution == SV_DIST_EXPPOW);
+    int values = cfg->ninputs * nch;
+    if (values < unknowns)
+        return sv_error("%s: %d %s image%s give %d value%s a pixel, fewer than the %d unknowns of the "
+                        "%s model: add images or rings (docs/fit.md, \"What a capture needs\")",
+                        cfg->file, cfg->ninputs, nch == 1 ? "gray" : "RGB", cfg->ninputs > 1 ? "s" : "",
+                        values, values > 1 ? "s" : "", unknowns, sv_distribution_names[cfg->distribution]);
+    if (cfg->nrings == 1 && cfg->rings[0].n < 8)
+        sv_warn("%s: one ring of %d images: phi_a and the normal are measured less well than with 8 "
+                "or more (docs/fit.md, \"What a capture needs\")\n", cfg->file, cfg->rings[0].n);
+    return 0;
+}
+
 /* What the program holds whatever the band: OpenCL and OpenCV runtimes,
  * compiled kernels (measured about 140 MiB with PoCL). */
 #define SV_FIXED_MEMORY_MB 160.0
@@ -246,6 +267,8 @@ int sv_run_fit(const sv_fit_config *cfg)
     h = cap->roi.height;
     nch = cap->channels;
     total = (long long)w * h;
+    if (check_sample_count(cfg, nch))
+        goto done;
     if (ranks > 1) {
         if (cfg->resume) {
             sv_error("--resume: not under mpirun (resume the run as one process)");

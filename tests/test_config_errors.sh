@@ -53,9 +53,31 @@ good_rings='[{"theta_i": 45, "n": 20, "sense": "cw"}]'
 fit_config sense.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
 expect_error "wrong type in a ring" out "rings[0].sense: expected an integer, got a string" "$SVBRDF" fit sense.json
 
-good_rings='[{"theta_i": 45, "n": 14}, {"theta_i": 60, "n": 6}]'
+good_rings='[{"theta_i": 45, "n": 16}, {"theta_i": 60, "n": 4}]'
 fit_config few.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
-expect_error "ring of fewer than 8 images" out "rings[1].n: a ring of 6 images is too few: at least 8 are needed" "$SVBRDF" fit few.json
+expect_error "ring of fewer than 5 images" out "rings[1].n: a ring of 4 images is too few: at least 5 are needed" "$SVBRDF" fit few.json
+
+# a ring of 5 is enough beside another (docs/fit.md, "What a capture needs")
+good_rings='[{"theta_i": 45, "n": 15}, {"theta_i": 60, "n": 5}]'
+fit_config five.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
+run_ok "a ring of 5 images beside one of 15 fits" "$SVBRDF" fit --quiet five.json
+grep -q "warning" err.txt && fail "two rings warned: $(cat err.txt)" || pass "two rings: no warning"
+rm -rf out
+
+# one ring of 7 runs, with a warning
+good_rings='[{"theta_i": 45, "n": 7}]'
+fit_config seven.json '{"pattern": "cap/capture_%02d.png", "count": 7}'
+run_ok "one ring of 7 images fits" "$SVBRDF" fit --quiet seven.json
+grep -qF "seven.json: one ring of 7 images: phi_a and the normal are measured less well than with 8" err.txt &&
+    pass "one ring of 7: warned" || fail "one ring of 7: no warning: $(cat err.txt)"
+rm -rf out
+
+# fewer values a pixel than unknowns: 6 gray images against exppow's 8
+good_rings='[{"theta_i": 45, "n": 6}]'
+fit_config under.json '{"pattern": "gray/capture_%02d.png", "count": 6}' ', "distribution": "exppow"'
+expect_error "fewer values than unknowns" out \
+    "under.json: 6 gray images give 6 values a pixel, fewer than the 8 unknowns of the exppow model" \
+    "$SVBRDF" fit under.json
 
 good_rings='[{"theta_i": 45, "n": 16}]'
 fit_config count.json '{"pattern": "cap/capture_%02d.png", "count": 20}'

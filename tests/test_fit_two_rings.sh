@@ -5,6 +5,10 @@
 #   ks median <= 2%, kd median <= 3%;
 #   honest standard errors: 85% to 99% of pixels have |alpha_x error| <= 2 sigma;
 #   relit under lights the capture never had: median <= 1%, p95 <= 5%.
+# And two rings of 5 images each, the fewest a ring may have (docs/fit.md,
+# "What a capture needs"), noise-free: phi_a within 0.05 deg, the normal
+# within 0.1 deg, alpha_x within 1%, the capture's signal within 1e-3 and
+# the material relit under new lights within 1% on 99% of the pixels.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -31,4 +35,23 @@ done
 # reported (docs/fit.md): how the relight_uncertain flag and sigma_relight
 # do where the capture determines everything
 "$TOOLS/relight_check" c/maps c/truth --relight --relight-flag-coverage 0.1 0 --relight-sigma-within 0 1 | tail -2
+
+cat >s5.json <<'JSON'
+{"scene": "population", "width": 100, "height": 100, "seed": 22,
+ "rings": [{"theta_i": 30, "n": 5}, {"theta_i": 60, "n": 5, "phi0": 15}], "distribution": "ggx",
+ "population": {"tilt_max": 15}, "output": {"folder": "c5", "formats": ["exr"]}}
+JSON
+run_ok "synth, two rings of 5" "$SVBRDF" synth --quiet s5.json
+run_ok "fit, two rings of 5" "$SVBRDF" fit c5/fit.json
+grep "^fit:" err.txt | tail -2
+"$TOOLS/mapstat" angle-pi c5/maps/phi_a.exr c5/truth/phi_a.exr --frac-within 0.05 0.99 &&
+    pass "two rings of 5: phi_a" || fail "two rings of 5: phi_a"
+"$TOOLS/mapstat" normal c5/maps/normal.exr c5/truth/normal.exr --frac-within 0.1 0.99 &&
+    pass "two rings of 5: normal" || fail "two rings of 5: normal"
+"$TOOLS/mapstat" relative c5/maps/alpha_x.exr c5/truth/alpha_x.exr --frac-within 0.01 0.99 &&
+    pass "two rings of 5: alpha_x" || fail "two rings of 5: alpha_x"
+"$TOOLS/relight_check" c5/maps c5/truth --rings c5/fit.json --frac-within 1e-3 0.99 &&
+    pass "two rings of 5: signal" || fail "two rings of 5: signal"
+"$TOOLS/relight_check" c5/maps c5/truth --relight --frac-within 0.01 0.99 &&
+    pass "two rings of 5: relit" || fail "two rings of 5: relit"
 finish
