@@ -16,12 +16,14 @@ double sv_linearize(int code, int transfer, int black, int maxcode)
 }
 
 /* The mask image: any gray or RGB image the readers take, of the inputs'
- * size; its first channel 0 marks background. */
+ * size; its first channel 0 marks background, and so does a pixel that is
+ * not fully opaque where it has an alpha channel (an editor's cut-out). */
 static int open_mask(sv_capture *cap, const sv_fit_config *cfg)
 {
     int w, h, ch, bits;
     if (!(cap->mask = sv_image_open(cfg->mask)))
         return sv_error_prefix("mask: ");
+    sv_image_set_transparent(cap->mask, 0);
     sv_image_dims(cap->mask, &w, &h, &ch, &bits);
     if (w != cap->width || h != cap->height)
         return sv_error("mask: '%s' is %dx%d, the inputs are %dx%d", cfg->mask, w, h, cap->width,
@@ -180,7 +182,7 @@ int sv_capture_check_exposure(const sv_capture *cap, int done)
             return sv_error("inputs[%d]: '%s': every sample is at or below the black level "
                             "(a dark frame: did the light fire?)", k, cap->inputs[k]);
         if (cap->unsaturated[k] == 0)
-            return sv_error("inputs[%d]: '%s': every sample is saturated (overexposed)", k,
+            return sv_error("inputs[%d]: '%s': every sample is saturated (overexposed, or transparent in a PNG with alpha)", k,
                             cap->inputs[k]);
     }
     return 0;

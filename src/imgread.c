@@ -149,6 +149,12 @@ int sv_image_read_row(sv_image *im, uint16_t *row)
 #endif
 }
 
+void sv_image_set_transparent(sv_image *im, int code)
+{
+    if (im->png)
+        sv_png_set_transparent(im->png, code);
+}
+
 void sv_image_close(sv_image *im)
 {
     if (!im)

@@ -15,6 +15,10 @@ typedef struct sv_image sv_image;
 sv_image *sv_image_open(const char *path);
 void sv_image_dims(const sv_image *im, int *width, int *height, int *channels, int *bits);
 int sv_image_read_row(sv_image *im, uint16_t *row);
+/* Where the image has an alpha channel (PNG), the code that a pixel not
+ * fully opaque reads as (default: the largest code, masked as saturated);
+ * nothing for images without one. */
+void sv_image_set_transparent(sv_image *im, int code);
 /* The next row of a float (32-bit) image, channels interleaved R, G, B. */
 int sv_image_read_row_float(sv_image *im, float *row);
 void sv_image_close(sv_image *im);

@@ -19,6 +19,8 @@ struct sv_png_reader {
     char *path;
     char err[512];
     int width, height, channels, bits, row;
+    int alpha;        /* the file has an alpha channel after the colour ones */
+    int transparent;  /* the code a pixel not fully opaque reads as */
     png_bytep buf;
 };
 
@@ -102,10 +104,6 @@ sv_png_reader *sv_png_open(const char *path)
         sv_error("'%s': palette PNG is not supported: captures must be gray or RGB", path);
         goto fail;
     }
-    if (color & PNG_COLOR_MASK_ALPHA) {
-        sv_error("'%s': PNG with an alpha channel is not supported: save gray or RGB", path);
-        goto fail;
-    }
     if (interlace != PNG_INTERLACE_NONE) {
         sv_error("'%s': interlaced PNG cannot be streamed by rows: save it non-interlaced", path);
         goto fail;
@@ -114,8 +112,10 @@ sv_png_reader *sv_png_open(const char *path)
         sv_error("'%s': %d-bit PNG is not supported: use 8 or 16 bits", path, r->bits);
         goto fail;
     }
-    r->channels = color == PNG_COLOR_TYPE_GRAY ? 1 : 3;
-    if (!(r->buf = malloc((size_t)r->width * (size_t)r->channels * 2))) {
+    r->channels = (color & ~PNG_COLOR_MASK_ALPHA) == PNG_COLOR_TYPE_GRAY ? 1 : 3;
+    r->alpha = (color & PNG_COLOR_MASK_ALPHA) != 0;
+    r->transparent = (1 << r->bits) - 1;
+    if (!(r->buf = malloc((size_t)r->width * (size_t)(r->channels + r->alpha) * 2))) {
         sv_error("out of memory for a row of '%s'", path);
         goto fail;
     }
@@ -148,13 +148,36 @@ int sv_png_read_row(sv_png_reader *r, uint16_t *row)
     }
     png_read_row(r->png, r->buf, NULL);
     r->row++;
-    if (r->bits == 16) {
-        memcpy(row, r->buf, n * 2);
-    } else {
-        for (size_t i = 0; i < n; i++)
-            row[i] = r->buf[i];
+    if (!r->alpha) {
+        if (r->bits == 16) {
+            memcpy(row, r->buf, n * 2);
+        } else {
+            for (size_t i = 0; i < n; i++)
+                row[i] = r->buf[i];
+        }
+        return 0;
+    }
+    /* With an alpha channel: a pixel that is not fully opaque is no
+     * measurement (a renderer's or an editor's "nothing here"), so its
+     * codes become r->transparent (by default the largest code, which the
+     * capture masks as saturated; docs/inputs.md); an opaque one is read
+     * as it is. */
+    const uint16_t *b16 = (const uint16_t *)r->buf;
+    int top = r->bits == 16 ? 65535 : 255, stride = r->channels + 1;
+    for (int x = 0; x < r->width; x++) {
+        size_t at = (size_t)x * (size_t)stride;
+        int a = r->bits == 16 ? b16[at + (size_t)r->channels] : r->buf[at + (size_t)r->channels];
+        for (int c = 0; c < r->channels; c++) {
+            int v = r->bits == 16 ? b16[at + (size_t)c] : r->buf[at + (size_t)c];
+            row[(size_t)x * (size_t)r->channels + (size_t)c] = (uint16_t)(a == top ? v : r->transparent);
+        }
     }
     return 0;
+}
+
+void sv_png_set_transparent(sv_png_reader *r, int code)
+{
+    r->transparent = code;
 }
 
 void sv_png_close(sv_png_reader *r)

@@ -67,6 +67,12 @@ CASES = {
     'exppow_two_rings': {'rings': [(30, 12, 5, 1), (55, 9, 0, 1)], 'distribution': 'exppow', 'p': 0.8,
                          'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1, 'alpha_rel': 0.01,
                                     'ks_rel': 0.01, 'kd_rel': 0.01, 'p_rel': 0.01}},
+    # RGBA PNGs, as many renderers write them, with some samples transparent
+    # (alpha 0, colour 0): those are masked, not read as black (docs/inputs.md)
+    'ggx_two_rings_rgba': {'rings': [(30, 10, 0, 1), (60, 10, 18, -1)], 'distribution': 'ggx', 'alpha': True,
+                           'transparent': [(2, 0), (7, 0), (13, 2), (14, 2), (5, 4), (19, 5)],
+                           'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1, 'alpha_rel': 0.01,
+                                      'ks_rel': 0.01, 'kd_rel': 0.01}},
     'beckmann_basins': {'rings': [(45, 20, 0, 1)], 'distribution': 'beckmann', 'materials': BASINS,
                         'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1}},
     # an 8-bit camera's PNGs: sRGB codes, a black level, and the
@@ -162,13 +168,15 @@ def encode(case, v):
 
 
 def write_png(path, pixels, height, depth):
-    """pixels: one RGB triple of codes per column, repeated on every row."""
-    fmt = '>HHH' if depth == 16 else 'BBB'
+    """pixels: one RGB triple (or RGBA quadruple) of codes per column,
+    repeated on every row."""
+    nc = len(pixels[0])
+    fmt = '>' + ('H' if depth == 16 else 'B') * nc
     row = b'\x00' + b''.join(struct.pack(fmt, *px) for px in pixels)
 
     def chunk(kind, data):
         return struct.pack('>I', len(data)) + kind + data + struct.pack('>I', zlib.crc32(kind + data) & 0xffffffff)
-    ihdr = struct.pack('>IIBBBBB', len(pixels), height, depth, 2, 0, 0, 0)
+    ihdr = struct.pack('>IIBBBBB', len(pixels), height, depth, 6 if nc == 4 else 2, 0, 0, 0)
     with open(path, 'wb') as f:
         f.write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', ihdr) + chunk(b'IDAT', zlib.compress(row * height)) +
                 chunk(b'IEND', b''))
@@ -180,9 +188,13 @@ def render(out, name):
     values = [[reflected(case, m, li) for m in case.get("materials", MATERIALS)] for li in lights(case)]
     # peak < 1: no sample saturates; above 1 the brightest are clipped
     scale = case.get('peak', 0.9) / max(v for img in values for px in img for v in px)
+    top = (1 << case.get('bit_depth', 16)) - 1
     for k, img in enumerate(values):
-        write_png(f'{out}/capture_{k:02d}.png', [[encode(case, v * scale) for v in px] for px in img], 2,
-                  case.get('bit_depth', 16))
+        codes = [[encode(case, v * scale) for v in px] for px in img]
+        if case.get('alpha'):
+            codes = [[0, 0, 0, 0] if (k, i) in case.get('transparent', []) else c + [top]
+                     for i, c in enumerate(codes)]
+        write_png(f'{out}/capture_{k:02d}.png', codes, 2, case.get('bit_depth', 16))
     rings = [{'theta_i': th, 'n': count, 'phi0': phi0, 'sense': sense} for th, count, phi0, sense in case['rings']]
     cfg = {'inputs': {'pattern': 'capture_%02d.png', 'count': len(values)}, 'rings': rings,
            'transfer': case.get('transfer', 'linear'),

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """make_bad_png.py GOOD.png OUTDIR: writes the broken PNGs of
 tests/test_bad_captures.sh into OUTDIR (plain Python: zlib and struct):
-palette, interlaced, alpha (RGBA), a header declaring 200000 x 200000
+palette, interlaced, alpha (RGBA, transparent everywhere), a header declaring 200000 x 200000
 16-bit RGB pixels over a few bytes (a decompression bomb), one declaring
 300000 x 8 (wider than any reader accepts), GOOD cut in
 half (truncated), GOOD with one byte of its image data flipped (bad CRC),

@@ -10,7 +10,8 @@
 # kd within 1%.  A fourth case is an 8-bit camera's (sRGB, a black level,
 # highlights clipped at 255 and so masked; two rings of GGX), held to
 # 8-bit quantisation's bounds: misread transfer, black level or mask fail it.
-# A fifth holds five materials that the defaults once left in wrong basins
+# A fifth writes RGBA PNGs, some samples transparent (alpha 0, colour 0):
+# masked, not read as black.  A sixth holds five materials that the defaults once left in wrong basins
 # (one ring of Beckmann; docs/fit.md "Starts", the grid's points of two
 # more normals) to the one-ring bounds.  A convention read differently (a light's azimuth, the
 # frame, the sense, a channel order), a manifest without its files
@@ -18,7 +19,8 @@
 # in a wrong basin (fit.retry_correlation, docs/fit.md "Starts") fail it.
 . "$SRCDIR/tests/lib.sh"
 
-for c in ggx_one_ring beckmann_two_rings exppow_two_rings ggx_two_rings_srgb8 beckmann_basins; do
+for c in ggx_one_ring beckmann_two_rings exppow_two_rings ggx_two_rings_srgb8 ggx_two_rings_rgba \
+    beckmann_basins; do
     run_ok "render $c" python3 "$SRCDIR/tests/independent_capture.py" render $c $c
     run_ok "fit $c" "$SVBRDF" fit --quiet $c/fit.json
     if python3 "$SRCDIR/tests/independent_capture.py" check $c/maps $c/truth.json >chk.txt; then
