@@ -182,8 +182,8 @@ int sv_capture_check_exposure(const sv_capture *cap, int done)
             return sv_error("inputs[%d]: '%s': every sample is at or below the black level "
                             "(a dark frame: did the light fire?)", k, cap->inputs[k]);
         if (cap->unsaturated[k] == 0)
-            return sv_error("inputs[%d]: '%s': every sample is saturated (overexposed, or transparent in a PNG with alpha)", k,
-                            cap->inputs[k]);
+            return sv_error("inputs[%d]: '%s': every sample is saturated (overexposed, or "
+                            "transparent where the image has alpha)", k, cap->inputs[k]);
     }
     return 0;
 }
@@ -195,16 +195,18 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
         if (sv_image_read_row_float(cap->images[k], cap->frow))
             return sv_error_prefix("inputs[%d]: ", k);
         for (int x = 0; x < w; x++) {
+            /* a pixel not fully opaque (A < 1) is no measurement: masked */
+            int opaque = sv_image_opaque(cap->images[k], x);
             for (int c = 0; c < nch; c++) {
                 float v = cap->frow[(size_t)x * nch + c];
                 if (!isfinite(v))
                     return sv_error("inputs[%d]: '%s' holds %s at column %d, row %d, channel %d", k,
                                     cap->inputs[k], isnan(v) ? "NaN" : "an infinity", x, y, c);
                 values[(size_t)x * nch + c] = v;
-                cap->lit[k] += v > 0.0f;
-                cap->unsaturated[k]++;
+                cap->lit[k] += opaque && v > 0.0f;
+                cap->unsaturated[k] += opaque;
             }
-            bits[x] = 0;
+            bits[x] = opaque ? 0 : (uint8_t)((1u << nch) - 1);
         }
         return 0;
     }

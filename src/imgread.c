@@ -17,6 +17,7 @@ struct sv_image {
     sv_cv_image *cv;
     sv_exr_image exr;     /* float images, whole (exr.data != NULL) */
     int comp[3];          /* exr channel of R, G, B */
+    int acomp;            /* exr channel of A, or -1 */
     int width, height, channels, bits, row;
 };
 
@@ -46,21 +47,24 @@ static int file_kind(const char *path)
 static int exr_channels(sv_image *im, const char *path)
 {
     const sv_exr_image *e = &im->exr;
-    if (e->nch == 1 && sv_exr_channel(e, "Y") == 0) {
+    int a = sv_exr_channel(e, "A"), y = sv_exr_channel(e, "Y");
+    int r = sv_exr_channel(e, "R"), g = sv_exr_channel(e, "G"), b = sv_exr_channel(e, "B");
+    im->acomp = a;
+    if (e->nch == 1 + (a >= 0) && y >= 0) {
         im->channels = 1;
-        im->comp[0] = im->comp[1] = im->comp[2] = 0;
+        im->comp[0] = im->comp[1] = im->comp[2] = y;
         return 0;
     }
-    if (e->nch == 3 && sv_exr_channel(e, "R") >= 0 && sv_exr_channel(e, "G") >= 0 &&
-        sv_exr_channel(e, "B") >= 0) {
+    if (e->nch == 3 + (a >= 0) && r >= 0 && g >= 0 && b >= 0) {
         im->channels = 3;
-        for (int c = 0; c < 3; c++)
-            im->comp[c] = sv_exr_component(e, c);
+        im->comp[0] = r;
+        im->comp[1] = g;
+        im->comp[2] = b;
         return 0;
     }
-    return sv_error("'%s': an OpenEXR capture image must hold channels R, G, B or Y alone "
-                    "(it has %d channel%s, the first '%s')", path, e->nch, e->nch == 1 ? "" : "s",
-                    e->nch ? e->names[0] : "");
+    return sv_error("'%s': an OpenEXR capture image must hold channels R, G, B or Y alone, or "
+                    "with A (it has %d channel%s, the first '%s')", path, e->nch,
+                    e->nch == 1 ? "" : "s", e->nch ? e->names[0] : "");
 }
 
 sv_image *sv_image_open(const char *path)
@@ -147,6 +151,13 @@ int sv_image_read_row(sv_image *im, uint16_t *row)
 #else
     return sv_error("no reader");
 #endif
+}
+
+int sv_image_opaque(const sv_image *im, int x)
+{
+    if (!im->exr.data || im->acomp < 0 || im->row < 1)
+        return 1;
+    return im->exr.data[((size_t)(im->row - 1) * im->width + x) * im->exr.nch + im->acomp] >= 1.0f;
 }
 
 void sv_image_set_transparent(sv_image *im, int code)

@@ -3,8 +3,9 @@
  * OpenCV (configure default) other
  * formats that cv::imread reads (TIFF, PPM/PGM, JPEG, ...) are loaded whole
  * and served by rows.  Codes are 8 or 16 bit, 1 or 3 channels.  OpenEXR
- * images (float; channels R, G, B or Y) are read by our own reader, whole,
- * and served by rows as linear values: their bit depth reads 32. */
+ * images (float; channels R, G, B or Y, with or without A) are read by our
+ * own reader, whole, and served by rows as linear values: their bit depth
+ * reads 32. */
 #ifndef SV_IMGREAD_H
 #define SV_IMGREAD_H
 
@@ -21,6 +22,9 @@ int sv_image_read_row(sv_image *im, uint16_t *row);
 void sv_image_set_transparent(sv_image *im, int code);
 /* The next row of a float (32-bit) image, channels interleaved R, G, B. */
 int sv_image_read_row_float(sv_image *im, float *row);
+/* Whether pixel x of the float row last read is fully opaque: 1 unless the
+ * OpenEXR image has an A channel and it is below 1 there. */
+int sv_image_opaque(const sv_image *im, int x);
 void sv_image_close(sv_image *im);
 
 /* The OpenCV side (cvio.cpp), present when HAVE_OPENCV. */

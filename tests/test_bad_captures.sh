@@ -23,7 +23,7 @@ bad_case palette "inputs[3]: 'bad/palette.png': palette PNG"
 bad_case interlaced "inputs[3]: 'bad/interlaced.png': interlaced PNG"
 # alpha is read (docs/inputs.md): a pixel not fully opaque is masked, so an
 # image transparent everywhere holds nothing to fit
-bad_case alpha "inputs[3]: 'bad/alpha.png': every sample is saturated (overexposed, or transparent in a PNG with alpha)"
+bad_case alpha "inputs[3]: 'bad/alpha.png': every sample is saturated (overexposed, or transparent where the image has alpha)"
 bad_case bomb "inputs[3]: 200000x200000, expected 48x32"
 bad_case wide "inputs[3]: 'bad/wide.png': 300000x8 is larger than this tool reads (262144 a side)"
 bad_case truncated "inputs[3]: 'bad/truncated.png': truncated: the image data end at row"

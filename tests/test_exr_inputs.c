@@ -3,7 +3,9 @@
  * order whatever order the file stores them in, with the exposure applied;
  * a NaN or an infinity stops the read with a message naming the file and
  * the pixel; black_level or sRGB on float inputs, and an EXR with other
- * channels, are refused. */
+ * channels, are refused; an A channel is read as opacity (R, G, B, A and
+ * Y, A): a pixel where it is below 1 is masked, the others read as
+ * without it. */
 #include "testutil.h"
 #include "../src/capture.h"
 #include "../src/exrio.h"
@@ -20,16 +22,22 @@ enum { W = 5, H = 4 };
 
 static float value_at(int k, int x, int y, int c) { return 0.001f * (k * 1000 + y * 100 + x * 10 + c); }
 
-/* names in the order R, G, B (or another set); bad_x >= 0 puts `bad` there */
+/* names in the order R, G, B (or another set; a fourth, A, is 1 but at
+ * the pixels transparent() names, where it is 0); bad_x >= 0 puts `bad`
+ * there */
+static int transparent(int k, int x, int y) { return (k == 1 && x == 2 && y == 1) || (k == 0 && x == 4 && y == 3); }
+
 static void write_exr(const char *path, int k, const char *const *names, int nch, int bad_x, float bad)
 {
-    float row[W * 3];
+    float row[W * 4];
     sv_exr_writer *w = sv_exr_create(path, W, H, nch, names, 0);
     CHECK(w != NULL, "create %s: %s", path, sv_error_message());
     for (int y = 0; y < H; y++) {
         for (int x = 0; x < W; x++)
             for (int c = 0; c < nch; c++)
-                row[x * nch + c] = (y == 2 && x == bad_x && c == 1) ? bad : value_at(k, x, y, c);
+                row[x * nch + c] = (y == 2 && x == bad_x && c == 1) ? bad
+                                   : strcmp(names[c], "A") ? value_at(k, x, y, c)
+                                   : transparent(k, x, y) ? 0.0f : 1.0f;
         CHECK(sv_exr_write_row(w, row) == 0, "write row");
     }
     CHECK(sv_exr_finish(w) == 0, "finish %s", path);
@@ -77,6 +85,38 @@ int main(void)
                     }
         sv_capture_close(cap);
     }
+
+    /* with opacity: R, G, B, A and Y, A */
+    static const char *const rgba[4] = {"R", "G", "B", "A"}, *const ya[2] = {"Y", "A"};
+    for (int t = 0; t < 2; t++) {
+        int nch = t ? 1 : 3;
+        write_exr("a.exr", 0, t ? ya : rgba, nch + 1, -1, 0);
+        write_exr("b.exr", 1, t ? ya : rgba, nch + 1, -1, 0);
+        cfg = config(inputs, 2);
+        cap = sv_capture_open(&cfg);
+        CHECK(cap != NULL, "open %s: %s", t ? "Y, A" : "R, G, B, A", sv_error_message());
+        if (!cap)
+            continue;
+        CHECK(cap->channels == nch, "%s: %d channels", t ? "Y, A" : "R, G, B, A", cap->channels);
+        CHECK(sv_capture_read_band(cap, H, samples, mask) == 0, "read: %s", sv_error_message());
+        int masked = 0, wrong = 0;
+        for (int k = 0; k < 2; k++)
+            for (int y = 0; y < H; y++)
+                for (int x = 0; x < W; x++) {
+                    size_t p = (size_t)y * W + x;
+                    uint8_t m = mask[(size_t)k * W * H + p];
+                    masked += m != 0;
+                    CHECK(m == (transparent(k, x, y) ? (1 << nch) - 1 : 0), "%s: image %d (%d,%d) mask %d",
+                          t ? "Y, A" : "R, G, B, A", k, x, y, m);
+                    for (int c = 0; c < nch && !transparent(k, x, y); c++)
+                        wrong += fabsf(samples[((size_t)k * nch + c) * W * H + p] - value_at(k, x, y, c)) > 1e-7f;
+                }
+        CHECK(masked == 2 && wrong == 0, "%s: %d masked (expected 2), %d values wrong", t ? "Y, A" : "R, G, B, A",
+              masked, wrong);
+        printf("%s: the 2 transparent pixels masked, the others read as without A\n", t ? "Y, A" : "R, G, B, A");
+        sv_capture_close(cap);
+    }
+    write_exr("a.exr", 0, rgb, 3, -1, 0);
 
     /* a NaN and an infinity in inputs[1] */
     for (int t = 0; t < 2; t++) {
