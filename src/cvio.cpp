@@ -24,8 +24,8 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         return nullptr;
     }
     try {
-        // UNCHANGED: the stored depth and channels (alpha shows, to be
-        // refused) and no EXIF rotation: a camera looking down records an
+        // UNCHANGED: the stored depth and channels (alpha shows) and no
+        // EXIF rotation: a camera looking down records an
         // arbitrary orientation that may change between shots, and the
         // capture's frame is the stored image's (docs/inputs.md)
         im->mat = cv::imread(path, cv::IMREAD_UNCHANGED);
@@ -46,13 +46,25 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         delete im;
         return nullptr;
     }
-    if (ch != 1 && ch != 3) {
-        sv_error("'%s': %d channels (alpha?): captures must be gray or RGB", path, ch);
+    if (ch != 1 && ch != 3 && ch != 4) {
+        sv_error("'%s': %d channels: captures must be gray or RGB (with or without alpha)", path, ch);
         delete im;
         return nullptr;
     }
-    if (ch == 3)
+    if (ch == 4) {
+        // BGRA: a pixel not fully opaque is no measurement, so its colour
+        // becomes the largest code, masked as saturated (as in pngio.c)
+        double top = depth == CV_8U ? 255 : 65535;
+        cv::Mat opaque;
+        cv::extractChannel(im->mat, opaque, 3);
+        cv::Mat transparent;
+        cv::compare(opaque, top, transparent, cv::CMP_NE);   // 255 where not opaque
+        cv::cvtColor(im->mat, im->mat, cv::COLOR_BGRA2RGB);
+        im->mat.setTo(cv::Scalar::all(top), transparent);
+        ch = 3;
+    } else if (ch == 3) {
         cv::cvtColor(im->mat, im->mat, cv::COLOR_BGR2RGB);
+    }
     *width = im->mat.cols;
     *height = im->mat.rows;
     *channels = ch;

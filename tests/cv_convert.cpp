@@ -1,9 +1,10 @@
-// cv_convert IN OUT [float|alpha]: re-encodes an image with OpenCV alone
+// cv_convert IN OUT [float|alpha|holes]: re-encodes an image with OpenCV alone
 // (cv::imread, cv::imwrite; the format from OUT's extension), so that the
 // engine's OpenCV reader (src/cvio.cpp) can be checked against its own PNG
 // reader on the same codes. Both sides stay in OpenCV's BGR order: nothing
 // of the engine's channel handling is used here. "float" writes 32-bit
-// float samples and "alpha" adds an alpha channel, for the refusals.
+// float samples (refused), "alpha" adds an opaque alpha channel, "holes"
+// one whose first column is transparent (alpha 0, colour 0).
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -13,7 +14,7 @@
 int main(int argc, char **argv)
 {
     if (argc < 3 || argc > 4) {
-        std::fprintf(stderr, "usage: cv_convert IN OUT [float|alpha]\n");
+        std::fprintf(stderr, "usage: cv_convert IN OUT [float|alpha|holes]\n");
         return 2;
     }
     cv::Mat m = cv::imread(argv[1], cv::IMREAD_UNCHANGED);
@@ -23,8 +24,11 @@ int main(int argc, char **argv)
     }
     if (argc == 4 && !std::strcmp(argv[3], "float"))
         m.convertTo(m, CV_32F, m.depth() == CV_16U ? 1.0 / 65535 : 1.0 / 255);
-    else if (argc == 4 && !std::strcmp(argv[3], "alpha"))
+    else if (argc == 4 && (!std::strcmp(argv[3], "alpha") || !std::strcmp(argv[3], "holes"))) {
         cv::cvtColor(m, m, m.channels() == 1 ? cv::COLOR_GRAY2BGRA : cv::COLOR_BGR2BGRA);
+        if (!std::strcmp(argv[3], "holes"))   // the first column transparent, colour 0
+            m.col(0).setTo(cv::Scalar::all(0));
+    }
     else if (argc == 4) {
         std::fprintf(stderr, "cv_convert: unknown mode %s\n", argv[3]);
         return 2;

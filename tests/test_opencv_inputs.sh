@@ -6,8 +6,9 @@
 # three colours, so a red-blue exchange in the reader (OpenCV hands out BGR)
 # changes kd and ks and shows. An EXIF orientation tag is not applied
 # (docs/inputs.md): JPEGs tagged "rotated 90 degrees" fit to the maps of the
-# same JPEGs untagged. Float samples and an alpha channel are refused by
-# name. Skipped in a build without OpenCV.
+# same JPEGs untagged. Float samples are refused by name; an alpha channel
+# is read as opacity (an opaque TIFF fits to the PNGs' maps, a transparent
+# column is masked). Skipped in a build without OpenCV.
 . "$SRCDIR/tests/lib.sh"
 
 if [ ! -x "$TOOLS/cv_convert" ]; then
@@ -41,7 +42,7 @@ for d in jpg jpgx; do
 done
 same_maps gray8/maps_jpg gray8/maps_jpgx "JPEG tagged orientation 6 read as stored"
 
-for mode in float alpha; do
+for mode in float alpha holes; do
     mkdir -p $mode
     for f in rgb16/capture_*.png; do
         "$TOOLS/cv_convert" "$f" "$mode/$(basename "$f" .png).tif" $mode || fail "cv_convert $f $mode"
@@ -50,6 +51,15 @@ for mode in float alpha; do
 done
 expect_error "float TIFF" rgb16/maps_float "float samples are not supported: use 8- or 16-bit integer images" \
     "$SVBRDF" fit --quiet --out rgb16/maps_float rgb16/fit_float.json
-expect_error "TIFF with alpha" rgb16/maps_alpha "4 channels (alpha?): captures must be gray or RGB" \
-    "$SVBRDF" fit --quiet --out rgb16/maps_alpha rgb16/fit_alpha.json
+# alpha (docs/inputs.md): opaque, the maps of the PNGs; transparent (the
+# first column of every image), those pixels' samples masked (flag bit 0) and
+# no other pixel's
+run_ok "fit a TIFF capture with opaque alpha" "$SVBRDF" fit --quiet --out rgb16/maps_alpha rgb16/fit_alpha.json
+same_maps rgb16/maps rgb16/maps_alpha "TIFF with opaque alpha"
+run_ok "fit a TIFF capture with a transparent column" "$SVBRDF" fit --quiet --out rgb16/maps_holes \
+    rgb16/fit_holes.json
+"$TOOLS/flagfrac" rgb16/maps_holes/flags.exr 0 1 0 --min 1 && pass "transparent column masked" ||
+    fail "transparent column masked"
+"$TOOLS/flagfrac" rgb16/maps_holes/flags.exr 1 24 0 --max 0 && pass "opaque columns not masked" ||
+    fail "opaque columns not masked"
 finish
