@@ -59,8 +59,13 @@
 #define SV_DIST_BECKMANN 1
 #define SV_DIST_EXPPOW   2
 
-/* Largest ring and capture the kernels are built for. */
+/* Largest ring the kernels are built for (the size of their per-ring
+ * private arrays): 64, or the capture's largest ring where that is larger
+ * (fitdev.c passes -DSV_MAX_RING_N), so that common captures keep small
+ * arrays and their cached programs. */
+#ifndef SV_MAX_RING_N
 #define SV_MAX_RING_N   64
+#endif
 #define SV_MAX_HARMONIC (SV_MAX_RING_N / 2)
 
 #endif

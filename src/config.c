@@ -195,7 +195,7 @@ static int parse_rings(const cJSON *root, sv_ring *rings, int *nrings)
         if (sv_jnumber(it, p, "theta_i", 45, 1, 85, &deg))
             return -1;
         r->theta_i = deg * DEG;
-        if (sv_jint(it, p, "n", 0, 1, 64, &r->n))
+        if (sv_jint(it, p, "n", 0, 1, SV_MAX_RING_IMAGES, &r->n))
             return -1;
         if (r->n < SV_MIN_RING_N)
             return sv_error("%s.n: a ring of %d images is too few: at least %d are needed (below, "

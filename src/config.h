@@ -13,7 +13,8 @@
 /* a ring's second harmonic, whose phase gives the anisotropy axis, is
  * below the Nyquist term only from 5 images on (at 4 it is real) */
 #define SV_MIN_RING_N 5
-#define SV_MAX_IMAGES (SV_MAX_RINGS * 64)
+#define SV_MAX_RING_IMAGES 256   /* a ring's most (a light every 1.4 degrees) */
+#define SV_MAX_IMAGES 512        /* a capture's most, all rings together (each stays open) */
 
 enum { SV_TRANSFER_LINEAR = 0, SV_TRANSFER_SRGB = 1 };
 enum { SV_FORMAT_EXR = 1, SV_FORMAT_PNG = 2 };

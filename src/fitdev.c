@@ -161,7 +161,12 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
                            int channels)
 {
     char opts[128], lane_opts[176], mode_opts[3][200];
+    int largest = 0;
     sv_kernel_options(opts, sizeof opts, channels, cfg->distribution);
+    for (int r = 0; r < cfg->nrings; r++)
+        largest = cfg->rings[r].n > largest ? cfg->rings[r].n : largest;
+    if (largest > SV_MAX_RING_N)   /* the kernels' per-ring arrays, made to measure */
+        snprintf(opts + strlen(opts), sizeof opts - strlen(opts), " -DSV_MAX_RING_N=%d", largest);
     if (cfg->fit.double_precision && sv_cl_need_double(d->cl, "fit.precision"))
         return -1;
     d->lanes = lm_lanes(cfg, &d->cl->info);

@@ -57,6 +57,10 @@ good_rings='[{"theta_i": 45, "n": 16}, {"theta_i": 60, "n": 4}]'
 fit_config few.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
 expect_error "ring of fewer than 5 images" out "rings[1].n: a ring of 4 images is too few: at least 5 are needed" "$SVBRDF" fit few.json
 
+good_rings='[{"theta_i": 45, "n": 257}]'
+fit_config many.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
+expect_error "ring of more than 256 images" out "rings[0].n: 257 is out of range [1, 256]" "$SVBRDF" fit many.json
+
 # a ring of 5 is enough beside another (docs/fit.md, "What a capture needs")
 good_rings='[{"theta_i": 45, "n": 15}, {"theta_i": 60, "n": 5}]'
 fit_config five.json '{"pattern": "cap/capture_%02d.png", "count": 20}'

@@ -8,7 +8,10 @@
 # And two rings of 5 images each, the fewest a ring may have (docs/fit.md,
 # "What a capture needs"), noise-free: phi_a within 0.05 deg, the normal
 # within 0.1 deg, alpha_x within 1%, the capture's signal within 1e-3 and
-# the material relit under new lights within 1% on 99% of the pixels.
+# the material relit under new lights within 1% on 99% of the pixels.  And,
+# at the other end, one noise-free ring of 90 (more than the kernels' usual
+# 64: they are built for the capture's largest ring), phi_a, the normal and
+# the signal held to the same bounds.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -54,4 +57,19 @@ grep "^fit:" err.txt | tail -2
     pass "two rings of 5: signal" || fail "two rings of 5: signal"
 "$TOOLS/relight_check" c5/maps c5/truth --relight --frac-within 0.01 0.99 &&
     pass "two rings of 5: relit" || fail "two rings of 5: relit"
+
+cat >s90.json <<'JSON'
+{"scene": "population", "width": 50, "height": 50, "seed": 22,
+ "rings": [{"theta_i": 45, "n": 90, "phi0": 2}], "distribution": "ggx",
+ "population": {"tilt_max": 15}, "output": {"folder": "c90", "formats": ["exr"]}}
+JSON
+run_ok "synth, one ring of 90" "$SVBRDF" synth --quiet s90.json
+run_ok "fit, one ring of 90" "$SVBRDF" fit c90/fit.json
+grep "^fit:" err.txt | tail -1
+"$TOOLS/mapstat" angle-pi c90/maps/phi_a.exr c90/truth/phi_a.exr --frac-within 0.05 0.99 &&
+    pass "one ring of 90: phi_a" || fail "one ring of 90: phi_a"
+"$TOOLS/mapstat" normal c90/maps/normal.exr c90/truth/normal.exr --frac-within 0.1 0.99 &&
+    pass "one ring of 90: normal" || fail "one ring of 90: normal"
+"$TOOLS/relight_check" c90/maps c90/truth --rings c90/fit.json --frac-within 1e-3 0.99 &&
+    pass "one ring of 90: signal" || fail "one ring of 90: signal"
 finish
