@@ -39,37 +39,29 @@ done
 # do where the capture determines everything
 "$TOOLS/relight_check" c/maps c/truth --relight --relight-flag-coverage 0.1 0 --relight-sigma-within 0 1 | tail -2
 
-cat >s5.json <<'JSON'
-{"scene": "population", "width": 100, "height": 100, "seed": 22,
- "rings": [{"theta_i": 30, "n": 5}, {"theta_i": 60, "n": 5, "phi0": 15}], "distribution": "ggx",
- "population": {"tilt_max": 15}, "output": {"folder": "c5", "formats": ["exr"]}}
+# noise_free NAME RINGS SIZE: a noise-free GGX population capture of those
+# rings into NAME, fitted; phi_a within 0.05 deg, the normal within 0.1 deg
+# and the capture's signal within 1e-3 on 99% of the pixels
+noise_free() {
+    cat >$1.json <<JSON
+{"scene": "population", "width": $3, "height": $3, "seed": 22, "rings": $2, "distribution": "ggx",
+ "population": {"tilt_max": 15}, "output": {"folder": "$1", "formats": ["exr"]}}
 JSON
-run_ok "synth, two rings of 5" "$SVBRDF" synth --quiet s5.json
-run_ok "fit, two rings of 5" "$SVBRDF" fit c5/fit.json
-grep "^fit:" err.txt | tail -2
-"$TOOLS/mapstat" angle-pi c5/maps/phi_a.exr c5/truth/phi_a.exr --frac-within 0.05 0.99 &&
-    pass "two rings of 5: phi_a" || fail "two rings of 5: phi_a"
-"$TOOLS/mapstat" normal c5/maps/normal.exr c5/truth/normal.exr --frac-within 0.1 0.99 &&
-    pass "two rings of 5: normal" || fail "two rings of 5: normal"
-"$TOOLS/mapstat" relative c5/maps/alpha_x.exr c5/truth/alpha_x.exr --frac-within 0.01 0.99 &&
-    pass "two rings of 5: alpha_x" || fail "two rings of 5: alpha_x"
-"$TOOLS/relight_check" c5/maps c5/truth --rings c5/fit.json --frac-within 1e-3 0.99 &&
-    pass "two rings of 5: signal" || fail "two rings of 5: signal"
-"$TOOLS/relight_check" c5/maps c5/truth --relight --frac-within 0.01 0.99 &&
-    pass "two rings of 5: relit" || fail "two rings of 5: relit"
+    run_ok "synth $1" "$SVBRDF" synth --quiet $1.json
+    run_ok "fit $1" "$SVBRDF" fit $1/fit.json
+    grep "^fit:" err.txt | tail -1
+    "$TOOLS/mapstat" angle-pi $1/maps/phi_a.exr $1/truth/phi_a.exr --frac-within 0.05 0.99 &&
+        pass "$1: phi_a" || fail "$1: phi_a"
+    "$TOOLS/mapstat" normal $1/maps/normal.exr $1/truth/normal.exr --frac-within 0.1 0.99 &&
+        pass "$1: normal" || fail "$1: normal"
+    "$TOOLS/relight_check" $1/maps $1/truth --rings $1/fit.json --frac-within 1e-3 0.99 &&
+        pass "$1: signal" || fail "$1: signal"
+}
 
-cat >s90.json <<'JSON'
-{"scene": "population", "width": 50, "height": 50, "seed": 22,
- "rings": [{"theta_i": 45, "n": 90, "phi0": 2}], "distribution": "ggx",
- "population": {"tilt_max": 15}, "output": {"folder": "c90", "formats": ["exr"]}}
-JSON
-run_ok "synth, one ring of 90" "$SVBRDF" synth --quiet s90.json
-run_ok "fit, one ring of 90" "$SVBRDF" fit c90/fit.json
-grep "^fit:" err.txt | tail -1
-"$TOOLS/mapstat" angle-pi c90/maps/phi_a.exr c90/truth/phi_a.exr --frac-within 0.05 0.99 &&
-    pass "one ring of 90: phi_a" || fail "one ring of 90: phi_a"
-"$TOOLS/mapstat" normal c90/maps/normal.exr c90/truth/normal.exr --frac-within 0.1 0.99 &&
-    pass "one ring of 90: normal" || fail "one ring of 90: normal"
-"$TOOLS/relight_check" c90/maps c90/truth --rings c90/fit.json --frac-within 1e-3 0.99 &&
-    pass "one ring of 90: signal" || fail "one ring of 90: signal"
+noise_free c5 '[{"theta_i": 30, "n": 5}, {"theta_i": 60, "n": 5, "phi0": 15}]' 100
+"$TOOLS/mapstat" relative c5/maps/alpha_x.exr c5/truth/alpha_x.exr --frac-within 0.01 0.99 &&
+    pass "c5: alpha_x" || fail "c5: alpha_x"
+"$TOOLS/relight_check" c5/maps c5/truth --relight --frac-within 0.01 0.99 &&
+    pass "c5: relit" || fail "c5: relit"
+noise_free c90 '[{"theta_i": 45, "n": 90, "phi0": 2}]' 50
 finish
