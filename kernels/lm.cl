@@ -1055,17 +1055,42 @@ SV_FN void begin_run(lane_set *L, int l, int max_it, float pw, int refit, float 
  * there).  Bit k of gdup says gq[GRID_KEEP + k] is also one of the best,
  * so it is not started twice.  (The linear kd, ks are refitted when a
  * start is made from a point.) */
+/* Point cand (cost cm, normal nd) into the ranking of n points (costs c,
+ * normals nds, points q; lowest cost first), at most at position last:
+ * the points from its place to last move down one, last's is dropped.
+ * With last = n - 1 a plain ranking; with last the position of the point
+ * of the candidate's own normal, a ranking of one point per normal. */
+SV_FN void rank_point(float *c, int *nds, float (*q)[SV_NQ], int last, float cm, int nd, const float *cand)
+{
+    int k = last + 1;
+    while (k > 0 && cm < c[k - 1])
+        k--;
+    for (int r = last; r > k; r--) {
+        c[r] = c[r - 1];
+        nds[r] = nds[r - 1];
+        SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+            q[r][j] = q[r - 1][j];
+    }
+    if (k <= last) {
+        c[k] = cm;
+        nds[k] = nd;
+        SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+            q[k][j] = cand[j];
+    }
+}
+
 SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
 {
     const float al[6] = {0.05f, 0.1f, 0.2f, 0.4f, 0.7f, 1.0f};
     /* the grid's values, with the logs, sines and cosines once, not once a
      * point: a doubtful pixel prices 3162 points */
     float ga[6], lga[6], ca[12], sa[12], gxs[17], gys[17];
-    float gc[GRID_KEEP], cand[SV_LANES][SV_NQ];
-    /* the best point of each of the 1 + GRID_SPREAD best normals: cost,
-     * normal, q; and the normals of the best points and of the candidates */
-    float vc[1 + GRID_SPREAD], vq[1 + GRID_SPREAD][SV_NQ];
-    int vnd[1 + GRID_SPREAD], gnd[GRID_KEEP], cnd[SV_LANES];
+    float cand[SV_LANES][SV_NQ];
+    int cnd[SV_LANES];   /* the candidates' normals */
+    /* the best points (cost, normal, q), and the best point of each of
+     * the 1 + GRID_SPREAD best normals */
+    float gc[GRID_KEEP], gq[GRID_KEEP][SV_NQ], vc[1 + GRID_SPREAD], vq[1 + GRID_SPREAD][SV_NQ];
+    int gnd[GRID_KEEP], vnd[1 + GRID_SPREAD];
     float gmax = cfg[SV_S_TAN_THETA_MAX];
     int n = 0;
     vi pv = (vi)LI(L->pv, l);
@@ -1105,7 +1130,7 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
         gc[k] = INFINITY;
         gnd[k] = -1;
         SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-            LF(L->gq[k][j], l) = LF(L->x[IQ(j)], l);
+            gq[k][j] = LF(L->x[IQ(j)], l);
     }
     SV_UNROLL for (int k = 0; k <= GRID_SPREAD; k++) {
         vc[k] = INFINITY;
@@ -1154,41 +1179,13 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
                                           (vf)1.0f, kd, ks) * inv * inv;
                     for (int m = 0; m < n; m++) {
                         float cm = LF(c, m);
-                        int k = GRID_KEEP;
-                        while (k > 0 && cm < gc[k - 1])
-                            k--;
-                        for (int r = GRID_KEEP - 1; r > k; r--) {
-                            gc[r] = gc[r - 1];
-                            gnd[r] = gnd[r - 1];
-                            SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-                                LF(L->gq[r][j], l) = LF(L->gq[r - 1][j], l);
-                        }
-                        if (k < GRID_KEEP) {
-                            gc[k] = cm;
-                            gnd[k] = cnd[m];
-                            SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-                                LF(L->gq[k][j], l) = cand[m][j];
-                        }
-                        /* the per-normal ranking: the candidate may only
+                        rank_point(gc, gnd, gq, GRID_KEEP - 1, cm, cnd[m], cand[m]);
+                        /* one point per normal: the candidate may only
                          * displace its own normal's point, or the last */
                         int last = GRID_SPREAD;
                         for (int r = 0; r <= GRID_SPREAD; r++)
                             last = vnd[r] == cnd[m] ? min(last, r) : last;
-                        k = last + 1;
-                        while (k > 0 && cm < vc[k - 1])
-                            k--;
-                        for (int r = last; r > k; r--) {
-                            vc[r] = vc[r - 1];
-                            vnd[r] = vnd[r - 1];
-                            SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-                                vq[r][j] = vq[r - 1][j];
-                        }
-                        if (k <= last) {
-                            vc[k] = cm;
-                            vnd[k] = cnd[m];
-                            SV_UNROLL for (int j = 0; j < SV_NQ; j++)
-                                vq[k][j] = cand[m][j];
-                        }
+                        rank_point(vc, vnd, vq, last, cm, cnd[m], cand[m]);
                     }
                     n = 0;
                 }
@@ -1197,6 +1194,9 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
     }
     /* vq[0] is gq[0]; the next normals' best points follow the best
      * points, unless they are among them */
+    SV_UNROLL for (int k = 0; k < GRID_KEEP; k++)
+        SV_UNROLL for (int j = 0; j < SV_NQ; j++)
+            LF(L->gq[k][j], l) = gq[k][j];
     L->gdup[l] = 0;
     SV_UNROLL for (int k = 1; k <= GRID_SPREAD; k++) {
         SV_UNROLL for (int j = 0; j < SV_NQ; j++)
