@@ -23,7 +23,6 @@ static int open_mask(sv_capture *cap, const sv_fit_config *cfg)
     int w, h, ch, bits;
     if (!(cap->mask = sv_image_open(cfg->mask)))
         return sv_error_prefix("mask: ");
-    sv_image_set_transparent(cap->mask, 0);
     sv_image_dims(cap->mask, &w, &h, &ch, &bits);
     if (w != cap->width || h != cap->height)
         return sv_error("mask: '%s' is %dx%d, the inputs are %dx%d", cfg->mask, w, h, cap->width,
@@ -48,7 +47,8 @@ int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix)
     if (!mask)
         return 0;   /* a row above the region */
     for (int x = 0; x < cap->roi.width; x++) {
-        if (cap->mask_row[(size_t)(cap->roi.x + x) * cap->mask_channels] != 0)
+        int at = cap->roi.x + x;
+        if (cap->mask_row[(size_t)at * cap->mask_channels] != 0 && sv_image_opaque(cap->mask, at))
             continue;
         for (int k = 0; k < cap->nimages; k++)
             mask[(size_t)k * npix + (size_t)y * cap->roi.width + x] |= SV_MASK_BACKGROUND;
@@ -213,15 +213,19 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
     if (sv_image_read_row(cap->images[k], cap->row))
         return sv_error_prefix("inputs[%d]: ", k);
     for (int x = 0; x < w; x++) {
-        uint8_t m = 0;
+        /* a pixel not fully opaque is no measurement: masked, and counted
+         * neither lit nor unsaturated (an image transparent everywhere
+         * holds nothing to fit) */
+        int opaque = sv_image_opaque(cap->images[k], x);
+        uint8_t m = opaque ? 0 : (uint8_t)((1u << nch) - 1);
         for (int c = 0; c < nch; c++) {
             int code = cap->row[(size_t)x * nch + c];
             if (code > cap->maxcode)
                 code = cap->maxcode;
             if (code >= cap->saturation || code < cap->black)
                 m |= (uint8_t)(1u << c);
-            cap->lit[k] += code > cap->black && code < cap->saturation;
-            cap->unsaturated[k] += code < cap->saturation;
+            cap->lit[k] += opaque && code > cap->black && code < cap->saturation;
+            cap->unsaturated[k] += opaque && code < cap->saturation;
             values[(size_t)x * nch + c] = cap->lut[code];
         }
         bits[x] = m;

@@ -13,6 +13,7 @@ extern "C" {
 
 struct sv_cv_image {
     cv::Mat mat;
+    cv::Mat opaque;   // CV_8U, 1 where fully opaque; empty without alpha
 };
 
 extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, int *channels,
@@ -52,15 +53,14 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         return nullptr;
     }
     if (ch == 4) {
-        // BGRA: a pixel not fully opaque is no measurement, so its colour
-        // becomes the largest code, masked as saturated (as in pngio.c)
+        // BGRA: the opacity kept apart (as pngio.c does), for the capture
+        // to mask and the mask image to read as background
         double top = depth == CV_8U ? 255 : 65535;
-        cv::Mat opaque;
-        cv::extractChannel(im->mat, opaque, 3);
-        cv::Mat transparent;
-        cv::compare(opaque, top, transparent, cv::CMP_NE);   // 255 where not opaque
+        cv::Mat alpha;
+        cv::extractChannel(im->mat, alpha, 3);
+        cv::compare(alpha, top, im->opaque, cv::CMP_EQ);   // 255 where opaque
+        im->opaque /= 255;
         cv::cvtColor(im->mat, im->mat, cv::COLOR_BGRA2RGB);
-        im->mat.setTo(cv::Scalar::all(top), transparent);
         ch = 3;
     } else if (ch == 3) {
         cv::cvtColor(im->mat, im->mat, cv::COLOR_BGR2RGB);
@@ -85,6 +85,11 @@ extern "C" int sv_cv_read_row(sv_cv_image *im, int y, uint16_t *row)
             row[i] = p[i];
     }
     return 0;
+}
+
+extern "C" const uint8_t *sv_cv_opacity(const sv_cv_image *im, int y)
+{
+    return im->opaque.empty() || y < 0 || y >= im->opaque.rows ? nullptr : im->opaque.ptr<uint8_t>(y);
 }
 
 extern "C" void sv_cv_close(sv_cv_image *im)

@@ -18,6 +18,8 @@ struct sv_image {
     sv_exr_image exr;     /* float images, whole (exr.data != NULL) */
     int comp[3];          /* exr channel of R, G, B */
     int acomp;            /* exr channel of A, or -1 */
+    uint8_t *exr_opaque;  /* the exr row last read: 1 where A >= 1 */
+    const uint8_t *opaque; /* the row last read: 1 where opaque; NULL: all are */
     int width, height, channels, bits, row;
 };
 
@@ -95,6 +97,10 @@ sv_image *sv_image_open(const char *path)
         im->width = im->exr.width;
         im->height = im->exr.height;
         im->bits = 32;
+        if (im->acomp >= 0 && !(im->exr_opaque = malloc((size_t)im->width))) {
+            sv_error("out of memory");
+            goto fail;
+        }
         return im;
     }
     if (kind == KIND_PPM) {
@@ -112,7 +118,7 @@ sv_image *sv_image_open(const char *path)
              "(configured --without-opencv)", path);
 #endif
 fail:
-    free(im);
+    sv_image_close(im);
     return NULL;
 }
 
@@ -131,9 +137,13 @@ int sv_image_read_row_float(sv_image *im, float *row)
     if (im->row >= im->height)
         return sv_error("read past the last row (%d)", im->height);
     const float *src = im->exr.data + (size_t)im->row * im->width * im->exr.nch;
-    for (int x = 0; x < im->width; x++)
+    for (int x = 0; x < im->width; x++) {
         for (int c = 0; c < im->channels; c++)
             row[(size_t)x * im->channels + c] = src[(size_t)x * im->exr.nch + im->comp[c]];
+        if (im->exr_opaque)
+            im->exr_opaque[x] = src[(size_t)x * im->exr.nch + im->acomp] >= 1.0f;
+    }
+    im->opaque = im->exr_opaque;
     im->row++;
     return 0;
 }
@@ -142,12 +152,19 @@ int sv_image_read_row(sv_image *im, uint16_t *row)
 {
     if (im->exr.data)
         return sv_error("a float image has no integer codes");
-    if (im->png)
-        return sv_png_read_row(im->png, row);
+    if (im->png) {
+        if (sv_png_read_row(im->png, row))
+            return -1;
+        im->opaque = sv_png_opacity(im->png);
+        return 0;
+    }
     if (im->ppm)
         return sv_ppm_read_row(im->ppm, row);
 #ifdef HAVE_OPENCV
-    return sv_cv_read_row(im->cv, im->row++, row);
+    if (sv_cv_read_row(im->cv, im->row, row))
+        return -1;
+    im->opaque = sv_cv_opacity(im->cv, im->row++);
+    return 0;
 #else
     return sv_error("no reader");
 #endif
@@ -155,15 +172,7 @@ int sv_image_read_row(sv_image *im, uint16_t *row)
 
 int sv_image_opaque(const sv_image *im, int x)
 {
-    if (!im->exr.data || im->acomp < 0 || im->row < 1)
-        return 1;
-    return im->exr.data[((size_t)(im->row - 1) * im->width + x) * im->exr.nch + im->acomp] >= 1.0f;
-}
-
-void sv_image_set_transparent(sv_image *im, int code)
-{
-    if (im->png)
-        sv_png_set_transparent(im->png, code);
+    return !im->opaque || im->opaque[x];
 }
 
 void sv_image_close(sv_image *im)
@@ -173,6 +182,7 @@ void sv_image_close(sv_image *im)
     sv_png_close(im->png);
     sv_ppm_close(im->ppm);
     sv_exr_image_free(&im->exr);
+    free(im->exr_opaque);
 #ifdef HAVE_OPENCV
     sv_cv_close(im->cv);
 #endif

@@ -2,7 +2,8 @@
  * PNG is streamed through libpng and binary PPM/PGM by our own reader; with
  * OpenCV (configure default) other
  * formats that cv::imread reads (TIFF, PPM/PGM, JPEG, ...) are loaded whole
- * and served by rows.  Codes are 8 or 16 bit, 1 or 3 channels.  OpenEXR
+ * and served by rows.  Codes are 8 or 16 bit, 1 or 3 channels; alpha is
+ * kept apart (sv_image_opaque).  OpenEXR
  * images (float; channels R, G, B or Y, with or without A) are read by our
  * own reader, whole, and served by rows as linear values: their bit depth
  * reads 32. */
@@ -16,14 +17,13 @@ typedef struct sv_image sv_image;
 sv_image *sv_image_open(const char *path);
 void sv_image_dims(const sv_image *im, int *width, int *height, int *channels, int *bits);
 int sv_image_read_row(sv_image *im, uint16_t *row);
-/* Where the image has an alpha channel (PNG), the code that a pixel not
- * fully opaque reads as (default: the largest code, masked as saturated);
- * nothing for images without one. */
-void sv_image_set_transparent(sv_image *im, int code);
 /* The next row of a float (32-bit) image, channels interleaved R, G, B. */
 int sv_image_read_row_float(sv_image *im, float *row);
-/* Whether pixel x of the float row last read is fully opaque: 1 unless the
- * OpenEXR image has an A channel and it is below 1 there. */
+/* Whether pixel x of the row last read (integer or float) is fully opaque:
+ * 1 unless the image has alpha and it is below its largest code there (PNG,
+ * OpenCV's four channels) or below 1 (OpenEXR's A). Colour codes are handed
+ * out as stored whatever the opacity: what a pixel not opaque means (masked
+ * sample, background) is the caller's. */
 int sv_image_opaque(const sv_image *im, int x);
 void sv_image_close(sv_image *im);
 
@@ -31,6 +31,8 @@ void sv_image_close(sv_image *im);
 typedef struct sv_cv_image sv_cv_image;
 sv_cv_image *sv_cv_open(const char *path, int *width, int *height, int *channels, int *bits);
 int sv_cv_read_row(sv_cv_image *im, int y, uint16_t *row);
+/* Row y's opacity, 1 per pixel where fully opaque; NULL without alpha. */
+const uint8_t *sv_cv_opacity(const sv_cv_image *im, int y);
 void sv_cv_close(sv_cv_image *im);
 
 #endif

@@ -19,9 +19,12 @@ struct sv_png_reader {
     char *path;
     char err[512];
     int width, height, channels, bits, row;
-    int alpha;        /* the file has an alpha channel after the colour ones */
-    int transparent;  /* the code a pixel not fully opaque reads as */
-    png_bytep buf;
+    int alpha;        /* the rows have an alpha channel after the colour ones */
+    int interlaced;   /* Adam7: decoded whole on the first read (whole) */
+    size_t rowbytes;
+    png_bytep buf;    /* the row last read, as libpng hands it out */
+    png_bytep whole;  /* an interlaced image, every row */
+    uint8_t *opaque;  /* of the row last read, 1 where fully opaque (alpha only) */
 };
 
 struct sv_png_writer {
@@ -47,8 +50,12 @@ static void on_warning(png_structp png, png_const_charp msg)
     (void)msg; /* libpng's warnings (e.g. iCCP profiles) are not the user's problem */
 }
 
-/* The libpng calls that may longjmp, apart so no local is clobbered. */
-static int read_header(sv_png_reader *r, const char *path, int *color, int *interlace)
+/* The libpng calls that may longjmp, apart so no local is clobbered.
+ * Every layout comes out as 8- or 16-bit gray or RGB with or without alpha:
+ * palettes expand to RGB, gray of 1, 2 or 4 bits to 8 bits (scaled, so the
+ * largest code stays the largest: a 1-bit mask reads 0 and 255), and a tRNS
+ * colour key becomes an alpha channel (its pixels not opaque). */
+static int read_header(sv_png_reader *r, const char *path)
 {
     if (setjmp(png_jmpbuf(r->png)))
         return sv_error("'%s': %s", path, r->err);
@@ -65,12 +72,23 @@ static int read_header(sv_png_reader *r, const char *path, int *color, int *inte
                         (unsigned)h, SV_IMAGE_MAX_SIDE);
     r->width = (int)w;
     r->height = (int)h;
-    r->bits = png_get_bit_depth(r->png, r->info);
-    *color = png_get_color_type(r->png, r->info);
-    *interlace = png_get_interlace_type(r->png, r->info);
-    if (r->bits == 16)
+    int color = png_get_color_type(r->png, r->info);
+    if (color == PNG_COLOR_TYPE_PALETTE)
+        png_set_palette_to_rgb(r->png);
+    if (color == PNG_COLOR_TYPE_GRAY && png_get_bit_depth(r->png, r->info) < 8)
+        png_set_expand_gray_1_2_4_to_8(r->png);
+    if (png_get_valid(r->png, r->info, PNG_INFO_tRNS))
+        png_set_tRNS_to_alpha(r->png);
+    if (png_get_bit_depth(r->png, r->info) == 16)
         png_set_swap(r->png);   /* PNG is big-endian; hand out native uint16 */
+    r->interlaced = png_set_interlace_handling(r->png) > 1;
     png_read_update_info(r->png, r->info);
+    /* what the rows hold once transformed */
+    color = png_get_color_type(r->png, r->info);
+    r->bits = png_get_bit_depth(r->png, r->info);
+    r->channels = (color & PNG_COLOR_MASK_COLOR) ? 3 : 1;
+    r->alpha = (color & PNG_COLOR_MASK_ALPHA) != 0;
+    r->rowbytes = png_get_rowbytes(r->png, r->info);
     return 0;
 }
 
@@ -78,7 +96,6 @@ sv_png_reader *sv_png_open(const char *path)
 {
     sv_png_reader *r = calloc(1, sizeof *r);
     unsigned char sig[8];
-    int color, interlace;
     if (!r) {
         sv_error("out of memory");
         return NULL;
@@ -98,24 +115,18 @@ sv_png_reader *sv_png_open(const char *path)
         sv_error("out of memory");
         goto fail;
     }
-    if (read_header(r, path, &color, &interlace))
+    if (read_header(r, path))
         goto fail;
-    if (color == PNG_COLOR_TYPE_PALETTE) {
-        sv_error("'%s': palette PNG is not supported: captures must be gray or RGB", path);
-        goto fail;
-    }
-    if (interlace != PNG_INTERLACE_NONE) {
-        sv_error("'%s': interlaced PNG cannot be streamed by rows: save it non-interlaced", path);
-        goto fail;
-    }
     if (r->bits != 8 && r->bits != 16) {
         sv_error("'%s': %d-bit PNG is not supported: use 8 or 16 bits", path, r->bits);
         goto fail;
     }
-    r->channels = (color & ~PNG_COLOR_MASK_ALPHA) == PNG_COLOR_TYPE_GRAY ? 1 : 3;
-    r->alpha = (color & PNG_COLOR_MASK_ALPHA) != 0;
-    r->transparent = (1 << r->bits) - 1;
-    if (!(r->buf = malloc((size_t)r->width * (size_t)(r->channels + r->alpha) * 2))) {
+    if (r->rowbytes != (size_t)r->width * (size_t)(r->channels + r->alpha) * (size_t)(r->bits / 8)) {
+        sv_error("'%s': rows of %zu bytes, not the %d x %d samples of the header", path, r->rowbytes,
+                 r->width, r->channels + r->alpha);
+        goto fail;
+    }
+    if (!(r->buf = malloc(r->rowbytes)) || (r->alpha && !(r->opaque = malloc((size_t)r->width)))) {
         sv_error("out of memory for a row of '%s'", path);
         goto fail;
     }
@@ -133,51 +144,69 @@ void sv_png_dims(const sv_png_reader *r, int *width, int *height, int *channels,
     *bits = r->bits;
 }
 
+/* An interlaced image: its seven passes decoded into r->whole, which then
+ * serves the rows (an interlaced row is whole only after the last pass). */
+static int read_whole(sv_png_reader *r)
+{
+    png_bytep *rows = malloc(sizeof *rows * (size_t)r->height);
+    if (!rows || !(r->whole = malloc(r->rowbytes * (size_t)r->height))) {
+        free(rows);
+        return sv_error("'%s': out of memory: an interlaced PNG is decoded whole (%zu MiB); save "
+                        "it non-interlaced to stream it", r->path,
+                        (r->rowbytes * (size_t)r->height) >> 20);
+    }
+    for (int y = 0; y < r->height; y++)
+        rows[y] = r->whole + r->rowbytes * (size_t)y;
+    if (setjmp(png_jmpbuf(r->png))) {
+        free(rows);
+        if (feof(r->f) || strstr(r->err, "Not enough image data"))
+            return sv_error("'%s': truncated: the interlaced image data end before the last row",
+                            r->path);
+        return sv_error("'%s': corrupt: %s", r->path, r->err);
+    }
+    png_read_image(r->png, rows);
+    free(rows);
+    return 0;
+}
+
 int sv_png_read_row(sv_png_reader *r, uint16_t *row)
 {
-    size_t n = (size_t)r->width * (size_t)r->channels;
     if (r->row >= r->height)
         return sv_error("'%s': read past the last row", r->path);
-    if (setjmp(png_jmpbuf(r->png))) {
-        /* libpng says "Read Error" at the end of the file, "Not enough
-         * image data" at the end of its compressed data */
-        if (feof(r->f) || strstr(r->err, "Not enough image data"))
-            return sv_error("'%s': truncated: the image data end at row %d of %d", r->path,
-                            r->row, r->height);
-        return sv_error("'%s': corrupt at row %d: %s", r->path, r->row, r->err);
-    }
-    png_read_row(r->png, r->buf, NULL);
-    r->row++;
-    if (!r->alpha) {
-        if (r->bits == 16) {
-            memcpy(row, r->buf, n * 2);
-        } else {
-            for (size_t i = 0; i < n; i++)
-                row[i] = r->buf[i];
+    if (r->interlaced) {
+        if (!r->whole && read_whole(r))
+            return -1;
+        memcpy(r->buf, r->whole + r->rowbytes * (size_t)r->row, r->rowbytes);
+    } else {
+        if (setjmp(png_jmpbuf(r->png))) {
+            /* libpng says "Read Error" at the end of the file, "Not enough
+             * image data" at the end of its compressed data */
+            if (feof(r->f) || strstr(r->err, "Not enough image data"))
+                return sv_error("'%s': truncated: the image data end at row %d of %d", r->path,
+                                r->row, r->height);
+            return sv_error("'%s': corrupt at row %d: %s", r->path, r->row, r->err);
         }
-        return 0;
+        png_read_row(r->png, r->buf, NULL);
     }
-    /* With an alpha channel: a pixel that is not fully opaque is no
-     * measurement (a renderer's or an editor's "nothing here"), so its
-     * codes become r->transparent (by default the largest code, which the
-     * capture masks as saturated; docs/inputs.md); an opaque one is read
-     * as it is. */
+    r->row++;
+    /* the colour codes as stored; alpha apart, in r->opaque */
     const uint16_t *b16 = (const uint16_t *)r->buf;
-    int top = r->bits == 16 ? 65535 : 255, stride = r->channels + 1;
+    const int stride = r->channels + r->alpha, top = r->bits == 16 ? 65535 : 255;
     for (int x = 0; x < r->width; x++) {
         size_t at = (size_t)x * (size_t)stride;
-        int a = r->bits == 16 ? b16[at + (size_t)r->channels] : r->buf[at + (size_t)r->channels];
-        for (int c = 0; c < r->channels; c++) {
-            int v = r->bits == 16 ? b16[at + (size_t)c] : r->buf[at + (size_t)c];
-            row[(size_t)x * (size_t)r->channels + (size_t)c] = (uint16_t)(a == top ? v : r->transparent);
-        }
+        for (int c = 0; c < r->channels; c++)
+            row[(size_t)x * (size_t)r->channels + (size_t)c] =
+                r->bits == 16 ? b16[at + (size_t)c] : r->buf[at + (size_t)c];
+        if (r->alpha)
+            r->opaque[x] = (r->bits == 16 ? b16[at + (size_t)r->channels]
+                                          : r->buf[at + (size_t)r->channels]) == top;
     }
     return 0;
 }
 
-void sv_png_set_transparent(sv_png_reader *r, int code)
+const uint8_t *sv_png_opacity(const sv_png_reader *r)
 {
-    r->transparent = code;
+    return r->alpha && r->row > 0 ? r->opaque : NULL;
 }
 
 void sv_png_close(sv_png_reader *r)
@@ -189,6 +218,8 @@ void sv_png_close(sv_png_reader *r)
     if (r->f)
         fclose(r->f);
     free(r->buf);
+    free(r->whole);
+    free(r->opaque);
     free(r->path);
     free(r);
 }

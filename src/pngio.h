@@ -1,8 +1,11 @@
-/* pngio.h: libpng read and write, one row at a time (never a whole image).
- * Readers take 8- and 16-bit gray or RGB, with or without alpha, not
- * interlaced; rows come back as native uint16 codes of the colour channels
- * (a pixel not fully opaque reads as the largest code: masked).  Writers write under "<path>.partial" and rename to
- * <path> on sv_png_finish, so a file under its final name is always whole. */
+/* pngio.h: libpng read and write, one row at a time.
+ * Readers take every PNG layout: gray or RGB of 8 or 16 bits with or without
+ * alpha are streamed by rows; palettes read as 8-bit RGB, gray of 1-4 bits
+ * as 8-bit gray, a tRNS colour key as alpha; an interlaced image is decoded
+ * whole on the first read (the one case a PNG sits in memory).  Rows come
+ * back as native uint16 codes of the colour channels, opacity apart.
+ * Writers write under "<path>.partial" and rename to <path> on
+ * sv_png_finish, so a file under its final name is always whole. */
 #ifndef SV_PNGIO_H
 #define SV_PNGIO_H
 
@@ -15,9 +18,9 @@ sv_png_reader *sv_png_open(const char *path);
 void sv_png_dims(const sv_png_reader *r, int *width, int *height, int *channels, int *bits);
 /* Next row: width * channels codes. */
 int sv_png_read_row(sv_png_reader *r, uint16_t *row);
-/* The code that the colour channels of a pixel not fully opaque read as
- * (default: the largest code). */
-void sv_png_set_transparent(sv_png_reader *r, int code);
+/* Of the row last read, 1 per pixel where it is fully opaque (alpha at its
+ * largest code), 0 elsewhere; NULL when the image has no alpha. */
+const uint8_t *sv_png_opacity(const sv_png_reader *r);
 void sv_png_close(sv_png_reader *r);
 
 sv_png_writer *sv_png_create(const char *path, int width, int height, int channels, int bits);

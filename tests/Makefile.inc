@@ -22,7 +22,7 @@ TEST_LDADD = libsvbrdf.la
 check_PROGRAMS += tests/test_dft tests/test_ndf_norm tests/test_canonical tests/test_png_capture \
 	tests/test_exr_roundtrip tests/mapstat tests/synth_check tests/maps_check tests/test_jacobian \
 	tests/relight_check tests/dump_pixels tests/png2ppm tests/test_exr_inputs tests/test_regressions \
-	tests/nanscan tests/flagfrac tests/gltf_check
+	tests/nanscan tests/flagfrac tests/gltf_check tests/image_rows
 tests_test_dft_LDADD = $(TEST_LDADD)
 tests_test_ndf_norm_LDADD = $(TEST_LDADD)
 tests_test_canonical_LDADD = $(TEST_LDADD)
@@ -40,6 +40,7 @@ tests_test_regressions_LDADD = $(TEST_LDADD)
 tests_nanscan_LDADD = $(TEST_LDADD)
 tests_flagfrac_LDADD = $(TEST_LDADD)
 tests_gltf_check_LDADD = $(TEST_LDADD)
+tests_image_rows_LDADD = $(TEST_LDADD)
 nodist_EXTRA_tests_test_dft_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_ndf_norm_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_canonical_SOURCES = src/cxx-link.cxx
@@ -56,6 +57,7 @@ nodist_EXTRA_tests_test_regressions_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_nanscan_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_flagfrac_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_gltf_check_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_image_rows_SOURCES = src/cxx-link.cxx
 # OpenCV's own encoder, for the OpenCV reader's test (which skips without it)
 if HAVE_OPENCV
 check_PROGRAMS += tests/cv_convert
@@ -77,7 +79,7 @@ TESTS += tests/test_compare.sh tests/test_ndf_norm tests/test_canonical tests/te
 	tests/test_render.sh tests/test_export.sh tests/test_report.sh \
 	tests/test_browser.sh tests/test_multi_device.sh tests/test_mpi.sh tests/test_gltf_render.sh \
 	tests/test_lanes.sh tests/test_fit_flat_ring.sh tests/test_opencv_inputs.sh \
-	tests/test_independent_capture.sh
+	tests/test_independent_capture.sh tests/test_png_layouts.sh
 
 EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py tests/relight_sigma.py \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_fit_one_ring.sh \
@@ -92,7 +94,8 @@ EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.s
 	tests/test_browser.sh tests/browser_check.js tests/pngread.py tests/png_psnr.py tests/report_data.py \
 	tests/test_multi_device.sh tests/test_mpi.sh tests/test_gltf_render.sh tests/gltf_threejs.js \
 	tests/test_lanes.sh tests/test_fit_flat_ring.sh tests/test_opencv_inputs.sh \
-	tests/test_independent_capture.sh tests/independent_capture.py
+	tests/test_independent_capture.sh tests/independent_capture.py \
+	tests/test_png_layouts.sh tests/make_png_layouts.py
 
 clean-local:
 	rm -rf tests/work tests/cache fuzz/work fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr

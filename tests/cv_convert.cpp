@@ -1,20 +1,22 @@
-// cv_convert IN OUT [float|alpha|holes]: re-encodes an image with OpenCV alone
+// cv_convert IN OUT [float|alpha|holes|cutout]: re-encodes an image with OpenCV alone
 // (cv::imread, cv::imwrite; the format from OUT's extension), so that the
 // engine's OpenCV reader (src/cvio.cpp) can be checked against its own PNG
 // reader on the same codes. Both sides stay in OpenCV's BGR order: nothing
 // of the engine's channel handling is used here. "float" writes 32-bit
 // float samples (refused), "alpha" adds an opaque alpha channel, "holes"
-// one whose first column is transparent (alpha 0, colour 0).
+// one whose first column is transparent (alpha 0, colour 0), "cutout" the
+// same with the colour kept (only the alpha says "nothing here").
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cstdio>
 #include <cstring>
+#include <vector>
 
 int main(int argc, char **argv)
 {
     if (argc < 3 || argc > 4) {
-        std::fprintf(stderr, "usage: cv_convert IN OUT [float|alpha|holes]\n");
+        std::fprintf(stderr, "usage: cv_convert IN OUT [float|alpha|holes|cutout]\n");
         return 2;
     }
     cv::Mat m = cv::imread(argv[1], cv::IMREAD_UNCHANGED);
@@ -24,10 +26,17 @@ int main(int argc, char **argv)
     }
     if (argc == 4 && !std::strcmp(argv[3], "float"))
         m.convertTo(m, CV_32F, m.depth() == CV_16U ? 1.0 / 65535 : 1.0 / 255);
-    else if (argc == 4 && (!std::strcmp(argv[3], "alpha") || !std::strcmp(argv[3], "holes"))) {
+    else if (argc == 4 && (!std::strcmp(argv[3], "alpha") || !std::strcmp(argv[3], "holes") ||
+                           !std::strcmp(argv[3], "cutout"))) {
         cv::cvtColor(m, m, m.channels() == 1 ? cv::COLOR_GRAY2BGRA : cv::COLOR_BGR2BGRA);
         if (!std::strcmp(argv[3], "holes"))   // the first column transparent, colour 0
             m.col(0).setTo(cv::Scalar::all(0));
+        if (!std::strcmp(argv[3], "cutout")) {   // the first column transparent, colour kept
+            std::vector<cv::Mat> planes;
+            cv::split(m, planes);
+            planes[3].col(0).setTo(cv::Scalar::all(0));
+            cv::merge(planes, m);
+        }
     }
     else if (argc == 4) {
         std::fprintf(stderr, "cv_convert: unknown mode %s\n", argv[3]);

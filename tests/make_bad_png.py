@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """make_bad_png.py GOOD.png OUTDIR: writes the broken PNGs of
 tests/test_bad_captures.sh into OUTDIR (plain Python: zlib and struct):
-palette, interlaced, alpha (RGBA, transparent everywhere), a header declaring 200000 x 200000
+an interlaced one whose image data end halfway, alpha (RGBA, transparent everywhere), a header declaring 200000 x 200000
 16-bit RGB pixels over a few bytes (a decompression bomb), one declaring
 300000 x 8 (wider than any reader accepts), GOOD cut in
 half (truncated), GOOD with one byte of its image data flipped (bad CRC),
@@ -26,8 +26,7 @@ def main():
     good, out = sys.argv[1], sys.argv[2]
     w, h = 48, 32
     files = {
-        'palette.png': png(w, h, 8, 3, [bytes(w)] * h, extra=chunk(b'PLTE', bytes(768))),
-        'interlaced.png': png(w, h, 16, 2, [bytes(6 * w)] * (2 * h), interlace=1),
+        'interlaced_short.png': png(w, h, 16, 2, [bytes(6 * w)] * (h // 2), interlace=1),
         'alpha.png': png(w, h, 16, 6, [bytes(8 * w)] * h),
         'bomb.png': png(200000, 200000, 16, 2, [bytes(16)]),
         'wide.png': png(300000, 8, 16, 2, [bytes(16)]),

@@ -19,8 +19,7 @@ bad_case() { # NAME MESSAGE
 JSON
     expect_error "$1" "out_$1" "$2" "$SVBRDF" fit --quiet "fit_$1.json"
 }
-bad_case palette "inputs[3]: 'bad/palette.png': palette PNG"
-bad_case interlaced "inputs[3]: 'bad/interlaced.png': interlaced PNG"
+bad_case interlaced_short "inputs[3]: 'bad/interlaced_short.png': truncated: the interlaced image data end before the last row"
 # alpha is read (docs/inputs.md): a pixel not fully opaque is masked, so an
 # image transparent everywhere holds nothing to fit
 bad_case alpha "inputs[3]: 'bad/alpha.png': every sample is saturated (overexposed, or transparent where the image has alpha)"

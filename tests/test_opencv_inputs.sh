@@ -8,7 +8,7 @@
 # (docs/inputs.md): JPEGs tagged "rotated 90 degrees" fit to the maps of the
 # same JPEGs untagged. Float samples are refused by name; an alpha channel
 # is read as opacity (an opaque TIFF fits to the PNGs' maps, a transparent
-# column is masked). Skipped in a build without OpenCV.
+# column is masked; in a TIFF mask, transparent is background). Skipped in a build without OpenCV.
 . "$SRCDIR/tests/lib.sh"
 
 if [ ! -x "$TOOLS/cv_convert" ]; then
@@ -62,4 +62,19 @@ run_ok "fit a TIFF capture with a transparent column" "$SVBRDF" fit --quiet --ou
     fail "transparent column masked"
 "$TOOLS/flagfrac" rgb16/maps_holes/flags.exr 1 24 0 --max 0 && pass "opaque columns not masked" ||
     fail "opaque columns not masked"
+# a mask image with alpha through OpenCV (a TIFF cut-out): white everywhere,
+# its first column transparent, so background there and nowhere else
+python3 - <<'PY' || fail "write the white mask"
+import os, sys
+sys.path.insert(0, os.path.join(os.environ['SRCDIR'], 'tests'))
+from make_png_layouts import png
+open('white.png', 'wb').write(png(24, 16, 8, 0, [[(255,)] * 24] * 16))
+PY
+"$TOOLS/cv_convert" white.png cutout.tif cutout || fail "cv_convert cutout"
+sed 's/^{/{"mask": "..\/cutout.tif",/' rgb16/fit.json >rgb16/fit_cutout.json
+run_ok "fit with a TIFF cut-out mask" "$SVBRDF" fit --quiet --out rgb16/maps_cutout rgb16/fit_cutout.json
+"$TOOLS/flagfrac" rgb16/maps_cutout/flags.exr 0 1 8 --min 1 && pass "TIFF mask: transparent is background" ||
+    fail "TIFF mask: transparent is background"
+"$TOOLS/flagfrac" rgb16/maps_cutout/flags.exr 1 24 8 --max 0 && pass "TIFF mask: opaque white is fitted" ||
+    fail "TIFF mask: opaque white is fitted"
 finish
