@@ -12,9 +12,11 @@
 #include "fsutil.h"
 #include "geometry.h"
 #include "hash.h"
+#include "imgread.h"
 #include "maps.h"
 #include "mpisplit.h"
 #include "msg.h"
+#include "pngio.h"
 #include "postwrite.h"
 #include "prefetch.h"
 #include "../kernels/flags.h"
@@ -62,6 +64,23 @@ static int check_sample_count(const sv_fit_config *cfg, int nch)
         sv_warn("%s: one ring of %d images: phi_a and the normal are measured less well than with 8 "
                 "or more (docs/fit.md, \"What a capture needs\")\n", cfg->file, cfg->rings[0].n);
     return 0;
+}
+
+/* A PNG whose chunks name another encoding than the configuration's
+ * transfer: a warning, not an error (a converter may tag wrongly), since
+ * codes read through the wrong transfer give roughnesses far off (a factor
+ * of 3 in tests/test_independent_capture.sh's 8-bit case). */
+static void check_declared_transfer(const sv_fit_config *cfg, const sv_capture *cap)
+{
+    const char *chunk;
+    int d = sv_image_declares(cap->images[0], &chunk);
+    if (d == SV_PNG_DECLARES_SRGB && cfg->transfer == SV_TRANSFER_LINEAR)
+        sv_warn("%s: inputs[0] '%s' says its codes are sRGB-encoded (%s), but transfer is "
+                "\"linear\" (the default when left out): if they are, set \"transfer\": \"srgb\" (docs/inputs.md)\n",
+                cfg->file, cfg->inputs[0], chunk);
+    if (d == SV_PNG_DECLARES_LINEAR && cfg->transfer == SV_TRANSFER_SRGB)
+        sv_warn("%s: inputs[0] '%s' says its codes are linear (%s), but transfer is \"srgb\": if "
+                "they are, leave transfer out (docs/inputs.md)\n", cfg->file, cfg->inputs[0], chunk);
 }
 
 /* What the program holds whatever the band: OpenCL and OpenCV runtimes,
@@ -269,6 +288,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     total = (long long)w * h;
     if (check_sample_count(cfg, nch))
         goto done;
+    check_declared_transfer(cfg, cap);
     if (ranks > 1) {
         if (cfg->resume) {
             sv_error("--resume: not under mpirun (resume the run as one process)");

@@ -175,6 +175,12 @@ int sv_image_opaque(const sv_image *im, int x)
     return !im->opaque || im->opaque[x];
 }
 
+int sv_image_declares(const sv_image *im, const char **chunk)
+{
+    *chunk = "";
+    return im->png ? sv_png_declares(im->png, chunk) : SV_PNG_DECLARES_NOTHING;
+}
+
 void sv_image_close(sv_image *im)
 {
     if (!im)

@@ -25,6 +25,9 @@ int sv_image_read_row_float(sv_image *im, float *row);
  * out as stored whatever the opacity: what a pixel not opaque means (masked
  * sample, background) is the caller's. */
 int sv_image_opaque(const sv_image *im, int x);
+/* The encoding a PNG's chunks name (SV_PNG_DECLARES_*, src/pngio.h) and
+ * the chunk in words; SV_PNG_DECLARES_NOTHING for every other format. */
+int sv_image_declares(const sv_image *im, const char **chunk);
 void sv_image_close(sv_image *im);
 
 /* The OpenCV side (cvio.cpp), present when HAVE_OPENCV. */

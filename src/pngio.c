@@ -25,6 +25,8 @@ struct sv_png_reader {
     png_bytep buf;    /* the row last read, as libpng hands it out */
     png_bytep whole;  /* an interlaced image, every row */
     uint8_t *opaque;  /* of the row last read, 1 where fully opaque (alpha only) */
+    int declares;     /* SV_PNG_DECLARES_*: the encoding its chunks name */
+    char declared[48];
 };
 
 struct sv_png_writer {
@@ -50,6 +52,26 @@ static void on_warning(png_structp png, png_const_charp msg)
     (void)msg; /* libpng's warnings (e.g. iCCP profiles) are not the user's problem */
 }
 
+/* What the file's chunks say of its encoding: an sRGB chunk, or a gAMA
+ * near 1/2.2 (sRGB-like) or 1 (linear). Only said, never applied: the
+ * configuration's transfer decides (docs/inputs.md). */
+static void declared_encoding(sv_png_reader *r)
+{
+    png_fixed_point g;
+    int intent;
+    if (png_get_sRGB(r->png, r->info, &intent)) {
+        r->declares = SV_PNG_DECLARES_SRGB;
+        snprintf(r->declared, sizeof r->declared, "its sRGB chunk");
+    } else if (png_get_gAMA_fixed(r->png, r->info, &g)) {
+        /* gAMA holds 100000 times the encoding exponent: 45455 for 1/2.2 */
+        if (g >= 40000 && g <= 50000)
+            r->declares = SV_PNG_DECLARES_SRGB;
+        else if (g >= 95000 && g <= 105000)
+            r->declares = SV_PNG_DECLARES_LINEAR;
+        snprintf(r->declared, sizeof r->declared, "its gAMA chunk, %.5f", g / 100000.0);
+    }
+}
+
 /* The libpng calls that may longjmp, apart so no local is clobbered.
  * Every layout comes out as 8- or 16-bit gray or RGB with or without alpha:
  * palettes expand to RGB, gray of 1, 2 or 4 bits to 8 bits (scaled, so the
@@ -72,6 +94,7 @@ static int read_header(sv_png_reader *r, const char *path)
                         (unsigned)h, SV_IMAGE_MAX_SIDE);
     r->width = (int)w;
     r->height = (int)h;
+    declared_encoding(r);
     int color = png_get_color_type(r->png, r->info);
     if (color == PNG_COLOR_TYPE_PALETTE)
         png_set_palette_to_rgb(r->png);
@@ -202,6 +225,12 @@ int sv_png_read_row(sv_png_reader *r, uint16_t *row)
                                           : r->buf[at + (size_t)r->channels]) == top;
     }
     return 0;
+}
+
+int sv_png_declares(const sv_png_reader *r, const char **chunk)
+{
+    *chunk = r->declared;
+    return r->declares;
 }
 
 const uint8_t *sv_png_opacity(const sv_png_reader *r)

@@ -21,6 +21,10 @@ int sv_png_read_row(sv_png_reader *r, uint16_t *row);
 /* Of the row last read, 1 per pixel where it is fully opaque (alpha at its
  * largest code), 0 elsewhere; NULL when the image has no alpha. */
 const uint8_t *sv_png_opacity(const sv_png_reader *r);
+/* The encoding the file's chunks name (sRGB, or gAMA near 1/2.2 or 1),
+ * and the chunk in words ("its sRGB chunk"); the rows are not changed. */
+enum { SV_PNG_DECLARES_NOTHING = 0, SV_PNG_DECLARES_LINEAR, SV_PNG_DECLARES_SRGB };
+int sv_png_declares(const sv_png_reader *r, const char **chunk);
 void sv_png_close(sv_png_reader *r);
 
 sv_png_writer *sv_png_create(const char *path, int width, int height, int channels, int bits);

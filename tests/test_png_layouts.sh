@@ -6,7 +6,8 @@
 # hand out; tests/image_rows prints what src/imgread.c hands out (codes and
 # opacity). Then whole captures: the same images interlaced fit to maps
 # identical, byte for byte, to the plain ones'; a 1-bit mask marks its 0
-# pixels background.
+# pixels background; an sRGB or gAMA chunk at odds with `transfer` is
+# warned of, and nothing is warned where they agree.
 . "$SRCDIR/tests/lib.sh"
 
 mkdir -p layouts
@@ -45,4 +46,35 @@ run_ok "fit with a 1-bit mask" "$SVBRDF" fit --quiet adam16/masked.json
     fail "1-bit mask: 0 is background"
 "$TOOLS/flagfrac" adam16/masked/flags.exr 8 24 8 --max 0 && pass "1-bit mask: 1 is fitted" ||
     fail "1-bit mask: 1 is fitted"
+
+# chunks naming an encoding (sRGB; gAMA 1/2.2 or 1) at odds with transfer
+tag() { # CHUNK-SPEC FOLDER: adam16's images with a chunk after IHDR
+    mkdir -p adam16/$2
+    for f in adam16/capture_*.png; do
+        python3 - "$1" "$f" "adam16/$2/$(basename "$f")" <<'PY' || fail "tag $f"
+import struct, sys, zlib
+spec, src, dst = sys.argv[1:]
+kind, data = (b'sRGB', b'\x00') if spec == 'srgb' else (b'gAMA', struct.pack('>I', int(spec)))
+d = open(src, 'rb').read()
+c = struct.pack('>I', len(data)) + kind + data + struct.pack('>I', zlib.crc32(kind + data) & 0xffffffff)
+open(dst, 'wb').write(d[:33] + c + d[33:])   # signature 8, IHDR 25
+PY
+    done
+}
+tag srgb srgb
+tag 45455 gamma22
+tag 100000 gamma1
+warned() { # LABEL FOLDER TRANSFER WANT(yes|no) TEXT
+    sed "s|capture_%02d.png|$2/capture_%02d.png|; s|\"folder\":[[:space:]]*\"maps\"|\"folder\": \"maps_$2_$3\"|" \
+        adam16/fit.json | sed "s/\"transfer\":[[:space:]]*\"linear\"/\"transfer\": \"$3\"/" >adam16/fit_$2_$3.json
+    run_ok "fit $1" "$SVBRDF" fit --quiet adam16/fit_$2_$3.json
+    if grep -q "$5" err.txt; then got=yes; else got=no; fi
+    [ "$got" = "$4" ] && pass "$1: warned $4" || { fail "$1: warned $got, want $4"; cat err.txt; }
+}
+warned "sRGB chunk, transfer linear" srgb linear yes "says its codes are sRGB-encoded (its sRGB chunk), but transfer is \"linear\""
+warned "sRGB chunk, transfer srgb" srgb srgb no "says its codes"
+warned "gAMA 0.45455, transfer linear" gamma22 linear yes "sRGB-encoded (its gAMA chunk, 0.45455)"
+warned "gAMA 1, transfer srgb" gamma1 srgb yes "says its codes are linear (its gAMA chunk, 1.00000), but transfer is \"srgb\""
+warned "gAMA 1, transfer linear" gamma1 linear no "says its codes"
+warned "no chunk, transfer srgb" png srgb no "says its codes"
 finish
