@@ -16,8 +16,9 @@ double sv_linearize(int code, int transfer, int black, int maxcode)
 }
 
 /* The mask image: any gray or RGB image the readers take, of the inputs'
- * size; its first channel 0 marks background, and so does a pixel that is
- * not fully opaque where it has an alpha channel (an editor's cut-out). */
+ * size; its first channel 0 marks background (0 or below in a float image,
+ * a matte from a compositor), and so does a pixel that is not fully opaque
+ * where it has alpha (an editor's cut-out). */
 static int open_mask(sv_capture *cap, const sv_fit_config *cfg)
 {
     int w, h, ch, bits;
@@ -27,13 +28,27 @@ static int open_mask(sv_capture *cap, const sv_fit_config *cfg)
     if (w != cap->width || h != cap->height)
         return sv_error("mask: '%s' is %dx%d, the inputs are %dx%d", cfg->mask, w, h, cap->width,
                         cap->height);
-    if (bits == 32)
-        return sv_error("mask: '%s' is a float image: give an 8- or 16-bit one", cfg->mask);
-    if (!(cap->mask_row = malloc(sizeof(uint16_t) * (size_t)w * ch)) ||
-        !(cap->mask_path = strdup(cfg->mask)))
+    if (!(cap->mask_path = strdup(cfg->mask)) ||
+        (bits == 32 ? !(cap->mask_frow = malloc(sizeof(float) * (size_t)w * ch))
+                    : !(cap->mask_row = malloc(sizeof(uint16_t) * (size_t)w * ch))))
         return sv_error("out of memory");
     cap->mask_channels = ch;
     return 0;
+}
+
+/* Whether the mask's pixel x of the row last read is background. */
+static int mask_background(const sv_capture *cap, int x, int y)
+{
+    size_t at = (size_t)x * cap->mask_channels;
+    if (!sv_image_opaque(cap->mask, x))
+        return 1;
+    if (!cap->mask_frow)
+        return cap->mask_row[at] == 0;
+    float v = cap->mask_frow[at];
+    if (!isfinite(v))
+        return sv_error("mask: '%s' holds %s at column %d, row %d", cap->mask_path,
+                        isnan(v) ? "NaN" : "an infinity", x, y);
+    return v <= 0.0f;
 }
 
 /* Reads the mask's next row; marks the background pixels of band row y. */
@@ -41,14 +56,17 @@ int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix)
 {
     if (!cap->mask)
         return 0;
-    if (sv_image_read_row(cap->mask, cap->mask_row))
+    if (cap->mask_frow ? sv_image_read_row_float(cap->mask, cap->mask_frow)
+                       : sv_image_read_row(cap->mask, cap->mask_row))
         return sv_error_prefix("mask: ");
-    cap->mask_next++;
+    int row = cap->mask_next++;
     if (!mask)
         return 0;   /* a row above the region */
     for (int x = 0; x < cap->roi.width; x++) {
-        int at = cap->roi.x + x;
-        if (cap->mask_row[(size_t)at * cap->mask_channels] != 0 && sv_image_opaque(cap->mask, at))
+        int bg = mask_background(cap, cap->roi.x + x, row);
+        if (bg < 0)
+            return -1;
+        if (!bg)
             continue;
         for (int k = 0; k < cap->nimages; k++)
             mask[(size_t)k * npix + (size_t)y * cap->roi.width + x] |= SV_MASK_BACKGROUND;
@@ -297,6 +315,7 @@ void sv_capture_close(sv_capture *cap)
     sv_row_windows_free(cap);
     sv_image_close(cap->mask);
     free(cap->mask_row);
+    free(cap->mask_frow);
     free(cap->mask_path);
     free(cap);
 }

@@ -31,7 +31,8 @@ typedef struct {
     uint8_t *brow;                       /* and its per-sample mask bits */
     sv_image *mask;                      /* the mask image, or NULL */
     char *mask_path;
-    uint16_t *mask_row;
+    uint16_t *mask_row;                  /* its row: codes, or (a float mask) */
+    float *mask_frow;                    /* values */
     int mask_channels;
     /* alignment (src/warpread.c): per image its warp and a window of
      * decoded rows (linear values and mask bits, the full width) */

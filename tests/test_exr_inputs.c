@@ -5,11 +5,14 @@
  * the pixel; black_level or sRGB on float inputs, and an EXR with other
  * channels, are refused; an A channel is read as opacity (R, G, B, A and
  * Y, A): a pixel where it is below 1 is masked, the others read as
- * without it. */
+ * without it. A float mask image (a compositor's matte) marks background
+ * where its first channel is 0 or below, or its A below 1; a NaN in it
+ * stops the read. */
 #include "testutil.h"
 #include "../src/capture.h"
 #include "../src/exrio.h"
 #include "../src/msg.h"
+#include "../kernels/flags.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -38,6 +41,26 @@ static void write_exr(const char *path, int k, const char *const *names, int nch
                 row[x * nch + c] = (y == 2 && x == bad_x && c == 1) ? bad
                                    : strcmp(names[c], "A") ? value_at(k, x, y, c)
                                    : transparent(k, x, y) ? 0.0f : 1.0f;
+        CHECK(sv_exr_write_row(w, row) == 0, "write row");
+    }
+    CHECK(sv_exr_finish(w) == 0, "finish %s", path);
+}
+
+/* The matte: Y and A; background at column 0 (Y 0), at (1, 1) (Y below
+ * 0) and at (3, 2) (A 0.5); nan_x >= 0 puts a NaN in Y at (nan_x, 3). */
+static int matte_background(int x, int y) { return x == 0 || (x == 1 && y == 1) || (x == 3 && y == 2); }
+
+static void write_matte(const char *path, int nan_x)
+{
+    static const char *const ya[2] = {"Y", "A"};
+    float row[W * 2];
+    sv_exr_writer *w = sv_exr_create(path, W, H, 2, ya, 0);
+    CHECK(w != NULL, "create %s: %s", path, sv_error_message());
+    for (int y = 0; y < H; y++) {
+        for (int x = 0; x < W; x++) {
+            row[2 * x] = x == nan_x && y == 3 ? NAN : x == 0 ? 0.0f : x == 1 && y == 1 ? -0.5f : 0.7f;
+            row[2 * x + 1] = x == 3 && y == 2 ? 0.5f : 1.0f;
+        }
         CHECK(sv_exr_write_row(w, row) == 0, "write row");
     }
     CHECK(sv_exr_finish(w) == 0, "finish %s", path);
@@ -131,6 +154,33 @@ int main(void)
         CHECK(strstr(m, "b.exr") && strstr(m, t ? "infinity" : "NaN") && strstr(m, "column 3, row 2"),
               "message: %s", m);
         printf("refused: %s\n", m);
+        sv_capture_close(cap);
+    }
+
+    /* a float mask image */
+    write_exr("b.exr", 1, rgb, 3, -1, 0);
+    for (int t = 0; t < 2; t++) {
+        write_matte("matte.exr", t ? 2 : -1);
+        cfg = config(inputs, 2);
+        cfg.mask = "matte.exr";
+        cap = sv_capture_open(&cfg);
+        CHECK(cap != NULL, "open with a float mask: %s", sv_error_message());
+        if (!cap)
+            continue;
+        int rc = sv_capture_read_band(cap, H, samples, mask);
+        if (t) {
+            const char *m = sv_error_message();
+            CHECK(rc != 0 && strstr(m, "mask: 'matte.exr' holds NaN at column 2, row 3"), "message: %s", m);
+            printf("refused: %s\n", m);
+        } else {
+            int wrong = 0;
+            CHECK(rc == 0, "read with a float mask: %s", sv_error_message());
+            for (int k = 0; k < 2; k++)
+                for (int p = 0; p < W * H; p++)
+                    wrong += !!(mask[(size_t)k * W * H + p] & SV_MASK_BACKGROUND) != matte_background(p % W, p / W);
+            CHECK(wrong == 0, "float mask: %d samples' background bit wrong", wrong);
+            printf("float mask: background where Y <= 0 or A < 1, and only there\n");
+        }
         sv_capture_close(cap);
     }
 
