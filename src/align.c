@@ -8,6 +8,7 @@
 #include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* 3x3 product c = a b. */
@@ -36,6 +37,7 @@ int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps)
 {
     const sv_align_settings *a = &cfg->align;
     sv_reduced ref = {0}, img = {0};
+    unsigned char *valid = NULL;
     int rc = -1, w, h, ch, bits, factor;
     {
         sv_image *probe = sv_image_open(cfg->inputs[a->reference]);
@@ -65,8 +67,19 @@ int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps)
             sv_error_prefix("align: inputs[%d]: ", k);
             goto done;
         }
-        int failed = sv_ecc(ref.data, img.data, ref.width, ref.height, a->model, a->iterations,
-                            a->epsilon, small, &wk->cc);
+        /* where both hold a measurement (transparent pixels hold none) */
+        if (ref.valid || img.valid) {
+            if (!(valid = malloc((size_t)ref.width * ref.height))) {
+                sv_error("out of memory");
+                goto done;
+            }
+            for (size_t i = 0; i < (size_t)ref.width * ref.height; i++)
+                valid[i] = (!ref.valid || ref.valid[i]) && (!img.valid || img.valid[i]);
+        }
+        int failed = sv_ecc(ref.data, img.data, valid, ref.width, ref.height, a->model,
+                            a->iterations, a->epsilon, small, &wk->cc);
+        free(valid);
+        valid = NULL;
         if (!failed && wk->cc < a->min_correlation)   /* converged, but onto nothing */
             failed = sv_error("ECC's correlation %.3f is below align.min_correlation %g: the image "
                               "does not match the reference", wk->cc, a->min_correlation);
@@ -99,8 +112,8 @@ done:
 }
 
 #ifndef HAVE_OPENCV
-int sv_ecc(const float *templ, const float *image, int width, int height, int model,
-           int iterations, double epsilon, double warp[9], double *cc)
+int sv_ecc(const float *templ, const float *image, const unsigned char *valid, int width,
+           int height, int model, int iterations, double epsilon, double warp[9], double *cc)
 {
     return sv_error("alignment needs OpenCV, and this build has none (configured --without-opencv)");
 }

@@ -25,8 +25,9 @@ int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps);
 char *sv_align_json(const sv_fit_config *cfg, const sv_warp *warps);
 
 /* The ECC step itself (ecc.cpp, OpenCV): template and image reduced,
- * warp in/out in their pixel-centre coordinates (OpenCV's). */
-int sv_ecc(const float *templ, const float *image, int width, int height, int model,
-           int iterations, double epsilon, double warp[9], double *cc);
+ * warp in/out in their pixel-centre coordinates (OpenCV's); valid (1 where
+ * both hold a measurement, NULL: everywhere) keeps ECC to those pixels. */
+int sv_ecc(const float *templ, const float *image, const unsigned char *valid, int width,
+           int height, int model, int iterations, double epsilon, double warp[9], double *cc);
 
 #endif

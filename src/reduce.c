@@ -13,6 +13,31 @@ int sv_reduce_factor(int width, int height, int max_side)
     return side <= max_side ? 1 : (side + max_side - 1) / max_side;
 }
 
+/* The blocks with no opaque pixel take the mean of the others (flat, so
+ * they pull no warp); valid is dropped where every block is valid. */
+static int fill_invalid(sv_reduced *out, const char *path)
+{
+    const size_t n = (size_t)out->width * out->height;
+    double sum = 0;
+    size_t nvalid = 0;
+    for (size_t i = 0; i < n; i++)
+        if (out->valid[i]) {
+            sum += out->data[i];
+            nvalid++;
+        }
+    if (nvalid == n) {
+        free(out->valid);
+        out->valid = NULL;
+        return 0;
+    }
+    if (nvalid == 0)
+        return sv_error("'%s': transparent everywhere: nothing to align", path);
+    for (size_t i = 0; i < n; i++)
+        if (!out->valid[i])
+            out->data[i] = (float)(sum / nvalid);
+    return 0;
+}
+
 int sv_reduce_image(const char *path, int factor, sv_reduced *out)
 {
     sv_image *im = sv_image_open(path);
@@ -20,6 +45,7 @@ int sv_reduce_image(const char *path, int factor, sv_reduced *out)
     uint16_t *row = NULL;
     float *frow = NULL;
     double *acc = NULL;
+    int *count = NULL;   /* samples of opaque pixels in each block of the band */
     memset(out, 0, sizeof *out);
     if (!im)
         return -1;
@@ -34,8 +60,10 @@ int sv_reduce_image(const char *path, int factor, sv_reduced *out)
     row = malloc(sizeof *row * (size_t)w * ch);
     frow = malloc(sizeof *frow * (size_t)w * ch);
     acc = calloc((size_t)out->width, sizeof *acc);
+    count = calloc((size_t)out->width, sizeof *count);
     out->data = malloc(sizeof *out->data * (size_t)out->width * out->height);
-    if (!row || !frow || !acc || !out->data) {
+    out->valid = malloc((size_t)out->width * out->height);
+    if (!row || !frow || !acc || !count || !out->data || !out->valid) {
         sv_error("out of memory for a reduced copy of '%s'", path);
         goto done;
     }
@@ -44,17 +72,27 @@ int sv_reduce_image(const char *path, int factor, sv_reduced *out)
             sv_error_prefix("'%s': ", path);
             goto done;
         }
-        for (int x = 0; x < out->width * factor; x++)
+        /* a pixel not fully opaque is no measurement (docs/inputs.md):
+         * whatever colour it holds, it must not draw the warp */
+        for (int x = 0; x < out->width * factor; x++) {
+            if (!sv_image_opaque(im, x))
+                continue;
             for (int c = 0; c < ch; c++)
                 acc[x / factor] += bits == 32 ? frow[(size_t)x * ch + c] : row[(size_t)x * ch + c];
+            count[x / factor] += ch;
+        }
         if ((y + 1) % factor == 0) {
-            const double n = (double)factor * factor * ch;
             for (int x = 0; x < out->width; x++) {
-                out->data[(size_t)(y / factor) * out->width + x] = (float)(acc[x] / n);
+                size_t at = (size_t)(y / factor) * out->width + x;
+                out->data[at] = count[x] ? (float)(acc[x] / count[x]) : 0.0f;
+                out->valid[at] = count[x] > 0;
                 acc[x] = 0;
+                count[x] = 0;
             }
         }
     }
+    if (fill_invalid(out, path))
+        goto done;
     rc = 0;
 done:
     if (rc)
@@ -62,6 +100,7 @@ done:
     free(row);
     free(frow);
     free(acc);
+    free(count);
     sv_image_close(im);
     return rc;
 }
@@ -69,5 +108,7 @@ done:
 void sv_reduced_free(sv_reduced *r)
 {
     free(r->data);
+    free(r->valid);
     r->data = NULL;
+    r->valid = NULL;
 }

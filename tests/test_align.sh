@@ -5,7 +5,9 @@
 # known warps is registered by `svbrdf align` within 0.05 px RMS at the
 # image corners, and the maps fitted after alignment match those of the
 # same capture unshifted: phi_a median difference <= 0.2 deg away from
-# the edges (a 12-pixel margin left out by the region of interest).
+# the edges (a 12-pixel margin left out by the region of interest). A
+# transparent cut-out holding a static pattern is left out of the
+# registration (within 0.05 px RMS still).
 . "$SRCDIR/tests/lib.sh"
 
 for kind in shifted still; do
@@ -31,6 +33,30 @@ run_ok "fit the unshifted capture" "$SVBRDF" fit still/crop.json
 "$TOOLS/mapstat" angle-pi shifted/maps/phi_a.exr still/maps/phi_a.exr --median-max 0.2 &&
     pass "phi_a after alignment matches the unshifted capture's" || fail "phi_a after alignment"
 "$TOOLS/mapstat" normal shifted/maps/normal.exr still/maps/normal.exr
+
+# the same images with a cut-out (alpha 0) that holds a static checkerboard:
+# no measurement, so it must not draw the warp (docs/inputs.md, "Alignment";
+# read as it is stored, it holds every image still, 6.6 px RMS off)
+mkdir -p cut
+for f in shifted/capture_*.png; do
+    python3 - "$f" "cut/$(basename "$f")" <<'PY' || fail "cut $f"
+import os, sys
+sys.path.insert(0, os.path.join(os.environ['SRCDIR'], 'tests'))
+from pngread import read
+from make_png_layouts import png
+w, h, ch, bits, rows = read(sys.argv[1])
+def px(x, y):
+    if 20 <= x < 70 and 30 <= y < 80:
+        v = 65535 if (x // 4 + y // 4) % 2 else 0
+        return (v, v, v, 0)
+    return tuple(rows[y][x * ch:(x + 1) * ch]) + (65535,)
+open(sys.argv[2], 'wb').write(png(w, h, 16, 6, [[px(x, y) for x in range(w)] for y in range(h)]))
+PY
+done
+sed 's|capture_%02d.png|../cut/capture_%02d.png|; s|"folder":[[:space:]]*"maps"|"folder": "maps_cut"|' shifted/fit.json >shifted/cut.json
+run_ok "align with a cut-out" "$SVBRDF" align shifted/cut.json
+python3 "$SRCDIR/tests/warp_check.py" shifted/maps_cut/warps.json shifted/truth/warps.json 160 120 0.05 &&
+    pass "a cut-out: registered within 0.05 px RMS" || fail "a cut-out drew the warp"
 
 # an image of another material among them: ECC ends on nothing (correlation
 # about 0.1); the run stops naming it, or, with on_failure "skip", goes on
