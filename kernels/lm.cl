@@ -263,23 +263,40 @@ SV_FN float light_hl(__global const float4 *lights, const float4 *hv, int k)
     return hv ? hv[k].w : sv_half_len(l.x, l.y, l.z);
 }
 
-SV_FN vf cost_full(const vf *x, LM_ARGS, vf inv)
+/* The model at x, set up once for every sample (cost_full and
+ * residual_structure): the lobe in its frame, and ks per channel. */
+SV_FN sv_lobe full_model(const vf *x, vf *ks)
 {
     sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
-    sv_lobe lb = sv_make_lobe(SV_DIST, f, exp(x[IQ(SV_Q_LAX)]), exp(x[IQ(SV_Q_LAY)]), x_p(x));
-    vf ks[SV_NCH];
-    vf cost = 0.0f;
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
         ks[c] = exp(x[IKS(c)]);
+    return sv_make_lobe(SV_DIST, f, exp(x[IQ(SV_Q_LAX)]), exp(x[IQ(SV_Q_LAY)]), x_p(x));
+}
+
+/* Image k's residuals per channel, scaled by inv, masked or not; its mask
+ * bits returned (bit c set: channel c masked, no residual). The callers
+ * drop the masked ones each as it did before the two shared this, so that
+ * the compiler contracts the same products and the maps stay the same. */
+SV_FN vi full_residuals(const vf *x, const sv_lobe *lb, const vf *ks, LM_ARGS, int k, vf inv, vf *e)
+{
+    sv_vec3 i, h;
+    light_vectors(lights, hv, k, &i, &h);
+    sv_weights w = sv_shade_lobe(SV_DIST, lb, i, h);
+    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+        e[c] = (w.wd * x[IKD(c)] + w.ws * ks[c] - SV_SAMPLE(k, c)) * inv;
+    return SV_MASKBITS(k);
+}
+
+SV_FN vf cost_full(const vf *x, LM_ARGS, vf inv)
+{
+    vf ks[SV_NCH];
+    sv_lobe lb = full_model(x, ks);
+    vf cost = 0.0f;
     for (int k = 0; k < nimages; k++) {
-        sv_vec3 i, h;
-        light_vectors(lights, hv, k, &i, &h);
-        sv_weights w = sv_shade_lobe(SV_DIST, &lb, i, h);
-        vi mk = SV_MASKBITS(k);
-        SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
-            vf e = (w.wd * x[IKD(c)] + w.ws * ks[c] - SV_SAMPLE(k, c)) * inv;
-            cost += ((mk >> c) & 1) == 0 ? e * e : (vf)0.0f;
-        }
+        vf e[SV_NCH];
+        vi mk = full_residuals(x, &lb, ks, LM_PASS, k, inv, e);
+        SV_UNROLL for (int c = 0; c < SV_NCH; c++)
+            cost += ((mk >> c) & 1) == 0 ? e[c] * e[c] : (vf)0.0f;
     }
     return cost;
 }
@@ -294,24 +311,17 @@ SV_FN vf cost_full(const vf *x, LM_ARGS, vf inv)
  * negative (median -0.1 to -0.17, p99 0.21-0.25).  docs/fit.md, "Starts". */
 SV_FN vf residual_structure(const vf *x, LM_ARGS, vf inv)
 {
-    sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
-    sv_lobe lb = sv_make_lobe(SV_DIST, f, exp(x[IQ(SV_Q_LAX)]), exp(x[IQ(SV_Q_LAY)]), x_p(x));
     vf ks[SV_NCH];
+    sv_lobe lb = full_model(x, ks);
     vf total = 0.0f, cross = 0.0f, lag = 0.0f;
-    SV_UNROLL for (int c = 0; c < SV_NCH; c++)
-        ks[c] = exp(x[IKS(c)]);
     for (int r = 0; r < nrings; r++) {
         int n = rings[r].x, k0 = rings[r].y;
         vf first[SV_NCH], prev[SV_NCH];
         for (int j = 0; j < n; j++) {
-            sv_vec3 i, h;
-            light_vectors(lights, hv, k0 + j, &i, &h);
-            sv_weights w = sv_shade_lobe(SV_DIST, &lb, i, h);
-            vi mk = SV_MASKBITS(k0 + j);
             vf e[SV_NCH];
+            vi mk = full_residuals(x, &lb, ks, LM_PASS, k0 + j, inv, e);
             SV_UNROLL for (int c = 0; c < SV_NCH; c++) {
-                vf v = (w.wd * x[IKD(c)] + w.ws * ks[c] - SV_SAMPLE(k0 + j, c)) * inv;
-                e[c] = ((mk >> c) & 1) == 0 ? v : (vf)0.0f;   /* masked: no residual */
+                e[c] = ((mk >> c) & 1) == 0 ? e[c] : (vf)0.0f;   /* masked: no residual */
                 total += e[c] * e[c];
                 lag += j > 0 ? e[c] * prev[c] : (vf)0.0f;
                 first[c] = j == 0 ? e[c] : first[c];
