@@ -120,6 +120,10 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
     }
     if (cfg->mask && open_mask(cap, cfg))
         goto fail;
+    for (int k = 0; k < cap->nimages; k++)
+        cap->whole_bytes += sv_image_whole_bytes(cap->images[k]);
+    if (cap->mask)
+        cap->whole_bytes += sv_image_whole_bytes(cap->mask);
     cap->roi = cfg->roi;
     if (cap->roi.width == 0) {
         cap->roi.x = cap->roi.y = 0;

@@ -15,6 +15,7 @@
 
 typedef struct {
     int nimages;
+    size_t whole_bytes;                  /* of the images held whole (sv_image_whole_bytes) */
     int width, height, channels, bits;   /* of the source images; 32: float */
     sv_roi roi;                          /* resolved: width and height set */
     int maxcode, black, saturation;

@@ -87,6 +87,11 @@ extern "C" int sv_cv_read_row(sv_cv_image *im, int y, uint16_t *row)
     return 0;
 }
 
+extern "C" size_t sv_cv_bytes(const sv_cv_image *im)
+{
+    return im->mat.total() * im->mat.elemSize() + im->opaque.total();
+}
+
 extern "C" const uint8_t *sv_cv_opacity(const sv_cv_image *im, int y)
 {
     return im->opaque.empty() || y < 0 || y >= im->opaque.rows ? nullptr : im->opaque.ptr<uint8_t>(y);

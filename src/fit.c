@@ -90,13 +90,31 @@ static void check_declared_transfer(const sv_fit_config *cfg, const sv_capture *
 /* Rows per band: as many as memory_limit_mb allows (and the device's
  * largest allocation), at most tile.rows when it is given. */
 static int band_rows(const sv_fit_config *cfg, const sv_cl *cl, const sv_geometry *g, int nch,
-                     int w, int h)
+                     int w, int h, size_t whole_bytes)
 {
     /* the reader fills a second band of samples and mask meanwhile */
     double per_row = (double)bytes_per_pixel(g, nch) * w +
                      ((double)sizeof(float) * g->nimages * nch + g->nimages) * w +
                      (double)g->nimages * w * nch * 2 /* reader rows */ + 64.0 * w * 4 /* map rows */;
     double budget = (cfg->memory_limit_mb - SV_FIXED_MEMORY_MB) * 1048576.0;
+    /* images decoded whole (OpenEXR, interlaced PNG, OpenCV's formats)
+     * stay in memory all run: the bands take what they leave, but at
+     * least a quarter of the budget, with a warning when that exceeds the
+     * limit (refusing would stop runs that fit the machine, if not the
+     * limit) */
+    if (whole_bytes > 0 && budget > 0) {
+        double left = budget - (double)whole_bytes;
+        if (left < budget / 4) {
+            sv_warn("%s: the input images decoded whole (OpenEXR, interlaced PNG or formats OpenCV "
+                    "reads) take %.0f MiB, and memory_limit_mb %.0f leaves %.0f beside the runtime: "
+                    "the run may take more; raise memory_limit_mb, or give PNG (non-interlaced) or "
+                    "PPM images, which are streamed (docs/inputs.md, \"Streaming\")\n",
+                    cfg->file, (double)whole_bytes / 1048576.0, cfg->memory_limit_mb,
+                    budget / 1048576.0);
+            left = budget / 4;
+        }
+        budget = left;
+    }
     double by_alloc = (double)cl->info.max_alloc / ((double)sizeof(float) * g->nimages * nch * w);
     double rows = budget / per_row;
     if (by_alloc < rows)
@@ -298,7 +316,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         ndev = 1;
     }
     if ((root && sv_make_output_dir(cfg->output.folder)) || sv_geometry_build(cfg->rings, cfg->nrings, &geo) ||
-        open_devices(sel, devs, ndev) || (band = band_rows(cfg, devs[0].cl, &geo, nch, w, h)) < 0 ||
+        open_devices(sel, devs, ndev) || (band = band_rows(cfg, devs[0].cl, &geo, nch, w, h, cap->whole_bytes)) < 0 ||
         (ranks > 1 && sv_mpi_min_int(&band)))   /* every rank cuts the same bands */
         goto done;
     if (cfg->calibration.mode) {

@@ -175,6 +175,20 @@ int sv_image_opaque(const sv_image *im, int x)
     return !im->opaque || im->opaque[x];
 }
 
+size_t sv_image_whole_bytes(const sv_image *im)
+{
+    if (im->exr.data)
+        return (size_t)im->width * im->height * (size_t)im->exr.nch * sizeof(float) +
+               (im->exr_opaque ? (size_t)im->width : 0);
+    if (im->png)
+        return sv_png_whole_bytes(im->png);
+#ifdef HAVE_OPENCV
+    if (im->cv)
+        return sv_cv_bytes(im->cv);
+#endif
+    return 0;
+}
+
 int sv_image_declares(const sv_image *im, const char **chunk)
 {
     *chunk = "";

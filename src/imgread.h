@@ -10,6 +10,7 @@
 #ifndef SV_IMGREAD_H
 #define SV_IMGREAD_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 typedef struct sv_image sv_image;
@@ -25,6 +26,10 @@ int sv_image_read_row_float(sv_image *im, float *row);
  * out as stored whatever the opacity: what a pixel not opaque means (masked
  * sample, background) is the caller's. */
 int sv_image_opaque(const sv_image *im, int x);
+/* What the image holds in memory at once beyond a row: the whole decoded
+ * image for OpenEXR, the formats OpenCV reads and an interlaced PNG; 0 for
+ * those streamed by rows (PNG, PPM/PGM). */
+size_t sv_image_whole_bytes(const sv_image *im);
 /* The encoding a PNG's chunks name (SV_PNG_DECLARES_*, src/pngio.h) and
  * the chunk in words; SV_PNG_DECLARES_NOTHING for every other format. */
 int sv_image_declares(const sv_image *im, const char **chunk);
@@ -34,6 +39,8 @@ void sv_image_close(sv_image *im);
 typedef struct sv_cv_image sv_cv_image;
 sv_cv_image *sv_cv_open(const char *path, int *width, int *height, int *channels, int *bits);
 int sv_cv_read_row(sv_cv_image *im, int y, uint16_t *row);
+/* The decoded image's bytes in memory. */
+size_t sv_cv_bytes(const sv_cv_image *im);
 /* Row y's opacity, 1 per pixel where fully opaque; NULL without alpha. */
 const uint8_t *sv_cv_opacity(const sv_cv_image *im, int y);
 void sv_cv_close(sv_cv_image *im);

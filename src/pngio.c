@@ -227,6 +227,11 @@ int sv_png_read_row(sv_png_reader *r, uint16_t *row)
     return 0;
 }
 
+size_t sv_png_whole_bytes(const sv_png_reader *r)
+{
+    return r->interlaced ? r->rowbytes * (size_t)r->height : 0;
+}
+
 int sv_png_declares(const sv_png_reader *r, const char **chunk)
 {
     *chunk = r->declared;

@@ -9,6 +9,7 @@
 #ifndef SV_PNGIO_H
 #define SV_PNGIO_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 typedef struct sv_png_reader sv_png_reader;
@@ -21,6 +22,9 @@ int sv_png_read_row(sv_png_reader *r, uint16_t *row);
 /* Of the row last read, 1 per pixel where it is fully opaque (alpha at its
  * largest code), 0 elsewhere; NULL when the image has no alpha. */
 const uint8_t *sv_png_opacity(const sv_png_reader *r);
+/* What the reader will hold of the image at once beyond a row: an
+ * interlaced image's bytes, 0 for one streamed. */
+size_t sv_png_whole_bytes(const sv_png_reader *r);
 /* The encoding the file's chunks name (sRGB, or gAMA near 1/2.2 or 1),
  * and the chunk in words ("its sRGB chunk"); the rows are not changed. */
 enum { SV_PNG_DECLARES_NOTHING = 0, SV_PNG_DECLARES_LINEAR, SV_PNG_DECLARES_SRGB };

@@ -4,7 +4,10 @@
 # resident memory (getrusage, as `svbrdf fit` reports it) stays under the
 # limit, it uses less than the same fit in one band, and the maps are
 # identical.  (tests/test_memory_4096.sh runs 4096x4096; bench/huge.sh
-# compares 8192^2 with 2048^2.)
+# compares 8192^2 with 2048^2.)  Images decoded whole (OpenEXR here) stay in
+# memory: the bands take what they leave (fewer rows than the PNG twin's at
+# 300 MiB), and where they leave less than a quarter of the budget (200 MiB)
+# the run says so.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -39,6 +42,34 @@ same=1
 for f in c/small/*.exr; do cmp -s "$f" "c/big/$(basename "$f")" || same=0; done
 ls c/small/*.exr >/dev/null 2>&1 || same=0
 [ $same -eq 1 ] && pass "maps identical" || fail "maps depend on the band size"
+# the same capture as OpenEXR, decoded whole: 48 MiB
+cat >x.json <<'JSON'
+{"scene": "stripes", "width": 2048, "height": 256, "rings": [{"theta_i": 45, "n": 8}], "bit_depth": 32,
+ "output": {"folder": "x", "formats": ["exr"]}}
+JSON
+run_ok "synth as OpenEXR" "$SVBRDF" synth --quiet x.json
+/usr/bin/python3 -c "
+import json
+for cap in ('c', 'x'):
+    c = json.load(open(cap + '/fit.json'))
+    for mb in (200, 300):
+        c['memory_limit_mb'] = mb; c['output'] = {'folder': 'l%d' % mb, 'formats': ['exr']}
+        json.dump(c, open('%s/l%d.json' % (cap, mb), 'w'))"
+for cap in c x; do
+    for mb in 200 300; do
+        "$SVBRDF" fit --estimate-only $cap/l$mb.json >/dev/null 2>$cap$mb.err || fail "fit $cap at $mb MiB"
+        grep -E "warning|row bands|peak memory" $cap$mb.err
+    done
+done
+rows_png=$(sed -n 's/.*, \([0-9]*\)-row bands.*/\1/p' c300.err)
+rows_exr=$(sed -n 's/.*, \([0-9]*\)-row bands.*/\1/p' x300.err)
+[ -n "$rows_exr" ] && [ -n "$rows_png" ] && [ "$rows_exr" -lt "$rows_png" ] &&
+    pass "300 MiB: OpenEXR $rows_exr-row bands, PNG $rows_png: the whole images counted" ||
+    fail "300 MiB: OpenEXR '$rows_exr'-row bands, PNG '$rows_png'"
+grep -q "decoded whole" x300.err c200.err c300.err && fail "warned where the limit holds" ||
+    pass "no warning where the whole images leave room"
+grep -q "warning: .*the input images decoded whole (OpenEXR, interlaced PNG or formats OpenCV reads) take 48 MiB, and memory_limit_mb 200 leaves 40" x200.err &&
+    pass "200 MiB: the whole images named, with their size" || fail "200 MiB: no warning"
 printf '%s\n' "$(sed 's/"memory_limit_mb": [0-9]*/"memory_limit_mb": 64/' c/small.json)" >c/tiny.json
 expect_error "a limit too small for one row" tiny "memory_limit_mb: 64 MiB cannot hold one row" "$SVBRDF" fit --estimate-only --out tiny c/tiny.json
 finish
