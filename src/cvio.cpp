@@ -41,9 +41,15 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         return nullptr;
     }
     int depth = im->mat.depth(), ch = im->mat.channels();
-    if (depth != CV_8U && depth != CV_16U) {
-        sv_error("'%s': %s samples are not supported: use 8- or 16-bit integer images", path,
-                 depth == CV_32F ? "float" : "non-integer");
+    if (depth == CV_16F || depth == CV_32F || depth == CV_64F) {
+        // float (a raw converter's linear TIFF): values, served as float
+        // rows like OpenEXR's (bit depth 32)
+        im->mat.convertTo(im->mat, CV_32F);
+        depth = CV_32F;
+    }
+    if (depth != CV_8U && depth != CV_16U && depth != CV_32F) {
+        sv_error("'%s': signed integer samples are not supported: use 8- or 16-bit unsigned or float "
+                 "images", path);
         delete im;
         return nullptr;
     }
@@ -55,10 +61,10 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
     if (ch == 4) {
         // BGRA: the opacity kept apart (as pngio.c does), for the capture
         // to mask and the mask image to read as background
-        double top = depth == CV_8U ? 255 : 65535;
+        double top = depth == CV_8U ? 255 : depth == CV_16U ? 65535 : 1.0;
         cv::Mat alpha;
         cv::extractChannel(im->mat, alpha, 3);
-        cv::compare(alpha, top, im->opaque, cv::CMP_EQ);   // 255 where opaque
+        cv::compare(alpha, top, im->opaque, cv::CMP_GE);   // 255 where opaque
         im->opaque /= 255;
         cv::cvtColor(im->mat, im->mat, cv::COLOR_BGRA2RGB);
         ch = 3;
@@ -68,14 +74,26 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
     *width = im->mat.cols;
     *height = im->mat.rows;
     *channels = ch;
-    *bits = depth == CV_8U ? 8 : 16;
+    *bits = depth == CV_8U ? 8 : depth == CV_16U ? 16 : 32;
     return im;
+}
+
+extern "C" int sv_cv_read_row_float(sv_cv_image *im, int y, float *row)
+{
+    if (y >= im->mat.rows)
+        return sv_error("read past the last row");
+    if (im->mat.depth() != CV_32F)
+        return sv_error("not a float image");
+    std::memcpy(row, im->mat.ptr<float>(y), sizeof(float) * (size_t)im->mat.cols * (size_t)im->mat.channels());
+    return 0;
 }
 
 extern "C" int sv_cv_read_row(sv_cv_image *im, int y, uint16_t *row)
 {
     if (y >= im->mat.rows)
         return sv_error("read past the last row");
+    if (im->mat.depth() == CV_32F)
+        return sv_error("a float image has no integer codes");
     size_t n = (size_t)im->mat.cols * (size_t)im->mat.channels();
     if (im->mat.depth() == CV_16U) {
         std::memcpy(row, im->mat.ptr<uint16_t>(y), n * 2);

@@ -114,7 +114,7 @@ sv_image *sv_image_open(const char *path)
         goto fail;
     return im;
 #else
-    sv_error("'%s' is neither PNG nor PPM/PGM, and this build reads no other format "
+    sv_error("'%s' is neither PNG, PPM/PGM nor OpenEXR, and this build reads no other format "
              "(configured --without-opencv)", path);
 #endif
 fail:
@@ -132,6 +132,14 @@ void sv_image_dims(const sv_image *im, int *width, int *height, int *channels, i
 
 int sv_image_read_row_float(sv_image *im, float *row)
 {
+#ifdef HAVE_OPENCV
+    if (im->cv && im->bits == 32) {
+        if (sv_cv_read_row_float(im->cv, im->row, row))
+            return -1;
+        im->opaque = sv_cv_opacity(im->cv, im->row++);
+        return 0;
+    }
+#endif
     if (!im->exr.data)
         return sv_error("not a float image");
     if (im->row >= im->height)

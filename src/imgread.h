@@ -2,7 +2,8 @@
  * PNG is streamed through libpng and binary PPM/PGM by our own reader; with
  * OpenCV (configure default) other
  * formats that cv::imread reads (TIFF, PPM/PGM, JPEG, ...) are loaded whole
- * and served by rows.  Codes are 8 or 16 bit, 1 or 3 channels; alpha is
+ * and served by rows (float ones, a raw converter's linear TIFF, as float
+ * rows of bit depth 32, like OpenEXR's).  Codes are 8 or 16 bit, 1 or 3 channels; alpha is
  * kept apart (sv_image_opaque).  OpenEXR
  * images (float; channels R, G, B or Y, with or without A) are read by our
  * own reader, whole, and served by rows as linear values: their bit depth
@@ -39,6 +40,7 @@ void sv_image_close(sv_image *im);
 typedef struct sv_cv_image sv_cv_image;
 sv_cv_image *sv_cv_open(const char *path, int *width, int *height, int *channels, int *bits);
 int sv_cv_read_row(sv_cv_image *im, int y, uint16_t *row);
+int sv_cv_read_row_float(sv_cv_image *im, int y, float *row);
 /* The decoded image's bytes in memory. */
 size_t sv_cv_bytes(const sv_cv_image *im);
 /* Row y's opacity, 1 per pixel where fully opaque; NULL without alpha. */

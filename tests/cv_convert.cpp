@@ -3,8 +3,9 @@
 // engine's OpenCV reader (src/cvio.cpp) can be checked against its own PNG
 // reader on the same codes. Both sides stay in OpenCV's BGR order: nothing
 // of the engine's channel handling is used here. "float" writes 32-bit
-// float samples (refused), "alpha" adds an opaque alpha channel, "holes"
-// one whose first column is transparent (alpha 0, colour 0), "cutout" the
+// float samples, code / largest code (uncompressed: OpenCV's default for
+// three float channels is SGILOG, a lossy log encoding), "alpha" adds an
+// opaque alpha channel, "holes" one whose first column is transparent (alpha 0, colour 0), "cutout" the
 // same with the colour kept (only the alpha says "nothing here").
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -24,9 +25,14 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "cv_convert: cannot read %s\n", argv[1]);
         return 2;
     }
-    if (argc == 4 && !std::strcmp(argv[3], "float"))
-        m.convertTo(m, CV_32F, m.depth() == CV_16U ? 1.0 / 65535 : 1.0 / 255);
-    else if (argc == 4 && (!std::strcmp(argv[3], "alpha") || !std::strcmp(argv[3], "holes") ||
+    if (argc == 4 && !std::strcmp(argv[3], "float")) {
+        // code / largest code in double, then rounded to float once: the
+        // value a linear PNG's code means (docs/inputs.md)
+        double top = m.depth() == CV_16U ? 65535 : 255;
+        m.convertTo(m, CV_64F);
+        m /= top;
+        m.convertTo(m, CV_32F);
+    } else if (argc == 4 && (!std::strcmp(argv[3], "alpha") || !std::strcmp(argv[3], "holes") ||
                            !std::strcmp(argv[3], "cutout"))) {
         cv::cvtColor(m, m, m.channels() == 1 ? cv::COLOR_GRAY2BGRA : cv::COLOR_BGR2BGRA);
         if (!std::strcmp(argv[3], "holes"))   // the first column transparent, colour 0
@@ -42,8 +48,11 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "cv_convert: unknown mode %s\n", argv[3]);
         return 2;
     }
+    std::vector<int> params;
+    if (m.depth() == CV_32F)
+        params = {cv::IMWRITE_TIFF_COMPRESSION, 1};   // COMPRESSION_NONE: the values exactly
     try {
-        if (!cv::imwrite(argv[2], m)) {
+        if (!cv::imwrite(argv[2], m, params)) {
             std::fprintf(stderr, "cv_convert: cannot write %s\n", argv[2]);
             return 2;
         }

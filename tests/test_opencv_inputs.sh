@@ -6,7 +6,8 @@
 # three colours, so a red-blue exchange in the reader (OpenCV hands out BGR)
 # changes kd and ks and shows. An EXIF orientation tag is not applied
 # (docs/inputs.md): JPEGs tagged "rotated 90 degrees" fit to the maps of the
-# same JPEGs untagged. Float samples are refused by name; an alpha channel
+# same JPEGs untagged. A float TIFF (the PNGs' values, code / 65535) fits
+# to the PNGs' maps byte for byte; an alpha channel
 # is read as opacity (an opaque TIFF fits to the PNGs' maps, a transparent
 # column is masked; in a TIFF mask, transparent is background). Skipped in a build without OpenCV.
 . "$SRCDIR/tests/lib.sh"
@@ -49,8 +50,10 @@ for mode in float alpha holes; do
     done
     sed "s|capture_%02d.png|../$mode/capture_%02d.tif|" rgb16/fit.json >rgb16/fit_$mode.json
 done
-expect_error "float TIFF" rgb16/maps_float "float samples are not supported: use 8- or 16-bit integer images" \
-    "$SVBRDF" fit --quiet --out rgb16/maps_float rgb16/fit_float.json
+# float (a raw converter's linear TIFF): the values code / 65535, read as
+# OpenEXR's are, so the maps of the PNGs, byte for byte
+run_ok "fit a float TIFF capture" "$SVBRDF" fit --quiet --out rgb16/maps_float rgb16/fit_float.json
+same_maps rgb16/maps rgb16/maps_float "float TIFF"
 # alpha (docs/inputs.md): opaque, the maps of the PNGs; transparent (the
 # first column of every image), those pixels' samples masked (flag bit 0) and
 # no other pixel's
