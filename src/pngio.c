@@ -169,6 +169,14 @@ void sv_png_dims(const sv_png_reader *r, int *width, int *height, int *channels,
 
 /* An interlaced image: its seven passes decoded into r->whole, which then
  * serves the rows (an interlaced row is whole only after the last pass). */
+/* Whether libpng's error at r->err means the image data ended early: it
+ * says "Read Error" at the end of the file, "Not enough image data" at the
+ * end of its compressed data. */
+static int ended_early(const sv_png_reader *r)
+{
+    return feof(r->f) || strstr(r->err, "Not enough image data") != NULL;
+}
+
 static int read_whole(sv_png_reader *r)
 {
     png_bytep *rows = malloc(sizeof *rows * (size_t)r->height);
@@ -182,7 +190,7 @@ static int read_whole(sv_png_reader *r)
         rows[y] = r->whole + r->rowbytes * (size_t)y;
     if (setjmp(png_jmpbuf(r->png))) {
         free(rows);
-        if (feof(r->f) || strstr(r->err, "Not enough image data"))
+        if (ended_early(r))
             return sv_error("'%s': truncated: the interlaced image data end before the last row",
                             r->path);
         return sv_error("'%s': corrupt: %s", r->path, r->err);
@@ -196,15 +204,14 @@ int sv_png_read_row(sv_png_reader *r, uint16_t *row)
 {
     if (r->row >= r->height)
         return sv_error("'%s': read past the last row", r->path);
+    const png_byte *src = r->buf;   /* the row as libpng hands it out */
     if (r->interlaced) {
         if (!r->whole && read_whole(r))
             return -1;
-        memcpy(r->buf, r->whole + r->rowbytes * (size_t)r->row, r->rowbytes);
+        src = r->whole + r->rowbytes * (size_t)r->row;
     } else {
         if (setjmp(png_jmpbuf(r->png))) {
-            /* libpng says "Read Error" at the end of the file, "Not enough
-             * image data" at the end of its compressed data */
-            if (feof(r->f) || strstr(r->err, "Not enough image data"))
+            if (ended_early(r))
                 return sv_error("'%s': truncated: the image data end at row %d of %d", r->path,
                                 r->row, r->height);
             return sv_error("'%s': corrupt at row %d: %s", r->path, r->row, r->err);
@@ -212,17 +219,24 @@ int sv_png_read_row(sv_png_reader *r, uint16_t *row)
         png_read_row(r->png, r->buf, NULL);
     }
     r->row++;
+    const size_t n = (size_t)r->width * (size_t)r->channels;
+    const uint16_t *b16 = (const uint16_t *)src;
+    if (!r->alpha) {   /* the codes as they are laid out already */
+        if (r->bits == 16)
+            memcpy(row, b16, n * 2);
+        else
+            for (size_t i = 0; i < n; i++)
+                row[i] = src[i];
+        return 0;
+    }
     /* the colour codes as stored; alpha apart, in r->opaque */
-    const uint16_t *b16 = (const uint16_t *)r->buf;
     const int stride = r->channels + r->alpha, top = r->bits == 16 ? 65535 : 255;
     for (int x = 0; x < r->width; x++) {
         size_t at = (size_t)x * (size_t)stride;
         for (int c = 0; c < r->channels; c++)
             row[(size_t)x * (size_t)r->channels + (size_t)c] =
-                r->bits == 16 ? b16[at + (size_t)c] : r->buf[at + (size_t)c];
-        if (r->alpha)
-            r->opaque[x] = (r->bits == 16 ? b16[at + (size_t)r->channels]
-                                          : r->buf[at + (size_t)r->channels]) == top;
+                r->bits == 16 ? b16[at + (size_t)c] : src[at + (size_t)c];
+        r->opaque[x] = (r->bits == 16 ? b16[at + (size_t)r->channels] : src[at + (size_t)r->channels]) == top;
     }
     return 0;
 }
