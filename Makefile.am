@@ -45,7 +45,7 @@ libsvbrdf_la_SOURCES = \
 	src/scenes.c src/scenes.h \
 	src/synth.c src/fit.c src/pipeline.h
 if HAVE_OPENCV
-libsvbrdf_la_SOURCES += src/cvio.cpp src/ecc.cpp
+libsvbrdf_la_SOURCES += src/cvio.cpp src/ecc.cpp src/tiffhead.c src/tiffhead.h
 endif
 libsvbrdf_la_LIBADD = $(OPENCL_LIBS) $(PNG_LIBS) $(CJSON_LIBS) $(OPENEXR_LIBS) $(OPENCV_LIBS) $(MPI_LIBS) -lm
 

@@ -74,7 +74,15 @@ sv_checkpoint *sv_checkpoint_open(const char *outdir, const char *key, int resum
         return NULL;
     }
     clear_dir(c->dir);
-    if (!(f = fopen(kpath, "w")) || fprintf(f, "%s\n", key) < 0 || fclose(f) != 0) {
+    /* fclose runs whether or not the write failed: the stream has one
+     * release path */
+    if (!(f = fopen(kpath, "w"))) {
+        sv_error("cannot write %s: %s", kpath, strerror(errno));
+        free(c);
+        return NULL;
+    }
+    int wrote = fprintf(f, "%s\n", key) >= 0;
+    if (fclose(f) != 0 || !wrote) {
         sv_error("cannot write %s: %s", kpath, strerror(errno));
         free(c);
         return NULL;

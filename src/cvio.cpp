@@ -3,6 +3,7 @@
 extern "C" {
 #include "imgread.h"
 #include "msg.h"
+#include "tiffhead.h"
 }
 
 #include <opencv2/imgcodecs.hpp>
@@ -24,6 +25,33 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         sv_error("out of memory");
         return nullptr;
     }
+    sv_tiff_layout tl;
+    bool tiff = sv_tiff_read_layout(path, &tl) == 1;
+    if (tiff && tl.samples == 2) {
+        // libtiff's RGBA path, which OpenCV takes for it, drops the alpha
+        // and the low byte: refused rather than fitted as something else
+        sv_error("'%s': a gray TIFF with alpha (2 samples a pixel), which OpenCV reads as 8-bit gray "
+                 "without its alpha: save it as PNG (gray with alpha is read) or as an RGB or RGBA TIFF",
+                 path);
+        delete im;
+        return nullptr;
+    }
+    if (tiff && tl.planar == 2 && tl.bits > 8 && tl.samples > 1) {
+        // OpenCV 4.6 reads such planes as if interleaved: garbage, silently
+        sv_error("'%s': a %d-bit TIFF with each channel in a plane of its own (PlanarConfiguration 2), "
+                 "which OpenCV misreads: save it with the channels interleaved, or as PNG",
+                 path, tl.bits);
+        delete im;
+        return nullptr;
+    }
+    if (tiff && tl.photometric == 0 && tl.bits > 8) {
+        // OpenCV hands out a 16-bit WhiteIsZero image's codes uninverted
+        // (8-bit ones it inverts): the photograph's negative, silently
+        sv_error("'%s': a %d-bit TIFF with white at zero (PhotometricInterpretation 0), which OpenCV "
+                 "reads as its negative: save it with black at zero, or as PNG", path, tl.bits);
+        delete im;
+        return nullptr;
+    }
     try {
         // UNCHANGED: the stored depth and channels (alpha shows) and no
         // EXIF rotation: a camera looking down records an
@@ -41,6 +69,14 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         return nullptr;
     }
     int depth = im->mat.depth(), ch = im->mat.channels();
+    if (tiff && tl.bits > 8 && depth == CV_8U) {
+        // any other layout OpenCV narrows (its RGBA fallback): the codes
+        // would be the file's high bytes, quantised without a word
+        sv_error("'%s': stores %d bits a sample, which OpenCV decodes to 8: save it as PNG",
+                 path, tl.bits);
+        delete im;
+        return nullptr;
+    }
     if (depth == CV_16F || depth == CV_32F || depth == CV_64F) {
         // float (a raw converter's linear TIFF): values, served as float
         // rows like OpenEXR's (bit depth 32)

@@ -204,7 +204,8 @@ int sv_exr_read(const char *path, sv_exr_image *img)
         snprintf(img->names[c], sizeof img->names[c], "%s", chl->entries[c].name.str);
         is_uint[c] = chl->entries[c].pixel_type == EXR_PIXEL_UINT;
     }
-    img->data = malloc(sizeof(float) * (size_t)img->width * (size_t)img->height * (size_t)img->nch);
+    /* zeroed: a channel the chunks leave unwritten reads 0, never stale memory */
+    img->data = calloc((size_t)img->width * (size_t)img->height * (size_t)img->nch, sizeof(float));
     if (!img->data) {
         sv_error("out of memory for '%s'", path);
         goto fail;

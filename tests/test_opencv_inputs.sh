@@ -9,7 +9,9 @@
 # same JPEGs untagged. A float TIFF (the PNGs' values, code / 65535) fits
 # to the PNGs' maps byte for byte; an alpha channel
 # is read as opacity (an opaque TIFF fits to the PNGs' maps, a transparent
-# column is masked; in a TIFF mask, transparent is background). Skipped in a build without OpenCV.
+# column is masked; in a TIFF mask, transparent is background). TIFF layouts
+# that OpenCV reads wrong without a word are refused (tests/make_tiff.py
+# writes them). Skipped in a build without OpenCV.
 . "$SRCDIR/tests/lib.sh"
 
 if [ ! -x "$TOOLS/cv_convert" ]; then
@@ -65,6 +67,33 @@ run_ok "fit a TIFF capture with a transparent column" "$SVBRDF" fit --quiet --ou
     fail "transparent column masked"
 "$TOOLS/flagfrac" rgb16/maps_holes/flags.exr 1 24 0 --max 0 && pass "opaque columns not masked" ||
     fail "opaque columns not masked"
+# TIFF layouts OpenCV cannot write, from the TIFF 6.0 specification
+# (tests/make_tiff.py, each holding the PNG's codes exactly). Little- and
+# big-endian interleaved 16-bit, 8-bit planes and 8-bit white-at-zero are
+# read right by OpenCV and fit to the PNGs' maps; a gray image with alpha
+# (which OpenCV reads as 8-bit gray, its alpha dropped), 16-bit planes
+# (misread as interleaved) and 16-bit white-at-zero (its negative) are
+# refused by name before any work.
+mt="$SRCDIR/tests/make_tiff.py"
+stripes_converted tiffle 3 16 tif "little-endian TIFF (make_tiff.py)" python3 "$mt" le
+stripes_converted tiffbe 3 16 tif "big-endian TIFF (make_tiff.py)" python3 "$mt" be
+stripes_converted planar8 3 8 tif "8-bit planar TIFF (make_tiff.py)" python3 "$mt" planar
+stripes_converted gray16 1 16 tif "16-bit gray TIFF (make_tiff.py)" python3 "$mt" le
+stripes_converted wiz8 1 8 tif "8-bit white-at-zero TIFF (make_tiff.py)" python3 "$mt" white_is_zero
+# refused_layout CAPTURE LAYOUT MESSAGE: CAPTURE's PNGs as LAYOUT, fitted
+refused_layout() {
+    mkdir -p $1/$2
+    for f in $1/capture_*.png; do
+        python3 "$mt" $2 "$f" "$1/$2/$(basename "$f" .png).tif" || fail "make_tiff $2 $f"
+    done
+    fit_json_for $1 $2 tif
+    expect_error "$1 as $2 refused" $1/maps_$2 "capture_00.tif': $3" "$SVBRDF" fit --quiet $1/fit_$2.json
+}
+refused_layout tiffle planar "a 16-bit TIFF with each channel in a plane of its own"
+refused_layout gray16 gray_alpha "a gray TIFF with alpha (2 samples a pixel)"
+refused_layout wiz8 gray_alpha "a gray TIFF with alpha (2 samples a pixel)"
+refused_layout gray16 white_is_zero "a 16-bit TIFF with white at zero"
+
 # a mask image with alpha through OpenCV (a TIFF cut-out): white everywhere,
 # its first column transparent, so background there and nowhere else
 python3 - <<'PY' || fail "write the white mask"

@@ -1,0 +1,30 @@
+/* tiffhead.h: what a TIFF file's first image declares, read from its header.
+ * OpenCV's TIFF decoder turns some layouts into fewer samples or bits than
+ * the file stores, without a word (a gray image with alpha comes back as
+ * 8-bit gray, the alpha gone; 16-bit planes are misread): cvio.cpp checks
+ * the file against this. */
+#ifndef SV_TIFFHEAD_H
+#define SV_TIFFHEAD_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+    int samples;   /* samples a pixel */
+    int bits;      /* bits of the first sample */
+    int planar;    /* 1: samples interleaved; 2: each in a plane of its own */
+    int photometric; /* 0 WhiteIsZero, 1 BlackIsZero, 2 RGB, ...; -1 absent */
+} sv_tiff_layout;
+
+/* 1 with the first image's layout (the TIFF defaults, 1 sample of 1 bit,
+ * interleaved, where the tags are absent; no photometric, -1) when PATH is a classic TIFF
+ * whose first directory reads; 0 otherwise (not a TIFF, a BigTIFF, a
+ * damaged header: the decoder then has its say). */
+int sv_tiff_read_layout(const char *path, sv_tiff_layout *layout);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
