@@ -80,14 +80,15 @@ include tests/Makefile.inc
 FUZZ_CC = clang
 FUZZ_FLAGS = -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
 FUZZ_SECONDS = 60
-FUZZ_TARGETS = config png ppm exr
+FUZZ_TARGETS = config png ppm exr tiff
 FUZZ_CPPFLAGS = $(AM_CPPFLAGS) $(CPPFLAGS) -std=gnu11
 fuzz_config_SRC = src/config.c src/jsonv.c src/msg.c
 fuzz_png_SRC = src/pngio.c src/fsutil.c src/msg.c
 fuzz_ppm_SRC = src/ppmio.c src/msg.c
 fuzz_exr_SRC = src/exrio.c src/fsutil.c src/msg.c
+fuzz_tiff_SRC = src/tiffhead.c
 fuzz_LIBS = $(CJSON_LIBS) $(PNG_LIBS) $(OPENEXR_LIBS) $(OPENCL_LIBS) -lm
-EXTRA_DIST += fuzz/fuzz_common.h fuzz/fuzz_config.c fuzz/fuzz_png.c fuzz/fuzz_ppm.c fuzz/fuzz_exr.c \
+EXTRA_DIST += fuzz/fuzz_common.h fuzz/fuzz_config.c fuzz/fuzz_png.c fuzz/fuzz_ppm.c fuzz/fuzz_exr.c fuzz/fuzz_tiff.c \
 	fuzz/corpus fuzz/README.md
 
 fuzz/fuzz_config: $(srcdir)/fuzz/fuzz_config.c $(srcdir)/fuzz/fuzz_common.h config.h $(fuzz_config_SRC:%=$(srcdir)/%)
@@ -107,7 +108,12 @@ fuzz/fuzz_exr: $(srcdir)/fuzz/fuzz_exr.c $(srcdir)/fuzz/fuzz_common.h config.h $
 	$(AM_V_CC)$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPPFLAGS) -o $@ $(srcdir)/fuzz/fuzz_exr.c \
 		$(fuzz_exr_SRC:%=$(srcdir)/%) $(fuzz_LIBS)
 
-fuzz: fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr
+fuzz/fuzz_tiff: $(srcdir)/fuzz/fuzz_tiff.c $(srcdir)/fuzz/fuzz_common.h config.h $(fuzz_tiff_SRC:%=$(srcdir)/%)
+	@mkdir -p fuzz
+	$(AM_V_CC)$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPPFLAGS) -o $@ $(srcdir)/fuzz/fuzz_tiff.c \
+		$(fuzz_tiff_SRC:%=$(srcdir)/%)
+
+fuzz: fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr fuzz/fuzz_tiff
 	@set -e; for t in $(FUZZ_TARGETS); do \
 		mkdir -p fuzz/work/$$t; \
 		echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
