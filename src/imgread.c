@@ -39,7 +39,7 @@ static int file_kind(const char *path)
         return KIND_PNG;
     if (n >= 4 && memcmp(sig, "\x76\x2f\x31\x01", 4) == 0)
         return KIND_EXR;
-    if (n >= 3 && sig[0] == 'P' && (sig[1] == '5' || sig[1] == '6') && isspace(sig[2]))
+    if (n >= 3 && sig[0] == 'P' && (sig[1] == '5' || sig[1] == '6' || sig[1] == '7') && isspace(sig[2]))
         return KIND_PPM;
     return KIND_OTHER;
 }
@@ -166,8 +166,12 @@ int sv_image_read_row(sv_image *im, uint16_t *row)
         im->opaque = sv_png_opacity(im->png);
         return 0;
     }
-    if (im->ppm)
-        return sv_ppm_read_row(im->ppm, row);
+    if (im->ppm) {
+        if (sv_ppm_read_row(im->ppm, row))
+            return -1;
+        im->opaque = sv_ppm_opacity(im->ppm);
+        return 0;
+    }
 #ifdef HAVE_OPENCV
     if (sv_cv_read_row(im->cv, im->row, row))
         return -1;

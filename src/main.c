@@ -21,9 +21,9 @@ static void version(void)
 {
     printf("svbrdf %s\n", PACKAGE_VERSION);
 #ifdef HAVE_OPENCV
-    printf("features: OpenCL, PNG, PPM/PGM, OpenEXR, OpenCV (other input formats)\n");
+    printf("features: OpenCL, PNG, PPM/PGM/PAM, OpenEXR, OpenCV (other input formats)\n");
 #else
-    printf("features: OpenCL, PNG, PPM/PGM, OpenEXR; no OpenCV (no other input formats, no alignment)\n");
+    printf("features: OpenCL, PNG, PPM/PGM/PAM, OpenEXR; no OpenCV (no other input formats, no alignment)\n");
 #endif
     printf("kernels: %s\n", sv_kernel_dir());
 #ifdef HAVE_MPI
