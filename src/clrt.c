@@ -148,6 +148,24 @@ int sv_cl_list(sv_cl_device_info **list, int *count)
     return 0;
 }
 
+void sv_cl_idle_platforms(char *names, size_t size)
+{
+    cl_platform_id plats[32];
+    cl_uint np = 0;
+    names[0] = '\0';
+    if (clGetPlatformIDs(32, plats, &np) != CL_SUCCESS)
+        return;
+    for (cl_uint p = 0; p < np && p < 32; p++) {
+        cl_uint nd = 0;
+        char pname[128] = "?";
+        if (clGetDeviceIDs(plats[p], CL_DEVICE_TYPE_ALL, 0, NULL, &nd) == CL_SUCCESS && nd > 0)
+            continue;
+        clGetPlatformInfo(plats[p], CL_PLATFORM_NAME, sizeof pname, pname, NULL);
+        size_t used = strlen(names);
+        snprintf(names + used, size - used, "%s%s", used ? ", " : "", pname);
+    }
+}
+
 static int contains_nocase(const char *hay, const char *needle)
 {
     size_t nl = strlen(needle);

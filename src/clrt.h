@@ -43,6 +43,10 @@ int sv_cl_need_double(const sv_cl *cl, const char *setting);
 /* Every device of every platform; a platform that fails is skipped with a
  * warning.  *list is malloc'ed. Returns 0 with *count = 0 when there is none. */
 int sv_cl_list(sv_cl_device_info **list, int *count);
+/* The names of the platforms that list no device, ", " between them, in
+ * NAMES (empty when there is none): a driver installed but not enabled,
+ * such as Mesa's rusticl without RUSTICL_ENABLE, shows this way. */
+void sv_cl_idle_platforms(char *names, size_t size);
 /* Index into list of the device that sel picks, or -1 with a message. */
 int sv_cl_select(const sv_device_sel *sel, const sv_cl_device_info *list, int count);
 

@@ -90,7 +90,8 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         return nullptr;
     }
     if (ch != 1 && ch != 3 && ch != 4) {
-        sv_error("'%s': %d channels: captures must be gray or RGB (with or without alpha)", path, ch);
+        sv_error("'%s': %d channels as OpenCV reads it: captures must be gray, RGB or RGBA here (gray "
+                 "with alpha is read from PNG and PAM)", path, ch);
         delete im;
         return nullptr;
     }

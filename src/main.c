@@ -77,7 +77,9 @@ static const char usage_devices[] =
     "usage: svbrdf devices\n"
     "\n"
     "Lists every OpenCL device of every platform with its index (for --device),\n"
-    "type, compute units, memory and OpenCL C version.\n";
+    "type, compute units, memory and OpenCL C version, then the platforms that\n"
+    "show no device (a driver installed but not enabled, such as Mesa's rusticl\n"
+    "without RUSTICL_ENABLE).\n";
 
 static const char usage_fit[] =
     "usage: svbrdf fit CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--estimate-only]\n"
@@ -323,6 +325,18 @@ static const char usage_synth[] =
     "  --tile ROWS    rows per band\n"
     "  --quiet        no progress on stderr\n";
 
+/* Platforms installed without a device to show, on OUT: named, so that a
+ * driver left disabled is not taken for a driver missing. */
+static void idle_platforms_hint(FILE *out, const char *idle)
+{
+    if (!idle[0])
+        return;
+    fprintf(out, "platforms without a device: %s\n", idle);
+    if (strstr(idle, "rusticl") && !getenv("RUSTICL_ENABLE"))
+        fprintf(out, "   (Mesa's rusticl lists devices only where RUSTICL_ENABLE names its drivers: "
+                     "RUSTICL_ENABLE=llvmpipe svbrdf devices)\n");
+}
+
 static int cmd_devices(int argc, char **argv)
 {
     sv_cl_device_info *list = NULL;
@@ -343,9 +357,12 @@ static int cmd_devices(int argc, char **argv)
         fprintf(stderr, "svbrdf devices: %s\n", sv_error_message());
         return 1;
     }
+    char idle[512];
+    sv_cl_idle_platforms(idle, sizeof idle);
     if (n == 0) {
         fprintf(stderr, "svbrdf devices: no OpenCL device found: install an OpenCL driver "
                         "(Debian: pocl-opencl-icd) and check `clinfo -l`\n");
+        idle_platforms_hint(stderr, idle);
         return 1;
     }
     for (int i = 0; i < n; i++) {
@@ -359,6 +376,7 @@ static int cmd_devices(int argc, char **argv)
                d->has_double ? "yes" : "no");
     }
     free(list);
+    idle_platforms_hint(stdout, idle);
     return 0;
 }
 

@@ -30,6 +30,24 @@ else
     cat devices.txt
 fi
 
+# a platform installed without a device is named, with the way to enable
+# Mesa's rusticl where that is the one
+if RUSTICL_ENABLE=llvmpipe "$SVBRDF" devices 2>/dev/null | grep -q llvmpipe; then
+    env -u RUSTICL_ENABLE "$SVBRDF" devices >idle.txt 2>&1
+    if grep -q "^platforms without a device: .*rusticl" idle.txt && grep -q "RUSTICL_ENABLE=llvmpipe" idle.txt &&
+        ! grep -q "^[0-9]*: llvmpipe" idle.txt; then
+        pass "devices names rusticl, disabled, and how to enable it"
+    else
+        fail "devices: no word of the disabled rusticl"
+        cat idle.txt
+    fi
+    RUSTICL_ENABLE=llvmpipe "$SVBRDF" devices >on.txt 2>&1
+    grep -q "^platforms without a device: .*rusticl" on.txt && fail "devices: rusticl enabled, yet named idle" ||
+        pass "devices: rusticl enabled is listed, not named idle"
+else
+    echo "rusticl not installed: its hint not checked"
+fi
+
 cat >s.json <<'JSON'
 {"scene": "stripes", "width": 40, "height": 29, "noise": {"relative": 0.01, "shot": 0.0001},
  "seed": 9, "rings": [{"theta_i": 40, "n": 12}, {"theta_i": 60, "n": 9, "sense": -1}],
