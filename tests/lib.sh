@@ -106,6 +106,29 @@ JSON
     [ -z "$bad" ] && pass "$sc_name: $sc_label maps identical to PNG maps" || fail "$sc_name: $sc_label maps differ:$bad"
 }
 
+# white_png FILE: a 24 x 16 white 8-bit gray PNG (tests/make_png_layouts.py),
+# the stripes captures' size, to be made a cut-out mask
+white_png() {
+    python3 - "$1" <<'PY' || fail "write the white mask $1"
+import os, sys
+sys.path.insert(0, os.path.join(os.environ['SRCDIR'], 'tests'))
+from make_png_layouts import png
+open(sys.argv[1], 'wb').write(png(24, 16, 8, 0, [[(255,)] * 24] * 16))
+PY
+}
+
+# cutout_fits NAME MASK LABEL: NAME's 24 x 16 capture fitted with the mask
+# image MASK (white, its first column transparent): background there and
+# fitted everywhere else
+cutout_fits() {
+    sed "s|^{|{\"mask\": \"../$2\",|" $1/fit.json >$1/fit_cutout.json
+    run_ok "fit with a $3 cut-out mask" "$SVBRDF" fit --quiet --out $1/maps_cutout $1/fit_cutout.json
+    "$TOOLS/flagfrac" $1/maps_cutout/flags.exr 0 1 8 --min 1 && pass "$3 mask: transparent is background" ||
+        fail "$3 mask: transparent is background"
+    "$TOOLS/flagfrac" $1/maps_cutout/flags.exr 1 24 8 --max 0 && pass "$3 mask: opaque white is fitted" ||
+        fail "$3 mask: opaque white is fitted"
+}
+
 finish() {
     if [ "$failures" -gt 0 ]; then
         echo "$name: $failures check(s) failed"

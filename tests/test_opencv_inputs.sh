@@ -96,17 +96,7 @@ refused_layout gray16 white_is_zero "a 16-bit TIFF with white at zero"
 
 # a mask image with alpha through OpenCV (a TIFF cut-out): white everywhere,
 # its first column transparent, so background there and nowhere else
-python3 - <<'PY' || fail "write the white mask"
-import os, sys
-sys.path.insert(0, os.path.join(os.environ['SRCDIR'], 'tests'))
-from make_png_layouts import png
-open('white.png', 'wb').write(png(24, 16, 8, 0, [[(255,)] * 24] * 16))
-PY
+white_png white.png
 "$TOOLS/cv_convert" white.png cutout.tif cutout || fail "cv_convert cutout"
-sed 's/^{/{"mask": "..\/cutout.tif",/' rgb16/fit.json >rgb16/fit_cutout.json
-run_ok "fit with a TIFF cut-out mask" "$SVBRDF" fit --quiet --out rgb16/maps_cutout rgb16/fit_cutout.json
-"$TOOLS/flagfrac" rgb16/maps_cutout/flags.exr 0 1 8 --min 1 && pass "TIFF mask: transparent is background" ||
-    fail "TIFF mask: transparent is background"
-"$TOOLS/flagfrac" rgb16/maps_cutout/flags.exr 1 24 8 --max 0 && pass "TIFF mask: opaque white is fitted" ||
-    fail "TIFF mask: opaque white is fitted"
+cutout_fits rgb16 cutout.tif TIFF
 finish

@@ -61,19 +61,9 @@ pam_refused pam16 CMYK "capture_00.pam': a PAM of depth 3 with tuple type 'CMYK'
 pam_refused pam8 RGB "capture_00.pam': a PAM of depth 1 with tuple type 'RGB' is not read"
 # a PAM mask with alpha: white, its first column transparent, so
 # background there and nowhere else
-python3 - <<'PY' || fail "write the white mask"
-import os, sys
-sys.path.insert(0, os.path.join(os.environ['SRCDIR'], 'tests'))
-from make_png_layouts import png
-open('white.png', 'wb').write(png(24, 16, 8, 0, [[(255,)] * 24] * 16))
-PY
+white_png white.png
 python3 "$mp" --alpha hole white.png cutout.pam || fail "make_pam cutout"
-sed 's/^{/{"mask": "..\/cutout.pam",/' pam16/fit.json >pam16/fit_cutout.json
-run_ok "fit with a PAM cut-out mask" "$SVBRDF" fit --quiet --out pam16/maps_cutout pam16/fit_cutout.json
-"$TOOLS/flagfrac" pam16/maps_cutout/flags.exr 0 1 8 --min 1 && pass "PAM mask: transparent is background" ||
-    fail "PAM mask: transparent is background"
-"$TOOLS/flagfrac" pam16/maps_cutout/flags.exr 1 24 8 --max 0 && pass "PAM mask: opaque white is fitted" ||
-    fail "PAM mask: opaque white is fitted"
+cutout_fits pam16 cutout.pam PAM
 printf 'P7\nWIDTH 4\nHEIGHT 4\nDEPTH 1\nMAXVAL 255\n' >noend.pam
 sed 's/odd.pgm/noend.pam/g; s/odd_out/noend_out/' odd.json >noend.json
 expect_error "PAM without ENDHDR" noend_out "'noend.pam': damaged PAM header (WIDTH, HEIGHT, DEPTH, MAXVAL and ENDHDR are needed)" \
