@@ -6,7 +6,7 @@ AM_CPPFLAGS = -include $(top_builddir)/config.h \
 	-DSVBRDF_BUILD_DIR='"$(abs_top_builddir)"' \
 	-DSVBRDF_SOURCE_KERNEL_DIR='"$(abs_top_srcdir)/kernels"' \
 	-DSVBRDF_KERNEL_DIR='"$(pkgdatadir)/kernels"' \
-	$(OPENCL_CFLAGS) $(PNG_CFLAGS) $(CJSON_CFLAGS) $(OPENEXR_CFLAGS) $(OPENCV_CFLAGS) $(MPI_CFLAGS)
+	$(OPENCL_CFLAGS) $(PNG_CFLAGS) $(CJSON_CFLAGS) $(OPENEXR_CFLAGS) $(OPENCV_CFLAGS) $(TIFF_CFLAGS) $(MPI_CFLAGS)
 AM_CXXFLAGS = -Wall -Wextra $(SANITIZE_CFLAGS)
 AM_LDFLAGS = $(SANITIZE_LDFLAGS)
 # make distcheck (the README's test command, so CI) builds with the
@@ -47,7 +47,10 @@ libsvbrdf_la_SOURCES = \
 if HAVE_OPENCV
 libsvbrdf_la_SOURCES += src/cvio.cpp src/ecc.cpp src/tiffhead.c src/tiffhead.h
 endif
-libsvbrdf_la_LIBADD = $(OPENCL_LIBS) $(PNG_LIBS) $(CJSON_LIBS) $(OPENEXR_LIBS) $(OPENCV_LIBS) $(MPI_LIBS) -lm
+if HAVE_LIBTIFF
+libsvbrdf_la_SOURCES += src/tiffread.c src/tiffread.h
+endif
+libsvbrdf_la_LIBADD = $(OPENCL_LIBS) $(PNG_LIBS) $(CJSON_LIBS) $(OPENEXR_LIBS) $(OPENCV_LIBS) $(TIFF_LIBS) $(MPI_LIBS) -lm
 
 bin_PROGRAMS = src/svbrdf
 src_svbrdf_SOURCES = src/main.c
@@ -86,7 +89,7 @@ fuzz_config_SRC = src/config.c src/jsonv.c src/msg.c
 fuzz_png_SRC = src/pngio.c src/fsutil.c src/msg.c
 fuzz_ppm_SRC = src/ppmio.c src/msg.c
 fuzz_exr_SRC = src/exrio.c src/fsutil.c src/msg.c
-fuzz_tiff_SRC = src/tiffhead.c
+fuzz_tiff_SRC = src/tiffhead.c src/tiffread.c src/msg.c
 fuzz_LIBS = $(CJSON_LIBS) $(PNG_LIBS) $(OPENEXR_LIBS) $(OPENCL_LIBS) -lm
 EXTRA_DIST += fuzz/fuzz_common.h fuzz/fuzz_config.c fuzz/fuzz_png.c fuzz/fuzz_ppm.c fuzz/fuzz_exr.c fuzz/fuzz_tiff.c \
 	fuzz/corpus fuzz/README.md
@@ -111,7 +114,7 @@ fuzz/fuzz_exr: $(srcdir)/fuzz/fuzz_exr.c $(srcdir)/fuzz/fuzz_common.h config.h $
 fuzz/fuzz_tiff: $(srcdir)/fuzz/fuzz_tiff.c $(srcdir)/fuzz/fuzz_common.h config.h $(fuzz_tiff_SRC:%=$(srcdir)/%)
 	@mkdir -p fuzz
 	$(AM_V_CC)$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPPFLAGS) -o $@ $(srcdir)/fuzz/fuzz_tiff.c \
-		$(fuzz_tiff_SRC:%=$(srcdir)/%)
+		$(fuzz_tiff_SRC:%=$(srcdir)/%) $(TIFF_LIBS)
 
 fuzz: fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr fuzz/fuzz_tiff
 	@set -e; for t in $(FUZZ_TARGETS); do \

@@ -34,6 +34,20 @@ AS_IF([test "x$with_opencv" != xno], [
 ])
 AM_CONDITIONAL([HAVE_OPENCV], [test "x$have_opencv" = xyes])
 
+# libtiff streams TIFF by strips or tiles (src/tiffread.c)
+# where OpenCV would decode each image whole, and reads the layouts OpenCV
+# 4.6 gets wrong; --without-libtiff leaves every TIFF to OpenCV.
+AC_ARG_WITH([libtiff],
+  [AS_HELP_STRING([--without-libtiff], [read TIFF through OpenCV (whole images) instead of streaming it through libtiff])],
+  [], [with_libtiff=yes])
+have_libtiff=no
+AS_IF([test "x$with_libtiff" != xno], [
+  SV_REQUIRE_PKG([TIFF], [libtiff-4], [libtiff-dev])
+  have_libtiff=yes
+  AC_DEFINE([HAVE_LIBTIFF], [1], [Define to 1 when TIFF is streamed through libtiff])
+])
+AM_CONDITIONAL([HAVE_LIBTIFF], [test "x$have_libtiff" = xyes])
+
 # MPI is optional: `mpirun -np K svbrdf fit` splits the bands among K
 # processes (docs/fit.md, "Several machines").  Used when Open MPI's
 # pkg-config module is there, unless --without-mpi; --with-mpi requires it.
@@ -90,4 +104,4 @@ AC_CHECK_FUNCS([isatty])
 AC_CONFIG_FILES([Makefile])
 AC_OUTPUT
 
-AC_MSG_NOTICE([svbrdf $PACKAGE_VERSION: OpenCV ${have_opencv}, sanitizers ${enable_sanitizers}])
+AC_MSG_NOTICE([svbrdf $PACKAGE_VERSION: OpenCV ${have_opencv}, libtiff ${have_libtiff}, sanitizers ${enable_sanitizers}])

@@ -24,7 +24,7 @@ echo "gpu-prepare: building without OpenCV and MPI in $build"
 # a clean copy of the sources (the tree here may be configured already)
 mkdir -p "$build/tree"
 (cd "$top" && git ls-files -co --exclude-standard | tar -cf - -T -) | tar -xf - -C "$build/tree"
-(cd "$build/tree" && ./bootstrap && ./configure -q --without-opencv --without-mpi &&
+(cd "$build/tree" && ./bootstrap && ./configure -q --without-opencv --without-libtiff --without-mpi &&
     make -s -j"$(nproc)" src/svbrdf) >"$build/log.txt" 2>&1 || { tail -20 "$build/log.txt"; exit 1; }
 cp "$build/tree/src/svbrdf" "$out/bin/"
 strip "$out/bin/svbrdf" 2>/dev/null || true

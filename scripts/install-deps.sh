@@ -6,7 +6,7 @@
 set -e
 packages="build-essential pkg-config autoconf automake libtool
   ocl-icd-opencl-dev opencl-headers pocl-opencl-icd mesa-opencl-icd clinfo
-  libpng-dev libcjson-dev libopenexr-dev libopencv-dev
+  libpng-dev libcjson-dev libopenexr-dev libopencv-dev libtiff-dev
   python3 python3-numpy python3-scipy chromium libopenmpi-dev openmpi-bin"
 # node and npm: Debian's, unless a node is already there (it brings its npm)
 command -v npm >/dev/null 2>&1 || packages="$packages nodejs npm"

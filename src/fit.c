@@ -97,18 +97,19 @@ static int band_rows(const sv_fit_config *cfg, const sv_cl *cl, const sv_geometr
                      ((double)sizeof(float) * g->nimages * nch + g->nimages) * w +
                      (double)g->nimages * w * nch * 2 /* reader rows */ + 64.0 * w * 4 /* map rows */;
     double budget = (cfg->memory_limit_mb - SV_FIXED_MEMORY_MB) * 1048576.0;
-    /* images decoded whole (OpenEXR, interlaced PNG, OpenCV's formats)
-     * stay in memory all run: the bands take what they leave, but at
+    /* images decoded whole (OpenEXR, interlaced PNG, OpenCV's formats;
+     * a TIFF's strips, whole where it is one) stay in memory all run: the bands take what they leave, but at
      * least a quarter of the budget, with a warning when that exceeds the
      * limit (refusing would stop runs that fit the machine, if not the
      * limit) */
     if (whole_bytes > 0 && budget > 0) {
         double left = budget - (double)whole_bytes;
         if (left < budget / 4) {
-            sv_warn("%s: the input images decoded whole (OpenEXR, interlaced PNG or formats OpenCV "
-                    "reads) take %.0f MiB, and memory_limit_mb %.0f leaves %.0f beside the runtime: "
-                    "the run may take more; raise memory_limit_mb, or give PNG (non-interlaced) or "
-                    "PPM images, which are streamed (docs/inputs.md, \"Streaming\")\n",
+            sv_warn("%s: the input images decoded whole (OpenEXR, interlaced PNG, TIFF in one strip "
+                    "or formats OpenCV reads) take %.0f MiB, and memory_limit_mb %.0f leaves %.0f "
+                    "beside the runtime: the run may take more; raise memory_limit_mb, or give PNG "
+                    "(non-interlaced), PPM or TIFF in strips or tiles, which are streamed "
+                    "(docs/inputs.md, \"Streaming\")\n",
                     cfg->file, (double)whole_bytes / 1048576.0, cfg->memory_limit_mb,
                     budget / 1048576.0);
             left = budget / 4;

@@ -4,6 +4,9 @@
 #include "msg.h"
 #include "pngio.h"
 #include "ppmio.h"
+#ifdef HAVE_LIBTIFF
+#include "tiffread.h"
+#endif
 
 #include <ctype.h>
 #include <errno.h>
@@ -15,6 +18,9 @@ struct sv_image {
     sv_png_reader *png;
     sv_ppm_reader *ppm;
     sv_cv_image *cv;
+#ifdef HAVE_LIBTIFF
+    sv_tiff_reader *tiff;
+#endif
     sv_exr_image exr;     /* float images, whole (exr.data != NULL) */
     int comp[3];          /* exr channel of R, G, B */
     int acomp;            /* exr channel of A, or -1 */
@@ -23,7 +29,7 @@ struct sv_image {
     int width, height, channels, bits, row;
 };
 
-enum { KIND_OTHER = 0, KIND_PNG, KIND_PPM, KIND_EXR };
+enum { KIND_OTHER = 0, KIND_PNG, KIND_PPM, KIND_EXR, KIND_TIFF };
 
 /* What the file is, from its first bytes (not its name); -1 if unreadable. */
 static int file_kind(const char *path)
@@ -39,6 +45,8 @@ static int file_kind(const char *path)
         return KIND_PNG;
     if (n >= 4 && memcmp(sig, "\x76\x2f\x31\x01", 4) == 0)
         return KIND_EXR;
+    if (n >= 4 && (memcmp(sig, "II*\0", 4) == 0 || memcmp(sig, "MM\0*", 4) == 0))
+        return KIND_TIFF;
     if (n >= 3 && sig[0] == 'P' && (sig[1] == '5' || sig[1] == '6' || sig[1] == '7') && isspace(sig[2]))
         return KIND_PPM;
     return KIND_OTHER;
@@ -109,6 +117,18 @@ sv_image *sv_image_open(const char *path)
         sv_ppm_dims(im->ppm, &im->width, &im->height, &im->channels, &im->bits);
         return im;
     }
+#ifdef HAVE_LIBTIFF
+    if (kind == KIND_TIFF) {
+        int rc = sv_tiff_open(path, &im->tiff);
+        if (rc < 0)
+            goto fail;
+        if (rc == 0) {
+            sv_tiff_dims(im->tiff, &im->width, &im->height, &im->channels, &im->bits);
+            return im;
+        }
+        /* 1: a layout left to OpenCV (palette, YCbCr, ...) */
+    }
+#endif
 #ifdef HAVE_OPENCV
     if (!(im->cv = sv_cv_open(path, &im->width, &im->height, &im->channels, &im->bits)))
         goto fail;
@@ -132,6 +152,14 @@ void sv_image_dims(const sv_image *im, int *width, int *height, int *channels, i
 
 int sv_image_read_row_float(sv_image *im, float *row)
 {
+#ifdef HAVE_LIBTIFF
+    if (im->tiff) {
+        if (sv_tiff_read_row_float(im->tiff, row))
+            return -1;
+        im->opaque = sv_tiff_opacity(im->tiff);
+        return 0;
+    }
+#endif
 #ifdef HAVE_OPENCV
     if (im->cv && im->bits == 32) {
         if (sv_cv_read_row_float(im->cv, im->row, row))
@@ -166,6 +194,14 @@ int sv_image_read_row(sv_image *im, uint16_t *row)
         im->opaque = sv_png_opacity(im->png);
         return 0;
     }
+#ifdef HAVE_LIBTIFF
+    if (im->tiff) {
+        if (sv_tiff_read_row(im->tiff, row))
+            return -1;
+        im->opaque = sv_tiff_opacity(im->tiff);
+        return 0;
+    }
+#endif
     if (im->ppm) {
         if (sv_ppm_read_row(im->ppm, row))
             return -1;
@@ -194,6 +230,10 @@ size_t sv_image_whole_bytes(const sv_image *im)
                (im->exr_opaque ? (size_t)im->width : 0);
     if (im->png)
         return sv_png_whole_bytes(im->png);
+#ifdef HAVE_LIBTIFF
+    if (im->tiff)
+        return sv_tiff_held_bytes(im->tiff);
+#endif
 #ifdef HAVE_OPENCV
     if (im->cv)
         return sv_cv_bytes(im->cv);
@@ -213,6 +253,9 @@ void sv_image_close(sv_image *im)
         return;
     sv_png_close(im->png);
     sv_ppm_close(im->ppm);
+#ifdef HAVE_LIBTIFF
+    sv_tiff_close(im->tiff);
+#endif
     sv_exr_image_free(&im->exr);
     free(im->exr_opaque);
 #ifdef HAVE_OPENCV

@@ -28,8 +28,9 @@ int sv_image_read_row_float(sv_image *im, float *row);
  * sample, background) is the caller's. */
 int sv_image_opaque(const sv_image *im, int x);
 /* What the image holds in memory at once beyond a row: the whole decoded
- * image for OpenEXR, the formats OpenCV reads and an interlaced PNG; 0 for
- * those streamed by rows (PNG, PPM/PGM). */
+ * image for OpenEXR, the formats OpenCV reads and an interlaced PNG; a
+ * TIFF's strip or row of tiles (the whole image where it is one strip);
+ * 0 for those streamed by rows (PNG, PPM/PGM/PAM). */
 size_t sv_image_whole_bytes(const sv_image *im);
 /* The encoding a PNG's chunks name (SV_PNG_DECLARES_*, src/pngio.h) and
  * the chunk in words; SV_PNG_DECLARES_NOTHING for every other format. */

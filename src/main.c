@@ -20,10 +20,16 @@
 static void version(void)
 {
     printf("svbrdf %s\n", PACKAGE_VERSION);
-#ifdef HAVE_OPENCV
-    printf("features: OpenCL, PNG, PPM/PGM/PAM, OpenEXR, OpenCV (other input formats)\n");
+#ifdef HAVE_LIBTIFF
+    const char *tiff = ", TIFF streamed (libtiff)";
 #else
-    printf("features: OpenCL, PNG, PPM/PGM/PAM, OpenEXR; no OpenCV (no other input formats, no alignment)\n");
+    const char *tiff = "";
+#endif
+#ifdef HAVE_OPENCV
+    printf("features: OpenCL, PNG, PPM/PGM/PAM, OpenEXR%s, OpenCV (other input formats)\n", tiff);
+#else
+    printf("features: OpenCL, PNG, PPM/PGM/PAM, OpenEXR%s; no OpenCV (no other input formats, no alignment)\n",
+           tiff);
 #endif
     printf("kernels: %s\n", sv_kernel_dir());
 #ifdef HAVE_MPI

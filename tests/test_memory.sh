@@ -7,7 +7,8 @@
 # compares 8192^2 with 2048^2.)  Images decoded whole (OpenEXR here) stay in
 # memory: the bands take what they leave (fewer rows than the PNG twin's at
 # 300 MiB), and where they leave less than a quarter of the budget (200 MiB)
-# the run says so.
+# the run says so. TIFF in strips is streamed through libtiff: its bands
+# are the PNG twin's.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -68,8 +69,27 @@ rows_exr=$(sed -n 's/.*, \([0-9]*\)-row bands.*/\1/p' x300.err)
     fail "300 MiB: OpenEXR '$rows_exr'-row bands, PNG '$rows_png'"
 grep -q "decoded whole" x300.err c200.err c300.err && fail "warned where the limit holds" ||
     pass "no warning where the whole images leave room"
-grep -q "warning: .*the input images decoded whole (OpenEXR, interlaced PNG or formats OpenCV reads) take 48 MiB, and memory_limit_mb 200 leaves 40" x200.err &&
+grep -q "warning: .*the input images decoded whole (OpenEXR, interlaced PNG, TIFF in one strip or formats OpenCV reads) take 48 MiB, and memory_limit_mb 200 leaves 40" x200.err &&
     pass "200 MiB: the whole images named, with their size" || fail "200 MiB: no warning"
+# the PNG capture as TIFF in strips (OpenCV writes strips of a few rows),
+# read through libtiff a strip at a time: streamed, so its bands are the
+# PNG twin's, where OpenCV's whole images would have taken 48 MiB
+if [ -x "$TOOLS/cv_convert" ] && "$SVBRDF" --version | grep -q "TIFF streamed (libtiff)"; then
+    mkdir -p c/tif
+    for f in c/capture_*.png; do
+        "$TOOLS/cv_convert" "$f" c/tif/$(basename "$f" .png).tif || fail "cv_convert $f"
+    done
+    sed 's|capture_%02d.png|tif/capture_%02d.tif|; s|"folder": *"l300"|"folder": "t300"|' c/l300.json >c/t300.json
+    "$SVBRDF" fit --estimate-only c/t300.json >/dev/null 2>t300.err || fail "fit the TIFF twin at 300 MiB"
+    grep -E "warning|row bands|peak memory" t300.err
+    rows_tif=$(sed -n 's/.*, \([0-9]*\)-row bands.*/\1/p' t300.err)
+    [ -n "$rows_tif" ] && [ "$rows_tif" = "$rows_png" ] &&
+        pass "300 MiB: TIFF in strips $rows_tif-row bands, as the PNG twin's: streamed" ||
+        fail "300 MiB: TIFF '$rows_tif'-row bands, PNG '$rows_png'"
+    same=1
+    for f in c/l300/*.exr; do cmp -s "$f" "c/t300/$(basename "$f")" || same=0; done
+    [ $same -eq 1 ] && pass "TIFF twin: maps identical to the PNG's" || fail "TIFF twin: maps differ"
+fi
 printf '%s\n' "$(sed 's/"memory_limit_mb": [0-9]*/"memory_limit_mb": 64/' c/small.json)" >c/tiny.json
 expect_error "a limit too small for one row" tiny "memory_limit_mb: 64 MiB cannot hold one row" "$SVBRDF" fit --estimate-only --out tiny c/tiny.json
 finish

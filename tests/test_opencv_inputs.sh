@@ -1,6 +1,7 @@
 #!/bin/sh
-# Inputs that only OpenCV reads (docs/inputs.md, "Other formats"): the same
-# capture re-encoded as TIFF by OpenCV alone (tests/cv_convert), 16-bit RGB
+# Inputs other than PNG, PPM and OpenEXR (docs/inputs.md, "Other formats":
+# TIFF through libtiff where the build has it, the rest through OpenCV): the
+# same capture re-encoded as TIFF by OpenCV alone (tests/cv_convert), 16-bit RGB
 # and 8-bit gray, fits to maps identical, byte for byte, to those of the PNG
 # originals (read by the engine's own libpng reader). The stripes scene has
 # three colours, so a red-blue exchange in the reader (OpenCV hands out BGR)
@@ -10,8 +11,9 @@
 # to the PNGs' maps byte for byte; an alpha channel
 # is read as opacity (an opaque TIFF fits to the PNGs' maps, a transparent
 # column is masked; in a TIFF mask, transparent is background). TIFF layouts
-# that OpenCV reads wrong without a word are refused (tests/make_tiff.py
-# writes them). Skipped in a build without OpenCV.
+# that OpenCV cannot write (tests/make_tiff.py writes them) are read, or,
+# without libtiff, refused where OpenCV would read them wrong. Skipped in a
+# build without OpenCV.
 . "$SRCDIR/tests/lib.sh"
 
 if [ ! -x "$TOOLS/cv_convert" ]; then
@@ -69,30 +71,66 @@ run_ok "fit a TIFF capture with a transparent column" "$SVBRDF" fit --quiet --ou
     fail "opaque columns not masked"
 # TIFF layouts OpenCV cannot write, from the TIFF 6.0 specification
 # (tests/make_tiff.py, each holding the PNG's codes exactly). Little- and
-# big-endian interleaved 16-bit, 8-bit planes and 8-bit white-at-zero are
-# read right by OpenCV and fit to the PNGs' maps; a gray image with alpha
-# (which OpenCV reads as 8-bit gray, its alpha dropped), 16-bit planes
-# (misread as interleaved) and 16-bit white-at-zero (its negative) are
-# refused by name before any work.
+# big-endian interleaved 16-bit, strips of 5 rows and one strip, 16-bit
+# gray and 8-bit white-at-zero fit to the PNGs' maps in every build.
 mt="$SRCDIR/tests/make_tiff.py"
-stripes_converted tiffle 3 16 tif "little-endian TIFF (make_tiff.py)" python3 "$mt" le
-stripes_converted tiffbe 3 16 tif "big-endian TIFF (make_tiff.py)" python3 "$mt" be
-stripes_converted planar8 3 8 tif "8-bit planar TIFF (make_tiff.py)" python3 "$mt" planar
+stripes_converted tiffle 3 16 tif "little-endian TIFF in strips (make_tiff.py)" python3 "$mt" le
+stripes_converted tiffbe 3 16 tif "big-endian TIFF in one strip (make_tiff.py)" python3 "$mt" be
 stripes_converted gray16 1 16 tif "16-bit gray TIFF (make_tiff.py)" python3 "$mt" le
 stripes_converted wiz8 1 8 tif "8-bit white-at-zero TIFF (make_tiff.py)" python3 "$mt" white_is_zero
-# refused_layout CAPTURE LAYOUT MESSAGE: CAPTURE's PNGs as LAYOUT, fitted
-refused_layout() {
-    mkdir -p $1/$2
-    for f in $1/capture_*.png; do
-        python3 "$mt" $2 "$f" "$1/$2/$(basename "$f" .png).tif" || fail "make_tiff $2 $f"
-    done
-    fit_json_for $1 $2 tif
-    expect_error "$1 as $2 refused" $1/maps_$2 "capture_00.tif': $3" "$SVBRDF" fit --quiet $1/fit_$2.json
-}
-refused_layout tiffle planar "a 16-bit TIFF with each channel in a plane of its own"
-refused_layout gray16 gray_alpha "a gray TIFF with alpha (2 samples a pixel)"
-refused_layout wiz8 gray_alpha "a gray TIFF with alpha (2 samples a pixel)"
-refused_layout gray16 white_is_zero "a 16-bit TIFF with white at zero"
+if "$SVBRDF" --version | grep -q "TIFF streamed (libtiff)"; then
+    # Through libtiff the layouts OpenCV 4.6 gets wrong are read right:
+    # 16-bit planes (strips and tiles), tiles partly outside the image,
+    # gray with alpha, 16-bit white at zero. A palette, which libtiff's
+    # reader leaves to OpenCV, still reads (its gray ramp as RGB).
+    stripes_converted planar16 3 16 tif "16-bit planar TIFF (make_tiff.py)" python3 "$mt" planar
+    stripes_converted tiled16 3 16 tif "16-bit tiled TIFF (make_tiff.py)" python3 "$mt" tiled
+    stripes_converted ptiled8 3 8 tif "8-bit tiled planar TIFF (make_tiff.py)" python3 "$mt" planar_tiled
+    stripes_converted gray16a 1 16 tif "16-bit gray TIFF with alpha (make_tiff.py)" python3 "$mt" gray_alpha
+    stripes_converted wiz16 1 16 tif "16-bit white-at-zero TIFF (make_tiff.py)" python3 "$mt" white_is_zero
+    # a TIFF whose strips end early: the run stops at the strip, naming the file
+    f=tiffle/tif/capture_03.tif
+    head -c $(($(wc -c <$f) * 6 / 10)) $f >cut.tif && mv cut.tif $f
+    expect_error "truncated TIFF" tiffle/maps_cut "inputs[3]: 'tiffle/tif/capture_03.tif': cannot decode strip" \
+        "$SVBRDF" fit --quiet --out tiffle/maps_cut tiffle/fit_tif.json
+    # a tile 771751952 rows long on a 3 x 4 image (found by make fuzz: its
+    # band was allocated as declared): refused as damaged, before any
+    # allocation
+    expect_error "TIFF with absurd tiles" none "damaged TIFF (16x771751952 tiles on a 3x4 image)" \
+        "$TOOLS/image_rows" "$SRCDIR/tests/regressions/image-tiff-huge-tile.tif"
+    python3 "$mt" palette wiz8/capture_00.png palette.tif || fail "make_tiff palette"
+    "$TOOLS/image_rows" wiz8/capture_00.png >gray_rows.txt && "$TOOLS/image_rows" palette.tif >palette_rows.txt &&
+        python3 - gray_rows.txt palette_rows.txt <<'PY' && pass "palette TIFF through OpenCV: the gray ramp as RGB" ||
+import sys
+g, p = (open(f).read().split('\n') for f in sys.argv[1:])
+w, h, c, b = g[0].split()
+assert p[0].split() == [w, h, '3', b], p[0]
+for gl, pl in zip(g[1:], p[1:]):
+    gv, pv = gl.split('|')[0].split(), pl.split('|')[0].split()
+    assert pv == [v for v in gv for _ in range(3)], (gl, pl)
+PY
+        fail "palette TIFF through OpenCV"
+else
+    # Without libtiff (--without-libtiff), OpenCV reads every TIFF: the
+    # layouts it would read wrong without a word (a gray image with alpha
+    # comes back as 8-bit gray, its alpha dropped; 16-bit planes are misread
+    # as interleaved; 16-bit white at zero comes back as its negative) are
+    # refused by name before any work (src/tiffhead.c).
+    stripes_converted planar8 3 8 tif "8-bit planar TIFF (make_tiff.py)" python3 "$mt" planar
+    # refused_layout CAPTURE LAYOUT MESSAGE: CAPTURE's PNGs as LAYOUT, fitted
+    refused_layout() {
+        mkdir -p $1/$2
+        for f in $1/capture_*.png; do
+            python3 "$mt" $2 "$f" "$1/$2/$(basename "$f" .png).tif" || fail "make_tiff $2 $f"
+        done
+        fit_json_for $1 $2 tif
+        expect_error "$1 as $2 refused" $1/maps_$2 "capture_00.tif': $3" "$SVBRDF" fit --quiet $1/fit_$2.json
+    }
+    refused_layout tiffle planar "a 16-bit TIFF with each channel in a plane of its own"
+    refused_layout gray16 gray_alpha "a gray TIFF with alpha (2 samples a pixel)"
+    refused_layout wiz8 gray_alpha "a gray TIFF with alpha (2 samples a pixel)"
+    refused_layout gray16 white_is_zero "a 16-bit TIFF with white at zero"
+fi
 
 # a mask image with alpha through OpenCV (a TIFF cut-out): white everywhere,
 # its first column transparent, so background there and nowhere else

@@ -6,7 +6,9 @@
  *                  inputs do not exist) and, failed, own nothing: the
  *                  configuration comes back zeroed (the first find was a
  *                  leak of the resolved input paths on a failed load);
- *   image-*        the image opener and every row it declares. */
+ *   image-*        the image opener and every row it declares (the TIFF
+ *                  with a tile 771751952 rows long was allocated whole;
+ *                  tests/test_opencv_inputs.sh checks its refusal). */
 #include "testutil.h"
 #include "../src/config.h"
 #include "../src/imgread.h"
