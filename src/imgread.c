@@ -134,8 +134,17 @@ sv_image *sv_image_open(const char *path)
         goto fail;
     return im;
 #else
-    sv_error("'%s' is neither PNG, PPM/PGM nor OpenEXR, and this build reads no other format "
+#ifdef HAVE_LIBTIFF
+    if (kind == KIND_TIFF)
+        sv_error("'%s': a TIFF of a layout only OpenCV reads here (palette, YCbCr, CMYK, bilevel, half "
+                 "or double floats), and this build has no OpenCV (configured --without-opencv)", path);
+    else
+        sv_error("'%s' is neither PNG, PPM/PGM/PAM, TIFF nor OpenEXR, and this build reads no other "
+                 "format (configured --without-opencv)", path);
+#else
+    sv_error("'%s' is neither PNG, PPM/PGM/PAM nor OpenEXR, and this build reads no other format "
              "(configured --without-opencv)", path);
+#endif
 #endif
 fail:
     sv_image_close(im);
