@@ -132,7 +132,10 @@ int sv_tiff_open(const char *path, sv_tiff_reader **out)
     r->band_index = -1;
     TIFFOpenOptionsSetErrorHandlerExtR(opts, on_error, r);
     TIFFOpenOptionsSetWarningHandlerExtR(opts, on_warning, r);
-    if (!(r->tif = TIFFOpenExt(path, "r", opts))) {
+    /* "m": no memory map. libtiff maps a file it reads by default, and the
+     * pages of every image touched stay in the resident set all run: 370
+     * MiB beside the PNG twin's 691 on 8 images of 4096 x 2048 */
+    if (!(r->tif = TIFFOpenExt(path, "rm", opts))) {
         sv_error("'%s': not a TIFF libtiff can read: %s", path, r->err[0] ? r->err : "(no reason given)");
         goto done;
     }

@@ -1,4 +1,4 @@
-// cv_convert IN OUT [float|alpha|holes|cutout]: re-encodes an image with OpenCV alone
+// cv_convert IN OUT [float|alpha|holes|cutout|raw]: re-encodes an image with OpenCV alone
 // (cv::imread, cv::imwrite; the format from OUT's extension), so that the
 // engine's OpenCV reader (src/cvio.cpp) can be checked against its own PNG
 // reader on the same codes. Both sides stay in OpenCV's BGR order: nothing
@@ -6,7 +6,8 @@
 // float samples, code / largest code (uncompressed: OpenCV's default for
 // three float channels is SGILOG, a lossy log encoding), "alpha" adds an
 // opaque alpha channel, "holes" one whose first column is transparent (alpha 0, colour 0), "cutout" the
-// same with the colour kept (only the alpha says "nothing here").
+// same with the colour kept (only the alpha says "nothing here"), "raw" the
+// codes as they are, uncompressed (a TIFF as large as its samples).
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -17,7 +18,7 @@
 int main(int argc, char **argv)
 {
     if (argc < 3 || argc > 4) {
-        std::fprintf(stderr, "usage: cv_convert IN OUT [float|alpha|holes|cutout]\n");
+        std::fprintf(stderr, "usage: cv_convert IN OUT [float|alpha|holes|cutout|raw]\n");
         return 2;
     }
     cv::Mat m = cv::imread(argv[1], cv::IMREAD_UNCHANGED);
@@ -44,12 +45,12 @@ int main(int argc, char **argv)
             cv::merge(planes, m);
         }
     }
-    else if (argc == 4) {
+    else if (argc == 4 && std::strcmp(argv[3], "raw")) {
         std::fprintf(stderr, "cv_convert: unknown mode %s\n", argv[3]);
         return 2;
     }
     std::vector<int> params;
-    if (m.depth() == CV_32F)
+    if (m.depth() == CV_32F || (argc == 4 && !std::strcmp(argv[3], "raw")))
         params = {cv::IMWRITE_TIFF_COMPRESSION, 1};   // COMPRESSION_NONE: the values exactly
     try {
         if (!cv::imwrite(argv[2], m, params)) {

@@ -71,13 +71,13 @@ grep -q "decoded whole" x300.err c200.err c300.err && fail "warned where the lim
     pass "no warning where the whole images leave room"
 grep -q "warning: .*the input images decoded whole (OpenEXR, interlaced PNG, TIFF in one strip or formats OpenCV reads) take 48 MiB, and memory_limit_mb 200 leaves 40" x200.err &&
     pass "200 MiB: the whole images named, with their size" || fail "200 MiB: no warning"
-# the PNG capture as TIFF in strips (OpenCV writes strips of a few rows),
-# read through libtiff a strip at a time: streamed, so its bands are the
-# PNG twin's, where OpenCV's whole images would have taken 48 MiB
+# the PNG capture as uncompressed TIFF in strips (OpenCV writes strips of a
+# few rows), read through libtiff a strip at a time: streamed, so its bands
+# are the PNG twin's, where OpenCV's whole images would have taken 48 MiB
 if [ -x "$TOOLS/cv_convert" ] && "$SVBRDF" --version | grep -q "TIFF streamed (libtiff)"; then
     mkdir -p c/tif
     for f in c/capture_*.png; do
-        "$TOOLS/cv_convert" "$f" c/tif/$(basename "$f" .png).tif || fail "cv_convert $f"
+        "$TOOLS/cv_convert" "$f" c/tif/$(basename "$f" .png).tif raw || fail "cv_convert $f"
     done
     sed 's|capture_%02d.png|tif/capture_%02d.tif|; s|"folder": *"l300"|"folder": "t300"|' c/l300.json >c/t300.json
     "$SVBRDF" fit --estimate-only c/t300.json >/dev/null 2>t300.err || fail "fit the TIFF twin at 300 MiB"
@@ -89,6 +89,18 @@ if [ -x "$TOOLS/cv_convert" ] && "$SVBRDF" --version | grep -q "TIFF streamed (l
     same=1
     for f in c/l300/*.exr; do cmp -s "$f" "c/t300/$(basename "$f")" || same=0; done
     [ $same -eq 1 ] && pass "TIFF twin: maps identical to the PNG's" || fail "TIFF twin: maps differ"
+    # and its resident memory is the PNG twin's: libtiff maps the files it
+    # reads unless told not to, and the mapped pages of every image (here
+    # 8 of 3 MiB) would stay resident all run
+    mem_png=$(sed -n 's/^fit: peak memory \([0-9]*\) MiB.*/\1/p' c300.err)
+    mem_tif=$(sed -n 's/^fit: peak memory \([0-9]*\) MiB.*/\1/p' t300.err)
+    if "$SVBRDF" --version | grep -q Sanitizer; then
+        echo "sanitizer build: TIFF twin's peak $mem_tif MiB, PNG's $mem_png, not compared"
+    else
+        [ -n "$mem_tif" ] && [ -n "$mem_png" ] && [ "$mem_tif" -le $((mem_png + 6)) ] &&
+            pass "TIFF twin: peak $mem_tif MiB, the PNG twin's $mem_png (+6 allowed)" ||
+            fail "TIFF twin: peak '$mem_tif' MiB against the PNG twin's '$mem_png'"
+    fi
 fi
 printf '%s\n' "$(sed 's/"memory_limit_mb": [0-9]*/"memory_limit_mb": 64/' c/small.json)" >c/tiny.json
 expect_error "a limit too small for one row" tiny "memory_limit_mb: 64 MiB cannot hold one row" "$SVBRDF" fit --estimate-only --out tiny c/tiny.json
