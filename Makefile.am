@@ -23,7 +23,7 @@ libsvbrdf_la_SOURCES = \
 	src/pngio.c src/pngio.h \
 	src/ppmio.c src/ppmio.h \
 	src/exrio.c src/exrio.h \
-	src/imgread.c src/imgread.h src/imgsize.h \
+	src/imgread.c src/imgread.h src/imgsize.h src/tiffhead.c src/tiffhead.h \
 	src/geometry.c src/geometry.h \
 	src/capture.c src/capture.h \
 	src/warpread.c \
@@ -45,7 +45,7 @@ libsvbrdf_la_SOURCES = \
 	src/scenes.c src/scenes.h \
 	src/synth.c src/fit.c src/pipeline.h
 if HAVE_OPENCV
-libsvbrdf_la_SOURCES += src/cvio.cpp src/ecc.cpp src/tiffhead.c src/tiffhead.h
+libsvbrdf_la_SOURCES += src/cvio.cpp src/ecc.cpp
 endif
 if HAVE_LIBTIFF
 libsvbrdf_la_SOURCES += src/tiffread.c src/tiffread.h

@@ -1,6 +1,6 @@
 /* fuzz_tiff: TIFF on arbitrary bytes: the header reader that guards
  * OpenCV's decoder (src/tiffhead.c: directories pointing anywhere, counts
- * that run past the end) and the libtiff reader (src/tiffread.c: open,
+ * that run past the end, chains that loop, BigTIFF's 8-byte offsets) and the libtiff reader (src/tiffread.c: open,
  * then every row, through strips, tiles and planes of any declared size). */
 #include "fuzz_common.h"
 #include "../src/tiffhead.h"
@@ -11,8 +11,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     const char *path = fuzz_file(data, size, ".tif");
     sv_tiff_layout tl;
     sv_tiff_reader *r;
-    if (sv_tiff_read_layout(path, &tl) == 1 && (tl.samples < 0 || tl.bits < 0 || tl.planar < 0))
-        abort();   /* every field is a SHORT: never negative */
+    if (sv_tiff_read_layout(path, &tl) == 1 &&
+        (tl.samples < 0 || tl.bits < 0 || tl.planar < 0 || tl.pages < 0 || tl.pages > 1024))
+        abort();   /* every field is a SHORT: never negative; at most 1024 directories counted */
     if (sv_tiff_open(path, &r) == 0) {
         int w, h, ch, bits;
         sv_tiff_dims(r, &w, &h, &ch, &bits);

@@ -4,6 +4,7 @@
 #include "msg.h"
 #include "pngio.h"
 #include "ppmio.h"
+#include "tiffhead.h"
 #ifdef HAVE_LIBTIFF
 #include "tiffread.h"
 #endif
@@ -45,7 +46,9 @@ static int file_kind(const char *path)
         return KIND_PNG;
     if (n >= 4 && memcmp(sig, "\x76\x2f\x31\x01", 4) == 0)
         return KIND_EXR;
-    if (n >= 4 && (memcmp(sig, "II*\0", 4) == 0 || memcmp(sig, "MM\0*", 4) == 0))
+    /* TIFF 6.0 (version 42) and BigTIFF (43) */
+    if (n >= 4 && (memcmp(sig, "II*\0", 4) == 0 || memcmp(sig, "MM\0*", 4) == 0 ||
+                   memcmp(sig, "II+\0", 4) == 0 || memcmp(sig, "MM\0+", 4) == 0))
         return KIND_TIFF;
     if (n >= 3 && sig[0] == 'P' && (sig[1] == '5' || sig[1] == '6' || sig[1] == '7') && isspace(sig[2]))
         return KIND_PPM;
@@ -75,6 +78,28 @@ static int exr_channels(sv_image *im, const char *path)
     return sv_error("'%s': an OpenEXR capture image must hold channels R, G, B or Y alone, or "
                     "with A (it has %d channel%s, the first '%s')", path, e->nch,
                     e->nch == 1 ? "" : "s", e->nch ? e->names[0] : "");
+}
+
+/* What a TIFF's directories say before any decoder reads it. A file whose
+ * first image is a preview (a DNG, a camera's raw TIFF) would be fitted
+ * as that thumbnail: refused. A file may also chain several images
+ * (pages); every reader here, libtiff's and OpenCV's, takes the first, and
+ * a capture is one photograph a file: said, so that a stack saved as one
+ * file is not fitted as its first photograph without a word. Previews
+ * chained after the image (thumbnails) are not counted. 0, or -1 refused. */
+static int check_tiff_pages(const char *path)
+{
+    sv_tiff_layout tl;
+    if (sv_tiff_read_layout(path, &tl) != 1)
+        return 0;
+    if (tl.reduced)
+        return sv_error("'%s': its first image is a reduced-resolution preview (NewSubfileType 1), as "
+                        "in a DNG or a camera's raw file: develop the raw to a linear 16-bit TIFF or PNG "
+                        "first", path);
+    if (tl.pages > 1)
+        sv_warn("'%s' holds %d%s images (pages); only the first is read (a capture takes one "
+                "photograph a file)\n", path, tl.pages, tl.pages >= 1024 ? " or more" : "");
+    return 0;
 }
 
 sv_image *sv_image_open(const char *path)
@@ -117,6 +142,8 @@ sv_image *sv_image_open(const char *path)
         sv_ppm_dims(im->ppm, &im->width, &im->height, &im->channels, &im->bits);
         return im;
     }
+    if (kind == KIND_TIFF && check_tiff_pages(path))
+        goto fail;
 #ifdef HAVE_LIBTIFF
     if (kind == KIND_TIFF) {
         int rc = sv_tiff_open(path, &im->tiff);

@@ -15,12 +15,16 @@ typedef struct {
     int bits;      /* bits of the first sample */
     int planar;    /* 1: samples interleaved; 2: each in a plane of its own */
     int photometric; /* 0 WhiteIsZero, 1 BlackIsZero, 2 RGB, ...; -1 absent */
+    int reduced;   /* the first image is a reduced-resolution one (a preview:
+                    * NewSubfileType bit 0, as a DNG's first directory) */
+    int pages;     /* full-resolution images chained, the first included
+                    * (0 to 1024 directories looked at) */
 } sv_tiff_layout;
 
 /* 1 with the first image's layout (the TIFF defaults, 1 sample of 1 bit,
- * interleaved, where the tags are absent; no photometric, -1) when PATH is a classic TIFF
- * whose first directory reads; 0 otherwise (not a TIFF, a BigTIFF, a
- * damaged header: the decoder then has its say). */
+ * interleaved, where the tags are absent; no photometric, -1) when PATH is
+ * a TIFF or BigTIFF whose first directory reads; 0 otherwise (not a TIFF,
+ * a damaged header: the decoder then has its say). */
 int sv_tiff_read_layout(const char *path, sv_tiff_layout *layout);
 
 #ifdef __cplusplus

@@ -8,6 +8,16 @@ for the tests.  LAYOUT:
   be             big-endian ("MM"), interleaved, one strip
   planar         little-endian, each channel in a plane of its own
                  (PlanarConfiguration 2), strips of 5 rows
+  bigtiff        BigTIFF (version 43: 8-byte offsets), little-endian,
+                 interleaved, strips of 5 rows
+  two_pages      little-endian, strips of 5 rows, then a second image (the
+                 first's complement) chained after it: a reader that takes
+                 the first page gets back IN's codes
+  thumbnail_after  the le layout, then a 4 x 4 gray preview chained after it,
+                 marked reduced-resolution (NewSubfileType 1), as cameras
+                 add thumbnails
+  preview_first  that preview first and IN after it, as a DNG begins: a
+                 reader that takes the first page gets the preview
   tiled          little-endian, interleaved, 16 x 16 tiles (those at the
                  right and bottom edges partly outside the image)
   planar_tiled   tiles, each channel in a plane of its own
@@ -27,8 +37,8 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pngread import read  # noqa: E402
 
-SHORT, LONG = 3, 4
-TAG = {'ImageWidth': 256, 'ImageLength': 257, 'BitsPerSample': 258, 'Compression': 259,
+SHORT, LONG, LONG8 = 3, 4, 16
+TAG = {'NewSubfileType': 254, 'ImageWidth': 256, 'ImageLength': 257, 'BitsPerSample': 258, 'Compression': 259,
        'PhotometricInterpretation': 262, 'StripOffsets': 273, 'SamplesPerPixel': 277,
        'RowsPerStrip': 278, 'StripByteCounts': 279, 'PlanarConfiguration': 284, 'ColorMap': 320,
        'TileWidth': 322, 'TileLength': 323, 'TileOffsets': 324, 'TileByteCounts': 325,
@@ -59,10 +69,11 @@ def pieces(width, height, samples, pixels, planar, rows_per_strip, tile):
     return out
 
 
-def encode(width, height, bits, samples, pixels, photometric, big=False, extra=None, planar=False,
-           rows_per_strip=None, tile=None, colormap=None):
-    """The TIFF file's bytes; PIXELS: every sample, interleaved, row after row."""
-    e = '>' if big else '<'
+def directory(width, height, bits, samples, pixels, photometric, e, extra=None, planar=False,
+              rows_per_strip=None, tile=None, colormap=None, preview=False):
+    """One image's entries {tag name: (type, values)} and its strips or tiles
+    as bytes; the offsets entry holds zeros until the file is laid out.
+    PREVIEW: marked a reduced-resolution image (NewSubfileType 1)."""
     fmt = 'B' if bits == 8 else 'H'
     rows_per_strip = rows_per_strip or height
     data = [struct.pack(e + fmt * len(p), *p) for p in pieces(width, height, samples, pixels, planar,
@@ -84,32 +95,61 @@ def encode(width, height, bits, samples, pixels, photometric, big=False, extra=N
         entries['ExtraSamples'] = (SHORT, [extra])
     if colormap is not None:
         entries['ColorMap'] = (SHORT, colormap)
-    names = sorted(entries, key=lambda n: TAG[n])
-    size = {n: (2 if entries[n][0] == SHORT else 4) * len(entries[n][1]) for n in names}
-    # values longer than 4 bytes go after the directory, then the pieces
-    at = 8 + 2 + 12 * len(names) + 4
-    value_at = {}
-    for n in names:
-        if size[n] > 4:
-            value_at[n] = at
-            at += size[n]
-    starts = []
-    for d in data:
-        starts.append(at)
-        at += len(d)
-    entries[offsets_tag] = (LONG, starts)
-    out = bytearray((b'MM' if big else b'II') + struct.pack(e + 'HI', 42, 8) + struct.pack(e + 'H', len(names)))
-    tail = bytearray()
-    for n in names:
-        typ, vals = entries[n]
-        packed = struct.pack(e + ('H' if typ == SHORT else 'I') * len(vals), *vals)
-        if len(packed) > 4:
-            out += struct.pack(e + 'HHII', TAG[n], typ, len(vals), value_at[n])
-            tail += packed
-        else:
-            out += struct.pack(e + 'HHI', TAG[n], typ, len(vals)) + packed.ljust(4, b'\0')
-    out += struct.pack(e + 'I', 0) + tail
-    return bytes(out + b''.join(data))
+    if preview:
+        entries['NewSubfileType'] = (LONG, [1])
+    return entries, offsets_tag, data
+
+
+def tiff_file(images, big=False, wide=False):
+    """The file's bytes: IMAGES, each (entries, offsets tag, pieces) from
+    directory(), chained in order. WIDE: BigTIFF (version 43, 8-byte counts
+    and offsets, 20-byte entries, the offsets as LONG8) where else classic
+    TIFF (version 42, 12-byte entries)."""
+    e = '>' if big else '<'
+    count_fmt, off_fmt, esize, field = ('Q', 'Q', 20, 8) if wide else ('H', 'I', 12, 4)
+    head = (b'MM' if big else b'II') + (struct.pack(e + 'HHHQ', 43, 8, 0, 0) if wide else struct.pack(e + 'HI', 42, 0))
+    out = bytearray(head)
+    link = len(head) - (8 if wide else 4)   # where the next directory's offset goes
+    for entries, offsets_tag, data in images:
+        if wide:
+            entries[offsets_tag] = (LONG8, entries[offsets_tag][1])
+        names = sorted(entries, key=lambda n: TAG[n])
+        width = {SHORT: 2, LONG: 4, LONG8: 8}
+        size = {n: width[entries[n][0]] * len(entries[n][1]) for n in names}
+        ifd = len(out)
+        struct.pack_into(e + off_fmt, out, link, ifd)
+        # the directory, its long values after it, then its pieces
+        at = ifd + struct.calcsize(count_fmt) + esize * len(names) + struct.calcsize(off_fmt)
+        value_at = {}
+        for n in names:
+            if size[n] > field:
+                value_at[n] = at
+                at += size[n]
+        starts = []
+        for d in data:
+            starts.append(at)
+            at += len(d)
+        entries[offsets_tag] = (entries[offsets_tag][0], starts)
+        out += struct.pack(e + count_fmt, len(names))
+        tail = bytearray()
+        for n in names:
+            typ, vals = entries[n]
+            packed = struct.pack(e + {SHORT: 'H', LONG: 'I', LONG8: 'Q'}[typ] * len(vals), *vals)
+            out += struct.pack(e + 'HH' + ('Q' if wide else 'I'), TAG[n], typ, len(vals))
+            if len(packed) > field:
+                out += struct.pack(e + off_fmt, value_at[n])
+                tail += packed
+            else:
+                out += packed.ljust(field, b'\0')
+        link = len(out)
+        out += struct.pack(e + off_fmt, 0) + tail + b''.join(data)
+    return bytes(out)
+
+
+def encode(width, height, bits, samples, pixels, photometric, big=False, wide=False, **kw):
+    """A one-image file's bytes; PIXELS: every sample, interleaved, row after row."""
+    e = '>' if big else '<'
+    return tiff_file([directory(width, height, bits, samples, pixels, photometric, e, **kw)], big, wide)
 
 
 def main():
@@ -128,6 +168,17 @@ def main():
         data = encode(w, h, bits, ch, flat, photometric, big=True, **plain)
     elif layout == 'planar':
         data = encode(w, h, bits, ch, flat, photometric, planar=True, rows_per_strip=5, **plain)
+    elif layout == 'bigtiff':
+        data = encode(w, h, bits, ch, flat, photometric, wide=True, rows_per_strip=5, **plain)
+    elif layout == 'two_pages':
+        first = directory(w, h, bits, ch, flat, photometric, '<', rows_per_strip=5, **plain)
+        second = directory(w, h, bits, ch, [top - v for v in flat], photometric, '<', **plain)
+        data = tiff_file([first, second])
+    elif layout in ('thumbnail_after', 'preview_first'):
+        # a 4 x 4 gray preview, marked reduced-resolution, after or before IN
+        image = directory(w, h, bits, ch, flat, photometric, '<', rows_per_strip=5, **plain)
+        thumb = directory(4, 4, 8, 1, [128] * 16, 1, '<', preview=True)
+        data = tiff_file([image, thumb] if layout == 'thumbnail_after' else [thumb, image])
     elif layout == 'tiled':
         data = encode(w, h, bits, ch, flat, photometric, tile=16, **plain)
     elif layout == 'planar_tiled':

@@ -12,8 +12,10 @@
 # is read as opacity (an opaque TIFF fits to the PNGs' maps, a transparent
 # column is masked; in a TIFF mask, transparent is background). TIFF layouts
 # that OpenCV cannot write (tests/make_tiff.py writes them) are read, or,
-# without libtiff, refused where OpenCV would read them wrong. Skipped in a
-# build without OpenCV.
+# without libtiff, refused where OpenCV would read them wrong; BigTIFF is
+# read; of a TIFF holding several photographs the first is read, with a
+# warning, and one whose first image is a preview (a DNG) is refused.
+# Skipped in a build without OpenCV.
 . "$SRCDIR/tests/lib.sh"
 
 if [ ! -x "$TOOLS/cv_convert" ]; then
@@ -78,6 +80,29 @@ stripes_converted tiffle 3 16 tif "little-endian TIFF in strips (make_tiff.py)" 
 stripes_converted tiffbe 3 16 tif "big-endian TIFF in one strip (make_tiff.py)" python3 "$mt" be
 stripes_converted gray16 1 16 tif "16-bit gray TIFF (make_tiff.py)" python3 "$mt" le
 stripes_converted wiz8 1 8 tif "8-bit white-at-zero TIFF (make_tiff.py)" python3 "$mt" white_is_zero
+stripes_converted tiffbig 3 16 tif "BigTIFF (make_tiff.py)" python3 "$mt" bigtiff
+# A TIFF holding two photographs: the first is read, and each file is named
+# in a warning, once; a thumbnail chained after the image (marked
+# reduced-resolution, as cameras add them) is no second photograph and is
+# not warned of; a file whose first image is such a preview (as a DNG
+# begins) is refused before any work (src/tiffhead.c, read in every build).
+stripes_converted tiffpages 3 16 tif "two-page TIFF, its first page (make_tiff.py)" python3 "$mt" two_pages
+"$SVBRDF" fit --quiet --out tiffpages/maps_w tiffpages/fit_tif.json 2>pages_err.txt || fail "fit tiffpages"
+n=$(grep -c "holds 2 images (pages); only the first is read" pages_err.txt)
+[ "$n" -eq 12 ] && grep -q "'tiffpages/tif/capture_11.tif' holds 2" pages_err.txt &&
+    pass "two-page TIFFs: $n warnings, one a file" || fail "two-page TIFFs: $n warnings (12 files)"
+stripes_converted tiffthumb 3 16 tif "TIFF with a thumbnail after it (make_tiff.py)" python3 "$mt" thumbnail_after
+"$SVBRDF" fit --quiet --out tiffthumb/maps_w tiffthumb/fit_tif.json 2>thumb_err.txt || fail "fit tiffthumb"
+[ ! -s thumb_err.txt ] && pass "TIFF with a thumbnail after it: no warning" ||
+    fail "TIFF with a thumbnail after it: $(head -1 thumb_err.txt)"
+mkdir -p tiffpages/preview
+for f in tiffpages/capture_*.png; do
+    python3 "$mt" preview_first "$f" "tiffpages/preview/$(basename "$f" .png).tif" || fail "make_tiff preview_first $f"
+done
+fit_json_for tiffpages preview tif
+expect_error "TIFF beginning with a preview" tiffpages/maps_preview \
+    "capture_00.tif': its first image is a reduced-resolution preview (NewSubfileType 1)" \
+    "$SVBRDF" fit --quiet tiffpages/fit_preview.json
 if "$SVBRDF" --version | grep -q "TIFF streamed (libtiff)"; then
     # Through libtiff the layouts OpenCV 4.6 gets wrong are read right:
     # 16-bit planes (strips and tiles), tiles partly outside the image,
@@ -88,6 +113,11 @@ if "$SVBRDF" --version | grep -q "TIFF streamed (libtiff)"; then
     stripes_converted ptiled8 3 8 tif "8-bit tiled planar TIFF (make_tiff.py)" python3 "$mt" planar_tiled
     stripes_converted gray16a 1 16 tif "16-bit gray TIFF with alpha (make_tiff.py)" python3 "$mt" gray_alpha
     stripes_converted wiz16 1 16 tif "16-bit white-at-zero TIFF (make_tiff.py)" python3 "$mt" white_is_zero
+    # BigTIFF streamed too: a strip of 5 rows held (and its decoded copy),
+    # where a whole decode holds 16 rows of 24 RGB 16-bit pixels
+    held=$("$TOOLS/image_rows" --whole-bytes tiffbig/tif/capture_00.tif)
+    [ "$held" = $((2 * 5 * 24 * 3 * 2)) ] && pass "BigTIFF streamed: $held bytes held (the image: 2304)" ||
+        fail "BigTIFF streamed: $held bytes held, expected 1440 (the image: 2304)"
     # a TIFF whose strips end early: the run stops at the strip, naming the file
     f=tiffle/tif/capture_03.tif
     head -c $(($(wc -c <$f) * 6 / 10)) $f >cut.tif && mv cut.tif $f
