@@ -82,12 +82,15 @@ static int exr_channels(sv_image *im, const char *path)
 
 /* What a TIFF's directories say before any decoder reads it. A file whose
  * first image is a preview (a DNG, a camera's raw TIFF) would be fitted
- * as that thumbnail: refused. A file may also chain several images
- * (pages); every reader here, libtiff's and OpenCV's, takes the first, and
- * a capture is one photograph a file: said, so that a stack saved as one
- * file is not fitted as its first photograph without a word. Previews
- * chained after the image (thumbnails) are not counted. 0, or -1 refused. */
-static int check_tiff_pages(const char *path)
+ * as that thumbnail, and a camera's raw data (a colour filter array
+ * mosaic, or linear raw) is no photograph of the material yet: both
+ * refused, naming what to do (OpenCV's own refusal of raw data names
+ * neither). A file may also chain several images (pages); every reader
+ * here, libtiff's and OpenCV's, takes the first, and a capture is one
+ * photograph a file: said, so that a stack saved as one file is not fitted
+ * as its first photograph without a word. Previews chained after the
+ * image (thumbnails) are not counted. 0, or -1 refused. */
+static int check_tiff_header(const char *path)
 {
     sv_tiff_layout tl;
     if (sv_tiff_read_layout(path, &tl) != 1)
@@ -96,6 +99,10 @@ static int check_tiff_pages(const char *path)
         return sv_error("'%s': its first image is a reduced-resolution preview (NewSubfileType 1), as "
                         "in a DNG or a camera's raw file: develop the raw to a linear 16-bit TIFF or PNG "
                         "first", path);
+    if (tl.photometric == 32803 || tl.photometric == 34892)
+        return sv_error("'%s': a camera's raw data (PhotometricInterpretation %d, %s), not yet an "
+                        "image: develop the raw to a linear 16-bit TIFF or PNG first", path,
+                        tl.photometric, tl.photometric == 32803 ? "a colour filter array mosaic" : "linear raw");
     if (tl.pages > 1)
         sv_warn("'%s' holds %d%s images (pages); only the first is read (a capture takes one "
                 "photograph a file)\n", path, tl.pages, tl.pages >= 1024 ? " or more" : "");
@@ -142,7 +149,7 @@ sv_image *sv_image_open(const char *path)
         sv_ppm_dims(im->ppm, &im->width, &im->height, &im->channels, &im->bits);
         return im;
     }
-    if (kind == KIND_TIFF && check_tiff_pages(path))
+    if (kind == KIND_TIFF && check_tiff_header(path))
         goto fail;
 #ifdef HAVE_LIBTIFF
     if (kind == KIND_TIFF) {

@@ -25,6 +25,8 @@ for the tests.  LAYOUT:
                  pixel, ExtraSamples 2: unassociated alpha)
   white_is_zero  a gray IN stored as its complement, PhotometricInterpretation
                  0 (white at zero): the same image, encoded the other way
+  cfa            a gray IN marked as a camera's raw mosaic
+                 (PhotometricInterpretation 32803, colour filter array)
   palette        an 8-bit gray IN as palette indices with a gray colour map
                  (PhotometricInterpretation 3)
 
@@ -183,13 +185,15 @@ def main():
         data = encode(w, h, bits, ch, flat, photometric, tile=16, **plain)
     elif layout == 'planar_tiled':
         data = encode(w, h, bits, ch, flat, photometric, planar=True, tile=16, **plain)
-    elif layout in ('gray_alpha', 'white_is_zero', 'palette'):
+    elif layout in ('gray_alpha', 'white_is_zero', 'palette', 'cfa'):
         if ch != 1:
             sys.exit(f'make_tiff: {src}: {layout} needs a gray PNG')
         if layout == 'gray_alpha':
             data = encode(w, h, bits, 2, [s for v in flat for s in (v, top)], 1, extra=2)
         elif layout == 'white_is_zero':
             data = encode(w, h, bits, 1, [top - v for v in flat], 0)
+        elif layout == 'cfa':
+            data = encode(w, h, bits, 1, flat, 32803)
         else:
             if bits != 8:
                 sys.exit(f'make_tiff: {src}: palette needs an 8-bit PNG')

@@ -14,7 +14,8 @@
 # that OpenCV cannot write (tests/make_tiff.py writes them) are read, or,
 # without libtiff, refused where OpenCV would read them wrong; BigTIFF is
 # read; of a TIFF holding several photographs the first is read, with a
-# warning, and one whose first image is a preview (a DNG) is refused.
+# warning, and one whose first image is a preview (a DNG) or a camera's raw
+# mosaic is refused.
 # Skipped in a build without OpenCV.
 . "$SRCDIR/tests/lib.sh"
 
@@ -103,6 +104,11 @@ fit_json_for tiffpages preview tif
 expect_error "TIFF beginning with a preview" tiffpages/maps_preview \
     "capture_00.tif': its first image is a reduced-resolution preview (NewSubfileType 1)" \
     "$SVBRDF" fit --quiet tiffpages/fit_preview.json
+# a camera's raw mosaic (PhotometricInterpretation 32803), which OpenCV
+# refuses as "not an image", is refused naming what it is
+python3 "$mt" cfa gray16/capture_00.png cfa.tif || fail "make_tiff cfa"
+expect_error "raw mosaic TIFF" none "cfa.tif': a camera's raw data (PhotometricInterpretation 32803, a colour filter array mosaic)" \
+    "$TOOLS/image_rows" cfa.tif
 if "$SVBRDF" --version | grep -q "TIFF streamed (libtiff)"; then
     # Through libtiff the layouts OpenCV 4.6 gets wrong are read right:
     # 16-bit planes (strips and tiles), tiles partly outside the image,
