@@ -599,6 +599,8 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         cfg->fit.estimate_only = 1;
     if (ov && ov->resume)
         cfg->resume = 1;
+    if (ov && ov->dry_run)
+        cfg->dry_run = 1;
     if (cfg->saturation_level >= 0 && cfg->saturation_level <= cfg->black_level) {
         sv_error("saturation_level: %d must be above black_level %d", cfg->saturation_level,
                  cfg->black_level);

@@ -111,6 +111,7 @@ typedef struct {
     int tile_rows;             /* rows per band; 0: as many as memory_limit_mb allows */
     double memory_limit_mb;    /* bound of the run's resident memory, MiB */
     int resume;                /* finish an interrupted run from its stored bands */
+    int dry_run;               /* check and plan the run, fit and write nothing */
     sv_output output;
     sv_fit_settings fit;
 } sv_fit_config;
@@ -155,6 +156,7 @@ typedef struct {
     int tile_rows;
     int estimate_only;    /* fit: stop after the Fourier estimates */
     int resume;           /* fit: finish an interrupted run (docs/fit.md) */
+    int dry_run;          /* fit: check and plan, fit and write nothing */
 } sv_overrides;
 
 int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *cfg);

@@ -316,7 +316,9 @@ int sv_run_fit(const sv_fit_config *cfg)
         sel += me % ndev;
         ndev = 1;
     }
-    if ((root && sv_make_output_dir(cfg->output.folder)) || sv_geometry_build(cfg->rings, cfg->nrings, &geo) ||
+    /* a dry run proves the folder could be made and written, and makes nothing */
+    if ((root && (cfg->dry_run ? sv_check_output_dir(cfg->output.folder) : sv_make_output_dir(cfg->output.folder))) ||
+        sv_geometry_build(cfg->rings, cfg->nrings, &geo) ||
         open_devices(sel, devs, ndev) || (band = band_rows(cfg, devs[0].cl, &geo, nch, w, h, cap->whole_bytes)) < 0 ||
         (ranks > 1 && sv_mpi_min_int(&band)))   /* every rank cuts the same bands */
         goto done;
@@ -329,7 +331,10 @@ int sv_run_fit(const sv_fit_config *cfg)
                 irradiance[0], irradiance[1], irradiance[2],
                 cfg->calibration.mode == SV_CALIB_WHITE ? "from the white patch" : "given");
     }
-    if (cfg->align.enabled) {
+    if (cfg->align.enabled && cfg->dry_run) {
+        sv_info("fit: dry run: the images would be registered first (\"align\", a pass over them; "
+                "`svbrdf align` runs it alone)\n");
+    } else if (cfg->align.enabled) {
         /* register first (a pass over the images of its own), then every
          * band is resampled through the warps */
         char path[PATH_MAX], *text;
@@ -411,6 +416,16 @@ int sv_run_fit(const sv_fit_config *cfg)
         else if (devs[k].step_budget > 0)
             sv_info("fit: on '%s' the LM kernels run %d steps a launch (fit.step_budget) and go on "
                     "in the next\n", devs[k].cl->info.name, devs[k].step_budget);
+    }
+    if (cfg->dry_run) {
+        int nbands = (h + band - 1) / band;
+        sv_info("fit: dry run: the configuration, the %d inputs' headers, the output folder, the "
+                "device%s and the kernels are in order; %d band%s of %d rows (memory_limit_mb %.0f) "
+                "would be fitted%s into %s. Nothing fitted, nothing written\n", geo.nimages,
+                ndev > 1 ? "s" : "", nbands, nbands == 1 ? "" : "s", band, cfg->memory_limit_mb,
+                cfg->fit.estimate_only ? " (Fourier estimates only)" : "", cfg->output.folder);
+        rc = 0;
+        goto done;
     }
     {
         sv_maps_spec spec = {cfg->output.folder, w, h, nch, cfg->distribution, cfg->output.formats,

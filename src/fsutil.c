@@ -41,6 +41,40 @@ int sv_make_output_dir(const char *dir)
     return 0;
 }
 
+int sv_check_output_dir(const char *dir)
+{
+    char path[PATH_MAX];
+    struct stat st;
+    if (strlen(dir) >= sizeof path)
+        return sv_error("output folder name is too long");
+    snprintf(path, sizeof path, "%s", dir);
+    /* the folder, or the nearest of its parents that exists */
+    for (;;) {
+        if (stat(path, &st) == 0) {
+            if (!S_ISDIR(st.st_mode))
+                return sv_error("cannot create output folder '%s': '%s' is not a folder", dir, path);
+            if (access(path, W_OK | X_OK) != 0)
+                return sv_error("output folder '%s' cannot be made or written: '%s': %s", dir, path,
+                                strerror(errno));
+            return 0;
+        }
+        /* not there, or below a file: the parent tells */
+        if (errno != ENOENT && errno != ENOTDIR)
+            return sv_error("cannot create output folder '%s': '%s': %s", dir, path, strerror(errno));
+        char *slash = strrchr(path, '/');
+        while (slash && slash > path && slash[1] == '\0') {   /* a trailing slash */
+            *slash = '\0';
+            slash = strrchr(path, '/');
+        }
+        if (!slash)
+            snprintf(path, sizeof path, ".");
+        else if (slash == path)
+            path[1] = '\0';
+        else
+            *slash = '\0';
+    }
+}
+
 char *sv_partial_path(const char *path)
 {
     size_t n = strlen(path) + sizeof ".partial";

@@ -8,6 +8,10 @@
 /* mkdir -p; then proves the folder is writable by creating and removing a
  * probe file, so an unwritable output folder stops a run before any work. */
 int sv_make_output_dir(const char *dir);
+/* What sv_make_output_dir would find, creating and writing nothing: 0 when
+ * DIR is a writable folder, or could be made in the nearest of its parents
+ * that exists (a writable folder); -1 with the reason. */
+int sv_check_output_dir(const char *dir);
 /* Writes text to path through "<path>.partial" and a rename. */
 int sv_write_file_atomic(const char *path, const char *text);
 /* The same for n bytes of data. */

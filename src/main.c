@@ -89,7 +89,7 @@ static const char usage_devices[] =
 
 static const char usage_fit[] =
     "usage: svbrdf fit CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--estimate-only]\n"
-    "                  [--resume] [--quiet]\n"
+    "                  [--resume] [--dry-run] [--quiet]\n"
     "\n"
     "Fits the capture described by the JSON run configuration CONFIG (docs/config.md,\n"
     "docs/fit.md) and writes the maps and maps.json into the output folder.\n"
@@ -101,6 +101,9 @@ static const char usage_fit[] =
     "  --estimate-only   stop after the Fourier estimates (fast; no LM refinement)\n"
     "  --resume          finish a run that was interrupted, with the same options;\n"
     "                    the outputs equal those of an uninterrupted run\n"
+    "  --dry-run         check the configuration, every input's header, the output\n"
+    "                    folder, the device and its kernels, print the plan (bands,\n"
+    "                    memory), and stop: nothing is fitted, nothing written\n"
     "  --quiet           no progress or summary on stderr\n";
 
 static const char usage_align[] =
@@ -410,6 +413,10 @@ static const char *parse_run_args(int argc, char **argv, const char *cmd, const 
             ov->resume = 1;
             continue;
         }
+        if (!strcmp(a, "--dry-run") && !strcmp(cmd, "fit")) {
+            ov->dry_run = 1;
+            continue;
+        }
         if (!strcmp(a, "--device") || !strcmp(a, "--out") || !strcmp(a, "--tile")) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "svbrdf %s: %s needs a value\n", cmd, a);
@@ -467,7 +474,7 @@ static int cmd_fit(int argc, char **argv)
     rc = sv_run_fit(&cfg);
     if (rc)
         fprintf(stderr, "svbrdf fit: %s\n", sv_error_message());
-    if (!rc && cfg.output.report) {
+    if (!rc && cfg.output.report && !cfg.dry_run) {
         /* the report reads the capture again for its chosen pixels' samples */
         sv_report_opts ro;
         memset(&ro, 0, sizeof ro);

@@ -77,4 +77,24 @@ grep -q "^maps written to .*/progress (manifest" out.txt && pass "fit says where
 grep -q "fit: .* pixels in .* s (.* px/s)" err.txt && grep -q "median relative residual" err.txt &&
     pass "fit prints a summary" || fail "fit summary"
 ls progress | grep -q partial && fail "partial files left" || pass "no partial files after a run"
+
+# --dry-run: the run is checked and planned (the plan line names the bands
+# that --tile asks for), and nothing is made: not the output folder nor
+# any parent of it, not the report, not the alignment's warps.json
+run_ok "fit --dry-run" "$SVBRDF" fit a/fit.json --dry-run --tile 7 --out dry/run/maps
+grep -q "fit: dry run: .* the 21 inputs' headers, .* 5 bands of 7 rows .* would be fitted into dry/run/maps. Nothing fitted, nothing written" err.txt &&
+    pass "fit --dry-run prints the plan: 5 bands of 7 rows" || fail "fit --dry-run plan: $(tail -1 err.txt)"
+[ ! -e dry ] && [ ! -s out.txt ] && pass "fit --dry-run made no folder and wrote no map" ||
+    fail "fit --dry-run made something: $(find dry 2>/dev/null | head -3) $(head -1 out.txt)"
+sed 's|"output":[[:space:]]*{|"align": {"reference": 0}, "output": {"report": true, |' a/fit.json >a/fit_align.json
+grep -q '"align": {"reference": 0}' a/fit_align.json || fail "fit_align.json not made"
+run_ok "fit --dry-run, with alignment and a report" "$SVBRDF" fit a/fit_align.json --dry-run --out dry2
+grep -q "dry run: the images would be registered first" err.txt && [ ! -e dry2 ] &&
+    pass "fit --dry-run says it would align, and does not" || fail "fit --dry-run with alignment: $(ls dry2 2>&1)"
+# what a run would stop on, the dry run stops on: an output folder below a file, a missing input
+: >afile
+expect_error "fit --dry-run, output below a file" none "cannot create output folder 'afile/x': 'afile' is not a folder" \
+    "$SVBRDF" fit a/fit.json --dry-run --out afile/x
+sed 's|capture_%02d.png|nothere_%02d.png|' a/fit.json >a/fit_missing.json
+expect_error "fit --dry-run, a missing input" none "nothere_00.png" "$SVBRDF" fit a/fit_missing.json --dry-run
 finish
