@@ -36,6 +36,14 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         delete im;
         return nullptr;
     }
+    if (tiff && tl.samples == 4 && tl.extra == 0) {
+        // OpenCV takes a fourth sample as opacity whatever ExtraSamples says:
+        // unspecified data read as alpha would mask the pixels it is not at its top
+        sv_error("'%s': an RGB TIFF whose fourth sample is unspecified data (ExtraSamples 0), which "
+                 "OpenCV reads as opacity: save it as RGB, or with the sample marked alpha", path);
+        delete im;
+        return nullptr;
+    }
     if (tiff && tl.planar == 2 && tl.bits > 8 && tl.samples > 1) {
         // OpenCV 4.6 reads such planes as if interleaved: garbage, silently
         sv_error("'%s': a %d-bit TIFF with each channel in a plane of its own (PlanarConfiguration 2), "

@@ -8,7 +8,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
-enum { TAG_NEW_SUBFILE_TYPE = 254, TAG_SUBFILE_TYPE = 255, TAG_BITS_PER_SAMPLE = 258, TAG_PHOTOMETRIC = 262, TAG_SAMPLES_PER_PIXEL = 277, TAG_PLANAR_CONFIGURATION = 284,
+enum { TAG_NEW_SUBFILE_TYPE = 254, TAG_SUBFILE_TYPE = 255, TAG_BITS_PER_SAMPLE = 258, TAG_PHOTOMETRIC = 262, TAG_SAMPLES_PER_PIXEL = 277, TAG_PLANAR_CONFIGURATION = 284, TAG_EXTRA_SAMPLES = 338,
        TYPE_SHORT = 3, TYPE_LONG = 4 };
 
 /* directories followed before the count stops (a damaged chain may loop) */
@@ -91,6 +91,14 @@ static int read_dir(FILE *f, order o, uint64_t ifd, sv_tiff_layout *layout, int 
             layout->photometric = (int)get16(val, o.big);
         } else if (tag == TAG_PLANAR_CONFIGURATION) {
             layout->planar = (int)get16(val, o.big);
+        } else if (tag == TAG_EXTRA_SAMPLES) {
+            /* the first extra sample's meaning: inline for up to 2 (4 in BigTIFF) */
+            if (count * 2 <= (o.wide ? 8u : 4u))
+                layout->extra = (int)get16(val, o.big);
+            else if (read_at(f, get_offset(val, o), v, 2))
+                return -1;
+            else
+                layout->extra = (int)get16(v, o.big);
         } else if (tag == TAG_BITS_PER_SAMPLE) {
             /* the shorts that fit sit in the entry; more, at its offset */
             if (count * 2 <= (o.wide ? 8u : 4u))
@@ -143,6 +151,7 @@ int sv_tiff_read_layout(const char *path, sv_tiff_layout *layout)
     layout->bits = 1;
     layout->planar = 1;
     layout->photometric = -1;
+    layout->extra = -1;
     layout->pages = 1;
     layout->reduced = 0;
     if (read_at(f, 0, head, 8))

@@ -15,6 +15,8 @@ typedef struct {
     int bits;      /* bits of the first sample */
     int planar;    /* 1: samples interleaved; 2: each in a plane of its own */
     int photometric; /* 0 WhiteIsZero, 1 BlackIsZero, 2 RGB, ...; -1 absent */
+    int extra;     /* ExtraSamples' first value: 0 unspecified data, 1 associated
+                    * alpha, 2 unassociated alpha; -1 absent */
     int reduced;   /* the first image is a reduced-resolution one (a preview:
                     * NewSubfileType bit 0, as a DNG's first directory) */
     int pages;     /* full-resolution images chained, the first included

@@ -17,8 +17,9 @@ struct sv_tiff_reader {
     char *path;
     char err[256];          /* libtiff's last error on this handle */
     int width, height, channels, bits;
-    int spp;                /* samples a pixel in the file: channels + alpha */
-    int alpha, planes, tiled, white_zero, is_float;
+    int spp;                /* samples a pixel in the file: channels, and one extra */
+    int alpha;              /* the extra sample is opacity (else: unspecified, skipped) */
+    int planes, tiled, white_zero, is_float;
     int sb;                 /* bytes of one sample: 1, 2 or 4 */
     uint32_t band_rows;     /* rows of a strip, or of a row of tiles */
     uint32_t tile_w;
@@ -79,6 +80,13 @@ static int take_layout(sv_tiff_reader *r, const char *path)
     r->channels = colour;
     r->spp = spp;
     r->alpha = spp > colour;
+    /* the extra sample is opacity unless ExtraSamples calls it unspecified
+     * data (0; TIFF 6.0, section 18), which is skipped. Without the tag it
+     * is taken as alpha, as libtiff's own RGBA reader takes it */
+    uint16_t nextra = 0, *extra = NULL;
+    if (r->alpha && TIFFGetField(tif, TIFFTAG_EXTRASAMPLES, &nextra, &extra) && nextra >= 1 && extra &&
+        extra[0] == EXTRASAMPLE_UNSPECIFIED)
+        r->alpha = 0;
     r->planes = planar == PLANARCONFIG_SEPARATE && spp > 1;
     r->white_zero = photo == PHOTOMETRIC_MINISWHITE;
     r->is_float = fmt == SAMPLEFORMAT_IEEEFP;
@@ -246,7 +254,7 @@ int sv_tiff_read_row(sv_tiff_reader *r, uint16_t *row)
             }
             if (c < r->channels)
                 row[(size_t)x * r->channels + c] = (uint16_t)(r->white_zero ? top - v : v);
-            else
+            else if (r->alpha)
                 r->opaque[x] = v >= top;
         }
     r->row++;
@@ -266,7 +274,7 @@ int sv_tiff_read_row_float(sv_tiff_reader *r, float *row)
             memcpy(&v, src + 4 * ((size_t)x * r->spp + c), 4);
             if (c < r->channels)
                 row[(size_t)x * r->channels + c] = v;
-            else
+            else if (r->alpha)
                 r->opaque[x] = v >= 1.0f;
         }
     r->row++;

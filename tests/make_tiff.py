@@ -18,6 +18,9 @@ for the tests.  LAYOUT:
                  add thumbnails
   preview_first  that preview first and IN after it, as a DNG begins: a
                  reader that takes the first page gets the preview
+  unspecified_extra  an RGB IN with a fourth sample of 0 marked unspecified
+                 data (ExtraSamples 0), not alpha: a reader that honours the
+                 tag skips it, one that takes it as alpha masks every pixel
   tiled          little-endian, interleaved, 16 x 16 tiles (those at the
                  right and bottom edges partly outside the image)
   planar_tiled   tiles, each channel in a plane of its own
@@ -181,6 +184,12 @@ def main():
         image = directory(w, h, bits, ch, flat, photometric, '<', rows_per_strip=5, **plain)
         thumb = directory(4, 4, 8, 1, [128] * 16, 1, '<', preview=True)
         data = tiff_file([image, thumb] if layout == 'thumbnail_after' else [thumb, image])
+    elif layout == 'unspecified_extra':
+        if ch != 3:
+            sys.exit(f'make_tiff: {src}: unspecified_extra needs an RGB PNG')
+        # a fourth sample of 0 everywhere: read as alpha, every pixel transparent
+        data = encode(w, h, bits, 4, [s for i in range(0, len(flat), 3) for s in flat[i:i + 3] + [0]],
+                      2, extra=0, rows_per_strip=5)
     elif layout == 'tiled':
         data = encode(w, h, bits, ch, flat, photometric, tile=16, **plain)
     elif layout == 'planar_tiled':

@@ -119,6 +119,10 @@ if "$SVBRDF" --version | grep -q "TIFF streamed (libtiff)"; then
     stripes_converted ptiled8 3 8 tif "8-bit tiled planar TIFF (make_tiff.py)" python3 "$mt" planar_tiled
     stripes_converted gray16a 1 16 tif "16-bit gray TIFF with alpha (make_tiff.py)" python3 "$mt" gray_alpha
     stripes_converted wiz16 1 16 tif "16-bit white-at-zero TIFF (make_tiff.py)" python3 "$mt" white_is_zero
+    # a fourth sample marked unspecified data (ExtraSamples 0) is skipped,
+    # not taken as alpha (which would mask every pixel: it is 0)
+    stripes_converted tiffx 3 16 tif "RGB TIFF with an unspecified extra sample (make_tiff.py)" \
+        python3 "$mt" unspecified_extra
     # BigTIFF streamed too: a strip of 5 rows held (and its decoded copy),
     # where a whole decode holds 16 rows of 24 RGB 16-bit pixels
     held=$("$TOOLS/image_rows" --whole-bytes tiffbig/tif/capture_00.tif)
@@ -166,6 +170,7 @@ else
     refused_layout gray16 gray_alpha "a gray TIFF with alpha (2 samples a pixel)"
     refused_layout wiz8 gray_alpha "a gray TIFF with alpha (2 samples a pixel)"
     refused_layout gray16 white_is_zero "a 16-bit TIFF with white at zero"
+    refused_layout tiffle unspecified_extra "an RGB TIFF whose fourth sample is unspecified data (ExtraSamples 0)"
 fi
 
 # a mask image with alpha through OpenCV (a TIFF cut-out): white everywhere,
