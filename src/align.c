@@ -33,6 +33,23 @@ static void to_full(const double *w, int f, double *out)
         out[i] /= out[8];
 }
 
+/* The farthest any corner of a W x H image moves under the full-resolution
+ * warp M: a shift and a turn together, for every motion model. */
+static double corner_motion(const double *m, int w, int h)
+{
+    const double xs[2] = {0, w}, ys[2] = {0, h};
+    double most = 0;
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++) {
+            double x = xs[i], y = ys[j], d = m[6] * x + m[7] * y + m[8];
+            double dx = (m[0] * x + m[1] * y + m[2]) / d - x, dy = (m[3] * x + m[4] * y + m[5]) / d - y;
+            double r = sqrt(dx * dx + dy * dy);
+            if (!(r <= most))   /* NaN too: a degenerate homography */
+                most = r;
+        }
+    return most;
+}
+
 int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps)
 {
     const sv_align_settings *a = &cfg->align;
@@ -76,6 +93,7 @@ int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps)
             for (size_t i = 0; i < (size_t)ref.width * ref.height; i++)
                 valid[i] = (!ref.valid || ref.valid[i]) && (!img.valid || img.valid[i]);
         }
+        double full[9];
         int failed = sv_ecc(ref.data, img.data, valid, ref.width, ref.height, a->model,
                             a->iterations, a->epsilon, small, &wk->cc);
         free(valid);
@@ -83,6 +101,22 @@ int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps)
         if (!failed && wk->cc < a->min_correlation)   /* converged, but onto nothing */
             failed = sv_error("ECC's correlation %.3f is below align.min_correlation %g: the image "
                               "does not match the reference", wk->cc, a->min_correlation);
+        if (!failed) {
+            /* A rig shifts a little; a warp that carries the image far has
+             * followed what moves between the photos with the light: the
+             * highlights of a material with little texture of its own (a
+             * brushed disc's turn with the light, and ECC turns the image
+             * to match them, at a high correlation) */
+            double diag = sqrt((double)w * w + (double)h * h), moved;
+            to_full(small, factor, full);
+            moved = corner_motion(full, w, h);
+            if (!(moved <= a->max_motion * diag))
+                failed = sv_error("the warp moves an image corner by %.1f px (%.1f%% of the diagonal), "
+                                  "beyond align.max_motion %g: ECC followed what moves between the "
+                                  "photos, not the rig (highlights of a material with little texture "
+                                  "of its own?); a capture that did not move needs no \"align\"",
+                                  moved, 100.0 * moved / diag, a->max_motion);
+        }
         if (failed) {
             if (!a->skip_failures) {
                 sv_error_prefix("align: inputs[%d] ('%s'): ", k, cfg->inputs[k]);
@@ -91,7 +125,7 @@ int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps)
             sv_warn("align: inputs[%d] ('%s'): %s; used unaligned (on_failure \"skip\")\n", k,
                     cfg->inputs[k], sv_error_message());
         } else {
-            to_full(small, factor, wk->w);
+            memcpy(wk->w, full, sizeof full);
             wk->aligned = 1;
         }
         sv_reduced_free(&img);

@@ -467,12 +467,13 @@ static int parse_calibration(const cJSON *root, sv_fit_config *cfg)
     return 0;
 }
 
-/* "align": {model, reference, max_side, iterations, epsilon, on_failure}
+/* "align": {model, reference, max_side, iterations, epsilon, on_failure,
+ * min_correlation, max_motion}
  * (docs/inputs.md, "Alignment"). */
 static int parse_align(const cJSON *root, sv_align_settings *a)
 {
     static const char *const keys[] = {"model", "reference", "max_side", "iterations", "epsilon",
-                                       "on_failure", "min_correlation", NULL};
+                                       "on_failure", "min_correlation", "max_motion", NULL};
     static const char *const failures[] = {"stop", "skip", NULL};
     const cJSON *n = cJSON_GetObjectItemCaseSensitive(root, "align");
     memset(a, 0, sizeof *a);
@@ -486,7 +487,8 @@ static int parse_align(const cJSON *root, sv_align_settings *a)
         sv_jint(n, "align", "iterations", 200, 1, 100000, &a->iterations) ||
         sv_jnumber(n, "align", "epsilon", 1e-6, 0, 1, &a->epsilon) ||
         sv_jenum(n, "align", "on_failure", failures, 0, &a->skip_failures) ||
-        sv_jnumber(n, "align", "min_correlation", 0.3, 0, 1, &a->min_correlation))
+        sv_jnumber(n, "align", "min_correlation", 0.3, 0, 1, &a->min_correlation) ||
+        sv_jnumber(n, "align", "max_motion", 0.1, 0.001, 1, &a->max_motion))
         return -1;
     a->enabled = n != NULL;
     return 0;

@@ -52,6 +52,7 @@ typedef struct {
     double epsilon;
     int skip_failures;         /* on_failure "skip": an image that fails is used unaligned */
     double min_correlation;    /* below it a converged ECC still counts as a failure */
+    double max_motion;         /* beyond it (an image corner's shift, over the diagonal) too */
 } sv_align_settings;
 
 typedef struct {

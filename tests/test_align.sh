@@ -76,4 +76,26 @@ expect_error "an image that does not register" bad/maps "inputs[5] ('bad/capture
 run_ok "on_failure skip" "$SVBRDF" align bad/skip.json
 grep -q "warning: align: inputs\[5\].*used unaligned" err.txt && pass "the skipped image is named" ||
     fail "the skipped image is named"
+
+# A brushed disc, untextured, that did not move: its highlights turn with
+# the light, and ECC, following them, turned the images by 18-90 degrees at
+# correlations of 0.93 (the demo's capture did so), which the fit then
+# read through (phi_a median error 23.6 deg). Such a warp moves the image's
+# corners beyond align.max_motion (a tenth of the diagonal) and is a
+# failure: the run stops naming it, or, with on_failure "skip", fits the
+# images unaligned, as well as without alignment (measured: 0.022 deg)
+cat >disc.json <<'JSON'
+{"scene": "disc", "width": 96, "height": 96, "rings": [{"theta_i": 45, "n": 12}], "noise": {"relative": 0.005},
+ "seed": 3, "output": {"folder": "disc", "formats": ["exr"]}}
+JSON
+run_ok "synth a brushed disc" "$SVBRDF" synth --quiet disc.json
+expect_error "an untextured disc's highlights are not the rig's motion" none \
+    "inputs[1] ('disc/capture_01.png'): the warp moves an image corner by" "$SVBRDF" align disc/fit.json
+grep -q "beyond align.max_motion 0.1: ECC followed what moves between the photos" err.txt &&
+    pass "the refusal names align.max_motion" || fail "the refusal names align.max_motion: $(cat err.txt)"
+sed 's/^{/{"align": {"on_failure": "skip"},/' disc/fit.json >disc/skip.json
+run_ok "fit the disc, on_failure skip" "$SVBRDF" fit --quiet disc/skip.json
+"$TOOLS/mapstat" angle-pi disc/maps/phi_a.exr disc/truth/phi_a.exr --where disc/truth/anisotropy.exr 1.25 100 \
+    --median-max 0.1 --p95-max 0.3 && pass "the disc fitted unaligned: phi_a right" ||
+    fail "the disc fitted through warps that followed its highlights"
 finish
