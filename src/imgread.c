@@ -28,9 +28,10 @@ struct sv_image {
     uint8_t *exr_opaque;  /* the exr row last read: 1 where A >= 1 */
     const uint8_t *opaque; /* the row last read: 1 where opaque; NULL: all are */
     int width, height, channels, bits, row;
+    int jpeg;             /* a JPEG: sRGB-encoded by the format's use */
 };
 
-enum { KIND_OTHER = 0, KIND_PNG, KIND_PPM, KIND_EXR, KIND_TIFF };
+enum { KIND_OTHER = 0, KIND_PNG, KIND_PPM, KIND_EXR, KIND_TIFF, KIND_JPEG };
 
 /* What the file is, from its first bytes (not its name); -1 if unreadable. */
 static int file_kind(const char *path)
@@ -52,6 +53,8 @@ static int file_kind(const char *path)
         return KIND_TIFF;
     if (n >= 3 && sig[0] == 'P' && (sig[1] == '5' || sig[1] == '6' || sig[1] == '7') && isspace(sig[2]))
         return KIND_PPM;
+    if (n >= 3 && sig[0] == 0xFF && sig[1] == 0xD8 && sig[2] == 0xFF)   /* read by OpenCV */
+        return KIND_JPEG;
     return KIND_OTHER;
 }
 
@@ -166,6 +169,7 @@ sv_image *sv_image_open(const char *path)
 #ifdef HAVE_OPENCV
     if (!(im->cv = sv_cv_open(path, &im->width, &im->height, &im->channels, &im->bits)))
         goto fail;
+    im->jpeg = kind == KIND_JPEG;
     return im;
 #else
 #ifdef HAVE_LIBTIFF
@@ -287,6 +291,12 @@ size_t sv_image_whole_bytes(const sv_image *im)
 int sv_image_declares(const sv_image *im, const char **chunk)
 {
     *chunk = "";
+    if (im->jpeg) {
+        /* JFIF and EXIF files hold sRGB-encoded codes: no tag is needed
+         * to say so, and cameras and phones write them so */
+        *chunk = "a JFIF or EXIF JPEG";
+        return SV_PNG_DECLARES_SRGB;
+    }
     return im->png ? sv_png_declares(im->png, chunk) : SV_PNG_DECLARES_NOTHING;
 }
 

@@ -33,7 +33,8 @@ int sv_image_opaque(const sv_image *im, int x);
  * 0 for those streamed by rows (PNG, PPM/PGM/PAM). */
 size_t sv_image_whole_bytes(const sv_image *im);
 /* The encoding a PNG's chunks name (SV_PNG_DECLARES_*, src/pngio.h) and
- * the chunk in words; SV_PNG_DECLARES_NOTHING for every other format. */
+ * the chunk in words; for a JPEG, sRGB (the format's use);
+ * SV_PNG_DECLARES_NOTHING for every other format. */
 int sv_image_declares(const sv_image *im, const char **chunk);
 void sv_image_close(sv_image *im);
 

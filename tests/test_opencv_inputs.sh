@@ -49,6 +49,15 @@ for d in jpg jpgx; do
     run_ok "fit gray8 ($d)" "$SVBRDF" fit --quiet gray8/fit_$d.json
 done
 same_maps gray8/maps_jpg gray8/maps_jpgx "JPEG tagged orientation 6 read as stored"
+# a JPEG's codes are sRGB-encoded by the format's use: fitted as linear (the
+# default transfer) is warned of, naming the file; with "transfer": "srgb", not
+"$SVBRDF" fit --quiet --out gray8/maps_jpg gray8/fit_jpg.json 2>jpg_err.txt || fail "fit gray8 (jpg)"
+grep -q "inputs\[0\] 'gray8/jpg/capture_00.jpg' says its codes are sRGB-encoded (a JFIF or EXIF JPEG), but transfer is \"linear\"" \
+    jpg_err.txt && pass "a JPEG fitted as linear is warned of" || fail "a JPEG fitted as linear: $(cat jpg_err.txt)"
+sed 's|"transfer":[^,]*,|"transfer": "srgb",|' gray8/fit_jpg.json >gray8/fit_jpg_srgb.json
+grep -q '"transfer": "srgb"' gray8/fit_jpg_srgb.json || fail "fit_jpg_srgb.json not made"
+"$SVBRDF" fit --quiet --out gray8/maps_jpg_srgb gray8/fit_jpg_srgb.json 2>jpg_err.txt || fail "fit gray8 (jpg, srgb)"
+[ ! -s jpg_err.txt ] && pass "a JPEG fitted as sRGB: no warning" || fail "a JPEG fitted as sRGB: $(cat jpg_err.txt)"
 
 for mode in float alpha holes; do
     mkdir -p $mode
