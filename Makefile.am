@@ -23,7 +23,7 @@ libsvbrdf_la_SOURCES = \
 	src/pngio.c src/pngio.h \
 	src/ppmio.c src/ppmio.h \
 	src/exrio.c src/exrio.h \
-	src/imgread.c src/imgread.h src/imgsize.h src/tiffhead.c src/tiffhead.h \
+	src/imgread.c src/imgread.h src/imgsize.h src/tiffhead.c src/tiffhead.h src/exif.c src/exif.h \
 	src/geometry.c src/geometry.h \
 	src/capture.c src/capture.h \
 	src/warpread.c \
@@ -83,15 +83,16 @@ include tests/Makefile.inc
 FUZZ_CC = clang
 FUZZ_FLAGS = -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
 FUZZ_SECONDS = 60
-FUZZ_TARGETS = config png ppm exr tiff
+FUZZ_TARGETS = config png ppm exr tiff exif
 FUZZ_CPPFLAGS = $(AM_CPPFLAGS) $(CPPFLAGS) -std=gnu11
 fuzz_config_SRC = src/config.c src/jsonv.c src/msg.c
 fuzz_png_SRC = src/pngio.c src/fsutil.c src/msg.c
 fuzz_ppm_SRC = src/ppmio.c src/msg.c
 fuzz_exr_SRC = src/exrio.c src/fsutil.c src/msg.c
 fuzz_tiff_SRC = src/tiffhead.c src/tiffread.c src/msg.c
+fuzz_exif_SRC = src/exif.c
 fuzz_LIBS = $(CJSON_LIBS) $(PNG_LIBS) $(OPENEXR_LIBS) $(OPENCL_LIBS) -lm
-EXTRA_DIST += fuzz/fuzz_common.h fuzz/fuzz_config.c fuzz/fuzz_png.c fuzz/fuzz_ppm.c fuzz/fuzz_exr.c fuzz/fuzz_tiff.c \
+EXTRA_DIST += fuzz/fuzz_common.h fuzz/fuzz_config.c fuzz/fuzz_png.c fuzz/fuzz_ppm.c fuzz/fuzz_exr.c fuzz/fuzz_tiff.c fuzz/fuzz_exif.c \
 	fuzz/corpus fuzz/README.md
 
 fuzz/fuzz_config: $(srcdir)/fuzz/fuzz_config.c $(srcdir)/fuzz/fuzz_common.h config.h $(fuzz_config_SRC:%=$(srcdir)/%)
@@ -116,7 +117,12 @@ fuzz/fuzz_tiff: $(srcdir)/fuzz/fuzz_tiff.c $(srcdir)/fuzz/fuzz_common.h config.h
 	$(AM_V_CC)$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPPFLAGS) -o $@ $(srcdir)/fuzz/fuzz_tiff.c \
 		$(fuzz_tiff_SRC:%=$(srcdir)/%) $(TIFF_LIBS)
 
-fuzz: fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr fuzz/fuzz_tiff
+fuzz/fuzz_exif: $(srcdir)/fuzz/fuzz_exif.c $(srcdir)/fuzz/fuzz_common.h config.h $(fuzz_exif_SRC:%=$(srcdir)/%)
+	@mkdir -p fuzz
+	$(AM_V_CC)$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPPFLAGS) -o $@ $(srcdir)/fuzz/fuzz_exif.c \
+		$(fuzz_exif_SRC:%=$(srcdir)/%) -lm
+
+fuzz: fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr fuzz/fuzz_tiff fuzz/fuzz_exif
 	@set -e; for t in $(FUZZ_TARGETS); do \
 		mkdir -p fuzz/work/$$t; \
 		echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \

@@ -1,5 +1,6 @@
 /* capture.c: band-by-band reading of all capture images in lockstep. */
 #include "capture.h"
+#include "exif.h"
 #include "srgb.h"
 #include "msg.h"
 #include "../kernels/flags.h"
@@ -70,6 +71,37 @@ int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix)
             continue;
         for (int k = 0; k < cap->nimages; k++)
             mask[(size_t)k * npix + (size_t)y * cap->roi.width + x] |= SV_MASK_BACKGROUND;
+    }
+    return 0;
+}
+
+/* Each image's exposure, which its linear values are divided by: the
+ * configuration's, or with "exif" the light each photo's recorded settings
+ * let in relative to inputs[0]'s (time x sensitivity / f-number^2, over
+ * the settings both record); else 1. */
+static int set_exposure(sv_capture *cap, const sv_fit_config *cfg)
+{
+    sv_exif_exposure first, e;
+    char a[96], b[96];
+    if (!(cap->inv_exposure = malloc(sizeof(float) * (size_t)cap->nimages)))
+        return sv_error("out of memory");
+    for (int k = 0; k < cap->nimages; k++)
+        cap->inv_exposure[k] = cfg->exposure ? (float)(1.0 / cfg->exposure[k]) : 1.0f;
+    if (!cfg->exposure_exif)
+        return 0;
+    for (int k = 0; k < cap->nimages; k++) {
+        if (!sv_exif_read_exposure(cfg->inputs[k], k ? &e : &first))
+            return sv_error("exposure \"exif\": inputs[%d] '%s' records no exposure settings (EXIF "
+                            "ExposureTime, FNumber, ISO): give \"exposure\" as numbers", k,
+                            cfg->inputs[k]);
+        if (k == 0)
+            continue;
+        double rel = sv_exif_relative(&e, &first);
+        if (!(rel > 0))
+            return sv_error("exposure \"exif\": inputs[%d] '%s' records %s and inputs[0] %s: no setting "
+                            "in common to compare", k, cfg->inputs[k], sv_exif_describe(&e, a, sizeof a),
+                            sv_exif_describe(&first, b, sizeof b));
+        cap->inv_exposure[k] = (float)(1.0 / rel);
     }
     return 0;
 }
@@ -153,14 +185,13 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
                      cfg->inputs[0]);
             goto fail;
         }
-        cap->inv_exposure = malloc(sizeof(float) * (size_t)cap->nimages);
         cap->frow = malloc(sizeof(float) * (size_t)cap->width * (size_t)cap->channels);
-        if (!cap->inv_exposure || !cap->frow) {
+        if (!cap->frow) {
             sv_error("out of memory");
             goto fail;
         }
-        for (int k = 0; k < cap->nimages; k++)
-            cap->inv_exposure[k] = cfg->exposure ? (float)(1.0 / cfg->exposure[k]) : 1.0f;
+        if (set_exposure(cap, cfg))
+            goto fail;
         return cap;
     }
     cap->maxcode = (1 << cap->bits) - 1;
@@ -177,16 +208,15 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
         goto fail;
     }
     cap->lut = malloc(sizeof(float) * ((size_t)cap->maxcode + 1));
-    cap->inv_exposure = malloc(sizeof(float) * (size_t)cap->nimages);
     cap->row = malloc(sizeof(uint16_t) * (size_t)cap->width * (size_t)cap->channels);
-    if (!cap->lut || !cap->row || !cap->inv_exposure) {
+    if (!cap->lut || !cap->row) {
         sv_error("out of memory");
         goto fail;
     }
     for (int c = 0; c <= cap->maxcode; c++)
         cap->lut[c] = (float)sv_linearize(c, cfg->transfer, cap->black, cap->maxcode);
-    for (int k = 0; k < cap->nimages; k++)
-        cap->inv_exposure[k] = cfg->exposure ? (float)(1.0 / cfg->exposure[k]) : 1.0f;
+    if (set_exposure(cap, cfg))
+        goto fail;
     return cap;
 fail:
     sv_capture_close(cap);

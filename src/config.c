@@ -370,7 +370,8 @@ static int parse_inputs(const cJSON *root, sv_fit_config *cfg)
 }
 
 /* exposure: one positive number per input (relative exposure: shutter,
- * gain); values of image k are divided by exposure[k]. */
+ * gain); values of image k are divided by exposure[k]. Or "exif": the
+ * photos' own EXIF settings (src/capture.c). */
 static int parse_exposure(const cJSON *root, sv_fit_config *cfg)
 {
     const cJSON *e = cJSON_GetObjectItemCaseSensitive(root, "exposure"), *it;
@@ -378,8 +379,13 @@ static int parse_exposure(const cJSON *root, sv_fit_config *cfg)
     int i = 0;
     if (!e)
         return 0;
+    if (cJSON_IsString(e) && !strcmp(e->valuestring, "exif")) {
+        cfg->exposure_exif = 1;   /* read from each photo when the capture opens */
+        return 0;
+    }
     if (!cJSON_IsArray(e))
-        return sv_error("exposure: expected an array of numbers, one per input, got %s", sv_jtype(e));
+        return sv_error("exposure: expected an array of numbers, one per input, or \"exif\", got %s",
+                        sv_jtype(e));
     if (cJSON_GetArraySize(e) != cfg->ninputs)
         return sv_error("exposure: %d values, expected %d (one per input)", cJSON_GetArraySize(e),
                         cfg->ninputs);

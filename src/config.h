@@ -99,6 +99,7 @@ typedef struct {
     int nrings;
     sv_ring rings[SV_MAX_RINGS];
     double *exposure;          /* per image, linear values are divided by it; NULL: all 1 */
+    int exposure_exif;         /* exposure "exif": from each photo's EXIF settings */
     int transfer;              /* SV_TRANSFER_* */
     int black_level;           /* code value */
     int saturation_level;      /* code value; -1: the largest code of the bit depth */

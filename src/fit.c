@@ -5,6 +5,7 @@
 #include "align.h"
 #include "calibrate.h"
 #include "capture.h"
+#include "exif.h"
 #include "checkpoint.h"
 #include "clrt.h"
 #include "fitdev.h"
@@ -81,6 +82,38 @@ static void check_declared_transfer(const sv_fit_config *cfg, const sv_capture *
     if (d == SV_PNG_DECLARES_LINEAR && cfg->transfer == SV_TRANSFER_SRGB)
         sv_warn("%s: inputs[0] '%s' says its codes are linear (%s), but transfer is \"srgb\": if "
                 "they are, leave transfer out (docs/inputs.md)\n", cfg->file, cfg->inputs[0], chunk);
+}
+
+/* Photos whose EXIF settings say the camera let in more or less light
+ * from one to the next (auto-exposure left on), with no "exposure" given:
+ * the fit would read the change as reflectance. A warning naming the first
+ * such photo, and how many there are: the settings are the camera's word,
+ * which a converter may have dropped or kept from another file. */
+static void check_exif_exposures(const sv_fit_config *cfg)
+{
+    sv_exif_exposure first, e;
+    int differ = 0, k_first = -1;
+    double rel_first = 1;
+    char a[96], b[96];
+    if (cfg->exposure || cfg->exposure_exif || !sv_exif_read_exposure(cfg->inputs[0], &first))
+        return;
+    for (int k = 1; k < cfg->ninputs; k++) {
+        double rel;
+        if (!sv_exif_read_exposure(cfg->inputs[k], &e) || !((rel = sv_exif_relative(&e, &first)) > 0) ||
+            fabs(rel - 1) <= 0.01)
+            continue;
+        if (differ++ == 0) {
+            k_first = k;
+            rel_first = rel;
+            sv_exif_describe(&e, a, sizeof a);
+        }
+    }
+    if (differ)
+        sv_warn("%s: inputs[%d] '%s' was shot at %s and inputs[0] at %s (%.3g times the light; %d of the "
+                "%d photos differ from inputs[0]): the camera's exposure changed between photos, which "
+                "the fit reads as reflectance. Fix the exposure, or set \"exposure\": \"exif\" "
+                "(docs/inputs.md)\n", cfg->file, k_first, cfg->inputs[k_first], a,
+                sv_exif_describe(&first, b, sizeof b), rel_first, differ, cfg->ninputs);
 }
 
 /* What the program holds whatever the band: OpenCL and OpenCV runtimes,
@@ -308,6 +341,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     if (check_sample_count(cfg, nch))
         goto done;
     check_declared_transfer(cfg, cap);
+    check_exif_exposures(cfg);
     if (ranks > 1) {
         if (cfg->resume) {
             sv_error("--resume: not under mpirun (resume the run as one process)");

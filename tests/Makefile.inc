@@ -95,7 +95,7 @@ EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.s
 	tests/test_multi_device.sh tests/test_mpi.sh tests/test_gltf_render.sh tests/gltf_threejs.js \
 	tests/test_lanes.sh tests/test_fit_flat_ring.sh tests/test_opencv_inputs.sh \
 	tests/test_independent_capture.sh tests/independent_capture.py \
-	tests/test_png_layouts.sh tests/make_png_layouts.py tests/make_tiff.py tests/make_pam.py tests/test_demo.sh
+	tests/test_png_layouts.sh tests/make_png_layouts.py tests/make_tiff.py tests/make_pam.py tests/test_demo.sh tests/make_exif.py
 
 clean-local:
-	rm -rf tests/work tests/cache fuzz/work fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr fuzz/fuzz_tiff
+	rm -rf tests/work tests/cache fuzz/work fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr fuzz/fuzz_tiff fuzz/fuzz_exif

@@ -2,8 +2,9 @@
 # Per-image exposure: declaring every image exposed twice as long divides
 # the linear values by 2, so kd and ks come out halved and the geometry is
 # unchanged (on a two-ring capture, where ks is determined; float rounding
-# may still move a few pixels, hence medians); a wrong number of exposures
-# is refused by name.
+# may still move a few pixels, hence medians); a wrong number of exposures,
+# a word other than "exif", and "exif" on photos recording no EXIF are
+# refused by name (tests/test_opencv_inputs.sh fits "exif" JPEGs).
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -16,7 +17,11 @@ import json; c = json.load(open('c/fit.json'))
 c['exposure'] = [2.0] * 16; c['output'] = {'folder': 'twice', 'formats': ['exr']}
 json.dump(c, open('c/twice.json', 'w'))
 c['exposure'] = [1.0] * 15; c['output'] = {'folder': 'bad'}
-json.dump(c, open('c/bad.json', 'w'))"
+json.dump(c, open('c/bad.json', 'w'))
+c['exposure'] = 'auto'
+json.dump(c, open('c/word.json', 'w'))
+c['exposure'] = 'exif'
+json.dump(c, open('c/exif.json', 'w'))"
 run_ok "fit" "$SVBRDF" fit --quiet c/fit.json
 run_ok "fit, exposure 2" "$SVBRDF" fit --quiet c/twice.json
 for q in kd ks; do
@@ -25,4 +30,9 @@ for q in kd ks; do
 done
 "$TOOLS/mapstat" angle-pi c/twice/phi_a.exr c/maps/phi_a.exr --median-max 1e-3 && pass "phi_a unchanged" || fail "phi_a changed"
 expect_error "wrong number of exposures" c/bad "exposure: 15 values, expected 16 (one per input)" "$SVBRDF" fit --quiet c/bad.json
+expect_error "exposure a word" c/bad 'exposure: expected an array of numbers, one per input, or "exif", got a string' \
+    "$SVBRDF" fit --quiet c/word.json
+# synth's PNGs record no EXIF: "exif" is refused naming the first
+expect_error "exposure exif on PNGs" c/bad "exposure \"exif\": inputs[0] 'c/capture_00.png' records no exposure settings" \
+    "$SVBRDF" fit --quiet c/exif.json
 finish

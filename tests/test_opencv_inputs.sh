@@ -59,6 +59,38 @@ grep -q '"transfer": "srgb"' gray8/fit_jpg_srgb.json || fail "fit_jpg_srgb.json 
 "$SVBRDF" fit --quiet --out gray8/maps_jpg_srgb gray8/fit_jpg_srgb.json 2>jpg_err.txt || fail "fit gray8 (jpg, srgb)"
 [ ! -s jpg_err.txt ] && pass "a JPEG fitted as sRGB: no warning" || fail "a JPEG fitted as sRGB: $(cat jpg_err.txt)"
 
+# EXIF exposure settings (tests/make_exif.py): the same JPEGs recording
+# 1/60 s, f/8, ISO 100, but inputs[5] and [7] 1/125 s. With no "exposure",
+# the change is warned of, naming inputs[5] and the count; with "exposure":
+# "exif" those two are divided by 60/125 = 0.48, the maps byte for byte
+# those of "exposure" given as numbers; "exif" with a photo recording
+# nothing is refused, naming it
+mkdir -p gray8/exif
+for f in gray8/jpg/capture_*.jpg; do
+    b=$(basename "$f")
+    t=0.0166667
+    case $b in capture_05.jpg | capture_07.jpg) t=0.008 ;; esac
+    python3 "$SRCDIR/tests/make_exif.py" "$f" "gray8/exif/$b" $t 8 100 || fail "make_exif $b"
+done
+sed 's|"jpg/capture_%02d.jpg"|"exif/capture_%02d.jpg"|; s|"folder":[[:space:]]*"[^"]*"|"folder": "maps_exif"|' \
+    gray8/fit_jpg_srgb.json >gray8/fit_exif.json
+"$SVBRDF" fit --quiet --out gray8/maps_exif_none gray8/fit_exif.json >/dev/null 2>exif_err.txt || fail "fit gray8 (exif)"
+grep -q "inputs\[5\] 'gray8/exif/capture_05.jpg' was shot at 1/125 s, f/8, ISO 100 and inputs\[0\] at 1/60 s, f/8, ISO 100 (0.48 times the light; 2 of the 12 photos differ" \
+    exif_err.txt && pass "EXIF exposures that differ are warned of" || fail "EXIF exposures: $(cat exif_err.txt)"
+sed 's|"transfer"|"exposure": "exif", "transfer"|' gray8/fit_exif.json >gray8/fit_exif_on.json
+sed 's|"transfer"|"exposure": [1, 1, 1, 1, 1, 0.48, 1, 0.48, 1, 1, 1, 1], "transfer"|' gray8/fit_exif.json \
+    >gray8/fit_exif_num.json
+run_ok "fit with exposure exif" "$SVBRDF" fit --quiet --out gray8/maps_exif_on gray8/fit_exif_on.json
+[ ! -s err.txt ] && pass "exposure exif: no warning" || fail "exposure exif warned: $(cat err.txt)"
+run_ok "fit with exposure as numbers" "$SVBRDF" fit --quiet --out gray8/maps_exif_num gray8/fit_exif_num.json
+same_maps gray8/maps_exif_num gray8/maps_exif_on "exposure \"exif\" (60/125 on inputs[5] and [7])"
+cmp -s gray8/maps_exif_none/kd.exr gray8/maps_exif_on/kd.exr && fail "exposure exif changed nothing" ||
+    pass "exposure exif changes the fit"
+cp gray8/jpg/capture_03.jpg gray8/exif/capture_03.jpg
+expect_error "exposure exif, a photo without EXIF" gray8/maps_exif_bad \
+    "exposure \"exif\": inputs[3] 'gray8/exif/capture_03.jpg' records no exposure settings" \
+    "$SVBRDF" fit --quiet --out gray8/maps_exif_bad gray8/fit_exif_on.json
+
 for mode in float alpha holes; do
     mkdir -p $mode
     for f in rgb16/capture_*.png; do
@@ -91,6 +123,23 @@ stripes_converted tiffbe 3 16 tif "big-endian TIFF in one strip (make_tiff.py)" 
 stripes_converted gray16 1 16 tif "16-bit gray TIFF (make_tiff.py)" python3 "$mt" le
 stripes_converted wiz8 1 8 tif "8-bit white-at-zero TIFF (make_tiff.py)" python3 "$mt" white_is_zero
 stripes_converted tiffbig 3 16 tif "BigTIFF (make_tiff.py)" python3 "$mt" bigtiff
+# a TIFF's EXIF directory (a raw converter keeps it): inputs[2] at ISO 200,
+# the others at ISO 100: "exposure": "exif" halves it, as [.., 2, ..] does
+mkdir -p tiffle/exif
+for f in tiffle/tif/capture_*.tif; do
+    b=$(basename "$f")
+    iso=100
+    [ "$b" = capture_02.tif ] && iso=200
+    python3 "$SRCDIR/tests/make_exif.py" "$f" "tiffle/exif/$b" 0.0166667 8 $iso || fail "make_exif $b"
+done
+sed 's|"tif/capture_%02d.tif"|"exif/capture_%02d.tif"|; s|"folder":[[:space:]]*"[^"]*"|"folder": "maps_exif"|; s|"transfer"|"exposure": "exif", "transfer"|' \
+    tiffle/fit_tif.json >tiffle/fit_exif.json
+sed 's|"exposure": "exif"|"exposure": [1, 1, 2, 1, 1, 1, 1, 1, 1, 1, 1, 1]|; s|"maps_exif"|"maps_exif_num"|' \
+    tiffle/fit_exif.json >tiffle/fit_exif_num.json
+grep -q '"exposure": "exif"' tiffle/fit_exif.json || fail "tiffle/fit_exif.json not made"
+run_ok "fit a TIFF capture, exposure exif" "$SVBRDF" fit --quiet tiffle/fit_exif.json
+run_ok "fit a TIFF capture, exposure as numbers" "$SVBRDF" fit --quiet tiffle/fit_exif_num.json
+same_maps tiffle/maps_exif tiffle/maps_exif_num "TIFF EXIF exposure (ISO 200 against 100 on inputs[2])"
 # A TIFF holding two photographs: the first is read, and each file is named
 # in a warning, once; a thumbnail chained after the image (marked
 # reduced-resolution, as cameras add them) is no second photograph and is

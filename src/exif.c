@@ -1,0 +1,170 @@
+/* exif.c: ExposureTime, FNumber and PhotographicSensitivity from a JPEG's
+ * APP1 "Exif" segment or a TIFF's EXIF directory (EXIF 2.3, section 4.6:
+ * a TIFF structure whose IFD0 points at the EXIF IFD with tag 34665). */
+#include "exif.h"
+
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+enum {
+    TAG_EXIF_IFD = 34665, TAG_EXPOSURE_TIME = 33434, TAG_FNUMBER = 33437, TAG_ISO = 34855,
+    TYPE_SHORT = 3, TYPE_LONG = 4, TYPE_RATIONAL = 5
+};
+
+/* a TIFF structure inside FILE at BASE (0 for a TIFF file; the APP1
+ * payload for a JPEG), offsets in it relative to BASE */
+typedef struct {
+    FILE *f;
+    long base;
+    int big;
+} tiff_block;
+
+static unsigned get16(const unsigned char *p, int big)
+{
+    return big ? (unsigned)p[0] << 8 | p[1] : (unsigned)p[1] << 8 | p[0];
+}
+
+static uint32_t get32(const unsigned char *p, int big)
+{
+    return big ? (uint32_t)get16(p, 1) << 16 | get16(p + 2, 1) : (uint32_t)get16(p + 2, 0) << 16 | get16(p, 0);
+}
+
+static int read_at(const tiff_block *t, uint32_t offset, unsigned char *buf, size_t n)
+{
+    return offset > 0x7fffffffu - (uint32_t)t->base || fseek(t->f, t->base + (long)offset, SEEK_SET) != 0 ||
+           fread(buf, 1, n, t->f) != n;
+}
+
+/* a RATIONAL at OFFSET as a number; 0 when unreadable or undefined */
+static double rational(const tiff_block *t, uint32_t offset)
+{
+    unsigned char v[8];
+    if (read_at(t, offset, v, 8))
+        return 0;
+    uint32_t num = get32(v, t->big), den = get32(v + 4, t->big);
+    return den ? (double)num / den : 0;
+}
+
+/* The entries of the directory at IFD: the three settings into OUT, and
+ * the EXIF directory's offset into *EXIF (when EXIF is not NULL). */
+static void read_ifd(const tiff_block *t, uint32_t ifd, sv_exif_exposure *out, uint32_t *exif)
+{
+    unsigned char cnt[2], e[12];
+    if (read_at(t, ifd, cnt, 2))
+        return;
+    unsigned n = get16(cnt, t->big);
+    for (unsigned i = 0; i < n; i++) {
+        if (read_at(t, ifd + 2 + 12 * i, e, 12))
+            return;
+        unsigned tag = get16(e, t->big), type = get16(e + 2, t->big);
+        if (get32(e + 4, t->big) == 0)
+            continue;
+        if (tag == TAG_EXIF_IFD && exif && (type == TYPE_LONG || type == 13 /* IFD */))
+            *exif = get32(e + 8, t->big);
+        else if (tag == TAG_EXPOSURE_TIME && type == TYPE_RATIONAL)
+            out->time = rational(t, get32(e + 8, t->big));
+        else if (tag == TAG_FNUMBER && type == TYPE_RATIONAL)
+            out->fnumber = rational(t, get32(e + 8, t->big));
+        else if (tag == TAG_ISO && type == TYPE_SHORT)
+            out->iso = get16(e + 8, t->big);
+        else if (tag == TAG_ISO && type == TYPE_LONG)
+            out->iso = get32(e + 8, t->big);
+    }
+}
+
+/* the TIFF structure at T->base: IFD0, then the EXIF directory it names */
+static int read_block(tiff_block *t, sv_exif_exposure *out)
+{
+    unsigned char head[8];
+    uint32_t exif = 0;
+    if (read_at(t, 0, head, 8))
+        return 0;
+    if (head[0] == 'I' && head[1] == 'I')
+        t->big = 0;
+    else if (head[0] == 'M' && head[1] == 'M')
+        t->big = 1;
+    else
+        return 0;
+    if (get16(head + 2, t->big) != 42)
+        return 0;
+    read_ifd(t, get32(head + 4, t->big), out, &exif);
+    if (exif)
+        read_ifd(t, exif, out, NULL);
+    return out->time > 0 || out->fnumber > 0 || out->iso > 0;
+}
+
+/* a JPEG's APP1 "Exif\0\0" segment: the offset of its TIFF structure, or
+ * -1. Markers are walked from SOI up to the start of the scan. */
+static long jpeg_exif_base(FILE *f)
+{
+    unsigned char m[4], id[6];
+    long at = 2;
+    for (int segments = 0; segments < 64; segments++) {
+        if (fseek(f, at, SEEK_SET) != 0 || fread(m, 1, 4, f) != 4 || m[0] != 0xFF)
+            return -1;
+        unsigned len = (unsigned)m[2] << 8 | m[3];
+        if (m[1] == 0xDA || m[1] == 0xD9 || len < 2)   /* start of scan, end of image */
+            return -1;
+        if (m[1] == 0xE1 && len >= 8 && fread(id, 1, 6, f) == 6 && memcmp(id, "Exif\0\0", 6) == 0)
+            return at + 10;
+        at += 2 + (long)len;
+    }
+    return -1;
+}
+
+int sv_exif_read_exposure(const char *path, sv_exif_exposure *out)
+{
+    unsigned char sig[4];
+    tiff_block t = {NULL, 0, 0};
+    int found = 0;
+    memset(out, 0, sizeof *out);
+    if (!(t.f = fopen(path, "rb")))
+        return 0;
+    if (fread(sig, 1, 4, t.f) == 4) {
+        if (sig[0] == 0xFF && sig[1] == 0xD8 && sig[2] == 0xFF)
+            t.base = jpeg_exif_base(t.f);
+        else if (!((sig[0] == 'I' && sig[1] == 'I') || (sig[0] == 'M' && sig[1] == 'M')))
+            t.base = -1;
+        if (t.base >= 0)
+            found = read_block(&t, out);
+    }
+    fclose(t.f);
+    if (!found)
+        memset(out, 0, sizeof *out);
+    return found;
+}
+
+double sv_exif_relative(const sv_exif_exposure *a, const sv_exif_exposure *b)
+{
+    double r = 1;
+    int shared = 0;
+    if (a->time > 0 && b->time > 0) {
+        r *= a->time / b->time;
+        shared = 1;
+    }
+    if (a->iso > 0 && b->iso > 0) {
+        r *= a->iso / b->iso;
+        shared = 1;
+    }
+    if (a->fnumber > 0 && b->fnumber > 0) {
+        r *= (b->fnumber * b->fnumber) / (a->fnumber * a->fnumber);
+        shared = 1;
+    }
+    return shared ? r : 0;
+}
+
+const char *sv_exif_describe(const sv_exif_exposure *e, char *buf, int size)
+{
+    int n = 0;
+    buf[0] = '\0';
+    if (e->time > 0 && e->time < 1 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), "1/%.4g s", 1.0 / e->time);
+    else if (e->time > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), "%.4g s", e->time);
+    if (e->fnumber > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), "%sf/%.3g", n ? ", " : "", e->fnumber);
+    if (e->iso > 0 && n < size)
+        snprintf(buf + n, (size_t)(size - n), "%sISO %.0f", n ? ", " : "", e->iso);
+    return buf;
+}

@@ -1,0 +1,26 @@
+/* exif.h: the exposure settings a photograph's EXIF block records
+ * (EXIF 2.3: ExposureTime, FNumber, PhotographicSensitivity), read from a
+ * JPEG's APP1 segment or a TIFF's EXIF directory, so that a capture whose
+ * camera changed its exposure between photos can be told. */
+#ifndef SV_EXIF_H
+#define SV_EXIF_H
+
+typedef struct {
+    double time;     /* ExposureTime, seconds; 0 where not recorded */
+    double fnumber;  /* FNumber; 0 where not recorded */
+    double iso;      /* PhotographicSensitivity (ISOSpeedRatings); 0 where not recorded */
+} sv_exif_exposure;
+
+/* 1 with what PATH records (some fields may be 0) when it is a JPEG or
+ * TIFF whose EXIF block names at least one of the three; 0 otherwise (no
+ * EXIF, another format, a damaged block: nothing is said of it). */
+int sv_exif_read_exposure(const char *path, sv_exif_exposure *out);
+
+/* The light the settings let in, relative: time x sensitivity / f-number^2,
+ * over the fields both A and B record; 0 when they share none. */
+double sv_exif_relative(const sv_exif_exposure *a, const sv_exif_exposure *b);
+
+/* "1/125 s, f/8, ISO 100" (the fields recorded) into BUF. */
+const char *sv_exif_describe(const sv_exif_exposure *e, char *buf, int size);
+
+#endif
