@@ -57,6 +57,22 @@ static uint64_t get_offset(const unsigned char *p, order o)
     return o.wide ? get64(p, o.big) : get32(p, o.big);
 }
 
+/* The first of an entry's COUNT shorts, whose value field is VAL: the
+ * shorts that fit sit in the field (2, or 4 in BigTIFF); more, at the
+ * offset it holds. 0 on success. */
+static int first_short(FILE *f, order o, const unsigned char *val, uint64_t count, int *out)
+{
+    unsigned char v[2];
+    if (count * 2 <= (o.wide ? 8u : 4u)) {
+        *out = (int)get16(val, o.big);
+        return 0;
+    }
+    if (read_at(f, get_offset(val, o), v, 2))
+        return -1;
+    *out = (int)get16(v, o.big);
+    return 0;
+}
+
 /* The directory at IFD: its tags into LAYOUT where LAYOUT is not NULL,
  * whether it is a reduced-resolution image (a preview or thumbnail:
  * NewSubfileType bit 0, or SubfileType 2) into *REDUCED, and the next
@@ -91,22 +107,12 @@ static int read_dir(FILE *f, order o, uint64_t ifd, sv_tiff_layout *layout, int 
             layout->photometric = (int)get16(val, o.big);
         } else if (tag == TAG_PLANAR_CONFIGURATION) {
             layout->planar = (int)get16(val, o.big);
-        } else if (tag == TAG_EXTRA_SAMPLES) {
-            /* the first extra sample's meaning: inline for up to 2 (4 in BigTIFF) */
-            if (count * 2 <= (o.wide ? 8u : 4u))
-                layout->extra = (int)get16(val, o.big);
-            else if (read_at(f, get_offset(val, o), v, 2))
+        } else if (tag == TAG_EXTRA_SAMPLES) {   /* the first extra sample's meaning */
+            if (first_short(f, o, val, count, &layout->extra))
                 return -1;
-            else
-                layout->extra = (int)get16(v, o.big);
-        } else if (tag == TAG_BITS_PER_SAMPLE) {
-            /* the shorts that fit sit in the entry; more, at its offset */
-            if (count * 2 <= (o.wide ? 8u : 4u))
-                layout->bits = (int)get16(val, o.big);
-            else if (read_at(f, get_offset(val, o), v, 2))
+        } else if (tag == TAG_BITS_PER_SAMPLE) {   /* the first sample's */
+            if (first_short(f, o, val, count, &layout->bits))
                 return -1;
-            else
-                layout->bits = (int)get16(v, o.big);
         }
     }
     /* a chain cut short ends here: the directory itself was read */
