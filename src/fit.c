@@ -6,6 +6,7 @@
 #include "calibrate.h"
 #include "capture.h"
 #include "exif.h"
+#include "tiffhead.h"
 #include "checkpoint.h"
 #include "clrt.h"
 #include "fitdev.h"
@@ -114,6 +115,26 @@ static void check_exif_exposures(const sv_fit_config *cfg)
                 "the fit reads as reflectance. Fix the exposure, or set \"exposure\": \"exif\" "
                 "(docs/inputs.md)\n", cfg->file, k_first, cfg->inputs[k_first], a,
                 sv_exif_describe(&first, b, sizeof b), rel_first, differ, cfg->ninputs);
+}
+
+/* TIFF inputs that chain several photographs (pages): every reader, libtiff's
+ * and OpenCV's, takes the first, and a capture is one photograph a file,
+ * so a stack saved as one file would be fitted as its first photograph
+ * without a word. Said once a run, naming the first such file and the
+ * count; thumbnails chained after the image are not counted (src/tiffhead.c). */
+static void check_tiff_pages(const sv_fit_config *cfg)
+{
+    sv_tiff_layout tl;
+    int many = 0, k_first = -1, pages = 0;
+    for (int k = 0; k < cfg->ninputs; k++)
+        if (sv_tiff_read_layout(cfg->inputs[k], &tl) == 1 && tl.pages > 1 && many++ == 0) {
+            k_first = k;
+            pages = tl.pages;
+        }
+    if (many)
+        sv_warn("%s: inputs[%d] '%s' holds %d%s images (pages); only the first is read (a capture takes "
+                "one photograph a file; %d of the %d inputs hold more than one)\n", cfg->file, k_first,
+                cfg->inputs[k_first], pages, pages >= 1024 ? " or more" : "", many, cfg->ninputs);
 }
 
 /* What the program holds whatever the band: OpenCL and OpenCV runtimes,
@@ -342,6 +363,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         goto done;
     check_declared_transfer(cfg, cap);
     check_exif_exposures(cfg);
+    check_tiff_pages(cfg);
     if (ranks > 1) {
         if (cfg->resume) {
             sv_error("--resume: not under mpirun (resume the run as one process)");

@@ -88,11 +88,8 @@ static int exr_channels(sv_image *im, const char *path)
  * as that thumbnail, and a camera's raw data (a colour filter array
  * mosaic, or linear raw) is no photograph of the material yet: both
  * refused, naming what to do (OpenCV's own refusal of raw data names
- * neither). A file may also chain several images (pages); every reader
- * here, libtiff's and OpenCV's, takes the first, and a capture is one
- * photograph a file: said, so that a stack saved as one file is not fitted
- * as its first photograph without a word. Previews chained after the
- * image (thumbnails) are not counted. 0, or -1 refused. */
+ * neither). Several pages are warned of once a run, by the fit
+ * (src/fit.c), not at every open. 0, or -1 refused. */
 static int check_tiff_header(const char *path)
 {
     sv_tiff_layout tl;
@@ -106,9 +103,6 @@ static int check_tiff_header(const char *path)
         return sv_error("'%s': a camera's raw data (PhotometricInterpretation %d, %s), not yet an "
                         "image: develop the raw to a linear 16-bit TIFF or PNG first", path,
                         tl.photometric, tl.photometric == 32803 ? "a colour filter array mosaic" : "linear raw");
-    if (tl.pages > 1)
-        sv_warn("'%s' holds %d%s images (pages); only the first is read (a capture takes one "
-                "photograph a file)\n", path, tl.pages, tl.pages >= 1024 ? " or more" : "");
     return 0;
 }
 

@@ -2,7 +2,8 @@
  * OpenCV's TIFF decoder turns some layouts into fewer samples or bits than
  * the file stores, without a word (a gray image with alpha comes back as
  * 8-bit gray, the alpha gone; 16-bit planes are misread): cvio.cpp checks
- * the file against this. */
+ * the file against this. imgread.c refuses previews and raw data from it,
+ * and fit.c warns of several pages, in every build. */
 #ifndef SV_TIFFHEAD_H
 #define SV_TIFFHEAD_H
 

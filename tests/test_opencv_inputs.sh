@@ -140,16 +140,16 @@ grep -q '"exposure": "exif"' tiffle/fit_exif.json || fail "tiffle/fit_exif.json 
 run_ok "fit a TIFF capture, exposure exif" "$SVBRDF" fit --quiet tiffle/fit_exif.json
 run_ok "fit a TIFF capture, exposure as numbers" "$SVBRDF" fit --quiet tiffle/fit_exif_num.json
 same_maps tiffle/maps_exif tiffle/maps_exif_num "TIFF EXIF exposure (ISO 200 against 100 on inputs[2])"
-# A TIFF holding two photographs: the first is read, and each file is named
-# in a warning, once; a thumbnail chained after the image (marked
+# TIFFs holding two photographs: the first page is read, and one warning
+# names the first such file and the count; a thumbnail chained after the image (marked
 # reduced-resolution, as cameras add them) is no second photograph and is
 # not warned of; a file whose first image is such a preview (as a DNG
 # begins) is refused before any work (src/tiffhead.c, read in every build).
 stripes_converted tiffpages 3 16 tif "two-page TIFF, its first page (make_tiff.py)" python3 "$mt" two_pages
 "$SVBRDF" fit --quiet --out tiffpages/maps_w tiffpages/fit_tif.json 2>pages_err.txt || fail "fit tiffpages"
 n=$(grep -c "holds 2 images (pages); only the first is read" pages_err.txt)
-[ "$n" -eq 12 ] && grep -q "'tiffpages/tif/capture_11.tif' holds 2" pages_err.txt &&
-    pass "two-page TIFFs: $n warnings, one a file" || fail "two-page TIFFs: $n warnings (12 files)"
+[ "$n" -eq 1 ] && grep -q "inputs\[0\] 'tiffpages/tif/capture_00.tif' holds 2 images (pages); only the first is read (a capture takes one photograph a file; 12 of the 12 inputs hold more than one)" pages_err.txt &&
+    pass "two-page TIFFs: one warning, naming the first and the count" || fail "two-page TIFFs: $n warnings: $(cat pages_err.txt)"
 stripes_converted tiffthumb 3 16 tif "TIFF with a thumbnail after it (make_tiff.py)" python3 "$mt" thumbnail_after
 "$SVBRDF" fit --quiet --out tiffthumb/maps_w tiffthumb/fit_tif.json 2>thumb_err.txt || fail "fit tiffthumb"
 [ ! -s thumb_err.txt ] && pass "TIFF with a thumbnail after it: no warning" ||
