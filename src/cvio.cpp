@@ -17,17 +17,17 @@ struct sv_cv_image {
     cv::Mat opaque;   // CV_8U, 1 where fully opaque; empty without alpha
 };
 
-extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, int *channels,
-                                   int *bits)
+extern "C" sv_cv_image *sv_cv_open(const char *path, const sv_tiff_layout *layout, int *width, int *height,
+                                   int *channels, int *bits)
 {
     sv_cv_image *im = new (std::nothrow) sv_cv_image;
     if (!im) {
         sv_error("out of memory");
         return nullptr;
     }
-    sv_tiff_layout tl;
-    bool tiff = sv_tiff_read_layout(path, &tl) == 1;
-    if (tiff && tl.samples == 2) {
+    // the TIFF header imgread.c read (NULL: not a TIFF, or no header read)
+    const sv_tiff_layout *tl = layout;
+    if (tl && tl->samples == 2) {
         // libtiff's RGBA path, which OpenCV takes for it, drops the alpha
         // and the low byte: refused rather than fitted as something else
         sv_error("'%s': a gray TIFF with alpha (2 samples a pixel), which OpenCV reads as 8-bit gray "
@@ -36,7 +36,7 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         delete im;
         return nullptr;
     }
-    if (tiff && tl.samples == 4 && tl.extra == 0) {
+    if (tl && tl->samples == 4 && tl->extra == 0) {
         // OpenCV takes a fourth sample as opacity whatever ExtraSamples says:
         // unspecified data read as alpha would mask the pixels it is not at its top
         sv_error("'%s': an RGB TIFF whose fourth sample is unspecified data (ExtraSamples 0), which "
@@ -44,19 +44,19 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         delete im;
         return nullptr;
     }
-    if (tiff && tl.planar == 2 && tl.bits > 8 && tl.samples > 1) {
+    if (tl && tl->planar == 2 && tl->bits > 8 && tl->samples > 1) {
         // OpenCV 4.6 reads such planes as if interleaved: garbage, silently
         sv_error("'%s': a %d-bit TIFF with each channel in a plane of its own (PlanarConfiguration 2), "
                  "which OpenCV misreads: save it with the channels interleaved, or as PNG",
-                 path, tl.bits);
+                 path, tl->bits);
         delete im;
         return nullptr;
     }
-    if (tiff && tl.photometric == 0 && tl.bits > 8) {
+    if (tl && tl->photometric == 0 && tl->bits > 8) {
         // OpenCV hands out a 16-bit WhiteIsZero image's codes uninverted
         // (8-bit ones it inverts): the photograph's negative, silently
         sv_error("'%s': a %d-bit TIFF with white at zero (PhotometricInterpretation 0), which OpenCV "
-                 "reads as its negative: save it with black at zero, or as PNG", path, tl.bits);
+                 "reads as its negative: save it with black at zero, or as PNG", path, tl->bits);
         delete im;
         return nullptr;
     }
@@ -77,11 +77,11 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, int *width, int *height, in
         return nullptr;
     }
     int depth = im->mat.depth(), ch = im->mat.channels();
-    if (tiff && tl.bits > 8 && depth == CV_8U) {
+    if (tl && tl->bits > 8 && depth == CV_8U) {
         // any other layout OpenCV narrows (its RGBA fallback): the codes
         // would be the file's high bytes, quantised without a word
         sv_error("'%s': stores %d bits a sample, which OpenCV decodes to 8: save it as PNG",
-                 path, tl.bits);
+                 path, tl->bits);
         delete im;
         return nullptr;
     }

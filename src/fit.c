@@ -6,7 +6,6 @@
 #include "calibrate.h"
 #include "capture.h"
 #include "exif.h"
-#include "tiffhead.h"
 #include "checkpoint.h"
 #include "clrt.h"
 #include "fitdev.h"
@@ -121,15 +120,15 @@ static void check_exif_exposures(const sv_fit_config *cfg)
  * and OpenCV's, takes the first, and a capture is one photograph a file,
  * so a stack saved as one file would be fitted as its first photograph
  * without a word. Said once a run, naming the first such file and the
- * count; thumbnails chained after the image are not counted (src/tiffhead.c). */
-static void check_tiff_pages(const sv_fit_config *cfg)
+ * count; thumbnails chained after the image are not counted (src/tiffhead.c,
+ * read as each image opened). */
+static void check_tiff_pages(const sv_fit_config *cfg, const sv_capture *cap)
 {
-    sv_tiff_layout tl;
     int many = 0, k_first = -1, pages = 0;
     for (int k = 0; k < cfg->ninputs; k++)
-        if (sv_tiff_read_layout(cfg->inputs[k], &tl) == 1 && tl.pages > 1 && many++ == 0) {
+        if (sv_image_pages(cap->images[k]) > 1 && many++ == 0) {
             k_first = k;
-            pages = tl.pages;
+            pages = sv_image_pages(cap->images[k]);
         }
     if (many)
         sv_warn("%s: inputs[%d] '%s' holds %d%s images (pages); only the first is read (a capture takes "
@@ -363,7 +362,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         goto done;
     check_declared_transfer(cfg, cap);
     check_exif_exposures(cfg);
-    check_tiff_pages(cfg);
+    check_tiff_pages(cfg, cap);
     if (ranks > 1) {
         if (cfg->resume) {
             sv_error("--resume: not under mpirun (resume the run as one process)");

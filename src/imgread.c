@@ -29,6 +29,7 @@ struct sv_image {
     const uint8_t *opaque; /* the row last read: 1 where opaque; NULL: all are */
     int width, height, channels, bits, row;
     int jpeg;             /* a JPEG: sRGB-encoded by the format's use */
+    int pages;            /* a TIFF's full-resolution images; 1 otherwise */
 };
 
 enum { KIND_OTHER = 0, KIND_PNG, KIND_PPM, KIND_EXR, KIND_TIFF, KIND_JPEG };
@@ -88,21 +89,21 @@ static int exr_channels(sv_image *im, const char *path)
  * as that thumbnail, and a camera's raw data (a colour filter array
  * mosaic, or linear raw) is no photograph of the material yet: both
  * refused, naming what to do (OpenCV's own refusal of raw data names
- * neither). Several pages are warned of once a run, by the fit
- * (src/fit.c), not at every open. 0, or -1 refused. */
-static int check_tiff_header(const char *path)
+ * neither). The layout, read once, is kept in TL for OpenCV's checks
+ * (cvio.cpp) and the pages for the fit's warning (sv_image_pages);
+ * *READ says whether the header read. 0, or -1 refused. */
+static int check_tiff_header(const char *path, sv_tiff_layout *tl, int *read)
 {
-    sv_tiff_layout tl;
-    if (sv_tiff_read_layout(path, &tl) != 1)
+    if (!(*read = sv_tiff_read_layout(path, tl) == 1))
         return 0;
-    if (tl.reduced)
+    if (tl->reduced)
         return sv_error("'%s': its first image is a reduced-resolution preview (NewSubfileType 1), as "
                         "in a DNG or a camera's raw file: develop the raw to a linear 16-bit TIFF or PNG "
                         "first", path);
-    if (tl.photometric == 32803 || tl.photometric == 34892)
+    if (tl->photometric == 32803 || tl->photometric == 34892)
         return sv_error("'%s': a camera's raw data (PhotometricInterpretation %d, %s), not yet an "
                         "image: develop the raw to a linear 16-bit TIFF or PNG first", path,
-                        tl.photometric, tl.photometric == 32803 ? "a colour filter array mosaic" : "linear raw");
+                        tl->photometric, tl->photometric == 32803 ? "a colour filter array mosaic" : "linear raw");
     return 0;
 }
 
@@ -146,8 +147,11 @@ sv_image *sv_image_open(const char *path)
         sv_ppm_dims(im->ppm, &im->width, &im->height, &im->channels, &im->bits);
         return im;
     }
-    if (kind == KIND_TIFF && check_tiff_header(path))
+    sv_tiff_layout tl;
+    int tiff_read = 0;
+    if (kind == KIND_TIFF && check_tiff_header(path, &tl, &tiff_read))
         goto fail;
+    im->pages = tiff_read ? tl.pages : 1;
 #ifdef HAVE_LIBTIFF
     if (kind == KIND_TIFF) {
         int rc = sv_tiff_open(path, &im->tiff);
@@ -161,7 +165,7 @@ sv_image *sv_image_open(const char *path)
     }
 #endif
 #ifdef HAVE_OPENCV
-    if (!(im->cv = sv_cv_open(path, &im->width, &im->height, &im->channels, &im->bits)))
+    if (!(im->cv = sv_cv_open(path, tiff_read ? &tl : NULL, &im->width, &im->height, &im->channels, &im->bits)))
         goto fail;
     im->jpeg = kind == KIND_JPEG;
     return im;
@@ -257,6 +261,11 @@ int sv_image_read_row(sv_image *im, uint16_t *row)
 #else
     return sv_error("no reader");
 #endif
+}
+
+int sv_image_pages(const sv_image *im)
+{
+    return im->pages;
 }
 
 int sv_image_opaque(const sv_image *im, int x)

@@ -14,6 +14,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "tiffhead.h"
+
 typedef struct sv_image sv_image;
 
 sv_image *sv_image_open(const char *path);
@@ -36,11 +38,17 @@ size_t sv_image_whole_bytes(const sv_image *im);
  * the chunk in words; for a JPEG, sRGB (the format's use);
  * SV_PNG_DECLARES_NOTHING for every other format. */
 int sv_image_declares(const sv_image *im, const char **chunk);
+/* How many full-resolution images the file chains: a TIFF's pages beyond
+ * its thumbnails (src/tiffhead.c); 1 for every other format. */
+int sv_image_pages(const sv_image *im);
 void sv_image_close(sv_image *im);
 
 /* The OpenCV side (cvio.cpp), present when HAVE_OPENCV. */
 typedef struct sv_cv_image sv_cv_image;
-sv_cv_image *sv_cv_open(const char *path, int *width, int *height, int *channels, int *bits);
+/* TL: the TIFF header's layout when PATH is a TIFF whose header read
+ * (src/tiffhead.c), for the layouts OpenCV misreads; else NULL. */
+sv_cv_image *sv_cv_open(const char *path, const sv_tiff_layout *tl, int *width, int *height, int *channels,
+                        int *bits);
 int sv_cv_read_row(sv_cv_image *im, int y, uint16_t *row);
 int sv_cv_read_row_float(sv_cv_image *im, int y, float *row);
 /* The decoded image's bytes in memory. */

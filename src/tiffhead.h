@@ -1,9 +1,10 @@
 /* tiffhead.h: what a TIFF file's first image declares, read from its header.
  * OpenCV's TIFF decoder turns some layouts into fewer samples or bits than
  * the file stores, without a word (a gray image with alpha comes back as
- * 8-bit gray, the alpha gone; 16-bit planes are misread): cvio.cpp checks
- * the file against this. imgread.c refuses previews and raw data from it,
- * and fit.c warns of several pages, in every build. */
+ * 8-bit gray, the alpha gone; 16-bit planes are misread). imgread.c reads
+ * it once as a TIFF opens: it refuses previews and raw data from it, keeps
+ * the pages for fit.c's warning, and hands it to cvio.cpp, which refuses
+ * the layouts OpenCV misreads; in every build. */
 #ifndef SV_TIFFHEAD_H
 #define SV_TIFFHEAD_H
 
