@@ -24,6 +24,7 @@ libsvbrdf_la_SOURCES = \
 	src/ppmio.c src/ppmio.h \
 	src/exrio.c src/exrio.h \
 	src/imgread.c src/imgread.h src/imgsize.h src/tiffhead.c src/tiffhead.h src/exif.c src/exif.h \
+	src/pageref.c src/pageref.h \
 	src/geometry.c src/geometry.h \
 	src/capture.c src/capture.h \
 	src/warpread.c \
@@ -85,12 +86,12 @@ FUZZ_FLAGS = -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=un
 FUZZ_SECONDS = 60
 FUZZ_TARGETS = config png ppm exr tiff exif
 FUZZ_CPPFLAGS = $(AM_CPPFLAGS) $(CPPFLAGS) -std=gnu11
-fuzz_config_SRC = src/config.c src/jsonv.c src/msg.c
+fuzz_config_SRC = src/config.c src/jsonv.c src/msg.c src/tiffhead.c src/pageref.c
 fuzz_png_SRC = src/pngio.c src/fsutil.c src/msg.c
 fuzz_ppm_SRC = src/ppmio.c src/msg.c
 fuzz_exr_SRC = src/exrio.c src/fsutil.c src/msg.c
 fuzz_tiff_SRC = src/tiffhead.c src/tiffread.c src/msg.c
-fuzz_exif_SRC = src/exif.c
+fuzz_exif_SRC = src/exif.c src/tiffhead.c src/pageref.c src/msg.c
 fuzz_LIBS = $(CJSON_LIBS) $(PNG_LIBS) $(OPENEXR_LIBS) $(OPENCL_LIBS) -lm
 EXTRA_DIST += fuzz/fuzz_common.h fuzz/fuzz_config.c fuzz/fuzz_png.c fuzz/fuzz_ppm.c fuzz/fuzz_exr.c fuzz/fuzz_tiff.c fuzz/fuzz_exif.c \
 	fuzz/corpus fuzz/README.md

@@ -2,6 +2,8 @@
 #include "config.h"
 #include "jsonv.h"
 #include "msg.h"
+#include "pageref.h"
+#include "tiffhead.h"
 #include "../kernels/params.h"
 
 #include <ctype.h>
@@ -306,13 +308,51 @@ static int check_pattern(const char *pat)
     return 0;
 }
 
-static int parse_inputs(const cJSON *root, sv_fit_config *cfg)
+/* {"stack": FILE, "count", "first"}: pages first .. first + count - 1 of a
+ * multi-page TIFF as the photographs; COUNT defaults to the rings' TOTAL. */
+static int parse_stack(const cJSON *in, int total, sv_fit_config *cfg)
 {
-    static const char *const keys[] = {"pattern", "count", "first", NULL};
+    char *stack = NULL, *path = NULL;
+    int count, first;
+    if (sv_jint(in, "inputs", "count", total, 1, SV_MAX_IMAGES, &count) ||
+        sv_jint(in, "inputs", "first", 0, 0, SV_PAGE_MAX, &first) ||
+        sv_jstring(in, "inputs", "stack", NULL, &stack))
+        return -1;
+    if (!stack[0]) {
+        free(stack);
+        return sv_error("inputs.stack: expected a file name, got an empty string");
+    }
+    if (first + count - 1 > SV_PAGE_MAX) {
+        free(stack);
+        return sv_error("inputs: pages %d to %d: a stack's pages are read up to page %d", first,
+                        first + count - 1, SV_PAGE_MAX);
+    }
+    path = join_path(cfg->dir, stack);
+    free(stack);
+    cfg->stack = cJSON_GetObjectItemCaseSensitive(in, "count") || cJSON_GetObjectItemCaseSensitive(in, "first")
+                     ? 2 : 1;
+    cfg->ninputs = count;
+    if (!path || !(cfg->inputs = calloc((size_t)count, sizeof *cfg->inputs))) {
+        free(path);
+        return sv_error("out of memory");
+    }
+    for (int i = 0; i < count; i++)
+        if (!(cfg->inputs[i] = sv_page_ref_make(path, first + i))) {
+            free(path);
+            return -1;
+        }
+    free(path);
+    return 0;
+}
+
+/* inputs, after the rings: a stack's pages default to their TOTAL */
+static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
+{
+    static const char *const keys[] = {"pattern", "stack", "count", "first", NULL};
     const cJSON *in = cJSON_GetObjectItemCaseSensitive(root, "inputs");
     char p[SV_JPATH];
     if (!in)
-        return sv_error("inputs: missing (a list of image files, or {pattern, count})");
+        return sv_error("inputs: missing (a list of image files, {pattern, count} or {stack})");
     if (cJSON_IsArray(in)) {
         const cJSON *it;
         int i = 0;
@@ -335,8 +375,13 @@ static int parse_inputs(const cJSON *root, sv_fit_config *cfg)
         int count, first;
         if (sv_jkeys(in, "inputs", keys))
             return -1;
-        if (!cJSON_GetObjectItemCaseSensitive(in, "pattern") ||
-            !cJSON_GetObjectItemCaseSensitive(in, "count"))
+        int has_stack = cJSON_GetObjectItemCaseSensitive(in, "stack") != NULL;
+        if (has_stack == (cJSON_GetObjectItemCaseSensitive(in, "pattern") != NULL))
+            return sv_error("inputs: an object names the images by a \"pattern\" (with \"count\") or "
+                            "as the pages of a TIFF \"stack\": one of the two");
+        if (has_stack)
+            return parse_stack(in, total, cfg);
+        if (!cJSON_GetObjectItemCaseSensitive(in, "count"))
             return sv_error("inputs: a pattern needs both \"pattern\" and \"count\"");
         if (sv_jint(in, "inputs", "count", 0, 1, SV_MAX_IMAGES, &count) ||
             sv_jint(in, "inputs", "first", 0, 0, 1000000, &first) ||
@@ -365,8 +410,20 @@ static int parse_inputs(const cJSON *root, sv_fit_config *cfg)
         free(pattern);
         return 0;
     }
-    return sv_error("inputs: expected an array of file names or an object {pattern, count}, got %s",
-                    sv_jtype(in));
+    return sv_error("inputs: expected an array of file names or an object {pattern, count} or {stack}, "
+                    "got %s", sv_jtype(in));
+}
+
+/* The rings want TOTAL images and the inputs hold another number: one
+ * file that is a multi-page TIFF was most likely meant as a stack. */
+static int count_mismatch(const sv_fit_config *cfg, int total)
+{
+    sv_tiff_layout tl;
+    if (cfg->ninputs == 1 && !cfg->stack && sv_tiff_read_layout(cfg->inputs[0], -1, &tl) == 1 && tl.pages > 1)
+        return sv_error("inputs: 1 image, but the rings hold %d (sum of rings[].n); '%s' holds %d pages: "
+                        "to read them as the photographs, write \"inputs\": {\"stack\": FILE}", total,
+                        cfg->inputs[0], tl.pages);
+    return sv_error("inputs: %d images, but the rings hold %d (sum of rings[].n)", cfg->ninputs, total);
 }
 
 /* exposure: one positive number per input (relative exposure: shutter,
@@ -586,8 +643,11 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
     memset(cfg, 0, sizeof *cfg);
     if (load_root(file, &root, &cfg->file, &cfg->dir))
         return -1; /* the message names the file already */
-    if (sv_jkeys(root, "", keys) || parse_inputs(root, cfg) || parse_exposure(root, cfg) ||
-        parse_rings(root, cfg->rings, &cfg->nrings) ||
+    if (sv_jkeys(root, "", keys) || parse_rings(root, cfg->rings, &cfg->nrings))
+        goto done;
+    for (int r = 0; r < cfg->nrings; r++)
+        total += cfg->rings[r].n;
+    if (parse_inputs(root, total, cfg) || parse_exposure(root, cfg) ||
         sv_jenum(root, "", "transfer", sv_transfer_names, SV_TRANSFER_LINEAR, &cfg->transfer) ||
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
         sv_jint(root, "", "saturation_level", -1, 1, 65535, &cfg->saturation_level) ||
@@ -614,11 +674,8 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
                  cfg->black_level);
         goto done;
     }
-    for (int r = 0; r < cfg->nrings; r++)
-        total += cfg->rings[r].n;
     if (total != cfg->ninputs) {
-        sv_error("inputs: %d images, but the rings hold %d (sum of rings[].n)", cfg->ninputs,
-                 total);
+        count_mismatch(cfg, total);
         goto done;
     }
     if (cfg->align.enabled && cfg->align.reference >= cfg->ninputs) {

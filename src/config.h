@@ -95,7 +95,10 @@ typedef struct {
     } calibration;
     double device_memory_limit_mb;   /* 0: the device's own; else buffers above it fail */
     int ninputs;
-    char **inputs;             /* resolved paths, ring by ring */
+    char **inputs;             /* resolved paths, ring by ring ("FILE[page=N]"
+                                * for a stack's pages, src/pageref.h) */
+    int stack;                 /* inputs given as {"stack": FILE}: 1, and 2
+                                * where "count" or "first" chose the pages */
     int nrings;
     sv_ring rings[SV_MAX_RINGS];
     double *exposure;          /* per image, linear values are divided by it; NULL: all 1 */

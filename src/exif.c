@@ -2,6 +2,8 @@
  * APP1 "Exif" segment or a TIFF's EXIF directory (EXIF 2.3, section 4.6:
  * a TIFF structure whose IFD0 points at the EXIF IFD with tag 34665). */
 #include "exif.h"
+#include "pageref.h"
+#include "tiffhead.h"
 
 #include <stdint.h>
 #include <stdio.h>
@@ -73,8 +75,9 @@ static void read_ifd(const tiff_block *t, uint32_t ifd, sv_exif_exposure *out, u
     }
 }
 
-/* the TIFF structure at T->base: IFD0, then the EXIF directory it names */
-static int read_block(tiff_block *t, sv_exif_exposure *out)
+/* the TIFF structure at T->base: the directory at START (0: IFD0), then
+ * the EXIF directory it names */
+static int read_block(tiff_block *t, uint32_t start, sv_exif_exposure *out)
 {
     unsigned char head[8];
     uint32_t exif = 0;
@@ -88,7 +91,7 @@ static int read_block(tiff_block *t, sv_exif_exposure *out)
         return 0;
     if (get16(head + 2, t->big) != 42)
         return 0;
-    read_ifd(t, get32(head + 4, t->big), out, &exif);
+    read_ifd(t, start ? start : get32(head + 4, t->big), out, &exif);
     if (exif)
         read_ifd(t, exif, out, NULL);
     return out->time > 0 || out->fnumber > 0 || out->iso > 0;
@@ -113,12 +116,22 @@ static long jpeg_exif_base(FILE *f)
     return -1;
 }
 
-int sv_exif_read_exposure(const char *path, sv_exif_exposure *out)
+int sv_exif_read_exposure(const char *ref, sv_exif_exposure *out)
 {
     unsigned char sig[4];
+    char path[4096];
     tiff_block t = {NULL, 0, 0};
-    int found = 0;
+    uint32_t start = 0;
+    int found = 0, page;
     memset(out, 0, sizeof *out);
+    if (sv_page_ref_split(ref, path, sizeof path, &page))
+        return 0;
+    if (page >= 0) {   /* a stack's page: its own directory names its EXIF one */
+        sv_tiff_layout tl;
+        if (sv_tiff_read_layout(path, page, &tl) != 1 || tl.dir < 0 || tl.wide || tl.ifd > 0xffffffffu)
+            return 0;
+        start = (uint32_t)tl.ifd;
+    }
     if (!(t.f = fopen(path, "rb")))
         return 0;
     if (fread(sig, 1, 4, t.f) == 4) {
@@ -126,8 +139,8 @@ int sv_exif_read_exposure(const char *path, sv_exif_exposure *out)
             t.base = jpeg_exif_base(t.f);
         else if (!((sig[0] == 'I' && sig[1] == 'I') || (sig[0] == 'M' && sig[1] == 'M')))
             t.base = -1;
-        if (t.base >= 0)
-            found = read_block(&t, out);
+        if (t.base >= 0 && (!start || t.base == 0))
+            found = read_block(&t, start, out);
     }
     fclose(t.f);
     if (!found)

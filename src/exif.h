@@ -11,10 +11,12 @@ typedef struct {
     double iso;      /* PhotographicSensitivity (ISOSpeedRatings); 0 where not recorded */
 } sv_exif_exposure;
 
-/* 1 with what PATH records (some fields may be 0) when it is a JPEG or
+/* 1 with what REF records (some fields may be 0) when it is a JPEG or
  * TIFF whose EXIF block names at least one of the three; 0 otherwise (no
- * EXIF, another format, a damaged block: nothing is said of it). */
-int sv_exif_read_exposure(const char *path, sv_exif_exposure *out);
+ * EXIF, another format, a damaged block: nothing is said of it). REF may
+ * name a page of a TIFF stack ("stack.tif[page=N]", src/pageref.h): that
+ * page's own EXIF directory. */
+int sv_exif_read_exposure(const char *ref, sv_exif_exposure *out);
 
 /* The light the settings let in, relative: time x sensitivity / f-number^2,
  * over the fields both A and B record; 0 when they share none. */

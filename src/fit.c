@@ -17,6 +17,7 @@
 #include "maps.h"
 #include "mpisplit.h"
 #include "msg.h"
+#include "pageref.h"
 #include "pngio.h"
 #include "postwrite.h"
 #include "prefetch.h"
@@ -124,15 +125,21 @@ static void check_exif_exposures(const sv_fit_config *cfg)
  * read as each image opened). */
 static void check_tiff_pages(const sv_fit_config *cfg, const sv_capture *cap)
 {
-    int many = 0, k_first = -1, pages = 0;
+    int many = 0, k_first = -1, pages = 0, page;
+    char stack[4096];
+    if (cfg->stack == 1 && (pages = sv_image_pages(cap->images[0])) > cfg->ninputs &&
+        !sv_page_ref_split(cfg->inputs[0], stack, sizeof stack, &page))
+        sv_warn("%s: inputs.stack: '%s' holds %d pages, and the rings take the first %d (inputs.count "
+                "and inputs.first choose others)\n", cfg->file, stack, pages, cfg->ninputs);
     for (int k = 0; k < cfg->ninputs; k++)
-        if (sv_image_pages(cap->images[k]) > 1 && many++ == 0) {
+        if (sv_image_page(cap->images[k]) < 0 && sv_image_pages(cap->images[k]) > 1 && many++ == 0) {
             k_first = k;
             pages = sv_image_pages(cap->images[k]);
         }
     if (many)
         sv_warn("%s: inputs[%d] '%s' holds %d%s images (pages); only the first is read (a capture takes "
-                "one photograph a file; %d of the %d inputs hold more than one)\n", cfg->file, k_first,
+                "one photograph a file, or the pages of one file as {\"stack\": FILE}; %d of the %d inputs "
+                "hold more than one)\n", cfg->file, k_first,
                 cfg->inputs[k_first], pages, pages >= 1024 ? " or more" : "", many, cfg->ninputs);
 }
 

@@ -2,6 +2,7 @@
 #include "imgread.h"
 #include "exrio.h"
 #include "msg.h"
+#include "pageref.h"
 #include "pngio.h"
 #include "ppmio.h"
 #include "tiffhead.h"
@@ -30,6 +31,7 @@ struct sv_image {
     int width, height, channels, bits, row;
     int jpeg;             /* a JPEG: sRGB-encoded by the format's use */
     int pages;            /* a TIFF's full-resolution images; 1 otherwise */
+    int page;             /* the page a "[page=N]" name asked for; -1: none */
 };
 
 enum { KIND_OTHER = 0, KIND_PNG, KIND_PPM, KIND_EXR, KIND_TIFF, KIND_JPEG };
@@ -89,13 +91,21 @@ static int exr_channels(sv_image *im, const char *path)
  * as that thumbnail, and a camera's raw data (a colour filter array
  * mosaic, or linear raw) is no photograph of the material yet: both
  * refused, naming what to do (OpenCV's own refusal of raw data names
- * neither). The layout, read once, is kept in TL for OpenCV's checks
+ * neither). PAGE >= 0: that page of a stack (previews are not pages), which
+ * must exist. The layout, read once, is kept in TL for OpenCV's checks
  * (cvio.cpp) and the pages for the fit's warning (sv_image_pages);
  * *READ says whether the header read. 0, or -1 refused. */
-static int check_tiff_header(const char *path, sv_tiff_layout *tl, int *read)
+static int check_tiff_header(const char *path, int page, sv_tiff_layout *tl, int *read)
 {
-    if (!(*read = sv_tiff_read_layout(path, tl) == 1))
+    if (!(*read = sv_tiff_read_layout(path, page, tl) == 1)) {
+        if (page >= 0)
+            return sv_error("'%s': its TIFF header does not read, so its page %d cannot be found", path,
+                            page);
         return 0;
+    }
+    if (page >= 0 && tl->dir < 0)
+        return sv_error("'%s' holds %d full-resolution image%s (pages 0 to %d): it has no page %d", path,
+                        tl->pages, tl->pages == 1 ? "" : "s", tl->pages - 1, page);
     if (tl->reduced)
         return sv_error("'%s': its first image is a reduced-resolution preview (NewSubfileType 1), as "
                         "in a DNG or a camera's raw file: develop the raw to a linear 16-bit TIFF or PNG "
@@ -107,18 +117,28 @@ static int check_tiff_header(const char *path, sv_tiff_layout *tl, int *read)
     return 0;
 }
 
-sv_image *sv_image_open(const char *path)
+sv_image *sv_image_open(const char *ref)
 {
     sv_image *im;
+    char path[4096];
+    int page;
+    if (sv_page_ref_split(ref, path, sizeof path, &page))
+        return NULL;
     int kind = file_kind(path);
     if (kind < 0) {
         sv_error("cannot open '%s': %s", path, strerror(errno));
+        return NULL;
+    }
+    if (page >= 0 && kind != KIND_TIFF) {
+        sv_error("'%s' names page %d of '%s', which is no TIFF: only a TIFF holds pages here", ref, page,
+                 path);
         return NULL;
     }
     if (!(im = calloc(1, sizeof *im))) {
         sv_error("out of memory");
         return NULL;
     }
+    im->page = page;
     if (kind == KIND_PNG) {
         if (!(im->png = sv_png_open(path)))
             goto fail;
@@ -149,19 +169,32 @@ sv_image *sv_image_open(const char *path)
     }
     sv_tiff_layout tl;
     int tiff_read = 0;
-    if (kind == KIND_TIFF && check_tiff_header(path, &tl, &tiff_read))
+    if (kind == KIND_TIFF && check_tiff_header(path, page, &tl, &tiff_read))
         goto fail;
     im->pages = tiff_read ? tl.pages : 1;
 #ifdef HAVE_LIBTIFF
     if (kind == KIND_TIFF) {
-        int rc = sv_tiff_open(path, &im->tiff);
+        int rc = sv_tiff_open(path, tiff_read ? tl.dir : 0, &im->tiff);
         if (rc < 0)
             goto fail;
         if (rc == 0) {
             sv_tiff_dims(im->tiff, &im->width, &im->height, &im->channels, &im->bits);
             return im;
         }
-        /* 1: a layout left to OpenCV (palette, YCbCr, ...) */
+        /* 1: a layout left to OpenCV (palette, YCbCr, ...), which reads
+         * a file's first image only */
+        if (page >= 0 && tiff_read && tl.dir > 0) {
+            sv_error("'%s': page %d is of a layout only OpenCV reads here (palette, YCbCr, CMYK, bilevel, "
+                     "half or double floats), and OpenCV reads a TIFF's first image only: write the "
+                     "stack as 8- or 16-bit gray or RGB, or 32-bit float", path, page);
+            goto fail;
+        }
+    }
+#else
+    if (page >= 0 && tiff_read && tl.dir > 0) {
+        sv_error("'%s': reading page %d of a TIFF needs libtiff, and this build has none (configured "
+                 "--without-libtiff)", path, page);
+        goto fail;
     }
 #endif
 #ifdef HAVE_OPENCV
@@ -266,6 +299,11 @@ int sv_image_read_row(sv_image *im, uint16_t *row)
 int sv_image_pages(const sv_image *im)
 {
     return im->pages;
+}
+
+int sv_image_page(const sv_image *im)
+{
+    return im->page;
 }
 
 int sv_image_opaque(const sv_image *im, int x)

@@ -18,7 +18,9 @@
 
 typedef struct sv_image sv_image;
 
-sv_image *sv_image_open(const char *path);
+/* REF: a file's name, or "FILE[page=N]" for page N of a multi-page TIFF
+ * (src/pageref.h). */
+sv_image *sv_image_open(const char *ref);
 void sv_image_dims(const sv_image *im, int *width, int *height, int *channels, int *bits);
 int sv_image_read_row(sv_image *im, uint16_t *row);
 /* The next row of a float (32-bit) image, channels interleaved R, G, B. */
@@ -41,6 +43,8 @@ int sv_image_declares(const sv_image *im, const char **chunk);
 /* How many full-resolution images the file chains: a TIFF's pages beyond
  * its thumbnails (src/tiffhead.c); 1 for every other format. */
 int sv_image_pages(const sv_image *im);
+/* The page its name asked for ("[page=N]"), or -1. */
+int sv_image_page(const sv_image *im);
 void sv_image_close(sv_image *im);
 
 /* The OpenCV side (cvio.cpp), present when HAVE_OPENCV. */

@@ -1,6 +1,6 @@
-/* tiffhead.c: a TIFF's first directory, only as far as samples, bits and
- * planes and the photometric interpretation, whether it is a preview, and
- * how many full-resolution images the file chains (TIFF 6.0, section 2: header, image file
+/* tiffhead.c: a TIFF's first directory (or a page's), only as far as
+ * samples, bits and planes and the photometric interpretation, whether it
+ * is a preview, and how many full-resolution images the file chains (TIFF 6.0, section 2: header, image file
  * directory, entries; BigTIFF: the same with 8-byte counts and offsets). */
 #include "tiffhead.h"
 
@@ -120,32 +120,55 @@ static int read_dir(FILE *f, order o, uint64_t ifd, sv_tiff_layout *layout, int 
     return 0;
 }
 
-/* The first directory into LAYOUT, then the chain after it followed to
- * count the full-resolution images, up to MAX_PAGES directories; a
+/* the TIFF defaults of the tags read_dir reads */
+static void layout_defaults(sv_tiff_layout *l)
+{
+    l->samples = 1;
+    l->bits = 1;
+    l->planar = 1;
+    l->photometric = -1;
+    l->extra = -1;
+    l->reduced = 0;
+}
+
+/* The chain from IFD followed to count the full-resolution images, up to
+ * MAX_PAGES directories, and the wanted image's tags into LAYOUT (PAGE <
+ * 0: the first directory; else the PAGE-th full-resolution one). A
  * directory that cannot be read, or one met before (a loop), ends the
  * count. 0 on success (the first directory read). */
-static int read_chain(FILE *f, order o, uint64_t ifd, sv_tiff_layout *layout)
+static int read_chain(FILE *f, order o, uint64_t ifd, int page, sv_tiff_layout *layout)
 {
     uint64_t seen[MAX_PAGES], next;
+    sv_tiff_layout here;
     int reduced;
-    if (read_dir(f, o, ifd, layout, &reduced, &next))
-        return -1;
-    layout->reduced = reduced;
-    layout->pages = !reduced;
-    seen[0] = ifd;
-    for (int dirs = 1; next != 0 && dirs < MAX_PAGES; dirs++) {
+    layout->pages = 0;
+    layout->dir = -1;
+    for (int dirs = 0; dirs < MAX_PAGES; dirs++) {
         for (int k = 0; k < dirs; k++)
-            if (seen[k] == next)
+            if (seen[k] == ifd)
                 return 0;
-        seen[dirs] = ifd = next;
-        if (read_dir(f, o, ifd, NULL, &reduced, &next))
-            return 0;
+        seen[dirs] = ifd;
+        layout_defaults(&here);
+        if (read_dir(f, o, ifd, &here, &reduced, &next))
+            return dirs ? 0 : -1;
+        here.reduced = reduced;
+        if (page < 0 ? dirs == 0 : !reduced && layout->pages == page) {
+            here.pages = layout->pages;
+            here.dir = dirs;
+            here.ifd = ifd;
+            here.big = o.big;
+            here.wide = o.wide;
+            *layout = here;
+        }
         layout->pages += !reduced;
+        if (next == 0)
+            break;
+        ifd = next;
     }
     return 0;
 }
 
-int sv_tiff_read_layout(const char *path, sv_tiff_layout *layout)
+int sv_tiff_read_layout(const char *path, int page, sv_tiff_layout *layout)
 {
     unsigned char head[16];
     FILE *f = fopen(path, "rb");
@@ -153,13 +176,10 @@ int sv_tiff_read_layout(const char *path, sv_tiff_layout *layout)
     int ok = 0;
     if (!f)
         return 0;
-    layout->samples = 1;
-    layout->bits = 1;
-    layout->planar = 1;
-    layout->photometric = -1;
-    layout->extra = -1;
+    layout_defaults(layout);
     layout->pages = 1;
-    layout->reduced = 0;
+    layout->dir = -1;
+    layout->ifd = 0;
     if (read_at(f, 0, head, 8))
         goto done;
     if (head[0] == 'I' && head[1] == 'I')
@@ -181,7 +201,9 @@ int sv_tiff_read_layout(const char *path, sv_tiff_layout *layout)
     } else {
         goto done;
     }
-    if (read_chain(f, o, ifd, layout))
+    layout->big = o.big;
+    layout->wide = o.wide;
+    if (read_chain(f, o, ifd, page, layout))
         goto done;
     ok = 1;
 done:

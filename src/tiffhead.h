@@ -1,4 +1,5 @@
-/* tiffhead.h: what a TIFF file's first image declares, read from its header.
+/* tiffhead.h: what a TIFF file's first image (or a page of it) declares,
+ * read from its header.
  * OpenCV's TIFF decoder turns some layouts into fewer samples or bits than
  * the file stores, without a word (a gray image with alpha comes back as
  * 8-bit gray, the alpha gone; 16-bit planes are misread). imgread.c reads
@@ -7,6 +8,8 @@
  * the layouts OpenCV misreads; in every build. */
 #ifndef SV_TIFFHEAD_H
 #define SV_TIFFHEAD_H
+
+#include <stdint.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -23,13 +26,22 @@ typedef struct {
                     * NewSubfileType bit 0, as a DNG's first directory) */
     int pages;     /* full-resolution images chained, the first included
                     * (0 to 1024 directories looked at) */
+    int dir;       /* the described image's place in the chain of
+                    * directories, thumbnails counted (libtiff's
+                    * TIFFSetDirectory); -1: the file has no such page */
+    uint64_t ifd;  /* its directory's offset in the file */
+    int big;       /* the file's byte order: 1 "MM", 0 "II" */
+    int wide;      /* BigTIFF */
 } sv_tiff_layout;
 
-/* 1 with the first image's layout (the TIFF defaults, 1 sample of 1 bit,
+/* 1 with an image's layout (the TIFF defaults, 1 sample of 1 bit,
  * interleaved, where the tags are absent; no photometric, -1) when PATH is
  * a TIFF or BigTIFF whose first directory reads; 0 otherwise (not a TIFF,
- * a damaged header: the decoder then has its say). */
-int sv_tiff_read_layout(const char *path, sv_tiff_layout *layout);
+ * a damaged header: the decoder then has its say). The image: PAGE < 0,
+ * the first directory's, whatever it is; PAGE >= 0, the PAGE-th
+ * full-resolution one, thumbnails skipped (dir -1, the other fields the
+ * defaults, where the file has fewer: pages says how many). */
+int sv_tiff_read_layout(const char *path, int page, sv_tiff_layout *layout);
 
 #ifdef __cplusplus
 }

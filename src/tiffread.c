@@ -127,7 +127,7 @@ static int take_layout(sv_tiff_reader *r, const char *path)
     return 1;
 }
 
-int sv_tiff_open(const char *path, sv_tiff_reader **out)
+int sv_tiff_open(const char *path, int dir, sv_tiff_reader **out)
 {
     sv_tiff_reader *r = calloc(1, sizeof *r);
     TIFFOpenOptions *opts = NULL;
@@ -145,6 +145,11 @@ int sv_tiff_open(const char *path, sv_tiff_reader **out)
      * MiB beside the PNG twin's 691 on 8 images of 4096 x 2048 */
     if (!(r->tif = TIFFOpenExt(path, "rm", opts))) {
         sv_error("'%s': not a TIFF libtiff can read: %s", path, r->err[0] ? r->err : "(no reason given)");
+        goto done;
+    }
+    if (dir > 0 && !TIFFSetDirectory(r->tif, (tdir_t)dir)) {
+        sv_error("'%s': its image file directory %d does not read: %s", path, dir,
+                 r->err[0] ? r->err : "(no reason given)");
         goto done;
     }
     int took = take_layout(r, path);

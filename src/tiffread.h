@@ -14,10 +14,12 @@
 
 typedef struct sv_tiff_reader sv_tiff_reader;
 
-/* 0 with *out open; 1 when the first image's layout is one this reader
- * leaves to OpenCV (*out NULL, no message); -1 with a message when the
- * file is damaged or holds what no reader here takes (signed samples). */
-int sv_tiff_open(const char *path, sv_tiff_reader **out);
+/* Opens the image of directory DIR (0: the first; a page's place in the
+ * chain, src/tiffhead.h). 0 with *out open; 1 when the image's layout is
+ * one this reader leaves to OpenCV (*out NULL, no message); -1 with a
+ * message when the file is damaged or holds what no reader here takes
+ * (signed samples). */
+int sv_tiff_open(const char *path, int dir, sv_tiff_reader **out);
 /* bits: 8 or 16 (codes, sv_tiff_read_row) or 32 (float values,
  * sv_tiff_read_row_float); channels: 1 or 3, the alpha not counted. */
 void sv_tiff_dims(const sv_tiff_reader *r, int *width, int *height, int *channels, int *bits);

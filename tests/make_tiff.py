@@ -34,7 +34,14 @@ for the tests.  LAYOUT:
                  (PhotometricInterpretation 3)
 
 Each layout holds IN's image exactly: a reader that honours the tags gets
-back IN's codes."""
+back IN's codes.
+
+make_tiff.py stack OUT.tif IN.png... [--thumbnails] [--iso ISO,ISO,...]:
+every IN as one page of a multi-page TIFF (a stack, as ImageJ saves one),
+little-endian, strips of 5 rows, in the order given. --thumbnails: a 4 x 4
+gray preview (NewSubfileType 1) chained after every page, which a reader
+counting pages must skip. --iso: each page with an EXIF directory of its
+own (1/60 s, f/8 and that ISO), pointed at by the page's ExifIFD tag."""
 import os
 import struct
 import sys
@@ -47,7 +54,18 @@ TAG = {'NewSubfileType': 254, 'ImageWidth': 256, 'ImageLength': 257, 'BitsPerSam
        'PhotometricInterpretation': 262, 'StripOffsets': 273, 'SamplesPerPixel': 277,
        'RowsPerStrip': 278, 'StripByteCounts': 279, 'PlanarConfiguration': 284, 'ColorMap': 320,
        'TileWidth': 322, 'TileLength': 323, 'TileOffsets': 324, 'TileByteCounts': 325,
-       'ExtraSamples': 338}
+       'ExtraSamples': 338, 'ExifIFD': 34665}
+RATIONAL = 5
+
+
+def exif_ifd(at, e, iso):
+    """An EXIF directory placed at offset AT: ExposureTime 1/60 s and
+    FNumber 8 (RATIONALs after it), PhotographicSensitivity ISO."""
+    rationals = at + 2 + 3 * 12 + 4
+    return (struct.pack(e + 'H', 3) + struct.pack(e + 'HHII', 33434, RATIONAL, 1, rationals) +
+            struct.pack(e + 'HHII', 33437, RATIONAL, 1, rationals + 8) +
+            struct.pack(e + 'HHIHH', 34855, SHORT, 1, iso, 0) + struct.pack(e + 'I', 0) +
+            struct.pack(e + 'II', 1, 60) + struct.pack(e + 'II', 80, 10))
 
 
 def pieces(width, height, samples, pixels, planar, rows_per_strip, tile):
@@ -75,10 +93,11 @@ def pieces(width, height, samples, pixels, planar, rows_per_strip, tile):
 
 
 def directory(width, height, bits, samples, pixels, photometric, e, extra=None, planar=False,
-              rows_per_strip=None, tile=None, colormap=None, preview=False):
+              rows_per_strip=None, tile=None, colormap=None, preview=False, iso=None):
     """One image's entries {tag name: (type, values)} and its strips or tiles
     as bytes; the offsets entry holds zeros until the file is laid out.
-    PREVIEW: marked a reduced-resolution image (NewSubfileType 1)."""
+    PREVIEW: marked a reduced-resolution image (NewSubfileType 1). ISO: an
+    EXIF directory of its own (exif_ifd), laid out after the pieces."""
     fmt = 'B' if bits == 8 else 'H'
     rows_per_strip = rows_per_strip or height
     data = [struct.pack(e + fmt * len(p), *p) for p in pieces(width, height, samples, pixels, planar,
@@ -102,6 +121,9 @@ def directory(width, height, bits, samples, pixels, photometric, e, extra=None, 
         entries['ColorMap'] = (SHORT, colormap)
     if preview:
         entries['NewSubfileType'] = (LONG, [1])
+    if iso is not None:
+        entries['ExifIFD'] = (LONG, [0])
+        entries['_iso'] = iso   # not a tag: the EXIF directory's setting
     return entries, offsets_tag, data
 
 
@@ -118,7 +140,7 @@ def tiff_file(images, big=False, wide=False):
     for entries, offsets_tag, data in images:
         if wide:
             entries[offsets_tag] = (LONG8, entries[offsets_tag][1])
-        names = sorted(entries, key=lambda n: TAG[n])
+        names = sorted((n for n in entries if n in TAG), key=lambda n: TAG[n])
         width = {SHORT: 2, LONG: 4, LONG8: 8}
         size = {n: width[entries[n][0]] * len(entries[n][1]) for n in names}
         ifd = len(out)
@@ -135,6 +157,11 @@ def tiff_file(images, big=False, wide=False):
             starts.append(at)
             at += len(d)
         entries[offsets_tag] = (entries[offsets_tag][0], starts)
+        exif = b''
+        if '_iso' in entries:
+            at += at % 2   # directories begin on a word boundary
+            entries['ExifIFD'] = (LONG, [at])
+            exif = exif_ifd(at, e, entries['_iso'])
         out += struct.pack(e + count_fmt, len(names))
         tail = bytearray()
         for n in names:
@@ -148,6 +175,8 @@ def tiff_file(images, big=False, wide=False):
                 out += packed.ljust(field, b'\0')
         link = len(out)
         out += struct.pack(e + off_fmt, 0) + tail + b''.join(data)
+        if exif:
+            out += b'\0' * (entries['ExifIFD'][1][0] - len(out)) + exif
     return bytes(out)
 
 
@@ -157,7 +186,32 @@ def encode(width, height, bits, samples, pixels, photometric, big=False, wide=Fa
     return tiff_file([directory(width, height, bits, samples, pixels, photometric, e, **kw)], big, wide)
 
 
+def stack(args):
+    """make_tiff.py stack OUT.tif IN.png... [--thumbnails] [--iso LIST]"""
+    thumbnails = '--thumbnails' in args
+    args = [a for a in args if a != '--thumbnails']
+    isos = None
+    if '--iso' in args:
+        i = args.index('--iso')
+        isos = [int(v) for v in args[i + 1].split(',')]
+        del args[i:i + 2]
+    if len(args) < 2 or (isos and len(isos) != len(args) - 1):
+        sys.exit(__doc__)
+    images = []
+    for k, src in enumerate(args[1:]):
+        w, h, ch, bits, rows = read(src)
+        flat = [v for r in rows for v in r]
+        images.append(directory(w, h, bits, ch, flat, 2 if ch >= 3 else 1, '<', rows_per_strip=5,
+                                extra=2 if ch in (2, 4) else None, iso=isos[k] if isos else None))
+        if thumbnails:
+            images.append(directory(4, 4, 8, 1, [128] * 16, 1, '<', preview=True))
+    with open(args[0], 'wb') as f:
+        f.write(tiff_file(images))
+
+
 def main():
+    if len(sys.argv) >= 2 and sys.argv[1] == 'stack':
+        return stack(sys.argv[2:])
     if len(sys.argv) != 4:
         sys.exit(__doc__)
     layout, src, dst = sys.argv[1:]

@@ -148,7 +148,7 @@ same_maps tiffle/maps_exif tiffle/maps_exif_num "TIFF EXIF exposure (ISO 200 aga
 stripes_converted tiffpages 3 16 tif "two-page TIFF, its first page (make_tiff.py)" python3 "$mt" two_pages
 "$SVBRDF" fit --quiet --out tiffpages/maps_w tiffpages/fit_tif.json 2>pages_err.txt || fail "fit tiffpages"
 n=$(grep -c "holds 2 images (pages); only the first is read" pages_err.txt)
-[ "$n" -eq 1 ] && grep -q "inputs\[0\] 'tiffpages/tif/capture_00.tif' holds 2 images (pages); only the first is read (a capture takes one photograph a file; 12 of the 12 inputs hold more than one)" pages_err.txt &&
+[ "$n" -eq 1 ] && grep -q "inputs\[0\] 'tiffpages/tif/capture_00.tif' holds 2 images (pages); only the first is read (a capture takes one photograph a file, or the pages of one file as {\"stack\": FILE}; 12 of the 12 inputs hold more than one)" pages_err.txt &&
     pass "two-page TIFFs: one warning, naming the first and the count" || fail "two-page TIFFs: $n warnings: $(cat pages_err.txt)"
 stripes_converted tiffthumb 3 16 tif "TIFF with a thumbnail after it (make_tiff.py)" python3 "$mt" thumbnail_after
 "$SVBRDF" fit --quiet --out tiffthumb/maps_w tiffthumb/fit_tif.json 2>thumb_err.txt || fail "fit tiffthumb"
