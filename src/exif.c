@@ -1,6 +1,7 @@
 /* exif.c: ExposureTime, FNumber and PhotographicSensitivity from a JPEG's
- * APP1 "Exif" segment or a TIFF's EXIF directory (EXIF 2.3, section 4.6:
- * a TIFF structure whose IFD0 points at the EXIF IFD with tag 34665). */
+ * APP1 "Exif" segment, a PNG's eXIf chunk or a TIFF's EXIF directory
+ * (EXIF 2.3, section 4.6: a TIFF structure whose IFD0 points at the EXIF
+ * IFD with tag 34665). */
 #include "exif.h"
 #include "pageref.h"
 #include "tiffhead.h"
@@ -116,9 +117,31 @@ static long jpeg_exif_base(FILE *f)
     return -1;
 }
 
+/* a PNG's eXIf chunk (PNG, third edition, section 11.3.6; first in the
+ * PNG extensions 1.5.0): the offset of its data, a TIFF structure, or -1.
+ * Chunks are walked from IHDR to IEND: writers put it before the image
+ * data, but the extensions allowed it after. */
+static long png_exif_base(FILE *f)
+{
+    unsigned char c[8];
+    long at = 8;
+    for (;;) {
+        if (fseek(f, at, SEEK_SET) != 0 || fread(c, 1, 8, f) != 8)
+            return -1;
+        uint32_t len = get32(c, 1);
+        if (len > 0x7fffffffu || at > 0x7fffffffL - 12 - (long)len)
+            return -1;
+        if (memcmp(c + 4, "eXIf", 4) == 0)
+            return at + 8;
+        if (memcmp(c + 4, "IEND", 4) == 0)
+            return -1;
+        at += 12 + (long)len;
+    }
+}
+
 int sv_exif_read_exposure(const char *ref, sv_exif_exposure *out)
 {
-    unsigned char sig[4];
+    unsigned char sig[8];
     char path[4096];
     tiff_block t = {NULL, 0, 0};
     uint32_t start = 0;
@@ -134,9 +157,12 @@ int sv_exif_read_exposure(const char *ref, sv_exif_exposure *out)
     }
     if (!(t.f = fopen(path, "rb")))
         return 0;
-    if (fread(sig, 1, 4, t.f) == 4) {
+    size_t n = fread(sig, 1, 8, t.f);
+    if (n >= 4) {
         if (sig[0] == 0xFF && sig[1] == 0xD8 && sig[2] == 0xFF)
             t.base = jpeg_exif_base(t.f);
+        else if (n == 8 && memcmp(sig, "\x89PNG\r\n\x1a\n", 8) == 0)
+            t.base = png_exif_base(t.f);
         else if (!((sig[0] == 'I' && sig[1] == 'I') || (sig[0] == 'M' && sig[1] == 'M')))
             t.base = -1;
         if (t.base >= 0 && (!start || t.base == 0))

@@ -1,6 +1,6 @@
 /* exif.h: the exposure settings a photograph's EXIF block records
  * (EXIF 2.3: ExposureTime, FNumber, PhotographicSensitivity), read from a
- * JPEG's APP1 segment or a TIFF's EXIF directory, so that a capture whose
+ * JPEG's APP1 segment, a PNG's eXIf chunk or a TIFF's EXIF directory, so that a capture whose
  * camera changed its exposure between photos can be told. */
 #ifndef SV_EXIF_H
 #define SV_EXIF_H
@@ -11,7 +11,7 @@ typedef struct {
     double iso;      /* PhotographicSensitivity (ISOSpeedRatings); 0 where not recorded */
 } sv_exif_exposure;
 
-/* 1 with what REF records (some fields may be 0) when it is a JPEG or
+/* 1 with what REF records (some fields may be 0) when it is a JPEG, PNG or
  * TIFF whose EXIF block names at least one of the three; 0 otherwise (no
  * EXIF, another format, a damaged block: nothing is said of it). REF may
  * name a page of a TIFF stack ("stack.tif[page=N]", src/pageref.h): that

@@ -1,13 +1,15 @@
-"""make_exif.py IN OUT TIME FNUMBER ISO: IN (a JPEG, or a little-endian
-classic TIFF) recording the exposure settings (EXIF 2.3: IFD0 points with
-tag 34665 at the EXIF IFD, which holds ExposureTime and FNumber as
-RATIONALs and PhotographicSensitivity as a SHORT). A JPEG gets an APP1
-segment after its SOI marker; a TIFF gets the EXIF IFD and a copy of its
+"""make_exif.py IN OUT TIME FNUMBER ISO: IN (a JPEG, a PNG, or a
+little-endian classic TIFF) recording the exposure settings (EXIF 2.3: IFD0
+points with tag 34665 at the EXIF IFD, which holds ExposureTime and FNumber
+as RATIONALs and PhotographicSensitivity as a SHORT). A JPEG gets an APP1
+segment after its SOI marker; a PNG an eXIf chunk (PNG, third edition,
+11.3.6) right after IHDR; a TIFF gets the EXIF IFD and a copy of its
 IFD0 with the pointer added, both after its data, the header pointing at
 the copy. TIME: the shutter time in seconds, written as 1/N where it is
 below 1 (0.0166 -> 1/60)."""
 import struct
 import sys
+import zlib
 
 
 def exif_block(time, fnumber, iso):
@@ -57,8 +59,14 @@ def main():
     if data[:2] == b'II':
         open(dst, 'wb').write(tiff_with_exif(data, time, fnumber, iso))
         return
+    if data[:8] == b'\x89PNG\r\n\x1a\n':
+        block = exif_block(time, fnumber, iso)
+        chunk = struct.pack('>I', len(block)) + b'eXIf' + block + struct.pack('>I', zlib.crc32(b'eXIf' + block))
+        ihdr_end = 8 + 12 + struct.unpack('>I', data[8:12])[0]
+        open(dst, 'wb').write(data[:ihdr_end] + chunk + data[ihdr_end:])
+        return
     if data[:2] != b'\xff\xd8':
-        sys.exit(f'make_exif: {src} is neither a JPEG nor a TIFF')
+        sys.exit(f'make_exif: {src} is neither a JPEG, a PNG nor a TIFF')
     body = b'Exif\x00\x00' + exif_block(time, fnumber, iso)
     open(dst, 'wb').write(data[:2] + b'\xff\xe1' + struct.pack('>H', len(body) + 2) + body + data[2:])
 

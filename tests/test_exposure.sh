@@ -4,7 +4,10 @@
 # unchanged (on a two-ring capture, where ks is determined; float rounding
 # may still move a few pixels, hence medians); a wrong number of exposures,
 # a word other than "exif", and "exif" on photos recording no EXIF are
-# refused by name (tests/test_opencv_inputs.sh fits "exif" JPEGs).
+# refused by name (tests/test_opencv_inputs.sh fits "exif" JPEGs). PNGs
+# with an eXIf chunk (tests/make_exif.py), inputs[3] at ISO 200 and the
+# others at ISO 100: "exif" fits them to the maps of the numbers [1, 1, 1,
+# 2, 1, ...] byte for byte (a reader that missed the chunk would refuse).
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -35,4 +38,27 @@ expect_error "exposure a word" c/bad 'exposure: expected an array of numbers, on
 # synth's PNGs record no EXIF: "exif" is refused naming the first
 expect_error "exposure exif on PNGs" c/bad "exposure \"exif\": inputs[0] 'c/capture_00.png' records no exposure settings" \
     "$SVBRDF" fit --quiet c/exif.json
+mkdir -p c/exif
+for f in c/capture_*.png; do
+    iso=100
+    [ "$(basename "$f")" = capture_03.png ] && iso=200
+    python3 "$SRCDIR/tests/make_exif.py" "$f" "c/exif/$(basename "$f")" 0.0166667 8 $iso || fail "make_exif $f"
+done
+/usr/bin/python3 -c "
+import json; c = json.load(open('c/fit.json'))
+c['inputs'] = {'pattern': 'exif/capture_%02d.png', 'count': 16}
+c['exposure'] = 'exif'; c['output'] = {'folder': 'png_exif', 'formats': ['exr']}
+json.dump(c, open('c/png_exif.json', 'w'))
+c['exposure'] = [1, 1, 1, 2] + [1] * 12; c['output'] = {'folder': 'png_exif_num', 'formats': ['exr']}
+json.dump(c, open('c/png_exif_num.json', 'w'))"
+run_ok "fit PNGs with eXIf, exposure exif" "$SVBRDF" fit --quiet c/png_exif.json
+run_ok "fit the same PNGs, exposure as numbers" "$SVBRDF" fit --quiet c/png_exif_num.json
+same_maps c/png_exif c/png_exif_num "PNG eXIf exposure (ISO 200 against 100 on inputs[3])"
+/usr/bin/python3 -c "
+import json; c = json.load(open('c/png_exif_num.json'))
+del c['exposure']
+json.dump(c, open('c/png_exif_none.json', 'w'))"
+"$SVBRDF" fit --quiet --out c/png_exif_none c/png_exif_none.json 2>none_err.txt || fail "fit PNGs with eXIf, no exposure"
+grep -qF "inputs[3] 'c/exif/capture_03.png' was shot at 1/60 s, f/8, ISO 200 and inputs[0] at 1/60 s, f/8, ISO 100" none_err.txt &&
+    pass "PNGs whose eXIf settings differ, no exposure given: warned" || fail "PNG eXIf, no exposure: $(cat none_err.txt)"
 finish
