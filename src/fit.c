@@ -458,8 +458,15 @@ int sv_run_fit(const sv_fit_config *cfg)
         if (ndev == 1)
             tile = t_k;
     }
-    sv_info("fit: %dx%d pixels, %d images in %d ring%s, %s, %d-row bands, on '%s' (%s), "
-            "%d pixel%s per work-item%s\n", w, h, geo.nimages, geo.nrings, geo.nrings > 1 ? "s" : "",
+    /* how the inputs are read: a misread transfer or depth shows here first */
+    char codes[48];
+    if (cap->bits == 32)
+        snprintf(codes, sizeof codes, "%s float", nch == 3 ? "RGB" : "gray");
+    else
+        snprintf(codes, sizeof codes, "%s %d-bit %s", nch == 3 ? "RGB" : "gray", cap->bits,
+                 sv_transfer_names[cfg->transfer]);
+    sv_info("fit: %dx%d pixels, %d images (%s) in %d ring%s, %s, %d-row bands, on '%s' (%s), "
+            "%d pixel%s per work-item%s\n", w, h, geo.nimages, codes, geo.nrings, geo.nrings > 1 ? "s" : "",
             sv_distribution_names[cfg->distribution], band, devs[0].cl->info.name,
             devs[0].cl->info.platform_name, devs[0].lanes, devs[0].lanes > 1 ? "s" : "",
             cfg->fit.double_precision ? ", in double precision" : "");

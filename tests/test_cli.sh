@@ -84,6 +84,13 @@ ls progress | grep -q partial && fail "partial files left" || pass "no partial f
 run_ok "fit --dry-run" "$SVBRDF" fit a/fit.json --dry-run --tile 7 --out dry/run/maps
 grep -q "fit: dry run: .* the 21 inputs' headers, .* 5 bands of 7 rows .* would be fitted into dry/run/maps. Nothing fitted, nothing written" err.txt &&
     pass "fit --dry-run prints the plan: 5 bands of 7 rows" || fail "fit --dry-run plan: $(tail -1 err.txt)"
+# the capture line says how the inputs are read: channels, depth, transfer
+grep -q "^fit: 40x29 pixels, 21 images (RGB 16-bit linear) in 2 rings, ggx" err.txt &&
+    pass "the capture line: RGB 16-bit linear" || fail "the capture line: $(head -1 err.txt)"
+sed 's|"transfer":[[:space:]]*"linear"|"transfer": "srgb"|' a/fit.json >a/fit_srgb.json
+run_ok "fit --dry-run, transfer srgb" "$SVBRDF" fit a/fit_srgb.json --dry-run --out dry3
+grep -q "^fit: 40x29 pixels, 21 images (RGB 16-bit srgb) in 2 rings" err.txt &&
+    pass "the capture line: RGB 16-bit srgb" || fail "the capture line (srgb): $(head -1 err.txt)"
 [ ! -e dry ] && [ ! -s out.txt ] && pass "fit --dry-run made no folder and wrote no map" ||
     fail "fit --dry-run made something: $(find dry 2>/dev/null | head -3) $(head -1 out.txt)"
 sed 's|"output":[[:space:]]*{|"align": {"reference": 0}, "output": {"report": true, |' a/fit.json >a/fit_align.json
