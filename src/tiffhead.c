@@ -7,6 +7,7 @@
 #include <limits.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 enum { TAG_NEW_SUBFILE_TYPE = 254, TAG_SUBFILE_TYPE = 255, TAG_BITS_PER_SAMPLE = 258, TAG_PHOTOMETRIC = 262, TAG_SAMPLES_PER_PIXEL = 277, TAG_PLANAR_CONFIGURATION = 284, TAG_EXTRA_SAMPLES = 338,
        TYPE_SHORT = 3, TYPE_LONG = 4 };
@@ -79,17 +80,23 @@ static int first_short(FILE *f, order o, const unsigned char *val, uint64_t coun
  * directory's offset (0: none) into *NEXT. 0 on success. */
 static int read_dir(FILE *f, order o, uint64_t ifd, sv_tiff_layout *layout, int *reduced, uint64_t *next)
 {
-    unsigned char cnt[8], e[20], v[8];
+    unsigned char cnt[8], v[8];
     size_t esize = o.wide ? 20 : 12, csize = o.wide ? 8 : 2, osize = o.wide ? 8 : 4;
     if (read_at(f, ifd, cnt, csize))
         return -1;
     uint64_t n = o.wide ? get64(cnt, o.big) : get16(cnt, o.big);
     if (n > 65535)
         return -1;
+    /* the entries in one read: a stack's pages each walk the whole chain */
+    unsigned char *entries = malloc(n ? (size_t)n * esize : 1);
+    if (!entries || (n && read_at(f, ifd + csize, entries, (size_t)n * esize))) {
+        free(entries);
+        return -1;
+    }
     *reduced = 0;
-    for (uint64_t i = 0; i < n; i++) {
-        if (read_at(f, ifd + csize + esize * i, e, esize))
-            return -1;
+    int rc = 0;
+    for (uint64_t i = 0; i < n && rc == 0; i++) {
+        const unsigned char *e = entries + esize * i;
         unsigned tag = get16(e, o.big), type = get16(e + 2, o.big);
         uint64_t count = entry_count(e, o);
         const unsigned char *val = entry_value(e, o);
@@ -101,20 +108,20 @@ static int read_dir(FILE *f, order o, uint64_t ifd, sv_tiff_layout *layout, int 
             *reduced |= get16(val, o.big) == 2;
         if (!layout || type != TYPE_SHORT)
             continue;
-        if (tag == TAG_SAMPLES_PER_PIXEL) {
+        if (tag == TAG_SAMPLES_PER_PIXEL)
             layout->samples = (int)get16(val, o.big);
-        } else if (tag == TAG_PHOTOMETRIC) {
+        else if (tag == TAG_PHOTOMETRIC)
             layout->photometric = (int)get16(val, o.big);
-        } else if (tag == TAG_PLANAR_CONFIGURATION) {
+        else if (tag == TAG_PLANAR_CONFIGURATION)
             layout->planar = (int)get16(val, o.big);
-        } else if (tag == TAG_EXTRA_SAMPLES) {   /* the first extra sample's meaning */
-            if (first_short(f, o, val, count, &layout->extra))
-                return -1;
-        } else if (tag == TAG_BITS_PER_SAMPLE) {   /* the first sample's */
-            if (first_short(f, o, val, count, &layout->bits))
-                return -1;
-        }
+        else if (tag == TAG_EXTRA_SAMPLES)   /* the first extra sample's meaning */
+            rc = first_short(f, o, val, count, &layout->extra);
+        else if (tag == TAG_BITS_PER_SAMPLE)   /* the first sample's */
+            rc = first_short(f, o, val, count, &layout->bits);
     }
+    free(entries);
+    if (rc)
+        return -1;
     /* a chain cut short ends here: the directory itself was read */
     *next = read_at(f, ifd + csize + esize * n, v, osize) ? 0 : get_offset(v, o);
     return 0;
