@@ -24,7 +24,7 @@ libsvbrdf_la_SOURCES = \
 	src/ppmio.c src/ppmio.h \
 	src/exrio.c src/exrio.h \
 	src/imgread.c src/imgread.h src/imgsize.h src/tiffhead.c src/tiffhead.h src/exif.c src/exif.h \
-	src/pageref.c src/pageref.h \
+	src/pageref.c src/pageref.h src/inputglob.c src/inputglob.h \
 	src/geometry.c src/geometry.h \
 	src/capture.c src/capture.h \
 	src/warpread.c \
@@ -86,7 +86,7 @@ FUZZ_FLAGS = -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=un
 FUZZ_SECONDS = 60
 FUZZ_TARGETS = config png ppm exr tiff exif
 FUZZ_CPPFLAGS = $(AM_CPPFLAGS) $(CPPFLAGS) -std=gnu11
-fuzz_config_SRC = src/config.c src/jsonv.c src/msg.c src/tiffhead.c src/pageref.c
+fuzz_config_SRC = src/config.c src/jsonv.c src/msg.c src/tiffhead.c src/pageref.c src/inputglob.c
 fuzz_png_SRC = src/pngio.c src/fsutil.c src/msg.c
 fuzz_ppm_SRC = src/ppmio.c src/msg.c
 fuzz_exr_SRC = src/exrio.c src/fsutil.c src/msg.c

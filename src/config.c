@@ -1,6 +1,7 @@
 /* config.c: JSON run configurations -> typed structs (docs/config.md). */
 #include "config.h"
 #include "jsonv.h"
+#include "inputglob.h"
 #include "msg.h"
 #include "pageref.h"
 #include "tiffhead.h"
@@ -345,14 +346,59 @@ static int parse_stack(const cJSON *in, int total, sv_fit_config *cfg)
     return 0;
 }
 
+/* {"glob": PATTERN}: every file it matches, in natural name order
+ * (src/inputglob.h); as many as the rings' TOTAL. */
+static int parse_glob(const cJSON *in, int total, sv_fit_config *cfg)
+{
+    char *pattern = NULL, *path = NULL, **names = NULL;
+    size_t n = 0;
+    int rc = -1;
+    if (cJSON_GetObjectItemCaseSensitive(in, "count") || cJSON_GetObjectItemCaseSensitive(in, "first"))
+        return sv_error("inputs: a \"glob\" takes no \"count\" or \"first\": it takes every file it "
+                        "matches, in name order");
+    if (sv_jstring(in, "inputs", "glob", NULL, &pattern))
+        return -1;
+    if (!pattern[0]) {
+        sv_error("inputs.glob: expected a pattern such as \"photos/*.tif\", got an empty string");
+        goto done;
+    }
+    if (!(path = join_path(cfg->dir, pattern))) {
+        sv_error("out of memory");
+        goto done;
+    }
+    if (sv_input_glob(path, &names, &n)) {
+        sv_error_prefix("inputs.glob: ");
+        goto done;
+    }
+    if (n == 0) {
+        sv_error("inputs.glob: '%s' matches no file", path);
+        goto done;
+    }
+    if (n != (size_t)total) {
+        sv_error("inputs.glob: '%s' matches %zu file%s (from '%s' to '%s' in name order), but the rings "
+                 "hold %d (sum of rings[].n): narrow the pattern, or list the files", path, n,
+                 n == 1 ? "" : "s", names[0], names[n - 1], total);
+        goto done;
+    }
+    cfg->inputs = names;
+    cfg->ninputs = (int)n;
+    names = NULL;
+    rc = 0;
+done:
+    sv_input_glob_free(names, n);
+    free(path);
+    free(pattern);
+    return rc;
+}
+
 /* inputs, after the rings: a stack's pages default to their TOTAL */
 static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
 {
-    static const char *const keys[] = {"pattern", "stack", "count", "first", NULL};
+    static const char *const keys[] = {"pattern", "stack", "glob", "count", "first", NULL};
     const cJSON *in = cJSON_GetObjectItemCaseSensitive(root, "inputs");
     char p[SV_JPATH];
     if (!in)
-        return sv_error("inputs: missing (a list of image files, {pattern, count} or {stack})");
+        return sv_error("inputs: missing (a list of image files, {pattern, count}, {glob} or {stack})");
     if (cJSON_IsArray(in)) {
         const cJSON *it;
         int i = 0;
@@ -376,11 +422,14 @@ static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
         if (sv_jkeys(in, "inputs", keys))
             return -1;
         int has_stack = cJSON_GetObjectItemCaseSensitive(in, "stack") != NULL;
-        if (has_stack == (cJSON_GetObjectItemCaseSensitive(in, "pattern") != NULL))
-            return sv_error("inputs: an object names the images by a \"pattern\" (with \"count\") or "
-                            "as the pages of a TIFF \"stack\": one of the two");
+        int has_glob = cJSON_GetObjectItemCaseSensitive(in, "glob") != NULL;
+        if (has_stack + has_glob + (cJSON_GetObjectItemCaseSensitive(in, "pattern") != NULL) != 1)
+            return sv_error("inputs: an object names the images by a \"pattern\" (with \"count\"), a "
+                            "\"glob\", or as the pages of a TIFF \"stack\": one of the three");
         if (has_stack)
             return parse_stack(in, total, cfg);
+        if (has_glob)
+            return parse_glob(in, total, cfg);
         if (!cJSON_GetObjectItemCaseSensitive(in, "count"))
             return sv_error("inputs: a pattern needs both \"pattern\" and \"count\"");
         if (sv_jint(in, "inputs", "count", 0, 1, SV_MAX_IMAGES, &count) ||
@@ -410,8 +459,8 @@ static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
         free(pattern);
         return 0;
     }
-    return sv_error("inputs: expected an array of file names or an object {pattern, count} or {stack}, "
-                    "got %s", sv_jtype(in));
+    return sv_error("inputs: expected an array of file names or an object {pattern, count}, {glob} or "
+                    "{stack}, got %s", sv_jtype(in));
 }
 
 /* The rings want TOTAL images and the inputs hold another number: one

@@ -99,5 +99,5 @@ expect_error "a malformed page" cap/maps_badpage \
     "a page is named as NAME[page=N], N a whole number from 0 to 1023" \
     "$SVBRDF" fit --quiet cap/fit_badpage.json
 fit_stack both '{"stack": "stack.tif", "pattern": "capture_%02d.png", "count": 12}'
-expect_error "a pattern and a stack" cap/maps_both "one of the two" "$SVBRDF" fit --quiet cap/fit_both.json
+expect_error "a pattern and a stack" cap/maps_both "one of the three" "$SVBRDF" fit --quiet cap/fit_both.json
 finish
