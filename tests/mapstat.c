@@ -9,6 +9,11 @@
  *       absolute   |fitted - truth|
  *       normal     angle between two unit-vector maps (R, G, B = x, y, z), degrees
  * --scale S multiplies the fitted values first.
+ * --mirror, --turn DEG (angle-pi and normal modes): the fitted axis or
+ *       normal mirrored in the x axis (azimuth -> -azimuth), then turned by
+ *       DEG about z (counter-clockwise), before comparing: to undo a
+ *       capture described with the light turning the wrong way, or from a
+ *       phi0 -DEG off (docs/capture.md).
  *       sigma      |fitted - truth| / sigma, with --sigma SIGMA.exr; --coverage K LO HI
  *                  requires the fraction of pixels within K sigma to lie in [LO, HI]
  * --where MAP.exr LO HI keeps only the pixels whose value in MAP (its first
@@ -34,7 +39,8 @@ int main(int argc, char **argv)
     sv_exr_image fit, truth;
     const char *mode, *channel = NULL;
     double frac_t = -1, frac_min = 0, median_max = -1, p95_max = -1;
-    double cov_k = -1, cov_lo = 0, cov_hi = 1, scale = 1;
+    double cov_k = -1, cov_lo = 0, cov_hi = 1, scale = 1, turn = 0;
+    int mirror = 0;
     const char *sigma_file = NULL, *where_file = NULL;
     double where_lo = 0, where_hi = 0;
     sv_exr_image sig = {0}, where = {0};
@@ -54,6 +60,10 @@ int main(int argc, char **argv)
             frac_min = atof(argv[++i]);
         } else if (!strcmp(argv[i], "--scale") && i + 1 < argc) {
             scale = atof(argv[++i]);
+        } else if (!strcmp(argv[i], "--turn") && i + 1 < argc) {
+            turn = atof(argv[++i]) * M_PI / 180.0;
+        } else if (!strcmp(argv[i], "--mirror")) {
+            mirror = 1;
         } else if (!strcmp(argv[i], "--sigma") && i + 1 < argc) {
             sigma_file = argv[++i];
         } else if (!strcmp(argv[i], "--coverage") && i + 3 < argc) {
@@ -113,11 +123,19 @@ int main(int argc, char **argv)
         if (where_file && !(where.data[p * where.nch] >= where_lo && where.data[p * where.nch] < where_hi))
             continue;
         if (!strcmp(mode, "normal")) {
-            double d = 0;
+            double d = 0, v[3];
             for (int c = 0; c < 3; c++)
-                d += fit.data[p * 3 + sv_exr_component(&fit, c)] * truth.data[p * 3 + sv_exr_component(&truth, c)];
+                v[c] = fit.data[p * 3 + sv_exr_component(&fit, c)];
+            if (mirror)
+                v[1] = -v[1];
+            double x = v[0] * cos(turn) - v[1] * sin(turn), y = v[0] * sin(turn) + v[1] * cos(turn);
+            v[0] = x;
+            v[1] = y;
+            for (int c = 0; c < 3; c++)
+                d += v[c] * truth.data[p * 3 + sv_exr_component(&truth, c)];
             e = acos(d > 1 ? 1 : d < -1 ? -1 : d) * 180.0 / M_PI;
         } else if (!strcmp(mode, "angle-pi")) {
+            a = (mirror ? -a : a) + turn;
             e = fmod(fabs(a - b), M_PI);
             if (e > M_PI / 2)
                 e = M_PI - e;
