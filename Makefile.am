@@ -24,7 +24,7 @@ libsvbrdf_la_SOURCES = \
 	src/ppmio.c src/ppmio.h \
 	src/exrio.c src/exrio.h \
 	src/imgread.c src/imgread.h src/imgsize.h src/tiffhead.c src/tiffhead.h src/exif.c src/exif.h \
-	src/pageref.c src/pageref.h src/inputglob.c src/inputglob.h \
+	src/pageref.c src/pageref.h src/inputglob.c src/inputglob.h src/rig.c src/rig.h \
 	src/geometry.c src/geometry.h \
 	src/capture.c src/capture.h \
 	src/warpread.c \

@@ -1,0 +1,300 @@
+/* rig.c: a pin's shadow in every photograph of a capture: the light's
+ * azimuth from the shadow's direction (the darkest azimuth of a ring of
+ * pixels around the pin's base), its elevation from the shadow's length,
+ * then each ring's phi0, sense and theta_i fitted to those and compared
+ * with the configuration (docs/capture.md, "Checking the ring"). */
+#include "rig.h"
+#include "config.h"
+#include "imgread.h"
+#include "msg.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define DEG (M_PI / 180.0)
+enum { BINS = 360 };
+
+/* the square of the image around the pin that the measures read, in gray */
+typedef struct {
+    float *px;
+    int x0, y0, w, h;
+} box;
+
+/* bilinear gray at (x, y) in image pixels (pixel centres at +0.5); NAN
+ * outside the box */
+static double sample(const box *b, double x, double y)
+{
+    double fx = x - 0.5 - b->x0, fy = y - 0.5 - b->y0;
+    int ix = (int)floor(fx), iy = (int)floor(fy);
+    if (ix < 0 || iy < 0 || ix + 1 >= b->w || iy + 1 >= b->h)
+        return NAN;
+    double ax = fx - ix, ay = fy - iy;
+    const float *p = b->px + (size_t)iy * b->w + ix;
+    return (1 - ay) * ((1 - ax) * p[0] + ax * p[1]) + ay * ((1 - ax) * p[b->w] + ax * p[b->w + 1]);
+}
+
+/* the mean gray along the ray from the base at azimuth PSI (radians,
+ * counter-clockwise as displayed: +y is up, so rows go the other way), at
+ * radius R, over three samples across it */
+static double on_ray(const box *b, double u, double v, double psi, double r)
+{
+    double c = cos(psi), s = sin(psi), sum = 0;
+    int n = 0;
+    for (int k = -1; k <= 1; k++) {
+        double g = sample(b, u + r * c - k * s, v - r * s - k * c);
+        if (isfinite(g)) {
+            sum += g;
+            n++;
+        }
+    }
+    return n ? sum / n : NAN;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Reads the box of image REF around the base into B, in gray (the mean of
+ * the channels' codes or values). */
+static int read_box(const char *ref, const sv_rig_opts *o, int half, box *b)
+{
+    sv_image *im = sv_image_open(ref);
+    int w, h, ch, bits, rc = -1;
+    uint16_t *row = NULL;
+    float *frow = NULL;
+    if (!im)
+        return -1;
+    sv_image_dims(im, &w, &h, &ch, &bits);
+    if (o->u < 0 || o->v < 0 || o->u >= w || o->v >= h) {
+        sv_error("'%s': the pin's base (%g, %g) is outside the %dx%d image", ref, o->u, o->v, w, h);
+        goto done;
+    }
+    b->x0 = (int)floor(o->u) - half;
+    b->y0 = (int)floor(o->v) - half;
+    int x1 = b->x0 + 2 * half + 1, y1 = b->y0 + 2 * half + 1;
+    b->x0 = b->x0 < 0 ? 0 : b->x0;
+    b->y0 = b->y0 < 0 ? 0 : b->y0;
+    b->w = (x1 > w ? w : x1) - b->x0;
+    b->h = (y1 > h ? h : y1) - b->y0;
+    row = malloc(sizeof *row * (size_t)w * ch);
+    frow = malloc(sizeof *frow * (size_t)w * ch);
+    free(b->px);
+    b->px = malloc(sizeof *b->px * (size_t)b->w * b->h);
+    if (!row || !frow || !b->px) {
+        sv_error("out of memory for the pin's surroundings in '%s'", ref);
+        goto done;
+    }
+    for (int y = 0; y < b->y0 + b->h; y++) {
+        if (bits == 32 ? sv_image_read_row_float(im, frow) : sv_image_read_row(im, row)) {
+            sv_error_prefix("'%s': ", ref);
+            goto done;
+        }
+        if (y < b->y0)
+            continue;
+        for (int x = 0; x < b->w; x++) {
+            double g = 0;
+            for (int c = 0; c < ch; c++) {
+                size_t i = (size_t)(b->x0 + x) * ch + c;
+                g += bits == 32 ? frow[i] : row[i];
+            }
+            b->px[(size_t)(y - b->y0) * b->w + x] = (float)(g / ch);
+        }
+    }
+    rc = 0;
+done:
+    free(row);
+    free(frow);
+    sv_image_close(im);
+    return rc;
+}
+
+/* The shadow in B: its azimuth (radians) into *PSI and, with a height, its
+ * length (pixels, 0 without) into *LEN. */
+static int find_shadow(const box *b, const sv_rig_opts *o, const char *ref, double *psi, double *len)
+{
+    double prof[BINS], smooth[BINS], sorted[BINS];
+    for (int k = 0; k < BINS; k++) {
+        double sum = 0;
+        int n = 0;
+        for (double r = o->r_in; r <= o->r_out; r += 0.5) {
+            double g = sample(b, o->u + r * cos(k * DEG), o->v - r * sin(k * DEG));
+            if (isfinite(g)) {
+                sum += g;
+                n++;
+            }
+        }
+        if (!n)
+            return sv_error("'%s': the ring of radius %g-%g around the pin leaves the image", ref, o->r_in,
+                            o->r_out);
+        prof[k] = sum / n;
+    }
+    int best = 0;
+    for (int k = 0; k < BINS; k++) {   /* 5 degrees wide, against the texture */
+        smooth[k] = 0;
+        for (int j = -2; j <= 2; j++)
+            smooth[k] += prof[(k + j + BINS) % BINS] / 5;
+        sorted[k] = smooth[k];
+        if (smooth[k] < smooth[best])
+            best = k;
+    }
+    qsort(sorted, BINS, sizeof *sorted, cmp_double);
+    double median = sorted[BINS / 2], dark = smooth[best];
+    /* a shadow of the light is deep (only the ambient light is left); a
+     * texture's dips are shallower */
+    if (!(median > 0) || median - dark < 0.25 * median)
+        return sv_error("'%s': no shadow around the pin at (%g, %g): the darkest azimuth is %.0f%% below "
+                        "the median of the ring of radius %g-%g (at least 25%% is needed); check the base "
+                        "and the radii", ref, o->u, o->v, median > 0 ? 100 * (median - dark) / median : 0,
+                        o->r_in, o->r_out);
+    /* the shadow's centre: the darkness-weighted mean azimuth of the bins
+     * around the darkest that are darker than half-way to the median (a
+     * texture's slope across the shadow moves the darkest bin, not much
+     * the centre) */
+    double cut = 0.5 * (dark + median), sw = 0, sa = 0;
+    for (int dir = -1; dir <= 1; dir += 2)
+        for (int j = dir < 0 ? 0 : 1; j < BINS / 2; j++) {
+            double g = prof[(best + dir * j + BINS) % BINS];
+            if (g >= cut)
+                break;
+            sw += cut - g;
+            sa += (cut - g) * dir * j;
+        }
+    *psi = fmod((best + (sw > 0 ? sa / sw : 0)) * DEG + 2 * M_PI, 2 * M_PI);
+    *len = 0;
+    if (o->height <= 0)
+        return 0;
+    /* the length: where the ray climbs back half-way from the shadow's
+     * level (its mean over the ring) to the median around the pin */
+    double level = 0;
+    int n = 0;
+    for (double rr = o->r_in; rr <= o->r_out; rr += 0.5) {
+        double g = on_ray(b, o->u, o->v, *psi, rr);
+        if (isfinite(g)) {
+            level += g;
+            n++;
+        }
+    }
+    level /= n ? n : 1;
+    double half = 0.5 * (level + median), prev = level;
+    for (double rr = o->r_in; ; rr += 0.5) {
+        double g = on_ray(b, o->u, o->v, *psi, rr);
+        if (!isfinite(g))
+            return sv_error("'%s': the pin's shadow reaches the image's edge (beyond %.0f pixels)", ref, rr);
+        if (g >= half) {
+            *len = rr - 0.5 * (g - half) / (g - prev > 0 ? g - prev : 1);
+            return 0;
+        }
+        prev = g;
+    }
+}
+
+/* the angle A wrapped into (-pi, pi] */
+static double wrap(double a)
+{
+    a = fmod(a, 2 * M_PI);
+    return a > M_PI ? a - 2 * M_PI : a <= -M_PI ? a + 2 * M_PI : a;
+}
+
+/* One ring's N lights' measured azimuths (AZ, radians): the sense and
+ * phi0 that place them best at steps of 360/N, and the largest miss. */
+static void fit_ring(const double *az, int n, int *sense, double *phi0, double *miss)
+{
+    double best = INFINITY;
+    for (int s = 1; s >= -1; s -= 2) {
+        double sx = 0, sy = 0, worst = 0;
+        for (int k = 0; k < n; k++) {
+            double d = az[k] - s * 2 * M_PI * k / n;
+            sx += cos(d);
+            sy += sin(d);
+        }
+        double p0 = atan2(sy, sx);
+        for (int k = 0; k < n; k++)
+            worst = fmax(worst, fabs(wrap(az[k] - s * 2 * M_PI * k / n - p0)));
+        if (worst < best) {
+            best = worst;
+            *sense = s;
+            *phi0 = p0 < 0 ? p0 + 2 * M_PI : p0;
+        }
+    }
+    *miss = best;
+}
+
+int sv_run_rig(const sv_rig_opts *o)
+{
+    sv_fit_config cfg;
+    box b = {0};
+    double *az = NULL, *el = NULL;
+    int rc = -1, disagree = 0;
+    if (sv_fit_config_load(o->config, NULL, &cfg))
+        return -1;
+    /* the box reaches as far as a shadow at the largest elevation allowed */
+    int half = (int)ceil(o->r_out) + 2;
+    if (o->height > 0)
+        half = (int)fmax(half, ceil(o->height * tan(85 * DEG)) + 2);
+    if (!(az = malloc(sizeof *az * cfg.ninputs)) || !(el = malloc(sizeof *el * cfg.ninputs))) {
+        sv_error("out of memory");
+        goto done;
+    }
+    for (int k = 0; k < cfg.ninputs; k++) {
+        double psi = 0, len = 0;
+        if (read_box(cfg.inputs[k], o, half, &b) || find_shadow(&b, o, cfg.inputs[k], &psi, &len)) {
+            sv_error_prefix("inputs[%d]: ", k);
+            goto done;
+        }
+        az[k] = fmod(psi + M_PI, 2 * M_PI);
+        el[k] = o->height > 0 ? atan(len / o->height) : 0;
+        if (o->height > 0)
+            sv_info("rig: inputs[%d]: shadow at %.1f deg, %.1f px long: light at azimuth %.1f deg, "
+                    "elevation %.1f deg\n", k, psi / DEG, len, az[k] / DEG, el[k] / DEG);
+        else
+            sv_info("rig: inputs[%d]: shadow at %.1f deg: light at azimuth %.1f deg\n", k, psi / DEG,
+                    az[k] / DEG);
+    }
+    for (int r = 0, first = 0; r < cfg.nrings; first += cfg.rings[r++].n) {
+        const sv_ring *ring = &cfg.rings[r];
+        int sense = 1;
+        double phi0 = 0, miss = 0, theta = 0;
+        fit_ring(az + first, ring->n, &sense, &phi0, &miss);
+        if (o->height > 0) {
+            double t[SV_MAX_IMAGES];
+            memcpy(t, el + first, sizeof *t * ring->n);
+            qsort(t, (size_t)ring->n, sizeof *t, cmp_double);
+            theta = t[ring->n / 2];
+        }
+        double dphi = fabs(wrap(phi0 - ring->phi0)) / DEG;
+        int bad_sense = sense != ring->sense, bad_phi = dphi > o->tolerance,
+            bad_steps = miss / DEG > o->tolerance,
+            bad_theta = o->height > 0 && fabs(theta - ring->theta_i) / DEG > o->tolerance;
+        printf("rig: rings[%d]: the shadows say phi0 %.1f, sense %d", r, phi0 / DEG, sense);
+        if (o->height > 0)
+            printf(", theta_i %.1f (median)", theta / DEG);
+        printf("; every light within %.1f deg of its step of %.1f; the configuration says phi0 %g, sense %d, "
+               "theta_i %g: %s\n", miss / DEG, 360.0 / ring->n, ring->phi0 / DEG, ring->sense,
+               ring->theta_i / DEG, bad_sense || bad_phi || bad_steps || bad_theta ? "DISAGREES" : "agrees");
+        if (bad_sense)
+            printf("rig: rings[%d]: sense: the light turns %s as the images go, the configuration says "
+                   "%d (a wrong sense mirrors the maps)\n", r, sense > 0 ? "counter-clockwise" : "clockwise",
+                   ring->sense);
+        if (bad_phi)
+            printf("rig: rings[%d]: phi0 is %.1f deg off (a wrong phi0 turns the maps by as much)\n", r, dphi);
+        if (bad_steps)
+            printf("rig: rings[%d]: a light is %.1f deg from its step: are n, the images' order or the pin's "
+                   "base right?\n", r, miss / DEG);
+        if (bad_theta)
+            printf("rig: rings[%d]: theta_i is %.1f deg off (is the pin's height right?)\n", r,
+                   fabs(theta - ring->theta_i) / DEG);
+        disagree |= bad_sense || bad_phi || bad_steps || bad_theta;
+    }
+    rc = disagree;
+done:
+    free(b.px);
+    free(az);
+    free(el);
+    sv_fit_config_free(&cfg);
+    return rc;
+}

@@ -1,0 +1,72 @@
+"""make_pin.py OUT_DIR: the photographs of a capture that show an upright
+pin's shadow, for `svbrdf rig` (tests/test_rig.sh), written from the
+geometry of docs/capture.md alone: 16-bit gray PNGs of 128 x 128 pixels, a
+textured, noisy surface, the pin standing at (64.5, 60.5) (pixel
+coordinates, pixel centres at +0.5), 24 pixels high; in each photograph
+its shadow runs from the base away from the light, h tan(theta_i) long, 3
+pixels wide and ending square, at 30% of the surface's brightness, and the pin's top is a
+bright dot of radius 2. Two rings: 8 images at 30 degrees, phi0 20, sense
+1; 8 at 60 degrees, phi0 200, sense -1 (azimuths counter-clockwise from
++x, +y up on screen). Writes OUT_DIR/pin_NN.png and OUT_DIR/fit.json."""
+import json
+import math
+import os
+import random
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from make_png_layouts import png  # noqa: E402
+
+W = H = 128
+U0, V0, HEIGHT = 64.5, 60.5, 24.0
+RINGS = [{"theta_i": 30, "n": 8, "phi0": 20, "sense": 1}, {"theta_i": 60, "n": 8, "phi0": 200, "sense": -1}]
+
+
+def in_shadow(px, py, ax, ay, bx, by, half_width):
+    """whether (px, py) lies in the strip from (ax, ay) to (bx, by), HALF_WIDTH
+    to either side: a pin's shadow, ending square where the pin's top does"""
+    dx, dy = bx - ax, by - ay
+    t = ((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy)
+    return 0 <= t <= 1 and abs((px - ax) * dy - (py - ay) * dx) / math.hypot(dx, dy) < half_width
+
+
+def photograph(phi, theta, rnd):
+    """the rows of one photograph, the light at azimuth PHI, elevation THETA (degrees)"""
+    length = HEIGHT * math.tan(math.radians(theta))
+    shadow = math.radians(phi + 180)
+    # the tip in pixel coordinates: +y up on screen, so rows run the other way
+    tx, ty = U0 + length * math.cos(shadow), V0 - length * math.sin(shadow)
+    rows = []
+    for v in range(H):
+        row = []
+        for u in range(W):
+            x, y = u + 0.5, v + 0.5
+            g = 30000 + 4000 * math.sin(x / 5.0) * math.cos(y / 7.0) + rnd.gauss(0, 400)
+            if in_shadow(x, y, U0, V0, tx, ty, 1.5):
+                g *= 0.3
+            if math.hypot(x - U0, y - V0) < 2:
+                g = 50000
+            row.append((max(0, min(65535, int(round(g)))),))
+        rows.append(row)
+    return rows
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    out = sys.argv[1]
+    os.makedirs(out, exist_ok=True)
+    rnd = random.Random(3)
+    k = 0
+    for ring in RINGS:
+        for j in range(ring["n"]):
+            phi = ring["phi0"] + ring["sense"] * 360.0 * j / ring["n"]
+            with open(os.path.join(out, "pin_%02d.png" % k), "wb") as f:
+                f.write(png(W, H, 16, 0, photograph(phi, ring["theta_i"], rnd)))
+            k += 1
+    with open(os.path.join(out, "fit.json"), "w") as f:
+        json.dump({"inputs": {"pattern": "pin_%02d.png", "count": k}, "rings": RINGS}, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()

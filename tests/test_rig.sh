@@ -1,0 +1,74 @@
+#!/bin/sh
+# svbrdf rig (docs/capture.md, "Checking the ring"): a capture whose photos
+# show an upright pin's shadow (tests/make_pin.py: written from the
+# geometry alone, two rings: 8 at 30 deg, phi0 20, sense 1; 8 at 60 deg,
+# phi0 200, sense -1; the pin 24 px high on a textured, noisy surface).
+# With the configuration that made it, every ring agrees and the measured
+# phi0 and theta_i are within 1 deg of the truth; a configuration with the
+# second ring's sense flipped, the first's phi0 30 deg off, or the second's
+# theta_i 15 deg off is reported ring by ring and exits 1; a base where no
+# shadow is exits 1 naming it; bad arguments exit 2.
+. "$SRCDIR/tests/lib.sh"
+
+run_ok "make the pin's photographs" python3 "$SRCDIR/tests/make_pin.py" pin
+"$SVBRDF" rig pin/fit.json --pin 64.5 60.5 --height 24 >rig.txt 2>rig_err.txt
+rc=$?
+sed 's/^/   | /' rig.txt
+[ $rc -eq 0 ] && [ "$(grep -c ': agrees$' rig.txt)" -eq 2 ] && pass "the right rings: both agree, exit 0" ||
+    fail "the right rings: exit $rc, $(cat rig_err.txt)"
+# measured against the truth: ring 0 phi0 20, theta_i 30; ring 1 phi0 200, theta_i 60
+python3 - rig.txt <<'PY' && pass "phi0 and theta_i within 1 deg of the truth" || fail "measured phi0 / theta_i"
+import re, sys
+truth = {0: (20, 1, 30), 1: (200, -1, 60)}
+found = 0
+for line in open(sys.argv[1]):
+    m = re.match(r"rig: rings\[(\d)\]: the shadows say phi0 ([\d.]+), sense (-?1), theta_i ([\d.]+)", line)
+    if m:
+        r, phi0, sense, theta = int(m[1]), float(m[2]), int(m[3]), float(m[4])
+        t = truth[r]
+        d = abs((phi0 - t[0] + 180) % 360 - 180)
+        print(f"   ring {r}: phi0 {phi0} (truth {t[0]}, off {d:.2f}), sense {sense}, theta_i {theta} (truth {t[2]})")
+        if d > 1 or sense != t[1] or abs(theta - t[2]) > 1:
+            sys.exit(1)
+        found += 1
+sys.exit(found != 2)
+PY
+[ "$(grep -c "^rig: inputs\[[0-9]*\]: shadow at" rig_err.txt)" -eq 16 ] && pass "a line a photograph on stderr" ||
+    fail "lines a photograph: $(head -2 rig_err.txt)"
+
+# wrong_ring NAME RING KEY VALUE: pin/fit_NAME.json, rings[RING].KEY = VALUE
+wrong_ring() {
+    python3 - "$@" <<'PY' || fail "write pin/fit_$1.json"
+import json, sys
+name, ring, key, value = sys.argv[1], int(sys.argv[2]), sys.argv[3], float(sys.argv[4])
+cfg = json.load(open("pin/fit.json"))
+cfg["rings"][ring][key] = int(value) if key == "sense" else value
+json.dump(cfg, open("pin/fit_%s.json" % name, "w"))
+PY
+}
+# disagrees NAME LABEL MESSAGE: rig on pin/fit_NAME.json exits 1 and prints MESSAGE
+disagrees() {
+    "$SVBRDF" rig pin/fit_$1.json --pin 64.5 60.5 --height 24 --quiet >rig.txt 2>rig_err.txt
+    rc=$?
+    if [ $rc -eq 1 ] && grep -qF -- "$3" rig.txt && grep -q "the rings disagree with the pin's shadows" rig_err.txt; then
+        pass "$2: exit 1, '$(grep -F -- "$3" rig.txt | cut -c1-110)'"
+    else
+        fail "$2: exit $rc: $(cat rig.txt rig_err.txt)"
+    fi
+}
+wrong_ring sense 1 sense 1
+disagrees sense "ring 1's sense flipped" "rig: rings[1]: sense: the light turns clockwise as the images go, the configuration says 1"
+wrong_ring phi0 0 phi0 50
+disagrees phi0 "ring 0's phi0 30 deg off" "rig: rings[0]: phi0 is 30."
+wrong_ring theta 1 theta_i 45
+disagrees theta "ring 1's theta_i 15 deg off" "rig: rings[1]: theta_i is 15."
+"$SVBRDF" rig pin/fit_theta.json --pin 64.5 60.5 --quiet >rig.txt 2>rig_err.txt &&
+    pass "without --height, theta_i is not checked: exit 0" || fail "without --height: $(cat rig.txt rig_err.txt)"
+
+expect_error "a base where no shadow is" none "inputs[0]: 'pin/pin_00.png': no shadow around the pin at (20, 20)" \
+    "$SVBRDF" rig pin/fit.json --pin 20 20 --quiet
+"$SVBRDF" rig pin/fit.json --height 24 >/dev/null 2>rig_err.txt
+[ $? -eq 2 ] && grep -q "give CONFIG and --pin U V" rig_err.txt && pass "no --pin: exit 2" || fail "no --pin: $(cat rig_err.txt)"
+"$SVBRDF" rig pin/fit.json --pin 64.5 x >/dev/null 2>rig_err.txt
+[ $? -eq 2 ] && grep -q "needs two numbers U V" rig_err.txt && pass "a bad --pin: exit 2" || fail "a bad --pin: $(cat rig_err.txt)"
+finish
