@@ -15,6 +15,10 @@ int sv_page_ref_split(const char *ref, char *path, size_t size, int *page)
     for (const char *s = strstr(ref, suffix); s; s = strstr(s + 1, suffix))
         open = s;
     *page = -1;
+    size_t len = strlen(ref);
+    /* a page reference ends the name: "[page=" elsewhere is part of a name */
+    if (open && (len == 0 || ref[len - 1] != ']'))
+        open = NULL;
     if (!open) {
         if (strlen(ref) >= size)
             return sv_error("'%s': name too long", ref);

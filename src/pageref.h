@@ -14,8 +14,9 @@
 
 /* Splits REF into the file's name (PATH, SIZE bytes) and its page
  * (*PAGE), or *PAGE = -1 where REF names no page (PATH is REF then). A
- * name ending in "[page=" is always read as a page reference. 0, or -1
- * with a message (a malformed or too large page, a name too long). */
+ * name ending in "]" whose last "[page=" opens that bracket is always read
+ * as a page reference. 0, or -1 with a message (a malformed or too large
+ * page, a name too long). */
 int sv_page_ref_split(const char *ref, char *path, size_t size, int *page);
 
 /* "PATH[page=N]", malloc'd; NULL with a message. */

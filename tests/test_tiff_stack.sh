@@ -8,7 +8,8 @@
 # reader that ignored it would take two stray pages), each page's own EXIF
 # directory read for "exposure": "exif" (a reader that took the first
 # page's for every page would see no change of ISO), and the same pages
-# named one by one as FILE[page=N]. Refused, before any work: a stack with
+# named one by one as FILE[page=N] (and a file whose name holds "[page="
+# before its end read as a file). Refused, before any work: a stack with
 # fewer pages than the rings; a page of a file that is no TIFF; a malformed
 # page; an object with both a pattern and a stack. One multi-page file
 # given as a list is refused with the hint to write it as a stack. Pages
@@ -68,6 +69,12 @@ list=$(i=0; sep=; while [ $i -lt 12 ]; do printf '%s"stack.tif[page=%d]"' "$sep"
 fit_stack named "[$list]"
 run_ok "fit the pages named FILE[page=N]" "$SVBRDF" fit --quiet cap/fit_named.json
 same_maps cap/maps cap/maps_named "the pages named one by one as stack.tif[page=N]"
+
+# "[page=" inside a name, not ending it, is part of the name
+cp cap/capture_00.png "cap/odd[page=1].png"
+fit_stack odd "[\"odd[page=1].png\", $(echo "$list" | cut -d, -f2-)]"
+run_ok "fit with a file named odd[page=1].png" "$SVBRDF" fit --quiet cap/fit_odd.json
+same_maps cap/maps cap/maps_odd "a file whose name holds [page= before its end, read as a file"
 
 # every page its own EXIF directory: page 2 at ISO 200, the others 100
 python3 "$mt" stack cap/stack_exif.tif $pngs --iso 100,100,200,100,100,100,100,100,100,100,100,100 ||
