@@ -15,7 +15,7 @@
 #include <string.h>
 
 #define DEG (M_PI / 180.0)
-enum { BINS = 360 };
+enum { BINS = 360, MAX_WIDTH = 60 };   /* degrees */
 
 /* the square of the image around the pin that the measures read, in gray */
 typedef struct {
@@ -113,9 +113,10 @@ done:
     return rc;
 }
 
-/* The shadow in B: its azimuth (radians) into *PSI and, with a height, its
- * length (pixels, 0 without) into *LEN. */
-static int find_shadow(const box *b, const sv_rig_opts *o, const char *ref, double *psi, double *len)
+/* The shadow in B: its azimuth (radians) into *PSI, its angular width
+ * (degrees darker than half-way to the median) into *WIDTH and, with a
+ * height, its length (pixels, 0 without) into *LEN. */
+static int find_shadow(const box *b, const sv_rig_opts *o, const char *ref, double *psi, int *width, double *len)
 {
     double prof[BINS], smooth[BINS], sorted[BINS];
     for (int k = 0; k < BINS; k++) {
@@ -156,6 +157,7 @@ static int find_shadow(const box *b, const sv_rig_opts *o, const char *ref, doub
      * texture's slope across the shadow moves the darkest bin, not much
      * the centre) */
     double cut = 0.5 * (dark + median), sw = 0, sa = 0;
+    int wide = 0;   /* bins darker than CUT, the darkest included */
     for (int dir = -1; dir <= 1; dir += 2)
         for (int j = dir < 0 ? 0 : 1; j < BINS / 2; j++) {
             double g = prof[(best + dir * j + BINS) % BINS];
@@ -163,8 +165,16 @@ static int find_shadow(const box *b, const sv_rig_opts *o, const char *ref, doub
                 break;
             sw += cut - g;
             sa += (cut - g) * dir * j;
+            wide++;
         }
+    /* a pin's shadow is a narrow wedge seen from its base; a dark half of
+     * the ring is a highlight's pattern or shading, not a shadow */
+    if (wide > MAX_WIDTH)
+        return sv_error("'%s': no shadow around the pin at (%g, %g): the dark azimuths span %d deg (a "
+                        "pin's shadow spans at most %d at radii %g-%g; a thick pin needs larger radii)",
+                        ref, o->u, o->v, wide, MAX_WIDTH, o->r_in, o->r_out);
     *psi = fmod((best + (sw > 0 ? sa / sw : 0)) * DEG + 2 * M_PI, 2 * M_PI);
+    *width = wide;
     *len = 0;
     if (o->height <= 0)
         return 0;
@@ -242,18 +252,19 @@ int sv_run_rig(const sv_rig_opts *o)
     }
     for (int k = 0; k < cfg.ninputs; k++) {
         double psi = 0, len = 0;
-        if (read_box(cfg.inputs[k], o, half, &b) || find_shadow(&b, o, cfg.inputs[k], &psi, &len)) {
+        int width = 0;
+        if (read_box(cfg.inputs[k], o, half, &b) || find_shadow(&b, o, cfg.inputs[k], &psi, &width, &len)) {
             sv_error_prefix("inputs[%d]: ", k);
             goto done;
         }
         az[k] = fmod(psi + M_PI, 2 * M_PI);
         el[k] = o->height > 0 ? atan(len / o->height) : 0;
         if (o->height > 0)
-            sv_info("rig: inputs[%d]: shadow at %.1f deg, %.1f px long: light at azimuth %.1f deg, "
-                    "elevation %.1f deg\n", k, psi / DEG, len, az[k] / DEG, el[k] / DEG);
+            sv_info("rig: inputs[%d]: shadow at %.1f deg (%d deg wide), %.1f px long: light at azimuth "
+                    "%.1f deg, elevation %.1f deg\n", k, psi / DEG, width, len, az[k] / DEG, el[k] / DEG);
         else
-            sv_info("rig: inputs[%d]: shadow at %.1f deg: light at azimuth %.1f deg\n", k, psi / DEG,
-                    az[k] / DEG);
+            sv_info("rig: inputs[%d]: shadow at %.1f deg (%d deg wide): light at azimuth %.1f deg\n", k,
+                    psi / DEG, width, az[k] / DEG);
     }
     for (int r = 0, first = 0; r < cfg.nrings; first += cfg.rings[r++].n) {
         const sv_ring *ring = &cfg.rings[r];

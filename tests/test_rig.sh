@@ -7,7 +7,8 @@
 # phi0 and theta_i are within 1 deg of the truth; a configuration with the
 # second ring's sense flipped, the first's phi0 30 deg off, or the second's
 # theta_i 15 deg off is reported ring by ring and exits 1; a base where no
-# shadow is exits 1 naming it; bad arguments exit 2.
+# shadow is (a shallow texture dip, or the broad dark wedge of a highlight's
+# pattern: the demo without a pin) exits 1 naming it; bad arguments exit 2.
 . "$SRCDIR/tests/lib.sh"
 
 run_ok "make the pin's photographs" python3 "$SRCDIR/tests/make_pin.py" pin
@@ -65,6 +66,10 @@ disagrees theta "ring 1's theta_i 15 deg off" "rig: rings[1]: theta_i is 15."
 "$SVBRDF" rig pin/fit_theta.json --pin 64.5 60.5 --quiet >rig.txt 2>rig_err.txt &&
     pass "without --height, theta_i is not checked: exit 0" || fail "without --height: $(cat rig.txt rig_err.txt)"
 
+# the demo's brushed disc, no pin: its highlight darkens a broad wedge of
+# azimuths (77 deg), no pin's narrow shadow
+expect_error "no pin on the demo's disc" none "no shadow around the pin at (64, 64): the dark azimuths span 77 deg" \
+    "$SVBRDF" rig "$SRCDIR/configs/demo.json" --pin 64 64 --quiet
 expect_error "a base where no shadow is" none "inputs[0]: 'pin/pin_00.png': no shadow around the pin at (20, 20)" \
     "$SVBRDF" rig pin/fit.json --pin 20 20 --quiet
 "$SVBRDF" rig pin/fit.json --height 24 >/dev/null 2>rig_err.txt
