@@ -163,7 +163,6 @@ static int read_chain(FILE *f, order o, uint64_t ifd, int page, sv_tiff_layout *
             here.pages = layout->pages;
             here.dir = dirs;
             here.ifd = ifd;
-            here.big = o.big;
             here.wide = o.wide;
             *layout = here;
         }
@@ -208,7 +207,6 @@ int sv_tiff_read_layout(const char *path, int page, sv_tiff_layout *layout)
     } else {
         goto done;
     }
-    layout->big = o.big;
     layout->wide = o.wide;
     if (read_chain(f, o, ifd, page, layout))
         goto done;

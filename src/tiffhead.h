@@ -30,7 +30,6 @@ typedef struct {
                     * directories, thumbnails counted (libtiff's
                     * TIFFSetDirectory); -1: the file has no such page */
     uint64_t ifd;  /* its directory's offset in the file */
-    int big;       /* the file's byte order: 1 "MM", 0 "II" */
     int wide;      /* BigTIFF */
 } sv_tiff_layout;
 
