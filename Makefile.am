@@ -49,7 +49,7 @@ if HAVE_OPENCV
 libsvbrdf_la_SOURCES += src/cvio.cpp src/ecc.cpp
 endif
 if HAVE_LIBTIFF
-libsvbrdf_la_SOURCES += src/tiffread.c src/tiffread.h
+libsvbrdf_la_SOURCES += src/tiffread.c src/tiffread.h src/tiffview.c src/tiffview.h
 endif
 libsvbrdf_la_LIBADD = $(OPENCL_LIBS) $(PNG_LIBS) $(CJSON_LIBS) $(OPENEXR_LIBS) $(OPENCV_LIBS) $(TIFF_LIBS) $(MPI_LIBS) -lm
 
@@ -90,7 +90,7 @@ fuzz_config_SRC = src/config.c src/jsonv.c src/msg.c src/tiffhead.c src/pageref.
 fuzz_png_SRC = src/pngio.c src/fsutil.c src/msg.c
 fuzz_ppm_SRC = src/ppmio.c src/msg.c
 fuzz_exr_SRC = src/exrio.c src/fsutil.c src/msg.c
-fuzz_tiff_SRC = src/tiffhead.c src/tiffread.c src/msg.c
+fuzz_tiff_SRC = src/tiffhead.c src/tiffread.c src/tiffview.c src/msg.c
 fuzz_exif_SRC = src/exif.c src/tiffhead.c src/pageref.c src/msg.c
 fuzz_LIBS = $(CJSON_LIBS) $(PNG_LIBS) $(OPENEXR_LIBS) $(OPENCL_LIBS) -lm
 EXTRA_DIST += fuzz/fuzz_common.h fuzz/fuzz_config.c fuzz/fuzz_png.c fuzz/fuzz_ppm.c fuzz/fuzz_exr.c fuzz/fuzz_tiff.c fuzz/fuzz_exif.c \

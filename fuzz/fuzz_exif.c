@@ -5,6 +5,7 @@
  * describe. */
 #include "fuzz_common.h"
 #include "../src/exif.h"
+#include "../src/tiffhead.h"
 
 #include <math.h>
 
@@ -28,5 +29,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     snprintf(page, sizeof page, "%s[page=1]", path);
     check(page);
     unlink(path);
+    sv_tiff_layout_forget();   /* the next input may have this one's inode, size and times */
     return 0;
 }

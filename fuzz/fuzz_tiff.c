@@ -7,10 +7,10 @@
 #include "../src/tiffhead.h"
 #include "../src/tiffread.h"
 
-static void read_all(const char *path, int dir)
+static void read_all(const char *path, int dir, uint64_t ifd, int wide)
 {
     sv_tiff_reader *r;
-    if (sv_tiff_open(path, dir, &r) == 0) {
+    if (sv_tiff_open(path, dir, ifd, wide, &r) == 0) {
         int w, h, ch, bits;
         sv_tiff_dims(r, &w, &h, &ch, &bits);
         void *row = malloc((size_t)w * ch * 4);
@@ -32,9 +32,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
              tl.dir >= 1024 || (page >= 0 && tl.dir >= 0 && tl.pages <= page)))
             abort();   /* every field is a SHORT: never negative; at most 1024 directories
                         * counted; a page found is among those counted */
-    read_all(path, 0);
+    read_all(path, 0, 0, 0);
     if (sv_tiff_read_layout(path, 1, &tl) == 1 && tl.dir > 0)
-        read_all(path, tl.dir);
+        read_all(path, tl.dir, tl.ifd, tl.wide);
+    if (sv_tiff_read_layout(path, 1, &tl) == 1 && tl.dir > 0)
+        read_all(path, tl.dir, 0, 0);   /* as libtiff walks the chain */
     unlink(path);
+    sv_tiff_layout_forget();   /* the next input may have this one's inode, size and times */
     return 0;
 }

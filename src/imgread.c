@@ -174,7 +174,7 @@ sv_image *sv_image_open(const char *ref)
     im->pages = tiff_read ? tl.pages : 1;
 #ifdef HAVE_LIBTIFF
     if (kind == KIND_TIFF) {
-        int rc = sv_tiff_open(path, tiff_read ? tl.dir : 0, &im->tiff);
+        int rc = sv_tiff_open(path, tiff_read ? tl.dir : 0, tiff_read ? tl.ifd : 0, tl.wide, &im->tiff);
         if (rc < 0)
             goto fail;
         if (rc == 0) {

@@ -5,9 +5,12 @@
 #include "tiffhead.h"
 
 #include <limits.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/stat.h>
+#include <sys/types.h>
 
 enum { TAG_NEW_SUBFILE_TYPE = 254, TAG_SUBFILE_TYPE = 255, TAG_BITS_PER_SAMPLE = 258, TAG_PHOTOMETRIC = 262, TAG_SAMPLES_PER_PIXEL = 277, TAG_PLANAR_CONFIGURATION = 284, TAG_EXTRA_SAMPLES = 338,
        TYPE_SHORT = 3, TYPE_LONG = 4 };
@@ -138,35 +141,66 @@ static void layout_defaults(sv_tiff_layout *l)
     l->reduced = 0;
 }
 
-/* The chain from IFD followed to count the full-resolution images, up to
- * MAX_PAGES directories, and the wanted image's tags into LAYOUT (PAGE <
- * 0: the first directory; else the PAGE-th full-resolution one). A
- * directory that cannot be read, or one met before (a loop), ends the
- * count. 0 on success (the first directory read). */
-static int read_chain(FILE *f, order o, uint64_t ifd, int page, sv_tiff_layout *layout)
+/* The last file whose chain was walked, every directory's tags and place
+ * kept: a stack's every page, each page's EXIF and the configuration's
+ * checks ask of the same file, and a walk for each would read
+ * directories in the square of the pages (16 s for a 256-page stack with
+ * thumbnails, where one walk takes milliseconds). Known by the file's
+ * identity (device, inode, size, modification and change times), so a
+ * file replaced or rewritten is walked again; sv_tiff_layout_forget()
+ * drops it for callers that rewrite a file faster than its clock ticks.
+ * Static, not allocated: nothing to release. */
+typedef struct {
+    uint64_t ifd;
+    sv_tiff_layout tags;   /* samples .. reduced */
+} dir_info;
+
+static struct {
+    int valid;
+    dev_t dev;
+    ino_t ino;
+    off_t size;
+    struct timespec mtime, ctime;
+    int wide;
+    int ndirs;
+    dir_info dirs[MAX_PAGES];
+} chain;
+static pthread_mutex_t chain_lock = PTHREAD_MUTEX_INITIALIZER;
+
+void sv_tiff_layout_forget(void)
 {
-    uint64_t seen[MAX_PAGES], next;
-    sv_tiff_layout here;
+    pthread_mutex_lock(&chain_lock);
+    chain.valid = 0;
+    pthread_mutex_unlock(&chain_lock);
+}
+
+static int same_file(const struct stat *st)
+{
+    return chain.valid && chain.dev == st->st_dev && chain.ino == st->st_ino && chain.size == st->st_size &&
+           chain.mtime.tv_sec == st->st_mtim.tv_sec && chain.mtime.tv_nsec == st->st_mtim.tv_nsec &&
+           chain.ctime.tv_sec == st->st_ctim.tv_sec && chain.ctime.tv_nsec == st->st_ctim.tv_nsec;
+}
+
+/* The chain from IFD followed into CHAIN, up to MAX_PAGES directories. A
+ * directory that cannot be read, or one met before (a loop), ends it.
+ * 0 on success (the first directory read). */
+static int walk_chain(FILE *f, order o, uint64_t ifd)
+{
+    uint64_t next;
     int reduced;
-    layout->pages = 0;
-    layout->dir = -1;
+    chain.ndirs = 0;
+    chain.wide = o.wide;
     for (int dirs = 0; dirs < MAX_PAGES; dirs++) {
         for (int k = 0; k < dirs; k++)
-            if (seen[k] == ifd)
+            if (chain.dirs[k].ifd == ifd)
                 return 0;
-        seen[dirs] = ifd;
-        layout_defaults(&here);
-        if (read_dir(f, o, ifd, &here, &reduced, &next))
+        dir_info *d = &chain.dirs[dirs];
+        layout_defaults(&d->tags);
+        if (read_dir(f, o, ifd, &d->tags, &reduced, &next))
             return dirs ? 0 : -1;
-        here.reduced = reduced;
-        if (page < 0 ? dirs == 0 : !reduced && layout->pages == page) {
-            here.pages = layout->pages;
-            here.dir = dirs;
-            here.ifd = ifd;
-            here.wide = o.wide;
-            *layout = here;
-        }
-        layout->pages += !reduced;
+        d->tags.reduced = reduced;
+        d->ifd = ifd;
+        chain.ndirs = dirs + 1;
         if (next == 0)
             break;
         ifd = next;
@@ -174,26 +208,44 @@ static int read_chain(FILE *f, order o, uint64_t ifd, int page, sv_tiff_layout *
     return 0;
 }
 
-int sv_tiff_read_layout(const char *path, int page, sv_tiff_layout *layout)
+/* The full-resolution images CHAIN counts, and the wanted image's tags
+ * into LAYOUT (PAGE < 0: the first directory; else the PAGE-th
+ * full-resolution one; dir -1 where there is none) */
+static void answer(int page, sv_tiff_layout *layout)
 {
-    unsigned char head[16];
-    FILE *f = fopen(path, "rb");
-    order o = { 0, 0 };
-    int ok = 0;
-    if (!f)
-        return 0;
+    int pages = 0, found = -1;
+    for (int k = 0; k < chain.ndirs; k++) {
+        int reduced = chain.dirs[k].tags.reduced;
+        if (found < 0 && (page < 0 ? k == 0 : !reduced && pages == page))
+            found = k;
+        pages += !reduced;
+    }
     layout_defaults(layout);
-    layout->pages = 1;
     layout->dir = -1;
     layout->ifd = 0;
+    if (found >= 0) {
+        *layout = chain.dirs[found].tags;
+        layout->dir = found;
+        layout->ifd = chain.dirs[found].ifd;
+    }
+    layout->pages = pages;
+    layout->wide = chain.wide;
+}
+
+/* the chain of the TIFF or BigTIFF open as F walked into CHAIN: 0, or -1
+ * where F is none or its first directory does not read */
+static int read_file(FILE *f)
+{
+    unsigned char head[16];
+    order o = { 0, 0 };
     if (read_at(f, 0, head, 8))
-        goto done;
+        return -1;
     if (head[0] == 'I' && head[1] == 'I')
         o.big = 0;
     else if (head[0] == 'M' && head[1] == 'M')
         o.big = 1;
     else
-        goto done;
+        return -1;
     unsigned version = get16(head + 2, o.big);
     uint64_t ifd;
     if (version == 42) {
@@ -202,16 +254,44 @@ int sv_tiff_read_layout(const char *path, int page, sv_tiff_layout *layout)
         /* BigTIFF: offset size 8, a zero, then the first directory's offset */
         o.wide = 1;
         if (get16(head + 4, o.big) != 8 || get16(head + 6, o.big) != 0 || read_at(f, 8, head + 8, 8))
-            goto done;
+            return -1;
         ifd = get64(head + 8, o.big);
     } else {
-        goto done;
+        return -1;
     }
-    layout->wide = o.wide;
-    if (read_chain(f, o, ifd, page, layout))
-        goto done;
-    ok = 1;
-done:
+    return walk_chain(f, o, ifd);
+}
+
+int sv_tiff_read_layout(const char *path, int page, sv_tiff_layout *layout)
+{
+    struct stat st;
+    int ok = 0;
+    FILE *f = fopen(path, "rb");
+    layout_defaults(layout);
+    layout->pages = 1;
+    layout->dir = -1;
+    layout->ifd = 0;
+    layout->wide = 0;
+    if (!f)
+        return 0;
+    pthread_mutex_lock(&chain_lock);
+    if (fstat(fileno(f), &st) == 0 && same_file(&st)) {
+        ok = 1;
+    } else {
+        chain.valid = 0;
+        if (read_file(f) == 0) {
+            ok = 1;
+            chain.valid = fstat(fileno(f), &st) == 0;
+            chain.dev = st.st_dev;
+            chain.ino = st.st_ino;
+            chain.size = st.st_size;
+            chain.mtime = st.st_mtim;
+            chain.ctime = st.st_ctim;
+        }
+    }
+    if (ok)
+        answer(page, layout);
+    pthread_mutex_unlock(&chain_lock);
     fclose(f);
     return ok;
 }

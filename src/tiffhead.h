@@ -42,6 +42,11 @@ typedef struct {
  * defaults, where the file has fewer: pages says how many). */
 int sv_tiff_read_layout(const char *path, int page, sv_tiff_layout *layout);
 
+/* The chain of the last file read is kept (tiffhead.c), known by the
+ * file's device, inode, size and times; this drops it, for a caller that
+ * rewrites one file within a tick of its file system's clock (the fuzzers). */
+void sv_tiff_layout_forget(void);
+
 #ifdef __cplusplus
 }
 #endif

@@ -2,9 +2,11 @@
  * of tiles) decoded at a time into interleaved samples, handed out a row
  * at a time (tiffread.h says which layouts). */
 #include "tiffread.h"
+#include "tiffview.h"
 #include "imgsize.h"
 #include "msg.h"
 
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -127,7 +129,7 @@ static int take_layout(sv_tiff_reader *r, const char *path)
     return 1;
 }
 
-int sv_tiff_open(const char *path, int dir, sv_tiff_reader **out)
+int sv_tiff_open(const char *path, int dir, uint64_t ifd, int wide, sv_tiff_reader **out)
 {
     sv_tiff_reader *r = calloc(1, sizeof *r);
     TIFFOpenOptions *opts = NULL;
@@ -143,11 +145,20 @@ int sv_tiff_open(const char *path, int dir, sv_tiff_reader **out)
     /* "m": no memory map. libtiff maps a file it reads by default, and the
      * pages of every image touched stay in the resident set all run: 370
      * MiB beside the PNG twin's 691 on 8 images of 4096 x 2048 */
-    if (!(r->tif = TIFFOpenExt(path, "rm", opts))) {
+    /* a page whose directory is known is opened as the view's first image
+     * (tiffview.h: TIFFSetDirectory walks the chain, once per page) */
+    if (dir > 0 && ifd) {
+        errno = 0;
+        if (!(r->tif = sv_tiff_view_open(path, ifd, wide, opts))) {
+            sv_error("'%s': its image file directory %d does not read: %s", path, dir,
+                     r->err[0] ? r->err : errno ? strerror(errno) : "(no reason given)");
+            goto done;
+        }
+    } else if (!(r->tif = TIFFOpenExt(path, "rm", opts))) {
         sv_error("'%s': not a TIFF libtiff can read: %s", path, r->err[0] ? r->err : "(no reason given)");
         goto done;
     }
-    if (dir > 0 && !TIFFSetDirectory(r->tif, (tdir_t)dir)) {
+    if (dir > 0 && !ifd && !TIFFSetDirectory(r->tif, (tdir_t)dir)) {
         sv_error("'%s': its image file directory %d does not read: %s", path, dir,
                  r->err[0] ? r->err : "(no reason given)");
         goto done;

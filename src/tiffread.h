@@ -15,11 +15,13 @@
 typedef struct sv_tiff_reader sv_tiff_reader;
 
 /* Opens the image of directory DIR (0: the first; a page's place in the
- * chain, src/tiffhead.h). 0 with *out open; 1 when the image's layout is
+ * chain, src/tiffhead.h), whose directory starts at byte IFD of the file,
+ * a BigTIFF where WIDE (sv_tiff_layout's ifd and wide; IFD 0: found by
+ * walking the chain to DIR, as libtiff's TIFFSetDirectory does). 0 with *out open; 1 when the image's layout is
  * one this reader leaves to OpenCV (*out NULL, no message); -1 with a
  * message when the file is damaged or holds what no reader here takes
  * (signed samples). */
-int sv_tiff_open(const char *path, int dir, sv_tiff_reader **out);
+int sv_tiff_open(const char *path, int dir, uint64_t ifd, int wide, sv_tiff_reader **out);
 /* bits: 8 or 16 (codes, sv_tiff_read_row) or 32 (float values,
  * sv_tiff_read_row_float); channels: 1 or 3, the alpha not counted. */
 void sv_tiff_dims(const sv_tiff_reader *r, int *width, int *height, int *channels, int *bits);

@@ -36,12 +36,16 @@ for the tests.  LAYOUT:
 Each layout holds IN's image exactly: a reader that honours the tags gets
 back IN's codes.
 
-make_tiff.py stack OUT.tif IN.png... [--thumbnails] [--iso ISO,ISO,...]:
+make_tiff.py stack OUT.tif IN.png... [--thumbnails | --thumbnails-before]
+[--iso ISO,ISO,...] [--big-endian] [--bigtiff]:
 every IN as one page of a multi-page TIFF (a stack, as ImageJ saves one),
 little-endian, strips of 5 rows, in the order given. --thumbnails: a 4 x 4
 gray preview (NewSubfileType 1) chained after every page, which a reader
-counting pages must skip. --iso: each page with an EXIF directory of its
-own (1/60 s, f/8 and that ISO), pointed at by the page's ExifIFD tag."""
+counting pages must skip; --thumbnails-before: one before every page (the
+same bytes in all, pages at other places in the chain). --iso: each page with an EXIF directory of its
+own (1/60 s, f/8 and that ISO), pointed at by the page's ExifIFD tag.
+--big-endian: "MM" in place of "II"; --bigtiff: BigTIFF (8-byte offsets;
+not with --iso)."""
 import os
 import struct
 import sys
@@ -187,26 +191,31 @@ def encode(width, height, bits, samples, pixels, photometric, big=False, wide=Fa
 
 
 def stack(args):
-    """make_tiff.py stack OUT.tif IN.png... [--thumbnails] [--iso LIST]"""
+    """make_tiff.py stack OUT.tif IN.png... [--thumbnails | --thumbnails-before] [--iso LIST]"""
     thumbnails = '--thumbnails' in args
-    args = [a for a in args if a != '--thumbnails']
+    before = '--thumbnails-before' in args
+    big, wide = '--big-endian' in args, '--bigtiff' in args
+    args = [a for a in args if a not in ('--thumbnails', '--thumbnails-before', '--big-endian', '--bigtiff')]
     isos = None
     if '--iso' in args:
         i = args.index('--iso')
         isos = [int(v) for v in args[i + 1].split(',')]
         del args[i:i + 2]
-    if len(args) < 2 or (isos and len(isos) != len(args) - 1):
+    if len(args) < 2 or (isos and (len(isos) != len(args) - 1 or wide)):
         sys.exit(__doc__)
+    e = '>' if big else '<'
     images = []
     for k, src in enumerate(args[1:]):
         w, h, ch, bits, rows = read(src)
         flat = [v for r in rows for v in r]
-        images.append(directory(w, h, bits, ch, flat, 2 if ch >= 3 else 1, '<', rows_per_strip=5,
+        if before:
+            images.append(directory(4, 4, 8, 1, [128] * 16, 1, e, preview=True))
+        images.append(directory(w, h, bits, ch, flat, 2 if ch >= 3 else 1, e, rows_per_strip=5,
                                 extra=2 if ch in (2, 4) else None, iso=isos[k] if isos else None))
         if thumbnails:
-            images.append(directory(4, 4, 8, 1, [128] * 16, 1, '<', preview=True))
+            images.append(directory(4, 4, 8, 1, [128] * 16, 1, e, preview=True))
     with open(args[0], 'wb') as f:
-        f.write(tiff_file(images))
+        f.write(tiff_file(images, big, wide))
 
 
 def main():

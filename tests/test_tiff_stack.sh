@@ -2,14 +2,14 @@
 # A capture saved as one multi-page TIFF (a stack, as ImageJ/Fiji and many
 # capture rigs write one; docs/inputs.md, "TIFF stacks"): {"stack": FILE}
 # reads its pages as the photographs, ring by ring, and fits to maps
-# byte-identical to those of the PNG originals, with thumbnails chained
-# between the pages skipped (a reader that counted them would read a
+# byte-identical to those of the PNG originals (little- or big-endian,
+# classic or BigTIFF), with thumbnails chained between the pages skipped (a reader that counted them would read a
 # thumbnail as inputs[1]), "first" choosing where the capture begins (a
 # reader that ignored it would take two stray pages), each page's own EXIF
 # directory read for "exposure": "exif" (a reader that took the first
 # page's for every page would see no change of ISO), and the same pages
-# named one by one as FILE[page=N] (and a file whose name holds "[page="
-# before its end read as a file). Refused, before any work: a stack with
+# named one by one as FILE[page=N], also from two stacks in turn (and a
+# file whose name holds "[page=" before its end read as a file). Refused, before any work: a stack with
 # fewer pages than the rings; a page of a file that is no TIFF; a malformed
 # page; an object with both a pattern and a stack. One multi-page file
 # given as a list is refused with the hint to write it as a stack. Pages
@@ -53,6 +53,17 @@ same_maps cap/maps cap/maps_stack "a 12-page stack with thumbnails between the p
 [ ! -s stack_err.txt ] && pass "a stack of as many pages as the rings: no warning" ||
     fail "a stack of as many pages as the rings: $(cat stack_err.txt)"
 
+# the other byte order, and BigTIFF (8-byte offsets): each page opened at
+# its directory, the header's first-directory offset read as the page's
+python3 "$mt" stack cap/stack_mm.tif $pngs --thumbnails --big-endian || fail "make_tiff stack --big-endian"
+fit_stack mm '{"stack": "stack_mm.tif"}'
+run_ok "fit a big-endian stack" "$SVBRDF" fit --quiet cap/fit_mm.json
+same_maps cap/maps cap/maps_mm "a big-endian (MM) stack with thumbnails"
+python3 "$mt" stack cap/stack_big.tif $pngs --thumbnails-before --bigtiff --big-endian || fail "make_tiff stack --bigtiff"
+fit_stack big '{"stack": "stack_big.tif"}'
+run_ok "fit a BigTIFF stack" "$SVBRDF" fit --quiet cap/fit_big.json
+same_maps cap/maps cap/maps_big "a big-endian BigTIFF stack, a thumbnail before each page"
+
 # two stray pages before the capture: "first": 2 skips them; without it
 # the fit is warned that the stack holds more pages than it takes
 python3 "$mt" stack cap/stack14.tif cap/capture_05.png cap/capture_09.png $pngs || fail "make_tiff stack14"
@@ -69,6 +80,19 @@ list=$(i=0; sep=; while [ $i -lt 12 ]; do printf '%s"stack.tif[page=%d]"' "$sep"
 fit_stack named "[$list]"
 run_ok "fit the pages named FILE[page=N]" "$SVBRDF" fit --quiet cap/fit_named.json
 same_maps cap/maps cap/maps_named "the pages named one by one as stack.tif[page=N]"
+
+# pages of two stacks of the same size, in turn: the even photographs in
+# one, a thumbnail after each, the odd in the other, a thumbnail before
+# each (the directories of the last file read are kept, known by its
+# inode, size and times: a reader that took one stack's chain for the
+# other's would open thumbnails as pages)
+python3 "$mt" stack cap/even.tif $(ls cap/capture_*.png | sed -n 'p;n') --thumbnails || fail "make_tiff even"
+python3 "$mt" stack cap/odd.tif $(ls cap/capture_*.png | sed -n 'n;p') --thumbnails-before || fail "make_tiff odd"
+[ "$(wc -c <cap/even.tif)" -eq "$(wc -c <cap/odd.tif)" ] || fail "the two stacks differ in size"
+turns=$(i=0; sep=; while [ $i -lt 6 ]; do printf '%s"even.tif[page=%d]", "odd.tif[page=%d]"' "$sep" $i $i; sep=', '; i=$((i + 1)); done)
+fit_stack turns "[$turns]"
+run_ok "fit pages of two stacks in turn" "$SVBRDF" fit --quiet cap/fit_turns.json
+same_maps cap/maps cap/maps_turns "pages of two stacks of the same size, read in turn"
 
 # "[page=" inside a name, not ending it, is part of the name
 cp cap/capture_00.png "cap/odd[page=1].png"
