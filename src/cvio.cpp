@@ -10,12 +10,55 @@ extern "C" {
 #include <opencv2/imgproc.hpp>
 
 #include <cstring>
+#include <iostream>
 #include <new>
+#include <sstream>
+#include <string>
 
 struct sv_cv_image {
     cv::Mat mat;
     cv::Mat opaque;   // CV_8U, 1 where fully opaque; empty without alpha
 };
+
+// OpenCV 4.6 says why it refuses a file on std::cerr ("imread_('x'): can't
+// read header: ...", and its "[ WARN:0@...]" log lines) and hands back an
+// empty image: std::cerr is taken while it reads, so that the reason goes
+// into the refusal rather than onto lines of its own before it. Only
+// OpenCV writes to std::cerr here (the C code writes to stderr), and
+// images open on the main thread, before the band threads start.
+class cerr_capture {
+  public:
+    cerr_capture() : old_(std::cerr.rdbuf(text_.rdbuf())) {}
+    ~cerr_capture() { std::cerr.rdbuf(old_); }
+    std::string text() const { return text_.str(); }
+
+  private:
+    std::ostringstream text_;
+    std::streambuf *old_;
+};
+
+// The captured lines without OpenCV's prefixes (its log line's "[ WARN:0@t]
+// global FILE (LINE) FUNCTION ", imread's "imread_('PATH'): "), joined by
+// "; "; empty where OpenCV said nothing
+static std::string opencv_reason(const std::string &captured)
+{
+    std::istringstream in(captured);
+    std::string line, out;
+    while (std::getline(in, line)) {
+        size_t at = line.find("imread_('");
+        if (at != std::string::npos && (at = line.find("'): ", at)) != std::string::npos)
+            line = line.substr(at + 4);
+        else if (line.compare(0, 2, "[ ") == 0 && (at = line.find("] ")) != std::string::npos)
+            line = line.substr(at + 2);
+        while (!line.empty() && (line.back() == ' ' || line.back() == '\r'))
+            line.pop_back();
+        if (!line.empty())
+            out += (out.empty() ? "" : "; ") + line;
+    }
+    if (out.size() > 400)
+        out = out.substr(0, 397) + "...";
+    return out;
+}
 
 extern "C" sv_cv_image *sv_cv_open(const char *path, const sv_tiff_layout *layout, int *width, int *height,
                                    int *channels, int *bits)
@@ -60,22 +103,30 @@ extern "C" sv_cv_image *sv_cv_open(const char *path, const sv_tiff_layout *layou
         delete im;
         return nullptr;
     }
+    std::string said;
     try {
+        cerr_capture capture;
         // UNCHANGED: the stored depth and channels (alpha shows) and no
         // EXIF rotation: a camera looking down records an
         // arbitrary orientation that may change between shots, and the
         // capture's frame is the stored image's (docs/inputs.md)
         im->mat = cv::imread(path, cv::IMREAD_UNCHANGED);
+        said = opencv_reason(capture.text());
     } catch (const cv::Exception &e) {
         sv_error("'%s': OpenCV cannot read it: %s", path, e.what());
         delete im;
         return nullptr;
     }
     if (im->mat.empty()) {
-        sv_error("'%s': not an image that OpenCV can read", path);
+        if (said.empty())
+            sv_error("'%s': not an image that OpenCV can read", path);
+        else
+            sv_error("'%s': not an image that OpenCV can read (OpenCV: %s)", path, said.c_str());
         delete im;
         return nullptr;
     }
+    if (!said.empty())   // read, with a remark: passed on, naming the file
+        sv_warn("'%s': OpenCV: %s", path, said.c_str());
     int depth = im->mat.depth(), ch = im->mat.channels();
     if (tl && tl->bits > 8 && depth == CV_8U) {
         // any other layout OpenCV narrows (its RGBA fallback): the codes

@@ -15,7 +15,7 @@
 # without libtiff, refused where OpenCV would read them wrong; BigTIFF is
 # read; of a TIFF holding several photographs the first is read, with a
 # warning, and one whose first image is a preview (a DNG) or a camera's raw
-# mosaic is refused.
+# mosaic is refused. A file OpenCV refuses is refused with OpenCV's reason.
 # Skipped in a build without OpenCV.
 . "$SRCDIR/tests/lib.sh"
 
@@ -167,6 +167,15 @@ expect_error "TIFF beginning with a preview" tiffpages/maps_preview \
 python3 "$mt" cfa gray16/capture_00.png cfa.tif || fail "make_tiff cfa"
 expect_error "raw mosaic TIFF" none "cfa.tif': a camera's raw data (PhotometricInterpretation 32803, a colour filter array mosaic)" \
     "$TOOLS/image_rows" cfa.tif
+# a file OpenCV refuses says why in the refusal: OpenCV 4.6 prints its
+# reason on std::cerr ("imread_('bad.bmp'): can't read header: ...") and
+# hands back nothing, so the reason is taken from there, not left as a
+# line of its own before a message without it
+{ printf 'BM'; head -c 60 /dev/zero; } >bad.bmp
+expect_error "a BMP whose header is cut" none "'bad.bmp': not an image that OpenCV can read (OpenCV: " \
+    "$TOOLS/image_rows" bad.bmp
+grep -q "imread_(" "$work/err.txt" && fail "OpenCV's own line printed beside the refusal: $(cat "$work/err.txt")" ||
+    pass "OpenCV's reason inside the refusal, no line of its own"
 if "$SVBRDF" --version | grep -q "TIFF streamed (libtiff)"; then
     # Through libtiff the layouts OpenCV 4.6 gets wrong are read right:
     # 16-bit planes (strips and tiles), tiles partly outside the image,
