@@ -1,5 +1,6 @@
 /* config.c: JSON run configurations -> typed structs (docs/config.md). */
 #include "config.h"
+#include "cfgset.h"
 #include "jsonv.h"
 #include "inputglob.h"
 #include "msg.h"
@@ -679,6 +680,25 @@ static int load_root(const char *file, cJSON **root, char **file_out, char **dir
     return (*file_out && *dir_out) ? 0 : sv_error("out of memory");
 }
 
+/* The --set of OV applied to ROOT (src/cfgset.h: the checks that follow
+ * see the result), and copies of them kept for the run's key and
+ * maps.json where SETS is not NULL */
+static int apply_sets(const sv_overrides *ov, cJSON *root, char ***sets, int *nsets)
+{
+    if (!ov || ov->nsets == 0)
+        return 0;
+    if (sv_cfgset_apply(root, ov->sets, ov->nsets))
+        return -1;
+    if (!sets)
+        return 0;
+    if (!(*sets = calloc((size_t)ov->nsets, sizeof **sets)))
+        return sv_error("out of memory");
+    for (*nsets = 0; *nsets < ov->nsets; (*nsets)++)
+        if (!((*sets)[*nsets] = strdup(ov->sets[*nsets])))
+            return sv_error("out of memory");
+    return 0;
+}
+
 int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *cfg)
 {
     static const char *const keys[] = {"inputs", "exposure", "rings", "transfer", "black_level",
@@ -692,7 +712,8 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
     memset(cfg, 0, sizeof *cfg);
     if (load_root(file, &root, &cfg->file, &cfg->dir))
         return -1; /* the message names the file already */
-    if (sv_jkeys(root, "", keys) || parse_rings(root, cfg->rings, &cfg->nrings))
+    if (apply_sets(ov, root, &cfg->sets, &cfg->nsets) || sv_jkeys(root, "", keys) ||
+        parse_rings(root, cfg->rings, &cfg->nrings))
         goto done;
     for (int r = 0; r < cfg->nrings; r++)
         total += cfg->rings[r].n;
@@ -755,6 +776,9 @@ void sv_fit_config_free(sv_fit_config *cfg)
     free(cfg->mask);
     free(cfg->file);
     free(cfg->dir);
+    for (int i = 0; cfg->sets && i < cfg->nsets; i++)
+        free(cfg->sets[i]);
+    free(cfg->sets);
     free(cfg->output.folder);
     memset(cfg, 0, sizeof *cfg);
 }
@@ -842,7 +866,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
     memset(cfg, 0, sizeof *cfg);
     if (load_root(file, &root, &cfg->file, &cfg->dir))
         return -1; /* the message names the file already */
-    if (sv_jkeys(root, "", keys) ||
+    if (apply_sets(ov, root, NULL, NULL) || sv_jkeys(root, "", keys) ||
         sv_jenum(root, "", "scene", sv_scene_names, SV_SCENE_DISC, &cfg->scene) ||
         sv_jint(root, "", "width", 256, 1, 1 << 16, &cfg->width) ||
         sv_jint(root, "", "height", 256, 1, 1 << 16, &cfg->height) ||

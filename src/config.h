@@ -85,6 +85,8 @@ typedef struct {
 
 typedef struct {
     char *file, *dir;          /* the config file and its folder */
+    char **sets;               /* the --set PATH=VALUE applied to it, nsets of them (copies) */
+    int nsets;
     char *mask;                      /* mask image (resolved path) or NULL: 0 = background */
     sv_align_settings align;
     struct {
@@ -153,6 +155,8 @@ typedef struct {
     char *prefix;              /* image file names: <prefix>_<k>.png */
 } sv_synth_config;
 
+enum { SV_MAX_SETS = 64 };
+
 /* Command-line overrides, applied after parsing and before validation of
  * what they affect.  NULL / 0 fields leave the config's value. */
 typedef struct {
@@ -162,6 +166,8 @@ typedef struct {
     int estimate_only;    /* fit: stop after the Fourier estimates */
     int resume;           /* fit: finish an interrupted run (docs/fit.md) */
     int dry_run;          /* fit: check and plan, fit and write nothing */
+    const char *sets[SV_MAX_SETS];   /* --set PATH=VALUE, in order (src/cfgset.h) */
+    int nsets;
 } sv_overrides;
 
 int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *cfg);

@@ -296,6 +296,10 @@ static void run_key(const sv_fit_config *cfg, const sv_fit_device *devs, int nde
     }
     snprintf(extra, sizeof extra, "|band %d|%dx%d|estimate %d", band, w, h, cfg->fit.estimate_only);
     hash = sv_fnv1a(hash, extra, strlen(extra));
+    for (int k = 0; k < cfg->nsets; k++) {   /* --set changes the run as the file does */
+        hash = sv_fnv1a(hash, "|set ", 5);
+        hash = sv_fnv1a(hash, cfg->sets[k], strlen(cfg->sets[k]));
+    }
     for (int k = 0; k < ndev; k++) {
         snprintf(extra, sizeof extra, "|%s|%s", devs[k].cl->info.name, devs[k].cl->info.driver);
         hash = sv_fnv1a(hash, extra, strlen(extra));
@@ -501,7 +505,7 @@ int sv_run_fit(const sv_fit_config *cfg)
                              cfg->fit.estimate_only ? "fourier-estimate" : "fit", 1, cfg->file,
                              cap->roi.x, cap->roi.y, cfg->calibration.mode ? "absolute" : "image",
                              {irradiance[0], irradiance[1], irradiance[2]}, !cfg->fit.estimate_only,
-                             warps ? "warps.json" : NULL};
+                             warps ? "warps.json" : NULL, (const char *const *)cfg->sets, cfg->nsets};
         if (root && !(maps = sv_maps_create(&spec)))
             goto done;
     }

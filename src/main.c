@@ -90,8 +90,8 @@ static const char usage_devices[] =
     "without RUSTICL_ENABLE).\n";
 
 static const char usage_fit[] =
-    "usage: svbrdf fit CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--estimate-only]\n"
-    "                  [--resume] [--dry-run] [--quiet]\n"
+    "usage: svbrdf fit CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--set PATH=VALUE]...\n"
+    "                  [--estimate-only] [--resume] [--dry-run] [--quiet]\n"
     "\n"
     "Fits the capture described by the JSON run configuration CONFIG (docs/config.md,\n"
     "docs/fit.md) and writes the maps and maps.json into the output folder.\n"
@@ -100,6 +100,9 @@ static const char usage_fit[] =
     "                    SEL,SEL,...: several devices sharing every band\n"
     "  --out DIR         output folder (relative to the current folder)\n"
     "  --tile ROWS       rows per band streamed through the device\n"
+    "  --set PATH=VALUE  a key of CONFIG given or replaced, as JSON or else as a\n"
+    "                    string: --set fit.loops=3 --set rings[1].theta_i=60\n"
+    "                    --set distribution=beckmann (docs/config.md); repeatable\n"
     "  --estimate-only   stop after the Fourier estimates (fast; no LM refinement)\n"
     "  --resume          finish a run that was interrupted, with the same options;\n"
     "                    the outputs equal those of an uninterrupted run\n"
@@ -109,7 +112,7 @@ static const char usage_fit[] =
     "  --quiet           no progress or summary on stderr\n";
 
 static const char usage_align[] =
-    "usage: svbrdf align CONFIG [--out DIR] [--quiet]\n"
+    "usage: svbrdf align CONFIG [--out DIR] [--set PATH=VALUE]... [--quiet]\n"
     "\n"
     "Registers every image of the capture of the fit configuration CONFIG to its\n"
     "reference image with OpenCV's ECC (the \"align\" settings, docs/inputs.md;\n"
@@ -118,6 +121,7 @@ static const char usage_align[] =
     "`svbrdf fit` does the same first when the configuration has \"align\".\n"
     "\n"
     "  --out DIR      output folder (relative to the current folder)\n"
+    "  --set PATH=VALUE  a key of CONFIG given or replaced (as for fit)\n"
     "  --quiet        no progress on stderr\n";
 
 static const char usage_render[] =
@@ -411,7 +415,8 @@ static int cmd_rig(int argc, char **argv)
 }
 
 static const char usage_synth[] =
-    "usage: svbrdf synth CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--quiet]\n"
+    "usage: svbrdf synth CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--set PATH=VALUE]...\n"
+    "                    [--quiet]\n"
     "\n"
     "Renders a synthetic capture from a procedural scene (docs/synth.md): the PNG\n"
     "images, the ground-truth maps under truth/, and fit.json to fit it.\n"
@@ -419,6 +424,8 @@ static const char usage_synth[] =
     "  --device SEL   device index, type (cpu, gpu, accelerator) or name substring\n"
     "  --out DIR      output folder (relative to the current folder)\n"
     "  --tile ROWS    rows per band\n"
+    "  --set PATH=VALUE  a key of CONFIG given or replaced, as JSON or else as a\n"
+    "                 string: --set seed=7 --set noise.relative=0.02; repeatable\n"
     "  --quiet        no progress on stderr\n";
 
 /* Platforms installed without a device to show, on OUT: named, so that a
@@ -504,13 +511,20 @@ static const char *parse_run_args(int argc, char **argv, const char *cmd, const 
             ov->dry_run = 1;
             continue;
         }
-        if (!strcmp(a, "--device") || !strcmp(a, "--out") || !strcmp(a, "--tile")) {
+        if (!strcmp(a, "--device") || !strcmp(a, "--out") || !strcmp(a, "--tile") || !strcmp(a, "--set")) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "svbrdf %s: %s needs a value\n", cmd, a);
                 *status = 2;
                 return NULL;
             }
-            if (!strcmp(a, "--device")) {
+            if (!strcmp(a, "--set")) {
+                if (ov->nsets == SV_MAX_SETS) {
+                    fprintf(stderr, "svbrdf %s: more than %d --set\n", cmd, SV_MAX_SETS);
+                    *status = 2;
+                    return NULL;
+                }
+                ov->sets[ov->nsets++] = argv[++i];
+            } else if (!strcmp(a, "--device")) {
                 ov->device = argv[++i];
             } else if (!strcmp(a, "--out")) {
                 ov->out = argv[++i];
@@ -567,6 +581,8 @@ static int cmd_fit(int argc, char **argv)
         memset(&ro, 0, sizeof ro);
         ro.maps_dir = cfg.output.folder;
         ro.capture = file;
+        ro.sets = (const char *const *)cfg.sets;   /* the capture as this run read it */
+        ro.nsets = cfg.nsets;
         ro.max_side = SV_REPORT_MAX_SIDE;
         if ((rc = sv_run_report(&ro)))
             fprintf(stderr, "svbrdf fit: the maps are complete; the report failed: %s\n", sv_error_message());

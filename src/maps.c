@@ -256,6 +256,11 @@ static cJSON *manifest(const sv_maps *m)
     cJSON_AddNumberToObject(root, "width", m->spec.width);
     cJSON_AddNumberToObject(root, "height", m->spec.height);
     cJSON_AddStringToObject(root, "source", m->source);
+    if (m->spec.noverrides > 0) {   /* the source as read: its file and these */
+        cJSON *ov = cJSON_AddArrayToObject(root, "overrides");
+        for (int i = 0; i < m->spec.noverrides; i++)
+            cJSON_AddItemToArray(ov, cJSON_CreateString(m->spec.overrides[i]));
+    }
     roi = cJSON_AddObjectToObject(root, "origin");
     cJSON_AddNumberToObject(roi, "x", m->spec.roi_x);
     cJSON_AddNumberToObject(roi, "y", m->spec.roi_y);

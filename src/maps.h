@@ -25,6 +25,9 @@ typedef struct {
     double irradiance[3];  /* absolute: the irradiance divided out, per channel */
     int uncertainty;       /* also the standard-error maps */
     const char *alignment; /* the warps' file beside the maps (svbrdf align's JSON), or NULL */
+    const char *const *overrides; /* the --set PATH=VALUE the source was read with, noverrides
+                                   * of them; kept until sv_maps_finish */
+    int noverrides;
 } sv_maps_spec;
 
 sv_maps *sv_maps_create(const sv_maps_spec *spec);

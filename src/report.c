@@ -214,7 +214,7 @@ static int choose_pixels(const sv_report_opts *o, const sv_maps_data *m, size_t 
 /* The measured samples of the chosen pixels: the capture is streamed once,
  * band by band, and only their values are kept: samples[(i * K + k) * 3 + c],
  * NAN where masked. */
-static int read_samples(const char *config, const sv_maps_data *m, const size_t *chosen, int nc,
+static int read_samples(const sv_report_opts *o, const sv_maps_data *m, const size_t *chosen, int nc,
                         sv_fit_config *cfg, float **out)
 {
     sv_capture *cap = NULL;
@@ -222,7 +222,11 @@ static int read_samples(const char *config, const sv_maps_data *m, const size_t 
     uint8_t *mask = NULL;
     int rc = -1, K, nch, w;
     const int rows = 32;
-    if (sv_fit_config_load(config, NULL, cfg))
+    sv_overrides ov;
+    memset(&ov, 0, sizeof ov);
+    for (ov.nsets = 0; ov.nsets < o->nsets && ov.nsets < SV_MAX_SETS; ov.nsets++)
+        ov.sets[ov.nsets] = o->sets[ov.nsets];
+    if (sv_fit_config_load(o->capture, &ov, cfg))
         return -1;
     if (!(cap = sv_capture_open(cfg)))
         goto done;
@@ -533,7 +537,7 @@ int sv_run_report(const sv_report_opts *o)
     if ((nc = choose_pixels(o, &m, chosen)) < 0)
         goto done;
     if (o->capture) {
-        if (read_samples(o->capture, &m, chosen, nc, &cfg, &samples)) {
+        if (read_samples(o, &m, chosen, nc, &cfg, &samples)) {
             sv_error_prefix("--capture '%s': ", o->capture);
             goto done;
         }

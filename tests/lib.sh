@@ -129,6 +129,22 @@ cutout_fits() {
         fail "$3 mask: opaque white is fitted"
 }
 
+# killed_after_bands DIR N CMD...: runs CMD in the background until
+# DIR/.svbrdf-bands holds N band files (30 s at most), then kills it without
+# warning (SIGKILL), as a power cut or the OOM killer would
+killed_after_bands() {
+    kdir=$1 kn=$2
+    shift 2
+    "$@" >/dev/null 2>&1 &
+    kpid=$!
+    for i in $(seq 1 600); do
+        [ "$(ls "$kdir/.svbrdf-bands" 2>/dev/null | grep -c '^band_')" -ge "$kn" ] && break
+        sleep 0.05
+    done
+    kill -9 $kpid 2>/dev/null
+    wait $kpid 2>/dev/null
+}
+
 finish() {
     if [ "$failures" -gt 0 ]; then
         echo "$name: $failures check(s) failed"

@@ -39,14 +39,7 @@ done
 [ $same -eq 1 ] && pass "every output identical to the uninterrupted run" || fail "outputs differ"
 
 expect_error "resume with nothing to resume" fresh "--resume: nothing to resume" "$SVBRDF" fit --quiet --out fresh --resume c/fit.json
-"$SVBRDF" fit --quiet --tile 4 --out cut2 c/fit.json >/dev/null 2>&1 &
-pid=$!
-for i in $(seq 1 600); do
-    [ "$(ls cut2/.svbrdf-bands 2>/dev/null | grep -c '^band_')" -ge 2 ] && break
-    sleep 0.05
-done
-kill -9 $pid 2>/dev/null
-wait $pid 2>/dev/null
+killed_after_bands cut2 2 "$SVBRDF" fit --quiet --tile 4 --out cut2 c/fit.json
 "$SVBRDF" fit --quiet --tile 8 --out cut2 --resume c/fit.json >/dev/null 2>err.txt
 [ $? -ne 0 ] && grep -q "had another configuration, band height" err.txt &&
     pass "resume with another band height is refused" || fail "resume with another band height"

@@ -1,0 +1,80 @@
+#!/bin/sh
+# `--set PATH=VALUE` (docs/config.md, "Overriding keys"): a fit with keys
+# set on the command line gives, byte for byte, the maps of the same
+# configuration written with those keys in the file (so the values reach
+# the run as JSON, strings where they are not JSON, an object made where
+# the path needs one, an array item replaced by its index), and maps.json
+# records them in order under "overrides"; synth takes them too. A value
+# set is checked as one written (an out-of-range loop count is refused
+# with the configuration's own message); a path that does not fit the
+# configuration is refused naming the setting; nothing is written then.
+# A run is resumed only with the same settings (they are part of its key).
+. "$SRCDIR/tests/lib.sh"
+
+cat >s.json <<'JSON'
+{"scene": "stripes", "width": 24, "height": 16, "noise": {"relative": 0.01},
+ "rings": [{"theta_i": 30, "n": 6}, {"theta_i": 60, "n": 6, "phi0": 30}], "output": {"folder": "c"}}
+JSON
+run_ok "synth" "$SVBRDF" synth --quiet s.json
+# c/fit.json without its "fit" object, and the same with the keys written in
+python3 - <<'PY' || fail "write the configurations"
+import json
+cfg = json.load(open("c/fit.json"))
+fit = cfg.pop("fit")
+json.dump(cfg, open("c/bare.json", "w"), indent=1)
+cfg["fit"] = dict(fit, loops=1)
+cfg["distribution"] = "beckmann"
+cfg["rings"][1]["phi0"] = 31
+cfg["output"] = {"folder": "maps_file", "formats": ["exr"]}
+json.dump(cfg, open("c/written.json", "w"), indent=1)
+PY
+rr=$(python3 -c 'import json; print(json.load(open("c/fit.json"))["fit"]["retry_residual"])')
+run_ok "fit with the keys written in the file" "$SVBRDF" fit --quiet c/written.json
+run_ok "fit with the keys set on the command line" "$SVBRDF" fit --quiet c/bare.json \
+    --set fit.retry_residual="$rr" --set fit.loops=1 --set distribution=beckmann \
+    --set 'rings[1].phi0=31' --set output.folder=maps_set --set 'output.formats=["exr"]'
+same_maps c/maps_file c/maps_set "--set fit.*, distribution, rings[1].phi0, output.* against the same keys in the file"
+python3 - c/maps_set/maps.json "$rr" <<'PY' && pass "maps.json lists the settings in order under overrides" ||
+import json, sys
+ov = json.load(open(sys.argv[1])).get("overrides")
+want = ["fit.retry_residual=" + sys.argv[2], "fit.loops=1", "distribution=beckmann", "rings[1].phi0=31",
+        "output.folder=maps_set", 'output.formats=["exr"]']
+sys.exit(0 if ov == want else f"overrides: {ov}")
+PY
+    fail "maps.json overrides"
+python3 -c 'import json, sys; sys.exit("overrides" in json.load(open("c/maps_file/maps.json")))' &&
+    pass "no overrides key without --set" || fail "maps.json has overrides without --set"
+
+# synth: the seed set gives the capture of a configuration with that seed
+sed 's/"scene"/"seed": 7, "scene"/; s/"folder": "c"/"folder": "c7"/' s.json >s7.json
+run_ok "synth, seed 7 in the file" "$SVBRDF" synth --quiet s7.json
+run_ok "synth, --set seed=7" "$SVBRDF" synth --quiet s.json --set seed=7 --set output.folder=c7set
+cmp -s c7/capture_05.png c7set/capture_05.png && ! cmp -s c/capture_05.png c7set/capture_05.png &&
+    pass "synth --set seed=7: the images of seed 7" || fail "synth --set seed=7"
+
+# refusals, before any output
+expect_error "a value out of range" maps_bad "fit.loops: 99 is out of range" \
+    "$SVBRDF" fit --quiet c/bare.json --set fit.loops=99 --set output.folder=maps_bad
+expect_error "an index past the array" maps_bad "--set 'rings[3].theta_i=45': rings holds 2 items" \
+    "$SVBRDF" fit --quiet c/bare.json --set 'rings[3].theta_i=45' --set output.folder=maps_bad
+expect_error "a key the configuration does not have" maps_bad "loop" \
+    "$SVBRDF" fit --quiet c/bare.json --set fit.loop=2 --set output.folder=maps_bad
+expect_error "no '='" maps_bad "--set 'fit.loops': written PATH=VALUE" \
+    "$SVBRDF" fit --quiet c/bare.json --set fit.loops --set output.folder=maps_bad
+expect_error "a path through a number" maps_bad "--set 'black_level.x=1': black_level is not an object" \
+    "$SVBRDF" fit --quiet c/bare.json --set black_level.x=1 --set output.folder=maps_bad
+
+# resume: only with the same settings
+cat >big.json <<'JSON'
+{"scene": "disc", "width": 48, "height": 96, "noise": {"relative": 0.01},
+ "rings": [{"theta_i": 45, "n": 20}], "output": {"folder": "cb"}}
+JSON
+run_ok "synth a larger capture" "$SVBRDF" synth --quiet big.json
+killed_after_bands cut 2 "$SVBRDF" fit --quiet --tile 4 --out cut cb/fit.json --set fit.loops=1
+"$SVBRDF" fit --quiet --tile 4 --out cut --resume cb/fit.json --set fit.loops=2 >/dev/null 2>err.txt
+[ $? -ne 0 ] && grep -q "had another configuration" err.txt &&
+    pass "resume with another --set is refused" || fail "resume with another --set: $(cat err.txt)"
+run_ok "resume with the same --set" "$SVBRDF" fit --quiet --tile 4 --out cut --resume cb/fit.json --set fit.loops=1
+run_ok "the same, uninterrupted" "$SVBRDF" fit --quiet --tile 4 --out whole cb/fit.json --set fit.loops=1
+same_maps whole cut "resumed with the same --set against the uninterrupted run"
+finish
