@@ -767,6 +767,17 @@ done:
     return rc;
 }
 
+int sv_fit_config_load_sets(const char *file, const char *const *sets, int n, sv_fit_config *cfg)
+{
+    sv_overrides ov;
+    memset(&ov, 0, sizeof ov);
+    if (n > SV_MAX_SETS)
+        return sv_error("more than %d --set", SV_MAX_SETS);
+    for (ov.nsets = 0; ov.nsets < n; ov.nsets++)
+        ov.sets[ov.nsets] = sets[ov.nsets];
+    return sv_fit_config_load(file, &ov, cfg);
+}
+
 void sv_fit_config_free(sv_fit_config *cfg)
 {
     for (int i = 0; cfg->inputs && i < cfg->ninputs; i++)

@@ -171,6 +171,9 @@ typedef struct {
 } sv_overrides;
 
 int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *cfg);
+/* The same with the N --set PATH=VALUE of SETS as the only overrides
+ * (render, report and rig read a capture's configuration so). */
+int sv_fit_config_load_sets(const char *file, const char *const *sets, int n, sv_fit_config *cfg);
 void sv_fit_config_free(sv_fit_config *cfg);
 int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_config *cfg);
 void sv_synth_config_free(sv_synth_config *cfg);

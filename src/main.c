@@ -62,6 +62,18 @@ static int shared_option(const char *a, const char *usage, int *finished)
     return 0;
 }
 
+/* --set V taken into SETS (*N of them so far, at most SV_MAX_SETS): 0, or
+ * 2 (the exit status) after a message naming CMD */
+static int add_set(const char *cmd, const char **sets, int *n, const char *v)
+{
+    if (*n == SV_MAX_SETS) {
+        fprintf(stderr, "svbrdf %s: more than %d --set\n", cmd, SV_MAX_SETS);
+        return 2;
+    }
+    sets[(*n)++] = v;
+    return 0;
+}
+
 static const char usage_main[] =
     "usage: svbrdf [--help | --version] COMMAND [ARGS]\n"
     "\n"
@@ -127,7 +139,8 @@ static const char usage_align[] =
 static const char usage_render[] =
     "usage: svbrdf render MAPS_DIR --light THETA PHI [--view THETA PHI] --out FILE.png\n"
     "                     [--scale S] [--srgb] [--device SEL]\n"
-    "       svbrdf render MAPS_DIR --capture CONFIG --out DIR [--device SEL] [--quiet]\n"
+    "       svbrdf render MAPS_DIR --capture CONFIG [--set PATH=VALUE]... --out DIR\n"
+    "                     [--device SEL] [--quiet]\n"
     "\n"
     "Renders the maps in MAPS_DIR (with their maps.json) with the model of\n"
     "docs/model.md, on the OpenCL device (docs/render.md).\n"
@@ -141,7 +154,9 @@ static const char usage_render[] =
     "                     CONFIG, re-rendered and compared with its photograph:\n"
     "                     PSNR and relative RMS per image on stderr and in\n"
     "                     DIR/render_report.json, the per-pixel relative RMS\n"
-    "                     error over all images in DIR/render_error.exr\n";
+    "                     error over all images in DIR/render_error.exr\n"
+    "  --set PATH=VALUE   a key of CONFIG given or replaced, as for fit (the\n"
+    "                     maps' own are listed in their maps.json, \"overrides\")\n";
 
 static int parse_angles(int argc, char **argv, int *i, double out[2])
 {
@@ -159,7 +174,8 @@ static int parse_angles(int argc, char **argv, int *i, double out[2])
 static int cmd_render(int argc, char **argv)
 {
     sv_render_opts o;
-    int have_light = 0;
+    const char *sets[SV_MAX_SETS];
+    int have_light = 0, nsets = 0;
     memset(&o, 0, sizeof o);
     o.scale = 1.0;
     for (int i = 2; i < argc; i++) {
@@ -170,6 +186,9 @@ static int cmd_render(int argc, char **argv)
                 return 0;
         } else if (!strcmp(a, "--srgb")) {
             o.srgb = 1;
+        } else if (!strcmp(a, "--set") && i + 1 < argc) {
+            if (add_set("render", sets, &nsets, argv[++i]))
+                return 2;
         } else if (!strcmp(a, "--light") || !strcmp(a, "--view")) {
             if (parse_angles(argc, argv, &i, !strcmp(a, "--light") ? o.light : o.view)) {
                 fprintf(stderr, "svbrdf render: %s needs THETA (0 to below 90) and PHI, in degrees\n", a);
@@ -199,6 +218,12 @@ static int cmd_render(int argc, char **argv)
     if (!o.maps_dir || !o.out || (!have_light && !o.capture) || (have_light && o.capture) || !(o.scale > 0)) {
         fprintf(stderr, "svbrdf render: give MAPS_DIR, --out and one of --light or --capture\n%s",
                 usage_render);
+        return 2;
+    }
+    o.sets = sets;
+    o.nsets = nsets;
+    if (nsets && !o.capture) {
+        fprintf(stderr, "svbrdf render: --set applies to the configuration of --capture\n%s", usage_render);
         return 2;
     }
     if (sv_run_render(&o)) {
@@ -263,8 +288,8 @@ static int cmd_export(int argc, char **argv)
 }
 
 static const char usage_report[] =
-    "usage: svbrdf report MAPS_DIR [--capture CONFIG] [--pixel X,Y]... [--out DIR]\n"
-    "                     [--max-side N] [--quiet]\n"
+    "usage: svbrdf report MAPS_DIR [--capture CONFIG [--set PATH=VALUE]...] [--pixel X,Y]...\n"
+    "                     [--out DIR] [--max-side N] [--quiet]\n"
     "\n"
     "Writes report.html (the maps, the anisotropy and specularity images, histograms,\n"
     "statistics, flag fractions, the residual and uncertainty maps, and for chosen\n"
@@ -274,6 +299,7 @@ static const char usage_report[] =
     "\n"
     "  --capture CONFIG  the fit configuration of the capture: its samples for the\n"
     "                    polar plots (without it only the fitted signal is drawn)\n"
+    "  --set PATH=VALUE  a key of CONFIG given or replaced, as for fit\n"
     "  --pixel X,Y       a pixel to plot (column, row of the maps; repeatable, up to 16;\n"
     "                    default: a spread over the residual, from well to badly fitted)\n"
     "  --out DIR         where the two files go (default MAPS_DIR)\n"
@@ -283,6 +309,8 @@ static const char usage_report[] =
 static int cmd_report(int argc, char **argv)
 {
     sv_report_opts o;
+    const char *sets[SV_MAX_SETS];
+    int nsets = 0;
     memset(&o, 0, sizeof o);
     o.max_side = SV_REPORT_MAX_SIDE;
     for (int i = 2; i < argc; i++) {
@@ -311,6 +339,9 @@ static int cmd_report(int argc, char **argv)
             o.max_side = (int)v;
         } else if ((!strcmp(a, "--capture") || !strcmp(a, "--out")) && i + 1 < argc) {
             *(!strcmp(a, "--capture") ? &o.capture : &o.out_dir) = argv[++i];
+        } else if (!strcmp(a, "--set") && i + 1 < argc) {
+            if (add_set("report", sets, &nsets, argv[++i]))
+                return 2;
         } else if (a[0] == '-' || o.maps_dir) {
             fprintf(stderr, "svbrdf report: unexpected argument '%s'\n%s", a, usage_report);
             return 2;
@@ -322,6 +353,12 @@ static int cmd_report(int argc, char **argv)
         fprintf(stderr, "svbrdf report: give MAPS_DIR\n%s", usage_report);
         return 2;
     }
+    o.sets = sets;
+    o.nsets = nsets;
+    if (nsets && !o.capture) {
+        fprintf(stderr, "svbrdf report: --set applies to the configuration of --capture\n%s", usage_report);
+        return 2;
+    }
     if (sv_run_report(&o)) {
         fprintf(stderr, "svbrdf report: %s\n", sv_error_message());
         return 1;
@@ -331,7 +368,7 @@ static int cmd_report(int argc, char **argv)
 
 static const char usage_rig[] =
     "usage: svbrdf rig CONFIG --pin U V [--height H] [--radius IN OUT] [--tolerance DEG]\n"
-    "                  [--quiet]\n"
+    "                  [--set PATH=VALUE]... [--quiet]\n"
     "\n"
     "Measures, in every photograph of the capture of the fit configuration CONFIG,\n"
     "the shadow of an upright pin standing at pixel (U, V) (column, row; row 0 at\n"
@@ -348,6 +385,7 @@ static const char usage_rig[] =
     "                    is the shadow's (default 5 15): IN beyond the pin's top\n"
     "  --tolerance DEG   how far phi0, theta_i and each light's step may be off\n"
     "                    (default 3)\n"
+    "  --set PATH=VALUE  a key of CONFIG given or replaced, as for fit\n"
     "  --quiet           no line a photograph on stderr\n";
 
 static int parse_number(const char *s, double *out)
@@ -359,8 +397,9 @@ static int parse_number(const char *s, double *out)
 
 static int cmd_rig(int argc, char **argv)
 {
-    sv_rig_opts o = {NULL, -1, -1, 0, 5, 15, 3};
-    int pin = 0;
+    sv_rig_opts o = {NULL, -1, -1, 0, 5, 15, 3, NULL, 0};
+    const char *sets[SV_MAX_SETS];
+    int pin = 0, nsets = 0;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
         int finished = 0;
@@ -387,6 +426,9 @@ static int cmd_rig(int argc, char **argv)
                 return 2;
             }
             i += 2;
+        } else if (!strcmp(a, "--set") && i + 1 < argc) {
+            if (add_set("rig", sets, &nsets, argv[++i]))
+                return 2;
         } else if (!strcmp(a, "--tolerance") && i + 1 < argc) {
             if (parse_number(argv[++i], &o.tolerance) || o.tolerance <= 0 || o.tolerance > 90) {
                 fprintf(stderr, "svbrdf rig: --tolerance needs degrees in (0, 90], not '%s'\n", argv[i]);
@@ -403,6 +445,8 @@ static int cmd_rig(int argc, char **argv)
         fprintf(stderr, "svbrdf rig: give CONFIG and --pin U V\n%s", usage_rig);
         return 2;
     }
+    o.sets = sets;
+    o.nsets = nsets;
     int rc = sv_run_rig(&o);
     if (rc < 0) {
         fprintf(stderr, "svbrdf rig: %s\n", sv_error_message());
@@ -518,12 +562,8 @@ static const char *parse_run_args(int argc, char **argv, const char *cmd, const 
                 return NULL;
             }
             if (!strcmp(a, "--set")) {
-                if (ov->nsets == SV_MAX_SETS) {
-                    fprintf(stderr, "svbrdf %s: more than %d --set\n", cmd, SV_MAX_SETS);
-                    *status = 2;
+                if ((*status = add_set(cmd, ov->sets, &ov->nsets, argv[++i])))
                     return NULL;
-                }
-                ov->sets[ov->nsets++] = argv[++i];
             } else if (!strcmp(a, "--device")) {
                 ov->device = argv[++i];
             } else if (!strcmp(a, "--out")) {
@@ -626,7 +666,7 @@ static int cmd_align(int argc, char **argv)
 
 static const char usage_compare[] =
     "usage: svbrdf compare CONFIG --devices A,B [--out DIR] [--estimate-only]\n"
-    "                      [--max-outside F] [--quiet]\n"
+    "                      [--set PATH=VALUE]... [--max-outside F] [--quiet]\n"
     "       svbrdf compare --maps DIR_A DIR_B [--max-outside F]\n"
     "\n"
     "Fits the capture of CONFIG on device A and on device B (index, type or\n"
@@ -635,7 +675,8 @@ static const char usage_compare[] =
     "and largest difference and the fraction of values outside the tolerance\n"
     "(docs/compare.md).  Exit 0 when no map has more than F (default 0.01)\n"
     "of its values outside, 1 when one has.  With --maps, two folders of maps\n"
-    "made elsewhere (say a GPU's and PoCL's) are compared, nothing is fitted.\n";
+    "made elsewhere (say a GPU's and PoCL's) are compared, nothing is fitted.\n"
+    "--set PATH=VALUE gives or replaces a key of CONFIG for both fits, as for fit.\n";
 
 /* Compares two folders of maps and says so: exit status 0 agree, 1 differ or error. */
 static int compare_report(const char *a, const char *b, double max_outside)
@@ -653,7 +694,8 @@ static int cmd_compare(int argc, char **argv)
 {
     const char *config = NULL, *devices = NULL, *out = NULL, *maps[2] = {NULL, NULL};
     double max_outside = 0.01;
-    int estimate_only = 0;
+    const char *sets[SV_MAX_SETS];
+    int estimate_only = 0, nsets = 0;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
         int finished = 0;
@@ -662,6 +704,9 @@ static int cmd_compare(int argc, char **argv)
                 return 0;
         } else if (!strcmp(a, "--estimate-only")) {
             estimate_only = 1;
+        } else if (!strcmp(a, "--set") && i + 1 < argc) {
+            if (add_set("compare", sets, &nsets, argv[++i]))
+                return 2;
         } else if (!strcmp(a, "--maps") && i + 2 < argc) {
             maps[0] = argv[++i];
             maps[1] = argv[++i];
@@ -696,6 +741,8 @@ static int cmd_compare(int argc, char **argv)
         sv_fit_config cfg;
         ov.device = dev[r];
         ov.estimate_only = estimate_only;
+        for (ov.nsets = 0; ov.nsets < nsets; ov.nsets++)
+            ov.sets[ov.nsets] = sets[ov.nsets];
         if (sv_fit_config_load(config, &ov, &cfg)) {
             fprintf(stderr, "svbrdf compare: %s\n", sv_error_message());
             return 1;

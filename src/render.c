@@ -110,7 +110,7 @@ static int render_capture(const sv_render_opts *o, const sv_maps_data *m, sv_cl 
     char *text = NULL;
     int rc = -1, nch, K, w, h;
     const int band = 32;
-    if (sv_fit_config_load(o->capture, NULL, &cfg))
+    if (sv_fit_config_load_sets(o->capture, o->sets, o->nsets, &cfg))
         return -1;
     if (!(cap = sv_capture_open(&cfg)) || sv_geometry_build(cfg.rings, cfg.nrings, &geo))
         goto done;

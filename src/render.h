@@ -10,6 +10,8 @@ typedef struct {
     const char *maps_dir;
     const char *out;            /* PNG file (light mode) or folder (capture mode) */
     const char *capture;        /* fit configuration of the capture, or NULL */
+    const char *const *sets;    /* --set PATH=VALUE applied to it, nsets of them */
+    int nsets;
     double light[2], view[2];   /* theta, phi in degrees (material frame) */
     double scale;               /* light mode: values times scale before coding */
     int srgb;                   /* light mode: sRGB-coded PNG (else linear) */

@@ -222,11 +222,7 @@ static int read_samples(const sv_report_opts *o, const sv_maps_data *m, const si
     uint8_t *mask = NULL;
     int rc = -1, K, nch, w;
     const int rows = 32;
-    sv_overrides ov;
-    memset(&ov, 0, sizeof ov);
-    for (ov.nsets = 0; ov.nsets < o->nsets && ov.nsets < SV_MAX_SETS; ov.nsets++)
-        ov.sets[ov.nsets] = o->sets[ov.nsets];
-    if (sv_fit_config_load(o->capture, &ov, cfg))
+    if (sv_fit_config_load_sets(o->capture, o->sets, o->nsets, cfg))
         return -1;
     if (!(cap = sv_capture_open(cfg)))
         goto done;

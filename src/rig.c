@@ -240,7 +240,7 @@ int sv_run_rig(const sv_rig_opts *o)
     box b = {0};
     double *az = NULL, *el = NULL;
     int rc = -1, disagree = 0;
-    if (sv_fit_config_load(o->config, NULL, &cfg))
+    if (sv_fit_config_load_sets(o->config, o->sets, o->nsets, &cfg))
         return -1;
     /* the box reaches as far as a shadow at the largest elevation allowed */
     int half = (int)ceil(o->r_out) + 2;

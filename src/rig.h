@@ -13,6 +13,8 @@ typedef struct {
     double r_in, r_out;   /* the ring around the base whose darkest azimuth is the
                            * shadow's, pixels */
     double tolerance;     /* degrees: a ring agrees within it */
+    const char *const *sets; /* --set PATH=VALUE applied to config, nsets of them */
+    int nsets;
 } sv_rig_opts;
 
 /* 0: every ring agrees with the shadows; 1: one does not (said on stderr,

@@ -4,7 +4,8 @@
 # configuration written with those keys in the file (so the values reach
 # the run as JSON, strings where they are not JSON, an object made where
 # the path needs one, an array item replaced by its index), and maps.json
-# records them in order under "overrides"; synth takes them too. A value
+# records them in order under "overrides"; synth and render --capture take
+# them too. A value
 # set is checked as one written (an out-of-range loop count is refused
 # with the configuration's own message); a path that does not fit the
 # configuration is refused naming the setting; nothing is written then.
@@ -44,6 +45,16 @@ PY
     fail "maps.json overrides"
 python3 -c 'import json, sys; sys.exit("overrides" in json.load(open("c/maps_file/maps.json")))' &&
     pass "no overrides key without --set" || fail "maps.json has overrides without --set"
+
+# render --capture reads the configuration with the same --set: the maps
+# fitted with them re-render their capture as the file's maps do theirs
+# (without them, ring 1's azimuths and the distribution are the file's: not)
+run_ok "render the written keys' maps" "$SVBRDF" render --quiet c/maps_file --capture c/written.json --out r_file
+run_ok "render the --set maps with the same --set" "$SVBRDF" render --quiet c/maps_set --capture c/bare.json \
+    --set fit.loops=1 --set distribution=beckmann --set 'rings[1].phi0=31' --out r_set
+run_ok "render the --set maps without them" "$SVBRDF" render --quiet c/maps_set --capture c/bare.json --out r_none
+cmp -s r_file/render_error.exr r_set/render_error.exr && ! cmp -s r_file/render_error.exr r_none/render_error.exr &&
+    pass "render --capture with --set: the error map of the written keys" || fail "render --capture with --set"
 
 # synth: the seed set gives the capture of a configuration with that seed
 sed 's/"scene"/"seed": 7, "scene"/; s/"folder": "c"/"folder": "c7"/' s.json >s7.json
