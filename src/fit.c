@@ -474,6 +474,16 @@ int sv_run_fit(const sv_fit_config *cfg)
             sv_distribution_names[cfg->distribution], band, devs[0].cl->info.name,
             devs[0].cl->info.platform_name, devs[0].lanes, devs[0].lanes > 1 ? "s" : "",
             cfg->fit.double_precision ? ", in double precision" : "");
+    if (cfg->nsets > 0) {   /* what the configuration was read with, before any work */
+        char list[1024];
+        size_t used = 0;
+        list[0] = '\0';
+        for (int k = 0; k < cfg->nsets && used < sizeof list; k++) {
+            int n = snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "", cfg->sets[k]);
+            used += n > 0 ? (size_t)n : 0;
+        }
+        sv_info("fit: %s read with %d --set: %s\n", cfg->file, cfg->nsets, list);
+    }
     if (ranks > 1)
         sv_info("fit: %d processes (mpirun): band b is fitted by rank b mod %d, each on its own device; "
                 "rank 0 writes (its own figures below)\n", ranks, ranks);

@@ -46,6 +46,12 @@ PY
 python3 -c 'import json, sys; sys.exit("overrides" in json.load(open("c/maps_file/maps.json")))' &&
     pass "no overrides key without --set" || fail "maps.json has overrides without --set"
 
+# the plan says what the configuration was read with, before any work
+"$SVBRDF" fit --dry-run c/bare.json --set fit.loops=1 --set distribution=beckmann >/dev/null 2>dry.txt ||
+    fail "dry run with --set: $(cat dry.txt)"
+grep -qxF "fit: c/bare.json read with 2 --set: fit.loops=1, distribution=beckmann" dry.txt &&
+    pass "the dry run names the settings" || fail "the dry run's settings line: $(cat dry.txt)"
+
 # render --capture reads the configuration with the same --set: the maps
 # fitted with them re-render their capture as the file's maps do theirs
 # (without them, ring 1's azimuths and the distribution are the file's: not)
