@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* One step of a path: a key, or (key NULL) an index. */
+/* One step of a path: a key, or (is_index) an index into an array. */
 typedef struct {
     char key[128];
     int is_index;

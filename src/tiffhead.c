@@ -144,8 +144,8 @@ static void layout_defaults(sv_tiff_layout *l)
 /* The last file whose chain was walked, every directory's tags and place
  * kept: a stack's every page, each page's EXIF and the configuration's
  * checks ask of the same file, and a walk for each would read
- * directories in the square of the pages (16 s for a 256-page stack with
- * thumbnails, where one walk takes milliseconds). Known by the file's
+ * directories in the square of the pages (with libtiff's own walks, 4.8 s
+ * for the dry run of a 512-page stack with thumbnails, bench/stack.sh). Known by the file's
  * identity (device, inode, size, modification and change times), so a
  * file replaced or rewritten is walked again; sv_tiff_layout_forget()
  * drops it for callers that rewrite a file faster than its clock ticks.

@@ -2,7 +2,8 @@
  * if the file's header pointed there. libtiff 4.5 numbers the directory it
  * is sent to (TIFFSetDirectory, TIFFSetSubDirectory) by walking the chain
  * from the first, and a stack opens each of its pages: a 512-page stack
- * with thumbnails read a million directory headers before its first band.
+ * with thumbnails read a quarter of a million directory headers before its
+ * first band.
  * Through this view the page is the file's first image, read where libtiff
  * opens a file, and nothing else of the file changes. */
 #ifndef SV_TIFFVIEW_H
