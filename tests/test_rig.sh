@@ -65,6 +65,10 @@ wrong_ring theta 1 theta_i 45
 disagrees theta "ring 1's theta_i 15 deg off" "rig: rings[1]: theta_i is 15."
 "$SVBRDF" rig pin/fit_theta.json --pin 64.5 60.5 --quiet >rig.txt 2>rig_err.txt &&
     pass "without --height, theta_i is not checked: exit 0" || fail "without --height: $(cat rig.txt rig_err.txt)"
+# the same flip given on the command line (--set, docs/config.md)
+"$SVBRDF" rig pin/fit.json --pin 64.5 60.5 --height 24 --quiet --set 'rings[1].sense=1' >rig.txt 2>rig_err.txt
+[ $? -eq 1 ] && grep -qF "rig: rings[1]: sense: the light turns clockwise as the images go, the configuration says 1" rig.txt &&
+    pass "ring 1's sense flipped by --set: reported" || fail "rig --set: $(cat rig.txt rig_err.txt)"
 
 # the demo's brushed disc, no pin: its highlight darkens a broad wedge of
 # azimuths (77 deg), no pin's narrow shadow
