@@ -33,10 +33,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             abort();   /* every field is a SHORT: never negative; at most 1024 directories
                         * counted; a page found is among those counted */
     read_all(path, 0, 0, 0);
-    if (sv_tiff_read_layout(path, 1, &tl) == 1 && tl.dir > 0)
+    if (sv_tiff_read_layout(path, 1, &tl) == 1 && tl.dir > 0) {
         read_all(path, tl.dir, tl.ifd, tl.wide);
-    if (sv_tiff_read_layout(path, 1, &tl) == 1 && tl.dir > 0)
         read_all(path, tl.dir, 0, 0);   /* as libtiff walks the chain */
+    }
     unlink(path);
     sv_tiff_layout_forget();   /* the next input may have this one's inode, size and times */
     return 0;

@@ -694,8 +694,7 @@ static int cmd_compare(int argc, char **argv)
 {
     const char *config = NULL, *devices = NULL, *out = NULL, *maps[2] = {NULL, NULL};
     double max_outside = 0.01;
-    const char *sets[SV_MAX_SETS];
-    int estimate_only = 0, nsets = 0;
+    sv_overrides shared = {0};   /* --estimate-only and --set: both fits'; the device differs */
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
         int finished = 0;
@@ -703,9 +702,9 @@ static int cmd_compare(int argc, char **argv)
             if (finished)
                 return 0;
         } else if (!strcmp(a, "--estimate-only")) {
-            estimate_only = 1;
+            shared.estimate_only = 1;
         } else if (!strcmp(a, "--set") && i + 1 < argc) {
-            if (add_set("compare", sets, &nsets, argv[++i]))
+            if (add_set("compare", shared.sets, &shared.nsets, argv[++i]))
                 return 2;
         } else if (!strcmp(a, "--maps") && i + 2 < argc) {
             maps[0] = argv[++i];
@@ -737,12 +736,9 @@ static int cmd_compare(int argc, char **argv)
     snprintf(dev[0], sizeof dev[0], "%.*s", (int)(comma - devices), devices);
     snprintf(dev[1], sizeof dev[1], "%s", comma + 1);
     for (int r = 0; r < 2; r++) {
-        sv_overrides ov = {0};
+        sv_overrides ov = shared;
         sv_fit_config cfg;
         ov.device = dev[r];
-        ov.estimate_only = estimate_only;
-        for (ov.nsets = 0; ov.nsets < nsets; ov.nsets++)
-            ov.sets[ov.nsets] = sets[ov.nsets];
         if (sv_fit_config_load(config, &ov, &cfg)) {
             fprintf(stderr, "svbrdf compare: %s\n", sv_error_message());
             return 1;

@@ -274,14 +274,15 @@ int sv_tiff_read_layout(const char *path, int page, sv_tiff_layout *layout)
     layout->wide = 0;
     if (!f)
         return 0;
+    int known = fstat(fileno(f), &st) == 0;   /* without it, walked and not kept */
     pthread_mutex_lock(&chain_lock);
-    if (fstat(fileno(f), &st) == 0 && same_file(&st)) {
+    if (known && same_file(&st)) {
         ok = 1;
     } else {
         chain.valid = 0;
         if (read_file(f) == 0) {
             ok = 1;
-            chain.valid = fstat(fileno(f), &st) == 0;
+            chain.valid = known;
             chain.dev = st.st_dev;
             chain.ino = st.st_ino;
             chain.size = st.st_size;
