@@ -4,8 +4,8 @@
 # configuration written with those keys in the file (so the values reach
 # the run as JSON, strings where they are not JSON, an object made where
 # the path needs one, an array item replaced by its index), and maps.json
-# records them in order under "overrides"; synth and render --capture take
-# them too. A value
+# records them in order under "overrides"; synth, render --capture,
+# report --capture and compare (both devices' fits) take them too. A value
 # set is checked as one written (an out-of-range loop count is refused
 # with the configuration's own message); a path that does not fit the
 # configuration is refused naming the setting; nothing is written then.
@@ -61,6 +61,39 @@ run_ok "render the --set maps with the same --set" "$SVBRDF" render --quiet c/ma
 run_ok "render the --set maps without them" "$SVBRDF" render --quiet c/maps_set --capture c/bare.json --out r_none
 cmp -s r_file/render_error.exr r_set/render_error.exr && ! cmp -s r_file/render_error.exr r_none/render_error.exr &&
     pass "render --capture with --set: the error map of the written keys" || fail "render --capture with --set"
+
+# report --capture: the samples it embeds are those of the capture read with
+# the settings (ring 1's azimuths moved by rings[1].phi0), not the file's
+run_ok "report with the written keys" "$SVBRDF" report --quiet c/maps_set --capture c/written.json \
+    --pixel 3,5 --pixel 20,11 --out rep_file
+run_ok "report with the same --set" "$SVBRDF" report --quiet c/maps_set --capture c/bare.json \
+    --set distribution=beckmann --set 'rings[1].phi0=31' --pixel 3,5 --pixel 20,11 --out rep_set
+run_ok "report without them" "$SVBRDF" report --quiet c/maps_set --capture c/bare.json \
+    --pixel 3,5 --pixel 20,11 --out rep_none
+python3 - rep_file/report.html rep_set/report.html rep_none/report.html <<'PY' >rep.txt &&
+import json, sys
+def pixels(path):
+    html = open(path).read()
+    data, _ = json.JSONDecoder().raw_decode(html[html.index('const DATA = ') + 13:].replace('<\\/', '</'))
+    return [[ring['samples'] for ring in p['rings']] for p in data['pixels']]
+f, s, n = (pixels(p) for p in sys.argv[1:])
+az = lambda px: [q['phi_deg'] for q in px[0][1]]
+print(f'ring 1 azimuths of pixel (3, 5): written {az(f)[0]:.4g}, --set {az(s)[0]:.4g}, without {az(n)[0]:.4g}')
+sys.exit(0 if f == s and f != n and len(f) == 2 else 1)
+PY
+    pass "report --capture with --set embeds the written keys' samples: $(cat rep.txt)" ||
+    fail "report --capture with --set: $(cat rep.txt)"
+
+# compare: both devices' fits read the configuration with the settings, so
+# each is the fit --set made, and its maps.json lists them
+run_ok "compare with --set" "$SVBRDF" compare --quiet c/bare.json --devices 0,0 --max-outside 0 --out cmp_set \
+    --set fit.retry_residual="$rr" --set fit.loops=1 --set distribution=beckmann \
+    --set 'rings[1].phi0=31' --set 'output.formats=["exr"]'
+same_maps c/maps_set cmp_set/a "compare --set, device A, against fit --set"
+same_maps c/maps_set cmp_set/b "compare --set, device B, against fit --set"
+python3 -c 'import json, sys; sys.exit(json.load(open("cmp_set/b/maps.json")).get("overrides", [])[2:4]
+            != ["distribution=beckmann", "rings[1].phi0=31"])' &&
+    pass "compare's maps.json lists the settings" || fail "compare's maps.json overrides"
 
 # synth: the seed set gives the capture of a configuration with that seed
 sed 's/"scene"/"seed": 7, "scene"/; s/"folder": "c"/"folder": "c7"/' s.json >s7.json
