@@ -209,7 +209,8 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
     }
     cap->lut = malloc(sizeof(float) * ((size_t)cap->maxcode + 1));
     cap->row = malloc(sizeof(uint16_t) * (size_t)cap->width * (size_t)cap->channels);
-    if (!cap->lut || !cap->row) {
+    cap->code_hist = calloc((size_t)cap->channels * ((size_t)cap->maxcode + 1), sizeof *cap->code_hist);
+    if (!cap->lut || !cap->row || !cap->code_hist) {
         sv_error("out of memory");
         goto fail;
     }
@@ -238,6 +239,14 @@ int sv_capture_check_exposure(const sv_capture *cap, int done)
                             "transparent where the image has alpha)", k, cap->inputs[k]);
     }
     return 0;
+}
+
+int sv_capture_plateau(const sv_capture *cap, int c, sv_plateau *p)
+{
+    if (!cap->code_hist || c < 0 || c >= cap->channels)
+        return 0;
+    return sv_clip_plateau(cap->code_hist + (size_t)c * (cap->maxcode + 1), cap->maxcode, cap->black,
+                           cap->saturation, p);
 }
 
 int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t *bits)
@@ -278,6 +287,7 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
                 m |= (uint8_t)(1u << c);
             cap->lit[k] += opaque && code > cap->black && code < cap->saturation;
             cap->unsaturated[k] += opaque && code < cap->saturation;
+            cap->code_hist[(size_t)c * (cap->maxcode + 1) + code] += opaque;
             values[(size_t)x * nch + c] = cap->lut[code];
         }
         bits[x] = m;
@@ -344,6 +354,7 @@ void sv_capture_close(sv_capture *cap)
     free(cap->frow);
     free(cap->lit);
     free(cap->unsaturated);
+    free(cap->code_hist);
     free(cap->vrow);
     free(cap->brow);
     sv_row_windows_free(cap);

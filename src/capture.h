@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "clipcheck.h"
 #include "config.h"
 #include "imgread.h"
 
@@ -28,6 +29,8 @@ typedef struct {
     char *const *inputs;                 /* their paths, for messages */
     int next_row;                        /* next source row every reader is at */
     long *lit, *unsaturated;             /* per image: samples above black, below saturation */
+    long *code_hist;                     /* [c * (maxcode + 1) + code]: opaque samples read, by
+                                          * code (sv_capture_plateau); NULL for float images */
     float *vrow;                         /* a decoded row, whole width: linear values */
     uint8_t *brow;                       /* and its per-sample mask bits */
     sv_image *mask;                      /* the mask image, or NULL */
@@ -64,6 +67,9 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
 int sv_warped_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask);
 int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix);
 int sv_capture_check_exposure(const sv_capture *cap, int done);
+/* Whether channel c's samples read so far pile up at a code below
+ * saturation_level (clipcheck.h): 1 and *p filled where they do. */
+int sv_capture_plateau(const sv_capture *cap, int c, sv_plateau *p);
 void sv_row_windows_free(sv_capture *cap);
 
 /* Linear value of a code (exposed for tests): transfer, black level, max code. */

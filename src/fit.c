@@ -280,6 +280,29 @@ static void ks_max_hint(const sv_fit_config *cfg, long capped, long long total)
             100.0 * capped / total, cfg->fit.ks_max);
 }
 
+/* A warning where a channel's samples pile up at a code below
+ * saturation_level (clipcheck.h): highlights clipped there were fitted as
+ * data.  Said after the fit, from the codes its reads counted; the cure is
+ * the configuration's, so the run is not stopped. */
+static void clip_hint(const sv_fit_config *cfg, const sv_capture *cap)
+{
+    static const char *const rgb[3] = {"channel R: ", "channel G: ", "channel B: "};
+    int lowest = -1;
+    for (int c = 0; c < cap->channels; c++) {
+        sv_plateau p;
+        if (!sv_capture_plateau(cap, c, &p))
+            continue;
+        sv_warn("%s: %s%ld samples (%.2g%%) sit at code %d, the largest read, and at most %ld at "
+                "any other code above black: highlights clipped there (a sensor's or a converter's white "
+                "level below saturation_level %d) were fitted as data\n",
+                cfg->file, cap->channels == 3 ? rgb[c] : "", p.count, 100.0 * p.count / p.total, p.code,
+                p.most, cap->saturation);
+        lowest = lowest < 0 || p.code < lowest ? p.code : lowest;
+    }
+    if (lowest >= 0)
+        sv_warn("%s: \"saturation_level\": %d masks them (docs/inputs.md, \"Masking\")\n", cfg->file, lowest);
+}
+
 /* Names the run for --resume: the configuration's text, the band height,
  * the region's size, the devices and the stages. */
 static void run_key(const sv_fit_config *cfg, const sv_fit_device *devs, int ndev, int band, int w,
@@ -627,6 +650,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         sv_info("\n");
         retry_hint(cfg, res_hist, total);
         ks_max_hint(cfg, ks_capped, total);
+        clip_hint(cfg, cap);
         char shown[PATH_MAX];
         if (!realpath(cfg->output.folder, shown))
             snprintf(shown, sizeof shown, "%s", cfg->output.folder);
