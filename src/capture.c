@@ -181,18 +181,29 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
         /* float images hold linear values already: no codes to map */
         if (cfg->black_level || cfg->saturation_level >= 0 || cfg->transfer != SV_TRANSFER_LINEAR) {
             sv_error("inputs: '%s' holds float values, which are linear and have no black or "
-                     "saturation code: leave out black_level, saturation_level and transfer",
+                     "saturation code: leave out black_level, saturation_level and transfer (a "
+                     "clip's value is masked by saturation_value)",
                      cfg->inputs[0]);
             goto fail;
         }
+        cap->saturation_value = cfg->saturation_value > 0 ? (float)cfg->saturation_value : INFINITY;
         cap->frow = malloc(sizeof(float) * (size_t)cap->width * (size_t)cap->channels);
-        if (!cap->frow) {
+        cap->float_clip = calloc((size_t)cap->channels, sizeof *cap->float_clip);
+        for (int c = 0; cap->float_clip && c < cap->channels; c++)
+            if (sv_float_clip_init(&cap->float_clip[c]))
+                goto fail;
+        if (!cap->frow || !cap->float_clip) {
             sv_error("out of memory");
             goto fail;
         }
         if (set_exposure(cap, cfg))
             goto fail;
         return cap;
+    }
+    if (cfg->saturation_value > 0) {
+        sv_error("saturation_value: %g is for float images; '%s' holds %d-bit codes, whose clip "
+                 "saturation_level masks", cfg->saturation_value, cfg->inputs[0], cap->bits);
+        goto fail;
     }
     cap->maxcode = (1 << cap->bits) - 1;
     cap->black = cfg->black_level;
@@ -243,7 +254,11 @@ int sv_capture_check_exposure(const sv_capture *cap, int done)
 
 int sv_capture_plateau(const sv_capture *cap, int c, sv_plateau *p)
 {
-    if (!cap->code_hist || c < 0 || c >= cap->channels)
+    if (c < 0 || c >= cap->channels)
+        return 0;
+    if (cap->float_clip)
+        return sv_float_clip_plateau(&cap->float_clip[c], cap->saturation_value, p);
+    if (!cap->code_hist)
         return 0;
     return sv_clip_plateau(cap->code_hist + (size_t)c * (cap->maxcode + 1), cap->maxcode, cap->black,
                            cap->saturation, p);
@@ -258,16 +273,22 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
         for (int x = 0; x < w; x++) {
             /* a pixel not fully opaque (A < 1) is no measurement: masked */
             int opaque = sv_image_opaque(cap->images[k], x);
+            uint8_t m = opaque ? 0 : (uint8_t)((1u << nch) - 1);
             for (int c = 0; c < nch; c++) {
                 float v = cap->frow[(size_t)x * nch + c];
                 if (!isfinite(v))
                     return sv_error("inputs[%d]: '%s' holds %s at column %d, row %d, channel %d", k,
                                     cap->inputs[k], isnan(v) ? "NaN" : "an infinity", x, y, c);
+                int unsat = v < cap->saturation_value;
+                if (!unsat)
+                    m |= (uint8_t)(1u << c);
                 values[(size_t)x * nch + c] = v;
-                cap->lit[k] += opaque && v > 0.0f;
-                cap->unsaturated[k] += opaque;
+                cap->lit[k] += opaque && v > 0.0f && unsat;
+                cap->unsaturated[k] += opaque && unsat;
+                if (opaque)
+                    sv_float_clip_add(&cap->float_clip[c], v);
             }
-            bits[x] = opaque ? 0 : (uint8_t)((1u << nch) - 1);
+            bits[x] = m;
         }
         return 0;
     }
@@ -355,6 +376,9 @@ void sv_capture_close(sv_capture *cap)
     free(cap->lit);
     free(cap->unsaturated);
     free(cap->code_hist);
+    for (int c = 0; cap->float_clip && c < cap->channels; c++)
+        sv_float_clip_free(&cap->float_clip[c]);
+    free(cap->float_clip);
     free(cap->vrow);
     free(cap->brow);
     sv_row_windows_free(cap);

@@ -31,6 +31,8 @@ typedef struct {
     long *lit, *unsaturated;             /* per image: samples above black, below saturation */
     long *code_hist;                     /* [c * (maxcode + 1) + code]: opaque samples read, by
                                           * code (sv_capture_plateau); NULL for float images */
+    sv_float_clip *float_clip;           /* float images: the same, per channel */
+    float saturation_value;              /* float images: masked at or above it (INFINITY: none) */
     float *vrow;                         /* a decoded row, whole width: linear values */
     uint8_t *brow;                       /* and its per-sample mask bits */
     sv_image *mask;                      /* the mask image, or NULL */

@@ -702,7 +702,7 @@ static int apply_sets(const sv_overrides *ov, cJSON *root, char ***sets, int *ns
 int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *cfg)
 {
     static const char *const keys[] = {"inputs", "exposure", "rings", "transfer", "black_level",
-                                       "saturation_level", "roi", "distribution", "alpha_min",
+                                       "saturation_level", "saturation_value", "roi", "distribution", "alpha_min",
                                        "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb", "mask", "calibration", "align",
                                        "output", "fit",
                                        "comment", NULL};
@@ -721,6 +721,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jenum(root, "", "transfer", sv_transfer_names, SV_TRANSFER_LINEAR, &cfg->transfer) ||
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
         sv_jint(root, "", "saturation_level", -1, 1, 65535, &cfg->saturation_level) ||
+        sv_jnumber(root, "", "saturation_value", 0, 1e-30, 1e30, &cfg->saturation_value) ||
         parse_roi(root, &cfg->roi) || parse_mask(root, cfg) || parse_calibration(root, cfg) ||
         parse_align(root, &cfg->align) ||
         sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||

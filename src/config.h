@@ -108,6 +108,7 @@ typedef struct {
     int transfer;              /* SV_TRANSFER_* */
     int black_level;           /* code value */
     int saturation_level;      /* code value; -1: the largest code of the bit depth */
+    double saturation_value;   /* float images: values at or above it are masked; 0: none */
     sv_roi roi;
     int distribution;          /* SV_DIST_* (kernels/params.h) */
     double alpha_min;          /* lower bound of alpha_y */

@@ -280,27 +280,62 @@ static void ks_max_hint(const sv_fit_config *cfg, long capped, long long total)
             100.0 * capped / total, cfg->fit.ks_max);
 }
 
+/* The fewest digits that read back as f, so that a value the user copies
+ * into saturation_value masks exactly the samples at f. */
+static const char *shortest_float(char *buf, size_t n, float f)
+{
+    for (int digits = 6; digits < 9; digits++) {
+        snprintf(buf, n, "%.*g", digits, f);
+        if ((float)strtod(buf, NULL) == f)
+            return buf;
+    }
+    snprintf(buf, n, "%.9g", f);
+    return buf;
+}
+
 /* A warning where a channel's samples pile up at a code below
- * saturation_level (clipcheck.h): highlights clipped there were fitted as
- * data.  Said after the fit, from the codes its reads counted; the cure is
- * the configuration's, so the run is not stopped. */
+ * saturation_level, or a float image's at a value below saturation_value
+ * (clipcheck.h): highlights clipped there were fitted as data.  Said after
+ * the fit, from what its reads counted; the cure is the configuration's, so
+ * the run is not stopped. */
 static void clip_hint(const sv_fit_config *cfg, const sv_capture *cap)
 {
     static const char *const rgb[3] = {"channel R: ", "channel G: ", "channel B: "};
-    int lowest = -1;
+    const int floats = cap->float_clip != NULL;
+    double lowest = -1;
     for (int c = 0; c < cap->channels; c++) {
         sv_plateau p;
+        char at[64], above[48], level[64];
         if (!sv_capture_plateau(cap, c, &p))
             continue;
-        sv_warn("%s: %s%ld samples (%.2g%%) sit at code %d, the largest read, and at most %ld at "
-                "any other code above black: highlights clipped there (a sensor's or a converter's white "
-                "level below saturation_level %d) were fitted as data\n",
-                cfg->file, cap->channels == 3 ? rgb[c] : "", p.count, 100.0 * p.count / p.total, p.code,
-                p.most, cap->saturation);
-        lowest = lowest < 0 || p.code < lowest ? p.code : lowest;
+        if (floats) {
+            char v[32];
+            snprintf(at, sizeof at, "the value %s", shortest_float(v, sizeof v, (float)p.value));
+            snprintf(above, sizeof above, "near any other value above 0");
+            if (isfinite(cap->saturation_value))
+                snprintf(level, sizeof level, " below saturation_value %.9g", cap->saturation_value);
+            else
+                snprintf(level, sizeof level, ", and no saturation_value set");
+        } else {
+            snprintf(at, sizeof at, "code %d", p.code);
+            snprintf(above, sizeof above, "at any other code above black");
+            snprintf(level, sizeof level, " below saturation_level %d", cap->saturation);
+        }
+        sv_warn("%s: %s%ld samples (%.2g%%) sit at %s, the largest read, and at most %ld %s: "
+                "highlights clipped there (a sensor's or a converter's white level%s) were "
+                "fitted as data\n",
+                cfg->file, cap->channels == 3 ? rgb[c] : "", p.count, 100.0 * p.count / p.total, at,
+                p.most, above, level);
+        double v = floats ? p.value : p.code;
+        lowest = lowest < 0 || v < lowest ? v : lowest;
     }
-    if (lowest >= 0)
-        sv_warn("%s: \"saturation_level\": %d masks them (docs/inputs.md, \"Masking\")\n", cfg->file, lowest);
+    char v[32];
+    if (lowest >= 0 && floats)
+        sv_warn("%s: \"saturation_value\": %s masks them (docs/inputs.md, \"Masking\")\n", cfg->file,
+                shortest_float(v, sizeof v, (float)lowest));
+    else if (lowest >= 0)
+        sv_warn("%s: \"saturation_level\": %d masks them (docs/inputs.md, \"Masking\")\n", cfg->file,
+                (int)lowest);
 }
 
 /* Names the run for --resume: the configuration's text, the band height,

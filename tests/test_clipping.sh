@@ -5,9 +5,12 @@
 # warning per channel naming the code and the saturation_level that masks
 # it; with that level set, no warning, the clipped samples are masked and
 # the roughness comes back near the unclipped capture's (taken as data,
-# it is far off). No warning where nothing is clipped: the same capture
-# unclipped and scaled to 12 bits, and noise-free scenes whose uniform
-# regions put many samples at one code (stripes, disc) in 8 and 16 bits.
+# it is far off). The same for float images (OpenEXR) clipped at 0.68 and
+# saturation_value; saturation_value on codes, or saturation_level on
+# floats, is refused. No warning where nothing is clipped: the same
+# captures unclipped and scaled to 12 bits, and noise-free scenes whose
+# uniform regions put many samples at one code or value (stripes, disc) in
+# 8 and 16 bits and float.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -52,15 +55,49 @@ run_ok "fit the 12-bit capture clipped at 45008" "$SVBRDF" fit --quiet c/fit_u.j
 [ "$(grep -c "sit at code 45008" err.txt)" -eq 3 ] && pass "12 bits, clipped: each channel's clip named" ||
     fail "12 bits, clipped at 45008: $(cat err.txt)"
 
+# float images: a converter clipping at 0.68, masked by saturation_value
+sed 's/"seed": 3,/"seed": 3, "bit_depth": 32,/; s/"folder": "c"/"folder": "f"/' s.json >f.json
+run_ok "synth in float" "$SVBRDF" synth --quiet f.json
+mkdir -p f/k
+for k in 00 01 02 03 04 05 06 07 08 09 10 11 12 13 14 15 16 17 18 19; do
+    "$TOOLS/clip_exr" f/capture_$k.exr f/k/capture_$k.exr 0.68 >/dev/null || fail "clip_exr $k"
+done
+sed 's|capture_%02d.exr|k/capture_%02d.exr|; s|"folder":[[:space:]]*"maps"|"folder": "maps_k"|' f/fit.json >f/fit_k.json
+run_ok "fit the float capture" "$SVBRDF" fit --quiet f/fit.json
+grep -q "sit at" err.txt && fail "float: a clip found where there is none: $(cat err.txt)" ||
+    pass "float, unclipped: no warning"
+run_ok "fit the float capture clipped at 0.68" "$SVBRDF" fit --quiet f/fit_k.json
+n=$(grep -c "channel [RGB]: [0-9]* samples ([0-9.]*%) sit at the value 0.68, the largest read" err.txt)
+[ "$n" -eq 3 ] && grep -qF '"saturation_value": 0.68 masks them' err.txt &&
+    pass "float, clipped: each channel's clip named, and the value that masks it" ||
+    fail "float, clipped at 0.68: $n channels named: $(cat err.txt)"
+run_ok "fit it with saturation_value 0.68" "$SVBRDF" fit --quiet f/fit_k.json \
+    --set saturation_value=0.68 --set output.folder=maps_km
+grep -q "sit at" err.txt && fail "float: warned with the value set: $(cat err.txt)" ||
+    pass "float, clipped, value set: no warning"
+"$TOOLS/flagfrac" f/maps_km/flags.exr 0 48 0 --min 0.05 >mf.txt 2>&1 &&
+    "$TOOLS/flagfrac" f/maps_k/flags.exr 0 48 0 --max 0 >/dev/null 2>&1 &&
+    pass "float: the pixels with clipped samples flagged masked with the value set ($(cat mf.txt)), none without" ||
+    fail "float masked flag: $(cat mf.txt)"
+a=$(p95 f/maps) b=$(p95 f/maps_k) m=$(p95 f/maps_km)
+echo "float: alpha_y relative error p95: unclipped $a, clipped taken as data $b, clipped masked $m"
+python3 -c "import sys; a, b, m = map(float, sys.argv[1:]); sys.exit(not (m <= 2 * a and b >= 3 * a))" "$a" "$b" "$m" &&
+    pass "float, masked: alpha_y p95 within twice the unclipped capture's; taken as data, beyond three times" ||
+    fail "float alpha_y p95: unclipped $a, as data $b, masked $m"
+expect_error "saturation_value on 16-bit codes" c/maps_bad "saturation_value: 0.5 is for float images" \
+    "$SVBRDF" fit c/fit.json --set saturation_value=0.5 --set output.folder=maps_bad
+expect_error "saturation_level on float values" f/maps_bad "a clip's value is masked by saturation_value" \
+    "$SVBRDF" fit f/fit.json --set saturation_level=60000 --set output.folder=maps_bad
+
 for sc in stripes disc; do
-    for bits in 8 16; do
+    for bits in 8 16 32; do
         cat >$sc$bits.json <<JSON
 {"scene": "$sc", "width": 64, "height": 48, "bit_depth": $bits, "rings": [{"theta_i": 45, "n": 12}],
- "output": {"folder": "$sc$bits"}}
+ "output": {"folder": "$sc$bits", "formats": ["exr"]}}
 JSON
         "$SVBRDF" synth --quiet $sc$bits.json >/dev/null 2>&1 || fail "synth $sc $bits"
         run_ok "fit noise-free $sc, $bits bits" "$SVBRDF" fit --quiet $sc$bits/fit.json
-        grep -q "sit at code" err.txt && fail "$sc, $bits bits: a clip found in uniform regions: $(cat err.txt)" ||
+        grep -q "sit at" err.txt && fail "$sc, $bits bits: a clip found in uniform regions: $(cat err.txt)" ||
             pass "$sc, $bits bits, noise-free: no warning"
     done
 done
