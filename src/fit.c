@@ -295,10 +295,13 @@ static const char *shortest_float(char *buf, size_t n, float f)
 
 /* A warning where a channel's samples pile up at a code below
  * saturation_level, or a float image's at a value below saturation_value
- * (clipcheck.h): highlights clipped there were fitted as data.  Said after
- * the fit, from what its reads counted; the cure is the configuration's, so
- * the run is not stopped. */
-static void clip_hint(const sv_fit_config *cfg, const sv_capture *cap)
+ * (clipcheck.h): highlights clipped there were fitted as data.  Looked for
+ * after each band is read, from what the reads have counted, and said once,
+ * as soon as it shows, so that a long run on a clipped capture need not end
+ * before the user knows; the cure is the configuration's, so the run goes
+ * on.  Returns 1 once said. */
+static int clip_hint(const sv_fit_config *cfg, const sv_capture *cap, int rows_read, int rows,
+                     int progress_shown)
 {
     static const char *const rgb[3] = {"channel R: ", "channel G: ", "channel B: "};
     const int floats = cap->float_clip != NULL;
@@ -321,11 +324,13 @@ static void clip_hint(const sv_fit_config *cfg, const sv_capture *cap)
             snprintf(above, sizeof above, "at any other code above black");
             snprintf(level, sizeof level, " below saturation_level %d", cap->saturation);
         }
-        sv_warn("%s: %s%ld samples (%.2g%%) sit at %s, the largest read, and at most %ld %s: "
-                "highlights clipped there (a sensor's or a converter's white level%s) were "
+        if (lowest < 0 && progress_shown && !sv_quiet && isatty(2))
+            fputc('\n', stderr);   /* the progress line ends first */
+        sv_warn("%s: %s%ld samples (%.2g%%%s) sit at %s, the largest read, and at most %ld %s: "
+                "highlights clipped there (a sensor's or a converter's white level%s) are "
                 "fitted as data\n",
-                cfg->file, cap->channels == 3 ? rgb[c] : "", p.count, 100.0 * p.count / p.total, at,
-                p.most, above, level);
+                cfg->file, cap->channels == 3 ? rgb[c] : "", p.count, 100.0 * p.count / p.total,
+                rows_read < rows ? " of those read so far" : "", at, p.most, above, level);
         double v = floats ? p.value : p.code;
         lowest = lowest < 0 || v < lowest ? v : lowest;
     }
@@ -336,6 +341,7 @@ static void clip_hint(const sv_fit_config *cfg, const sv_capture *cap)
     else if (lowest >= 0)
         sv_warn("%s: \"saturation_level\": %d masks them (docs/inputs.md, \"Masking\")\n", cfg->file,
                 (int)lowest);
+    return lowest >= 0;
 }
 
 /* Names the run for --resume: the configuration's text, the band height,
@@ -400,7 +406,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     const int me = sv_mpi_world.rank, ranks = sv_mpi_world.size, root = me == 0;
     sv_maps *maps = NULL;
     sv_checkpoint *ck = NULL;
-    int reused = 0;
+    int reused = 0, clip_said = 0;
     float *samples[2] = {NULL, NULL}, *params_buf[2] = {NULL, NULL};
     long res_hist[RES_BINS] = {0};
     uint8_t *mask[2] = {NULL, NULL};
@@ -595,6 +601,9 @@ int sv_run_fit(const sv_fit_config *cfg)
             goto done;
         t_wait += sv_now() - t;
         t_read += pf.task.seconds;
+        /* between two reads: the counts are still */
+        if (root && !clip_said)
+            clip_said = clip_hint(cfg, cap, y0 + rows, h, y0 > 0);
         if (y0 + band < h &&   /* the next band's, while the device works */
             sv_prefetch_start(&pf, cap, h - y0 - band < band ? h - y0 - band : band,
                               samples[cur ^ 1], mask[cur ^ 1]))
@@ -685,7 +694,6 @@ int sv_run_fit(const sv_fit_config *cfg)
         sv_info("\n");
         retry_hint(cfg, res_hist, total);
         ks_max_hint(cfg, ks_capped, total);
-        clip_hint(cfg, cap);
         char shown[PATH_MAX];
         if (!realpath(cfg->output.folder, shown))
             snprintf(shown, sizeof shown, "%s", cfg->output.folder);

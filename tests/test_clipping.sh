@@ -5,7 +5,8 @@
 # warning per channel naming the code and the saturation_level that masks
 # it; with that level set, no warning, the clipped samples are masked and
 # the roughness comes back near the unclipped capture's (taken as data,
-# it is far off). The same for float images (OpenEXR) clipped at 0.68 and
+# it is far off). The warning comes once, as soon as the bands read show
+# the clip. The same for float images (OpenEXR) clipped at 0.68 and
 # saturation_value; saturation_value on codes, or saturation_level on
 # floats, is refused. No warning where nothing is clipped: the same
 # captures unclipped and scaled to 12 bits, and noise-free scenes whose
@@ -33,6 +34,11 @@ n=$(grep -c "channel [RGB]: [0-9]* samples ([0-9.]*%) sit at code 45000, the lar
 [ "$n" -eq 3 ] && grep -qF '"saturation_level": 45000 masks them' err.txt &&
     pass "clipped: each channel's clip named, and the level that masks it" ||
     fail "clipped at 45000: $n channels named: $(cat err.txt)"
+# in bands of 4 rows: said once, from the first bands, before the last is read
+run_ok "fit the clipped capture in bands of 4 rows" "$SVBRDF" fit --quiet --tile 4 c/fit_k.json --out early
+[ "$(grep -c "samples ([0-9.]*% of those read so far) sit at code 45000" err.txt)" -eq 3 ] &&
+    [ "$(grep -c 'masks them' err.txt)" -eq 1 ] &&
+    pass "in bands: warned once, before the last band was read" || fail "in bands: $(cat err.txt)"
 run_ok "fit it with saturation_level 45000" "$SVBRDF" fit --quiet c/fit_k.json \
     --set saturation_level=45000 --set output.folder=maps_km
 grep -q "sit at code" err.txt && fail "warned with the level set: $(cat err.txt)" ||
