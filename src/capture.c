@@ -171,9 +171,13 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
     cap->inputs = cfg->inputs;
     cap->lit = calloc((size_t)cap->nimages, sizeof *cap->lit);
     cap->unsaturated = calloc((size_t)cap->nimages, sizeof *cap->unsaturated);
+    cap->opaque = calloc((size_t)cap->nimages, sizeof *cap->opaque);
+    cap->value_sum = calloc((size_t)cap->nimages, sizeof *cap->value_sum);
+    cap->largest = calloc((size_t)cap->nimages, sizeof *cap->largest);
     cap->vrow = malloc(sizeof(float) * (size_t)cap->width * (size_t)cap->channels);
     cap->brow = malloc((size_t)cap->width);
-    if (!cap->lit || !cap->unsaturated || !cap->vrow || !cap->brow) {
+    if (!cap->lit || !cap->unsaturated || !cap->opaque || !cap->value_sum || !cap->largest || !cap->vrow ||
+        !cap->brow) {
         sv_error("out of memory");
         goto fail;
     }
@@ -285,8 +289,12 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
                 values[(size_t)x * nch + c] = v;
                 cap->lit[k] += opaque && v > 0.0f && unsat;
                 cap->unsaturated[k] += opaque && unsat;
-                if (opaque)
+                if (opaque) {
                     sv_float_clip_add(&cap->float_clip[c], v);
+                    cap->opaque[k]++;
+                    cap->value_sum[k] += unsat ? v : 0.0;
+                    cap->largest[k] = v > cap->largest[k] ? v : cap->largest[k];
+                }
             }
             bits[x] = m;
         }
@@ -309,6 +317,11 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
             cap->lit[k] += opaque && code > cap->black && code < cap->saturation;
             cap->unsaturated[k] += opaque && code < cap->saturation;
             cap->code_hist[(size_t)c * (cap->maxcode + 1) + code] += opaque;
+            if (opaque) {
+                cap->opaque[k]++;
+                cap->value_sum[k] += code < cap->saturation && code >= cap->black ? cap->lut[code] : 0.0;
+                cap->largest[k] = code > cap->largest[k] ? code : cap->largest[k];
+            }
             values[(size_t)x * nch + c] = cap->lut[code];
         }
         bits[x] = m;
@@ -375,6 +388,9 @@ void sv_capture_close(sv_capture *cap)
     free(cap->frow);
     free(cap->lit);
     free(cap->unsaturated);
+    free(cap->opaque);
+    free(cap->value_sum);
+    free(cap->largest);
     free(cap->code_hist);
     for (int c = 0; cap->float_clip && c < cap->channels; c++)
         sv_float_clip_free(&cap->float_clip[c]);

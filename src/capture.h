@@ -29,6 +29,9 @@ typedef struct {
     char *const *inputs;                 /* their paths, for messages */
     int next_row;                        /* next source row every reader is at */
     long *lit, *unsaturated;             /* per image: samples above black, below saturation */
+    long *opaque;                        /* per image: samples of opaque pixels */
+    double *value_sum;                   /* per image: their linear values, saturated ones left out */
+    double *largest;                     /* per image: the largest code (float images: value) */
     long *code_hist;                     /* [c * (maxcode + 1) + code]: opaque samples read, by
                                           * code (sv_capture_plateau); NULL for float images */
     sv_float_clip *float_clip;           /* float images: the same, per channel */
@@ -63,8 +66,9 @@ void sv_capture_close(sv_capture *cap);
 int sv_capture_set_warps(sv_capture *cap, const double *warps, int band_rows);
 
 /* For src/warpread.c: the next row of image k, whole width, as linear
- * values (before exposure) and per-sample mask bits; counts lit and
- * saturated samples. */
+ * values (before exposure) and per-sample mask bits; counts lit, saturated
+ * and opaque samples, sums the values and keeps the largest (what
+ * `svbrdf inspect` prints: rows of the region, every column). */
 int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t *bits);
 int sv_warped_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask);
 int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix);

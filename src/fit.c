@@ -7,6 +7,7 @@
 #include "capture.h"
 #include "exif.h"
 #include "checkpoint.h"
+#include "cliphint.h"
 #include "clrt.h"
 #include "fitdev.h"
 #include "fitshare.h"
@@ -280,70 +281,6 @@ static void ks_max_hint(const sv_fit_config *cfg, long capped, long long total)
             100.0 * capped / total, cfg->fit.ks_max);
 }
 
-/* The fewest digits that read back as f, so that a value the user copies
- * into saturation_value masks exactly the samples at f. */
-static const char *shortest_float(char *buf, size_t n, float f)
-{
-    for (int digits = 6; digits < 9; digits++) {
-        snprintf(buf, n, "%.*g", digits, f);
-        if ((float)strtod(buf, NULL) == f)
-            return buf;
-    }
-    snprintf(buf, n, "%.9g", f);
-    return buf;
-}
-
-/* A warning where a channel's samples pile up at a code below
- * saturation_level, or a float image's at a value below saturation_value
- * (clipcheck.h): highlights clipped there were fitted as data.  Looked for
- * after each band is read, from what the reads have counted, and said once,
- * as soon as it shows, so that a long run on a clipped capture need not end
- * before the user knows; the cure is the configuration's, so the run goes
- * on.  Returns 1 once said. */
-static int clip_hint(const sv_fit_config *cfg, const sv_capture *cap, int rows_read, int rows,
-                     int progress_shown)
-{
-    static const char *const rgb[3] = {"channel R: ", "channel G: ", "channel B: "};
-    const int floats = cap->float_clip != NULL;
-    double lowest = -1;
-    for (int c = 0; c < cap->channels; c++) {
-        sv_plateau p;
-        char at[64], above[48], level[64];
-        if (!sv_capture_plateau(cap, c, &p))
-            continue;
-        if (floats) {
-            char v[32];
-            snprintf(at, sizeof at, "the value %s", shortest_float(v, sizeof v, (float)p.value));
-            snprintf(above, sizeof above, "near any other value above 0");
-            if (isfinite(cap->saturation_value))
-                snprintf(level, sizeof level, " below saturation_value %.9g", cap->saturation_value);
-            else
-                snprintf(level, sizeof level, ", and no saturation_value set");
-        } else {
-            snprintf(at, sizeof at, "code %d", p.code);
-            snprintf(above, sizeof above, "at any other code above black");
-            snprintf(level, sizeof level, " below saturation_level %d", cap->saturation);
-        }
-        if (lowest < 0 && progress_shown && !sv_quiet && isatty(2))
-            fputc('\n', stderr);   /* the progress line ends first */
-        sv_warn("%s: %s%ld samples (%.2g%%%s) sit at %s, the largest read, and at most %ld %s: "
-                "highlights clipped there (a sensor's or a converter's white level%s) are "
-                "fitted as data\n",
-                cfg->file, cap->channels == 3 ? rgb[c] : "", p.count, 100.0 * p.count / p.total,
-                rows_read < rows ? " of those read so far" : "", at, p.most, above, level);
-        double v = floats ? p.value : p.code;
-        lowest = lowest < 0 || v < lowest ? v : lowest;
-    }
-    char v[32];
-    if (lowest >= 0 && floats)
-        sv_warn("%s: \"saturation_value\": %s masks them (docs/inputs.md, \"Masking\")\n", cfg->file,
-                shortest_float(v, sizeof v, (float)lowest));
-    else if (lowest >= 0)
-        sv_warn("%s: \"saturation_level\": %d masks them (docs/inputs.md, \"Masking\")\n", cfg->file,
-                (int)lowest);
-    return lowest >= 0;
-}
-
 /* Names the run for --resume: the configuration's text, the band height,
  * the region's size, the devices and the stages. */
 static void run_key(const sv_fit_config *cfg, const sv_fit_device *devs, int ndev, int band, int w,
@@ -603,7 +540,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         t_read += pf.task.seconds;
         /* between two reads: the counts are still */
         if (root && !clip_said)
-            clip_said = clip_hint(cfg, cap, y0 + rows, h, y0 > 0);
+            clip_said = sv_clip_warn(cfg->file, cap, y0 + rows, h, y0 > 0);
         if (y0 + band < h &&   /* the next band's, while the device works */
             sv_prefetch_start(&pf, cap, h - y0 - band < band ? h - y0 - band : band,
                               samples[cur ^ 1], mask[cur ^ 1]))

@@ -8,6 +8,7 @@
 #include "report.h"
 #include "rig.h"
 #include "fsutil.h"
+#include "inspect.h"
 #include "mpisplit.h"
 #include "msg.h"
 #include "pipeline.h"
@@ -83,6 +84,7 @@ static const char usage_main[] =
     "commands:\n"
     "  devices        list every OpenCL platform and device\n"
     "  synth CONFIG   render a synthetic capture with known ground truth\n"
+    "  inspect CONFIG read a capture once and report its exposure and clipping\n"
     "  fit CONFIG     fit a capture and write maps (docs/maps.md)\n"
     "  align CONFIG   register the capture's images to one another and write the warps\n"
     "  render MAPS    render fitted maps under a light and view, or re-render a capture\n"
@@ -122,6 +124,21 @@ static const char usage_fit[] =
     "                    folder, the device and its kernels, print the plan (bands,\n"
     "                    memory), and stop: nothing is fitted, nothing written\n"
     "  --quiet           no progress or summary on stderr\n";
+
+static const char usage_inspect[] =
+    "usage: svbrdf inspect CONFIG [--set PATH=VALUE]... [--json] [--quiet]\n"
+    "\n"
+    "Reads every image of the capture of the fit configuration CONFIG once, as\n"
+    "fit reads it (region, mask, exposures; not registered), and prints per\n"
+    "image its mean linear value, the fractions of saturated, dark and\n"
+    "transparent samples and its largest code, then warns of highlights clipped\n"
+    "below saturation_level (docs/inputs.md, \"Inspecting a capture\"). No\n"
+    "device, nothing written. Exit 1 where fit would refuse the capture (a dark\n"
+    "or saturated frame, an unreadable image), after the table.\n"
+    "\n"
+    "  --set PATH=VALUE  a key of CONFIG given or replaced (as for fit)\n"
+    "  --json            one JSON object on stdout instead of the table\n"
+    "  --quiet           no progress on stderr\n";
 
 static const char usage_align[] =
     "usage: svbrdf align CONFIG [--out DIR] [--set PATH=VALUE]... [--quiet]\n"
@@ -631,6 +648,48 @@ static int cmd_fit(int argc, char **argv)
     return rc ? 1 : 0;
 }
 
+static int cmd_inspect(int argc, char **argv)
+{
+    sv_overrides ov;
+    sv_fit_config cfg;
+    int status, rc, json = 0, n = 0;
+    /* --json is inspect's own: taken out before the shared parsing */
+    char **args = malloc(sizeof *args * (size_t)(argc + 1));
+    if (!args) {
+        fprintf(stderr, "svbrdf inspect: out of memory\n");
+        return 1;
+    }
+    for (int i = 0; i < argc; i++) {
+        if (i >= 2 && !strcmp(argv[i], "--json") && strcmp(argv[i - 1], "--set"))
+            json = 1;
+        else
+            args[n++] = argv[i];
+    }
+    args[n] = NULL;
+    const char *file = parse_run_args(n, args, "inspect", usage_inspect, &ov, &status);
+    if (!file) {
+        free(args);
+        return status;
+    }
+    if (ov.device || ov.out || ov.tile_rows) {
+        fprintf(stderr, "svbrdf inspect: --device, --out and --tile are fit's: inspect reads on the host "
+                        "and writes nothing\n%s", usage_inspect);
+        free(args);
+        return 2;
+    }
+    rc = sv_fit_config_load(file, &ov, &cfg);
+    free(args);
+    if (rc) {
+        fprintf(stderr, "svbrdf inspect: %s\n", sv_error_message());
+        return 1;
+    }
+    rc = sv_run_inspect(&cfg, json);
+    if (rc)
+        fprintf(stderr, "svbrdf inspect: %s\n", sv_error_message());
+    sv_fit_config_free(&cfg);
+    return rc ? 1 : 0;
+}
+
 static int cmd_align(int argc, char **argv)
 {
     sv_overrides ov;
@@ -833,6 +892,8 @@ static int run_command(int argc, char **argv)
         return cmd_synth(argc, argv);
     if (!strcmp(argv[1], "align"))
         return cmd_align(argc, argv);
+    if (!strcmp(argv[1], "inspect"))
+        return cmd_inspect(argc, argv);
     if (!strcmp(argv[1], "render"))
         return cmd_render(argc, argv);
     if (!strcmp(argv[1], "compare"))

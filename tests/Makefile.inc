@@ -82,7 +82,7 @@ TESTS += tests/test_compare.sh tests/test_ndf_norm tests/test_canonical tests/te
 	tests/test_browser.sh tests/test_multi_device.sh tests/test_mpi.sh tests/test_gltf_render.sh \
 	tests/test_lanes.sh tests/test_fit_flat_ring.sh tests/test_opencv_inputs.sh \
 	tests/test_independent_capture.sh tests/test_png_layouts.sh tests/test_demo.sh tests/test_tiff_stack.sh \
-	tests/test_glob.sh tests/test_ring_frame.sh tests/test_rig.sh tests/test_set.sh tests/test_clipping.sh
+	tests/test_glob.sh tests/test_ring_frame.sh tests/test_rig.sh tests/test_set.sh tests/test_clipping.sh tests/test_inspect.sh
 
 EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py tests/relight_sigma.py \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_fit_one_ring.sh \
@@ -100,7 +100,7 @@ EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.s
 	tests/test_independent_capture.sh tests/independent_capture.py \
 	tests/test_png_layouts.sh tests/make_png_layouts.py tests/make_tiff.py tests/make_pam.py tests/test_demo.sh tests/make_exif.py \
 	tests/test_tiff_stack.sh tests/test_glob.sh tests/test_ring_frame.sh tests/test_rig.sh tests/make_pin.py tests/test_set.sh \
-	tests/test_clipping.sh tests/clip_pngs.py
+	tests/test_clipping.sh tests/clip_pngs.py tests/test_inspect.sh
 
 clean-local:
 	rm -rf tests/work tests/cache fuzz/work fuzz/fuzz_config fuzz/fuzz_png fuzz/fuzz_ppm fuzz/fuzz_exr fuzz/fuzz_tiff fuzz/fuzz_exif

@@ -4,7 +4,7 @@
 # how the image is cut into bands.
 . "$SRCDIR/tests/lib.sh"
 
-for cmd in "" devices synth fit align render compare; do
+for cmd in "" devices synth inspect fit align render compare; do
     if "$SVBRDF" $cmd --help >help.txt 2>&1 && grep -q "usage: svbrdf" help.txt; then
         pass "svbrdf $cmd --help"
     else

@@ -1,0 +1,187 @@
+/* inspect.c: `svbrdf inspect` (inspect.h).  The capture is read band by
+ * band as the fit reads it (the region of interest, masks and exposures;
+ * registration is not applied: the images are judged as stored), the
+ * samples dropped, and the capture's own counts reported. */
+#include "inspect.h"
+#include "capture.h"
+#include "cliphint.h"
+#include "clipcheck.h"
+#include "msg.h"
+
+#include <cjson/cJSON.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+enum { BAND_BYTES = 64 << 20 };   /* the samples of a band: read and dropped */
+
+typedef struct {
+    double mean, saturated, dark, transparent, largest;
+} image_stats;
+
+static image_stats stats_of(const sv_capture *cap, int k, long per_image)
+{
+    image_stats s;
+    long op = cap->opaque[k];
+    s.mean = cap->unsaturated[k] > 0 ? cap->value_sum[k] / cap->unsaturated[k] * cap->inv_exposure[k] : 0.0;
+    s.saturated = op > 0 ? (double)(op - cap->unsaturated[k]) / op : 0.0;
+    s.dark = op > 0 ? (double)(cap->unsaturated[k] - cap->lit[k]) / op : 0.0;
+    s.transparent = per_image > 0 ? 1.0 - (double)op / per_image : 0.0;
+    s.largest = cap->largest[k];
+    return s;
+}
+
+static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long per_image, int rows_read)
+{
+    const int floats = cap->bits == 32;
+    printf("inspect: %s: %d images of %dx%d, %s %s%s; %d of the region's %d rows read (all their columns)\n",
+           cfg->file, cap->nimages, cap->width, cap->height, cap->channels == 3 ? "RGB" : "gray",
+           floats ? "float" : cap->bits == 16 ? "16-bit" : "8-bit",
+           floats ? "" : cfg->transfer == SV_TRANSFER_SRGB ? " sRGB" : " linear", rows_read, cap->roi.height);
+    if (floats)
+        printf("inspect: saturated: at or above saturation_value %s\n",
+               cfg->saturation_value > 0 ? "(set)" : "(none set: nothing saturates)");
+    else
+        printf("inspect: saturated: codes at or above %d; dark: at or below black_level %d\n", cap->saturation,
+               cap->black);
+    printf("%6s %10s %10s %10s %12s %10s  %s\n", "image", "mean", "saturated", "dark", "transparent",
+           floats ? "largest" : "max code", "file");
+    double lo = -1, hi = 0;
+    for (int k = 0; k < cap->nimages; k++) {
+        image_stats s = stats_of(cap, k, per_image);
+        printf("%6d %10.4g %9.2f%% %9.2f%% %11.2f%% %10.6g  %s\n", k, s.mean, 100 * s.saturated, 100 * s.dark,
+               100 * s.transparent, s.largest, cap->inputs[k]);
+        lo = lo < 0 || s.mean < lo ? s.mean : lo;
+        hi = s.mean > hi ? s.mean : hi;
+    }
+    /* a ring of a matte material holds one level; a shiny one's highlight
+     * raises the images it passes through: the spread is for the user to judge */
+    printf("inspect: mean (exposure applied, saturated samples left out) from %.4g to %.4g", lo, hi);
+    if (lo > 0)
+        printf(" (%.3g:1)", hi / lo);
+    printf("\n");
+}
+
+static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_image, int rows_read,
+                      const char *refusal)
+{
+    cJSON *root = cJSON_CreateObject(), *imgs, *clips;
+    char *text = NULL;
+    if (!root)
+        return sv_error("out of memory");
+    cJSON_AddStringToObject(root, "config", cfg->file);
+    cJSON_AddNumberToObject(root, "width", cap->width);
+    cJSON_AddNumberToObject(root, "height", cap->height);
+    cJSON_AddNumberToObject(root, "channels", cap->channels);
+    cJSON_AddNumberToObject(root, "bits", cap->bits);
+    cJSON_AddNumberToObject(root, "rows_read", rows_read);
+    if (cap->bits == 32) {
+        if (cfg->saturation_value > 0)
+            cJSON_AddNumberToObject(root, "saturation_value", cfg->saturation_value);
+        else
+            cJSON_AddNullToObject(root, "saturation_value");
+    } else {
+        cJSON_AddNumberToObject(root, "black_level", cap->black);
+        cJSON_AddNumberToObject(root, "saturation_level", cap->saturation);
+    }
+    imgs = cJSON_AddArrayToObject(root, "inputs");
+    for (int k = 0; imgs && k < cap->nimages; k++) {
+        image_stats s = stats_of(cap, k, per_image);
+        cJSON *o = cJSON_CreateObject();
+        if (!o)
+            break;
+        cJSON_AddItemToArray(imgs, o);
+        cJSON_AddStringToObject(o, "file", cap->inputs[k]);
+        cJSON_AddNumberToObject(o, "exposure", 1.0 / cap->inv_exposure[k]);
+        cJSON_AddNumberToObject(o, "mean", s.mean);
+        cJSON_AddNumberToObject(o, "saturated", s.saturated);
+        cJSON_AddNumberToObject(o, "dark", s.dark);
+        cJSON_AddNumberToObject(o, "transparent", s.transparent);
+        cJSON_AddNumberToObject(o, cap->bits == 32 ? "largest" : "max_code", s.largest);
+    }
+    clips = cJSON_AddArrayToObject(root, "clips");
+    for (int c = 0; clips && c < cap->channels; c++) {
+        sv_plateau p;
+        cJSON *o;
+        if (!sv_capture_plateau(cap, c, &p) || !(o = cJSON_CreateObject()))
+            continue;
+        cJSON_AddItemToArray(clips, o);
+        static const char *const rgb[3] = {"R", "G", "B"};
+        cJSON_AddStringToObject(o, "channel", cap->channels == 3 ? rgb[c] : "Y");
+        cJSON_AddNumberToObject(o, cap->bits == 32 ? "value" : "code", cap->bits == 32 ? p.value : p.code);
+        cJSON_AddNumberToObject(o, "samples", (double)p.count);
+        cJSON_AddNumberToObject(o, "fraction", p.total > 0 ? (double)p.count / p.total : 0.0);
+    }
+    if (refusal)
+        cJSON_AddStringToObject(root, "refused", refusal);
+    else
+        cJSON_AddNullToObject(root, "refused");
+    text = cJSON_Print(root);
+    cJSON_Delete(root);
+    if (!text)
+        return sv_error("out of memory");
+    printf("%s\n", text);
+    free(text);
+    return 0;
+}
+
+int sv_run_inspect(const sv_fit_config *cfg, int as_json)
+{
+    sv_capture *cap = sv_capture_open(cfg);
+    float *samples = NULL;
+    uint8_t *mask = NULL;
+    int rc = -1, rows_read = 0, band;
+    char refusal[1024] = "";
+    if (!cap)
+        return sv_error_prefix("%s: ", cfg->file);
+    const int w = cap->roi.width, h = cap->roi.height;
+    const size_t per_row = (size_t)w * cap->nimages * cap->channels * sizeof(float);
+    band = per_row > 0 && BAND_BYTES / per_row < (size_t)h ? (int)(BAND_BYTES / per_row) : h;
+    band = band < 1 ? 1 : band;
+    samples = malloc(per_row * band);
+    mask = malloc((size_t)w * cap->nimages * band);
+    if (!samples || !mask) {
+        sv_error("out of memory for a band of %d rows of %d pixels", band, w);
+        goto done;
+    }
+    if (cfg->align.enabled && !as_json)
+        sv_info("inspect: the images are judged as stored (\"align\" registers them in fit)\n");
+    const int tty = !sv_quiet && isatty(2);
+    for (int y0 = 0; y0 < h; y0 += band) {
+        int rows = h - y0 < band ? h - y0 : band;
+        if (sv_capture_read_band(cap, rows, samples, mask)) {
+            /* the exposure check comes with the last row: the counts are
+             * whole, so the table is printed before the refusal */
+            if (cap->next_row < cap->roi.y + h)
+                goto done;
+            snprintf(refusal, sizeof refusal, "%s", sv_error_message());
+        }
+        rows_read = y0 + rows;
+        if (tty)
+            fprintf(stderr, "\rinspect: %d/%d rows read", rows_read, h);
+    }
+    if (tty)
+        fputc('\n', stderr);
+    const long per_image = (long)rows_read * cap->width * cap->channels;
+    if (as_json) {
+        if (print_json(cfg, cap, per_image, rows_read, refusal[0] ? refusal : NULL))
+            goto done;
+    } else {
+        print_table(cfg, cap, per_image, rows_read);
+    }
+    fflush(stdout);
+    sv_clip_warn(cfg->file, cap, rows_read, h, 0);
+    if (refusal[0]) {
+        sv_error("%s: %s", cfg->file, refusal);
+        goto done;
+    }
+    rc = 0;
+done:
+    if (rc && !refusal[0])
+        sv_error_prefix("%s: ", cfg->file);
+    free(samples);
+    free(mask);
+    sv_capture_close(cap);
+    return rc;
+}
