@@ -271,12 +271,17 @@ int sv_capture_plateau(const sv_capture *cap, int c, sv_plateau *p)
 int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t *bits)
 {
     const int w = cap->width, nch = cap->channels;
+    /* what is counted (the exposure check, the clip check, inspect's
+     * figures) is the region's: the row is decoded whole all the same */
+    const int row_in = y >= cap->roi.y && y < cap->roi.y + cap->roi.height;
+    const int x0 = cap->roi.x, x1 = cap->roi.x + cap->roi.width;
     if (cap->frow) {
         if (sv_image_read_row_float(cap->images[k], cap->frow))
             return sv_error_prefix("inputs[%d]: ", k);
         for (int x = 0; x < w; x++) {
             /* a pixel not fully opaque (A < 1) is no measurement: masked */
             int opaque = sv_image_opaque(cap->images[k], x);
+            int counted = opaque && row_in && x >= x0 && x < x1;
             uint8_t m = opaque ? 0 : (uint8_t)((1u << nch) - 1);
             for (int c = 0; c < nch; c++) {
                 float v = cap->frow[(size_t)x * nch + c];
@@ -287,9 +292,9 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
                 if (!unsat)
                     m |= (uint8_t)(1u << c);
                 values[(size_t)x * nch + c] = v;
-                cap->lit[k] += opaque && v > 0.0f && unsat;
-                cap->unsaturated[k] += opaque && unsat;
-                if (opaque) {
+                cap->lit[k] += counted && v > 0.0f && unsat;
+                cap->unsaturated[k] += counted && unsat;
+                if (counted) {
                     sv_float_clip_add(&cap->float_clip[c], v);
                     cap->opaque[k]++;
                     cap->value_sum[k] += unsat ? v : 0.0;
@@ -307,6 +312,7 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
          * neither lit nor unsaturated (an image transparent everywhere
          * holds nothing to fit) */
         int opaque = sv_image_opaque(cap->images[k], x);
+        int counted = opaque && row_in && x >= x0 && x < x1;
         uint8_t m = opaque ? 0 : (uint8_t)((1u << nch) - 1);
         for (int c = 0; c < nch; c++) {
             int code = cap->row[(size_t)x * nch + c];
@@ -314,10 +320,10 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
                 code = cap->maxcode;
             if (code >= cap->saturation || code < cap->black)
                 m |= (uint8_t)(1u << c);
-            cap->lit[k] += opaque && code > cap->black && code < cap->saturation;
-            cap->unsaturated[k] += opaque && code < cap->saturation;
-            cap->code_hist[(size_t)c * (cap->maxcode + 1) + code] += opaque;
-            if (opaque) {
+            cap->lit[k] += counted && code > cap->black && code < cap->saturation;
+            cap->unsaturated[k] += counted && code < cap->saturation;
+            cap->code_hist[(size_t)c * (cap->maxcode + 1) + code] += counted;
+            if (counted) {
                 cap->opaque[k]++;
                 cap->value_sum[k] += code < cap->saturation && code >= cap->black ? cap->lut[code] : 0.0;
                 cap->largest[k] = code > cap->largest[k] ? code : cap->largest[k];

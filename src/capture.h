@@ -66,9 +66,9 @@ void sv_capture_close(sv_capture *cap);
 int sv_capture_set_warps(sv_capture *cap, const double *warps, int band_rows);
 
 /* For src/warpread.c: the next row of image k, whole width, as linear
- * values (before exposure) and per-sample mask bits; counts lit, saturated
- * and opaque samples, sums the values and keeps the largest (what
- * `svbrdf inspect` prints: rows of the region, every column). */
+ * values (before exposure) and per-sample mask bits; counts, of the samples
+ * inside the region of interest, the lit, saturated and opaque ones, sums
+ * their values and keeps the largest (what `svbrdf inspect` prints). */
 int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t *bits);
 int sv_warped_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask);
 int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix);

@@ -35,8 +35,8 @@ static image_stats stats_of(const sv_capture *cap, int k, long per_image)
 static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long per_image, int rows_read)
 {
     const int floats = cap->bits == 32;
-    printf("inspect: %s: %d images of %dx%d, %s %s%s; %d of the region's %d rows read (all their columns)\n",
-           cfg->file, cap->nimages, cap->width, cap->height, cap->channels == 3 ? "RGB" : "gray",
+    printf("inspect: %s: %d images, a region of %dx%d, %s %s%s; %d of its %d rows read\n",
+           cfg->file, cap->nimages, cap->roi.width, cap->roi.height, cap->channels == 3 ? "RGB" : "gray",
            floats ? "float" : cap->bits == 16 ? "16-bit" : "8-bit",
            floats ? "" : cfg->transfer == SV_TRANSFER_SRGB ? " sRGB" : " linear", rows_read, cap->roi.height);
     if (floats)
@@ -73,6 +73,13 @@ static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_
     cJSON_AddStringToObject(root, "config", cfg->file);
     cJSON_AddNumberToObject(root, "width", cap->width);
     cJSON_AddNumberToObject(root, "height", cap->height);
+    cJSON *roi = cJSON_AddObjectToObject(root, "region");
+    if (roi) {
+        cJSON_AddNumberToObject(roi, "x", cap->roi.x);
+        cJSON_AddNumberToObject(roi, "y", cap->roi.y);
+        cJSON_AddNumberToObject(roi, "width", cap->roi.width);
+        cJSON_AddNumberToObject(roi, "height", cap->roi.height);
+    }
     cJSON_AddNumberToObject(root, "channels", cap->channels);
     cJSON_AddNumberToObject(root, "bits", cap->bits);
     cJSON_AddNumberToObject(root, "rows_read", rows_read);
@@ -163,7 +170,7 @@ int sv_run_inspect(const sv_fit_config *cfg, int as_json)
     }
     if (tty)
         fputc('\n', stderr);
-    const long per_image = (long)rows_read * cap->width * cap->channels;
+    const long per_image = (long)rows_read * w * cap->channels;
     if (as_json) {
         if (print_json(cfg, cap, per_image, rows_read, refusal[0] ? refusal : NULL))
             goto done;

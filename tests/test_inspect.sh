@@ -5,8 +5,9 @@
 # with zlib alone, and linearises them by docs/inputs.md): per image the
 # mean linear value of the samples below saturation_level (divided by the
 # image's exposure), the fractions at or above saturation_level and at or
-# below black_level, the largest code; set with --set on the same capture,
-# so that they are not all zero. A capture clipped below saturation_level
+# below black_level, the largest code, all of the region of interest's
+# samples alone; levels and region set with --set on the same capture, so
+# that the fractions are not all zero. A capture clipped below saturation_level
 # has its clip listed (and warned of, as fit does); one whose first frame
 # is dark gets its table, then fit's refusal and exit 1. Nothing written.
 . "$SRCDIR/tests/lib.sh"
@@ -31,7 +32,8 @@ PY
 mkdir -p none
 find c none -type f | sort >before.txt
 
-run_ok "inspect, levels set" "$SVBRDF" inspect --json c/fit_e.json --set black_level=3000 --set saturation_level=50000
+run_ok "inspect, levels and a region set" "$SVBRDF" inspect --json c/fit_e.json --set black_level=3000 \
+    --set saturation_level=50000 --set 'roi={"x": 5, "y": 3, "width": 20, "height": 15}'
 cp out.txt levels.json
 python3 - levels.json <<'PY' >chk.txt && pass "inspect's figures are the photographs': $(cat chk.txt)" ||
 import json, os, sys
@@ -42,7 +44,7 @@ black, sat, maxcode = 3000, 50000, 65535
 worst, bad = 0.0, []
 for k, item in enumerate(got["inputs"]):
     w, h, ch, bits, rows = read("c/capture_%02d.png" % k)
-    codes = [v for r in rows for v in r]
+    codes = [v for r in rows[3:18] for v in r[5 * ch:25 * ch]]   # the region
     below = [v for v in codes if v < sat]
     mean = sum((v - black) / maxcode for v in below if v >= black) / len(below) / (2 if k == 3 else 1)
     want = {"mean": mean, "saturated": sum(v >= sat for v in codes) / len(codes),
@@ -57,6 +59,8 @@ sat_any = sum(i["saturated"] > 0 for i in got["inputs"])
 dark_any = sum(i["dark"] > 0 for i in got["inputs"])
 print(f"12 images, worst relative difference {worst:.2g} (need 1e-5); {sat_any} with saturated samples, "
       f"{dark_any} with dark ones; clips {got['clips']}, refused {got['refused']}")
+if got["region"] != {"x": 5, "y": 3, "width": 20, "height": 15} or got["rows_read"] != 15:
+    bad.append(f"region {got['region']}, rows_read {got['rows_read']}")
 ok = not bad and sat_any > 0 and dark_any > 0 and got["clips"] == [] and got["refused"] is None
 sys.exit(0 if ok else "\n".join(bad) or "the levels left nothing saturated or dark")
 PY
