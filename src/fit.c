@@ -505,7 +505,8 @@ int sv_run_fit(const sv_fit_config *cfg)
         int nbands = (h + band - 1) / band;
         sv_info("fit: dry run: the configuration, the %d inputs' headers, the output folder, the "
                 "device%s and the kernels are in order; %d band%s of %d rows (memory_limit_mb %.0f) "
-                "would be fitted%s into %s. Nothing fitted, nothing written\n", geo.nimages,
+                "would be fitted%s into %s. Nothing fitted, nothing written (the samples themselves: "
+                "`svbrdf inspect`)\n", geo.nimages,
                 ndev > 1 ? "s" : "", nbands, nbands == 1 ? "" : "s", band, cfg->memory_limit_mb,
                 cfg->fit.estimate_only ? " (Fourier estimates only)" : "", cfg->output.folder);
         rc = 0;
