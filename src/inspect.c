@@ -6,9 +6,11 @@
 #include "capture.h"
 #include "cliphint.h"
 #include "clipcheck.h"
+#include "geometry.h"
 #include "msg.h"
 
 #include <cjson/cJSON.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,11 +20,21 @@ enum { BAND_BYTES = 64 << 20 };   /* the samples of a band: read and dropped */
 
 typedef struct {
     double mean, saturated, dark, transparent, largest;
+    int ring;
+    double theta_deg, phi_deg;   /* the light's direction, as the configuration gives it */
 } image_stats;
 
-static image_stats stats_of(const sv_capture *cap, int k, long per_image)
+static image_stats stats_of(const sv_fit_config *cfg, const sv_capture *cap, int k, long per_image)
 {
     image_stats s;
+    /* image k's ring and azimuth: the rings take the images in turn */
+    int first = 0, r = 0;
+    while (r + 1 < cfg->nrings && k >= first + cfg->rings[r].n)
+        first += cfg->rings[r++].n;
+    double phi = fmod(sv_ring_azimuth(&cfg->rings[r], k - first) * 180.0 / M_PI, 360.0);
+    s.ring = r;
+    s.theta_deg = cfg->rings[r].theta_i * 180.0 / M_PI;
+    s.phi_deg = phi < 0 ? phi + 360.0 : phi;
     long op = cap->opaque[k];
     s.mean = cap->unsaturated[k] > 0 ? cap->value_sum[k] / cap->unsaturated[k] * cap->inv_exposure[k] : 0.0;
     s.saturated = op > 0 ? (double)(op - cap->unsaturated[k]) / op : 0.0;
@@ -45,13 +57,13 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
     else
         printf("inspect: saturated: codes at or above %d; dark: at or below black_level %d\n", cap->saturation,
                cap->black);
-    printf("%6s %10s %10s %10s %12s %10s  %s\n", "image", "mean", "saturated", "dark", "transparent",
-           floats ? "largest" : "max code", "file");
+    printf("%6s %5s %11s %10s %10s %10s %12s %10s  %s\n", "image", "ring", "azimuth", "mean", "saturated", "dark",
+           "transparent", floats ? "largest" : "max code", "file");
     double lo = -1, hi = 0;
     for (int k = 0; k < cap->nimages; k++) {
-        image_stats s = stats_of(cap, k, per_image);
-        printf("%6d %10.4g %9.2f%% %9.2f%% %11.2f%% %10.6g  %s\n", k, s.mean, 100 * s.saturated, 100 * s.dark,
-               100 * s.transparent, s.largest, cap->inputs[k]);
+        image_stats s = stats_of(cfg, cap, k, per_image);
+        printf("%6d %5d %7.2f deg %10.4g %9.2f%% %9.2f%% %11.2f%% %10.6g  %s\n", k, s.ring, s.phi_deg, s.mean,
+               100 * s.saturated, 100 * s.dark, 100 * s.transparent, s.largest, cap->inputs[k]);
         lo = lo < 0 || s.mean < lo ? s.mean : lo;
         hi = s.mean > hi ? s.mean : hi;
     }
@@ -94,13 +106,16 @@ static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_
     }
     imgs = cJSON_AddArrayToObject(root, "inputs");
     for (int k = 0; imgs && k < cap->nimages; k++) {
-        image_stats s = stats_of(cap, k, per_image);
+        image_stats s = stats_of(cfg, cap, k, per_image);
         cJSON *o = cJSON_CreateObject();
         if (!o)
             break;
         cJSON_AddItemToArray(imgs, o);
         cJSON_AddStringToObject(o, "file", cap->inputs[k]);
         cJSON_AddNumberToObject(o, "exposure", 1.0 / cap->inv_exposure[k]);
+        cJSON_AddNumberToObject(o, "ring", s.ring);
+        cJSON_AddNumberToObject(o, "theta_i", s.theta_deg);
+        cJSON_AddNumberToObject(o, "phi", s.phi_deg);
         cJSON_AddNumberToObject(o, "mean", s.mean);
         cJSON_AddNumberToObject(o, "saturated", s.saturated);
         cJSON_AddNumberToObject(o, "dark", s.dark);

@@ -5,7 +5,8 @@
 # with zlib alone, and linearises them by docs/inputs.md): per image the
 # mean linear value of the samples below saturation_level (divided by the
 # image's exposure), the fractions at or above saturation_level and at or
-# below black_level, the largest code, all of the region of interest's
+# below black_level, the largest code (and its light's ring and azimuth,
+# as the rings give them), all of the region of interest's
 # samples alone; levels and region set with --set on the same capture, so
 # that the fractions are not all zero. A capture clipped below saturation_level
 # has its clip listed (and warned of, as fit does); one whose first frame
@@ -33,7 +34,8 @@ mkdir -p none
 find c none -type f | sort >before.txt
 
 run_ok "inspect, levels and a region set" "$SVBRDF" inspect --json c/fit_e.json --set black_level=3000 \
-    --set saturation_level=50000 --set 'roi={"x": 5, "y": 3, "width": 20, "height": 15}'
+    --set saturation_level=50000 --set 'roi={"x": 5, "y": 3, "width": 20, "height": 15}' \
+    --set 'rings[0].phi0=10' --set 'rings[0].sense=-1'
 cp out.txt levels.json
 python3 - levels.json <<'PY' >chk.txt && pass "inspect's figures are the photographs': $(cat chk.txt)" ||
 import json, os, sys
@@ -49,9 +51,10 @@ for k, item in enumerate(got["inputs"]):
     mean = sum((v - black) / maxcode for v in below if v >= black) / len(below) / (2 if k == 3 else 1)
     want = {"mean": mean, "saturated": sum(v >= sat for v in codes) / len(codes),
             "dark": sum(v <= black for v in below) / len(codes), "max_code": max(codes),
-            "transparent": 0.0, "exposure": 2 if k == 3 else 1}
+            "transparent": 0.0, "exposure": 2 if k == 3 else 1,
+            "ring": 0, "theta_i": 45, "phi": (10 - 30 * k) % 360}
     for key, v in want.items():
-        err = abs(item[key] - v) / max(abs(v), 1e-12)
+        err = abs(item[key] - v) / max(abs(v), 1e-12 if key != "phi" else 1)
         worst = max(worst, err)
         if err > 1e-5:
             bad.append(f"inputs[{k}].{key}: {item[key]} against {v}")
