@@ -1,7 +1,8 @@
 /* inspect.c: `svbrdf inspect` (inspect.h).  The capture is read band by
  * band as the fit reads it (the region of interest, masks and exposures;
  * registration is not applied: the images are judged as stored), the
- * samples dropped, and the capture's own counts reported. */
+ * samples dropped, and the capture's own counts reported (of every opaque
+ * sample of the region: the mask image's background is not left out). */
 #include "inspect.h"
 #include "capture.h"
 #include "cliphint.h"
@@ -51,9 +52,10 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
            cfg->file, cap->nimages, cap->roi.width, cap->roi.height, cap->channels == 3 ? "RGB" : "gray",
            floats ? "float" : cap->bits == 16 ? "16-bit" : "8-bit",
            floats ? "" : cfg->transfer == SV_TRANSFER_SRGB ? " sRGB" : " linear", rows_read, cap->roi.height);
-    if (floats)
-        printf("inspect: saturated: at or above saturation_value %s\n",
-               cfg->saturation_value > 0 ? "(set)" : "(none set: nothing saturates)");
+    if (floats && cfg->saturation_value > 0)
+        printf("inspect: saturated: at or above saturation_value %g; dark: at or below 0\n", cfg->saturation_value);
+    else if (floats)
+        printf("inspect: saturated: nothing (no saturation_value set); dark: at or below 0\n");
     else
         printf("inspect: saturated: codes at or above %d; dark: at or below black_level %d\n", cap->saturation,
                cap->black);

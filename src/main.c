@@ -129,7 +129,7 @@ static const char usage_inspect[] =
     "usage: svbrdf inspect CONFIG [--set PATH=VALUE]... [--json] [--quiet]\n"
     "\n"
     "Reads every image of the capture of the fit configuration CONFIG once, as\n"
-    "fit reads it (region, mask, exposures; not registered), and prints per\n"
+    "fit reads it (region, exposures; not registered), and prints per\n"
     "image its ring and light azimuth, its mean linear value, the fractions of\n"
     "saturated, dark and transparent samples and its largest code, then warns\n"
     "of highlights clipped below saturation_level (docs/inputs.md, \"Inspecting\n"
