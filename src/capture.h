@@ -32,8 +32,9 @@ typedef struct {
     long *opaque;                        /* per image: samples of opaque pixels */
     double *value_sum;                   /* per image: their linear values, saturated ones left out */
     double *largest;                     /* per image: the largest code (float images: value) */
-    long *code_hist;                     /* [c * (maxcode + 1) + code]: opaque samples read, by
-                                          * code (sv_capture_plateau); NULL for float images */
+    long *code_hist;                     /* [c * (maxcode + 1) + code]: the counted samples (the
+                                          * region's opaque ones) by code (sv_capture_plateau);
+                                          * NULL for float images */
     sv_float_clip *float_clip;           /* float images: the same, per channel */
     float saturation_value;              /* float images: masked at or above it (INFINITY: none) */
     float *vrow;                         /* a decoded row, whole width: linear values */

@@ -35,7 +35,8 @@ int sv_clip_warn(const char *file, const sv_capture *cap, int rows_read, int row
             snprintf(at, sizeof at, "the value %s", shortest_float(v, sizeof v, (float)p.value));
             snprintf(above, sizeof above, "near any other value above 0");
             if (isfinite(cap->saturation_value))
-                snprintf(level, sizeof level, " below saturation_value %.9g", cap->saturation_value);
+                snprintf(level, sizeof level, " below saturation_value %s",
+                         shortest_float(v, sizeof v, cap->saturation_value));
             else
                 snprintf(level, sizeof level, ", and no saturation_value set");
         } else {

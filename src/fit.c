@@ -343,7 +343,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     const int me = sv_mpi_world.rank, ranks = sv_mpi_world.size, root = me == 0;
     sv_maps *maps = NULL;
     sv_checkpoint *ck = NULL;
-    int reused = 0, clip_said = 0;
+    int reused = 0, clip_said = 0, clip_next = 0;
     float *samples[2] = {NULL, NULL}, *params_buf[2] = {NULL, NULL};
     long res_hist[RES_BINS] = {0};
     uint8_t *mask[2] = {NULL, NULL};
@@ -539,9 +539,13 @@ int sv_run_fit(const sv_fit_config *cfg)
             goto done;
         t_wait += sv_now() - t;
         t_read += pf.task.seconds;
-        /* between two reads: the counts are still */
-        if (root && !clip_said)
+        /* between two reads, the counts are still; looked at some 64 times
+         * a run (a scan of the counts each, 65536 codes or 2^19 float bins a
+         * channel), not after every band of a capture cut into thousands */
+        if (root && !clip_said && (y0 + rows >= clip_next || y0 + rows >= h)) {
             clip_said = sv_clip_warn(cfg->file, cap, y0 + rows, h, y0 > 0);
+            clip_next = y0 + rows + (h + 63) / 64;
+        }
         if (y0 + band < h &&   /* the next band's, while the device works */
             sv_prefetch_start(&pf, cap, h - y0 - band < band ? h - y0 - band : band,
                               samples[cur ^ 1], mask[cur ^ 1]))
