@@ -167,6 +167,7 @@ typedef struct {
     int estimate_only;    /* fit: stop after the Fourier estimates */
     int resume;           /* fit: finish an interrupted run (docs/fit.md) */
     int dry_run;          /* fit: check and plan, fit and write nothing */
+    int json;             /* inspect: one JSON object on stdout, not the table */
     const char *sets[SV_MAX_SETS];   /* --set PATH=VALUE, in order (src/cfgset.h) */
     int nsets;
 } sv_overrides;

@@ -573,6 +573,10 @@ static const char *parse_run_args(int argc, char **argv, const char *cmd, const 
             ov->dry_run = 1;
             continue;
         }
+        if (!strcmp(a, "--json") && !strcmp(cmd, "inspect")) {
+            ov->json = 1;
+            continue;
+        }
         if (!strcmp(a, "--device") || !strcmp(a, "--out") || !strcmp(a, "--tile") || !strcmp(a, "--set")) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "svbrdf %s: %s needs a value\n", cmd, a);
@@ -653,38 +657,20 @@ static int cmd_inspect(int argc, char **argv)
 {
     sv_overrides ov;
     sv_fit_config cfg;
-    int status, rc, json = 0, n = 0;
-    /* --json is inspect's own: taken out before the shared parsing */
-    char **args = malloc(sizeof *args * (size_t)(argc + 1));
-    if (!args) {
-        fprintf(stderr, "svbrdf inspect: out of memory\n");
-        return 1;
-    }
-    for (int i = 0; i < argc; i++) {
-        if (i >= 2 && !strcmp(argv[i], "--json") && strcmp(argv[i - 1], "--set"))
-            json = 1;
-        else
-            args[n++] = argv[i];
-    }
-    args[n] = NULL;
-    const char *file = parse_run_args(n, args, "inspect", usage_inspect, &ov, &status);
-    if (!file) {
-        free(args);
+    int status, rc;
+    const char *file = parse_run_args(argc, argv, "inspect", usage_inspect, &ov, &status);
+    if (!file)
         return status;
-    }
     if (ov.device || ov.out || ov.tile_rows) {
         fprintf(stderr, "svbrdf inspect: --device, --out and --tile are fit's: inspect reads on the host "
                         "and writes nothing\n%s", usage_inspect);
-        free(args);
         return 2;
     }
-    rc = sv_fit_config_load(file, &ov, &cfg);
-    free(args);
-    if (rc) {
+    if (sv_fit_config_load(file, &ov, &cfg)) {
         fprintf(stderr, "svbrdf inspect: %s\n", sv_error_message());
         return 1;
     }
-    rc = sv_run_inspect(&cfg, json);
+    rc = sv_run_inspect(&cfg, ov.json);
     if (rc)
         fprintf(stderr, "svbrdf inspect: %s\n", sv_error_message());
     sv_fit_config_free(&cfg);
