@@ -1,5 +1,6 @@
 /* capture.c: band-by-band reading of all capture images in lockstep. */
 #include "capture.h"
+#include "calibrate.h"
 #include "exif.h"
 #include "srgb.h"
 #include "msg.h"
@@ -78,7 +79,7 @@ int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix)
 /* Each image's exposure, which its linear values are divided by: the
  * configuration's, or with "exif" the light each photo's recorded settings
  * let in relative to inputs[0]'s (time x sensitivity / f-number^2, over
- * the settings both record); else 1. */
+ * the settings both record); else 1. Times its light scale, where measured. */
 static int set_exposure(sv_capture *cap, const sv_fit_config *cfg)
 {
     sv_exif_exposure first, e;
@@ -87,9 +88,7 @@ static int set_exposure(sv_capture *cap, const sv_fit_config *cfg)
         return sv_error("out of memory");
     for (int k = 0; k < cap->nimages; k++)
         cap->inv_exposure[k] = cfg->exposure ? (float)(1.0 / cfg->exposure[k]) : 1.0f;
-    if (!cfg->exposure_exif)
-        return 0;
-    for (int k = 0; k < cap->nimages; k++) {
+    for (int k = 0; cfg->exposure_exif && k < cap->nimages; k++) {
         if (!sv_exif_read_exposure(cfg->inputs[k], k ? &e : &first))
             return sv_error("exposure \"exif\": inputs[%d] '%s' records no exposure settings (EXIF "
                             "ExposureTime, FNumber, ISO): give \"exposure\" as numbers", k,
@@ -103,7 +102,29 @@ static int set_exposure(sv_capture *cap, const sv_fit_config *cfg)
                             sv_exif_describe(&first, b, sizeof b));
         cap->inv_exposure[k] = (float)(1.0 / rel);
     }
+    for (int k = 0; cap->light_scale && k < cap->nimages; k++)
+        cap->inv_exposure[k] = (float)(cap->inv_exposure[k] / cap->light_scale[k]);
     return 0;
+}
+
+/* calibration.white.per_image: each image's light, measured on the white
+ * patch by a capture of its own, read before this one opens its images
+ * (never twice as many files open), is divided out with its exposure
+ * (set_exposure), so every reader of the capture sees the same light in
+ * every image. */
+static int measure_light_scales(sv_capture *cap, const sv_fit_config *cfg)
+{
+    const size_t n = (size_t)cfg->ninputs;
+    int channels;
+    if (cfg->calibration.mode != SV_CALIB_WHITE || !cfg->calibration.per_image)
+        return 0;
+    if (!(cap->light_scale = malloc(sizeof(double) * n)) ||
+        !(cap->patch_vw = calloc(3 * n, sizeof(double))) || !(cap->patch_ww = calloc(3 * n, sizeof(double))))
+        return sv_error("out of memory");
+    return sv_patch_sums(cfg, &channels, cap->patch_vw, cap->patch_ww) ||
+                   sv_light_scales(cfg, channels, cap->patch_vw, cap->patch_ww, cap->light_scale)
+               ? -1
+               : 0;
 }
 
 sv_capture *sv_capture_open(const sv_fit_config *cfg)
@@ -115,6 +136,8 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
     }
     cap->nimages = cfg->ninputs;
     cap->inv_irradiance[0] = cap->inv_irradiance[1] = cap->inv_irradiance[2] = 1.0f;
+    if (measure_light_scales(cap, cfg))
+        goto fail;
     if (!(cap->images = calloc((size_t)cfg->ninputs, sizeof *cap->images))) {
         sv_error("out of memory");
         goto fail;
@@ -390,6 +413,9 @@ void sv_capture_close(sv_capture *cap)
     free(cap->images);
     free(cap->lut);
     free(cap->inv_exposure);
+    free(cap->light_scale);
+    free(cap->patch_vw);
+    free(cap->patch_ww);
     free(cap->row);
     free(cap->frow);
     free(cap->lit);

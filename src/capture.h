@@ -21,7 +21,10 @@ typedef struct {
     sv_roi roi;                          /* resolved: width and height set */
     int maxcode, black, saturation;
     float *lut;                          /* code -> linear value */
-    float *inv_exposure;                 /* per image: 1 / exposure */
+    float *inv_exposure;                 /* per image: 1 / (exposure x light scale) */
+    double *light_scale;                 /* calibration.white.per_image: per image, its light over
+                                          * the images' mean, on the white patch; else NULL */
+    double *patch_vw, *patch_ww;         /* and the patch's sums it came from (calibrate.h) */
     float inv_irradiance[3];             /* per channel: 1 / irradiance (calibration), else 1 */
     sv_image **images;
     uint16_t *row;

@@ -525,12 +525,12 @@ static int parse_roi(const cJSON *root, sv_roi *roi)
     return 0;
 }
 
-/* "calibration": {"white": {x, y, width, height, albedo}} or
+/* "calibration": {"white": {x, y, width, height, albedo, per_image}} or
  * {"irradiance": E or [Er, Eg, Eb]} (docs/inputs.md). */
 static int parse_calibration(const cJSON *root, sv_fit_config *cfg)
 {
     static const char *const keys[] = {"white", "irradiance", NULL};
-    static const char *const wkeys[] = {"x", "y", "width", "height", "albedo", NULL};
+    static const char *const wkeys[] = {"x", "y", "width", "height", "albedo", "per_image", NULL};
     const cJSON *c = cJSON_GetObjectItemCaseSensitive(root, "calibration"), *w, *e;
     if (!c)
         return 0;
@@ -552,7 +552,8 @@ static int parse_calibration(const cJSON *root, sv_fit_config *cfg)
             sv_jint(w, "calibration.white", "y", 0, 0, 1 << 24, &r->y) ||
             sv_jint(w, "calibration.white", "width", 0, 1, 1 << 24, &r->width) ||
             sv_jint(w, "calibration.white", "height", 0, 1, 1 << 24, &r->height) ||
-            sv_jnumber(w, "calibration.white", "albedo", 0, 0.01, 1, &cfg->calibration.albedo))
+            sv_jnumber(w, "calibration.white", "albedo", 0, 0.01, 1, &cfg->calibration.albedo) ||
+            sv_jbool(w, "calibration.white", "per_image", 0, &cfg->calibration.per_image))
             return -1;
         if (!r->width || !r->height || cfg->calibration.albedo == 0)
             return sv_error("calibration.white: needs width, height and albedo (x, y default 0)");
@@ -866,13 +867,36 @@ static int parse_synth_light(const cJSON *root, sv_synth_config *cfg)
     return 0;
 }
 
+/* synth's "light_scale": one number per image, in (0, 10], each image's
+ * light that much stronger (a flash that fires unevenly); the truth stays. */
+static int parse_light_scale(const cJSON *root, sv_synth_config *cfg)
+{
+    const cJSON *a = cJSON_GetObjectItemCaseSensitive(root, "light_scale");
+    int n = 0;
+    for (int r = 0; r < cfg->nrings; r++)
+        n += cfg->rings[r].n;
+    if (!a)
+        return 0;
+    if (!cJSON_IsArray(a) || cJSON_GetArraySize(a) != n)
+        return sv_error("light_scale: expected an array of %d numbers, one per image", n);
+    if (!(cfg->light_scale = malloc(sizeof(double) * n)))
+        return sv_error("out of memory");
+    for (int k = 0; k < n; k++) {
+        const cJSON *v = cJSON_GetArrayItem(a, k);
+        if (!cJSON_IsNumber(v) || !(v->valuedouble > 0) || v->valuedouble > 10)
+            return sv_error("light_scale[%d]: expected a number in (0, 10]", k);
+        cfg->light_scale[k] = v->valuedouble;
+    }
+    return 0;
+}
+
 int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_config *cfg)
 {
     static const char *const keys[] = {"scene", "width", "height", "channels", "bit_depth",
                                        "rings", "distribution", "p", "noise", "seed", "transfer",
                                        "black_level", "population", "device", "tile", "output",
                                        "prefix", "irradiance", "white_patch", "misalign",
-                                       "comment", "precision", NULL};
+                                       "comment", "precision", "light_scale", NULL};
     cJSON *root = NULL;
     int rc = -1, seed, one, prec;
     memset(cfg, 0, sizeof *cfg);
@@ -885,7 +909,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         sv_jint(root, "", "channels", 3, 1, 3, &cfg->channels) ||
         sv_jint(root, "", "bit_depth", 16, 8, 32, &cfg->bit_depth) ||
         sv_jenum(root, "", "precision", precisions, 0, &prec) ||
-        parse_rings(root, cfg->rings, &cfg->nrings) ||
+        parse_rings(root, cfg->rings, &cfg->nrings) || parse_light_scale(root, cfg) ||
         sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||
         sv_jnumber(root, "", "p", 1.0, 0.2, 3.0, &cfg->exppow_p) ||
         parse_noise(root, &cfg->noise_relative, &cfg->noise_shot) ||
@@ -941,5 +965,6 @@ void sv_synth_config_free(sv_synth_config *cfg)
     free(cfg->dir);
     free(cfg->output.folder);
     free(cfg->prefix);
+    free(cfg->light_scale);
     memset(cfg, 0, sizeof *cfg);
 }

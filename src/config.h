@@ -93,6 +93,7 @@ typedef struct {
         int mode;                    /* SV_CALIB_* */
         sv_roi white;                /* SV_CALIB_WHITE: the patch, in source image pixels */
         double albedo;               /* its known diffuse albedo */
+        int per_image;               /* each image's light measured on the patch, divided out */
         double irradiance[3];        /* SV_CALIB_IRRADIANCE: given per channel */
     } calibration;
     double device_memory_limit_mb;   /* 0: the device's own; else buffers above it fail */
@@ -138,6 +139,7 @@ typedef struct {
     double misalign_shift;     /* misalign: largest shift, pixels (0: aligned) */
     double misalign_angle;     /* and rotation, degrees, of images 1..N-1 */
     double irradiance[3];      /* the light's, per channel: the images are multiplied by it */
+    double *light_scale;       /* per image, its light's strength on top (a flash that varies); NULL: 1 */
     sv_roi white_patch;        /* width 0: none; else flat, diffuse, kd = white_albedo */
     double white_albedo;
     int width, height, channels, bit_depth;

@@ -390,13 +390,20 @@ int sv_run_fit(const sv_fit_config *cfg)
         (ranks > 1 && sv_mpi_min_int(&band)))   /* every rank cuts the same bands */
         goto done;
     if (cfg->calibration.mode) {
-        if (sv_calibrate(cfg, &geo, nch, irradiance))
+        if (sv_calibrate(cfg, cap, irradiance))
             goto done;
         for (int c = 0; c < 3; c++)
             cap->inv_irradiance[c] = (float)(1.0 / irradiance[c]);
         sv_info("fit: calibration: irradiance %.6g %.6g %.6g (%s): kd and ks are absolute\n",
                 irradiance[0], irradiance[1], irradiance[2],
                 cfg->calibration.mode == SV_CALIB_WHITE ? "from the white patch" : "given");
+        if (cap->light_scale) {
+            int lo, hi;
+            sv_light_scale_extremes(cap, &lo, &hi);
+            sv_info("fit: calibration: each image's light divided out (per_image): from %.4f "
+                    "(inputs[%d]) to %.4f (inputs[%d]) of their mean\n", cap->light_scale[lo], lo,
+                    cap->light_scale[hi], hi);
+        }
     }
     if (cfg->align.enabled && cfg->dry_run) {
         sv_info("fit: dry run: the images would be registered first (\"align\", a pass over them; "
@@ -517,7 +524,8 @@ int sv_run_fit(const sv_fit_config *cfg)
                              cfg->fit.estimate_only ? "fourier-estimate" : "fit", 1, cfg->file,
                              cap->roi.x, cap->roi.y, cfg->calibration.mode ? "absolute" : "image",
                              {irradiance[0], irradiance[1], irradiance[2]}, !cfg->fit.estimate_only,
-                             warps ? "warps.json" : NULL, (const char *const *)cfg->sets, cfg->nsets};
+                             warps ? "warps.json" : NULL, (const char *const *)cfg->sets, cfg->nsets,
+                             cap->light_scale, cap->light_scale ? cap->nimages : 0};
         if (root && !(maps = sv_maps_create(&spec)))
             goto done;
     }

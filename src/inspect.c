@@ -4,6 +4,7 @@
  * samples dropped, and the capture's own counts reported (of every opaque
  * sample of the region: the mask image's background is not left out). */
 #include "inspect.h"
+#include "calibrate.h"
 #include "capture.h"
 #include "cliphint.h"
 #include "clipcheck.h"
@@ -71,10 +72,18 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
     }
     /* a ring of a matte material holds one level; a shiny one's highlight
      * raises the images it passes through: the spread is for the user to judge */
-    printf("inspect: mean (exposure applied, saturated samples left out) from %.4g to %.4g", lo, hi);
+    printf("inspect: mean (exposure%s applied, saturated samples left out) from %.4g to %.4g",
+           cap->light_scale ? " and light scale" : "", lo, hi);
     if (lo > 0)
         printf(" (%.3g:1)", hi / lo);
     printf("\n");
+    if (cap->light_scale) {
+        int a, b;
+        sv_light_scale_extremes(cap, &a, &b);
+        printf("inspect: light scale on the white patch (calibration.white.per_image, divided out): from "
+               "%.4f (image %d) to %.4f (image %d) of the images' mean\n", cap->light_scale[a], a,
+               cap->light_scale[b], b);
+    }
 }
 
 static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_image, int rows_read,
@@ -114,7 +123,10 @@ static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_
             break;
         cJSON_AddItemToArray(imgs, o);
         cJSON_AddStringToObject(o, "file", cap->inputs[k]);
-        cJSON_AddNumberToObject(o, "exposure", 1.0 / cap->inv_exposure[k]);
+        double light = cap->light_scale ? cap->light_scale[k] : 1.0;
+        cJSON_AddNumberToObject(o, "exposure", 1.0 / (cap->inv_exposure[k] * light));
+        if (cap->light_scale)
+            cJSON_AddNumberToObject(o, "light_scale", light);
         cJSON_AddNumberToObject(o, "ring", s.ring);
         cJSON_AddNumberToObject(o, "theta_i", s.theta_deg);
         cJSON_AddNumberToObject(o, "phi", s.phi_deg);

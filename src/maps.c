@@ -278,6 +278,8 @@ static cJSON *manifest(const sv_maps *m)
         for (int c = 0; c < 3; c++)
             cJSON_AddItemToArray(e, cJSON_CreateNumber(m->spec.irradiance[c]));
     }
+    if (m->spec.nlight > 0)
+        cJSON_AddItemToObject(model, "light_scale", cJSON_CreateDoubleArray(m->spec.light_scale, m->spec.nlight));
     cJSON_AddStringToObject(model, "reference", "docs/model.md");
     if (m->alignment)   /* per image: the warp, its correlation, whether it converged */
         cJSON_AddStringToObject(root, "alignment", m->alignment);

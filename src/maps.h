@@ -28,6 +28,9 @@ typedef struct {
     const char *const *overrides; /* the --set PATH=VALUE the source was read with, noverrides
                                    * of them; kept until sv_maps_finish */
     int noverrides;
+    const double *light_scale; /* per image, its light over the mean, divided out (nlight of
+                                * them, 0: none); kept until sv_maps_finish */
+    int nlight;
 } sv_maps_spec;
 
 sv_maps *sv_maps_create(const sv_maps_spec *spec);

@@ -229,7 +229,7 @@ int sv_run_synth(const sv_synth_config *cfg)
         sv_maps_spec spec = {truth_dir, w, cfg->height, nch, cfg->distribution,
                              cfg->output.formats, "ground-truth", 0, cfg->file, 0, 0,
                              cfg->calibrated ? "absolute" : "image",
-                             {cfg->irradiance[0], cfg->irradiance[1], cfg->irradiance[2]}, 0, NULL, NULL, 0};
+                             {cfg->irradiance[0], cfg->irradiance[1], cfg->irradiance[2]}, 0, NULL, NULL, 0, NULL, 0};
         if (!(truth = sv_maps_create(&spec)))
             goto done;
     }
@@ -262,7 +262,8 @@ int sv_run_synth(const sv_synth_config *cfg)
                     for (int x = 0; x < w; x++) {
                         for (int c = 0; c < nch; c++) {
                             float v = values[((size_t)i * nch + c) * npix + (size_t)y * w + x] *
-                                      (float)cfg->irradiance[nch == 1 ? 0 : c];   /* the light's */
+                                      (float)(cfg->irradiance[nch == 1 ? 0 : c] *   /* the light's */
+                                              (cfg->light_scale ? cfg->light_scale[i] : 1.0));
                             frow[(size_t)x * nch + c] = v;
                             row[(size_t)x * nch + c] = quantize(v, cfg);
                         }
