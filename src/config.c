@@ -285,8 +285,17 @@ static int parse_tile(const cJSON *root, int cli_rows, int def, int *rows)
     return 0;
 }
 
+/* A list of images as a configuration names them (inputs, flat_field.inputs):
+ * resolved paths, and how a stack gave them (1, 2 where "count" or "first"
+ * chose its pages). Owned by the configuration whether or not the parse
+ * succeeded. */
+typedef struct {
+    char **names;
+    int n, stack;
+} image_list;
+
 /* A printf pattern with exactly one integer conversion ("img_%02d.png"). */
-static int check_pattern(const char *pat)
+static int check_pattern(const char *pat, const char *key)
 {
     int conversions = 0;
     for (const char *c = pat; *c; c++) {
@@ -300,46 +309,46 @@ static int check_pattern(const char *pat)
         while (isdigit((unsigned char)*c))
             c++;
         if (*c != 'd' && *c != 'i' && *c != 'u')
-            return sv_error("inputs.pattern: '%s' must hold one integer conversion such as %%02d "
-                            "and no other %% directive", pat);
+            return sv_error("%s.pattern: '%s' must hold one integer conversion such as %%02d "
+                            "and no other %% directive", key, pat);
         conversions++;
     }
     if (conversions != 1)
-        return sv_error("inputs.pattern: '%s' has %d integer conversions, expected exactly one",
+        return sv_error("%s.pattern: '%s' has %d integer conversions, expected exactly one", key,
                         pat, conversions);
     return 0;
 }
 
 /* {"stack": FILE, "count", "first"}: pages first .. first + count - 1 of a
  * multi-page TIFF as the photographs; COUNT defaults to the rings' TOTAL. */
-static int parse_stack(const cJSON *in, int total, sv_fit_config *cfg)
+static int parse_stack(const cJSON *in, const char *key, int total, const char *dir, image_list *out)
 {
     char *stack = NULL, *path = NULL;
     int count, first;
-    if (sv_jint(in, "inputs", "count", total, 1, SV_MAX_IMAGES, &count) ||
-        sv_jint(in, "inputs", "first", 0, 0, SV_PAGE_MAX, &first) ||
-        sv_jstring(in, "inputs", "stack", NULL, &stack))
+    if (sv_jint(in, key, "count", total, 1, SV_MAX_IMAGES, &count) ||
+        sv_jint(in, key, "first", 0, 0, SV_PAGE_MAX, &first) ||
+        sv_jstring(in, key, "stack", NULL, &stack))
         return -1;
     if (!stack[0]) {
         free(stack);
-        return sv_error("inputs.stack: expected a file name, got an empty string");
+        return sv_error("%s.stack: expected a file name, got an empty string", key);
     }
     if (first + count - 1 > SV_PAGE_MAX) {
         free(stack);
-        return sv_error("inputs: pages %d to %d: a stack's pages are read up to page %d", first,
+        return sv_error("%s: pages %d to %d: a stack's pages are read up to page %d", key, first,
                         first + count - 1, SV_PAGE_MAX);
     }
-    path = join_path(cfg->dir, stack);
+    path = join_path(dir, stack);
     free(stack);
-    cfg->stack = cJSON_GetObjectItemCaseSensitive(in, "count") || cJSON_GetObjectItemCaseSensitive(in, "first")
+    out->stack = cJSON_GetObjectItemCaseSensitive(in, "count") || cJSON_GetObjectItemCaseSensitive(in, "first")
                      ? 2 : 1;
-    cfg->ninputs = count;
-    if (!path || !(cfg->inputs = calloc((size_t)count, sizeof *cfg->inputs))) {
+    out->n = count;
+    if (!path || !(out->names = calloc((size_t)count, sizeof *out->names))) {
         free(path);
         return sv_error("out of memory");
     }
     for (int i = 0; i < count; i++)
-        if (!(cfg->inputs[i] = sv_page_ref_make(path, first + i))) {
+        if (!(out->names[i] = sv_page_ref_make(path, first + i))) {
             free(path);
             return -1;
         }
@@ -349,40 +358,40 @@ static int parse_stack(const cJSON *in, int total, sv_fit_config *cfg)
 
 /* {"glob": PATTERN}: every file it matches, in natural name order
  * (src/inputglob.h); as many as the rings' TOTAL. */
-static int parse_glob(const cJSON *in, int total, sv_fit_config *cfg)
+static int parse_glob(const cJSON *in, const char *key, int total, const char *dir, image_list *out)
 {
     char *pattern = NULL, *path = NULL, **names = NULL;
     size_t n = 0;
     int rc = -1;
     if (cJSON_GetObjectItemCaseSensitive(in, "count") || cJSON_GetObjectItemCaseSensitive(in, "first"))
-        return sv_error("inputs: a \"glob\" takes no \"count\" or \"first\": it takes every file it "
-                        "matches, in name order");
-    if (sv_jstring(in, "inputs", "glob", NULL, &pattern))
+        return sv_error("%s: a \"glob\" takes no \"count\" or \"first\": it takes every file it "
+                        "matches, in name order", key);
+    if (sv_jstring(in, key, "glob", NULL, &pattern))
         return -1;
     if (!pattern[0]) {
-        sv_error("inputs.glob: expected a pattern such as \"photos/*.tif\", got an empty string");
+        sv_error("%s.glob: expected a pattern such as \"photos/*.tif\", got an empty string", key);
         goto done;
     }
-    if (!(path = join_path(cfg->dir, pattern))) {
+    if (!(path = join_path(dir, pattern))) {
         sv_error("out of memory");
         goto done;
     }
     if (sv_input_glob(path, &names, &n)) {
-        sv_error_prefix("inputs.glob: ");
+        sv_error_prefix("%s.glob: ", key);
         goto done;
     }
     if (n == 0) {
-        sv_error("inputs.glob: '%s' matches no file", path);
+        sv_error("%s.glob: '%s' matches no file", key, path);
         goto done;
     }
     if (n != (size_t)total) {
-        sv_error("inputs.glob: '%s' matches %zu file%s (from '%s' to '%s' in name order), but the rings "
-                 "hold %d (sum of rings[].n): narrow the pattern, or list the files", path, n,
+        sv_error("%s.glob: '%s' matches %zu file%s (from '%s' to '%s' in name order), but the rings "
+                 "hold %d (sum of rings[].n): narrow the pattern, or list the files", key, path, n,
                  n == 1 ? "" : "s", names[0], names[n - 1], total);
         goto done;
     }
-    cfg->inputs = names;
-    cfg->ninputs = (int)n;
+    out->names = names;
+    out->n = (int)n;
     names = NULL;
     rc = 0;
 done:
@@ -392,27 +401,25 @@ done:
     return rc;
 }
 
-/* inputs, after the rings: a stack's pages default to their TOTAL */
-static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
+/* A list of files, {pattern, count, first}, {glob} or {stack} under KEY
+ * (in: its value, not NULL); a stack's pages default to the rings' TOTAL. */
+static int parse_image_list(const cJSON *in, const char *key, int total, const char *dir, image_list *out)
 {
     static const char *const keys[] = {"pattern", "stack", "glob", "count", "first", NULL};
-    const cJSON *in = cJSON_GetObjectItemCaseSensitive(root, "inputs");
     char p[SV_JPATH];
-    if (!in)
-        return sv_error("inputs: missing (a list of image files, {pattern, count}, {glob} or {stack})");
     if (cJSON_IsArray(in)) {
         const cJSON *it;
         int i = 0;
-        cfg->ninputs = cJSON_GetArraySize(in);
-        if (cfg->ninputs < 1 || cfg->ninputs > SV_MAX_IMAGES)
-            return sv_error("inputs: %d files, expected 1 to %d", cfg->ninputs, SV_MAX_IMAGES);
-        if (!(cfg->inputs = calloc((size_t)cfg->ninputs, sizeof *cfg->inputs)))
+        out->n = cJSON_GetArraySize(in);
+        if (out->n < 1 || out->n > SV_MAX_IMAGES)
+            return sv_error("%s: %d files, expected 1 to %d", key, out->n, SV_MAX_IMAGES);
+        if (!(out->names = calloc((size_t)out->n, sizeof *out->names)))
             return sv_error("out of memory");
         cJSON_ArrayForEach(it, in) {
-            sv_jpath_index(p, "inputs", i);
+            sv_jpath_index(p, key, i);
             if (!cJSON_IsString(it) || !it->valuestring[0])
                 return sv_error("%s: expected a file name, got %s", p, sv_jtype(it));
-            if (!(cfg->inputs[i++] = join_path(cfg->dir, it->valuestring)))
+            if (!(out->names[i++] = join_path(dir, it->valuestring)))
                 return sv_error("out of memory");
         }
         return 0;
@@ -420,29 +427,29 @@ static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
     if (cJSON_IsObject(in)) {
         char *pattern = NULL;
         int count, first;
-        if (sv_jkeys(in, "inputs", keys))
+        if (sv_jkeys(in, key, keys))
             return -1;
         int has_stack = cJSON_GetObjectItemCaseSensitive(in, "stack") != NULL;
         int has_glob = cJSON_GetObjectItemCaseSensitive(in, "glob") != NULL;
         if (has_stack + has_glob + (cJSON_GetObjectItemCaseSensitive(in, "pattern") != NULL) != 1)
-            return sv_error("inputs: an object names the images by a \"pattern\" (with \"count\"), a "
-                            "\"glob\", or as the pages of a TIFF \"stack\": one of the three");
+            return sv_error("%s: an object names the images by a \"pattern\" (with \"count\"), a "
+                            "\"glob\", or as the pages of a TIFF \"stack\": one of the three", key);
         if (has_stack)
-            return parse_stack(in, total, cfg);
+            return parse_stack(in, key, total, dir, out);
         if (has_glob)
-            return parse_glob(in, total, cfg);
+            return parse_glob(in, key, total, dir, out);
         if (!cJSON_GetObjectItemCaseSensitive(in, "count"))
-            return sv_error("inputs: a pattern needs both \"pattern\" and \"count\"");
-        if (sv_jint(in, "inputs", "count", 0, 1, SV_MAX_IMAGES, &count) ||
-            sv_jint(in, "inputs", "first", 0, 0, 1000000, &first) ||
-            sv_jstring(in, "inputs", "pattern", NULL, &pattern))
+            return sv_error("%s: a pattern needs both \"pattern\" and \"count\"", key);
+        if (sv_jint(in, key, "count", 0, 1, SV_MAX_IMAGES, &count) ||
+            sv_jint(in, key, "first", 0, 0, 1000000, &first) ||
+            sv_jstring(in, key, "pattern", NULL, &pattern))
             return -1;
-        if (check_pattern(pattern)) {
+        if (check_pattern(pattern, key)) {
             free(pattern);
             return -1;
         }
-        cfg->ninputs = count;
-        if (!(cfg->inputs = calloc((size_t)count, sizeof *cfg->inputs))) {
+        out->n = count;
+        if (!(out->names = calloc((size_t)count, sizeof *out->names))) {
             free(pattern);
             return sv_error("out of memory");
         }
@@ -452,7 +459,7 @@ static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
 #pragma GCC diagnostic ignored "-Wformat-nonliteral"
             snprintf(name, sizeof name, pattern, first + i);
 #pragma GCC diagnostic pop
-            if (!(cfg->inputs[i] = join_path(cfg->dir, name))) {
+            if (!(out->names[i] = join_path(dir, name))) {
                 free(pattern);
                 return sv_error("out of memory");
             }
@@ -460,8 +467,22 @@ static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
         free(pattern);
         return 0;
     }
-    return sv_error("inputs: expected an array of file names or an object {pattern, count}, {glob} or "
-                    "{stack}, got %s", sv_jtype(in));
+    return sv_error("%s: expected an array of file names or an object {pattern, count}, {glob} or "
+                    "{stack}, got %s", key, sv_jtype(in));
+}
+
+/* inputs, after the rings */
+static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
+{
+    const cJSON *in = cJSON_GetObjectItemCaseSensitive(root, "inputs");
+    image_list l = {NULL, 0, 0};
+    if (!in)
+        return sv_error("inputs: missing (a list of image files, {pattern, count}, {glob} or {stack})");
+    int rc = parse_image_list(in, "inputs", total, cfg->dir, &l);
+    cfg->inputs = l.names;   /* the configuration owns what was made, parsed or not */
+    cfg->ninputs = l.n;
+    cfg->stack = l.stack;
+    return rc;
 }
 
 /* The rings want TOTAL images and the inputs hold another number: one
