@@ -15,7 +15,8 @@ static double patch_weight(const sv_fit_config *cfg, int k)
     return cfg->calibration.albedo * fmax(cos(cfg->rings[r].theta_i), 0.0) / M_PI;
 }
 
-int sv_patch_sums(const sv_fit_config *cfg, int *nch, double *vw, double *ww)
+int sv_patch_sums(const sv_fit_config *cfg, const sv_flat_field *field, int *nch, double *vw,
+                  double *ww)
 {
     const sv_roi *r = &cfg->calibration.white;
     sv_fit_config patch = *cfg;   /* the same inputs, cropped to the patch, no mask, as stored */
@@ -29,7 +30,8 @@ int sv_patch_sums(const sv_fit_config *cfg, int *nch, double *vw, double *ww)
     patch.roi = *r;
     patch.mask = NULL;
     patch.calibration.per_image = 0;   /* its own light scales are what is measured here */
-    if (!(cap = sv_capture_open(&patch)))
+    patch.flat_field.n = 0;            /* the whole capture's field, not one of the patch */
+    if (!(cap = sv_capture_open_with_field(&patch, field)))
         return sv_error_prefix("calibration.white: ");
     const int channels = *nch = cap->channels;
     const size_t npix = (size_t)r->width * r->height;
@@ -152,7 +154,7 @@ int sv_calibrate(const sv_fit_config *cfg, const sv_capture *cap, double E[3])
             return sv_error("out of memory for the white patch");
         vw = own;
         ww = own + 3 * (size_t)n;
-        if (sv_patch_sums(cfg, &channels, vw, ww))
+        if (sv_patch_sums(cfg, &cap->flat, &channels, vw, ww))
             goto done;
     }
     for (int c = 0; c < channels; c++) {

@@ -17,8 +17,10 @@
 /* Least-squares sums over the patch's valid samples, exposure applied, per
  * image k and channel c < *channels (the images'): vw[3k + c] = sum v w_k,
  * ww[3k + c] = sum w_k^2, w_k = albedo cos(theta_k) / pi (image k's own
- * irradiance is vw / ww). 0, or -1 with a message naming the key. */
-int sv_patch_sums(const sv_fit_config *cfg, int *channels, double *vw, double *ww);
+ * irradiance is vw / ww), seen through the capture's flat field (field).
+ * 0, or -1 with a message naming the key. */
+int sv_patch_sums(const sv_fit_config *cfg, const sv_flat_field *field, int *channels, double *vw,
+                  double *ww);
 
 /* Each image's light relative to the images' mean, from the sums:
  * scale[k] = E_k / mean E, E_k = sum over channels of vw / ww. -1 with a

@@ -121,13 +121,18 @@ static int measure_light_scales(sv_capture *cap, const sv_fit_config *cfg)
     if (!(cap->light_scale = malloc(sizeof(double) * n)) ||
         !(cap->patch_vw = calloc(3 * n, sizeof(double))) || !(cap->patch_ww = calloc(3 * n, sizeof(double))))
         return sv_error("out of memory");
-    return sv_patch_sums(cfg, &channels, cap->patch_vw, cap->patch_ww) ||
+    return sv_patch_sums(cfg, &cap->flat, &channels, cap->patch_vw, cap->patch_ww) ||
                    sv_light_scales(cfg, channels, cap->patch_vw, cap->patch_ww, cap->light_scale)
                ? -1
                : 0;
 }
 
 sv_capture *sv_capture_open(const sv_fit_config *cfg)
+{
+    return sv_capture_open_with_field(cfg, NULL);
+}
+
+sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_field *field)
 {
     sv_capture *cap = calloc(1, sizeof *cap);
     if (!cap) {
@@ -136,7 +141,12 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
     }
     cap->nimages = cfg->ninputs;
     cap->inv_irradiance[0] = cap->inv_irradiance[1] = cap->inv_irradiance[2] = 1.0f;
-    if (measure_light_scales(cap, cfg))
+    /* the card's images and the patch are read before this capture opens
+     * its own (never twice as many files open); the field first, which the
+     * patch is seen through */
+    if ((field && field->coef ? sv_flat_field_copy(&cap->flat, field)
+                              : cfg->flat_field.n ? sv_flat_field_measure(cfg, &cap->flat) : 0) ||
+        measure_light_scales(cap, cfg))
         goto fail;
     if (!(cap->images = calloc((size_t)cfg->ninputs, sizeof *cap->images))) {
         sv_error("out of memory");
@@ -199,6 +209,15 @@ sv_capture *sv_capture_open(const sv_fit_config *cfg)
     cap->largest = calloc((size_t)cap->nimages, sizeof *cap->largest);
     cap->vrow = malloc(sizeof(float) * (size_t)cap->width * (size_t)cap->channels);
     cap->brow = malloc((size_t)cap->width);
+    if (cap->flat.coef && (cap->flat.width != cap->width || cap->flat.height != cap->height)) {
+        sv_error("flat_field: the card's images are %dx%d, the inputs %dx%d", cap->flat.width,
+                 cap->flat.height, cap->width, cap->height);
+        goto fail;
+    }
+    if (cap->flat.coef && !(cap->flat_row = malloc(sizeof(float) * (size_t)cap->width))) {
+        sv_error("out of memory");
+        goto fail;
+    }
     if (!cap->lit || !cap->unsaturated || !cap->opaque || !cap->value_sum || !cap->largest || !cap->vrow ||
         !cap->brow) {
         sv_error("out of memory");
@@ -291,7 +310,7 @@ int sv_capture_plateau(const sv_capture *cap, int c, sv_plateau *p)
                            cap->saturation, p);
 }
 
-int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t *bits)
+static int decode_values(sv_capture *cap, int k, int y, float *values, uint8_t *bits)
 {
     const int w = cap->width, nch = cap->channels;
     /* what is counted (the exposure check, the clip check, inspect's
@@ -358,6 +377,20 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
     return 0;
 }
 
+int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t *bits)
+{
+    if (decode_values(cap, k, y, values, bits))
+        return -1;
+    if (cap->flat.coef) {   /* the light even over the sample: what the card showed divided out */
+        const int nch = cap->channels;
+        sv_flat_field_row(&cap->flat, k, y, cap->flat_row);
+        for (int x = 0; x < cap->width; x++)
+            for (int c = 0; c < nch; c++)
+                values[(size_t)x * nch + c] /= cap->flat_row[x];
+    }
+    return 0;
+}
+
 /* Rows straight from the images: each decoded whole (sv_capture_decode_row),
  * the region's columns kept, exposure and calibration applied. */
 static int read_band_direct(sv_capture *cap, int rows, float *samples, uint8_t *mask)
@@ -416,6 +449,8 @@ void sv_capture_close(sv_capture *cap)
     free(cap->light_scale);
     free(cap->patch_vw);
     free(cap->patch_ww);
+    sv_flat_field_free(&cap->flat);
+    free(cap->flat_row);
     free(cap->row);
     free(cap->frow);
     free(cap->lit);

@@ -12,6 +12,7 @@
 
 #include "clipcheck.h"
 #include "config.h"
+#include "flatfield.h"
 #include "imgread.h"
 
 typedef struct {
@@ -25,6 +26,9 @@ typedef struct {
     double *light_scale;                 /* calibration.white.per_image: per image, its light over
                                           * the images' mean, on the white patch; else NULL */
     double *patch_vw, *patch_ww;         /* and the patch's sums it came from (calibrate.h) */
+    sv_flat_field flat;                  /* flat_field: each image's light over the sample
+                                          * (coef NULL: none), divided out as rows are decoded */
+    float *flat_row;                     /* a row of one image's field, whole width */
     float inv_irradiance[3];             /* per channel: 1 / irradiance (calibration), else 1 */
     sv_image **images;
     uint16_t *row;
@@ -55,6 +59,10 @@ typedef struct {
 } sv_capture;
 
 sv_capture *sv_capture_open(const sv_fit_config *cfg);
+/* The same with the flat field given (copied; NULL or one without
+ * coefficients: measured where cfg has flat_field, else none): a capture
+ * of part of the images (the white patch) sees the light as the whole does. */
+sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_field *field);
 /* Reads the next `rows` rows of the region of interest into
  * samples[(k * channels + c) * npix + p] and mask[k * npix + p], npix = rows * roi.width.
  * With the last band read, an image whose every sample in the region was at

@@ -471,6 +471,33 @@ static int parse_image_list(const cJSON *in, const char *key, int total, const c
                     "{stack}, got %s", key, sv_jtype(in));
 }
 
+/* "flat_field": {"inputs": <as inputs>, "degree": 3}: a white card under
+ * each light (docs/inputs.md, "Flat field") */
+static int parse_flat_field(const cJSON *root, int total, sv_fit_config *cfg)
+{
+    static const char *const keys[] = {"inputs", "degree", NULL};
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(root, "flat_field"), *in;
+    image_list l = {NULL, 0, 0};
+    if (!f)
+        return 0;
+    if (!cJSON_IsObject(f))
+        return sv_error("flat_field: expected an object {\"inputs\": ..., \"degree\": 3}, got %s",
+                        sv_jtype(f));
+    if (sv_jkeys(f, "flat_field", keys) ||
+        sv_jint(f, "flat_field", "degree", 3, 0, SV_FLAT_MAX_DEGREE, &cfg->flat_field.degree))
+        return -1;
+    if (!(in = cJSON_GetObjectItemCaseSensitive(f, "inputs")))
+        return sv_error("flat_field.inputs: missing (the white card's images, one per input, in "
+                        "the inputs' order)");
+    int rc = parse_image_list(in, "flat_field.inputs", total, cfg->dir, &l);
+    cfg->flat_field.inputs = l.names;   /* owned, parsed or not */
+    cfg->flat_field.n = l.n;
+    if (rc == 0 && l.n != total)
+        return sv_error("flat_field.inputs: %d images, but the rings hold %d (one card image per "
+                        "input, lit as it is)", l.n, total);
+    return rc;
+}
+
 /* inputs, after the rings */
 static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
 {
@@ -726,7 +753,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
     static const char *const keys[] = {"inputs", "exposure", "rings", "transfer", "black_level",
                                        "saturation_level", "saturation_value", "roi", "distribution", "alpha_min",
                                        "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb", "mask", "calibration", "align",
-                                       "output", "fit",
+                                       "output", "fit", "flat_field",
                                        "comment", NULL};
     cJSON *root = NULL;
     int total = 0, rc = -1;
@@ -739,7 +766,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         goto done;
     for (int r = 0; r < cfg->nrings; r++)
         total += cfg->rings[r].n;
-    if (parse_inputs(root, total, cfg) || parse_exposure(root, cfg) ||
+    if (parse_inputs(root, total, cfg) || parse_flat_field(root, total, cfg) || parse_exposure(root, cfg) ||
         sv_jenum(root, "", "transfer", sv_transfer_names, SV_TRANSFER_LINEAR, &cfg->transfer) ||
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
         sv_jint(root, "", "saturation_level", -1, 1, 65535, &cfg->saturation_level) ||
@@ -806,6 +833,9 @@ void sv_fit_config_free(sv_fit_config *cfg)
     for (int i = 0; cfg->inputs && i < cfg->ninputs; i++)
         free(cfg->inputs[i]);
     free(cfg->inputs);
+    for (int i = 0; cfg->flat_field.inputs && i < cfg->flat_field.n; i++)
+        free(cfg->flat_field.inputs[i]);
+    free(cfg->flat_field.inputs);
     free(cfg->exposure);
     free(cfg->mask);
     free(cfg->file);
@@ -917,7 +947,8 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
                                        "rings", "distribution", "p", "noise", "seed", "transfer",
                                        "black_level", "population", "device", "tile", "output",
                                        "prefix", "irradiance", "white_patch", "misalign",
-                                       "comment", "precision", "light_scale", NULL};
+                                       "comment", "precision", "light_scale", "light_distance",
+                                       "flat_field", NULL};
     cJSON *root = NULL;
     int rc = -1, seed, one, prec;
     memset(cfg, 0, sizeof *cfg);
@@ -940,7 +971,9 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         parse_population(root, &cfg->population) || parse_device(root, &cfg->device, 1, &one) ||
         parse_tile(root, ov ? ov->tile_rows : 0, 64, &cfg->tile_rows) ||
         parse_output(root, cfg->dir, "capture", ov ? ov->out : NULL, 0, &cfg->output) ||
-        sv_jstring(root, "", "prefix", "capture", &cfg->prefix) || parse_synth_light(root, cfg))
+        sv_jstring(root, "", "prefix", "capture", &cfg->prefix) || parse_synth_light(root, cfg) ||
+        sv_jnumber(root, "", "light_distance", 0, 0, 1e6, &cfg->light_distance) ||
+        sv_jbool(root, "", "flat_field", 0, &cfg->flat_field))
         goto done;
     cfg->seed = (uint32_t)seed;
     cfg->double_precision = prec == 1;
@@ -960,6 +993,11 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
     }
     if (cfg->bit_depth < 32 && cfg->black_level >= (1 << cfg->bit_depth) - 1) {
         sv_error("black_level: %d leaves no range at %d bits", cfg->black_level, cfg->bit_depth);
+        goto done;
+    }
+    if (cfg->light_distance > 0 && cfg->light_distance < 1) {
+        sv_error("light_distance: %g image widths puts the lights over the sample: at least 1 (or 0, "
+                 "the distant light)", cfg->light_distance);
         goto done;
     }
     if (strchr(cfg->prefix, '/') || strchr(cfg->prefix, '%')) {

@@ -13,6 +13,8 @@
 /* a ring's second harmonic, whose phase gives the anisotropy axis, is
  * below the Nyquist term only from 5 images on (at 4 it is real) */
 #define SV_MIN_RING_N 5
+#define SV_CARD_ALBEDO 0.8     /* synth's flat_field card */
+#define SV_FLAT_MAX_DEGREE 4   /* flat_field.degree: 15 terms */
 #define SV_MAX_RING_IMAGES 256   /* a ring's most (a light every 1.4 degrees) */
 #define SV_MAX_IMAGES 512        /* a capture's most, all rings together (each stays open) */
 
@@ -96,6 +98,11 @@ typedef struct {
         int per_image;               /* each image's light measured on the patch, divided out */
         double irradiance[3];        /* SV_CALIB_IRRADIANCE: given per channel */
     } calibration;
+    struct {
+        int n;                       /* images of a white card, one per input; 0: none */
+        char **inputs;               /* resolved paths */
+        int degree;                  /* of each image's polynomial field */
+    } flat_field;
     double device_memory_limit_mb;   /* 0: the device's own; else buffers above it fail */
     int ninputs;
     char **inputs;             /* resolved paths, ring by ring ("FILE[page=N]"
@@ -140,6 +147,8 @@ typedef struct {
     double misalign_angle;     /* and rotation, degrees, of images 1..N-1 */
     double irradiance[3];      /* the light's, per channel: the images are multiplied by it */
     double *light_scale;       /* per image, its light's strength on top (a flash that varies); NULL: 1 */
+    double light_distance;     /* lights that near, in image widths (inverse square); 0: distant */
+    int flat_field;            /* also write a white card's image under each light */
     sv_roi white_patch;        /* width 0: none; else flat, diffuse, kd = white_albedo */
     double white_albedo;
     int width, height, channels, bit_depth;

@@ -389,6 +389,11 @@ int sv_run_fit(const sv_fit_config *cfg)
         open_devices(sel, devs, ndev) || (band = band_rows(cfg, devs[0].cl, &geo, nch, w, h, cap->whole_bytes)) < 0 ||
         (ranks > 1 && sv_mpi_min_int(&band)))   /* every rank cuts the same bands */
         goto done;
+    if (cap->flat.coef)
+        sv_info("fit: flat field (degree %d, from the card's %d images): the light over the region "
+                "from %.4f (inputs[%d]) to %.4f (inputs[%d]) of that at the images' centre, divided out\n",
+                cap->flat.degree, cap->nimages, cap->flat.lo, cap->flat.lo_image, cap->flat.hi,
+                cap->flat.hi_image);
     if (cfg->calibration.mode) {
         if (sv_calibrate(cfg, cap, irradiance))
             goto done;

@@ -77,6 +77,11 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
     if (lo > 0)
         printf(" (%.3g:1)", hi / lo);
     printf("\n");
+    if (cap->flat.coef)
+        printf("inspect: flat field (degree %d) fitted to the card's images: the light over the region from "
+               "%.4f (image %d) to %.4f (image %d) of that at the images' centre (divided out in fit; "
+               "the figures above are of the images as stored)\n", cap->flat.degree, cap->flat.lo,
+               cap->flat.lo_image, cap->flat.hi, cap->flat.hi_image);
     if (cap->light_scale) {
         int a, b;
         sv_light_scale_extremes(cap, &a, &b);

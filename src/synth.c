@@ -45,6 +45,61 @@ static uint16_t quantize(double v, const sv_synth_config *cfg)
     return (uint16_t)(code < 0 ? 0 : code > maxcode ? maxcode : code);
 }
 
+/* light_distance: image i's light at that many image widths from the
+ * sample's centre, in its ring's direction; pixel (x, y) then receives
+ * (D W)^2 / |L - P|^2 of the light the centre does (the inverse square
+ * only: the direction stays the ring's, MODEL.md's distant light). */
+static double near_light(const sv_synth_config *cfg, const sv_geometry *geo, int i, int x, int y)
+{
+    if (!(cfg->light_distance > 0))
+        return 1.0;
+    const double d = cfg->light_distance * cfg->width;
+    const double px = x + 0.5 - 0.5 * cfg->width, py = 0.5 * cfg->height - (y + 0.5);   /* +y up */
+    const double lx = d * geo->lights[4 * i] - px, ly = d * geo->lights[4 * i + 1] - py,
+                 lz = d * geo->lights[4 * i + 2];
+    return d * d / (lx * lx + ly * ly + lz * lz);
+}
+
+/* flat_field: image i's white card (albedo 0.8, flat, diffuse, no noise)
+ * under the same light, near or far, scaled and coloured as the capture's
+ * images are: <prefix>_card_<i> beside them, for fit's flat_field. */
+static int write_cards(const sv_synth_config *cfg, const sv_geometry *geo, uint16_t *row, float *frow)
+{
+    const int w = cfg->width, nch = cfg->channels, nimg = geo->nimages;
+    static const char *const rgb[3] = {"R", "G", "B"}, *const gray[1] = {"Y"};
+    for (int i = 0; i < nimg; i++) {
+        char name[160], path[PATH_MAX];
+        sv_png_writer *png = NULL;
+        sv_exr_writer *exr = NULL;
+        snprintf(name, sizeof name, nimg <= 100 ? "%s_card_%02d.%s" : "%s_card_%03d.%s", cfg->prefix, i,
+                 cfg->bit_depth == 32 ? "exr" : "png");
+        sv_join(path, sizeof path, cfg->output.folder, name);
+        if (cfg->bit_depth == 32 ? !(exr = sv_exr_create(path, w, cfg->height, nch, nch == 3 ? rgb : gray, 0))
+                                 : !(png = sv_png_create(path, w, cfg->height, nch, cfg->bit_depth)))
+            return -1;
+        const double level = SV_CARD_ALBEDO * fmax(geo->lights[4 * i + 2], 0.0) / M_PI *
+                             (cfg->light_scale ? cfg->light_scale[i] : 1.0);
+        for (int y = 0; y < cfg->height; y++) {
+            for (int x = 0; x < w; x++) {
+                double g = level * near_light(cfg, geo, i, x, y);
+                for (int c = 0; c < nch; c++) {
+                    double v = g * cfg->irradiance[nch == 1 ? 0 : c];
+                    frow[(size_t)x * nch + c] = (float)v;
+                    row[(size_t)x * nch + c] = quantize(v, cfg);
+                }
+            }
+            if (exr ? sv_exr_write_row(exr, frow) : sv_png_write_row(png, row)) {
+                sv_exr_abort(exr);
+                sv_png_abort(png);
+                return -1;
+            }
+        }
+        if (exr ? sv_exr_finish(exr) : sv_png_finish(png))
+            return -1;
+    }
+    return 0;
+}
+
 static int write_fit_config(const sv_synth_config *cfg)
 {
     char path[PATH_MAX], pattern[256];
@@ -59,6 +114,14 @@ static int write_fit_config(const sv_synth_config *cfg)
     in = cJSON_AddObjectToObject(root, "inputs");
     cJSON_AddStringToObject(in, "pattern", pattern);
     cJSON_AddNumberToObject(in, "count", total);
+    if (cfg->flat_field) {   /* the cards beside the images */
+        char card[256];
+        snprintf(card, sizeof card, "%s_card_%s.%s", cfg->prefix, total <= 100 ? "%02d" : "%03d",
+                 cfg->bit_depth == 32 ? "exr" : "png");
+        cJSON *ff = cJSON_AddObjectToObject(root, "flat_field"), *ci = cJSON_AddObjectToObject(ff, "inputs");
+        cJSON_AddStringToObject(ci, "pattern", card);
+        cJSON_AddNumberToObject(ci, "count", total);
+    }
     rings = cJSON_AddArrayToObject(root, "rings");
     for (int r = 0; r < cfg->nrings; r++) {
         cJSON *o = cJSON_CreateObject();
@@ -263,7 +326,8 @@ int sv_run_synth(const sv_synth_config *cfg)
                         for (int c = 0; c < nch; c++) {
                             float v = values[((size_t)i * nch + c) * npix + (size_t)y * w + x] *
                                       (float)(cfg->irradiance[nch == 1 ? 0 : c] *   /* the light's */
-                                              (cfg->light_scale ? cfg->light_scale[i] : 1.0));
+                                              (cfg->light_scale ? cfg->light_scale[i] : 1.0) *
+                                              near_light(cfg, &geo, i, x, y0 + y));
                             frow[(size_t)x * nch + c] = v;
                             row[(size_t)x * nch + c] = quantize(v, cfg);
                         }
@@ -287,6 +351,8 @@ int sv_run_synth(const sv_synth_config *cfg)
     }
     rc = sv_maps_finish(truth);
     truth = NULL;
+    if (rc == 0 && cfg->flat_field)
+        rc = write_cards(cfg, &geo, row, frow);
     if (rc == 0)
         rc = write_fit_config(cfg);
     if (rc == 0)

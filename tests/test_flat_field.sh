@@ -1,0 +1,76 @@
+#!/bin/sh
+# Flat field: lights near the sample (three image widths from its centre,
+# the inverse square: 0.72-1.45 times the centre's light over the image)
+# on a population of anisotropic lobes, two rings, 0.5% noise, with a white
+# card photographed under each light (svbrdf synth's flat_field). With
+# flat_field each image's field is fitted to its card and divided out: the
+# maps are as accurate as the issue asks of a two-ring capture and the
+# residual is the noise; without it the same capture is fitted with its
+# light's fall-off taken for the material (the normal 3 degrees off).
+# Refusals: a card list of the wrong length, a card of another size, a
+# dark card, a degree out of range.
+. "$SRCDIR/tests/lib.sh"
+
+cat >s.json <<'JSON'
+{"scene": "population", "width": 64, "height": 48, "seed": 14,
+ "rings": [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10, "phi0": 9}],
+ "noise": {"relative": 0.005}, "population": {"tilt_max": 10},
+ "light_distance": 3, "flat_field": true,
+ "output": {"folder": "c", "formats": ["exr"]}}
+JSON
+run_ok "synth, the lights near, a card under each" "$SVBRDF" synth --quiet s.json
+[ -f c/capture_card_19.png ] && grep -q '"flat_field"' c/fit.json && pass "synth writes the cards and names them in fit.json" ||
+    fail "synth's cards"
+run_ok "fit with the flat field" "$SVBRDF" fit c/fit.json
+grep "flat field (degree 3" err.txt || fail "fit names the field it divided out"
+residual() { sed -n 's/.*median relative residual \([0-9.e-]*\);.*/\1/p' err.txt; }
+res=$(residual)
+"$TOOLS/mapstat" relative c/maps/alpha_x.exr c/truth/alpha_x.exr --median-max 0.01 --p95-max 0.05 &&
+    "$TOOLS/mapstat" relative c/maps/alpha_y.exr c/truth/alpha_y.exr --median-max 0.01 --p95-max 0.05 &&
+    "$TOOLS/mapstat" relative c/maps/ks.exr c/truth/ks.exr --median-max 0.02 &&
+    "$TOOLS/mapstat" relative c/maps/kd.exr c/truth/kd.exr --median-max 0.03 &&
+    "$TOOLS/mapstat" angle-pi c/maps/phi_a.exr c/truth/phi_a.exr --median-max 0.15 &&
+    "$TOOLS/mapstat" normal c/maps/normal.exr c/truth/normal.exr --median-max 0.5 &&
+    awk -v r="${res:-1}" 'BEGIN { printf "median relative residual %s\n", r; exit !(r <= 0.0075) }' &&
+    pass "flat field: the two-ring accuracy, residual within 1.5x the noise" || fail "flat field accuracy"
+run_ok "render --capture through the field" "$SVBRDF" render c/maps --capture c/fit.json --out c/rendered
+psnr=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
+awk -v p="${psnr:-0}" 'BEGIN { printf "re-rendered capture: PSNR %s dB overall\n", p; exit !(p >= 50) }' &&
+    pass "render --capture reads the capture through the field (PSNR at least 50 dB)" || fail "render --capture"
+python3 - c/fit.json c/none.json <<'PY' || fail "write the configuration without the field"
+import json, sys
+d = json.load(open(sys.argv[1]))
+del d["flat_field"]
+d["output"]["folder"] = "none"
+json.dump(d, open(sys.argv[2], "w"))
+PY
+run_ok "fit the same capture without the field" "$SVBRDF" fit c/none.json
+awk -v r="$(residual)" 'BEGIN { printf "without: median relative residual %s\n", r; exit !(r >= 0.015) }' &&
+    pass "without the field the residual is the fall-off (3x the noise)" || fail "residual without the field"
+"$TOOLS/mapstat" normal c/none/normal.exr c/truth/normal.exr --median-max 1
+[ $? -eq 1 ] && pass "without the field the normal is off (the fall-off taken for a tilt)" ||
+    fail "the fall-off should tilt the normal without the field (median above 1 degree)"
+
+# refusals, each before any work
+expect_error "a card list of the wrong length" c/bad1 "flat_field.inputs: 19 images, but the rings hold 20" \
+    "$SVBRDF" fit c/fit.json --set flat_field.inputs.count=19 --out c/bad1
+expect_error "degree out of range" c/bad2 "flat_field.degree" \
+    "$SVBRDF" fit c/fit.json --set flat_field.degree=5 --out c/bad2
+python3 - <<'PY' || fail "write the odd cards"
+import struct, zlib
+def png(path, w, h, value):
+    raw = b"".join(b"\0" + struct.pack(">H", value) * (3 * w) for _ in range(h))
+    def chunk(t, d):
+        return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xffffffff)
+    open(path, "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 2, 0, 0, 0)) +
+                           chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+png("c/small_card.png", 32, 48, 20000)
+png("c/dark_card.png", 64, 48, 0)
+PY
+expect_error "a card of another size" c/bad3 "flat_field: the card's images are 32x48, the inputs 64x48" sh -c \
+    "python3 -c \"import json; d = json.load(open('c/fit.json')); d['flat_field']['inputs'] = ['small_card.png'] * 20; d['output']['folder'] = 'bad3'; json.dump(d, open('c/bad3.json', 'w'))\" && \"$SVBRDF\" fit c/bad3.json"
+expect_error "a dark card" c/bad4 "flat_field: inputs[0]: 'c/dark_card.png': every sample is at or below the black level" sh -c \
+    "python3 -c \"import json; d = json.load(open('c/fit.json')); d['flat_field']['inputs'] = ['dark_card.png'] * 20; d['output']['folder'] = 'bad4'; json.dump(d, open('c/bad4.json', 'w'))\" && \"$SVBRDF\" fit c/bad4.json"
+expect_error "synth: lights over the sample" c/bad5 "light_distance: 0.5 image widths" \
+    "$SVBRDF" synth s.json --set light_distance=0.5 --set output.folder=c/bad5
+finish
