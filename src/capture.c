@@ -140,6 +140,7 @@ sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_f
         return NULL;
     }
     cap->nimages = cfg->ninputs;
+    cap->key = cfg->inputs_key ? cfg->inputs_key : "inputs";
     cap->inv_irradiance[0] = cap->inv_irradiance[1] = cap->inv_irradiance[2] = 1.0f;
     /* the card's images and the patch are read before this capture opens
      * its own (never twice as many files open); the field first, which the
@@ -155,7 +156,7 @@ sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_f
     for (int k = 0; k < cfg->ninputs; k++) {
         int w, h, ch, bits;
         if (!(cap->images[k] = sv_image_open(cfg->inputs[k]))) {
-            sv_error_prefix("inputs[%d]: ", k);
+            sv_error_prefix("%s[%d]: ", cap->key, k);
             goto fail;
         }
         sv_image_dims(cap->images[k], &w, &h, &ch, &bits);
@@ -167,18 +168,18 @@ sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_f
             continue;
         }
         if (w != cap->width || h != cap->height) {
-            sv_error("inputs[%d]: %dx%d, expected %dx%d (the size of inputs[0], '%s'); file '%s'",
-                     k, w, h, cap->width, cap->height, cfg->inputs[0], cfg->inputs[k]);
+            sv_error("%s[%d]: %dx%d, expected %dx%d (the size of %s[0], '%s'); file '%s'",
+                     cap->key, k, w, h, cap->width, cap->height, cap->key, cfg->inputs[0], cfg->inputs[k]);
             goto fail;
         }
         if (bits != cap->bits) {
-            sv_error("inputs[%d]: %d-bit, expected %d-bit like inputs[0]; file '%s'", k, bits,
-                     cap->bits, cfg->inputs[k]);
+            sv_error("%s[%d]: %d-bit, expected %d-bit like %s[0]; file '%s'", cap->key, k, bits,
+                     cap->bits, cap->key, cfg->inputs[k]);
             goto fail;
         }
         if (ch != cap->channels) {
-            sv_error("inputs[%d]: %s, expected %s like inputs[0]; file '%s'", k,
-                     ch == 1 ? "gray" : "RGB", cap->channels == 1 ? "gray" : "RGB",
+            sv_error("%s[%d]: %s, expected %s like %s[0]; file '%s'", cap->key, k,
+                     ch == 1 ? "gray" : "RGB", cap->channels == 1 ? "gray" : "RGB", cap->key,
                      cfg->inputs[k]);
             goto fail;
         }
@@ -289,11 +290,11 @@ int sv_capture_check_exposure(const sv_capture *cap, int done)
         return 0;
     for (int k = 0; k < cap->nimages; k++) {
         if (cap->lit[k] == 0 && cap->unsaturated[k] > 0)
-            return sv_error("inputs[%d]: '%s': every sample is at or below the black level "
-                            "(a dark frame: did the light fire?)", k, cap->inputs[k]);
+            return sv_error("%s[%d]: '%s': every sample is at or below the black level "
+                            "(a dark frame: did the light fire?)", cap->key, k, cap->inputs[k]);
         if (cap->unsaturated[k] == 0)
-            return sv_error("inputs[%d]: '%s': every sample is saturated (overexposed, or "
-                            "transparent where the image has alpha)", k, cap->inputs[k]);
+            return sv_error("%s[%d]: '%s': every sample is saturated (overexposed, or "
+                            "transparent where the image has alpha)", cap->key, k, cap->inputs[k]);
     }
     return 0;
 }
@@ -319,7 +320,7 @@ static int decode_values(sv_capture *cap, int k, int y, float *values, uint8_t *
     const int x0 = cap->roi.x, x1 = cap->roi.x + cap->roi.width;
     if (cap->frow) {
         if (sv_image_read_row_float(cap->images[k], cap->frow))
-            return sv_error_prefix("inputs[%d]: ", k);
+            return sv_error_prefix("%s[%d]: ", cap->key, k);
         for (int x = 0; x < w; x++) {
             /* a pixel not fully opaque (A < 1) is no measurement: masked */
             int opaque = sv_image_opaque(cap->images[k], x);
@@ -328,7 +329,7 @@ static int decode_values(sv_capture *cap, int k, int y, float *values, uint8_t *
             for (int c = 0; c < nch; c++) {
                 float v = cap->frow[(size_t)x * nch + c];
                 if (!isfinite(v))
-                    return sv_error("inputs[%d]: '%s' holds %s at column %d, row %d, channel %d", k,
+                    return sv_error("%s[%d]: '%s' holds %s at column %d, row %d, channel %d", cap->key, k,
                                     cap->inputs[k], isnan(v) ? "NaN" : "an infinity", x, y, c);
                 int unsat = v < cap->saturation_value;
                 if (!unsat)
@@ -348,7 +349,7 @@ static int decode_values(sv_capture *cap, int k, int y, float *values, uint8_t *
         return 0;
     }
     if (sv_image_read_row(cap->images[k], cap->row))
-        return sv_error_prefix("inputs[%d]: ", k);
+        return sv_error_prefix("%s[%d]: ", cap->key, k);
     for (int x = 0; x < w; x++) {
         /* a pixel not fully opaque is no measurement: masked, and counted
          * neither lit nor unsaturated (an image transparent everywhere
@@ -427,7 +428,7 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
         for (int k = 0; k < cap->nimages; k++)
             if (cap->frow ? sv_image_read_row_float(cap->images[k], cap->frow)
                           : sv_image_read_row(cap->images[k], cap->row))
-                return sv_error_prefix("inputs[%d]: ", k);
+                return sv_error_prefix("%s[%d]: ", cap->key, k);
         if (sv_capture_mask_row(cap, 0, NULL, 0))
             return -1;
         cap->next_row++;

@@ -34,6 +34,7 @@ typedef struct {
     uint16_t *row;
     float *frow;                         /* float (32-bit) images: a row of values */
     char *const *inputs;                 /* their paths, for messages */
+    const char *key;                     /* and the key naming them: "inputs", "flat_field.inputs" */
     int next_row;                        /* next source row every reader is at */
     long *lit, *unsaturated;             /* per image: samples above black, below saturation */
     long *opaque;                        /* per image: samples of opaque pixels */

@@ -105,6 +105,8 @@ typedef struct {
     } flat_field;
     double device_memory_limit_mb;   /* 0: the device's own; else buffers above it fail */
     int ninputs;
+    const char *inputs_key;    /* what messages call them: NULL, "inputs"; a card's capture
+                                * (src/flatfield.c) "flat_field.inputs" */
     char **inputs;             /* resolved paths, ring by ring ("FILE[page=N]"
                                 * for a stack's pages, src/pageref.h) */
     int stack;                 /* inputs given as {"stack": FILE}: 1, and 2

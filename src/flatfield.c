@@ -137,6 +137,7 @@ int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
     ff->lo = HUGE_VAL;
     ff->hi = -HUGE_VAL;
     card.inputs = cfg->flat_field.inputs;
+    card.inputs_key = "flat_field.inputs";
     card.stack = 0;
     card.flat_field.n = 0;
     card.mask = NULL;
@@ -146,7 +147,7 @@ int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
     card.calibration.per_image = 0;
     card.align.enabled = 0;
     if (!(cap = sv_capture_open(&card)))
-        return sv_error_prefix("flat_field: ");
+        return -1;
     const int n = cfg->ninputs, nch = cap->channels, w = cap->roi.width, h = cap->roi.height;
     ff->degree = cfg->flat_field.degree;
     ff->nterms = (ff->degree + 1) * (ff->degree + 2) / 2;
@@ -169,10 +170,8 @@ int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
     for (int y0 = 0; y0 < h; y0 += band) {
         int rows = h - y0 < band ? h - y0 : band;
         const size_t npix = (size_t)rows * w;
-        if (sv_capture_read_band(cap, rows, samples, mask)) {
-            sv_error_prefix("flat_field: ");
+        if (sv_capture_read_band(cap, rows, samples, mask))
             goto done;
-        }
         for (int y = 0; y < rows; y++) {
             if ((y0 + y) % step)
                 continue;

@@ -69,7 +69,7 @@ png("c/dark_card.png", 64, 48, 0)
 PY
 expect_error "a card of another size" c/bad3 "flat_field: the card's images are 32x48, the inputs 64x48" sh -c \
     "python3 -c \"import json; d = json.load(open('c/fit.json')); d['flat_field']['inputs'] = ['small_card.png'] * 20; d['output']['folder'] = 'bad3'; json.dump(d, open('c/bad3.json', 'w'))\" && \"$SVBRDF\" fit c/bad3.json"
-expect_error "a dark card" c/bad4 "flat_field: inputs[0]: 'c/dark_card.png': every sample is at or below the black level" sh -c \
+expect_error "a dark card" c/bad4 "flat_field.inputs[0]: 'c/dark_card.png': every sample is at or below the black level" sh -c \
     "python3 -c \"import json; d = json.load(open('c/fit.json')); d['flat_field']['inputs'] = ['dark_card.png'] * 20; d['output']['folder'] = 'bad4'; json.dump(d, open('c/bad4.json', 'w'))\" && \"$SVBRDF\" fit c/bad4.json"
 expect_error "synth: lights over the sample" c/bad5 "light_distance: 0.5 image widths" \
     "$SVBRDF" synth s.json --set light_distance=0.5 --set output.folder=c/bad5
