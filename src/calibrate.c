@@ -1,6 +1,7 @@
 /* calibrate.c: the irradiance from a white patch, over all images and per image. */
 #include "calibrate.h"
 #include "capture.h"
+#include "geometry.h"
 #include "msg.h"
 
 #include <math.h>
@@ -9,9 +10,7 @@
 /* albedo cos(theta_i) / pi of image k's ring: what the patch reflects of E */
 static double patch_weight(const sv_fit_config *cfg, int k)
 {
-    int r = 0, first = 0;
-    while (r + 1 < cfg->nrings && k >= first + cfg->rings[r].n)
-        first += cfg->rings[r++].n;
+    int j, r = sv_image_ring(cfg->rings, cfg->nrings, k, &j);
     return cfg->calibration.albedo * fmax(cos(cfg->rings[r].theta_i), 0.0) / M_PI;
 }
 

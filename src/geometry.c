@@ -6,6 +6,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+int sv_image_ring(const sv_ring *rings, int nrings, int k, int *j)
+{
+    int first = 0, r = 0;
+    while (r + 1 < nrings && k >= first + rings[r].n)
+        first += rings[r++].n;
+    *j = k - first;
+    return r;
+}
+
 double sv_ring_azimuth(const sv_ring *r, int k)
 {
     return r->phi0 + r->sense * 2.0 * M_PI * k / r->n;

@@ -15,6 +15,9 @@ typedef struct {
 
 /* Azimuth of image k of a ring: phi0 + sense * 2 pi k / N. */
 double sv_ring_azimuth(const sv_ring *r, int k);
+/* The ring of image k (the rings take the images in turn) and, in *j, its
+ * index within that ring. */
+int sv_image_ring(const sv_ring *rings, int nrings, int k, int *j);
 int sv_geometry_build(const sv_ring *rings, int nrings, sv_geometry *g);
 void sv_geometry_free(sv_geometry *g);
 

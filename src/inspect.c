@@ -29,11 +29,8 @@ typedef struct {
 static image_stats stats_of(const sv_fit_config *cfg, const sv_capture *cap, int k, long per_image)
 {
     image_stats s;
-    /* image k's ring and azimuth: the rings take the images in turn */
-    int first = 0, r = 0;
-    while (r + 1 < cfg->nrings && k >= first + cfg->rings[r].n)
-        first += cfg->rings[r++].n;
-    double phi = fmod(sv_ring_azimuth(&cfg->rings[r], k - first) * 180.0 / M_PI, 360.0);
+    int j, r = sv_image_ring(cfg->rings, cfg->nrings, k, &j);
+    double phi = fmod(sv_ring_azimuth(&cfg->rings[r], j) * 180.0 / M_PI, 360.0);
     s.ring = r;
     s.theta_deg = cfg->rings[r].theta_i * 180.0 / M_PI;
     s.phi_deg = phi < 0 ? phi + 360.0 : phi;
