@@ -5,6 +5,7 @@
 #include "msg.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 /* albedo cos(theta_i) / pi of image k's ring: what the patch reflects of E */
@@ -131,9 +132,13 @@ static void warn_uneven_light(const sv_fit_config *cfg, int channels, const doub
     free(scale);
 }
 
-void sv_light_scale_extremes(const sv_capture *cap, int *lo, int *hi)
+const char *sv_light_scale_describe(const sv_capture *cap, char *buf, size_t n)
 {
-    extremes(cap->light_scale, cap->nimages, lo, hi);
+    int lo, hi;
+    extremes(cap->light_scale, cap->nimages, &lo, &hi);
+    snprintf(buf, n, "from %.4f (inputs[%d]) to %.4f (inputs[%d]) of the images' mean",
+             cap->light_scale[lo], lo, cap->light_scale[hi], hi);
+    return buf;
 }
 
 int sv_calibrate(const sv_fit_config *cfg, const sv_capture *cap, double E[3])

@@ -29,8 +29,9 @@ int sv_patch_sums(const sv_fit_config *cfg, const sv_flat_field *field, int *cha
 int sv_light_scales(const sv_fit_config *cfg, int channels, const double *vw, const double *ww,
                     double *scale);
 
-/* The images of the capture's smallest and largest light scale (it has them). */
-void sv_light_scale_extremes(const sv_capture *cap, int *lo, int *hi);
+/* "from 0.9138 (inputs[16]) to 1.0614 (inputs[8]) of the images' mean":
+ * the capture's smallest and largest light scale (it has them), into buf. */
+const char *sv_light_scale_describe(const sv_capture *cap, char *buf, size_t n);
 
 /* E[c] for the capture's channels (the last one's copied to the rest): the
  * given irradiance, or the least squares over the patch of every image,

@@ -389,11 +389,10 @@ int sv_run_fit(const sv_fit_config *cfg)
         open_devices(sel, devs, ndev) || (band = band_rows(cfg, devs[0].cl, &geo, nch, w, h, cap->whole_bytes)) < 0 ||
         (ranks > 1 && sv_mpi_min_int(&band)))   /* every rank cuts the same bands */
         goto done;
+    char text[256];   /* the flat field's and the light scales' summaries */
     if (cap->flat.coef)
-        sv_info("fit: flat field (degree %d, from the card's %d images): the light over the region "
-                "from %.4f (inputs[%d]) to %.4f (inputs[%d]) of that at the images' centre, divided out\n",
-                cap->flat.degree, cap->nimages, cap->flat.lo, cap->flat.lo_image, cap->flat.hi,
-                cap->flat.hi_image);
+        sv_info("fit: flat field from the card's images, divided out: %s\n",
+                sv_flat_field_describe(&cap->flat, text, sizeof text));
     if (cfg->calibration.mode) {
         if (sv_calibrate(cfg, cap, irradiance))
             goto done;
@@ -402,13 +401,9 @@ int sv_run_fit(const sv_fit_config *cfg)
         sv_info("fit: calibration: irradiance %.6g %.6g %.6g (%s): kd and ks are absolute\n",
                 irradiance[0], irradiance[1], irradiance[2],
                 cfg->calibration.mode == SV_CALIB_WHITE ? "from the white patch" : "given");
-        if (cap->light_scale) {
-            int lo, hi;
-            sv_light_scale_extremes(cap, &lo, &hi);
-            sv_info("fit: calibration: each image's light divided out (per_image): from %.4f "
-                    "(inputs[%d]) to %.4f (inputs[%d]) of their mean\n", cap->light_scale[lo], lo,
-                    cap->light_scale[hi], hi);
-        }
+        if (cap->light_scale)
+            sv_info("fit: calibration: each image's light divided out (per_image): %s\n",
+                    sv_light_scale_describe(cap, text, sizeof text));
     }
     if (cfg->align.enabled && cfg->dry_run) {
         sv_info("fit: dry run: the images would be registered first (\"align\", a pass over them; "

@@ -4,6 +4,7 @@
 #include "msg.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -226,6 +227,13 @@ int sv_flat_field_copy(sv_flat_field *dst, const sv_flat_field *src)
         return sv_error("out of memory");
     memcpy(dst->coef, src->coef, sizeof(double) * (size_t)src->nimages * src->nterms);
     return 0;
+}
+
+const char *sv_flat_field_describe(const sv_flat_field *ff, char *buf, size_t n)
+{
+    snprintf(buf, n, "degree %d: the light over the region from %.4f (inputs[%d]) to %.4f (inputs[%d]) of "
+             "that at the images' centre", ff->degree, ff->lo, ff->lo_image, ff->hi, ff->hi_image);
+    return buf;
 }
 
 void sv_flat_field_free(sv_flat_field *ff)

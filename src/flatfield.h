@@ -10,6 +10,8 @@
 
 #include "config.h"
 
+#include <stddef.h>
+
 enum { SV_FLAT_MAX_TERMS = (SV_FLAT_MAX_DEGREE + 1) * (SV_FLAT_MAX_DEGREE + 2) / 2 };
 
 typedef struct {
@@ -29,5 +31,8 @@ int sv_flat_field_copy(sv_flat_field *dst, const sv_flat_field *src);
 /* g[x] = image k's field at column x of row y, for every x < width. */
 void sv_flat_field_row(const sv_flat_field *ff, int k, int y, float *g);
 void sv_flat_field_free(sv_flat_field *ff);
+/* "degree 3: the light over the region from 0.7173 (inputs[16]) to 1.4465
+ * (inputs[16]) of that at the images' centre", into buf. */
+const char *sv_flat_field_describe(const sv_flat_field *ff, char *buf, size_t n);
 
 #endif

@@ -74,18 +74,13 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
     if (lo > 0)
         printf(" (%.3g:1)", hi / lo);
     printf("\n");
-    if (cap->flat.coef)
-        printf("inspect: flat field (degree %d) fitted to the card's images: the light over the region from "
-               "%.4f (image %d) to %.4f (image %d) of that at the images' centre (divided out in fit; "
-               "the figures above are of the images as stored)\n", cap->flat.degree, cap->flat.lo,
-               cap->flat.lo_image, cap->flat.hi, cap->flat.hi_image);
-    if (cap->light_scale) {
-        int a, b;
-        sv_light_scale_extremes(cap, &a, &b);
-        printf("inspect: light scale on the white patch (calibration.white.per_image, divided out): from "
-               "%.4f (image %d) to %.4f (image %d) of the images' mean\n", cap->light_scale[a], a,
-               cap->light_scale[b], b);
-    }
+    char text[256];
+    if (cap->flat.coef)   /* divided out in fit; the figures above are of the images as stored */
+        printf("inspect: flat field from the card's images (not applied above): %s\n",
+               sv_flat_field_describe(&cap->flat, text, sizeof text));
+    if (cap->light_scale)
+        printf("inspect: light scale on the white patch (calibration.white.per_image, divided out): %s\n",
+               sv_light_scale_describe(cap, text, sizeof text));
 }
 
 static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_image, int rows_read,

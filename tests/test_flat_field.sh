@@ -22,7 +22,7 @@ run_ok "synth, the lights near, a card under each" "$SVBRDF" synth --quiet s.jso
 [ -f c/capture_card_19.png ] && grep -q '"flat_field"' c/fit.json && pass "synth writes the cards and names them in fit.json" ||
     fail "synth's cards"
 run_ok "fit with the flat field" "$SVBRDF" fit c/fit.json
-grep "flat field (degree 3" err.txt || fail "fit names the field it divided out"
+grep "flat field from the card.s images, divided out: degree 3" err.txt || fail "fit names the field it divided out"
 residual() { sed -n 's/.*median relative residual \([0-9.e-]*\);.*/\1/p' err.txt; }
 res=$(residual)
 "$TOOLS/mapstat" relative c/maps/alpha_x.exr c/truth/alpha_x.exr --median-max 0.01 --p95-max 0.05 &&
