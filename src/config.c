@@ -471,11 +471,13 @@ static int parse_image_list(const cJSON *in, const char *key, int total, const c
                     "{stack}, got %s", key, sv_jtype(in));
 }
 
-/* "flat_field": {"inputs": <as inputs>, "degree": 3}: a white card under
+static int parse_roi(const cJSON *obj, const char *key, const char *path, sv_roi *roi);
+
+/* "flat_field": {"inputs": <as inputs>, "degree": 3, "region": {...}}: a white card under
  * each light (docs/inputs.md, "Flat field") */
 static int parse_flat_field(const cJSON *root, int total, sv_fit_config *cfg)
 {
-    static const char *const keys[] = {"inputs", "degree", NULL};
+    static const char *const keys[] = {"inputs", "degree", "region", NULL};
     const cJSON *f = cJSON_GetObjectItemCaseSensitive(root, "flat_field"), *in;
     image_list l = {NULL, 0, 0};
     if (!f)
@@ -484,7 +486,8 @@ static int parse_flat_field(const cJSON *root, int total, sv_fit_config *cfg)
         return sv_error("flat_field: expected an object {\"inputs\": ..., \"degree\": 3}, got %s",
                         sv_jtype(f));
     if (sv_jkeys(f, "flat_field", keys) ||
-        sv_jint(f, "flat_field", "degree", 3, 0, SV_FLAT_MAX_DEGREE, &cfg->flat_field.degree))
+        sv_jint(f, "flat_field", "degree", 3, 0, SV_FLAT_MAX_DEGREE, &cfg->flat_field.degree) ||
+        parse_roi(f, "region", "flat_field.region", &cfg->flat_field.region))
         return -1;
     if (!(in = cJSON_GetObjectItemCaseSensitive(f, "inputs")))
         return sv_error("flat_field.inputs: missing (the white card's images, one per input, in "
@@ -556,20 +559,22 @@ static int parse_exposure(const cJSON *root, sv_fit_config *cfg)
     return 0;
 }
 
-static int parse_roi(const cJSON *root, sv_roi *roi)
+/* A region {x, y, width, height} under KEY of OBJ, named PATH in messages
+ * ("roi", "flat_field.region"); absent: width 0. */
+static int parse_roi(const cJSON *obj, const char *key, const char *path, sv_roi *roi)
 {
     static const char *const keys[] = {"x", "y", "width", "height", NULL};
-    const cJSON *r = cJSON_GetObjectItemCaseSensitive(root, "roi");
+    const cJSON *r = cJSON_GetObjectItemCaseSensitive(obj, key);
     memset(roi, 0, sizeof *roi);
     if (!r)
         return 0;
-    if (sv_jkeys(r, "roi", keys) || sv_jint(r, "roi", "x", 0, 0, 1 << 24, &roi->x) ||
-        sv_jint(r, "roi", "y", 0, 0, 1 << 24, &roi->y) ||
-        sv_jint(r, "roi", "width", 0, 1, 1 << 24, &roi->width) ||
-        sv_jint(r, "roi", "height", 0, 1, 1 << 24, &roi->height))
+    if (sv_jkeys(r, path, keys) || sv_jint(r, path, "x", 0, 0, 1 << 24, &roi->x) ||
+        sv_jint(r, path, "y", 0, 0, 1 << 24, &roi->y) ||
+        sv_jint(r, path, "width", 0, 1, 1 << 24, &roi->width) ||
+        sv_jint(r, path, "height", 0, 1, 1 << 24, &roi->height))
         return -1;
     if (!roi->width || !roi->height)
-        return sv_error("roi: needs width and height (and x, y, default 0)");
+        return sv_error("%s: needs width and height (and x, y, default 0)", path);
     return 0;
 }
 
@@ -771,7 +776,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
         sv_jint(root, "", "saturation_level", -1, 1, 65535, &cfg->saturation_level) ||
         sv_jnumber(root, "", "saturation_value", 0, 1e-30, 1e30, &cfg->saturation_value) ||
-        parse_roi(root, &cfg->roi) || parse_mask(root, cfg) || parse_calibration(root, cfg) ||
+        parse_roi(root, "roi", "roi", &cfg->roi) || parse_mask(root, cfg) || parse_calibration(root, cfg) ||
         parse_align(root, &cfg->align) ||
         sv_jenum(root, "", "distribution", sv_distribution_names, SV_DIST_GGX, &cfg->distribution) ||
         sv_jnumber(root, "", "alpha_min", 0.01, 0.001, 0.5, &cfg->alpha_min) ||

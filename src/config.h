@@ -102,6 +102,7 @@ typedef struct {
         int n;                       /* images of a white card, one per input; 0: none */
         char **inputs;               /* resolved paths */
         int degree;                  /* of each image's polynomial field */
+        sv_roi region;               /* where the card lies in its images; width 0: all of them */
     } flat_field;
     double device_memory_limit_mb;   /* 0: the device's own; else buffers above it fail */
     int ninputs;

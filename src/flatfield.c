@@ -85,8 +85,8 @@ static int solve_spd(double *A, double *b, int n)
 
 /* Image k's least squares from its normal equations, scaled to 1 at the
  * images' centre (the rig's axis: every light of a ring is as far from it,
- * so it receives the same light from each), its extremes over the region
- * looked for. */
+ * so it receives the same light from each), its extremes over the fit's
+ * region of interest (roi) looked for. */
 static int solve_image(const sv_fit_config *cfg, sv_flat_field *ff, int k, double *ata, double *atb,
                        const sv_roi *roi)
 {
@@ -147,15 +147,33 @@ int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
     card.calibration.mode = 0;
     card.calibration.per_image = 0;
     card.align.enabled = 0;
+    memset(&card.roi, 0, sizeof card.roi);   /* read whole; the card's region kept below */
     if (!(cap = sv_capture_open(&card)))
         return -1;
-    const int n = cfg->ninputs, nch = cap->channels, w = cap->roi.width, h = cap->roi.height;
+    const int n = cfg->ninputs, nch = cap->channels, w = cap->width;
+    sv_roi reg = cfg->flat_field.region, fit = cfg->roi;
+    if (reg.width == 0)
+        reg = (sv_roi){0, 0, cap->width, cap->height};
+    if (fit.width == 0)
+        fit = (sv_roi){0, 0, cap->width, cap->height};
+    if ((long)reg.x + reg.width > cap->width || (long)reg.y + reg.height > cap->height) {
+        sv_error("flat_field.region: x %d, y %d, %dx%d lies outside the card's %dx%d images", reg.x,
+                 reg.y, reg.width, reg.height, cap->width, cap->height);
+        goto done;
+    }
+    if (2 * reg.x > cap->width || 2 * (reg.x + reg.width) < cap->width || 2 * reg.y > cap->height ||
+        2 * (reg.y + reg.height) < cap->height) {
+        sv_error("flat_field.region: x %d, y %d, %dx%d does not hold the images' centre, where each "
+                 "field is taken as 1 (the rig's axis)", reg.x, reg.y, reg.width, reg.height);
+        goto done;
+    }
     ff->degree = cfg->flat_field.degree;
     ff->nterms = (ff->degree + 1) * (ff->degree + 2) / 2;
     ff->nimages = n;
     ff->width = cap->width;
     ff->height = cap->height;
-    const int T = ff->nterms, side = w < h ? w : h, step = side / GRID_SIDE > 1 ? side / GRID_SIDE : 1;
+    const int T = ff->nterms, side = reg.width < reg.height ? reg.width : reg.height;
+    const int step = side / GRID_SIDE > 1 ? side / GRID_SIDE : 1, h = reg.y + reg.height;
     const size_t per_row = (size_t)w * n * nch * sizeof(float);
     int band = per_row > 0 && BAND_BYTES / per_row < (size_t)h ? (int)(BAND_BYTES / per_row) : h;
     band = band < 1 ? 1 : band;
@@ -168,17 +186,17 @@ int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
         sv_error("out of memory for the flat field");
         goto done;
     }
-    for (int y0 = 0; y0 < h; y0 += band) {
+    for (int y0 = 0; y0 < h; y0 += band) {   /* the rows down to the region's last */
         int rows = h - y0 < band ? h - y0 : band;
         const size_t npix = (size_t)rows * w;
         if (sv_capture_read_band(cap, rows, samples, mask))
             goto done;
         for (int y = 0; y < rows; y++) {
-            if ((y0 + y) % step)
+            if (y0 + y < reg.y || (y0 + y - reg.y) % step)
                 continue;
-            double v = coord(cap->roi.y + y0 + y, ff->height);
-            for (int x = 0; x < w; x += step) {
-                double b[SV_FLAT_MAX_TERMS], u = coord(cap->roi.x + x, ff->width);
+            double v = coord(y0 + y, ff->height);
+            for (int x = reg.x; x < reg.x + reg.width; x += step) {
+                double b[SV_FLAT_MAX_TERMS], u = coord(x, ff->width);
                 size_t p = (size_t)y * w + x;
                 basis(ff->degree, u, v, b);
                 for (int k = 0; k < n; k++) {
@@ -202,7 +220,7 @@ int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
         for (int i = 0; i < T; i++)   /* the upper triangle from the lower */
             for (int j = i + 1; j < T; j++)
                 A[i * T + j] = A[j * T + i];
-        if (solve_image(cfg, ff, k, A, atb + (size_t)k * T, &cap->roi))
+        if (solve_image(cfg, ff, k, A, atb + (size_t)k * T, &fit))
             goto done;
     }
     rc = 0;

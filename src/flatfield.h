@@ -23,9 +23,11 @@ typedef struct {
 } sv_flat_field;
 
 /* Reads cfg->flat_field's images (linearised as the capture is, no mask,
- * exposure or registration) and fits each image's field. 0, or -1 with a
- * message naming the key and the image (too few valid samples, a field
- * that falls near 0: not a card under that light). */
+ * exposure or registration), down to the last row of flat_field.region
+ * (the whole image where not given: it must hold the images' centre), and
+ * fits each image's field over the region. 0, or -1 with a message naming
+ * the key and the image (too few valid samples, a field that falls near 0
+ * in the fit's roi: not a card under that light). */
 int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff);
 int sv_flat_field_copy(sv_flat_field *dst, const sv_flat_field *src);
 /* g[x] = image k's field at column x of row y, for every x < width. */

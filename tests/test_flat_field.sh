@@ -7,8 +7,11 @@
 # maps are as accurate as the issue asks of a two-ring capture and the
 # residual is the noise; without it the same capture is fitted with its
 # light's fall-off taken for the material (the normal 3 degrees off).
-# Refusals: a card list of the wrong length, a card of another size, a
-# dark card, a degree out of range.
+# A fit's roi in a corner reads the whole card's field; a card that covers
+# part of its photographs is fitted within flat_field.region (and stops
+# the run without it). Refusals: a card list of the wrong length, a card of
+# another size, a dark card, a degree out of range, a region without the
+# centre or outside the images.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -51,7 +54,46 @@ awk -v r="$(residual)" 'BEGIN { printf "without: median relative residual %s\n",
 [ $? -eq 1 ] && pass "without the field the normal is off (the fall-off taken for a tilt)" ||
     fail "the fall-off should tilt the normal without the field (median above 1 degree)"
 
+# the fit's region of interest in a corner, away from the centre where
+# each field is 1: the field is still fitted to the whole card
+run_ok "fit a corner with the flat field" "$SVBRDF" fit c/fit.json --set 'roi={"x": 0, "y": 0, "width": 24, "height": 20}' \
+    --out c/corner
+"$SVBRDF" render c/corner --capture c/fit.json --set 'roi={"x": 0, "y": 0, "width": 24, "height": 20}' --out c/corner-r >out.txt 2>err.txt
+psnr=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
+awk -v p="${psnr:-0}" 'BEGIN { printf "corner re-rendered: PSNR %s dB overall\n", p; exit !(p >= 50) }' &&
+    pass "a region of interest off the centre: the field as for the whole (PSNR at least 50 dB)" ||
+    fail "the corner's field"
+
+# a card that covers only part of its photographs (black beyond x 8..55,
+# y 4..43): flat_field.region keeps the fit to it
+python3 - "$SRCDIR/tests" <<'PY' || fail "write the partial cards"
+import struct, sys, zlib
+sys.path.insert(0, sys.argv[1])
+import pngread
+def write(path, w, h, rows):
+    raw = b"".join(b"\0" + b"".join(struct.pack(">H", v) for v in r) for r in rows)
+    def chunk(t, d):
+        return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xffffffff)
+    open(path, "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 2, 0, 0, 0)) +
+                           chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+for k in range(20):
+    w, h, ch, bits, rows = pngread.read("c/capture_card_%02d.png" % k)
+    out = [tuple(v if 8 <= i // 3 < 56 and 4 <= y < 44 else 0 for i, v in enumerate(r)) for y, r in enumerate(rows)]
+    write("c/part_%02d.png" % k, w, h, out)
+PY
+run_ok "fit with a partial card and its region" "$SVBRDF" fit c/fit.json --set flat_field.inputs.pattern=part_%02d.png \
+    --set 'flat_field.region={"x": 8, "y": 4, "width": 48, "height": 40}' --out c/part
+"$TOOLS/mapstat" relative c/part/alpha_x.exr c/truth/alpha_x.exr --median-max 0.01 --p95-max 0.05 &&
+    "$TOOLS/mapstat" normal c/part/normal.exr c/truth/normal.exr --median-max 0.5 &&
+    pass "a partial card within its region: the same accuracy" || fail "the partial card"
+expect_error "a partial card without its region" c/part2 "the field fitted to the card falls to" \
+    "$SVBRDF" fit c/fit.json --set flat_field.inputs.pattern=part_%02d.png --out c/part2
+
 # refusals, each before any work
+expect_error "a card region without the centre" c/bad6 "does not hold the images' centre" \
+    "$SVBRDF" fit c/fit.json --set 'flat_field.region={"x": 0, "y": 0, "width": 20, "height": 20}' --out c/bad6
+expect_error "a card region outside the images" c/bad7 "flat_field.region: x 10, y 0, 60x48 lies outside the card's 64x48 images" \
+    "$SVBRDF" fit c/fit.json --set 'flat_field.region={"x": 10, "y": 0, "width": 60, "height": 48}' --out c/bad7
 expect_error "a card list of the wrong length" c/bad1 "flat_field.inputs: 19 images, but the rings hold 20" \
     "$SVBRDF" fit c/fit.json --set flat_field.inputs.count=19 --out c/bad1
 expect_error "degree out of range" c/bad2 "flat_field.degree" \
