@@ -7,7 +7,9 @@
 # maps are as accurate as the issue asks of a two-ring capture and the
 # residual is the noise; without it the same capture is fitted with its
 # light's fall-off taken for the material (the normal 3 degrees off).
-# A fit's roi in a corner reads the whole card's field; a card that covers
+# With per_image too, the white patch is seen through the field (its scales
+# the shots', not the patch's fall-off). A fit's roi in a corner reads the
+# whole card's field; a card that covers
 # part of its photographs is fitted within flat_field.region (and stops
 # the run without it). Refusals: a card list of the wrong length, a card of
 # another size, a dark card, a degree out of range, a region without the
@@ -88,6 +90,54 @@ run_ok "fit with a partial card and its region" "$SVBRDF" fit c/fit.json --set f
     pass "a partial card within its region: the same accuracy" || fail "the partial card"
 expect_error "a partial card without its region" c/part2 "the field fitted to the card falls to" \
     "$SVBRDF" fit c/fit.json --set flat_field.inputs.pattern=part_%02d.png --out c/part2
+
+# the field and per_image together: a flash that also fires unevenly, a
+# white patch at the image's edge (where each near light falls off its own
+# way): the patch is seen through the field, so its scales are the shots'
+cat >p.json <<'JSON'
+{"scene": "population", "width": 80, "height": 40, "seed": 15,
+ "rings": [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10, "phi0": 9}],
+ "noise": {"relative": 0.005}, "population": {"tilt_max": 10},
+ "light_distance": 3, "flat_field": true,
+ "light_scale": [1.0197, 1.0387, 1.0472, 1.0708, 1.0384, 1.0676, 0.9246, 0.9945, 1.0709, 1.0238,
+                 1.0641, 0.9381, 0.9951, 0.9595, 1.007, 1.0118, 0.9221, 0.9547, 0.9647, 1.0666],
+ "white_patch": {"x": 48, "y": 0, "width": 32, "height": 36, "albedo": 0.8},
+ "output": {"folder": "p", "formats": ["exr"]}}
+JSON
+run_ok "synth, near lights, uneven shots, a patch" "$SVBRDF" synth --quiet p.json
+patch='calibration={"white": {"x": 49, "y": 1, "width": 30, "height": 34, "albedo": 0.8, "per_image": true}}'
+run_ok "fit with the field and per_image" "$SVBRDF" fit p/fit.json --set "$patch" --out p/both
+python3 - p.json p/fit.json p/nofield.json <<'PY' || fail "write the configuration without the field"
+import json, sys
+d = json.load(open(sys.argv[2]))
+del d["flat_field"]
+d["output"]["folder"] = "nofield"
+json.dump(d, open(sys.argv[3], "w"))
+PY
+run_ok "fit with per_image alone" "$SVBRDF" fit p/nofield.json --set "$patch"
+scales() { # MAPS_JSON LIMIT: the light scales against the truth's, relative to their mean
+    python3 - p.json "$1" "$2" <<'PY'
+import json, sys
+try:
+    truth = json.load(open(sys.argv[1]))["light_scale"]
+    got = json.load(open(sys.argv[2]))["model"]["light_scale"]
+    assert len(got) == len(truth)
+except Exception as e:   # not a measurement: neither within nor beyond
+    print("%s: %s" % (sys.argv[2], e))
+    sys.exit(2)
+mean = sum(truth) / len(truth)
+worst = max(abs(g / (t / mean) - 1) for g, t in zip(got, truth))
+print("%s: light scales, worst relative error %.5f" % (sys.argv[2], worst))
+sys.exit(0 if worst <= float(sys.argv[3]) else 1)
+PY
+}
+scales p/both/maps.json 0.005 &&
+    "$TOOLS/mapstat" relative p/both/alpha_x.exr p/truth/alpha_x.exr --where p/truth/ks.exr 1e-6 1e9 --median-max 0.01 --p95-max 0.05 &&
+    pass "the patch seen through the field: the shots' scales within 0.5%, alpha_x at the two-ring bounds" ||
+    fail "the field and per_image together"
+scales p/nofield/maps.json 0.05
+[ $? -eq 1 ] && pass "per_image without the field takes the patch's fall-off for the shots' (more than 5% off)" ||
+    fail "per_image without the field should be off"
 
 # refusals, each before any work
 expect_error "a card region without the centre" c/bad6 "does not hold the images' centre" \
