@@ -133,6 +133,14 @@ static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_
         cJSON_AddNumberToObject(o, "transparent", s.transparent);
         cJSON_AddNumberToObject(o, cap->bits == 32 ? "largest" : "max_code", s.largest);
     }
+    if (cap->flat.coef) {   /* the fields' range over the region (docs/inputs.md, "Flat field") */
+        cJSON *ff = cJSON_AddObjectToObject(root, "flat_field");
+        cJSON_AddNumberToObject(ff, "degree", cap->flat.degree);
+        cJSON_AddNumberToObject(ff, "least", cap->flat.lo);
+        cJSON_AddNumberToObject(ff, "least_image", cap->flat.lo_image);
+        cJSON_AddNumberToObject(ff, "largest", cap->flat.hi);
+        cJSON_AddNumberToObject(ff, "largest_image", cap->flat.hi_image);
+    }
     clips = cJSON_AddArrayToObject(root, "clips");
     for (int c = 0; clips && c < cap->channels; c++) {
         sv_plateau p;

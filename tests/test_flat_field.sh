@@ -38,6 +38,31 @@ res=$(residual)
     "$TOOLS/mapstat" normal c/maps/normal.exr c/truth/normal.exr --median-max 0.5 &&
     awk -v r="${res:-1}" 'BEGIN { printf "median relative residual %s\n", r; exit !(r <= 0.0075) }' &&
     pass "flat field: the two-ring accuracy, residual within 1.5x the noise" || fail "flat field accuracy"
+field=$(sed -n 's/.*divided out: degree 3: the light over the region from \([0-9.]*\) (inputs\[\([0-9]*\)\]) to \([0-9.]*\) (inputs\[\([0-9]*\)\]).*/\1 \2 \3 \4/p' err.txt)
+run_ok "inspect with the flat field" "$SVBRDF" inspect --json c/fit.json
+python3 - out.txt $field <<'PY' && pass "inspect --json: the field's range fit printed, within 1% of the truth's" || fail "inspect's flat_field"
+import json, math, sys
+f = json.load(open(sys.argv[1]))["flat_field"]
+lo, lo_k, hi, hi_k = float(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4]), int(sys.argv[5])
+# the truth: lights 3 widths from the centre, the inverse square (docs/synth.md)
+# on the 17 x 17 points the fit looks at
+W, H, D = 64, 48, 3 * 64
+rings = [(30, 10, 0), (60, 10, 9)]
+true = []
+for theta, n, phi0 in rings:
+    for j in range(n):
+        t, p = math.radians(theta), math.radians(phi0 + 360.0 * j / n)
+        L = (D * math.sin(t) * math.cos(p), D * math.sin(t) * math.sin(p), D * math.cos(t))
+        for gy in range(17):
+            for gx in range(17):
+                x, y = int(gx / 16 * (W - 1)), int(gy / 16 * (H - 1))
+                P = (x + 0.5 - W / 2, H / 2 - (y + 0.5))
+                true.append(D * D / ((L[0] - P[0]) ** 2 + (L[1] - P[1]) ** 2 + L[2] ** 2))
+print("inspect: flat_field %s; the truth's range %.4f to %.4f" % (f, min(true), max(true)))
+sys.exit(not (f["degree"] == 3 and abs(f["least"] - lo) < 1e-4 and f["least_image"] == lo_k and
+              abs(f["largest"] - hi) < 1e-4 and f["largest_image"] == hi_k and
+              abs(lo / min(true) - 1) < 0.01 and abs(hi / max(true) - 1) < 0.01))
+PY
 run_ok "render --capture through the field" "$SVBRDF" render c/maps --capture c/fit.json --out c/rendered
 psnr=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
 awk -v p="${psnr:-0}" 'BEGIN { printf "re-rendered capture: PSNR %s dB overall\n", p; exit !(p >= 50) }' &&
