@@ -145,6 +145,32 @@ killed_after_bands() {
     wait $kpid 2>/dev/null
 }
 
+# median_residual: the "median relative residual" of the fit whose
+# messages err.txt holds (run_ok's)
+median_residual() {
+    sed -n 's/.*median relative residual \([0-9.e-]*\);.*/\1/p' "$work/err.txt"
+}
+
+# light_scales SYNTH_JSON MAPS_JSON LIMIT: the light scales maps.json lists
+# against the synth configuration's light_scale, relative to their mean:
+# exit 0 if every one is within LIMIT, 1 if not, 2 if they cannot be read.
+light_scales() {
+    python3 - "$1" "$2" "$3" <<'PY'
+import json, sys
+try:
+    truth = json.load(open(sys.argv[1]))["light_scale"]
+    got = json.load(open(sys.argv[2]))["model"]["light_scale"]
+    assert len(got) == len(truth), "%d scales, %d images" % (len(got), len(truth))
+except Exception as e:   # not a measurement: neither within nor beyond
+    print("%s: %s" % (sys.argv[2], e))
+    sys.exit(2)
+mean = sum(truth) / len(truth)
+worst = max(abs(g / (t / mean) - 1) for g, t in zip(got, truth))
+print("%s: %d light scales, worst relative error %.5f" % (sys.argv[2], len(got), worst))
+sys.exit(0 if worst <= float(sys.argv[3]) else 1)
+PY
+}
+
 finish() {
     if [ "$failures" -gt 0 ]; then
         echo "$name: $failures check(s) failed"

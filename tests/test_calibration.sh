@@ -69,17 +69,8 @@ sed "s/^{/{$patch, \"per_image\": true}},/; s/\"folder\":[[:space:]]*\"maps\"/\"
 sed "s/^{/{$patch}},/; s/\"folder\":[[:space:]]*\"maps\"/\"folder\": \"whole\"/" j/fit.json >j/whole.json
 run_ok "fit with per_image" "$SVBRDF" fit j/per.json
 grep "each image's light" err.txt || fail "fit names the light scales it divided out"
-residual() { sed -n 's/.*median relative residual \([0-9.e-]*\);.*/\1/p' err.txt; }
-res_per=$(residual)
-python3 - j.json j/per/maps.json <<'PY' && pass "light scales within 0.5% of the truth's" || fail "light scales"
-import json, sys
-truth = json.load(open(sys.argv[1]))["light_scale"]
-got = json.load(open(sys.argv[2]))["model"]["light_scale"]
-mean = sum(truth) / len(truth)
-worst = max(abs(g / (t / mean) - 1) for g, t in zip(got, truth))
-print("light scale: %d images, worst relative error %.5f" % (len(got), worst))
-sys.exit(not (len(got) == len(truth) and worst <= 0.005))
-PY
+res_per=$(median_residual)
+light_scales j.json j/per/maps.json 0.005 && pass "light scales within 0.5% of the truth's" || fail "light scales"
 spec() { "$TOOLS/mapstat" "$@" --where j/truth/ks.exr 1e-6 1e9; }   # the lobes, not the patch
 spec relative j/per/alpha_x.exr j/truth/alpha_x.exr --median-max 0.01 --p95-max 0.05 &&
     spec relative j/per/alpha_y.exr j/truth/alpha_y.exr --median-max 0.01 --p95-max 0.05 &&
@@ -91,7 +82,7 @@ spec relative j/per/alpha_x.exr j/truth/alpha_x.exr --median-max 0.01 --p95-max 
 run_ok "fit the same capture without per_image" "$SVBRDF" fit j/whole.json
 grep "changes from image to image, from 0.91.* to 1.06.*per_image" err.txt &&
     pass "fit warns of the uneven light and names per_image" || fail "no warning of the uneven light"
-awk -v r="$(residual)" 'BEGIN { printf "without per_image: median relative residual %s\n", r; exit !(r >= 0.015) }' &&
+awk -v r="$(median_residual)" 'BEGIN { printf "without per_image: median relative residual %s\n", r; exit !(r >= 0.015) }' &&
     pass "without per_image the residual is the light's unevenness (3x the noise)" || fail "residual without per_image"
 spec relative j/whole/alpha_x.exr j/truth/alpha_x.exr --median-max 0.03
 [ $? -eq 1 ] && pass "without per_image alpha_x is off (the light's unevenness fitted as reflectance)" ||

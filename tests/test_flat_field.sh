@@ -28,8 +28,7 @@ run_ok "synth, the lights near, a card under each" "$SVBRDF" synth --quiet s.jso
     fail "synth's cards"
 run_ok "fit with the flat field" "$SVBRDF" fit c/fit.json
 grep "flat field from the card.s images, divided out: degree 3" err.txt || fail "fit names the field it divided out"
-residual() { sed -n 's/.*median relative residual \([0-9.e-]*\);.*/\1/p' err.txt; }
-res=$(residual)
+res=$(median_residual)
 "$TOOLS/mapstat" relative c/maps/alpha_x.exr c/truth/alpha_x.exr --median-max 0.01 --p95-max 0.05 &&
     "$TOOLS/mapstat" relative c/maps/alpha_y.exr c/truth/alpha_y.exr --median-max 0.01 --p95-max 0.05 &&
     "$TOOLS/mapstat" relative c/maps/ks.exr c/truth/ks.exr --median-max 0.02 &&
@@ -67,15 +66,18 @@ run_ok "render --capture through the field" "$SVBRDF" render c/maps --capture c/
 psnr=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
 awk -v p="${psnr:-0}" 'BEGIN { printf "re-rendered capture: PSNR %s dB overall\n", p; exit !(p >= 50) }' &&
     pass "render --capture reads the capture through the field (PSNR at least 50 dB)" || fail "render --capture"
-python3 - c/fit.json c/none.json <<'PY' || fail "write the configuration without the field"
+without_field() { # IN OUT FOLDER: the configuration IN without its flat_field, maps to FOLDER
+    python3 - "$@" <<'PY' || fail "write $2 without the field"
 import json, sys
 d = json.load(open(sys.argv[1]))
 del d["flat_field"]
-d["output"]["folder"] = "none"
+d["output"]["folder"] = sys.argv[3]
 json.dump(d, open(sys.argv[2], "w"))
 PY
+}
+without_field c/fit.json c/none.json none
 run_ok "fit the same capture without the field" "$SVBRDF" fit c/none.json
-awk -v r="$(residual)" 'BEGIN { printf "without: median relative residual %s\n", r; exit !(r >= 0.015) }' &&
+awk -v r="$(median_residual)" 'BEGIN { printf "without: median relative residual %s\n", r; exit !(r >= 0.015) }' &&
     pass "without the field the residual is the fall-off (3x the noise)" || fail "residual without the field"
 "$TOOLS/mapstat" normal c/none/normal.exr c/truth/normal.exr --median-max 1
 [ $? -eq 1 ] && pass "without the field the normal is off (the fall-off taken for a tilt)" ||
@@ -132,35 +134,13 @@ JSON
 run_ok "synth, near lights, uneven shots, a patch" "$SVBRDF" synth --quiet p.json
 patch='calibration={"white": {"x": 49, "y": 1, "width": 30, "height": 34, "albedo": 0.8, "per_image": true}}'
 run_ok "fit with the field and per_image" "$SVBRDF" fit p/fit.json --set "$patch" --out p/both
-python3 - p.json p/fit.json p/nofield.json <<'PY' || fail "write the configuration without the field"
-import json, sys
-d = json.load(open(sys.argv[2]))
-del d["flat_field"]
-d["output"]["folder"] = "nofield"
-json.dump(d, open(sys.argv[3], "w"))
-PY
+without_field p/fit.json p/nofield.json nofield
 run_ok "fit with per_image alone" "$SVBRDF" fit p/nofield.json --set "$patch"
-scales() { # MAPS_JSON LIMIT: the light scales against the truth's, relative to their mean
-    python3 - p.json "$1" "$2" <<'PY'
-import json, sys
-try:
-    truth = json.load(open(sys.argv[1]))["light_scale"]
-    got = json.load(open(sys.argv[2]))["model"]["light_scale"]
-    assert len(got) == len(truth)
-except Exception as e:   # not a measurement: neither within nor beyond
-    print("%s: %s" % (sys.argv[2], e))
-    sys.exit(2)
-mean = sum(truth) / len(truth)
-worst = max(abs(g / (t / mean) - 1) for g, t in zip(got, truth))
-print("%s: light scales, worst relative error %.5f" % (sys.argv[2], worst))
-sys.exit(0 if worst <= float(sys.argv[3]) else 1)
-PY
-}
-scales p/both/maps.json 0.005 &&
+light_scales p.json p/both/maps.json 0.005 &&
     "$TOOLS/mapstat" relative p/both/alpha_x.exr p/truth/alpha_x.exr --where p/truth/ks.exr 1e-6 1e9 --median-max 0.01 --p95-max 0.05 &&
     pass "the patch seen through the field: the shots' scales within 0.5%, alpha_x at the two-ring bounds" ||
     fail "the field and per_image together"
-scales p/nofield/maps.json 0.05
+light_scales p.json p/nofield/maps.json 0.05
 [ $? -eq 1 ] && pass "per_image without the field takes the patch's fall-off for the shots' (more than 5% off)" ||
     fail "per_image without the field should be off"
 
