@@ -382,7 +382,7 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
 {
     if (decode_values(cap, k, y, values, bits))
         return -1;
-    if (cap->flat.coef) {   /* the light even over the sample: what the card showed divided out */
+    if (cap->flat.coef && !cap->field_held) {   /* the light even over the sample: the card's divided out */
         const int nch = cap->channels;
         sv_flat_field_row(&cap->flat, k, y, cap->flat_row);
         for (int x = 0; x < cap->width; x++)

@@ -29,6 +29,8 @@ typedef struct {
     sv_flat_field flat;                  /* flat_field: each image's light over the sample
                                           * (coef NULL: none), divided out as rows are decoded */
     float *flat_row;                     /* a row of one image's field, whole width */
+    int field_held;                      /* set by a reader that keeps only the counts
+                                          * (inspect): the field is not divided out */
     float inv_irradiance[3];             /* per channel: 1 / irradiance (calibration), else 1 */
     sv_image **images;
     uint16_t *row;

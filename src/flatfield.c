@@ -1,6 +1,7 @@
 /* flatfield.c: each image's light over the sample, from a white card (flatfield.h). */
 #include "flatfield.h"
 #include "capture.h"
+#include "imgread.h"
 #include "msg.h"
 
 #include <math.h>
@@ -126,6 +127,24 @@ static int solve_image(const sv_fit_config *cfg, sv_flat_field *ff, int k, doubl
     return 0;
 }
 
+/* The inputs' size from their first image's header, so a card of another
+ * size is refused before the pass over the cards, not after it. */
+static int same_size(const sv_fit_config *cfg, const sv_capture *cap)
+{
+    int w, h, ch, bits;
+    sv_image *im = sv_image_open(cfg->inputs[0]);
+    if (!im) {
+        sv_error_prefix("%s[0]: ", cfg->inputs_key ? cfg->inputs_key : "inputs");
+        return -1;
+    }
+    sv_image_dims(im, &w, &h, &ch, &bits);
+    sv_image_close(im);
+    if (w == cap->width && h == cap->height)
+        return 0;
+    return sv_error("flat_field: the card's images are %dx%d, the inputs %dx%d", cap->width, cap->height,
+                    w, h);
+}
+
 int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
 {
     sv_fit_config card = *cfg;   /* the card's images, linearised alike, as stored */
@@ -148,8 +167,8 @@ int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
     card.calibration.per_image = 0;
     card.align.enabled = 0;
     memset(&card.roi, 0, sizeof card.roi);   /* read whole; the card's region kept below */
-    if (!(cap = sv_capture_open(&card)))
-        return -1;
+    if (!(cap = sv_capture_open(&card)) || same_size(cfg, cap))
+        goto done;
     const int n = cfg->ninputs, nch = cap->channels, w = cap->width;
     sv_roi reg = cfg->flat_field.region, fit = cfg->roi;
     if (reg.width == 0)

@@ -176,6 +176,7 @@ int sv_run_inspect(const sv_fit_config *cfg, int as_json)
     char refusal[1024] = "";
     if (!cap)
         return sv_error_prefix("%s: ", cfg->file);
+    cap->field_held = 1;   /* the counts are of the images as stored (and taken before the field) */
     const int w = cap->roi.width, h = cap->roi.height;
     const size_t per_row = (size_t)w * cap->nimages * cap->channels * sizeof(float);
     band = per_row > 0 && BAND_BYTES / per_row < (size_t)h ? (int)(BAND_BYTES / per_row) : h;

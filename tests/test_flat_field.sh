@@ -163,9 +163,15 @@ def png(path, w, h, value):
                            chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
 png("c/small_card.png", 32, 48, 20000)
 png("c/dark_card.png", 64, 48, 0)
+data = open("c/small_card.png", "rb").read()   # its header whole, its rows cut short
+open("c/cut_card.png", "wb").write(data[:len(data) - 40])
 PY
 expect_error "a card of another size" c/bad3 "flat_field: the card's images are 32x48, the inputs 64x48" sh -c \
     "python3 -c \"import json; d = json.load(open('c/fit.json')); d['flat_field']['inputs'] = ['small_card.png'] * 20; d['output']['folder'] = 'bad3'; json.dump(d, open('c/bad3.json', 'w'))\" && \"$SVBRDF\" fit c/bad3.json"
+# refused from the images' headers, before the pass over the cards would
+# read the cut one's rows (and stop on those instead)
+expect_error "a card of another size, one cut short" c/bad8 "flat_field: the card's images are 32x48, the inputs 64x48" sh -c \
+    "python3 -c \"import json; d = json.load(open('c/fit.json')); d['flat_field']['inputs'] = ['small_card.png'] * 19 + ['cut_card.png']; d['output']['folder'] = 'bad8'; json.dump(d, open('c/bad8.json', 'w'))\" && \"$SVBRDF\" fit c/bad8.json"
 expect_error "a dark card" c/bad4 "flat_field.inputs[0]: 'c/dark_card.png': every sample is at or below the black level" sh -c \
     "python3 -c \"import json; d = json.load(open('c/fit.json')); d['flat_field']['inputs'] = ['dark_card.png'] * 20; d['output']['folder'] = 'bad4'; json.dump(d, open('c/bad4.json', 'w'))\" && \"$SVBRDF\" fit c/bad4.json"
 expect_error "synth: lights over the sample" c/bad5 "light_distance: 0.5 image widths" \
