@@ -80,6 +80,8 @@ int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps)
             wk->aligned = 1;
             continue;
         }
+        if (!cfg->inputs[k])
+            continue;   /* a missing shot: nothing to register */
         if (sv_reduce_image(cfg->inputs[k], factor, &img)) {
             sv_error_prefix("align: inputs[%d]: ", k);
             goto done;
@@ -165,7 +167,10 @@ char *sv_align_json(const sv_fit_config *cfg, const sv_warp *warps)
     arr = cJSON_AddArrayToObject(root, "images");
     for (int k = 0; k < cfg->ninputs; k++) {
         cJSON *e = cJSON_CreateObject();
-        cJSON_AddStringToObject(e, "file", cfg->inputs[k]);
+        if (cfg->inputs[k])
+            cJSON_AddStringToObject(e, "file", cfg->inputs[k]);
+        else
+            cJSON_AddNullToObject(e, "file");   /* a missing shot */
         cJSON_AddItemToObject(e, "warp", cJSON_CreateDoubleArray(warps[k].w, 9));
         cJSON_AddNumberToObject(e, "correlation", warps[k].cc);
         cJSON_AddBoolToObject(e, "aligned", warps[k].aligned);

@@ -73,8 +73,13 @@ int sv_light_scales(const sv_fit_config *cfg, int channels, const double *vw, co
 {
     const sv_roi *r = &cfg->calibration.white;
     double mean = 0;
+    const int present = cfg->ninputs - cfg->nmissing;
     for (int k = 0; k < cfg->ninputs; k++) {
         double e = 0;
+        if (!cfg->inputs[k]) {   /* a missing shot: no light to measure, none to divide */
+            scale[k] = 0;
+            continue;
+        }
         for (int c = 0; c < channels; c++) {
             if (!(ww[3 * k + c] > 0))
                 return sv_error("calibration.white.per_image: inputs[%d] '%s': the white patch at x "
@@ -88,17 +93,22 @@ int sv_light_scales(const sv_fit_config *cfg, int channels, const double *vw, co
                             "y %d (%dx%d) reflects no light", k, cfg->inputs[k], r->x, r->y,
                             r->width, r->height);
         scale[k] = e;
-        mean += e / cfg->ninputs;
+        mean += e / present;
     }
     for (int k = 0; k < cfg->ninputs; k++)
-        scale[k] /= mean;
+        scale[k] = cfg->inputs[k] ? scale[k] / mean : 1.0;
     return 0;
 }
 
-static void extremes(const double *scale, int n, int *lo, int *hi)
+/* the least and largest scale, over the photographs (INPUTS[k] not NULL) */
+static void extremes(char *const *inputs, int n, const double *scale, int *lo, int *hi)
 {
     *lo = *hi = 0;
-    for (int k = 1; k < n; k++) {
+    while (*lo < n - 1 && !inputs[*lo])
+        *lo = *hi = *lo + 1;
+    for (int k = *lo + 1; k < n; k++) {
+        if (!inputs[k])
+            continue;
         *lo = scale[k] < scale[*lo] ? k : *lo;
         *hi = scale[k] > scale[*hi] ? k : *hi;
     }
@@ -117,11 +127,13 @@ static void warn_uneven_light(const sv_fit_config *cfg, int channels, const doub
     int lo = 0, hi = 0, ok = scale != NULL;
     for (int k = 0; ok && k < cfg->ninputs; k++) {
         double w = patch_weight(cfg, k);
+        if (!cfg->inputs[k])
+            continue;
         for (int c = 0; c < channels; c++)
             ok = ok && w > 0 && ww[3 * k + c] / (w * w) >= UNEVEN_SAMPLES;
     }
     if (ok && !sv_light_scales(cfg, channels, vw, ww, scale)) {
-        extremes(scale, cfg->ninputs, &lo, &hi);
+        extremes(cfg->inputs, cfg->ninputs, scale, &lo, &hi);
         if (scale[hi] - scale[lo] > UNEVEN_SPREAD)
             sv_warn("calibration.white: the light on the patch changes from image to image, from "
                     "%.4f (inputs[%d]) to %.4f (inputs[%d]) of its mean, and the fit would take "
@@ -135,7 +147,7 @@ static void warn_uneven_light(const sv_fit_config *cfg, int channels, const doub
 const char *sv_light_scale_describe(const sv_capture *cap, char *buf, size_t n)
 {
     int lo, hi;
-    extremes(cap->light_scale, cap->nimages, &lo, &hi);
+    extremes(cap->inputs, cap->nimages, cap->light_scale, &lo, &hi);
     snprintf(buf, n, "from %.4f (inputs[%d]) to %.4f (inputs[%d]) of the images' mean",
              cap->light_scale[lo], lo, cap->light_scale[hi], hi);
     return buf;

@@ -78,7 +78,7 @@ int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix)
 
 /* Each image's exposure, which its linear values are divided by: the
  * configuration's, or with "exif" the light each photo's recorded settings
- * let in relative to inputs[0]'s (time x sensitivity / f-number^2, over
+ * let in relative to the first photograph's (time x sensitivity / f-number^2, over
  * the settings both record); else 1. Times its light scale, where measured. */
 static int set_exposure(sv_capture *cap, const sv_fit_config *cfg)
 {
@@ -88,17 +88,20 @@ static int set_exposure(sv_capture *cap, const sv_fit_config *cfg)
         return sv_error("out of memory");
     for (int k = 0; k < cap->nimages; k++)
         cap->inv_exposure[k] = cfg->exposure ? (float)(1.0 / cfg->exposure[k]) : 1.0f;
+    const int k0 = sv_first_input(cfg);
     for (int k = 0; cfg->exposure_exif && k < cap->nimages; k++) {
-        if (!sv_exif_read_exposure(cfg->inputs[k], k ? &e : &first))
+        if (!cfg->inputs[k])
+            continue;   /* a missing shot */
+        if (!sv_exif_read_exposure(cfg->inputs[k], k != k0 ? &e : &first))
             return sv_error("exposure \"exif\": inputs[%d] '%s' records no exposure settings (EXIF "
                             "ExposureTime, FNumber, ISO): give \"exposure\" as numbers", k,
                             cfg->inputs[k]);
-        if (k == 0)
+        if (k == k0)
             continue;
         double rel = sv_exif_relative(&e, &first);
         if (!(rel > 0))
-            return sv_error("exposure \"exif\": inputs[%d] '%s' records %s and inputs[0] %s: no setting "
-                            "in common to compare", k, cfg->inputs[k], sv_exif_describe(&e, a, sizeof a),
+            return sv_error("exposure \"exif\": inputs[%d] '%s' records %s and inputs[%d] %s: no setting "
+                            "in common to compare", k, cfg->inputs[k], sv_exif_describe(&e, a, sizeof a), k0,
                             sv_exif_describe(&first, b, sizeof b));
         cap->inv_exposure[k] = (float)(1.0 / rel);
     }
@@ -153,14 +156,17 @@ sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_f
         sv_error("out of memory");
         goto fail;
     }
+    const int k0 = sv_first_input(cfg);   /* the others are compared with it */
     for (int k = 0; k < cfg->ninputs; k++) {
         int w, h, ch, bits;
+        if (!cfg->inputs[k])
+            continue;   /* a missing shot: its samples masked (decode_values) */
         if (!(cap->images[k] = sv_image_open(cfg->inputs[k]))) {
             sv_error_prefix("%s[%d]: ", cap->key, k);
             goto fail;
         }
         sv_image_dims(cap->images[k], &w, &h, &ch, &bits);
-        if (k == 0) {
+        if (k == k0) {
             cap->width = w;
             cap->height = h;
             cap->channels = ch;
@@ -168,18 +174,18 @@ sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_f
             continue;
         }
         if (w != cap->width || h != cap->height) {
-            sv_error("%s[%d]: %dx%d, expected %dx%d (the size of %s[0], '%s'); file '%s'",
-                     cap->key, k, w, h, cap->width, cap->height, cap->key, cfg->inputs[0], cfg->inputs[k]);
+            sv_error("%s[%d]: %dx%d, expected %dx%d (the size of %s[%d], '%s'); file '%s'",
+                     cap->key, k, w, h, cap->width, cap->height, cap->key, k0, cfg->inputs[k0], cfg->inputs[k]);
             goto fail;
         }
         if (bits != cap->bits) {
-            sv_error("%s[%d]: %d-bit, expected %d-bit like %s[0]; file '%s'", cap->key, k, bits,
-                     cap->bits, cap->key, cfg->inputs[k]);
+            sv_error("%s[%d]: %d-bit, expected %d-bit like %s[%d]; file '%s'", cap->key, k, bits,
+                     cap->bits, cap->key, k0, cfg->inputs[k]);
             goto fail;
         }
         if (ch != cap->channels) {
-            sv_error("%s[%d]: %s, expected %s like %s[0]; file '%s'", cap->key, k,
-                     ch == 1 ? "gray" : "RGB", cap->channels == 1 ? "gray" : "RGB", cap->key,
+            sv_error("%s[%d]: %s, expected %s like %s[%d]; file '%s'", cap->key, k,
+                     ch == 1 ? "gray" : "RGB", cap->channels == 1 ? "gray" : "RGB", cap->key, k0,
                      cfg->inputs[k]);
             goto fail;
         }
@@ -187,7 +193,7 @@ sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_f
     if (cfg->mask && open_mask(cap, cfg))
         goto fail;
     for (int k = 0; k < cap->nimages; k++)
-        cap->whole_bytes += sv_image_whole_bytes(cap->images[k]);
+        cap->whole_bytes += cap->images[k] ? sv_image_whole_bytes(cap->images[k]) : 0;
     if (cap->mask)
         cap->whole_bytes += sv_image_whole_bytes(cap->mask);
     cap->roi = cfg->roi;
@@ -230,7 +236,7 @@ sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_f
             sv_error("inputs: '%s' holds float values, which are linear and have no black or "
                      "saturation code: leave out black_level, saturation_level and transfer (a "
                      "clip's value is masked by saturation_value)",
-                     cfg->inputs[0]);
+                     cfg->inputs[k0]);
             goto fail;
         }
         cap->saturation_value = cfg->saturation_value > 0 ? (float)cfg->saturation_value : INFINITY;
@@ -249,7 +255,7 @@ sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_f
     }
     if (cfg->saturation_value > 0) {
         sv_error("saturation_value: %g is for float images; '%s' holds %d-bit codes, whose clip "
-                 "saturation_level masks", cfg->saturation_value, cfg->inputs[0], cap->bits);
+                 "saturation_level masks", cfg->saturation_value, cfg->inputs[k0], cap->bits);
         goto fail;
     }
     cap->maxcode = (1 << cap->bits) - 1;
@@ -289,9 +295,12 @@ int sv_capture_check_exposure(const sv_capture *cap, int done)
     if (!done)
         return 0;
     for (int k = 0; k < cap->nimages; k++) {
+        if (!cap->images[k])
+            continue;   /* a missing shot holds nothing, by the configuration's word */
         if (cap->lit[k] == 0 && cap->unsaturated[k] > 0)
             return sv_error("%s[%d]: '%s': every sample is at or below the black level "
-                            "(a dark frame: did the light fire?)", cap->key, k, cap->inputs[k]);
+                            "(a dark frame: did the light fire? If it did not, give the shot as null, "
+                            "a missing shot: docs/inputs.md)", cap->key, k, cap->inputs[k]);
         if (cap->unsaturated[k] == 0)
             return sv_error("%s[%d]: '%s': every sample is saturated (overexposed, or "
                             "transparent where the image has alpha)", cap->key, k, cap->inputs[k]);
@@ -318,6 +327,11 @@ static int decode_values(sv_capture *cap, int k, int y, float *values, uint8_t *
      * figures) is the region's: the row is decoded whole all the same */
     const int row_in = y >= cap->roi.y && y < cap->roi.y + cap->roi.height;
     const int x0 = cap->roi.x, x1 = cap->roi.x + cap->roi.width;
+    if (!cap->images[k]) {   /* a missing shot: no sample, every channel masked */
+        memset(values, 0, sizeof(float) * (size_t)w * nch);
+        memset(bits, (1 << nch) - 1, (size_t)w);
+        return 0;
+    }
     if (cap->frow) {
         if (sv_image_read_row_float(cap->images[k], cap->frow))
             return sv_error_prefix("%s[%d]: ", cap->key, k);
@@ -426,8 +440,8 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
      * only go forward) */
     while (cap->next_row < cap->roi.y) {
         for (int k = 0; k < cap->nimages; k++)
-            if (cap->frow ? sv_image_read_row_float(cap->images[k], cap->frow)
-                          : sv_image_read_row(cap->images[k], cap->row))
+            if (cap->images[k] && (cap->frow ? sv_image_read_row_float(cap->images[k], cap->frow)
+                                             : sv_image_read_row(cap->images[k], cap->row)))
                 return sv_error_prefix("%s[%d]: ", cap->key, k);
         if (sv_capture_mask_row(cap, 0, NULL, 0))
             return -1;

@@ -10,6 +10,7 @@
 
 #include <ctype.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -320,7 +321,8 @@ static int check_pattern(const char *pat, const char *key)
 }
 
 /* {"stack": FILE, "count", "first"}: pages first .. first + count - 1 of a
- * multi-page TIFF as the photographs; COUNT defaults to the rings' TOTAL. */
+ * multi-page TIFF as the photographs; COUNT defaults to TOTAL (the rings'
+ * images less the missing). */
 static int parse_stack(const cJSON *in, const char *key, int total, const char *dir, image_list *out)
 {
     char *stack = NULL, *path = NULL;
@@ -357,8 +359,9 @@ static int parse_stack(const cJSON *in, const char *key, int total, const char *
 }
 
 /* {"glob": PATTERN}: every file it matches, in natural name order
- * (src/inputglob.h); as many as the rings' TOTAL. */
-static int parse_glob(const cJSON *in, const char *key, int total, const char *dir, image_list *out)
+ * (src/inputglob.h); WANT of them: the rings' TOTAL less the missing. */
+static int parse_glob(const cJSON *in, const char *key, int total, int want, const char *dir,
+                      image_list *out)
 {
     char *pattern = NULL, *path = NULL, **names = NULL;
     size_t n = 0;
@@ -384,10 +387,10 @@ static int parse_glob(const cJSON *in, const char *key, int total, const char *d
         sv_error("%s.glob: '%s' matches no file", key, path);
         goto done;
     }
-    if (n != (size_t)total) {
+    if (n != (size_t)want) {
         sv_error("%s.glob: '%s' matches %zu file%s (from '%s' to '%s' in name order), but the rings "
-                 "hold %d (sum of rings[].n): narrow the pattern, or list the files", key, path, n,
-                 n == 1 ? "" : "s", names[0], names[n - 1], total);
+                 "hold %d (sum of rings[].n%s): narrow the pattern, or list the files", key, path, n,
+                 n == 1 ? "" : "s", names[0], names[n - 1], want, want < total ? ", less the missing" : "");
         goto done;
     }
     out->names = names;
@@ -401,11 +404,58 @@ done:
     return rc;
 }
 
+/* "missing": [k, ...] in an object form of KEY: the rings' images (0
+ * based, ring by ring) with no photograph, set in MISSING; their count, or
+ * -1. */
+static int parse_missing(const cJSON *in, const char *key, uint8_t *missing)
+{
+    const cJSON *m = cJSON_GetObjectItemCaseSensitive(in, "missing"), *it;
+    char p[SV_JPATH];
+    int n = 0, i = 0;
+    if (!m)
+        return 0;
+    if (!cJSON_IsArray(m))
+        return sv_error("%s.missing: expected an array of image indices, got %s", key, sv_jtype(m));
+    cJSON_ArrayForEach(it, m) {
+        snprintf(p, sizeof p, "%s.missing[%d]", key, i++);
+        if (!cJSON_IsNumber(it) || it->valuedouble != (double)(int)it->valuedouble || it->valueint < 0 ||
+            it->valueint >= SV_MAX_IMAGES)
+            return sv_error("%s: expected an image index 0 to %d, got %s", p, SV_MAX_IMAGES - 1,
+                            cJSON_IsNumber(it) ? "a number out of range" : sv_jtype(it));
+        if (missing[it->valueint])
+            return sv_error("%s: image %d is named twice", p, it->valueint);
+        missing[it->valueint] = 1;
+        n++;
+    }
+    return n;
+}
+
+/* OUT's names, those of the shots that exist, moved to their slots: the
+ * NMISSING slots of MISSING left NULL. */
+static int spread_over_slots(const char *key, const uint8_t *missing, int nmissing, image_list *out)
+{
+    int slots = out->n + nmissing, j = 0;
+    for (int i = slots; i < SV_MAX_IMAGES; i++)
+        if (missing[i])
+            return sv_error("%s.missing: image %d, but the rings hold %d (0 to %d)", key, i, slots, slots - 1);
+    if (nmissing == 0)
+        return 0;
+    char **names = calloc((size_t)slots, sizeof *names);
+    if (!names)
+        return sv_error("out of memory");
+    for (int i = 0; i < slots; i++)
+        names[i] = missing[i] ? NULL : out->names[j++];
+    free(out->names);
+    out->names = names;
+    out->n = slots;
+    return 0;
+}
+
 /* A list of files, {pattern, count, first}, {glob} or {stack} under KEY
  * (in: its value, not NULL); a stack's pages default to the rings' TOTAL. */
 static int parse_image_list(const cJSON *in, const char *key, int total, const char *dir, image_list *out)
 {
-    static const char *const keys[] = {"pattern", "stack", "glob", "count", "first", NULL};
+    static const char *const keys[] = {"pattern", "stack", "glob", "count", "first", "missing", NULL};
     char p[SV_JPATH];
     if (cJSON_IsArray(in)) {
         const cJSON *it;
@@ -417,8 +467,13 @@ static int parse_image_list(const cJSON *in, const char *key, int total, const c
             return sv_error("out of memory");
         cJSON_ArrayForEach(it, in) {
             sv_jpath_index(p, key, i);
+            if (cJSON_IsNull(it)) {   /* a shot not taken, or not to be used */
+                out->names[i++] = NULL;
+                continue;
+            }
             if (!cJSON_IsString(it) || !it->valuestring[0])
-                return sv_error("%s: expected a file name, got %s", p, sv_jtype(it));
+                return sv_error("%s: expected a file name, or null for a missing shot, got %s", p,
+                                sv_jtype(it));
             if (!(out->names[i++] = join_path(dir, it->valuestring)))
                 return sv_error("out of memory");
         }
@@ -434,10 +489,21 @@ static int parse_image_list(const cJSON *in, const char *key, int total, const c
         if (has_stack + has_glob + (cJSON_GetObjectItemCaseSensitive(in, "pattern") != NULL) != 1)
             return sv_error("%s: an object names the images by a \"pattern\" (with \"count\"), a "
                             "\"glob\", or as the pages of a TIFF \"stack\": one of the three", key);
-        if (has_stack)
-            return parse_stack(in, key, total, dir, out);
-        if (has_glob)
-            return parse_glob(in, key, total, dir, out);
+        uint8_t missing[SV_MAX_IMAGES] = {0};
+        int nmissing = parse_missing(in, key, missing);
+        if (nmissing < 0)
+            return -1;
+        if (has_stack || has_glob) {
+            /* the files or pages name the shots that exist, in order */
+            if (nmissing >= total)
+                return sv_error("%s.missing: %d of the rings' %d images, leaving none to read", key,
+                                nmissing, total);
+            if ((has_stack ? parse_stack(in, key, total - nmissing, dir, out)
+                           : parse_glob(in, key, total, total - nmissing, dir, out)) ||
+                spread_over_slots(key, missing, nmissing, out))
+                return -1;
+            return 0;
+        }
         if (!cJSON_GetObjectItemCaseSensitive(in, "count"))
             return sv_error("%s: a pattern needs both \"pattern\" and \"count\"", key);
         if (sv_jint(in, key, "count", 0, 1, SV_MAX_IMAGES, &count) ||
@@ -453,8 +519,16 @@ static int parse_image_list(const cJSON *in, const char *key, int total, const c
             free(pattern);
             return sv_error("out of memory");
         }
+        for (int i = 0; i < SV_MAX_IMAGES; i++)
+            if (missing[i] && i >= count) {
+                free(pattern);
+                return sv_error("%s.missing: image %d, but the pattern names %d (0 to %d)", key, i, count,
+                                count - 1);
+            }
         for (int i = 0; i < count; i++) {
             char name[4096];
+            if (missing[i])
+                continue;   /* named by the pattern, never read */
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wformat-nonliteral"
             snprintf(name, sizeof name, pattern, first + i);
@@ -515,12 +589,56 @@ static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
     return rc;
 }
 
+/* Missing shots (null inputs): each ring keeps at least SV_MIN_RING_SHOTS
+ * photographs, a missing input's card is not read, and a present one's
+ * must be there; the alignment's reference is a photograph. */
+static int check_missing(sv_fit_config *cfg)
+{
+    int k0 = 0;
+    cfg->nmissing = 0;
+    for (int r = 0; r < cfg->nrings; k0 += cfg->rings[r++].n) {
+        int gone = 0, first = -1;
+        for (int j = 0; j < cfg->rings[r].n; j++)
+            if (!cfg->inputs[k0 + j]) {
+                gone++;
+                first = first < 0 ? k0 + j : first;
+            }
+        if (cfg->rings[r].n - gone < SV_MIN_RING_SHOTS)
+            return sv_error("inputs: ring %d (images %d to %d) has %d of its %d shots missing (the first "
+                            "inputs[%d]): a ring needs at least %d photographs", r, k0,
+                            k0 + cfg->rings[r].n - 1, gone, cfg->rings[r].n, first, SV_MIN_RING_SHOTS);
+        cfg->nmissing += gone;
+    }
+    for (int k = 0; k < cfg->flat_field.n && k < cfg->ninputs; k++) {
+        if (!cfg->inputs[k]) {
+            free(cfg->flat_field.inputs[k]);   /* a card for no photograph: not read */
+            cfg->flat_field.inputs[k] = NULL;
+        } else if (!cfg->flat_field.inputs[k]) {
+            return sv_error("flat_field.inputs[%d]: missing, but inputs[%d] is a photograph ('%s'): "
+                            "each photograph needs its card", k, k, cfg->inputs[k]);
+        }
+    }
+    if (cfg->align.enabled && !cfg->inputs[cfg->align.reference])
+        return sv_error("align.reference: inputs[%d] is missing: the reference must be a photograph",
+                        cfg->align.reference);
+    return 0;
+}
+
+int sv_first_input(const sv_fit_config *cfg)
+{
+    for (int k = 0; k < cfg->ninputs; k++)
+        if (cfg->inputs[k])
+            return k;
+    return 0;
+}
+
 /* The rings want TOTAL images and the inputs hold another number: one
  * file that is a multi-page TIFF was most likely meant as a stack. */
 static int count_mismatch(const sv_fit_config *cfg, int total)
 {
     sv_tiff_layout tl;
-    if (cfg->ninputs == 1 && !cfg->stack && sv_tiff_read_layout(cfg->inputs[0], -1, &tl) == 1 && tl.pages > 1)
+    if (cfg->ninputs == 1 && !cfg->stack && cfg->inputs[0] && sv_tiff_read_layout(cfg->inputs[0], -1, &tl) == 1 &&
+        tl.pages > 1)
         return sv_error("inputs: 1 image, but the rings hold %d (sum of rings[].n); '%s' holds %d pages: "
                         "to read them as the photographs, write \"inputs\": {\"stack\": FILE}", total,
                         cfg->inputs[0], tl.pages);
@@ -807,6 +925,8 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_error("align.reference: %d, but there are %d images", cfg->align.reference, cfg->ninputs);
         goto done;
     }
+    if (check_missing(cfg))
+        goto done;
     if (ov && ov->device && parse_device_list(ov->device, cfg->devices, SV_MAX_DEVICES, &cfg->ndevices)) {
         sv_error_prefix("--device: ");
         goto done;

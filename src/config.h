@@ -17,6 +17,7 @@
 #define SV_FLAT_MAX_DEGREE 4   /* flat_field.degree: 15 terms */
 #define SV_MAX_RING_IMAGES 256   /* a ring's most (a light every 1.4 degrees) */
 #define SV_MAX_IMAGES 512        /* a capture's most, all rings together (each stays open) */
+#define SV_MIN_RING_SHOTS 5      /* photographs a ring keeps where shots are missing (rings[].n's least) */
 
 enum { SV_TRANSFER_LINEAR = 0, SV_TRANSFER_SRGB = 1 };
 enum { SV_FORMAT_EXR = 1, SV_FORMAT_PNG = 2 };
@@ -109,7 +110,9 @@ typedef struct {
     const char *inputs_key;    /* what messages call them: NULL, "inputs"; a card's capture
                                 * (src/flatfield.c) "flat_field.inputs" */
     char **inputs;             /* resolved paths, ring by ring ("FILE[page=N]"
-                                * for a stack's pages, src/pageref.h) */
+                                * for a stack's pages, src/pageref.h); NULL:
+                                * a missing shot (docs/inputs.md) */
+    int nmissing;              /* how many are NULL */
     int stack;                 /* inputs given as {"stack": FILE}: 1, and 2
                                 * where "count" or "first" chose the pages */
     int nrings;
@@ -191,6 +194,9 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
  * (render, report and rig read a capture's configuration so). */
 int sv_fit_config_load_sets(const char *file, const char *const *sets, int n, sv_fit_config *cfg);
 void sv_fit_config_free(sv_fit_config *cfg);
+/* The index of the first input that is a photograph (not a missing shot):
+ * the one the others are compared with. */
+int sv_first_input(const sv_fit_config *cfg);
 int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_config *cfg);
 void sv_synth_config_free(sv_synth_config *cfg);
 

@@ -57,15 +57,19 @@ static size_t bytes_per_pixel(const sv_geometry *g, int nch)
 static int check_sample_count(const sv_fit_config *cfg, int nch)
 {
     int unknowns = 2 * nch + 5 + (cfg->distribution == SV_DIST_EXPPOW);
-    int values = cfg->ninputs * nch;
+    int shots = cfg->ninputs - cfg->nmissing, values = shots * nch;   /* the photographs taken */
     if (values < unknowns)
         return sv_error("%s: %d %s image%s give %d value%s a pixel, fewer than the %d unknowns of the "
                         "%s model: add images or rings (docs/fit.md, \"What a capture needs\")",
-                        cfg->file, cfg->ninputs, nch == 1 ? "gray" : "RGB", cfg->ninputs > 1 ? "s" : "",
+                        cfg->file, shots, nch == 1 ? "gray" : "RGB", shots > 1 ? "s" : "",
                         values, values > 1 ? "s" : "", unknowns, sv_distribution_names[cfg->distribution]);
-    if (cfg->nrings == 1 && cfg->rings[0].n < 8)
-        sv_warn("%s: one ring of %d images: phi_a and the normal are measured less well than with 8 "
-                "or more (docs/fit.md, \"What a capture needs\")\n", cfg->file, cfg->rings[0].n);
+    if (cfg->nrings == 1 && shots < 8)
+        sv_warn("%s: one ring of %d images%s: phi_a and the normal are measured less well than with 8 "
+                "or more (docs/fit.md, \"What a capture needs\")\n", cfg->file, shots,
+                cfg->nmissing ? " (its shots less the missing)" : "");
+    if (cfg->nmissing)
+        sv_info("fit: %d of the %d shots missing (null inputs): their samples are left out, and every "
+                "pixel is flagged masked\n", cfg->nmissing, cfg->ninputs);
     return 0;
 }
 
@@ -76,14 +80,15 @@ static int check_sample_count(const sv_fit_config *cfg, int nch)
 static void check_declared_transfer(const sv_fit_config *cfg, const sv_capture *cap)
 {
     const char *chunk;
-    int d = sv_image_declares(cap->images[0], &chunk);
+    const int k0 = sv_first_input(cfg);
+    int d = sv_image_declares(cap->images[k0], &chunk);
     if (d == SV_PNG_DECLARES_SRGB && cfg->transfer == SV_TRANSFER_LINEAR)
-        sv_warn("%s: inputs[0] '%s' says its codes are sRGB-encoded (%s), but transfer is "
+        sv_warn("%s: inputs[%d] '%s' says its codes are sRGB-encoded (%s), but transfer is "
                 "\"linear\" (the default when left out): if they are, set \"transfer\": \"srgb\" (docs/inputs.md)\n",
-                cfg->file, cfg->inputs[0], chunk);
+                cfg->file, k0, cfg->inputs[k0], chunk);
     if (d == SV_PNG_DECLARES_LINEAR && cfg->transfer == SV_TRANSFER_SRGB)
-        sv_warn("%s: inputs[0] '%s' says its codes are linear (%s), but transfer is \"srgb\": if "
-                "they are, leave transfer out (docs/inputs.md)\n", cfg->file, cfg->inputs[0], chunk);
+        sv_warn("%s: inputs[%d] '%s' says its codes are linear (%s), but transfer is \"srgb\": if "
+                "they are, leave transfer out (docs/inputs.md)\n", cfg->file, k0, cfg->inputs[k0], chunk);
 }
 
 /* Photos whose EXIF settings say the camera let in more or less light
@@ -97,11 +102,12 @@ static void check_exif_exposures(const sv_fit_config *cfg)
     int differ = 0, k_first = -1;
     double rel_first = 1;
     char a[96], b[96];
-    if (cfg->exposure || cfg->exposure_exif || !sv_exif_read_exposure(cfg->inputs[0], &first))
+    const int k0 = sv_first_input(cfg);
+    if (cfg->exposure || cfg->exposure_exif || !sv_exif_read_exposure(cfg->inputs[k0], &first))
         return;
-    for (int k = 1; k < cfg->ninputs; k++) {
+    for (int k = k0 + 1; k < cfg->ninputs; k++) {
         double rel;
-        if (!sv_exif_read_exposure(cfg->inputs[k], &e) || !((rel = sv_exif_relative(&e, &first)) > 0) ||
+        if (!cfg->inputs[k] || !sv_exif_read_exposure(cfg->inputs[k], &e) || !((rel = sv_exif_relative(&e, &first)) > 0) ||
             fabs(rel - 1) <= 0.01)
             continue;
         if (differ++ == 0) {
@@ -111,11 +117,11 @@ static void check_exif_exposures(const sv_fit_config *cfg)
         }
     }
     if (differ)
-        sv_warn("%s: inputs[%d] '%s' was shot at %s and inputs[0] at %s (%.3g times the light; %d of the "
-                "%d photos differ from inputs[0]): the camera's exposure changed between photos, which "
+        sv_warn("%s: inputs[%d] '%s' was shot at %s and inputs[%d] at %s (%.3g times the light; %d of the "
+                "%d photos differ from inputs[%d]): the camera's exposure changed between photos, which "
                 "the fit reads as reflectance. Fix the exposure, or set \"exposure\": \"exif\" "
-                "(docs/inputs.md)\n", cfg->file, k_first, cfg->inputs[k_first], a,
-                sv_exif_describe(&first, b, sizeof b), rel_first, differ, cfg->ninputs);
+                "(docs/inputs.md)\n", cfg->file, k_first, cfg->inputs[k_first], a, k0,
+                sv_exif_describe(&first, b, sizeof b), rel_first, differ, cfg->ninputs - cfg->nmissing, k0);
 }
 
 /* TIFF inputs that chain several photographs (pages): every reader, libtiff's
@@ -128,12 +134,13 @@ static void check_tiff_pages(const sv_fit_config *cfg, const sv_capture *cap)
 {
     int many = 0, k_first = -1, pages = 0, page;
     char stack[4096];
-    if (cfg->stack == 1 && (pages = sv_image_pages(cap->images[0])) > cfg->ninputs &&
-        !sv_page_ref_split(cfg->inputs[0], stack, sizeof stack, &page))
+    const int k0 = sv_first_input(cfg), present = cfg->ninputs - cfg->nmissing;
+    if (cfg->stack == 1 && (pages = sv_image_pages(cap->images[k0])) > present &&
+        !sv_page_ref_split(cfg->inputs[k0], stack, sizeof stack, &page))
         sv_warn("%s: inputs.stack: '%s' holds %d pages, and the rings take the first %d (inputs.count "
-                "and inputs.first choose others)\n", cfg->file, stack, pages, cfg->ninputs);
+                "and inputs.first choose others)\n", cfg->file, stack, pages, present);
     for (int k = 0; k < cfg->ninputs; k++)
-        if (sv_image_page(cap->images[k]) < 0 && sv_image_pages(cap->images[k]) > 1 && many++ == 0) {
+        if (cap->images[k] && sv_image_page(cap->images[k]) < 0 && sv_image_pages(cap->images[k]) > 1 && many++ == 0) {
             k_first = k;
             pages = sv_image_pages(cap->images[k]);
         }

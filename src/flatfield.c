@@ -131,10 +131,10 @@ static int solve_image(const sv_fit_config *cfg, sv_flat_field *ff, int k, doubl
  * size is refused before the pass over the cards, not after it. */
 static int same_size(const sv_fit_config *cfg, const sv_capture *cap)
 {
-    int w, h, ch, bits;
-    sv_image *im = sv_image_open(cfg->inputs[0]);
+    int w, h, ch, bits, k0 = sv_first_input(cfg);
+    sv_image *im = sv_image_open(cfg->inputs[k0]);
     if (!im) {
-        sv_error_prefix("%s[0]: ", cfg->inputs_key ? cfg->inputs_key : "inputs");
+        sv_error_prefix("%s[%d]: ", cfg->inputs_key ? cfg->inputs_key : "inputs", k0);
         return -1;
     }
     sv_image_dims(im, &w, &h, &ch, &bits);
@@ -236,6 +236,10 @@ int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
     }
     for (int k = 0; k < n; k++) {
         double *A = ata + (size_t)k * T * T;
+        if (!cfg->inputs[k]) {   /* a missing shot: no card read, a field of 1 */
+            ff->coef[(size_t)k * T] = 1.0;
+            continue;
+        }
         for (int i = 0; i < T; i++)   /* the upper triangle from the lower */
             for (int j = i + 1; j < T; j++)
                 A[i * T + j] = A[j * T + i];

@@ -62,6 +62,10 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
     double lo = -1, hi = 0;
     for (int k = 0; k < cap->nimages; k++) {
         image_stats s = stats_of(cfg, cap, k, per_image);
+        if (!cap->inputs[k]) {   /* a missing shot: its light, no photograph */
+            printf("%6d %5d %7.2f deg %10s  (missing: null in the inputs)\n", k, s.ring, s.phi_deg, "-");
+            continue;
+        }
         printf("%6d %5d %7.2f deg %10.4g %9.2f%% %9.2f%% %11.2f%% %10.6g  %s\n", k, s.ring, s.phi_deg, s.mean,
                100 * s.saturated, 100 * s.dark, 100 * s.transparent, s.largest, cap->inputs[k]);
         lo = lo < 0 || s.mean < lo ? s.mean : lo;
@@ -119,6 +123,13 @@ static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_
         if (!o)
             break;
         cJSON_AddItemToArray(imgs, o);
+        if (!cap->inputs[k]) {   /* a missing shot: where its light was, nothing read */
+            cJSON_AddNullToObject(o, "file");
+            cJSON_AddNumberToObject(o, "ring", s.ring);
+            cJSON_AddNumberToObject(o, "theta_i", s.theta_deg);
+            cJSON_AddNumberToObject(o, "phi", s.phi_deg);
+            continue;
+        }
         cJSON_AddStringToObject(o, "file", cap->inputs[k]);
         double light = cap->light_scale ? cap->light_scale[k] : 1.0;
         cJSON_AddNumberToObject(o, "exposure", 1.0 / (cap->inv_exposure[k] * light));

@@ -691,8 +691,10 @@ static int cmd_align(int argc, char **argv)
         fprintf(stderr, "svbrdf align: %s\n", sv_error_message());
         return 1;
     }
-    if (!cfg.align.enabled)   /* the defaults: euclidean to inputs[0] */
+    if (!cfg.align.enabled) {   /* the defaults: euclidean to the first photograph */
         cfg.align.enabled = 1;
+        cfg.align.reference = sv_first_input(&cfg);
+    }
     if (!(warps = calloc((size_t)cfg.ninputs, sizeof *warps))) {
         sv_error("out of memory");
     } else if (sv_make_output_dir(cfg.output.folder) == 0 && sv_align_estimate(&cfg, warps) == 0 &&

@@ -199,6 +199,11 @@ static int render_capture(const sv_render_opts *o, const sv_maps_data *m, sv_cl 
             double mse = count[i] ? sse[i] / count[i] : 0, psnr = mse > 0 ? 10 * log10(1 / mse) : 999;
             double relrms = count[i] && sum[i] > 0 ? sqrt(mse) / (sum[i] / count[i]) : 0;
             cJSON *e = cJSON_CreateObject();
+            if (!cfg.inputs[i]) {   /* a missing shot: nothing to compare */
+                cJSON_AddNullToObject(e, "file");
+                cJSON_AddItemToArray(arr, e);
+                continue;
+            }
             cJSON_AddStringToObject(e, "file", cfg.inputs[i]);
             cJSON_AddNumberToObject(e, "psnr_db", psnr);
             cJSON_AddNumberToObject(e, "relative_rms", relrms);

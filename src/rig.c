@@ -250,6 +250,12 @@ int sv_run_rig(const sv_rig_opts *o)
         sv_error("out of memory");
         goto done;
     }
+    if (cfg.nmissing) {
+        sv_error("%s: %d of the shots are missing (null inputs): the rig's check fits every light of a "
+                 "ring to its shadow, so it needs the pin photographed under each",
+                 o->config, cfg.nmissing);
+        goto done;
+    }
     for (int k = 0; k < cfg.ninputs; k++) {
         double psi = 0, len = 0;
         int width = 0;
