@@ -418,10 +418,12 @@ static int parse_missing(const cJSON *in, const char *key, uint8_t *missing)
         return sv_error("%s.missing: expected an array of image indices, got %s", key, sv_jtype(m));
     cJSON_ArrayForEach(it, m) {
         snprintf(p, sizeof p, "%s.missing[%d]", key, i++);
-        if (!cJSON_IsNumber(it) || it->valuedouble != (double)(int)it->valuedouble || it->valueint < 0 ||
-            it->valueint >= SV_MAX_IMAGES)
-            return sv_error("%s: expected an image index 0 to %d, got %s", p, SV_MAX_IMAGES - 1,
-                            cJSON_IsNumber(it) ? "a number out of range" : sv_jtype(it));
+        if (!cJSON_IsNumber(it) || !(it->valuedouble >= 0 && it->valuedouble < SV_MAX_IMAGES) ||
+            it->valuedouble != (double)(int)it->valuedouble)   /* range first: no cast out of int's */
+            return cJSON_IsNumber(it) ? sv_error("%s: expected an image index 0 to %d, got %g", p,
+                                                 SV_MAX_IMAGES - 1, it->valuedouble)
+                                      : sv_error("%s: expected an image index 0 to %d, got %s", p,
+                                                 SV_MAX_IMAGES - 1, sv_jtype(it));
         if (missing[it->valueint])
             return sv_error("%s: image %d is named twice", p, it->valueint);
         missing[it->valueint] = 1;

@@ -238,7 +238,7 @@ int sv_maps_write_band(sv_maps *m, int rows, const float *params, const uint32_t
 static cJSON *manifest(const sv_maps *m)
 {
     static const struct { unsigned bit; const char *name, *meaning; } fl[] = {
-        {SV_FLAG_MASKED, "masked", "some samples were masked (saturated or below the black level) and left out"},
+        {SV_FLAG_MASKED, "masked", "some samples were masked (saturated, below the black level, transparent, or of a missing shot) and left out"},
         {SV_FLAG_ISOTROPIC, "isotropic", "alpha_x / alpha_y < 1.05, or the capture cannot tell the lobe from a round one (sigma_phi_a > 0.25 rad, or log(alpha_x / alpha_y) within 2 standard errors of 0 and sigma_phi_a > 0.005 rad): phi_a is not to be trusted"},
         {SV_FLAG_NO_SIGNAL, "no_signal", "almost no light reflected: values are not meaningful"},
         {SV_FLAG_AT_BOUND, "at_bound", "a parameter sits at a bound of its range"},

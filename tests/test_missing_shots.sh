@@ -106,6 +106,8 @@ expect_error "an index beyond the pattern" c/bad2 "inputs.missing: image 20, but
     "$SVBRDF" fit c/fit.json --set 'inputs.missing=[3, 20]' --set output.folder=bad2
 expect_error "an index named twice" c/bad3 "inputs.missing[1]: image 3 is named twice" \
     "$SVBRDF" fit c/fit.json --set 'inputs.missing=[3, 3, 14]' --set output.folder=bad3
+expect_error "an index not whole" c/bad8 "inputs.missing[0]: expected an image index 0 to 511, got 2.5" \
+    "$SVBRDF" fit c/fit.json --set 'inputs.missing=[2.5]' --set output.folder=bad8
 expect_error "a glob that matches the missing too" c/bad4 "matches 18 files" sh -c \
     "sed 's/\"missing\": \[3, 14\]/\"missing\": [3]/; s/\"folder\": \"glob\"/\"folder\": \"bad4\"/' c/glob.json >c/bad4.json && \"$SVBRDF\" fit c/bad4.json"
 expect_error "the alignment's reference missing" c/bad5 "align.reference: inputs[3] is missing" \
