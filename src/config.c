@@ -671,6 +671,13 @@ static int parse_exposure(const cJSON *root, sv_fit_config *cfg)
         return sv_error("out of memory");
     cJSON_ArrayForEach(it, e) {
         sv_jpath_index(p, "exposure", i);
+        if (cJSON_IsNull(it) && !cfg->inputs[i]) {   /* a missing shot's: there is none */
+            cfg->exposure[i++] = 1.0;
+            continue;
+        }
+        if (cJSON_IsNull(it))
+            return sv_error("%s: null, but inputs[%d] is a photograph ('%s'): give its exposure", p, i,
+                            cfg->inputs[i]);
         if (!cJSON_IsNumber(it) || !(it->valuedouble > 0) || it->valuedouble > 1e6)
             return sv_error("%s: expected a number in (0, 1e6], got %s", p,
                             cJSON_IsNumber(it) ? "a number out of range" : sv_jtype(it));

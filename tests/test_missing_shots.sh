@@ -90,6 +90,11 @@ sed 's/"glob": "capture_\*.png"/"stack": "stack.tif"/; s/"folder": "glob"/"folde
 run_ok "fit, an 18-page stack with missing" "$SVBRDF" fit c/stack.json
 same_maps c/list c/stack "an 18-page stack with missing, against the list"
 
+# an exposure list holds null where a shot is missing
+exps=$(python3 -c "print(', '.join('null' if k in (3, 14) else '1' for k in range(20)))")
+run_ok "fit, exposures null where missing" "$SVBRDF" fit c/list.json --set "exposure=[$exps]" --set output.folder=exp
+same_maps c/list c/exp "exposures of 1, null where missing, against none given"
+
 # inspect lists the missing shots where their light was
 run_ok "inspect --json" "$SVBRDF" inspect c/list.json --json
 python3 -c "
@@ -115,6 +120,8 @@ expect_error "the alignment's reference missing" c/bad5 "align.reference: inputs
 expect_error "a card missing for a photograph" c/bad6 "flat_field.inputs[5]: missing, but inputs[5] is a photograph" \
     "$SVBRDF" fit c/list.json --set "flat_field={\"inputs\": [$(echo "$list" | sed 's/"capture_05.png"/null/')]}" \
     --set output.folder=bad6
+expect_error "an exposure null for a photograph" c/bad9 "exposure[2]: null, but inputs[2] is a photograph" \
+    "$SVBRDF" fit c/list.json --set "exposure=[$(echo "$exps" | sed 's/^1, 1, 1,/1, 1, null,/')]" --set output.folder=bad9
 expect_error "not a file name" c/bad7 "inputs[2]: expected a file name, or null for a missing shot, got a number" sh -c \
     "sed 's/\"capture_02.png\"/7/; s/\"folder\": \"list\"/\"folder\": \"bad7\"/' c/list.json >c/bad7.json && \"$SVBRDF\" fit c/bad7.json"
 finish
