@@ -16,13 +16,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+typedef struct sv_image_ops sv_image_ops;
+
 struct sv_image {
-    sv_png_reader *png;
-    sv_ppm_reader *ppm;
-    sv_cv_image *cv;
-#ifdef HAVE_LIBTIFF
-    sv_tiff_reader *tiff;
-#endif
+    const sv_image_ops *ops;  /* the reader the file's contents chose */
+    void *r;              /* its state: sv_png_reader, sv_ppm_reader, sv_tiff_reader,
+                           * sv_cv_image; OpenEXR's is the four fields below */
     sv_exr_image exr;     /* float images, whole (exr.data != NULL) */
     int comp[3];          /* exr channel of R, G, B */
     int acomp;            /* exr channel of A, or -1 */
@@ -33,6 +32,105 @@ struct sv_image {
     int pages;            /* a TIFF's full-resolution images; 1 otherwise */
     int page;             /* the page a "[page=N]" name asked for; -1: none */
 };
+
+/* One reader's part: row IM->row into ROW, IM->opaque set to its opacity
+ * (NULL: opaque). codes NULL: a float reader; values NULL: one of codes;
+ * held NULL: nothing beyond a row. */
+struct sv_image_ops {
+    int (*codes)(sv_image *im, uint16_t *row);
+    int (*values)(sv_image *im, float *row);
+    size_t (*held)(const sv_image *im);
+    void (*close)(sv_image *im);
+};
+
+static int png_codes(sv_image *im, uint16_t *row)
+{
+    if (sv_png_read_row(im->r, row))
+        return -1;
+    im->opaque = sv_png_opacity(im->r);
+    return 0;
+}
+static size_t png_held(const sv_image *im) { return sv_png_whole_bytes(im->r); }
+static void png_close(sv_image *im) { sv_png_close(im->r); }
+static const sv_image_ops png_ops = {png_codes, NULL, png_held, png_close};
+
+static int ppm_codes(sv_image *im, uint16_t *row)
+{
+    if (sv_ppm_read_row(im->r, row))
+        return -1;
+    im->opaque = sv_ppm_opacity(im->r);
+    return 0;
+}
+static void ppm_close(sv_image *im) { sv_ppm_close(im->r); }
+static const sv_image_ops ppm_ops = {ppm_codes, NULL, NULL, ppm_close};
+
+/* OpenEXR: decoded whole when opened, rows copied out in R, G, B order */
+static int exr_values(sv_image *im, float *row)
+{
+    const float *src = im->exr.data + (size_t)im->row * im->width * im->exr.nch;
+    for (int x = 0; x < im->width; x++) {
+        for (int c = 0; c < im->channels; c++)
+            row[(size_t)x * im->channels + c] = src[(size_t)x * im->exr.nch + im->comp[c]];
+        if (im->exr_opaque)
+            im->exr_opaque[x] = src[(size_t)x * im->exr.nch + im->acomp] >= 1.0f;
+    }
+    im->opaque = im->exr_opaque;
+    return 0;
+}
+static size_t exr_held(const sv_image *im)
+{
+    return (size_t)im->width * im->height * (size_t)im->exr.nch * sizeof(float) +
+           (im->exr_opaque ? (size_t)im->width : 0);
+}
+static void exr_close(sv_image *im)
+{
+    sv_exr_image_free(&im->exr);
+    free(im->exr_opaque);
+}
+static const sv_image_ops exr_ops = {NULL, exr_values, exr_held, exr_close};
+
+#ifdef HAVE_LIBTIFF
+static int tiff_codes(sv_image *im, uint16_t *row)
+{
+    if (sv_tiff_read_row(im->r, row))
+        return -1;
+    im->opaque = sv_tiff_opacity(im->r);
+    return 0;
+}
+static int tiff_values(sv_image *im, float *row)
+{
+    if (sv_tiff_read_row_float(im->r, row))
+        return -1;
+    im->opaque = sv_tiff_opacity(im->r);
+    return 0;
+}
+static size_t tiff_held(const sv_image *im) { return sv_tiff_held_bytes(im->r); }
+static void tiff_close(sv_image *im) { sv_tiff_close(im->r); }
+/* a float TIFF's rows are values, any other's codes */
+static const sv_image_ops tiff_code_ops = {tiff_codes, NULL, tiff_held, tiff_close};
+static const sv_image_ops tiff_value_ops = {NULL, tiff_values, tiff_held, tiff_close};
+#endif
+
+#ifdef HAVE_OPENCV
+static int cv_codes(sv_image *im, uint16_t *row)
+{
+    if (sv_cv_read_row(im->r, im->row, row))
+        return -1;
+    im->opaque = sv_cv_opacity(im->r, im->row);
+    return 0;
+}
+static int cv_values(sv_image *im, float *row)
+{
+    if (sv_cv_read_row_float(im->r, im->row, row))
+        return -1;
+    im->opaque = sv_cv_opacity(im->r, im->row);
+    return 0;
+}
+static size_t cv_held(const sv_image *im) { return sv_cv_bytes(im->r); }
+static void cv_close(sv_image *im) { sv_cv_close(im->r); }
+static const sv_image_ops cv_code_ops = {cv_codes, NULL, cv_held, cv_close};
+static const sv_image_ops cv_value_ops = {NULL, cv_values, cv_held, cv_close};
+#endif
 
 enum { KIND_OTHER = 0, KIND_PNG, KIND_PPM, KIND_EXR, KIND_TIFF, KIND_JPEG };
 
@@ -140,12 +238,14 @@ sv_image *sv_image_open(const char *ref)
     }
     im->page = page;
     if (kind == KIND_PNG) {
-        if (!(im->png = sv_png_open(path)))
+        if (!(im->r = sv_png_open(path)))
             goto fail;
-        sv_png_dims(im->png, &im->width, &im->height, &im->channels, &im->bits);
+        im->ops = &png_ops;
+        sv_png_dims(im->r, &im->width, &im->height, &im->channels, &im->bits);
         return im;
     }
     if (kind == KIND_EXR) {
+        im->ops = &exr_ops;   /* from here on: what it holds is freed by exr_close */
         if (sv_exr_read(path, &im->exr)) {
             sv_error_prefix("'%s': ", path);
             goto fail;
@@ -162,9 +262,10 @@ sv_image *sv_image_open(const char *ref)
         return im;
     }
     if (kind == KIND_PPM) {
-        if (!(im->ppm = sv_ppm_open(path)))
+        if (!(im->r = sv_ppm_open(path)))
             goto fail;
-        sv_ppm_dims(im->ppm, &im->width, &im->height, &im->channels, &im->bits);
+        im->ops = &ppm_ops;
+        sv_ppm_dims(im->r, &im->width, &im->height, &im->channels, &im->bits);
         return im;
     }
     sv_tiff_layout tl;
@@ -174,11 +275,14 @@ sv_image *sv_image_open(const char *ref)
     im->pages = tiff_read ? tl.pages : 1;
 #ifdef HAVE_LIBTIFF
     if (kind == KIND_TIFF) {
-        int rc = sv_tiff_open(path, tiff_read ? tl.dir : 0, tiff_read ? tl.ifd : 0, tl.wide, &im->tiff);
+        sv_tiff_reader *t = NULL;
+        int rc = sv_tiff_open(path, tiff_read ? tl.dir : 0, tiff_read ? tl.ifd : 0, tl.wide, &t);
         if (rc < 0)
             goto fail;
         if (rc == 0) {
-            sv_tiff_dims(im->tiff, &im->width, &im->height, &im->channels, &im->bits);
+            im->r = t;
+            sv_tiff_dims(t, &im->width, &im->height, &im->channels, &im->bits);
+            im->ops = im->bits == 32 ? &tiff_value_ops : &tiff_code_ops;
             return im;
         }
         /* 1: a layout left to OpenCV (palette, YCbCr, ...), which reads
@@ -198,8 +302,9 @@ sv_image *sv_image_open(const char *ref)
     }
 #endif
 #ifdef HAVE_OPENCV
-    if (!(im->cv = sv_cv_open(path, tiff_read ? &tl : NULL, &im->width, &im->height, &im->channels, &im->bits)))
+    if (!(im->r = sv_cv_open(path, tiff_read ? &tl : NULL, &im->width, &im->height, &im->channels, &im->bits)))
         goto fail;
+    im->ops = im->bits == 32 ? &cv_value_ops : &cv_code_ops;
     im->jpeg = kind == KIND_JPEG;
     return im;
 #else
@@ -228,72 +333,30 @@ void sv_image_dims(const sv_image *im, int *width, int *height, int *channels, i
     *bits = im->bits;
 }
 
+/* The row counter (OpenCV's and OpenEXR's readers index rows by it) and the
+ * last row are the dispatcher's; the rest is the reader's. */
 int sv_image_read_row_float(sv_image *im, float *row)
 {
-#ifdef HAVE_LIBTIFF
-    if (im->tiff) {
-        if (sv_tiff_read_row_float(im->tiff, row))
-            return -1;
-        im->opaque = sv_tiff_opacity(im->tiff);
-        return 0;
-    }
-#endif
-#ifdef HAVE_OPENCV
-    if (im->cv && im->bits == 32) {
-        if (sv_cv_read_row_float(im->cv, im->row, row))
-            return -1;
-        im->opaque = sv_cv_opacity(im->cv, im->row++);
-        return 0;
-    }
-#endif
-    if (!im->exr.data)
+    if (!im->ops->values)
         return sv_error("not a float image");
     if (im->row >= im->height)
         return sv_error("read past the last row (%d)", im->height);
-    const float *src = im->exr.data + (size_t)im->row * im->width * im->exr.nch;
-    for (int x = 0; x < im->width; x++) {
-        for (int c = 0; c < im->channels; c++)
-            row[(size_t)x * im->channels + c] = src[(size_t)x * im->exr.nch + im->comp[c]];
-        if (im->exr_opaque)
-            im->exr_opaque[x] = src[(size_t)x * im->exr.nch + im->acomp] >= 1.0f;
-    }
-    im->opaque = im->exr_opaque;
+    if (im->ops->values(im, row))
+        return -1;
     im->row++;
     return 0;
 }
 
 int sv_image_read_row(sv_image *im, uint16_t *row)
 {
-    if (im->exr.data)
+    if (!im->ops->codes)
         return sv_error("a float image has no integer codes");
-    if (im->png) {
-        if (sv_png_read_row(im->png, row))
-            return -1;
-        im->opaque = sv_png_opacity(im->png);
-        return 0;
-    }
-#ifdef HAVE_LIBTIFF
-    if (im->tiff) {
-        if (sv_tiff_read_row(im->tiff, row))
-            return -1;
-        im->opaque = sv_tiff_opacity(im->tiff);
-        return 0;
-    }
-#endif
-    if (im->ppm) {
-        if (sv_ppm_read_row(im->ppm, row))
-            return -1;
-        im->opaque = sv_ppm_opacity(im->ppm);
-        return 0;
-    }
-#ifdef HAVE_OPENCV
-    if (sv_cv_read_row(im->cv, im->row, row))
+    if (im->row >= im->height)
+        return sv_error("read past the last row (%d)", im->height);
+    if (im->ops->codes(im, row))
         return -1;
-    im->opaque = sv_cv_opacity(im->cv, im->row++);
+    im->row++;
     return 0;
-#else
-    return sv_error("no reader");
-#endif
 }
 
 int sv_image_pages(const sv_image *im)
@@ -313,20 +376,7 @@ int sv_image_opaque(const sv_image *im, int x)
 
 size_t sv_image_whole_bytes(const sv_image *im)
 {
-    if (im->exr.data)
-        return (size_t)im->width * im->height * (size_t)im->exr.nch * sizeof(float) +
-               (im->exr_opaque ? (size_t)im->width : 0);
-    if (im->png)
-        return sv_png_whole_bytes(im->png);
-#ifdef HAVE_LIBTIFF
-    if (im->tiff)
-        return sv_tiff_held_bytes(im->tiff);
-#endif
-#ifdef HAVE_OPENCV
-    if (im->cv)
-        return sv_cv_bytes(im->cv);
-#endif
-    return 0;
+    return im->ops->held ? im->ops->held(im) : 0;
 }
 
 int sv_image_declares(const sv_image *im, const char **chunk)
@@ -338,22 +388,14 @@ int sv_image_declares(const sv_image *im, const char **chunk)
         *chunk = "a JFIF or EXIF JPEG";
         return SV_PNG_DECLARES_SRGB;
     }
-    return im->png ? sv_png_declares(im->png, chunk) : SV_PNG_DECLARES_NOTHING;
+    return im->ops == &png_ops ? sv_png_declares(im->r, chunk) : SV_PNG_DECLARES_NOTHING;
 }
 
 void sv_image_close(sv_image *im)
 {
     if (!im)
         return;
-    sv_png_close(im->png);
-    sv_ppm_close(im->ppm);
-#ifdef HAVE_LIBTIFF
-    sv_tiff_close(im->tiff);
-#endif
-    sv_exr_image_free(&im->exr);
-    free(im->exr_opaque);
-#ifdef HAVE_OPENCV
-    sv_cv_close(im->cv);
-#endif
+    if (im->ops)
+        im->ops->close(im);
     free(im);
 }
