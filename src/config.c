@@ -173,9 +173,46 @@ static int parse_device_list(const char *text, sv_device_sel *sels, int max, int
 }
 
 
+/* rings[i].azimuths: each image's light azimuth as measured (svbrdf rig
+ * prints them), degrees, instead of phi0 + sense 360 j / n; n of them, no
+ * two lights in one direction. */
+static int parse_azimuths(const cJSON *ring, const char *p, sv_ring *r)
+{
+    const cJSON *a = cJSON_GetObjectItemCaseSensitive(ring, "azimuths"), *it;
+    char q[SV_JPATH];
+    int j = 0;
+    r->measured = 0;
+    if (!a)
+        return 0;
+    if (cJSON_GetObjectItemCaseSensitive(ring, "phi0") || cJSON_GetObjectItemCaseSensitive(ring, "sense"))
+        return sv_error("%s: \"azimuths\" gives every light's azimuth, so \"phi0\" and \"sense\" would "
+                        "not be used: give one or the other", p);
+    if (!cJSON_IsArray(a) || cJSON_GetArraySize(a) != r->n)
+        return sv_error("%s.azimuths: expected an array of %d numbers (degrees, one per image of the ring), "
+                        "got %s", p, r->n,
+                        cJSON_IsArray(a) ? "an array of another length" : sv_jtype(a));
+    cJSON_ArrayForEach(it, a) {
+        snprintf(q, sizeof q, "%s.azimuths[%d]", p, j);
+        if (!cJSON_IsNumber(it) || !(it->valuedouble >= -360 && it->valuedouble <= 360))
+            return sv_error("%s: expected a number of degrees in [-360, 360], got %s", q,
+                            cJSON_IsNumber(it) ? "a number out of range" : sv_jtype(it));
+        r->azimuth[j++] = it->valuedouble * DEG;
+    }
+    for (int k = 0; k < r->n; k++)
+        for (int l = k + 1; l < r->n; l++) {
+            double d = fabs(remainder(r->azimuth[k] - r->azimuth[l], 2 * M_PI));
+            if (d < 0.1 * DEG)
+                return sv_error("%s.azimuths: images %d and %d are lit from the same azimuth (%.2f and "
+                                "%.2f degrees): a ring's lights turn around it", p, k, l,
+                                r->azimuth[k] / DEG, r->azimuth[l] / DEG);
+        }
+    r->measured = 1;
+    return 0;
+}
+
 static int parse_rings(const cJSON *root, sv_ring *rings, int *nrings)
 {
-    static const char *const keys[] = {"theta_i", "n", "phi0", "sense", NULL};
+    static const char *const keys[] = {"theta_i", "n", "phi0", "sense", "azimuths", NULL};
     const cJSON *arr = cJSON_GetObjectItemCaseSensitive(root, "rings");
     char p[SV_JPATH];
     int i = 0;
@@ -213,6 +250,8 @@ static int parse_rings(const cJSON *root, sv_ring *rings, int *nrings)
             return -1;
         if (r->sense == 0)
             return sv_error("%s.sense: must be 1 (counter-clockwise) or -1 (clockwise)", p);
+        if (parse_azimuths(it, p, r))
+            return -1;
         i++;
     }
     return 0;

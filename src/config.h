@@ -30,6 +30,8 @@ typedef struct {
     double phi0;      /* azimuth of the ring's first image, radians */
     int n;            /* images in the ring */
     int sense;        /* +1: azimuth grows with the image index; -1: it decreases */
+    int measured;     /* 1: each image's azimuth given ("azimuths"), phi0 and sense unused */
+    double azimuth[SV_MAX_RING_IMAGES];   /* then: image j's, radians */
 } sv_ring;
 
 typedef struct {

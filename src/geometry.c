@@ -17,7 +17,7 @@ int sv_image_ring(const sv_ring *rings, int nrings, int k, int *j)
 
 double sv_ring_azimuth(const sv_ring *r, int k)
 {
-    return r->phi0 + r->sense * 2.0 * M_PI * k / r->n;
+    return r->measured ? r->azimuth[k] : r->phi0 + r->sense * 2.0 * M_PI * k / r->n;
 }
 
 int sv_geometry_build(const sv_ring *rings, int nrings, sv_geometry *g)

@@ -13,7 +13,8 @@ typedef struct {
     int ntwiddle;      /* entries */
 } sv_geometry;
 
-/* Azimuth of image k of a ring: phi0 + sense * 2 pi k / N. */
+/* Azimuth of image k of a ring: phi0 + sense * 2 pi k / N, or as measured
+ * ("azimuths"). */
 double sv_ring_azimuth(const sv_ring *r, int k);
 /* The ring of image k (the rings take the images in turn) and, in *j, its
  * index within that ring. */

@@ -283,10 +283,34 @@ int sv_run_rig(const sv_rig_opts *o)
             qsort(t, (size_t)ring->n, sizeof *t, cmp_double);
             theta = t[ring->n / 2];
         }
+        int bad_theta = o->height > 0 && fabs(theta - ring->theta_i) / DEG > o->tolerance;
+        if (ring->measured) {   /* each light's azimuth given: each compared with its shadow */
+            double worst = 0;
+            int at = 0;
+            for (int j = 0; j < ring->n; j++) {
+                double d = fabs(wrap(az[first + j] - ring->azimuth[j]));
+                if (d > worst) {
+                    worst = d;
+                    at = j;
+                }
+            }
+            int bad = worst / DEG > o->tolerance;
+            printf("rig: rings[%d]: every light within %.1f deg of its configured azimuth (the farthest, "
+                   "image %d of the ring: %.1f from its shadow, %.1f configured)", r, worst / DEG, at,
+                   fmod(az[first + at] / DEG + 360.0, 360.0), fmod(ring->azimuth[at] / DEG + 720.0, 360.0));
+            if (o->height > 0)
+                printf("; the shadows say theta_i %.1f (median), the configuration %g", theta / DEG,
+                       ring->theta_i / DEG);
+            printf(": %s\n", bad || bad_theta ? "DISAGREES" : "agrees");
+            if (bad_theta)
+                printf("rig: rings[%d]: theta_i is %.1f deg off (is the pin's height right?)\n", r,
+                       fabs(theta - ring->theta_i) / DEG);
+            disagree |= bad || bad_theta;
+            continue;
+        }
         double dphi = fabs(wrap(phi0 - ring->phi0)) / DEG;
         int bad_sense = sense != ring->sense, bad_phi = dphi > o->tolerance,
-            bad_steps = miss / DEG > o->tolerance,
-            bad_theta = o->height > 0 && fabs(theta - ring->theta_i) / DEG > o->tolerance;
+            bad_steps = miss / DEG > o->tolerance;
         printf("rig: rings[%d]: the shadows say phi0 %.1f, sense %d", r, phi0 / DEG, sense);
         if (o->height > 0)
             printf(", theta_i %.1f (median)", theta / DEG);
@@ -299,9 +323,15 @@ int sv_run_rig(const sv_rig_opts *o)
                    ring->sense);
         if (bad_phi)
             printf("rig: rings[%d]: phi0 is %.1f deg off (a wrong phi0 turns the maps by as much)\n", r, dphi);
-        if (bad_steps)
+        if (bad_steps) {
             printf("rig: rings[%d]: a light is %.1f deg from its step: are n, the images' order or the pin's "
-                   "base right?\n", r, miss / DEG);
+                   "base right? If the lights stood where their shadows say, give them as the ring's "
+                   "\"azimuths\" (in place of phi0 and sense; docs/capture.md):\n", r, miss / DEG);
+            printf("rig: rings[%d]: \"azimuths\": [", r);
+            for (int j = 0; j < ring->n; j++)
+                printf("%s%.1f", j ? ", " : "", fmod(az[first + j] / DEG + 360.0, 360.0));
+            printf("]\n");
+        }
         if (bad_theta)
             printf("rig: rings[%d]: theta_i is %.1f deg off (is the pin's height right?)\n", r,
                    fabs(theta - ring->theta_i) / DEG);

@@ -127,8 +127,14 @@ static int write_fit_config(const sv_synth_config *cfg)
         cJSON *o = cJSON_CreateObject();
         cJSON_AddNumberToObject(o, "theta_i", cfg->rings[r].theta_i * 180.0 / M_PI);
         cJSON_AddNumberToObject(o, "n", cfg->rings[r].n);
-        cJSON_AddNumberToObject(o, "phi0", cfg->rings[r].phi0 * 180.0 / M_PI);
-        cJSON_AddNumberToObject(o, "sense", cfg->rings[r].sense);
+        if (cfg->rings[r].measured) {   /* the capture's own lights, image by image */
+            cJSON *a = cJSON_AddArrayToObject(o, "azimuths");
+            for (int j = 0; j < cfg->rings[r].n; j++)
+                cJSON_AddItemToArray(a, cJSON_CreateNumber(cfg->rings[r].azimuth[j] * 180.0 / M_PI));
+        } else {
+            cJSON_AddNumberToObject(o, "phi0", cfg->rings[r].phi0 * 180.0 / M_PI);
+            cJSON_AddNumberToObject(o, "sense", cfg->rings[r].sense);
+        }
         cJSON_AddItemToArray(rings, o);
     }
     if (cfg->bit_depth < 32) {   /* float images have neither */

@@ -7,7 +7,11 @@ its shadow runs from the base away from the light, h tan(theta_i) long, 3
 pixels wide and ending square, at 30% of the surface's brightness, and the pin's top is a
 bright dot of radius 2. Two rings: 8 images at 30 degrees, phi0 20, sense
 1; 8 at 60 degrees, phi0 200, sense -1 (azimuths counter-clockwise from
-+x, +y up on screen). Writes OUT_DIR/pin_NN.png and OUT_DIR/fit.json."""
++x, +y up on screen). Writes OUT_DIR/pin_NN.png and OUT_DIR/fit.json.
+With --jitter DEG: each light stands up to DEG degrees off its step (drawn
+from a seed of its own), as a light moved by hand; fit.json still gives the
+rings' steps, and OUT_DIR/azimuths.json each light's true azimuth, ring by
+ring."""
 import json
 import math
 import os
@@ -52,20 +56,28 @@ def photograph(phi, theta, rnd):
 
 
 def main():
-    if len(sys.argv) != 2:
+    if len(sys.argv) not in (2, 4) or (len(sys.argv) == 4 and sys.argv[2] != "--jitter"):
         sys.exit(__doc__)
     out = sys.argv[1]
+    jitter = float(sys.argv[3]) if len(sys.argv) == 4 else 0.0
     os.makedirs(out, exist_ok=True)
-    rnd = random.Random(3)
-    k = 0
+    rnd, moved = random.Random(3), random.Random(11)
+    k, true = 0, []
     for ring in RINGS:
+        true.append([])
         for j in range(ring["n"]):
             phi = ring["phi0"] + ring["sense"] * 360.0 * j / ring["n"]
+            if jitter:
+                phi = (phi + moved.uniform(-jitter, jitter)) % 360.0
+            true[-1].append(round(phi, 3))
             with open(os.path.join(out, "pin_%02d.png" % k), "wb") as f:
                 f.write(png(W, H, 16, 0, photograph(phi, ring["theta_i"], rnd)))
             k += 1
     with open(os.path.join(out, "fit.json"), "w") as f:
         json.dump({"inputs": {"pattern": "pin_%02d.png", "count": k}, "rings": RINGS}, f, indent=1)
+    if jitter:
+        with open(os.path.join(out, "azimuths.json"), "w") as f:
+            json.dump(true, f)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,102 @@
+#!/bin/sh
+# Lights that do not stand at even steps (moved by hand, a rig whose stops
+# are off): rings[].azimuths gives each image's light azimuth as measured
+# (svbrdf rig prints them from a pin's shadow, tests/test_rig.sh), in place
+# of phi0 and sense. A two-ring population (10 + 10 images, 0.5% noise,
+# normals tilted up to 10 deg, 80 x 40), each light drawn up to 6 deg off
+# its step: fitted with the azimuths, the maps are as accurate as the issue
+# asks of two rings and the residual is the noise's; fitted as even steps
+# (the rings' phi0 and sense), phi_a and the normal are off by degrees and
+# the residual is several times the noise. Lights over 270 deg only (a
+# quarter of the ring without one) fit as well. The frame is phi0's: a ring
+# given as its even steps' azimuths fits the maps of phi0 and sense (sense
+# -1 too), to float rounding (the normals to the 0.02 deg floor of mapstat's
+# acos: found byte-identical here). Refused: azimuths beside phi0 or sense, of
+# another length, out of range, two lights at one azimuth.
+. "$SRCDIR/tests/lib.sh"
+
+python3 - <<'PY' || fail "write the scenes"
+import json, random
+rnd = random.Random(5)
+base = {"scene": "population", "width": 80, "height": 40, "seed": 31,
+        "noise": {"relative": 0.005}, "population": {"tilt_max": 10}}
+def scene(name, rings):
+    d = dict(base, rings=rings, output={"folder": name, "formats": ["exr"]})
+    json.dump(d, open(name + ".json", "w"), indent=1)
+scene("hand", [{"theta_i": 30, "n": 10, "azimuths": [round(36 * j + rnd.uniform(-6, 6), 2) for j in range(10)]},
+               {"theta_i": 60, "n": 10, "azimuths": [round(9 + 36 * j + rnd.uniform(-6, 6), 2) for j in range(10)]}])
+scene("gap", [{"theta_i": 30, "n": 10, "azimuths": [27 * j for j in range(10)]},
+              {"theta_i": 60, "n": 10, "azimuths": [9 + 27 * j for j in range(10)]}])
+scene("even", [{"theta_i": 30, "n": 10, "phi0": 20}, {"theta_i": 60, "n": 10, "phi0": 200, "sense": -1}])
+PY
+for s in hand gap even; do
+    run_ok "synth $s" "$SVBRDF" synth --quiet $s.json
+done
+grep -q '"azimuths"' hand/fit.json && pass "synth's fit.json gives the azimuths" || fail "synth's fit.json"
+
+# accurate (two_rings NAME DIR: the issue's two-ring bounds on the lobes)
+two_rings() {
+    spec() { "$TOOLS/mapstat" "$@" --where $1/truth/ks.exr 1e-6 1e9; }
+    "$TOOLS/mapstat" relative $1/$2/alpha_x.exr $1/truth/alpha_x.exr --where $1/truth/ks.exr 1e-6 1e9 --median-max 0.01 --p95-max 0.05 &&
+        "$TOOLS/mapstat" relative $1/$2/alpha_y.exr $1/truth/alpha_y.exr --where $1/truth/ks.exr 1e-6 1e9 --median-max 0.01 --p95-max 0.05 &&
+        "$TOOLS/mapstat" relative $1/$2/ks.exr $1/truth/ks.exr --where $1/truth/ks.exr 1e-6 1e9 --median-max 0.02 &&
+        "$TOOLS/mapstat" relative $1/$2/kd.exr $1/truth/kd.exr --where $1/truth/ks.exr 1e-6 1e9 --median-max 0.03 &&
+        "$TOOLS/mapstat" angle-pi $1/$2/phi_a.exr $1/truth/phi_a.exr --median-max 0.15 &&
+        "$TOOLS/mapstat" normal $1/$2/normal.exr $1/truth/normal.exr --median-max 0.5
+}
+run_ok "fit, lights off their steps, with their azimuths" "$SVBRDF" fit hand/fit.json
+res=$(median_residual)
+two_rings hand maps && awk -v r="${res:-1}" 'BEGIN { printf "median relative residual %s\n", r; exit !(r <= 0.0075) }' &&
+    pass "with the azimuths: the two-ring bounds, residual at the noise" || fail "with the azimuths"
+python3 - <<'PY' || fail "write hand/steps.json"
+import json
+d = json.load(open("hand/fit.json"))
+d["rings"] = [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10, "phi0": 9}]
+d["output"]["folder"] = "steps"
+json.dump(d, open("hand/steps.json", "w"), indent=1)
+PY
+run_ok "fit the same as even steps" "$SVBRDF" fit hand/steps.json
+res=$(median_residual)
+"$TOOLS/mapstat" angle-pi hand/steps/phi_a.exr hand/truth/phi_a.exr --median-max 0.5 && fail "as steps, phi_a should be off" ||
+    pass "as even steps: phi_a off by more than 0.5 deg (median)"
+"$TOOLS/mapstat" normal hand/steps/normal.exr hand/truth/normal.exr
+awk -v r="${res:-0}" 'BEGIN { printf "median relative residual %s\n", r; exit !(r >= 0.015) }' &&
+    pass "as even steps: residual 3 times the noise" || fail "as even steps: residual"
+
+run_ok "fit, lights over 270 deg" "$SVBRDF" fit gap/fit.json
+two_rings gap maps && pass "a quarter of each ring without a light: the two-ring bounds" || fail "lights over 270 deg"
+
+# the frame: the even rings given as their azimuths fit the maps of phi0 and sense
+run_ok "fit the even rings" "$SVBRDF" fit even/fit.json
+python3 - <<'PY' || fail "write even/listed.json"
+import json
+d = json.load(open("even/fit.json"))
+d["rings"] = [{"theta_i": r["theta_i"], "n": r["n"],
+               "azimuths": [r["phi0"] + r["sense"] * 360.0 * j / r["n"] for j in range(r["n"])]} for r in d["rings"]]
+d["output"]["folder"] = "listed"
+json.dump(d, open("even/listed.json", "w"), indent=1)
+PY
+run_ok "fit the even rings as azimuths" "$SVBRDF" fit even/listed.json
+"$TOOLS/mapstat" angle-pi even/listed/phi_a.exr even/maps/phi_a.exr --frac-within 0.001 0.99 &&
+    "$TOOLS/mapstat" relative even/listed/alpha_x.exr even/maps/alpha_x.exr --frac-within 1e-4 0.99 &&
+    "$TOOLS/mapstat" normal even/listed/normal.exr even/maps/normal.exr --frac-within 0.05 0.99 &&
+    pass "azimuths in phi0's frame (a sense -1 ring among them): the same maps" || fail "azimuths' frame"
+run_ok "inspect the listed rings" "$SVBRDF" inspect even/listed.json --json
+python3 -c "
+import json, sys
+d = json.load(open('$work/out.txt'))
+phi = [e['phi'] for e in d['inputs']]
+want = [(20 + 36 * j) % 360 for j in range(10)] + [(200 - 36 * j) % 360 for j in range(10)]
+worst = max(abs((a - b + 180) % 360 - 180) for a, b in zip(phi, want))
+print('inspect: azimuths within %.2g deg of the rings' % worst); sys.exit(worst > 1e-6)" &&
+    pass "inspect lists each light's azimuth" || fail "inspect's azimuths"
+
+expect_error "azimuths beside phi0" bad1 "rings[0]: \"azimuths\" gives every light's azimuth, so \"phi0\" and \"sense\" would not be used" \
+    "$SVBRDF" fit even/listed.json --set 'rings[0].phi0=5' --set output.folder=bad1
+expect_error "azimuths of another length" bad2 "rings[1].azimuths: expected an array of 10 numbers" \
+    "$SVBRDF" fit even/listed.json --set 'rings[1].azimuths=[1, 2, 3]' --set output.folder=bad2
+expect_error "an azimuth out of range" bad3 "rings[0].azimuths[2]: expected a number of degrees in [-360, 360]" \
+    "$SVBRDF" fit even/listed.json --set 'rings[0].azimuths=[0, 36, 400, 108, 144, 180, 216, 252, 288, 324]' --set output.folder=bad3
+expect_error "two lights at one azimuth" bad4 "rings[0].azimuths: images 0 and 9 are lit from the same azimuth (0.00 and 360.00 degrees)" \
+    "$SVBRDF" fit even/listed.json --set 'rings[0].azimuths=[0, 36, 72, 108, 144, 180, 216, 252, 288, 360]' --set output.folder=bad4
+finish
