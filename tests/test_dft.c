@@ -23,7 +23,7 @@ static double urand(unsigned *s)
 int main(void)
 {
     static const int ns[] = {8, 10, 17, 20, 64};
-    sv_ring rings[5];
+    sv_ring rings[5] = {{0}};   /* even steps: no measured azimuths */
     sv_geometry g;
     sv_device_sel sel = {0};
     sv_cl *cl;
