@@ -476,6 +476,9 @@ static int parse_missing(const cJSON *in, const char *key, uint8_t *missing)
 static int spread_over_slots(const char *key, const uint8_t *missing, int nmissing, image_list *out)
 {
     int slots = out->n + nmissing, j = 0;
+    if (slots > SV_MAX_IMAGES)
+        return sv_error("%s: %d images and %d missing, more than a capture's %d", key, out->n, nmissing,
+                        SV_MAX_IMAGES);
     for (int i = slots; i < SV_MAX_IMAGES; i++)
         if (missing[i])
             return sv_error("%s.missing: image %d, but the rings hold %d (0 to %d)", key, i, slots, slots - 1);

@@ -115,6 +115,8 @@ expect_error "an index not whole" c/bad8 "inputs.missing[0]: expected an image i
     "$SVBRDF" fit c/fit.json --set 'inputs.missing=[2.5]' --set output.folder=bad8
 expect_error "a glob that matches the missing too" c/bad4 "matches 18 files" sh -c \
     "sed 's/\"missing\": \[3, 14\]/\"missing\": [3]/; s/\"folder\": \"glob\"/\"folder\": \"bad4\"/' c/glob.json >c/bad4.json && \"$SVBRDF\" fit c/bad4.json"
+expect_error "a stack's pages and the missing beyond a capture" c/bad10 "inputs: 500 images and 13 missing, more than a capture's 512" \
+    "$SVBRDF" fit c/stack.json --set inputs.count=500 --set 'inputs.missing=[0,1,2,3,4,5,6,7,8,9,10,11,12]' --set output.folder=bad10
 expect_error "the alignment's reference missing" c/bad5 "align.reference: inputs[3] is missing" \
     "$SVBRDF" fit c/list.json --set 'align={"reference": 3}' --set output.folder=bad5
 expect_error "a card missing for a photograph" c/bad6 "flat_field.inputs[5]: missing, but inputs[5] is a photograph" \
