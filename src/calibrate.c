@@ -8,11 +8,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-/* albedo cos(theta_i) / pi of image k's ring: what the patch reflects of E */
+/* albedo cos(theta_k) / pi of image k's light: what the patch reflects of E */
 static double patch_weight(const sv_fit_config *cfg, int k)
 {
     int j, r = sv_image_ring(cfg->rings, cfg->nrings, k, &j);
-    return cfg->calibration.albedo * fmax(cos(cfg->rings[r].theta_i), 0.0) / M_PI;
+    return cfg->calibration.albedo * fmax(cos(sv_ring_elevation(&cfg->rings[r], j)), 0.0) / M_PI;
 }
 
 int sv_patch_sums(const sv_fit_config *cfg, const sv_flat_field *field, int *nch, double *vw,

@@ -210,9 +210,38 @@ static int parse_azimuths(const cJSON *ring, const char *p, sv_ring *r)
     return 0;
 }
 
+/* rings[i].elevations: each image's light elevation as measured, degrees;
+ * n of them. The ring's theta_i, where it is left out, is their mean (what
+ * the engine takes where it wants one elevation a ring: docs/config.md). */
+static int parse_elevations(const cJSON *ring, const char *p, sv_ring *r)
+{
+    const cJSON *a = cJSON_GetObjectItemCaseSensitive(ring, "elevations"), *it;
+    char q[SV_JPATH];
+    int j = 0;
+    double sum = 0;
+    r->elevated = 0;
+    if (!a)
+        return 0;
+    if (!cJSON_IsArray(a) || cJSON_GetArraySize(a) != r->n)
+        return sv_error("%s.elevations: expected an array of %d numbers (degrees, one per image of the "
+                        "ring), got %s", p, r->n, cJSON_IsArray(a) ? "an array of another length" : sv_jtype(a));
+    cJSON_ArrayForEach(it, a) {
+        snprintf(q, sizeof q, "%s.elevations[%d]", p, j);
+        if (!cJSON_IsNumber(it) || !(it->valuedouble >= 1 && it->valuedouble <= 85))
+            return sv_error("%s: expected a number of degrees in [1, 85], got %s", q,
+                            cJSON_IsNumber(it) ? "a number out of range" : sv_jtype(it));
+        r->elevation[j++] = it->valuedouble * DEG;
+        sum += it->valuedouble * DEG;
+    }
+    if (!cJSON_GetObjectItemCaseSensitive(ring, "theta_i"))
+        r->theta_i = sum / r->n;
+    r->elevated = 1;
+    return 0;
+}
+
 static int parse_rings(const cJSON *root, sv_ring *rings, int *nrings)
 {
-    static const char *const keys[] = {"theta_i", "n", "phi0", "sense", "azimuths", NULL};
+    static const char *const keys[] = {"theta_i", "n", "phi0", "sense", "azimuths", "elevations", NULL};
     const cJSON *arr = cJSON_GetObjectItemCaseSensitive(root, "rings");
     char p[SV_JPATH];
     int i = 0;
@@ -230,7 +259,8 @@ static int parse_rings(const cJSON *root, sv_ring *rings, int *nrings)
         sv_jpath_index(p, "rings", i);
         if (sv_jkeys(it, p, keys))
             return -1;
-        if (!cJSON_GetObjectItemCaseSensitive(it, "theta_i"))
+        int listed = cJSON_GetObjectItemCaseSensitive(it, "elevations") != NULL;
+        if (!cJSON_GetObjectItemCaseSensitive(it, "theta_i") && !listed)
             return sv_error("%s.theta_i: missing (light elevation from the normal, degrees)", p);
         if (!cJSON_GetObjectItemCaseSensitive(it, "n"))
             return sv_error("%s.n: missing (number of images in the ring)", p);
@@ -243,6 +273,8 @@ static int parse_rings(const cJSON *root, sv_ring *rings, int *nrings)
             return sv_error("%s.n: a ring of %d images is too few: at least %d are needed (below, "
                             "its second harmonic, which gives the anisotropy axis, is not measured)",
                             p, r->n, SV_MIN_RING_N);
+        if (parse_elevations(it, p, r))
+            return -1;
         if (sv_jnumber(it, p, "phi0", 0, -360, 360, &deg))
             return -1;
         r->phi0 = deg * DEG;

@@ -15,6 +15,11 @@ int sv_image_ring(const sv_ring *rings, int nrings, int k, int *j)
     return r;
 }
 
+double sv_ring_elevation(const sv_ring *r, int k)
+{
+    return r->elevated ? r->elevation[k] : r->theta_i;
+}
+
 double sv_ring_azimuth(const sv_ring *r, int k)
 {
     return r->measured ? r->azimuth[k] : r->phi0 + r->sense * 2.0 * M_PI * k / r->n;
@@ -44,10 +49,10 @@ int sv_geometry_build(const sv_ring *rings, int nrings, sv_geometry *g)
         g->rings[4 * r + 2] = t;
         g->rings[4 * r + 3] = h;
         for (int j = 0; j < ring->n; j++, k++) {
-            double phi = sv_ring_azimuth(ring, j);
-            g->lights[4 * k + 0] = (float)(sin(ring->theta_i) * cos(phi));
-            g->lights[4 * k + 1] = (float)(sin(ring->theta_i) * sin(phi));
-            g->lights[4 * k + 2] = (float)cos(ring->theta_i);
+            double phi = sv_ring_azimuth(ring, j), theta = sv_ring_elevation(ring, j);
+            g->lights[4 * k + 0] = (float)(sin(theta) * cos(phi));
+            g->lights[4 * k + 1] = (float)(sin(theta) * sin(phi));
+            g->lights[4 * k + 2] = (float)cos(theta);
             g->lights[4 * k + 3] = (float)r;
         }
         for (int m = 0; m <= ring->n / 2; m++) {

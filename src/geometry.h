@@ -16,6 +16,8 @@ typedef struct {
 /* Azimuth of image k of a ring: phi0 + sense * 2 pi k / N, or as measured
  * ("azimuths"). */
 double sv_ring_azimuth(const sv_ring *r, int k);
+/* Elevation of image k of a ring: theta_i, or as measured ("elevations"). */
+double sv_ring_elevation(const sv_ring *r, int k);
 /* The ring of image k (the rings take the images in turn) and, in *j, its
  * index within that ring. */
 int sv_image_ring(const sv_ring *rings, int nrings, int k, int *j);

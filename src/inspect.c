@@ -32,7 +32,7 @@ static image_stats stats_of(const sv_fit_config *cfg, const sv_capture *cap, int
     int j, r = sv_image_ring(cfg->rings, cfg->nrings, k, &j);
     double phi = fmod(sv_ring_azimuth(&cfg->rings[r], j) * 180.0 / M_PI, 360.0);
     s.ring = r;
-    s.theta_deg = cfg->rings[r].theta_i * 180.0 / M_PI;
+    s.theta_deg = sv_ring_elevation(&cfg->rings[r], j) * 180.0 / M_PI;
     s.phi_deg = phi < 0 ? phi + 360.0 : phi;
     long op = cap->opaque[k];
     s.mean = cap->unsaturated[k] > 0 ? cap->value_sum[k] / cap->unsaturated[k] * cap->inv_exposure[k] : 0.0;

@@ -234,6 +234,32 @@ static void fit_ring(const double *az, int n, int *sense, double *phi0, double *
     *miss = best;
 }
 
+/* What is off in ring R's elevations (EL: each light's from its shadow,
+ * THETA their median): the median against theta_i (BAD_MEDIAN), a light
+ * SPREAD from it or from its configured elevation (BAD_LIGHT, the farthest
+ * image AT), with the measured ones for "elevations" where none are given. */
+static void report_elevations(int r, const sv_ring *ring, const double *el, double theta, double spread,
+                              int at, int bad_median, int bad_light)
+{
+    if (bad_median)
+        printf("rig: rings[%d]: theta_i is %.1f deg off (is the pin's height right?)\n", r,
+               fabs(theta - ring->theta_i) / DEG);
+    if (!bad_light)
+        return;
+    if (ring->elevated) {
+        printf("rig: rings[%d]: image %d of the ring is lit from %.1f deg of elevation, %.1f deg from its "
+               "configured %.1f\n", r, at, el[at] / DEG, spread / DEG, ring->elevation[at] / DEG);
+        return;
+    }
+    printf("rig: rings[%d]: a light is %.1f deg from the ring's elevation (image %d: %.1f, the median %.1f). If "
+           "the lights stood where their shadows say, give them as the ring's \"elevations\" (docs/capture.md):\n",
+           r, spread / DEG, at, el[at] / DEG, theta / DEG);
+    printf("rig: rings[%d]: \"elevations\": [", r);
+    for (int j = 0; j < ring->n; j++)
+        printf("%s%.1f", j ? ", " : "", el[j] / DEG);
+    printf("]\n");
+}
+
 int sv_run_rig(const sv_rig_opts *o)
 {
     sv_fit_config cfg;
@@ -283,7 +309,20 @@ int sv_run_rig(const sv_rig_opts *o)
             qsort(t, (size_t)ring->n, sizeof *t, cmp_double);
             theta = t[ring->n / 2];
         }
-        int bad_theta = o->height > 0 && fabs(theta - ring->theta_i) / DEG > o->tolerance;
+        /* the elevation: the ring's median against theta_i, and each light
+         * against it (or against its own, where "elevations" gives them) */
+        int bad_theta = o->height > 0 && !ring->elevated && fabs(theta - ring->theta_i) / DEG > o->tolerance;
+        double espread = 0;
+        int eat = 0;
+        for (int j = 0; o->height > 0 && j < ring->n; j++) {
+            double d = fabs(el[first + j] - (ring->elevated ? ring->elevation[j] : theta));
+            if (d > espread) {
+                espread = d;
+                eat = j;
+            }
+        }
+        int bad_elev = espread / DEG > o->tolerance;
+        bad_theta |= bad_elev;
         if (ring->measured) {   /* each light's azimuth given: each compared with its shadow */
             double worst = 0;
             int at = 0;
@@ -302,9 +341,7 @@ int sv_run_rig(const sv_rig_opts *o)
                 printf("; the shadows say theta_i %.1f (median), the configuration %g", theta / DEG,
                        ring->theta_i / DEG);
             printf(": %s\n", bad || bad_theta ? "DISAGREES" : "agrees");
-            if (bad_theta)
-                printf("rig: rings[%d]: theta_i is %.1f deg off (is the pin's height right?)\n", r,
-                       fabs(theta - ring->theta_i) / DEG);
+            report_elevations(r, ring, el + first, theta, espread, eat, bad_theta && !bad_elev, bad_elev);
             disagree |= bad || bad_theta;
             continue;
         }
@@ -332,9 +369,7 @@ int sv_run_rig(const sv_rig_opts *o)
                 printf("%s%.1f", j ? ", " : "", fmod(az[first + j] / DEG + 360.0, 360.0));
             printf("]\n");
         }
-        if (bad_theta)
-            printf("rig: rings[%d]: theta_i is %.1f deg off (is the pin's height right?)\n", r,
-                   fabs(theta - ring->theta_i) / DEG);
+        report_elevations(r, ring, el + first, theta, espread, eat, bad_theta && !bad_elev, bad_elev);
         disagree |= bad_sense || bad_phi || bad_steps || bad_theta;
     }
     rc = disagree;

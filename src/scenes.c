@@ -189,7 +189,8 @@ void sv_scene_band(const sv_synth_config *cfg, int y0, int rows, const double *w
             int nl = 0;
             for (int r = 0; r < cfg->nrings; r++)
                 for (int k = 0; k < cfg->rings[r].n; k++, nl++) {
-                    sv_vec3 i = sv_dir((float)cfg->rings[r].theta_i, (float)sv_ring_azimuth(&cfg->rings[r], k));
+                    sv_vec3 i = sv_dir((float)sv_ring_elevation(&cfg->rings[r], k),
+                                       (float)sv_ring_azimuth(&cfg->rings[r], k));
                     sv_weights w = sv_shade(cfg->distribution, f, i, o, t.ax, t.ay, p_exp);
                     ws_max = fmax(ws_max, w.ws);
                     wd_mean += w.wd;

@@ -127,6 +127,11 @@ static int write_fit_config(const sv_synth_config *cfg)
         cJSON *o = cJSON_CreateObject();
         cJSON_AddNumberToObject(o, "theta_i", cfg->rings[r].theta_i * 180.0 / M_PI);
         cJSON_AddNumberToObject(o, "n", cfg->rings[r].n);
+        if (cfg->rings[r].elevated) {
+            cJSON *a = cJSON_AddArrayToObject(o, "elevations");
+            for (int j = 0; j < cfg->rings[r].n; j++)
+                cJSON_AddItemToArray(a, cJSON_CreateNumber(cfg->rings[r].elevation[j] * 180.0 / M_PI));
+        }
         if (cfg->rings[r].measured) {   /* the capture's own lights, image by image */
             cJSON *a = cJSON_AddArrayToObject(o, "azimuths");
             for (int j = 0; j < cfg->rings[r].n; j++)

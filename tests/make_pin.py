@@ -8,10 +8,11 @@ pixels wide and ending square, at 30% of the surface's brightness, and the pin's
 bright dot of radius 2. Two rings: 8 images at 30 degrees, phi0 20, sense
 1; 8 at 60 degrees, phi0 200, sense -1 (azimuths counter-clockwise from
 +x, +y up on screen). Writes OUT_DIR/pin_NN.png and OUT_DIR/fit.json.
-With --jitter DEG: each light stands up to DEG degrees off its step (drawn
-from a seed of its own), as a light moved by hand; fit.json still gives the
-rings' steps, and OUT_DIR/azimuths.json each light's true azimuth, ring by
-ring."""
+With --jitter DEG: each light stands up to DEG degrees off its step and up
+to DEG / 2 above or below its ring's elevation (drawn from a seed of their
+own), as a light moved by hand; fit.json still gives the rings' steps and
+elevations, and OUT_DIR/lights.json each light's true azimuth and
+elevation, ring by ring ({"azimuths": [[...], ...], "elevations": ...})."""
 import json
 import math
 import os
@@ -62,22 +63,26 @@ def main():
     jitter = float(sys.argv[3]) if len(sys.argv) == 4 else 0.0
     os.makedirs(out, exist_ok=True)
     rnd, moved = random.Random(3), random.Random(11)
-    k, true = 0, []
+    k, true, up = 0, [], []
     for ring in RINGS:
         true.append([])
+        up.append([])
         for j in range(ring["n"]):
             phi = ring["phi0"] + ring["sense"] * 360.0 * j / ring["n"]
+            theta = ring["theta_i"]
             if jitter:
                 phi = (phi + moved.uniform(-jitter, jitter)) % 360.0
+                theta += moved.uniform(-jitter / 2, jitter / 2)
             true[-1].append(round(phi, 3))
+            up[-1].append(round(theta, 3))
             with open(os.path.join(out, "pin_%02d.png" % k), "wb") as f:
-                f.write(png(W, H, 16, 0, photograph(phi, ring["theta_i"], rnd)))
+                f.write(png(W, H, 16, 0, photograph(phi, theta, rnd)))
             k += 1
     with open(os.path.join(out, "fit.json"), "w") as f:
         json.dump({"inputs": {"pattern": "pin_%02d.png", "count": k}, "rings": RINGS}, f, indent=1)
     if jitter:
-        with open(os.path.join(out, "azimuths.json"), "w") as f:
-            json.dump(true, f)
+        with open(os.path.join(out, "lights.json"), "w") as f:
+            json.dump({"azimuths": true, "elevations": up}, f)
 
 
 if __name__ == "__main__":

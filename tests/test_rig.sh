@@ -70,43 +70,52 @@ disagrees theta "ring 1's theta_i 15 deg off" "rig: rings[1]: theta_i is 15."
 [ $? -eq 1 ] && grep -qF "rig: rings[1]: sense: the light turns clockwise as the images go, the configuration says 1" rig.txt &&
     pass "ring 1's sense flipped by --set: reported" || fail "rig --set: $(cat rig.txt rig_err.txt)"
 
-# lights moved by hand, each up to 8 deg off its step: the steps disagree,
-# and rig prints the azimuths the shadows say, ready for "azimuths"; given
-# those, each light agrees (within 1 deg of the truth); one 10 deg off is
-# named
+# lights moved by hand, each up to 8 deg off its step and 4 deg off its
+# ring's elevation: the steps and the elevations disagree, and rig prints
+# the azimuths and elevations the shadows say, ready for "azimuths" and
+# "elevations"; given those, each light agrees (the printed ones within 1
+# deg of the truth); one azimuth 10 deg off, or one elevation 5 deg off,
+# is named
 run_ok "make the pin's photographs, lights off their steps" python3 "$SRCDIR/tests/make_pin.py" hand --jitter 8
 "$SVBRDF" rig hand/fit.json --pin 64.5 60.5 --height 24 --quiet >rig.txt 2>rig_err.txt
 rc=$?
 sed 's/^/   | /' rig.txt
-python3 - rig.txt hand/azimuths.json hand/fit.json hand/fit_measured.json <<'PY' && [ $rc -eq 1 ] &&
+python3 - rig.txt hand/lights.json hand/fit.json hand/fit_measured.json <<'PY' && [ $rc -eq 1 ] &&
 import json, re, sys
 true = json.load(open(sys.argv[2]))
 cfg = json.load(open(sys.argv[3]))
-said = {}
+said = {"azimuths": {}, "elevations": {}}
 for line in open(sys.argv[1]):
-    m = re.match(r'rig: rings\[(\d)\]: "azimuths": \[(.*)\]$', line.strip())
+    m = re.match(r'rig: rings\[(\d)\]: "(azimuths|elevations)": \[(.*)\]$', line.strip())
     if m:
-        said[int(m[1])] = [float(a) for a in m[2].split(",")]
-assert sorted(said) == [0, 1], "azimuths printed for rings %s" % sorted(said)
-worst = max(abs((a - t + 180) % 360 - 180) for r in (0, 1) for a, t in zip(said[r], true[r]))
-print("   printed azimuths: worst %.2f deg from the lights' true ones" % worst)
-assert worst <= 1
+        said[m[2]][int(m[1])] = [float(a) for a in m[3].split(",")]
+for key in said:
+    assert sorted(said[key]) == [0, 1], "%s printed for rings %s" % (key, sorted(said[key]))
+worst = max(abs((a - t + 180) % 360 - 180) for r in (0, 1) for a, t in zip(said["azimuths"][r], true["azimuths"][r]))
+up = max(abs(a - t) for r in (0, 1) for a, t in zip(said["elevations"][r], true["elevations"][r]))
+print("   printed: azimuths worst %.2f deg, elevations worst %.2f deg from the lights' true ones" % (worst, up))
+assert worst <= 1 and up <= 1
 for r in (0, 1):
     ring = cfg["rings"][r]
-    cfg["rings"][r] = {"theta_i": ring["theta_i"], "n": ring["n"], "azimuths": said[r]}
+    cfg["rings"][r] = {"n": ring["n"], "azimuths": said["azimuths"][r], "elevations": said["elevations"][r]}
 json.dump(cfg, open(sys.argv[4], "w"))
 PY
-    pass "lights off their steps: exit 1, their azimuths printed within 1 deg" || fail "lights off their steps: exit $rc"
+    pass "lights off their steps and elevations: exit 1, both printed within 1 deg" || fail "lights off their steps: exit $rc"
 "$SVBRDF" rig hand/fit_measured.json --pin 64.5 60.5 --height 24 --quiet >rig.txt 2>rig_err.txt &&
-    [ "$(grep -c ': agrees$' rig.txt)" -eq 2 ] && pass "the printed azimuths given: both rings agree, exit 0" ||
+    [ "$(grep -c ': agrees$' rig.txt)" -eq 2 ] && pass "the printed azimuths and elevations given: both rings agree, exit 0" ||
     fail "the printed azimuths given: $(cat rig.txt rig_err.txt)"
 grep "configured azimuth" rig.txt | head -1
 python3 -c "
 import json; c = json.load(open('hand/fit_measured.json')); c['rings'][1]['azimuths'][5] += 10
-json.dump(c, open('hand/fit_off.json', 'w'))" || fail "write hand/fit_off.json"
+json.dump(c, open('hand/fit_off.json', 'w'))
+c['rings'][1]['azimuths'][5] -= 10; c['rings'][0]['elevations'][2] += 5
+json.dump(c, open('hand/fit_up.json', 'w'))" || fail "write hand/fit_off.json, hand/fit_up.json"
 "$SVBRDF" rig hand/fit_off.json --pin 64.5 60.5 --height 24 --quiet >rig.txt 2>rig_err.txt
 [ $? -eq 1 ] && grep -q "rig: rings\[1\]: every light within 1[01]\.[0-9] deg of its configured azimuth (the farthest, image 5 of the ring" rig.txt &&
     pass "one azimuth 10 deg off: named, exit 1" || fail "one azimuth 10 deg off: $(cat rig.txt rig_err.txt)"
+"$SVBRDF" rig hand/fit_up.json --pin 64.5 60.5 --height 24 --quiet >rig.txt 2>rig_err.txt
+[ $? -eq 1 ] && grep -q "rig: rings\[0\]: image 2 of the ring is lit from [0-9.]* deg of elevation, [45]\.[0-9] deg from its configured" rig.txt &&
+    pass "one elevation 5 deg off: named, exit 1" || fail "one elevation 5 deg off: $(cat rig.txt rig_err.txt)"
 
 # the demo's brushed disc, no pin: its highlight darkens a broad wedge of
 # azimuths (77 deg), no pin's narrow shadow

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Lights that do not stand at even steps (moved by hand, a rig whose stops
+# Lights that do not stand at even steps or at their ring's elevation (moved by hand, a rig whose stops
 # are off): rings[].azimuths gives each image's light azimuth as measured
 # (svbrdf rig prints them from a pin's shadow, tests/test_rig.sh), in place
 # of phi0 and sense. A two-ring population (10 + 10 images, 0.5% noise,
@@ -11,8 +11,12 @@
 # quarter of the ring without one) fit as well. The frame is phi0's: a ring
 # given as its even steps' azimuths fits the maps of phi0 and sense (sense
 # -1 too), to float rounding (the normals to the 0.02 deg floor of mapstat's
-# acos: found byte-identical here). Refused: azimuths beside phi0 or sense, of
-# another length, out of range, two lights at one azimuth.
+# acos: found byte-identical here). Lights above or below their ring's
+# elevation (each drawn up to 4 deg off): rings[].elevations gives each
+# one's; fitted with them, the two-ring bounds again; fitted at the rings'
+# theta_i, the roughnesses and ks far off. Refused: azimuths beside phi0 or
+# sense, of another length, out of range, two lights at one azimuth;
+# elevations of another length or out of range.
 . "$SRCDIR/tests/lib.sh"
 
 python3 - <<'PY' || fail "write the scenes"
@@ -28,8 +32,11 @@ scene("hand", [{"theta_i": 30, "n": 10, "azimuths": [round(36 * j + rnd.uniform(
 scene("gap", [{"theta_i": 30, "n": 10, "azimuths": [27 * j for j in range(10)]},
               {"theta_i": 60, "n": 10, "azimuths": [9 + 27 * j for j in range(10)]}])
 scene("even", [{"theta_i": 30, "n": 10, "phi0": 20}, {"theta_i": 60, "n": 10, "phi0": 200, "sense": -1}])
+up = random.Random(7)
+scene("tilted", [{"n": 10, "elevations": [round(30 + up.uniform(-4, 4), 2) for j in range(10)]},
+                 {"theta_i": 60, "n": 10, "phi0": 9, "elevations": [round(60 + up.uniform(-4, 4), 2) for j in range(10)]}])
 PY
-for s in hand gap even; do
+for s in hand gap even tilted; do
     run_ok "synth $s" "$SVBRDF" synth --quiet $s.json
 done
 grep -q '"azimuths"' hand/fit.json && pass "synth's fit.json gives the azimuths" || fail "synth's fit.json"
@@ -91,6 +98,38 @@ worst = max(abs((a - b + 180) % 360 - 180) for a, b in zip(phi, want))
 print('inspect: azimuths within %.2g deg of the rings' % worst); sys.exit(worst > 1e-6)" &&
     pass "inspect lists each light's azimuth" || fail "inspect's azimuths"
 
+# elevations: each light's own; without them, the rings' theta_i (ring 0's
+# left out: the mean of its elevations)
+run_ok "fit, lights off their rings' elevations, with theirs" "$SVBRDF" fit tilted/fit.json
+res=$(median_residual)
+two_rings tilted maps && awk -v r="${res:-1}" 'BEGIN { printf "median relative residual %s\n", r; exit !(r <= 0.0075) }' &&
+    pass "with the elevations: the two-ring bounds, residual at the noise" || fail "with the elevations"
+python3 - <<'PY' || fail "write tilted/level.json"
+import json
+d = json.load(open("tilted/fit.json"))
+for r in d["rings"]:
+    del r["elevations"]
+d["output"]["folder"] = "level"
+json.dump(d, open("tilted/level.json", "w"), indent=1)
+print("ring 0 written with theta_i %.3f (the mean of its elevations)" % d["rings"][0]["theta_i"])
+PY
+run_ok "fit the same at the rings' elevations" "$SVBRDF" fit tilted/level.json
+res=$(median_residual)
+"$TOOLS/mapstat" relative tilted/level/alpha_x.exr tilted/truth/alpha_x.exr --where tilted/truth/ks.exr 1e-6 1e9 --median-max 0.03 &&
+    fail "at the rings' elevations, alpha_x should be off" || pass "at the rings' elevations: alpha_x off by more than 3% (median)"
+awk -v r="${res:-0}" 'BEGIN { printf "median relative residual %s\n", r; exit !(r >= 0.015) }' &&
+    pass "at the rings' elevations: residual 3 times the noise" || fail "at the rings' elevations: residual"
+run_ok "inspect the tilted lights" "$SVBRDF" inspect tilted/fit.json --json
+python3 -c "
+import json, sys
+d = json.load(open('$work/out.txt'))
+got = [e['theta_i'] for e in d['inputs']]
+cfg = json.load(open('tilted/fit.json'))
+want = [t for r in cfg['rings'] for t in r['elevations']]
+worst = max(abs(a - b) for a, b in zip(got, want))
+print('inspect: elevations within %.2g deg of the configuration' % worst); sys.exit(worst > 1e-9)" &&
+    pass "inspect lists each light's elevation" || fail "inspect's elevations"
+
 expect_error "azimuths beside phi0" bad1 "rings[0]: \"azimuths\" gives every light's azimuth, so \"phi0\" and \"sense\" would not be used" \
     "$SVBRDF" fit even/listed.json --set 'rings[0].phi0=5' --set output.folder=bad1
 expect_error "azimuths of another length" bad2 "rings[1].azimuths: expected an array of 10 numbers" \
@@ -99,4 +138,8 @@ expect_error "an azimuth out of range" bad3 "rings[0].azimuths[2]: expected a nu
     "$SVBRDF" fit even/listed.json --set 'rings[0].azimuths=[0, 36, 400, 108, 144, 180, 216, 252, 288, 324]' --set output.folder=bad3
 expect_error "two lights at one azimuth" bad4 "rings[0].azimuths: images 0 and 9 are lit from the same azimuth (0.00 and 360.00 degrees)" \
     "$SVBRDF" fit even/listed.json --set 'rings[0].azimuths=[0, 36, 72, 108, 144, 180, 216, 252, 288, 360]' --set output.folder=bad4
+expect_error "elevations of another length" bad5 "rings[0].elevations: expected an array of 10 numbers" \
+    "$SVBRDF" fit tilted/fit.json --set 'rings[0].elevations=[30, 31]' --set output.folder=bad5
+expect_error "an elevation out of range" bad6 "rings[1].elevations[0]: expected a number of degrees in [1, 85]" \
+    "$SVBRDF" fit tilted/fit.json --set 'rings[1].elevations=[90, 60, 60, 60, 60, 60, 60, 60, 60, 60]' --set output.folder=bad6
 finish
