@@ -1,6 +1,6 @@
 #!/bin/sh
-# Lights that do not stand at even steps or at their ring's elevation (moved by hand, a rig whose stops
-# are off): rings[].azimuths gives each image's light azimuth as measured
+# Lights that do not stand at even steps or at their ring's elevation
+# (moved by hand, a rig whose stops are off): rings[].azimuths gives each image's light azimuth as measured
 # (svbrdf rig prints them from a pin's shadow, tests/test_rig.sh), in place
 # of phi0 and sense. A two-ring population (10 + 10 images, 0.5% noise,
 # normals tilted up to 10 deg, 80 x 40), each light drawn up to 6 deg off
