@@ -211,8 +211,8 @@ static int parse_azimuths(const cJSON *ring, const char *p, sv_ring *r)
 }
 
 /* rings[i].elevations: each image's light elevation as measured, degrees;
- * n of them. The ring's theta_i, where it is left out, is their mean (what
- * the engine takes where it wants one elevation a ring: docs/config.md). */
+ * n of them. The ring's theta_i, where it is left out, is their mean (the
+ * report's curves take it; docs/config.md). */
 static int parse_elevations(const cJSON *ring, const char *p, sv_ring *r)
 {
     const cJSON *a = cJSON_GetObjectItemCaseSensitive(ring, "elevations"), *it;

@@ -32,7 +32,7 @@ typedef struct {
     int sense;        /* +1: azimuth grows with the image index; -1: it decreases */
     int measured;     /* 1: each image's azimuth given ("azimuths"), phi0 and sense unused */
     double azimuth[SV_MAX_RING_IMAGES];   /* then: image j's, radians */
-    int elevated;     /* 1: each image's elevation given ("elevations"); theta_i their mean */
+    int elevated;     /* 1: each image's elevation given ("elevations"); theta_i their mean where left out */
     double elevation[SV_MAX_RING_IMAGES]; /* then: image j's, radians */
 } sv_ring;
 
