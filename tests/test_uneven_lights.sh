@@ -41,9 +41,8 @@ for s in hand gap even tilted; do
 done
 grep -q '"azimuths"' hand/fit.json && pass "synth's fit.json gives the azimuths" || fail "synth's fit.json"
 
-# accurate (two_rings NAME DIR: the issue's two-ring bounds on the lobes)
+# two_rings NAME DIR: the issue's two-ring bounds on the lobes of NAME/DIR
 two_rings() {
-    spec() { "$TOOLS/mapstat" "$@" --where $1/truth/ks.exr 1e-6 1e9; }
     "$TOOLS/mapstat" relative $1/$2/alpha_x.exr $1/truth/alpha_x.exr --where $1/truth/ks.exr 1e-6 1e9 --median-max 0.01 --p95-max 0.05 &&
         "$TOOLS/mapstat" relative $1/$2/alpha_y.exr $1/truth/alpha_y.exr --where $1/truth/ks.exr 1e-6 1e9 --median-max 0.01 --p95-max 0.05 &&
         "$TOOLS/mapstat" relative $1/$2/ks.exr $1/truth/ks.exr --where $1/truth/ks.exr 1e-6 1e9 --median-max 0.02 &&
@@ -51,17 +50,28 @@ two_rings() {
         "$TOOLS/mapstat" angle-pi $1/$2/phi_a.exr $1/truth/phi_a.exr --median-max 0.15 &&
         "$TOOLS/mapstat" normal $1/$2/normal.exr $1/truth/normal.exr --median-max 0.5
 }
-run_ok "fit, lights off their steps, with their azimuths" "$SVBRDF" fit hand/fit.json
-res=$(median_residual)
-two_rings hand maps && awk -v r="${res:-1}" 'BEGIN { printf "median relative residual %s\n", r; exit !(r <= 0.0075) }' &&
-    pass "with the azimuths: the two-ring bounds, residual at the noise" || fail "with the azimuths"
-python3 - <<'PY' || fail "write hand/steps.json"
-import json
-d = json.load(open("hand/fit.json"))
-d["rings"] = [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10, "phi0": 9}]
-d["output"]["folder"] = "steps"
-json.dump(d, open("hand/steps.json", "w"), indent=1)
+# accurate NAME LABEL: NAME/fit.json fitted, at the two-ring bounds with
+# the residual at the noise (0.5%)
+accurate() {
+    run_ok "fit, $2" "$SVBRDF" fit $1/fit.json
+    res=$(median_residual)
+    two_rings $1 maps && awk -v r="${res:-1}" 'BEGIN { printf "median relative residual %s\n", r; exit !(r <= 0.0075) }' &&
+        pass "$2: the two-ring bounds, residual at the noise" || fail "$2"
+}
+# rings_as NAME DIR PYTHON: NAME/DIR.json, NAME/fit.json with its rings
+# replaced by the value of PYTHON (over "rings", the file's) and its maps in NAME/DIR
+rings_as() {
+    python3 - "$@" <<'PY' || fail "write $1/$2.json"
+import json, sys
+name, folder, expr = sys.argv[1:4]
+d = json.load(open(name + "/fit.json"))
+d["rings"] = eval(expr, {"rings": d["rings"]})
+d["output"]["folder"] = folder
+json.dump(d, open("%s/%s.json" % (name, folder), "w"), indent=1)
 PY
+}
+accurate hand "lights off their steps, with their azimuths"
+rings_as hand steps '[{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10, "phi0": 9}]'
 run_ok "fit the same as even steps" "$SVBRDF" fit hand/steps.json
 res=$(median_residual)
 "$TOOLS/mapstat" angle-pi hand/steps/phi_a.exr hand/truth/phi_a.exr --median-max 0.5 && fail "as steps, phi_a should be off" ||
@@ -70,19 +80,12 @@ res=$(median_residual)
 awk -v r="${res:-0}" 'BEGIN { printf "median relative residual %s\n", r; exit !(r >= 0.015) }' &&
     pass "as even steps: residual 3 times the noise" || fail "as even steps: residual"
 
-run_ok "fit, lights over 270 deg" "$SVBRDF" fit gap/fit.json
-two_rings gap maps && pass "a quarter of each ring without a light: the two-ring bounds" || fail "lights over 270 deg"
+accurate gap "lights over 270 deg (a quarter of each ring without one)"
 
 # the frame: the even rings given as their azimuths fit the maps of phi0 and sense
 run_ok "fit the even rings" "$SVBRDF" fit even/fit.json
-python3 - <<'PY' || fail "write even/listed.json"
-import json
-d = json.load(open("even/fit.json"))
-d["rings"] = [{"theta_i": r["theta_i"], "n": r["n"],
-               "azimuths": [r["phi0"] + r["sense"] * 360.0 * j / r["n"] for j in range(r["n"])]} for r in d["rings"]]
-d["output"]["folder"] = "listed"
-json.dump(d, open("even/listed.json", "w"), indent=1)
-PY
+rings_as even listed '[{"theta_i": r["theta_i"], "n": r["n"],
+    "azimuths": [r["phi0"] + r["sense"] * 360.0 * j / r["n"] for j in range(r["n"])]} for r in rings]'
 run_ok "fit the even rings as azimuths" "$SVBRDF" fit even/listed.json
 "$TOOLS/mapstat" angle-pi even/listed/phi_a.exr even/maps/phi_a.exr --frac-within 0.001 0.99 &&
     "$TOOLS/mapstat" relative even/listed/alpha_x.exr even/maps/alpha_x.exr --frac-within 1e-4 0.99 &&
@@ -100,19 +103,9 @@ print('inspect: azimuths within %.2g deg of the rings' % worst); sys.exit(worst 
 
 # elevations: each light's own; without them, the rings' theta_i (ring 0's
 # left out: the mean of its elevations)
-run_ok "fit, lights off their rings' elevations, with theirs" "$SVBRDF" fit tilted/fit.json
-res=$(median_residual)
-two_rings tilted maps && awk -v r="${res:-1}" 'BEGIN { printf "median relative residual %s\n", r; exit !(r <= 0.0075) }' &&
-    pass "with the elevations: the two-ring bounds, residual at the noise" || fail "with the elevations"
-python3 - <<'PY' || fail "write tilted/level.json"
-import json
-d = json.load(open("tilted/fit.json"))
-for r in d["rings"]:
-    del r["elevations"]
-d["output"]["folder"] = "level"
-json.dump(d, open("tilted/level.json", "w"), indent=1)
-print("ring 0 written with theta_i %.3f (the mean of its elevations)" % d["rings"][0]["theta_i"])
-PY
+accurate tilted "lights off their rings' elevations, with theirs"
+rings_as tilted level '[{k: v for k, v in r.items() if k != "elevations"} for r in rings]'
+python3 -c "import json; print('ring 0 at theta_i %.3f (the mean of its elevations)' % json.load(open('tilted/level.json'))['rings'][0]['theta_i'])"
 run_ok "fit the same at the rings' elevations" "$SVBRDF" fit tilted/level.json
 res=$(median_residual)
 "$TOOLS/mapstat" relative tilted/level/alpha_x.exr tilted/truth/alpha_x.exr --where tilted/truth/ks.exr 1e-6 1e9 --median-max 0.03 &&
