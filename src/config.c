@@ -503,6 +503,16 @@ static int parse_missing(const cJSON *in, const char *key, uint8_t *missing)
     return n;
 }
 
+/* A missing index at or beyond SLOTS (what WHAT names, "the rings hold"):
+ * -1 with a message naming the first, else 0. */
+static int missing_beyond(const char *key, const uint8_t *missing, int slots, const char *what)
+{
+    for (int i = slots; i < SV_MAX_IMAGES; i++)
+        if (missing[i])
+            return sv_error("%s.missing: image %d, but %s %d (0 to %d)", key, i, what, slots, slots - 1);
+    return 0;
+}
+
 /* OUT's names, those of the shots that exist, moved to their slots: the
  * NMISSING slots of MISSING left NULL. */
 static int spread_over_slots(const char *key, const uint8_t *missing, int nmissing, image_list *out)
@@ -511,9 +521,8 @@ static int spread_over_slots(const char *key, const uint8_t *missing, int nmissi
     if (slots > SV_MAX_IMAGES)
         return sv_error("%s: %d images and %d missing, more than a capture's %d", key, out->n, nmissing,
                         SV_MAX_IMAGES);
-    for (int i = slots; i < SV_MAX_IMAGES; i++)
-        if (missing[i])
-            return sv_error("%s.missing: image %d, but the rings hold %d (0 to %d)", key, i, slots, slots - 1);
+    if (missing_beyond(key, missing, slots, "the rings hold"))
+        return -1;
     if (nmissing == 0)
         return 0;
     char **names = calloc((size_t)slots, sizeof *names);
@@ -595,12 +604,10 @@ static int parse_image_list(const cJSON *in, const char *key, int total, const c
             free(pattern);
             return sv_error("out of memory");
         }
-        for (int i = 0; i < SV_MAX_IMAGES; i++)
-            if (missing[i] && i >= count) {
-                free(pattern);
-                return sv_error("%s.missing: image %d, but the pattern names %d (0 to %d)", key, i, count,
-                                count - 1);
-            }
+        if (missing_beyond(key, missing, count, "the pattern names")) {
+            free(pattern);
+            return -1;
+        }
         for (int i = 0; i < count; i++) {
             char name[4096];
             if (missing[i])

@@ -234,6 +234,16 @@ static void fit_ring(const double *az, int n, int *sense, double *phi0, double *
     *miss = best;
 }
 
+/* Ring R's N measured angles V (radians) as its KEY, in degrees, ready to
+ * paste; TURN: azimuths, given in [0, 360). */
+static void print_measured(int r, const char *key, const double *v, int n, int turn)
+{
+    printf("rig: rings[%d]: \"%s\": [", r, key);
+    for (int j = 0; j < n; j++)
+        printf("%s%.1f", j ? ", " : "", turn ? fmod(v[j] / DEG + 360.0, 360.0) : v[j] / DEG);
+    printf("]\n");
+}
+
 /* What is off in ring R's elevations (EL: each light's from its shadow,
  * THETA their median): the median against theta_i (BAD_MEDIAN), a light
  * SPREAD from it or from its configured elevation (BAD_LIGHT, the farthest
@@ -254,10 +264,7 @@ static void report_elevations(int r, const sv_ring *ring, const double *el, doub
     printf("rig: rings[%d]: a light is %.1f deg from the ring's elevation (image %d: %.1f, the median %.1f). If "
            "the lights stood where their shadows say, give them as the ring's \"elevations\" (docs/capture.md):\n",
            r, spread / DEG, at, el[at] / DEG, theta / DEG);
-    printf("rig: rings[%d]: \"elevations\": [", r);
-    for (int j = 0; j < ring->n; j++)
-        printf("%s%.1f", j ? ", " : "", el[j] / DEG);
-    printf("]\n");
+    print_measured(r, "elevations", el, ring->n, 0);
 }
 
 int sv_run_rig(const sv_rig_opts *o)
@@ -364,10 +371,7 @@ int sv_run_rig(const sv_rig_opts *o)
             printf("rig: rings[%d]: a light is %.1f deg from its step: are n, the images' order or the pin's "
                    "base right? If the lights stood where their shadows say, give them as the ring's "
                    "\"azimuths\" (in place of phi0 and sense; docs/capture.md):\n", r, miss / DEG);
-            printf("rig: rings[%d]: \"azimuths\": [", r);
-            for (int j = 0; j < ring->n; j++)
-                printf("%s%.1f", j ? ", " : "", fmod(az[first + j] / DEG + 360.0, 360.0));
-            printf("]\n");
+            print_measured(r, "azimuths", az + first, ring->n, 1);
         }
         report_elevations(r, ring, el + first, theta, espread, eat, bad_theta && !bad_elev, bad_elev);
         disagree |= bad_sense || bad_phi || bad_steps || bad_theta;
