@@ -2,7 +2,8 @@
  *
  *   samples[(k * SV_NCH + c) * npix + p]   linear value of image k, channel c, pixel p
  *   mask[k * npix + p]                     bit c set: sample (k, c) is invalid;
- *                                          SV_MASK_BACKGROUND (every k): pixel not to be fitted
+ *                                          SV_MASK_BACKGROUND (every k): pixel not to be fitted;
+ *                                          SV_MASK_MISSING: image k is a missing shot
  *   lights[k] = (ix, iy, iz, ring)         unit light direction of image k
  *   rings[r]  = (N, first image, twiddle offset, first harmonic)
  *   twiddle[toff + m * N + j] = exp(+i m phi_j) for image j of the ring
@@ -31,7 +32,8 @@
 #endif
 
 /* Mean |value| of a pixel's valid samples, and how many there are; *any_masked
- * says whether some sample was masked. */
+ * says whether some sample was masked other than a missing shot's (those
+ * are masked at every pixel alike). */
 SV_FN float sv_pixel_mean(SV_GLOBAL const float *samples, SV_GLOBAL const uchar *mask,
                           int nimages, int npix, int p, int *count, int *any_masked)
 {
@@ -44,7 +46,7 @@ SV_FN float sv_pixel_mean(SV_GLOBAL const float *samples, SV_GLOBAL const uchar 
             total += ok ? fabs(samples[(k * SV_NCH + c) * npix + p]) : 0.0f;
             n += ok;
         }
-        masked |= mk != 0;
+        masked |= mk != 0 && (mk & SV_MASK_MISSING) == 0;
     }
     *count = n;
     *any_masked = masked;

@@ -4,7 +4,7 @@
 #ifndef SV_FLAGS_H
 #define SV_FLAGS_H
 
-#define SV_FLAG_MASKED        (1u << 0)  /* some samples were masked (saturated, below black level, transparent, a missing shot) */
+#define SV_FLAG_MASKED        (1u << 0)  /* some samples were masked (saturated, below black level, transparent); not a missing shot's */
 #define SV_FLAG_ISOTROPIC     (1u << 1)  /* alpha_x/alpha_y < 1.05, or not told from round (below) */
 #define SV_FLAG_NO_SIGNAL     (1u << 2)  /* (almost) no light reflected: nothing to fit */
 #define SV_FLAG_AT_BOUND      (1u << 3)  /* a parameter sits at a bound of its range */
@@ -29,5 +29,8 @@
 /* In the per-sample mask bytes (capture.h): the mask image marks the pixel
  * as background, on every image's byte. */
 #define SV_MASK_BACKGROUND 0x80
+/* A missing shot's samples (docs/inputs.md): masked at every pixel, which
+ * says nothing of one pixel, so they do not make a pixel `masked`. */
+#define SV_MASK_MISSING 0x40
 
 #endif

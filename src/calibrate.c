@@ -73,7 +73,7 @@ int sv_light_scales(const sv_fit_config *cfg, int channels, const double *vw, co
 {
     const sv_roi *r = &cfg->calibration.white;
     double mean = 0;
-    const int present = cfg->ninputs - cfg->nmissing;
+    const int present = sv_photographs(cfg);
     for (int k = 0; k < cfg->ninputs; k++) {
         double e = 0;
         if (!cfg->inputs[k]) {   /* a missing shot: no light to measure, none to divide */

@@ -329,7 +329,7 @@ static int decode_values(sv_capture *cap, int k, int y, float *values, uint8_t *
     const int x0 = cap->roi.x, x1 = cap->roi.x + cap->roi.width;
     if (!cap->images[k]) {   /* a missing shot: no sample, every channel masked */
         memset(values, 0, sizeof(float) * (size_t)w * nch);
-        memset(bits, (1 << nch) - 1, (size_t)w);
+        memset(bits, ((1 << nch) - 1) | SV_MASK_MISSING, (size_t)w);
         return 0;
     }
     if (cap->frow) {

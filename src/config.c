@@ -715,6 +715,11 @@ int sv_first_input(const sv_fit_config *cfg)
     return 0;
 }
 
+int sv_photographs(const sv_fit_config *cfg)
+{
+    return cfg->ninputs - cfg->nmissing;
+}
+
 /* The rings want TOTAL images and the inputs hold another number: one
  * file that is a multi-page TIFF was most likely meant as a stack. */
 static int count_mismatch(const sv_fit_config *cfg, int total)

@@ -201,6 +201,8 @@ void sv_fit_config_free(sv_fit_config *cfg);
 /* The index of the first input that is a photograph (not a missing shot):
  * the one the others are compared with. */
 int sv_first_input(const sv_fit_config *cfg);
+/* How many inputs are photographs: the inputs less the missing shots. */
+int sv_photographs(const sv_fit_config *cfg);
 int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_config *cfg);
 void sv_synth_config_free(sv_synth_config *cfg);
 

@@ -57,7 +57,7 @@ static size_t bytes_per_pixel(const sv_geometry *g, int nch)
 static int check_sample_count(const sv_fit_config *cfg, int nch)
 {
     int unknowns = 2 * nch + 5 + (cfg->distribution == SV_DIST_EXPPOW);
-    int shots = cfg->ninputs - cfg->nmissing, values = shots * nch;   /* the photographs taken */
+    int shots = sv_photographs(cfg), values = shots * nch;   /* the photographs taken */
     if (values < unknowns)
         return sv_error("%s: %d %s image%s give %d value%s a pixel, fewer than the %d unknowns of the "
                         "%s model: add images or rings (docs/fit.md, \"What a capture needs\")",
@@ -68,8 +68,8 @@ static int check_sample_count(const sv_fit_config *cfg, int nch)
                 "or more (docs/fit.md, \"What a capture needs\")\n", cfg->file, shots,
                 cfg->nmissing ? " (its shots less the missing)" : "");
     if (cfg->nmissing)
-        sv_info("fit: %d of the %d shots missing (null inputs): their samples are left out, and every "
-                "pixel is flagged masked\n", cfg->nmissing, cfg->ninputs);
+        sv_info("fit: %d of the %d shots missing (null inputs): their samples are left out at every "
+                "pixel (maps.json's \"missing\")\n", cfg->nmissing, cfg->ninputs);
     return 0;
 }
 
@@ -121,7 +121,7 @@ static void check_exif_exposures(const sv_fit_config *cfg)
                 "%d photos differ from inputs[%d]): the camera's exposure changed between photos, which "
                 "the fit reads as reflectance. Fix the exposure, or set \"exposure\": \"exif\" "
                 "(docs/inputs.md)\n", cfg->file, k_first, cfg->inputs[k_first], a, k0,
-                sv_exif_describe(&first, b, sizeof b), rel_first, differ, cfg->ninputs - cfg->nmissing, k0);
+                sv_exif_describe(&first, b, sizeof b), rel_first, differ, sv_photographs(cfg), k0);
 }
 
 /* TIFF inputs that chain several photographs (pages): every reader, libtiff's
@@ -134,7 +134,7 @@ static void check_tiff_pages(const sv_fit_config *cfg, const sv_capture *cap)
 {
     int many = 0, k_first = -1, pages = 0, page;
     char stack[4096];
-    const int k0 = sv_first_input(cfg), present = cfg->ninputs - cfg->nmissing;
+    const int k0 = sv_first_input(cfg), present = sv_photographs(cfg);
     if (cfg->stack == 1 && (pages = sv_image_pages(cap->images[k0])) > present &&
         !sv_page_ref_split(cfg->inputs[k0], stack, sizeof stack, &page))
         sv_warn("%s: inputs.stack: '%s' holds %d pages, and the rings take the first %d (inputs.count "
@@ -532,7 +532,8 @@ int sv_run_fit(const sv_fit_config *cfg)
                              cap->roi.x, cap->roi.y, cfg->calibration.mode ? "absolute" : "image",
                              {irradiance[0], irradiance[1], irradiance[2]}, !cfg->fit.estimate_only,
                              warps ? "warps.json" : NULL, (const char *const *)cfg->sets, cfg->nsets,
-                             cap->light_scale, cap->light_scale ? cap->nimages : 0};
+                             cap->light_scale, cap->light_scale ? cap->nimages : 0,
+                             (const char *const *)cfg->inputs, cfg->ninputs};
         if (root && !(maps = sv_maps_create(&spec)))
             goto done;
     }

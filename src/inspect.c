@@ -123,21 +123,19 @@ static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_
         if (!o)
             break;
         cJSON_AddItemToArray(imgs, o);
-        if (!cap->inputs[k]) {   /* a missing shot: where its light was, nothing read */
+        if (cap->inputs[k])
+            cJSON_AddStringToObject(o, "file", cap->inputs[k]);
+        else
             cJSON_AddNullToObject(o, "file");
-            cJSON_AddNumberToObject(o, "ring", s.ring);
-            cJSON_AddNumberToObject(o, "theta_i", s.theta_deg);
-            cJSON_AddNumberToObject(o, "phi", s.phi_deg);
-            continue;
-        }
-        cJSON_AddStringToObject(o, "file", cap->inputs[k]);
+        cJSON_AddNumberToObject(o, "ring", s.ring);
+        cJSON_AddNumberToObject(o, "theta_i", s.theta_deg);
+        cJSON_AddNumberToObject(o, "phi", s.phi_deg);
+        if (!cap->inputs[k])
+            continue;   /* a missing shot: where its light was, nothing read */
         double light = cap->light_scale ? cap->light_scale[k] : 1.0;
         cJSON_AddNumberToObject(o, "exposure", 1.0 / (cap->inv_exposure[k] * light));
         if (cap->light_scale)
             cJSON_AddNumberToObject(o, "light_scale", light);
-        cJSON_AddNumberToObject(o, "ring", s.ring);
-        cJSON_AddNumberToObject(o, "theta_i", s.theta_deg);
-        cJSON_AddNumberToObject(o, "phi", s.phi_deg);
         cJSON_AddNumberToObject(o, "mean", s.mean);
         cJSON_AddNumberToObject(o, "saturated", s.saturated);
         cJSON_AddNumberToObject(o, "dark", s.dark);

@@ -235,10 +235,18 @@ int sv_maps_write_band(sv_maps *m, int rows, const float *params, const uint32_t
     return 0;
 }
 
+static int has_missing(const sv_maps_spec *spec)
+{
+    for (int k = 0; k < spec->ninputs; k++)
+        if (!spec->inputs[k])
+            return 1;
+    return 0;
+}
+
 static cJSON *manifest(const sv_maps *m)
 {
     static const struct { unsigned bit; const char *name, *meaning; } fl[] = {
-        {SV_FLAG_MASKED, "masked", "some samples were masked (saturated, below the black level, transparent, or of a missing shot) and left out"},
+        {SV_FLAG_MASKED, "masked", "some samples were masked (saturated, below the black level, transparent) and left out; a missing shot's (\"missing\") are left out everywhere and do not set it"},
         {SV_FLAG_ISOTROPIC, "isotropic", "alpha_x / alpha_y < 1.05, or the capture cannot tell the lobe from a round one (sigma_phi_a > 0.25 rad, or log(alpha_x / alpha_y) within 2 standard errors of 0 and sigma_phi_a > 0.005 rad): phi_a is not to be trusted"},
         {SV_FLAG_NO_SIGNAL, "no_signal", "almost no light reflected: values are not meaningful"},
         {SV_FLAG_AT_BOUND, "at_bound", "a parameter sits at a bound of its range"},
@@ -281,6 +289,12 @@ static cJSON *manifest(const sv_maps *m)
     if (m->spec.nlight > 0)
         cJSON_AddItemToObject(model, "light_scale", cJSON_CreateDoubleArray(m->spec.light_scale, m->spec.nlight));
     cJSON_AddStringToObject(model, "reference", "docs/model.md");
+    if (has_missing(&m->spec)) {   /* the shots whose samples are left out at every pixel */
+        cJSON *miss = cJSON_AddArrayToObject(root, "missing");
+        for (int k = 0; k < m->spec.ninputs; k++)
+            if (!m->spec.inputs[k])
+                cJSON_AddItemToArray(miss, cJSON_CreateNumber(k));
+    }
     if (m->alignment)   /* per image: the warp, its correlation, whether it converged */
         cJSON_AddStringToObject(root, "alignment", m->alignment);
     flags = cJSON_AddObjectToObject(root, "flags");

@@ -31,6 +31,9 @@ typedef struct {
     const double *light_scale; /* per image, its light over the mean, divided out (nlight of
                                 * them, 0: none); kept until sv_maps_finish */
     int nlight;
+    const char *const *inputs; /* the configuration's inputs, NULL where a shot is missing
+                                * (ninputs of them, or none); kept until sv_maps_finish */
+    int ninputs;
 } sv_maps_spec;
 
 sv_maps *sv_maps_create(const sv_maps_spec *spec);

@@ -303,7 +303,8 @@ int sv_run_synth(const sv_synth_config *cfg)
         sv_maps_spec spec = {truth_dir, w, cfg->height, nch, cfg->distribution,
                              cfg->output.formats, "ground-truth", 0, cfg->file, 0, 0,
                              cfg->calibrated ? "absolute" : "image",
-                             {cfg->irradiance[0], cfg->irradiance[1], cfg->irradiance[2]}, 0, NULL, NULL, 0, NULL, 0};
+                             {cfg->irradiance[0], cfg->irradiance[1], cfg->irradiance[2]}, 0, NULL, NULL, 0, NULL, 0,
+                             NULL, 0};
         if (!(truth = sv_maps_create(&spec)))
             goto done;
     }

@@ -63,8 +63,21 @@ spec relative c/list/alpha_x.exr c/truth/alpha_x.exr --median-max 0.01 --p95-max
 awk -v a="${res_list:-1}" -v b="${res_whole:-0}" 'BEGIN {
     printf "median relative residual %s (all 20 shots: %s)\n", a, b; exit !(a <= 0.0075 && a <= 1.1 * b) }' &&
     pass "residual at the noise" || fail "residual at the noise"
-"$TOOLS/flagfrac" c/list/flags.exr 0 80 0 --min 0.999 && pass "every pixel flagged masked" ||
+# a missing shot is left out at every pixel alike: maps.json names it, and
+# it does not flag a pixel masked (nothing here is saturated) ...
+"$TOOLS/flagfrac" c/list/flags.exr 0 80 0 --max 0 && pass "no pixel flagged masked for the missing shots" ||
     fail "masked flag"
+python3 -c "
+import json, sys
+m = json.load(open('c/list/maps.json')).get('missing')
+print('maps.json missing:', m)
+sys.exit(m != [3, 14])" && pass "maps.json names the missing shots" || fail "maps.json missing"
+# ... while a sample saturated in a photograph still does (here about a
+# tenth of the pixels have a highlight above the level)
+run_ok "fit, two shots null, highlights clipped" "$SVBRDF" fit c/list.json --set saturation_level=55000 \
+    --set output.folder=clipped
+"$TOOLS/flagfrac" c/clipped/flags.exr 0 80 0 --min 0.03 && "$TOOLS/flagfrac" c/clipped/flags.exr 0 80 0 --max 0.5 &&
+    pass "saturated samples, and only they, flag their pixels masked" || fail "masked flag of saturated samples"
 # re-rendered at the photographs taken; the missing ones have no PSNR
 run_ok "render --capture" "$SVBRDF" render c/list --capture c/list.json --out c/relit
 python3 - c/relit/render_report.json <<'PY' && pass "PSNR of the 18 photographs, none for the missing" || fail "render --capture"
