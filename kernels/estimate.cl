@@ -218,8 +218,16 @@ __kernel void sv_estimate(__global const float *samples,
             m1re += ws[j] * w.x;
             m1im += ws[j] * w.y;
         }
-        float ct = lights[k0].z, st = sqrt(fmax(1.0f - ct * ct, 0.0f));
-        float g = (float)n * ct / SV_PI, h = (float)n * st / (2.0f * SV_PI);
+        /* a flat diffuse pixel's c_0 and a small tilt's c_1, per unit kd
+         * and tilt: sums over the ring's lights of cos and sin theta_i
+         * (each light's own, where the ring gives its elevations) */
+        float sc = 0.0f, ss = 0.0f;
+        for (int j = 0; j < n; j++) {
+            float cz = lights[k0 + j].z;
+            sc += cz;
+            ss += sqrt(fmax(1.0f - cz * cz, 0.0f));
+        }
+        float g = sc / SV_PI, h = ss / (2.0f * SV_PI);
         gg += g * g;
         hh += h * h;
         SV_UNROLL for (int c = 0; c < SV_NCH; c++) {

@@ -1225,12 +1225,17 @@ SV_FN void grid_search(lane_set *L, int l, LM_KARGS)
  * t = tan(theta_i / 2), A = t^2 (u + v) / 2 and B = t^2 (v - u) / 2, ggx
  * keeps r = B / (1 + A), beckmann and exppow keep B; with u v = 1/g^4 each
  * is a quadratic in u.  kd and ks are refitted linearly after. */
-SV_FN void ridge_point(vf *x, int l, float la, __global const float4 *lights)
+SV_FN void ridge_point(vf *x, int l, float la, __global const float4 *lights, int n)
 {
     float u0 = exp(-2.0f * (float)LF(x[IQ(SV_Q_LAX)], l)), v0 = exp(-2.0f * (float)LF(x[IQ(SV_Q_LAY)], l));
     float g4 = exp(4.0f * la), u;
 #if SV_DIST == SV_DIST_GGX
-    float cz = clamp(lights[0].z, 1e-3f, 1.0f);
+    /* the ring's mean cos theta_i: its one elevation, or its lights'
+     * (rings[].elevations) */
+    float cz = 0.0f;
+    for (int j = 0; j < n; j++)
+        cz += lights[j].z;
+    cz = clamp(cz / (float)n, 1e-3f, 1.0f);
     float t2 = (1.0f - cz) / (1.0f + cz);   /* tan^2(theta_i / 2) */
     float r = 0.5f * t2 * (v0 - u0) / (1.0f + 0.5f * t2 * (u0 + v0));
     u = (-r / t2 + sqrt(r * r / (t2 * t2) + (1.0f - r * r) / g4)) / (1.0f + r);
@@ -1386,7 +1391,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
         float la = 0.5f * (float)(LF(L->x[IQ(SV_Q_LAX)], l) + LF(L->x[IQ(SV_Q_LAY)], l));
         la = s == S_RULE_AT ? cfg[SV_S_PRIOR_LA] : la + (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f);
         copy_lane(L->xs, L->x, l);
-        ridge_point(L->xs, l, la, lights);
+        ridge_point(L->xs, l, la, lights, rings[0].x);
         project(L->xs, lane_only(l), cfg);
         *pws = s == S_RULE_AT ? LF(L->pw, l) : 0.0f;
         *refit = 1;

@@ -73,6 +73,29 @@ static int check_sample_count(const sv_fit_config *cfg, int nch)
     return 0;
 }
 
+/* Every light at one elevation leaves (ks, alpha_x, alpha_y) on a ridge
+ * (MODEL.md, "What one ring can and cannot tell"); a second elevation
+ * determines them, and a ring whose lights alternate 10 deg apart already
+ * fits to two rings' accuracy (docs/capture.md, "One arm, two
+ * elevations"): worth a line before the work, where the user can still
+ * move a light. */
+static void hint_one_elevation(const sv_fit_config *cfg)
+{
+    double lo = 90, hi = 0;
+    for (int r = 0; r < cfg->nrings; r++)
+        for (int j = 0; j < cfg->rings[r].n; j++) {
+            double t = sv_ring_elevation(&cfg->rings[r], j) * 180.0 / M_PI;
+            lo = t < lo ? t : lo;
+            hi = t > hi ? t : hi;
+        }
+    if (hi - lo >= 1.0)
+        return;
+    sv_info("fit: every light at %.1f deg elevation: ks and the roughnesses are traded along a ridge, "
+            "%s (docs/fit.md); lights at a second elevation determine them: a second ring, or the "
+            "ring's lights alternating 5 deg above and below (rings[].elevations, docs/capture.md)\n",
+            0.5 * (lo + hi), cfg->nrings == 1 ? "fixed by fit.one_ring_rule" : "which the data barely fix");
+}
+
 /* A PNG whose chunks name another encoding than the configuration's
  * transfer: a warning, not an error (a converter may tag wrongly), since
  * codes read through the wrong transfer give roughnesses far off (a factor
@@ -499,6 +522,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         }
         sv_info("fit: %s read with %d --set: %s\n", cfg->file, cfg->nsets, list);
     }
+    hint_one_elevation(cfg);
     if (ranks > 1)
         sv_info("fit: %d processes (mpirun): band b is fitted by rank b mod %d, each on its own device; "
                 "rank 0 writes (its own figures below)\n", ranks, ranks);

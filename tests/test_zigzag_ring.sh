@@ -1,0 +1,59 @@
+#!/bin/sh
+# One arm, two elevations: what leaves a one-ring capture's ks and
+# roughnesses on a ridge (MODEL.md, "What one ring can and cannot tell") is
+# that every light stands at one elevation, not that there is one ring. The
+# same 20 photographs of one ring, its lights alternating 40 and 50 deg
+# (rings[].elevations) instead of all at 45, fit to the bounds issue 3 asks
+# of two rings (30 and 60 deg, 10 each): alpha_x and alpha_y median <= 1%,
+# p95 <= 5%, ks median <= 2%, kd <= 3%, and relight under the issue's 48
+# lights with a median <= 1%. The ring at 45 deg misses them by far (its
+# alpha_x p95 over 30%, relit p95 over 100%). GGX population, 1% noise,
+# normals tilted up to 15 deg, 100 x 60. `fit` says, before any work, when
+# every light stands at one elevation, and not otherwise.
+. "$SRCDIR/tests/lib.sh"
+
+python3 - <<'PY' || fail "write the scenes"
+import json
+base = {"scene": "population", "width": 100, "height": 60, "seed": 121,
+        "noise": {"relative": 0.01}, "population": {"tilt_max": 15}}
+def scene(name, ring):
+    json.dump(dict(base, rings=[ring], output={"folder": name, "formats": ["exr"]}),
+              open(name + ".json", "w"), indent=1)
+scene("flat", {"n": 20, "theta_i": 45})
+scene("zigzag", {"n": 20, "elevations": [40 if k % 2 == 0 else 50 for k in range(20)]})
+PY
+for s in flat zigzag; do
+    run_ok "synth $s" "$SVBRDF" synth --quiet $s.json
+done
+
+run_ok "fit the ring at 45 deg" "$SVBRDF" fit flat/fit.json
+grep "every light at 45.0 deg elevation" err.txt >/dev/null && pass "fit: one elevation said" ||
+    fail "fit should say every light is at one elevation"
+run_ok "fit the ring alternating 40 and 50 deg" "$SVBRDF" fit zigzag/fit.json
+grep "every light at" err.txt >/dev/null && fail "fit said one elevation of the alternating ring" ||
+    pass "fit: nothing said of two elevations"
+
+spec() { "$TOOLS/mapstat" relative "$@" --where zigzag/truth/ks.exr 1e-6 1e9; }
+spec zigzag/maps/alpha_x.exr zigzag/truth/alpha_x.exr --median-max 0.01 --p95-max 0.05 &&
+    spec zigzag/maps/alpha_y.exr zigzag/truth/alpha_y.exr --median-max 0.01 --p95-max 0.05 &&
+    spec zigzag/maps/ks.exr zigzag/truth/ks.exr --median-max 0.02 &&
+    spec zigzag/maps/kd.exr zigzag/truth/kd.exr --median-max 0.03 &&
+    "$TOOLS/mapstat" angle-pi zigzag/maps/phi_a.exr zigzag/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
+    "$TOOLS/mapstat" normal zigzag/maps/normal.exr zigzag/truth/normal.exr --median-max 0.5 --p95-max 2 &&
+    pass "one ring alternating 40 and 50 deg: the two-ring bounds" || fail "alternating ring: accuracy"
+"$TOOLS/relight_check" zigzag/maps zigzag/truth --relight --median-max 0.01 &&
+    pass "alternating ring relit under 48 new lights: median within 1%" || fail "alternating ring: relit"
+
+# the ring at one elevation, for contrast: the ridge leaves alpha_x free.
+# misses CHECK...: the check ran and missed its bound (exit 1; 2 is an error)
+misses() { "$@"; [ $? -eq 1 ]; }
+misses "$TOOLS/mapstat" relative flat/maps/alpha_x.exr flat/truth/alpha_x.exr --where flat/truth/ks.exr 1e-6 1e9 \
+    --p95-max 0.3 && pass "at one elevation: alpha_x p95 above 30%" ||
+    fail "at one elevation alpha_x should be far off on some pixels"
+misses "$TOOLS/relight_check" flat/maps flat/truth --relight --p95-max 1 && pass "at one elevation: relit p95 above 100%" ||
+    fail "at one elevation, relit p95 should be above 100%"
+# and the flag says which: most pixels of the one, next to none of the other
+"$TOOLS/flagfrac" flat/maps/flags.exr 0 100 5 --min 0.3 &&
+    "$TOOLS/flagfrac" zigzag/maps/flags.exr 0 100 5 --max 0.02 &&
+    pass "ill_determined on the one elevation's pixels, not the two's" || fail "ill_determined"
+finish
