@@ -6,7 +6,9 @@
 # (rings[].elevations) instead of all at 45, fit to the bounds issue 3 asks
 # of two rings (30 and 60 deg, 10 each): alpha_x and alpha_y median <= 1%,
 # p95 <= 5%, ks median <= 2%, kd <= 3%, and relight under the issue's 48
-# lights with a median <= 1%. The ring at 45 deg misses them by far (its
+# lights with a median <= 1%, its standard errors honest (the errors of
+# alpha_x and of the relit signal within 2 sigma on 85-99%, issue 3's
+# range). The ring at 45 deg misses them by far (its
 # alpha_x p95 over 30%, relit p95 over 100%). GGX population, 1% noise,
 # normals tilted up to 15 deg, 100 x 60. `fit` says, before any work, when
 # every light stands at one elevation, and not otherwise.
@@ -41,8 +43,12 @@ spec zigzag/maps/alpha_x.exr zigzag/truth/alpha_x.exr --median-max 0.01 --p95-ma
     "$TOOLS/mapstat" angle-pi zigzag/maps/phi_a.exr zigzag/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
     "$TOOLS/mapstat" normal zigzag/maps/normal.exr zigzag/truth/normal.exr --median-max 0.5 --p95-max 2 &&
     pass "one ring alternating 40 and 50 deg: the two-ring bounds" || fail "alternating ring: accuracy"
-"$TOOLS/relight_check" zigzag/maps zigzag/truth --relight --median-max 0.01 &&
-    pass "alternating ring relit under 48 new lights: median within 1%" || fail "alternating ring: relit"
+"$TOOLS/relight_check" zigzag/maps zigzag/truth --relight --median-max 0.01 --relight-sigma-within 0.85 0.99 &&
+    pass "alternating ring relit under 48 new lights: median within 1%, sigma_relight honest" ||
+    fail "alternating ring: relit"
+"$TOOLS/mapstat" sigma zigzag/maps/alpha_x.exr zigzag/truth/alpha_x.exr --sigma zigzag/maps/sigma_alpha_x.exr \
+    --coverage 2 0.85 0.99 && pass "alternating ring: alpha_x within 2 sigma on 85-99% of the pixels" ||
+    fail "alternating ring: sigma_alpha_x"
 
 # the ring at one elevation, for contrast: the ridge leaves alpha_x free.
 # misses CHECK...: the check ran and missed its bound (exit 1; 2 is an error)
