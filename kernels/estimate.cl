@@ -121,7 +121,8 @@ __kernel void sv_estimate(__global const float *samples,
                           int nrings, int nimages, int npix,
                           float alpha_min, float theta_max, float p_start,
                           __global float *params,
-                          __global uint *flags)
+                          __global uint *flags,
+                          int one_ring)
 {
     int p0 = get_global_id(0) * SV_LANES;
     if (p0 >= npix)
@@ -276,7 +277,7 @@ __kernel void sv_estimate(__global const float *samples,
         }
         uint flag = SV_FLAG_ESTIMATE_ONLY;
         float lax = LF(ax, l), lay = LF(ay, l), tn = LF(theta_n, l);
-        if (nrings == 1)
+        if (one_ring)   /* every light at one elevation: the (ks, alpha) ridge */
             flag |= SV_FLAG_ILL_DETERMINED;
         if (LF(best_la, l) <= la_lo + 1e-6f || lax >= 1.0f)
             flag |= SV_FLAG_AT_BOUND;

@@ -356,9 +356,9 @@ SV_FN vf residual_structure(const vf *x, LM_ARGS, vf inv)
 /* Whether the structure test applies to a pixel whose best residual is
  * rms: switched on, below the retry level (above it the pixel is doubtful
  * anyway) and above the floor. */
-SV_FN int structure_applies(sf rms, int nrings, __global const float *cfg)
+SV_FN int structure_applies(sf rms, __global const float *cfg)
 {
-    float floor = nrings == 1 && cfg[SV_S_PRIOR_W] > 0.0f ? STRUCT_FLOOR_RULE : STRUCT_FLOOR;
+    float floor = cfg[SV_S_ONE_RING] > 0.0f && cfg[SV_S_PRIOR_W] > 0.0f ? STRUCT_FLOOR_RULE : STRUCT_FLOOR;
     return cfg[SV_S_RETRY_CORR] < 1.0f && !(rms > cfg[SV_S_RETRY]) && rms > floor;
 }
 
@@ -1275,7 +1275,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
      * brings it below (of the iterations the blocks took when they ran to
      * their end, 73% came after that point) */
     int more_starts = option & SV_FULL_MORE_STARTS, later = option & SV_FULL_LATER_LOOP;
-    int doubtful = more_starts && (rms > cfg[SV_S_RETRY] || (structure_applies(rms, nrings, cfg) &&
+    int doubtful = more_starts && (rms > cfg[SV_S_RETRY] || (structure_applies(rms, cfg) &&
                                                              LF(L->sres, l) > cfg[SV_S_RETRY_CORR]));
     if (s == S_PREV && !later)
         s = S_TURN;
@@ -1298,7 +1298,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
      * (without them, 0.4% more of the noise-free GGX capture's normals were off by
      * more than 0.1 degree) */
     int rule_decides = cfg[SV_S_PRIOR_W] > 0.0f && rms >= fmax(0.3f * cfg[SV_S_RETRY], 0.003f);
-    if (s >= S_RIDGE && s < S_RULE && (nrings != 1 || !more_starts || rule_decides))
+    if (s >= S_RIDGE && s < S_RULE && (cfg[SV_S_ONE_RING] == 0.0f || !more_starts || rule_decides))
         s = S_RULE;
     /* the rule's weight: the configured strength times the pixel's
      * relative RMS residual at the data-only fit, so that the prior counts
@@ -1409,9 +1409,9 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
  * crawl along the ridge, and the rule's run, which starts from the best
  * of them, finishes the fit.  A fifth fewer iterations of the full fit on
  * one ring; the accuracy tests' figures within their last digits. */
-SV_FN float run_stop(int s, int nrings, __global const float *cfg)
+SV_FN float run_stop(int s, __global const float *cfg)
 {
-    int rule_follows = nrings == 1 && cfg[SV_S_PRIOR_W] > 0.0f && s < S_RULE;
+    int rule_follows = cfg[SV_S_ONE_RING] > 0.0f && cfg[SV_S_PRIOR_W] > 0.0f && s < S_RULE;
     return rule_follows ? cfg[SV_S_STAGED_TOL] : 0.1f * cfg[SV_S_TOL];
 }
 
@@ -1427,7 +1427,7 @@ SV_FN void next_start(lane_set *L, int l, int option, __global const float *esti
     L->trial[l] = trial;
     L->in_place[l] = in_place;
     if (s < S_END) {
-        begin_run(L, l, trial > 0 ? trial : (int)cfg[SV_S_MAX_ITER], pws, refit, run_stop(s, nrings, cfg));
+        begin_run(L, l, trial > 0 ? trial : (int)cfg[SV_S_MAX_ITER], pws, refit, run_stop(s, cfg));
     } else {
         copy_lane(L->xs, L->x, l);
         LF(L->pw, l) = 0.0f;
@@ -1537,7 +1537,7 @@ SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode,
     sf rms = sqrt(LF(L->best, l) / fmax(LF(L->rows, l), (sf)1.0f));
     int measure = s == S_PRIMARY ||
                   (better && s > S_PREV && s < S_RIDGE && LF(L->sres, l) > cfg[SV_S_RETRY_CORR]);
-    if (measure && (option & SV_FULL_MORE_STARTS) && structure_applies(rms, nrings, cfg)) {
+    if (measure && (option & SV_FULL_MORE_STARTS) && structure_applies(rms, cfg)) {
         L->phase[l] = P_STRUCT;
         return;
     }

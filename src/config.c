@@ -715,6 +715,18 @@ int sv_first_input(const sv_fit_config *cfg)
     return 0;
 }
 
+int sv_one_elevation(const sv_ring *rings, int nrings)
+{
+    double lo = M_PI, hi = 0;
+    for (int r = 0; r < nrings; r++)
+        for (int j = 0; j < rings[r].n; j++) {
+            double t = rings[r].elevated ? rings[r].elevation[j] : rings[r].theta_i;
+            lo = t < lo ? t : lo;
+            hi = t > hi ? t : hi;
+        }
+    return hi - lo < 1.0 * DEG;
+}
+
 int sv_photographs(const sv_fit_config *cfg)
 {
     return cfg->ninputs - cfg->nmissing;
@@ -890,7 +902,7 @@ static int parse_mask(const cJSON *root, sv_fit_config *cfg)
 /* fit.precision and synth's precision: 1 is double (docs/fit.md, "Precision") */
 static const char *const precisions[] = {"single", "double", NULL};
 
-static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
+static int parse_fit(const cJSON *root, int one_ring, sv_fit_settings *fs)
 {
     static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
                                        "staged_tolerance", "second_start", "retry_residual",
@@ -932,8 +944,9 @@ static int parse_fit(const cJSON *root, int nrings, sv_fit_settings *fs)
         sv_jnumber(r, "fit.one_ring_rule", "alpha", 0.2, 0.01, 1, &fs->prior_alpha) ||
         sv_jnumber(r, "fit.one_ring_rule", "weight", 1, 0, 100, &fs->prior_weight))
         return -1;
-    /* the rule fixes what one ring leaves free; several rings need none */
-    if (prior == 1 || nrings > 1)
+    /* the rule fixes what one ring, or several at one elevation, leave
+     * free; rings at several elevations need none */
+    if (prior == 1 || !one_ring)
         fs->prior_weight = 0;
     return 0;
 }
@@ -998,7 +1011,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jnumber(root, "", "memory_limit_mb", 2048, 64, 1048576, &cfg->memory_limit_mb) ||
         sv_jnumber(root, "", "device_memory_limit_mb", 0, 0, 1048576, &cfg->device_memory_limit_mb) ||
         parse_output(root, cfg->dir, "maps", ov ? ov->out : NULL, 1, &cfg->output) ||
-        parse_fit(root, cfg->nrings, &cfg->fit))
+        parse_fit(root, cfg->nrings == 1 || sv_one_elevation(cfg->rings, cfg->nrings), &cfg->fit))
         goto done;
     cfg->theta_max = deg * DEG;
     if (ov && ov->estimate_only)

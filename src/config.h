@@ -201,6 +201,10 @@ void sv_fit_config_free(sv_fit_config *cfg);
 /* The index of the first input that is a photograph (not a missing shot):
  * the one the others are compared with. */
 int sv_first_input(const sv_fit_config *cfg);
+/* Whether every light of the rings stands within 1 degree of one elevation:
+ * what leaves ks and the roughnesses on a ridge (MODEL.md, "What one ring
+ * can and cannot tell"), one ring or several. */
+int sv_one_elevation(const sv_ring *rings, int nrings);
 /* How many inputs are photographs: the inputs less the missing shots. */
 int sv_photographs(const sv_fit_config *cfg);
 int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_config *cfg);

@@ -81,19 +81,13 @@ static int check_sample_count(const sv_fit_config *cfg, int nch)
  * move a light. */
 static void hint_one_elevation(const sv_fit_config *cfg)
 {
-    double lo = 90, hi = 0;
-    for (int r = 0; r < cfg->nrings; r++)
-        for (int j = 0; j < cfg->rings[r].n; j++) {
-            double t = sv_ring_elevation(&cfg->rings[r], j) * 180.0 / M_PI;
-            lo = t < lo ? t : lo;
-            hi = t > hi ? t : hi;
-        }
-    if (hi - lo >= 1.0)
+    if (!sv_one_elevation(cfg->rings, cfg->nrings))
         return;
     sv_info("fit: every light at %.1f deg elevation: ks and the roughnesses are traded along a ridge, "
             "%s (docs/fit.md); lights at a second elevation determine them: a second ring, or the "
             "ring's lights alternating 5 deg above and below (rings[].elevations, docs/capture.md)\n",
-            0.5 * (lo + hi), cfg->nrings == 1 ? "fixed by fit.one_ring_rule" : "which the data barely fix");
+            sv_ring_elevation(&cfg->rings[0], 0) * 180.0 / M_PI,
+            cfg->fit.prior_weight > 0 ? "fixed by fit.one_ring_rule" : "left to the data (fit.one_ring_rule off)");
 }
 
 /* A PNG whose chunks name another encoding than the configuration's

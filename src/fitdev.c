@@ -209,6 +209,7 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         s[SV_S_TAN_THETA_MAX] = tanf(s[SV_S_THETA_MAX]);
         s[SV_S_STEP_BUDGET] = (float)d->step_budget;
         s[SV_S_LOG_KS_MAX] = (float)log(cfg->fit.ks_max);
+        s[SV_S_ONE_RING] = cfg->nrings == 1 || sv_one_elevation(cfg->rings, cfg->nrings) ? 1.0f : 0.0f;
         if (sv_cl_write(d->cl, d->settings, sizeof s, s, "settings"))
             return -1;
     }
@@ -235,6 +236,7 @@ static int fit_estimate(sv_fit_device *d, const sv_fit_config *cfg, const sv_geo
 {
     cl_kernel k = d->k_est;
     int nr = g->nrings, ni = g->nimages;
+    int one = cfg->nrings == 1 || sv_one_elevation(cfg->rings, cfg->nrings);
     float amin = (float)cfg->alpha_min, tmax = (float)cfg->theta_max, p0 = 1.0f;
     return sv_cl_arg(k, 0, sizeof(cl_mem), &d->samples, "sv_estimate") ||
            sv_cl_arg(k, 1, sizeof(cl_mem), &d->mask, "sv_estimate") ||
@@ -250,6 +252,7 @@ static int fit_estimate(sv_fit_device *d, const sv_fit_config *cfg, const sv_geo
            sv_cl_arg(k, 11, sizeof p0, &p0, "sv_estimate") ||
            sv_cl_arg(k, 12, sizeof(cl_mem), &d->params, "sv_estimate") ||
            sv_cl_arg(k, 13, sizeof(cl_mem), &d->flags, "sv_estimate") ||
+           sv_cl_arg(k, 14, sizeof one, &one, "sv_estimate") ||
            sv_cl_run(d->cl, k, ((size_t)npix + d->lanes - 1) / d->lanes, "sv_estimate") ? -1 : 0;
 }
 

@@ -11,7 +11,9 @@
 # range). The ring at 45 deg misses them by far (its
 # alpha_x p95 over 30%, relit p95 over 100%). GGX population, 1% noise,
 # normals tilted up to 15 deg, 100 x 60. `fit` says, before any work, when
-# every light stands at one elevation, and not otherwise.
+# every light stands at one elevation, and not otherwise. Two rings at one
+# elevation (the 45 deg ring's lights as two rings of 10) are fitted as
+# the one ring is: the one-ring rule is for the one elevation.
 . "$SRCDIR/tests/lib.sh"
 
 python3 - <<'PY' || fail "write the scenes"
@@ -23,8 +25,11 @@ def scene(name, ring):
               open(name + ".json", "w"), indent=1)
 scene("flat", {"n": 20, "theta_i": 45})
 scene("zigzag", {"n": 20, "elevations": [40 if k % 2 == 0 else 50 for k in range(20)]})
+# the flat ring's lights as two rings of 10 (one light on each of two arms)
+json.dump(dict(base, rings=[{"n": 10, "theta_i": 45}, {"n": 10, "theta_i": 45, "phi0": 18}],
+               output={"folder": "split", "formats": ["exr"]}), open("split.json", "w"), indent=1)
 PY
-for s in flat zigzag; do
+for s in flat zigzag split; do
     run_ok "synth $s" "$SVBRDF" synth --quiet $s.json
 done
 
@@ -62,4 +67,23 @@ misses "$TOOLS/relight_check" flat/maps flat/truth --relight --p95-max 1 && pass
 "$TOOLS/flagfrac" flat/maps/flags.exr 0 100 5 --min 0.3 &&
     "$TOOLS/flagfrac" zigzag/maps/flags.exr 0 100 5 --max 0.02 &&
     pass "ill_determined on the one elevation's pixels, not the two's" || fail "ill_determined"
+
+# two rings at one elevation leave the same ridge as one ring, and the rule
+# and its starts serve them alike: relit and alpha_x's p95 within a quarter
+# of the one ring's (with the rule for one ring only, they were 4 and 1.3
+# times the one ring's, the worst pixel relit 10,000 times wrong)
+run_ok "fit two rings at 45 deg" "$SVBRDF" fit split/fit.json
+grep "every light at 45.0 deg elevation: .* fixed by fit.one_ring_rule" err.txt >/dev/null &&
+    pass "fit: two rings at one elevation said" || fail "fit should say the two rings stand at one elevation"
+p95() { "$@" | sed -n 's/.* p95 \([^ ]*\) .*/\1/p' | head -1; }
+ax_one=$(p95 "$TOOLS/mapstat" relative flat/maps/alpha_x.exr flat/truth/alpha_x.exr --where flat/truth/ks.exr 1e-6 1e9)
+ax_two=$(p95 "$TOOLS/mapstat" relative split/maps/alpha_x.exr split/truth/alpha_x.exr --where split/truth/ks.exr 1e-6 1e9)
+re_one=$(p95 "$TOOLS/relight_check" flat/maps flat/truth --relight)
+re_two=$(p95 "$TOOLS/relight_check" split/maps split/truth --relight)
+awk -v a="${ax_one:-0}" -v b="${ax_two:-1e9}" -v c="${re_one:-0}" -v d="${re_two:-1e9}" 'BEGIN {
+    printf "p95 alpha_x: one ring %s, two at one elevation %s; relit: %s, %s\n", a, b, c, d
+    exit !(a > 0 && c > 0 && b <= 1.25 * a && d <= 1.25 * c) }' &&
+    pass "two rings at one elevation: fitted as one ring is" || fail "two rings at one elevation"
+"$TOOLS/flagfrac" split/maps/flags.exr 0 100 5 --min 0.3 && pass "two rings at one elevation: ill_determined" ||
+    fail "two rings at one elevation: ill_determined"
 finish
