@@ -236,7 +236,7 @@ static int fit_estimate(sv_fit_device *d, const sv_fit_config *cfg, const sv_geo
 {
     cl_kernel k = d->k_est;
     int nr = g->nrings, ni = g->nimages;
-    int one = cfg->nrings == 1 || sv_one_elevation(cfg->rings, cfg->nrings);
+    int one = sv_one_elevation(cfg->rings, cfg->nrings);   /* the estimates' ill_determined */
     float amin = (float)cfg->alpha_min, tmax = (float)cfg->theta_max, p0 = 1.0f;
     return sv_cl_arg(k, 0, sizeof(cl_mem), &d->samples, "sv_estimate") ||
            sv_cl_arg(k, 1, sizeof(cl_mem), &d->mask, "sv_estimate") ||

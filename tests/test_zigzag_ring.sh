@@ -86,4 +86,12 @@ awk -v a="${ax_one:-0}" -v b="${ax_two:-1e9}" -v c="${re_one:-0}" -v d="${re_two
     pass "two rings at one elevation: fitted as one ring is" || fail "two rings at one elevation"
 "$TOOLS/flagfrac" split/maps/flags.exr 0 100 5 --min 0.3 && pass "two rings at one elevation: ill_determined" ||
     fail "two rings at one elevation: ill_determined"
+# the Fourier estimates alone (--estimate-only) mark every pixel of one
+# elevation ill_determined, one ring or two, and none of two elevations
+for s in flat split zigzag; do
+    run_ok "estimates of $s" "$SVBRDF" fit $s/fit.json --estimate-only --set output.folder=est
+done
+"$TOOLS/flagfrac" flat/est/flags.exr 0 100 5 --min 1 && "$TOOLS/flagfrac" split/est/flags.exr 0 100 5 --min 1 &&
+    "$TOOLS/flagfrac" zigzag/est/flags.exr 0 100 5 --max 0 &&
+    pass "estimates: ill_determined at one elevation only" || fail "estimates' ill_determined"
 finish
