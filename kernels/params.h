@@ -41,8 +41,8 @@
 #define SV_S_LOG_KS_MAX  11  /* log of fit.ks_max, the upper bound of ks */
 #define SV_S_RETRY_CORR  12  /* fit.retry_correlation: a residual more structured than this
                                 (residual_structure in lm.cl) also gets more starts; 1: off */
-#define SV_S_ONE_RING    13  /* 1: every light at one elevation (one ring, or several at one
-                                theta_i): the ridge the one-ring rule and starts are for */
+#define SV_S_ONE_RING    13  /* 1: one ring, or several at one elevation (sv_one_ring): the
+                                ridge the one-ring rule and its starts are for */
 #define SV_S_COUNT       14
 
 /* A channel's ks within this much of log fit.ks_max (0.1%) is at the

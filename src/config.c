@@ -727,6 +727,11 @@ int sv_one_elevation(const sv_ring *rings, int nrings)
     return hi - lo < 1.0 * DEG;
 }
 
+int sv_one_ring(const sv_ring *rings, int nrings)
+{
+    return nrings == 1 || sv_one_elevation(rings, nrings);
+}
+
 int sv_photographs(const sv_fit_config *cfg)
 {
     return cfg->ninputs - cfg->nmissing;
@@ -1011,7 +1016,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jnumber(root, "", "memory_limit_mb", 2048, 64, 1048576, &cfg->memory_limit_mb) ||
         sv_jnumber(root, "", "device_memory_limit_mb", 0, 0, 1048576, &cfg->device_memory_limit_mb) ||
         parse_output(root, cfg->dir, "maps", ov ? ov->out : NULL, 1, &cfg->output) ||
-        parse_fit(root, cfg->nrings == 1 || sv_one_elevation(cfg->rings, cfg->nrings), &cfg->fit))
+        parse_fit(root, sv_one_ring(cfg->rings, cfg->nrings), &cfg->fit))
         goto done;
     cfg->theta_max = deg * DEG;
     if (ov && ov->estimate_only)

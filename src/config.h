@@ -205,6 +205,9 @@ int sv_first_input(const sv_fit_config *cfg);
  * what leaves ks and the roughnesses on a ridge (MODEL.md, "What one ring
  * can and cannot tell"), one ring or several. */
 int sv_one_elevation(const sv_ring *rings, int nrings);
+/* Whether the one-ring rule and its starts serve these rings: one ring, or
+ * several at one elevation (docs/model.md). */
+int sv_one_ring(const sv_ring *rings, int nrings);
 /* How many inputs are photographs: the inputs less the missing shots. */
 int sv_photographs(const sv_fit_config *cfg);
 int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_config *cfg);

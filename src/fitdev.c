@@ -209,7 +209,7 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         s[SV_S_TAN_THETA_MAX] = tanf(s[SV_S_THETA_MAX]);
         s[SV_S_STEP_BUDGET] = (float)d->step_budget;
         s[SV_S_LOG_KS_MAX] = (float)log(cfg->fit.ks_max);
-        s[SV_S_ONE_RING] = cfg->nrings == 1 || sv_one_elevation(cfg->rings, cfg->nrings) ? 1.0f : 0.0f;
+        s[SV_S_ONE_RING] = sv_one_ring(cfg->rings, cfg->nrings) ? 1.0f : 0.0f;
         if (sv_cl_write(d->cl, d->settings, sizeof s, s, "settings"))
             return -1;
     }
