@@ -314,6 +314,7 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
         cJSON *rj = cJSON_CreateObject(), *curve = cJSON_AddArrayToObject(rj, "curve");
         cJSON *meas = cJSON_AddArrayToObject(rj, "samples");
         cJSON_AddNumberToObject(rj, "theta_i_deg", ring->theta_i * 180 / M_PI);
+        cJSON_AddBoolToObject(rj, "own_elevations", ring->elevated);
         for (int k = 0; k < CURVE_POINTS; k++) {
             double phi = 2 * M_PI * k / CURVE_POINTS, v[3];
             sv_weights w = sv_shade(m->distribution, f, sv_dir((float)ring->theta_i, (float)phi), o, ax, ay, pe);
@@ -325,12 +326,21 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
             cJSON_AddItemToArray(curve, pt);
         }
         for (int k = 0; samples && k < ring->n; k++) {
-            double v[3], phi = fmod(sv_ring_azimuth(ring, k), 2 * M_PI);
+            double v[3], fit[3], phi = fmod(sv_ring_azimuth(ring, k), 2 * M_PI);
+            double theta = sv_ring_elevation(ring, k);
+            /* the model at the sample's own light: off the curve where the
+             * ring gives each light's elevation */
+            sv_weights w = sv_shade(m->distribution, f, sv_dir((float)theta, (float)phi), o, ax, ay, pe);
             cJSON *pt = cJSON_CreateObject();
-            for (int c = 0; c < nch; c++)
+            for (int c = 0; c < nch; c++) {
                 v[c] = samples[((size_t)first + k) * 3 + c];
+                fit[c] = w.wd * kd[c] + w.ws * ks[c];
+            }
             cJSON_AddNumberToObject(pt, "phi_deg", (phi < 0 ? phi + 2 * M_PI : phi) * 180 / M_PI);
+            if (ring->elevated)
+                cJSON_AddNumberToObject(pt, "theta_i_deg", theta * 180 / M_PI);
             cJSON_AddItemToObject(pt, "v", values_json(v, nch));
+            cJSON_AddItemToObject(pt, "fit", values_json(fit, nch));
             cJSON_AddItemToArray(meas, pt);
         }
         first += ring->n;

@@ -6,7 +6,10 @@
     column and row (value = code / 65535), image by image;
   - the fitted curve, sampled every 2 degrees, passes through the samples at
     their azimuths (noise-free capture: within 1% of the pixel's brightest
-    sample, worst over the pixels printed);
+    sample, worst over the pixels printed), where the ring's lights stand at
+    its theta_i; and each sample's "fit", the model at its own light, does
+    too, where the ring gives each light's elevation (the curve, at the
+    ring's theta_i, then does not: how far off it is, is printed);
   - the viewer's planes (32-bit floats) decode to the pixel's parameters.
 Exit 1 on any mismatch."""
 import base64
@@ -23,7 +26,7 @@ start = html.index('const DATA = ') + len('const DATA = ')
 data, _ = json.JSONDecoder().raw_decode(html[start:].replace('<\\/', '</'))
 images = [read(sys.argv[2] % k) for k in range(int(sys.argv[3]))]
 fails = 0
-worst_sample = worst_curve = 0.0
+worst_sample = worst_curve = worst_fit = curve_off = 0.0
 for p in data['pixels']:
     x, y = p['x'], p['y']
     ring = p['rings'][0]
@@ -38,8 +41,13 @@ for p in data['pixels']:
             truth = rows[y][x * ch + c] / 65535
             worst_sample = max(worst_sample, abs(s['v'][c] - truth))
             at = round(s['phi_deg']) % 360
+            worst_fit = max(worst_fit, abs(s['fit'][c] - s['v'][c]) / top)
             if at in curve:
-                worst_curve = max(worst_curve, abs(curve[at][c] - s['v'][c]) / top)
+                off = abs(curve[at][c] - s['v'][c]) / top
+                if ring['own_elevations']:
+                    curve_off = max(curve_off, off)
+                else:
+                    worst_curve = max(worst_curve, off)
             else:
                 print(f'FAIL: no curve point at {at} degrees')
                 fails += 1
@@ -50,7 +58,9 @@ for p in data['pixels']:
         print(f'FAIL: pixel ({x}, {y}): plane alpha_x {ax} vs {p["alpha_x"]}')
         fails += 1
 print(f'{len(data["pixels"])} pixels: samples within {worst_sample:.2g} of the photographs, '
-      f'fitted curve within {100 * worst_curve:.3g}% of the samples (need 1e-6 and 1%)')
-if worst_sample > 1e-6 or worst_curve > 0.01:
+      f'fitted curve within {100 * worst_curve:.3g}% and the fit at each light within '
+      f'{100 * worst_fit:.3g}% of the samples (need 1e-6, 1%, 1%)' +
+      (f'; the curve at the ring\'s theta_i up to {100 * curve_off:.3g}% off lights at their own' if curve_off else ''))
+if worst_sample > 1e-6 or worst_curve > 0.01 or worst_fit > 0.01:
     fails += 1
 sys.exit(1 if fails else 0)

@@ -24,6 +24,21 @@ fi
 grep -q '/\*@SVBRDF_DATA@\*/' r1/report.html && fail "the data marker is still in report.html" ||
     pass "the data replaced the template's marker"
 
+# a ring whose lights alternate 40 and 50 deg (rings[].elevations): each
+# sample carries the fit at its own light, which passes through it, and the
+# curve at the ring's theta_i (45) does not
+sed 's/"rings": \[{"theta_i": 45, "n": 12}\]/"rings": [{"n": 12, "elevations": [40, 50, 40, 50, 40, 50, 40, 50, 40, 50, 40, 50]}]/; s/"folder": "c"/"folder": "zz"/' s.json >zz.json
+run_ok "synth, lights at two elevations" "$SVBRDF" synth --quiet zz.json
+run_ok "fit, lights at two elevations" "$SVBRDF" fit --quiet zz/fit.json
+run_ok "report, lights at two elevations" "$SVBRDF" report zz/maps --capture zz/fit.json --pixel 3,5 --pixel 20,16 --out r3
+if python3 "$SRCDIR/tests/report_data.py" r3/report.html zz/capture_%02d.png 12 >chk.txt &&
+    grep -q "the curve at the ring's theta_i up to" chk.txt; then
+    pass "$(cat chk.txt)"
+else
+    fail "embedded data, lights at two elevations"
+    cat chk.txt
+fi
+
 run_ok "report by default (a spread over the residual)" "$SVBRDF" report c/maps --capture c/fit.json
 python3 - c/maps/report.html c/maps/residual.png <<'PY' >spread.txt && pass "$(cat spread.txt)" || { fail "default pixels"; cat spread.txt; }
 import json, sys
