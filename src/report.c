@@ -341,6 +341,8 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
                 cJSON_AddNumberToObject(pt, "theta_i_deg", theta * 180 / M_PI);
             cJSON_AddItemToObject(pt, "v", values_json(v, nch));
             cJSON_AddItemToObject(pt, "fit", values_json(fit, nch));
+            if (!cfg->inputs[first + k])   /* a missing shot: no sample, not a masked one */
+                cJSON_AddTrueToObject(pt, "missing");
             cJSON_AddItemToArray(meas, pt);
         }
         first += ring->n;

@@ -89,6 +89,18 @@ print("psnr %.2f dB overall, missing %s" % (d["psnr_db"], gone))
 assert gone == [3, 14] and all("psnr_db" not in imgs[i] for i in gone)
 assert d["psnr_db"] >= 50 and d["worst_psnr_db"] >= 45
 PY
+# the report's polar plots leave the missing shots out (not masked dots)
+run_ok "report --capture" "$SVBRDF" report c/list --capture c/list.json --pixel 3,5 --out c/rep
+python3 - c/rep/report.html <<'PY' && pass "report: the two shots marked missing, the others measured" || fail "report"
+import json, sys
+html = open(sys.argv[1]).read()
+data, _ = json.JSONDecoder().raw_decode(html[html.index('const DATA = ') + 13:].replace('<\\/', '</'))
+rings = data['pixels'][0]['rings']
+gone = [(r, k) for r, ring in enumerate(rings) for k, s in enumerate(ring['samples']) if s.get('missing')]
+measured = all(None not in s['v'] for ring in rings for s in ring['samples'] if not s.get('missing'))
+print('report: missing', gone, 'the others measured:', measured)
+assert gone == [(0, 3), (1, 4)] and measured
+PY
 
 # the pattern and glob forms, the same shots missing: the same maps
 run_ok "fit, pattern with missing" "$SVBRDF" fit c/fit.json --set 'inputs.missing=[14, 3]' \
