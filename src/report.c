@@ -279,6 +279,16 @@ static cJSON *values_json(const double *v, int n)
     return a;
 }
 
+/* The fitted signal of a pixel (frame f, roughnesses, kd, ks) under the
+ * light at elevation theta and azimuth phi, viewed along +z, per channel. */
+static void signal_at(const sv_maps_data *m, sv_frame f, double theta, double phi, float ax, float ay,
+                      float pe, const double *kd, const double *ks, double *v)
+{
+    sv_weights w = sv_shade(m->distribution, f, sv_dir((float)theta, (float)phi), sv_v3(0, 0, 1), ax, ay, pe);
+    for (int c = 0; c < m->channels; c++)
+        v[c] = w.wd * kd[c] + w.ws * ks[c];
+}
+
 /* One chosen pixel: its parameters, and per ring the fitted signal over the
  * whole circle of light azimuths and the measured samples. */
 static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *cfg, const float *samples)
@@ -287,7 +297,6 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
     const float *P = m->params;
     float ax = P[SV_P_AX * np + p], ay = P[SV_P_AY * np + p], pe = P[SV_P_P * np + p];
     sv_frame f = sv_make_frame(P[SV_P_PHIA * np + p], P[SV_P_THN * np + p], P[SV_P_PHIN * np + p]);
-    sv_vec3 o = sv_v3(0, 0, 1);
     double kd[3], ks[3];
     cJSON *j = cJSON_CreateObject(), *rings;
     int nch = m->channels, first = 0;
@@ -317,10 +326,8 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
         cJSON_AddBoolToObject(rj, "own_elevations", ring->elevated);
         for (int k = 0; k < CURVE_POINTS; k++) {
             double phi = 2 * M_PI * k / CURVE_POINTS, v[3];
-            sv_weights w = sv_shade(m->distribution, f, sv_dir((float)ring->theta_i, (float)phi), o, ax, ay, pe);
             cJSON *pt = cJSON_CreateObject();
-            for (int c = 0; c < nch; c++)
-                v[c] = w.wd * kd[c] + w.ws * ks[c];
+            signal_at(m, f, ring->theta_i, phi, ax, ay, pe, kd, ks, v);
             cJSON_AddNumberToObject(pt, "phi_deg", phi * 180 / M_PI);
             cJSON_AddItemToObject(pt, "v", values_json(v, nch));
             cJSON_AddItemToArray(curve, pt);
@@ -328,14 +335,12 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
         for (int k = 0; samples && k < ring->n; k++) {
             double v[3], fit[3], phi = fmod(sv_ring_azimuth(ring, k), 2 * M_PI);
             double theta = sv_ring_elevation(ring, k);
+            cJSON *pt = cJSON_CreateObject();
+            for (int c = 0; c < nch; c++)
+                v[c] = samples[((size_t)first + k) * 3 + c];
             /* the model at the sample's own light: off the curve where the
              * ring gives each light's elevation */
-            sv_weights w = sv_shade(m->distribution, f, sv_dir((float)theta, (float)phi), o, ax, ay, pe);
-            cJSON *pt = cJSON_CreateObject();
-            for (int c = 0; c < nch; c++) {
-                v[c] = samples[((size_t)first + k) * 3 + c];
-                fit[c] = w.wd * kd[c] + w.ws * ks[c];
-            }
+            signal_at(m, f, theta, phi, ax, ay, pe, kd, ks, fit);
             cJSON_AddNumberToObject(pt, "phi_deg", (phi < 0 ? phi + 2 * M_PI : phi) * 180 / M_PI);
             if (ring->elevated)
                 cJSON_AddNumberToObject(pt, "theta_i_deg", theta * 180 / M_PI);
