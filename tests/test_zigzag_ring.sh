@@ -13,7 +13,9 @@
 # normals tilted up to 15 deg, 100 x 60. `fit` says, before any work, when
 # every light stands at one elevation, and not otherwise. Two rings at one
 # elevation (the 45 deg ring's lights as two rings of 10) are fitted as
-# the one ring is: the one-ring rule is for the one elevation.
+# the one ring is: the one-ring rule is for the one elevation. The Fourier
+# estimates alone (--estimate-only) flag ill_determined the pixels of one
+# elevation, one ring or two, and none of two elevations.
 . "$SRCDIR/tests/lib.sh"
 
 python3 - <<'PY' || fail "write the scenes"
