@@ -31,6 +31,7 @@ libsvbrdf_la_SOURCES = \
 	src/prefetch.c src/prefetch.h src/postwrite.c src/postwrite.h src/bgtask.c src/bgtask.h src/clock.h \
 	src/calibrate.c src/calibrate.h \
 	src/flatfield.c src/flatfield.h \
+	src/nearlight.c src/nearlight.h \
 	src/reduce.c src/reduce.h \
 	src/align.c src/align.h \
 	src/mapsread.c src/mapsread.h \

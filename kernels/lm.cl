@@ -101,10 +101,13 @@
  * added). */
 #define LM_KARGS __global const float *samples, __global const uchar *mask, \
     __global const float4 *lights, __global const int4 *rings, __global const float2 *twiddle, \
-    __global const float2 *spectra, int nrings, int nimages, int npix, __global const float *cfg
-#define LM_ARGS LM_KARGS, vi pv, const vf *ys, const vi *ym, const float4 *hv
-#define LM_KPASS samples, mask, lights, rings, twiddle, spectra, nrings, nimages, npix, cfg
-#define LM_PASS LM_KPASS, pv, ys, ym, hv
+    __global const float2 *spectra, int nrings, int nimages, int npix, __global const float *cfg, \
+    int4 at
+/* lp: the lanes' pixel centres from the images' centre (pixels, +y up)
+ * where the lights are near (SV_S_NEAR_D; lane_position), else 0 */
+#define LM_ARGS LM_KARGS, vi pv, const vf *ys, const vi *ym, const float4 *hv, const vf *lp
+#define LM_KPASS samples, mask, lights, rings, twiddle, spectra, nrings, nimages, npix, cfg, at
+#define LM_PASS LM_KPASS, pv, ys, ym, hv, lp
 
 SV_FN int is_active(int mode, int i)
 {
@@ -242,13 +245,26 @@ SV_FN vf prior_residual(const vf *x, vf pw, __global const float *cfg)
 
 /* ---- costs (model.h, no derivatives) ------------------------------------ */
 
-/* Light k's direction and half vector, and 1 / |i + o| (sv_dshade's hl),
- * from the lights' table hv (half vector, its length's inverse) where the
+/* Light k's direction and half vector, and 1 / |i + o| (sv_dshade's hl):
+ * for near lights (lp) each lane's own (model.h sv_near_dir); else from
+ * the lights' table hv (half vector, its length's inverse) where the
  * work-item made one (lm_lanes), else computed. */
-SV_FN void light_vectors(__global const float4 *lights, const float4 *hv, int k, sv_vec3 *i,
-                         sv_vec3 *h)
+SV_FN vf near_vectors(__global const float4 *lights, const vf *lp, __global const float *cfg, int k,
+                      sv_vec3 *i, sv_vec3 *h)
 {
-    if (hv) {
+    float4 l = lights[k];
+    *i = sv_near_dir(sv_v3((vf)l.x, (vf)l.y, (vf)l.z), (vf)cfg[SV_S_NEAR_D], lp[0], lp[1]);
+    vf hl = 1.0f / sqrt(i->x * i->x + i->y * i->y + (i->z + 1.0f) * (i->z + 1.0f));
+    *h = sv_v3(i->x * hl, i->y * hl, (i->z + 1.0f) * hl);
+    return hl;
+}
+
+SV_FN void light_vectors(__global const float4 *lights, const float4 *hv, const vf *lp,
+                         __global const float *cfg, int k, sv_vec3 *i, sv_vec3 *h)
+{
+    if (lp) {
+        near_vectors(lights, lp, cfg, k, i, h);
+    } else if (hv) {
         float4 l = lights[k], q = hv[k];
         *i = sv_v3((vf)l.x, (vf)l.y, (vf)l.z);
         *h = sv_v3((vf)q.x, (vf)q.y, (vf)q.z);
@@ -280,7 +296,7 @@ SV_FN sv_lobe full_model(const vf *x, vf *ks)
 SV_FN vi full_residuals(const vf *x, const sv_lobe *lb, const vf *ks, LM_ARGS, int k, vf inv, vf *e)
 {
     sv_vec3 i, h;
-    light_vectors(lights, hv, k, &i, &h);
+    light_vectors(lights, hv, lp, cfg, k, &i, &h);
     sv_weights w = sv_shade_lobe(SV_DIST, lb, i, h);
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
         e[c] = (w.wd * x[IKD(c)] + w.ws * ks[c] - SV_SAMPLE(k, c)) * inv;
@@ -394,7 +410,7 @@ SV_FN vf cost_harmonic(int mode, const vf *x, LM_ARGS, vf inv)
         vf s = inv / (float)n;
         for (int j = 0; j < n; j++) {
             sv_vec3 i, h;
-            light_vectors(lights, hv, k0 + j, &i, &h);
+            light_vectors(lights, hv, 0, cfg, k0 + j, &i, &h);   /* the harmonics: the ring's */
             sv_weights w = sv_shade_lobe(SV_DIST, &lb, i, h);
             wd[j] = w.wd;
             ws[j] = w.ws;
@@ -636,8 +652,15 @@ SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
     vf ks[SV_NCH];
     sv_dpix px = normal_start(x, &r, ks);
     for (int k = 0; k < nimages; k++) {
-        float4 l = lights[k];
-        sv_dweights w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)light_hl(lights, hv, k));
+        sv_dweights w;
+        if (lp) {   /* near lights: each lane's own direction */
+            sv_vec3 i, h;
+            vf hl = near_vectors(lights, lp, cfg, k, &i, &h);
+            w = sv_dshade(SV_DIST, &px, i.x, i.y, i.z, hl);
+        } else {
+            float4 l = lights[k];
+            w = sv_dshade(SV_DIST, &px, (vf)l.x, (vf)l.y, (vf)l.z, (vf)light_hl(lights, hv, k));
+        }
         vi mk = SV_MASKBITS(k);
         vi own = (mk & ((1 << SV_NCH) - 1)) != 0;   /* a channel of this lane's sample is masked */
         vf D = w.wd.v, S = w.ws.v, dD[NQD], dS[SV_NQ], y[SV_NCH];
@@ -1024,6 +1047,7 @@ typedef struct {
     vf sres;                        /* the best x's residual_structure (P_STRUCT); 2 until
                                        measured */
     vi pv;                          /* the lanes' pixels */
+    vf pos[2];                      /* their centres from the images' centre (lane_position) */
     /* per lane */
     int phase[SV_LANES], fin[SV_LANES];
     int next, end;                  /* the work-item's pixels taken from the queue, not yet handed out */
@@ -1036,6 +1060,17 @@ typedef struct {
     vi ym[YCAP];
 #endif
 } lane_set;
+
+/* Lane l's pixel p of the tile: its centre from the images' centre, in
+ * pixels, +y up (docs/model.md, "A near light"); at = (the first column
+ * and the width of the tile's rows, its first pixel's row, and that
+ * pixel's place in its row: fitdev.h sv_band_at). */
+SV_FN void lane_position(lane_set *L, int l, int p, int4 at, __global const float *cfg)
+{
+    int q = at.w + p;
+    LF(L->pos[0], l) = (float)(at.x + q % at.z) + 0.5f - cfg[SV_S_HALF_W];
+    LF(L->pos[1], l) = cfg[SV_S_HALF_H] - ((float)(at.y + q / at.z) + 0.5f);
+}
 
 /* A new LM run of lane l from its xs. */
 SV_FN void begin_run(lane_set *L, int l, int max_it, float pw, int refit, float stop)
@@ -1456,6 +1491,7 @@ SV_FN void take_pixel(lane_set *L, int l, volatile __global int *queue, int mode
     int count, masked;
     float mean = sv_pixel_mean(samples, mask, nimages, npix, p, &count, &masked);
     LI(L->pv, l) = p;
+    lane_position(L, l, p, at, cfg);
     LF(L->inv, l) = 1.0f / fmax(mean, 1e-6f);   /* residuals relative to the pixel's scale */
     LF(L->rows, l) = (float)count;
 #if SV_LANES > 1
@@ -1876,6 +1912,9 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
     const vi *ym = 0;
     const float4 *hv = 0;
 #endif
+    /* near lights: the full fit's model at each lane's own light directions
+     * (the staged fits and the starts take the rings', docs/fit.md) */
+    const int near = IS_MODE(mode, MODE_FULL) && cfg[SV_S_NEAR_D] > 0.0f;
     if (!resume)
         for (int l = 0; l < SV_LANES; l++)
             take_pixel(&L, l, queue, mode, option, estimate, params, LM_KPASS);
@@ -1888,6 +1927,7 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
             break;
         vi pv = L.pv;
         vi ph = VI_LOAD(L.phase);
+        const vf *lp = near ? L.pos : 0;
 
         /* normal equations */
         vi mn = ph == P_NORMAL_RUN || ph == P_NORMAL_FIN;

@@ -21,11 +21,16 @@ __kernel void sv_synth(__global const float *params,
                        int nimages, int npix,
                        uint pixel_base, uint seed,
                        float relative, float shot,
-                       __global float *out)
+                       __global float *out, int4 at, float4 near)
 {
     int p = get_global_id(0);
     if (p >= npix)
         return;
+    /* near lights (near.x: their distance in pixels; near.yz: the images'
+     * centre): pixel p sees each along its own direction (model.h
+     * sv_near_dir); at: where the band lies (lm.cl lane_position) */
+    int q = at.w + p;
+    sv_f px = (sv_f)(at.x + q % at.z) + 0.5f - near.y, py = near.z - ((sv_f)(at.y + q / at.z) + 0.5f);
     sv_f kd[SV_NCH], ks[SV_NCH], mean[SV_NCH];
     for (int c = 0; c < SV_NCH; c++) {
         kd[c] = params[(SV_P_KD + c) * npix + p];
@@ -40,7 +45,10 @@ __kernel void sv_synth(__global const float *params,
     sv_f ig = sv_ndf_norm(SV_DIST, pe);
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];
-        sv_weights w = sv_shade_n(SV_DIST, f, sv_v3(l.x, l.y, l.z), o, ax, ay, pe, ig);
+        sv_vec3 i = sv_v3(l.x, l.y, l.z);
+        if (near.x > 0.0f)
+            i = sv_near_dir(i, (sv_f)near.x, px, py);
+        sv_weights w = sv_shade_n(SV_DIST, f, i, o, ax, ay, pe, ig);
         for (int c = 0; c < SV_NCH; c++) {
             sv_f v = w.wd * kd[c] + w.ws * ks[c];
             out[(k * SV_NCH + c) * npix + p] = (float)v;

@@ -2,6 +2,7 @@
 #include "calibrate.h"
 #include "capture.h"
 #include "geometry.h"
+#include "nearlight.h"
 #include "msg.h"
 
 #include <math.h>
@@ -13,6 +14,18 @@ static double patch_weight(const sv_fit_config *cfg, int k)
 {
     int j, r = sv_image_ring(cfg->rings, cfg->nrings, k, &j);
     return cfg->calibration.albedo * fmax(cos(sv_ring_elevation(&cfg->rings[r], j)), 0.0) / M_PI;
+}
+
+/* The same at the patch's pixel p for a near light, the elevation the
+ * pixel sees it at (docs/model.md, "A near light"; the capture cap has
+ * divided its inverse square out). */
+static double near_weight(const sv_fit_config *cfg, const sv_capture *cap, int k, size_t p)
+{
+    const sv_roi *w = &cfg->calibration.white;
+    double i[3];
+    sv_near_light(cap->near_l + 3 * (size_t)k, cap->near_d, cap->width, cap->height,
+                  w->x + (int)(p % (size_t)w->width), w->y + (int)(p / (size_t)w->width), i);
+    return cfg->calibration.albedo * fmax(i[2], 0.0) / M_PI;
 }
 
 int sv_patch_sums(const sv_fit_config *cfg, const sv_flat_field *field, int *nch, double *vw,
@@ -48,16 +61,22 @@ int sv_patch_sums(const sv_fit_config *cfg, const sv_flat_field *field, int *nch
     for (int k = 0; k < cfg->ninputs; k++) {
         double w = patch_weight(cfg, k);
         for (int c = 0; c < channels; c++) {
-            double s = 0;
+            double s = 0, sn = 0, wn = 0;
             long n = 0;
             for (size_t p = 0; p < npix; p++) {
                 if ((mask[(size_t)k * npix + p] >> c) & 1)
                     continue;
-                s += samples[((size_t)k * channels + c) * npix + p];
+                double v = samples[((size_t)k * channels + c) * npix + p];
+                s += v;
                 n++;
+                if (cap->near_l) {   /* each pixel its own weight */
+                    double wp = near_weight(cfg, cap, k, p);
+                    sn += v * wp;
+                    wn += wp * wp;
+                }
             }
-            vw[3 * k + c] = s * w;
-            ww[3 * k + c] = (double)n * w * w;
+            vw[3 * k + c] = cap->near_l ? sn : s * w;
+            ww[3 * k + c] = cap->near_l ? wn : (double)n * w * w;
         }
     }
     rc = 0;

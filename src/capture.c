@@ -2,6 +2,8 @@
 #include "capture.h"
 #include "calibrate.h"
 #include "exif.h"
+#include "geometry.h"
+#include "nearlight.h"
 #include "srgb.h"
 #include "msg.h"
 #include "../kernels/flags.h"
@@ -115,6 +117,23 @@ static int set_exposure(sv_capture *cap, const sv_fit_config *cfg)
  * (never twice as many files open), is divided out with its exposure
  * (set_exposure), so every reader of the capture sees the same light in
  * every image. */
+/* light_distance: each image's ring direction, and the distance in pixels
+ * (light_row). */
+static int near_lights(sv_capture *cap, const sv_fit_config *cfg)
+{
+    if (!(cap->near_l = malloc(sizeof(double) * 3 * (size_t)cfg->ninputs)))
+        return sv_error("out of memory");
+    cap->near_d = cfg->light_distance * cap->width;
+    for (int k = 0; k < cfg->ninputs; k++) {
+        int j, r = sv_image_ring(cfg->rings, cfg->nrings, k, &j);
+        double th = sv_ring_elevation(&cfg->rings[r], j), ph = sv_ring_azimuth(&cfg->rings[r], j);
+        cap->near_l[3 * k] = sin(th) * cos(ph);
+        cap->near_l[3 * k + 1] = sin(th) * sin(ph);
+        cap->near_l[3 * k + 2] = cos(th);
+    }
+    return 0;
+}
+
 static int measure_light_scales(sv_capture *cap, const sv_fit_config *cfg)
 {
     const size_t n = (size_t)cfg->ninputs;
@@ -221,7 +240,9 @@ sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_f
                  cap->flat.height, cap->width, cap->height);
         goto fail;
     }
-    if (cap->flat.coef && !(cap->flat_row = malloc(sizeof(float) * (size_t)cap->width))) {
+    if (cfg->light_distance > 0 && near_lights(cap, cfg))
+        goto fail;
+    if ((cap->flat.coef || cap->near_l) && !(cap->flat_row = malloc(sizeof(float) * (size_t)cap->width))) {
         sv_error("out of memory");
         goto fail;
     }
@@ -392,13 +413,31 @@ static int decode_values(sv_capture *cap, int k, int y, float *values, uint8_t *
     return 0;
 }
 
+/* Image k's light on row y over the centre's, what a row is divided by
+ * (docs/model.md, "A near light"): the card's field (flat_field), which is
+ * the light as it falls on a flat card, with the cosine of a near light's
+ * elevation at each pixel taken back out (the fit's model has it), or the
+ * near light's inverse square alone. */
+static void light_row(const sv_capture *cap, int k, int y, float *g)
+{
+    if (cap->flat.coef)
+        sv_flat_field_row(&cap->flat, k, y, g);
+    if (!cap->near_l)
+        return;
+    const double *l = cap->near_l + 3 * (size_t)k;
+    for (int x = 0; x < cap->width; x++) {
+        double i[3], fall = sv_near_light(l, cap->near_d, cap->width, cap->height, x, y, i);
+        g[x] = cap->flat.coef ? (float)(g[x] * (l[2] / i[2])) : (float)fall;
+    }
+}
+
 int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t *bits)
 {
     if (decode_values(cap, k, y, values, bits))
         return -1;
-    if (cap->flat.coef && !cap->field_held) {   /* the light even over the sample: the card's divided out */
+    if ((cap->flat.coef || cap->near_l) && !cap->field_held) {   /* the light even over the sample */
         const int nch = cap->channels;
-        sv_flat_field_row(&cap->flat, k, y, cap->flat_row);
+        light_row(cap, k, y, cap->flat_row);
         for (int x = 0; x < cap->width; x++)
             for (int c = 0; c < nch; c++)
                 values[(size_t)x * nch + c] /= cap->flat_row[x];
@@ -466,6 +505,7 @@ void sv_capture_close(sv_capture *cap)
     free(cap->patch_ww);
     sv_flat_field_free(&cap->flat);
     free(cap->flat_row);
+    free(cap->near_l);
     free(cap->row);
     free(cap->frow);
     free(cap->lit);

@@ -28,7 +28,10 @@ typedef struct {
     double *patch_vw, *patch_ww;         /* and the patch's sums it came from (calibrate.h) */
     sv_flat_field flat;                  /* flat_field: each image's light over the sample
                                           * (coef NULL: none), divided out as rows are decoded */
-    float *flat_row;                     /* a row of one image's field, whole width */
+    float *flat_row;                     /* a row of one image's light over the centre's, whole
+                                          * width: the field's, the near light's, or both */
+    double near_d;                       /* light_distance in pixels; 0: distant lights */
+    double *near_l;                      /* near lights: 3 per image, its ring's direction */
     int field_held;                      /* set by a reader that keeps only the counts
                                           * (inspect): the field is not divided out */
     float inv_irradiance[3];             /* per channel: 1 / irradiance (calibration), else 1 */

@@ -907,6 +907,18 @@ static int parse_mask(const cJSON *root, sv_fit_config *cfg)
 /* fit.precision and synth's precision: 1 is double (docs/fit.md, "Precision") */
 static const char *const precisions[] = {"single", "double", NULL};
 
+/* light_distance: 0 (distant lights), or at least one image width (a
+ * light nearer than that would stand over the sample). */
+static int parse_light_distance(const cJSON *root, double *d)
+{
+    if (sv_jnumber(root, "", "light_distance", 0, 0, 1e6, d))
+        return -1;
+    if (*d > 0 && *d < 1)
+        return sv_error("light_distance: %g image widths puts the lights over the sample: at least 1 "
+                        "(or 0, the distant light)", *d);
+    return 0;
+}
+
 static int parse_fit(const cJSON *root, int one_ring, sv_fit_settings *fs)
 {
     static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
@@ -989,7 +1001,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
     static const char *const keys[] = {"inputs", "exposure", "rings", "transfer", "black_level",
                                        "saturation_level", "saturation_value", "roi", "distribution", "alpha_min",
                                        "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb", "mask", "calibration", "align",
-                                       "output", "fit", "flat_field",
+                                       "output", "fit", "flat_field", "light_distance",
                                        "comment", NULL};
     cJSON *root = NULL;
     int total = 0, rc = -1;
@@ -1016,6 +1028,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jnumber(root, "", "memory_limit_mb", 2048, 64, 1048576, &cfg->memory_limit_mb) ||
         sv_jnumber(root, "", "device_memory_limit_mb", 0, 0, 1048576, &cfg->device_memory_limit_mb) ||
         parse_output(root, cfg->dir, "maps", ov ? ov->out : NULL, 1, &cfg->output) ||
+        parse_light_distance(root, &cfg->light_distance) ||
         parse_fit(root, sv_one_ring(cfg->rings, cfg->nrings), &cfg->fit))
         goto done;
     cfg->theta_max = deg * DEG;
@@ -1210,7 +1223,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         parse_tile(root, ov ? ov->tile_rows : 0, 64, &cfg->tile_rows) ||
         parse_output(root, cfg->dir, "capture", ov ? ov->out : NULL, 0, &cfg->output) ||
         sv_jstring(root, "", "prefix", "capture", &cfg->prefix) || parse_synth_light(root, cfg) ||
-        sv_jnumber(root, "", "light_distance", 0, 0, 1e6, &cfg->light_distance) ||
+        parse_light_distance(root, &cfg->light_distance) ||
         sv_jbool(root, "", "flat_field", 0, &cfg->flat_field))
         goto done;
     cfg->seed = (uint32_t)seed;
@@ -1231,11 +1244,6 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
     }
     if (cfg->bit_depth < 32 && cfg->black_level >= (1 << cfg->bit_depth) - 1) {
         sv_error("black_level: %d leaves no range at %d bits", cfg->black_level, cfg->bit_depth);
-        goto done;
-    }
-    if (cfg->light_distance > 0 && cfg->light_distance < 1) {
-        sv_error("light_distance: %g image widths puts the lights over the sample: at least 1 (or 0, "
-                 "the distant light)", cfg->light_distance);
         goto done;
     }
     if (strchr(cfg->prefix, '/') || strchr(cfg->prefix, '%')) {

@@ -109,6 +109,8 @@ typedef struct {
         int degree;                  /* of each image's polynomial field */
         sv_roi region;               /* where the card lies in its images; width 0: all of them */
     } flat_field;
+    double light_distance;           /* the lights' distance from the images' centre, in image
+                                      * widths (docs/model.md, "A near light"); 0: distant */
     double device_memory_limit_mb;   /* 0: the device's own; else buffers above it fail */
     int ninputs;
     const char *inputs_key;    /* what messages call them: NULL, "inputs"; a card's capture

@@ -417,6 +417,11 @@ int sv_run_fit(const sv_fit_config *cfg)
     if (cap->flat.coef)
         sv_info("fit: flat field from the card's images, divided out: %s\n",
                 sv_flat_field_describe(&cap->flat, text, sizeof text));
+    if (cap->near_l)
+        sv_info("fit: lights %g image widths from the images' centre (light_distance): the full fit "
+                "sees each at its own direction from each pixel; %s\n", cfg->light_distance,
+                cap->flat.coef ? "the field's cosine of that direction taken back out"
+                               : "their inverse square divided out");
     if (cfg->calibration.mode) {
         if (sv_calibrate(cfg, cap, irradiance))
             goto done;
@@ -477,7 +482,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     }
     for (int k = 0; k < ndev; k++) {
         int t_k = tile;
-        if (sv_fitdev_open(&devs[k], cfg, &geo, nch))
+        if (sv_fitdev_open(&devs[k], cfg, &geo, nch, cap->width, cap->height))
             goto done;
         while (sv_fitdev_tile(&devs[k], cfg, &geo, nch, (size_t)t_k)) {
             /* not even the first tile's buffers: try smaller tiles now */
@@ -585,6 +590,7 @@ int sv_run_fit(const sv_fit_config *cfg)
                               samples[cur ^ 1], mask[cur ^ 1]))
             goto done;
         const int bi = y0 / band, owner = bi % ranks;
+        const sv_band_at at = {cap->roi.x, cap->roi.y + y0, w, 0};
         t = sv_now();
         if (owner != me) {
             /* another rank's band: rank 0 receives it, the others go on */
@@ -595,10 +601,10 @@ int sv_run_fit(const sv_fit_config *cfg)
             if (sv_checkpoint_load(ck, y0 / band, npix, params, flags))
                 goto done;
             reused++;
-        } else if ((ndev == 1 ? sv_fitdev_band_tiled(&devs[0], cfg, &geo, npix, nch, samples[cur],
+        } else if ((ndev == 1 ? sv_fitdev_band_tiled(&devs[0], cfg, &geo, npix, nch, at, samples[cur],
                                                      mask[cur], params, flags, &tile, t_stage)
-                              : sv_fit_band_shared(devs, ndev, cfg, &geo, npix, nch, samples[cur], mask[cur],
-                                                   params, flags, chunk, share)) ||
+                              : sv_fit_band_shared(devs, ndev, cfg, &geo, npix, nch, at, samples[cur],
+                                                   mask[cur], params, flags, chunk, share)) ||
                    (!root && sv_mpi_send_band(bi, params, (size_t)SV_P_COUNT * npix, flags, (size_t)npix))) {
             goto done;
         }

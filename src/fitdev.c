@@ -158,7 +158,7 @@ static int probe_loops(sv_fit_device *d, int nimages, int asked)
 /* Programs, kernels and the small buffers (the tile's come from
  * sv_fitdev_tile). */
 int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g,
-                           int channels)
+                           int channels, int width, int height)
 {
     char opts[128], lane_opts[176], mode_opts[3][200];
     int largest = 0;
@@ -210,6 +210,9 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         s[SV_S_STEP_BUDGET] = (float)d->step_budget;
         s[SV_S_LOG_KS_MAX] = (float)log(cfg->fit.ks_max);
         s[SV_S_ONE_RING] = sv_one_ring(cfg->rings, cfg->nrings) ? 1.0f : 0.0f;
+        s[SV_S_NEAR_D] = (float)(cfg->light_distance * width);   /* image widths to pixels */
+        s[SV_S_HALF_W] = 0.5f * (float)width;
+        s[SV_S_HALF_H] = 0.5f * (float)height;
         if (sv_cl_write(d->cl, d->settings, sizeof s, s, "settings"))
             return -1;
     }
@@ -257,9 +260,11 @@ static int fit_estimate(sv_fit_device *d, const sv_fit_config *cfg, const sv_geo
 }
 
 /* The arguments every LM kernel shares (lm.cl, LM_KARGS), then its own. */
-static int lm_args(sv_fit_device *d, cl_kernel k, const sv_geometry *g, int npix, const char *name)
+static int lm_args(sv_fit_device *d, cl_kernel k, const sv_geometry *g, int npix, sv_band_at at,
+                   const char *name)
 {
     int nr = g->nrings, ni = g->nimages;
+    cl_int4 a = {{at.x, at.y, at.width, at.col}};
     return sv_cl_arg(k, 0, sizeof(cl_mem), &d->samples, name) ||
            sv_cl_arg(k, 1, sizeof(cl_mem), &d->mask, name) ||
            sv_cl_arg(k, 2, sizeof(cl_mem), &d->lights, name) ||
@@ -268,7 +273,8 @@ static int lm_args(sv_fit_device *d, cl_kernel k, const sv_geometry *g, int npix
            sv_cl_arg(k, 5, sizeof(cl_mem), &d->spectra, name) ||
            sv_cl_arg(k, 6, sizeof nr, &nr, name) || sv_cl_arg(k, 7, sizeof ni, &ni, name) ||
            sv_cl_arg(k, 8, sizeof npix, &npix, name) ||
-           sv_cl_arg(k, 9, sizeof(cl_mem), &d->settings, name) ? -1 : 0;
+           sv_cl_arg(k, 9, sizeof(cl_mem), &d->settings, name) ||
+           sv_cl_arg(k, 10, sizeof a, &a, name) ? -1 : 0;
 }
 
 /* An LM kernel over the tile: its queue of pixels back to the first
@@ -306,7 +312,7 @@ static int keep_params(sv_fit_device *d, int npix, const char *what)
 
 /* Steps 3-6 of MODEL.md: `loops` rounds of spectral, diffuse, full fits. */
 static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
-                  double *t_stage)
+                  sv_band_at at, double *t_stage)
 {
     /* keep the Fourier estimates: one of the full fit's starts */
     if (keep_params(d, npix, "the estimates"))
@@ -321,28 +327,28 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
                      (loop > 0 ? SV_FULL_LATER_LOOP : 0) |
                      (loop == cfg->fit.loops - 1 ? SV_FULL_LAST_LOOP : 0);
         double t = sv_now();
-        if (lm_args(d, d->k_spec, g, npix, "sv_lm_spectral") ||
-            sv_cl_arg(d->k_spec, 10, sizeof use_normal, &use_normal, "sv_lm_spectral") ||
-            sv_cl_arg(d->k_spec, 11, sizeof(cl_mem), &d->params, "sv_lm_spectral") ||
-            sv_cl_arg(d->k_spec, 12, sizeof(cl_mem), &d->queue, "sv_lm_spectral") ||
-            run_lm(d, d->k_spec, 13, items, "sv_lm_spectral"))
+        if (lm_args(d, d->k_spec, g, npix, at, "sv_lm_spectral") ||
+            sv_cl_arg(d->k_spec, 11, sizeof use_normal, &use_normal, "sv_lm_spectral") ||
+            sv_cl_arg(d->k_spec, 12, sizeof(cl_mem), &d->params, "sv_lm_spectral") ||
+            sv_cl_arg(d->k_spec, 13, sizeof(cl_mem), &d->queue, "sv_lm_spectral") ||
+            run_lm(d, d->k_spec, 14, items, "sv_lm_spectral"))
             return -1;
         t_stage[ST_SPEC] += sv_now() - t;
         t = sv_now();
-        if (lm_args(d, d->k_diff, g, npix, "sv_lm_diffuse") ||
-            sv_cl_arg(d->k_diff, 10, sizeof(cl_mem), &d->params, "sv_lm_diffuse") ||
-            sv_cl_arg(d->k_diff, 11, sizeof(cl_mem), &d->queue, "sv_lm_diffuse") ||
-            run_lm(d, d->k_diff, 12, items, "sv_lm_diffuse"))
+        if (lm_args(d, d->k_diff, g, npix, at, "sv_lm_diffuse") ||
+            sv_cl_arg(d->k_diff, 11, sizeof(cl_mem), &d->params, "sv_lm_diffuse") ||
+            sv_cl_arg(d->k_diff, 12, sizeof(cl_mem), &d->queue, "sv_lm_diffuse") ||
+            run_lm(d, d->k_diff, 13, items, "sv_lm_diffuse"))
             return -1;
         t_stage[ST_DIFF] += sv_now() - t;
         t = sv_now();
-        if (lm_args(d, d->k_full, g, npix, "sv_lm_full") ||
-            sv_cl_arg(d->k_full, 10, sizeof option, &option, "sv_lm_full") ||
-            sv_cl_arg(d->k_full, 11, sizeof(cl_mem), &d->estimate, "sv_lm_full") ||
-            sv_cl_arg(d->k_full, 12, sizeof(cl_mem), &d->params, "sv_lm_full") ||
-            sv_cl_arg(d->k_full, 13, sizeof(cl_mem), &d->flags, "sv_lm_full") ||
-            sv_cl_arg(d->k_full, 14, sizeof(cl_mem), &d->queue, "sv_lm_full") ||
-            run_lm(d, d->k_full, 15, items, "sv_lm_full"))
+        if (lm_args(d, d->k_full, g, npix, at, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 11, sizeof option, &option, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 12, sizeof(cl_mem), &d->estimate, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 13, sizeof(cl_mem), &d->params, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 14, sizeof(cl_mem), &d->flags, "sv_lm_full") ||
+            sv_cl_arg(d->k_full, 15, sizeof(cl_mem), &d->queue, "sv_lm_full") ||
+            run_lm(d, d->k_full, 16, items, "sv_lm_full"))
             return -1;
         /* the next loop's start from this loop's fit (the estimates are
          * a start of the first loop only) */
@@ -355,7 +361,7 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
 
 /* One band on the device: upload, DFT, estimate, LM stages (timed). */
 int sv_fitdev_band(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
-                    int nch, const float *samples, const uint8_t *mask, double *t_stage)
+                    int nch, sv_band_at at, const float *samples, const uint8_t *mask, double *t_stage)
 {
     double t;
     if (sv_cl_write(d->cl, d->samples, sizeof(float) * g->nimages * nch * (size_t)npix, samples,
@@ -370,7 +376,7 @@ int sv_fitdev_band(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
     if (fit_estimate(d, cfg, g, npix))
         return -1;
     t_stage[ST_EST] += sv_now() - t;
-    return cfg->fit.estimate_only ? 0 : fit_lm(d, cfg, g, npix, t_stage);
+    return cfg->fit.estimate_only ? 0 : fit_lm(d, cfg, g, npix, at, t_stage);
 }
 
 int sv_tile_scratch_alloc(sv_tile_scratch *t, const sv_geometry *g, int nch, int cap)
@@ -397,9 +403,11 @@ void sv_tile_scratch_free(sv_tile_scratch *t)
 }
 
 int sv_fitdev_chunk(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int nch, int npix,
-                    int p0, int n, const float *samples, const uint8_t *mask, float *params,
+                    sv_band_at at, int p0, int n, const float *samples, const uint8_t *mask, float *params,
                     uint32_t *flags, sv_tile_scratch *t, double *t_stage)
 {
+    /* the chunk's first pixel: p0 pixels into the band */
+    sv_band_at own = {at.x, at.y + (at.col + p0) / at.width, at.width, (at.col + p0) % at.width};
     const int planes = g->nimages * nch, whole = n == npix;
     const float *s = samples;
     const uint8_t *m = mask;
@@ -411,7 +419,7 @@ int sv_fitdev_chunk(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometr
         s = t->samples;
         m = t->mask;
     }
-    if (sv_fitdev_band(d, cfg, g, n, nch, s, m, t_stage) ||
+    if (sv_fitdev_band(d, cfg, g, n, nch, own, s, m, t_stage) ||
         sv_cl_read(d->cl, d->params, sizeof(float) * SV_P_COUNT * (size_t)n, whole ? params : t->params,
                    "parameters") ||
         sv_cl_read(d->cl, d->flags, sizeof(uint32_t) * (size_t)n, whole ? flags : t->flags, "flags"))
@@ -431,7 +439,7 @@ int sv_fitdev_chunk(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometr
  * pixels, it is said, and the band starts over; *tile keeps the size that
  * worked for the next bands. */
 int sv_fitdev_band_tiled(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
-                          int nch, const float *samples, const uint8_t *mask, float *params,
+                          int nch, sv_band_at at, const float *samples, const uint8_t *mask, float *params,
                           uint32_t *flags, int *tile, double *t_stage)
 {
     sv_tile_scratch t = {0};
@@ -442,7 +450,7 @@ int sv_fitdev_band_tiled(sv_fit_device *d, const sv_fit_config *cfg, const sv_ge
             goto done;
         for (int p0 = 0; p0 < npix && !failed; p0 += *tile) {
             int n = npix - p0 < *tile ? npix - p0 : *tile;
-            failed = sv_fitdev_chunk(d, cfg, g, nch, npix, p0, n, samples, mask, params, flags, &t,
+            failed = sv_fitdev_chunk(d, cfg, g, nch, npix, at, p0, n, samples, mask, params, flags, &t,
                                      t_stage) != 0;
         }
         if (!failed)

@@ -29,6 +29,12 @@ typedef struct {
 } sv_fit_device;
 
 enum { ST_DFT, ST_EST, ST_SPEC, ST_DIFF, ST_FULL, ST_COUNT };
+
+/* Where a band's pixels lie in the images, for near lights (the LM
+ * kernels' at, kernels/lm.cl lane_position): its rows' first column and
+ * width, its first pixel's row, and that pixel's place in its row (0 but
+ * for a chunk that starts within a row). */
+typedef struct { int x, y, width, col; } sv_band_at;
 extern const char *const sv_stage_names[ST_COUNT];
 
 /* The buffers sized by the tile, and everything. */
@@ -37,11 +43,15 @@ void sv_fitdev_release(sv_fit_device *d);
 /* Buffers for tiles of maxpix pixels (device_memory_limit_mb honoured). */
 int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int channels,
                    size_t maxpix);
-/* Programs, kernels and the small buffers; d->cl must be open. */
-int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int channels);
-/* npix pixels (at most the tile) through every stage; results stay on the device. */
+/* Programs, kernels and the small buffers; d->cl must be open.  width,
+ * height: the images' (not the region's), whose centre near lights are
+ * measured from. */
+int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int channels,
+                   int width, int height);
+/* npix pixels (at most the tile), starting at at, through every stage;
+ * results stay on the device. */
 int sv_fitdev_band(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix, int nch,
-                   const float *samples, const uint8_t *mask, double *t_stage);
+                   sv_band_at at, const float *samples, const uint8_t *mask, double *t_stage);
 /* Host buffers to pack a tile of up to cap pixels into. */
 typedef struct {
     float *samples, *params;
@@ -55,12 +65,12 @@ void sv_tile_scratch_free(sv_tile_scratch *t);   /* zeroed or allocated; fine tw
  * and t->cap): packed plane by plane when they are not the whole band,
  * fitted, and their results put back at their place in params and flags. */
 int sv_fitdev_chunk(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int nch, int npix,
-                    int p0, int n, const float *samples, const uint8_t *mask, float *params,
+                    sv_band_at at, int p0, int n, const float *samples, const uint8_t *mask, float *params,
                     uint32_t *flags, sv_tile_scratch *t, double *t_stage);
 /* A band in tiles of *tile pixels, halving them when the device runs out
  * of memory; params and flags receive the band's results. */
 int sv_fitdev_band_tiled(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
-                         int nch, const float *samples, const uint8_t *mask, float *params,
+                         int nch, sv_band_at at, const float *samples, const uint8_t *mask, float *params,
                          uint32_t *flags, int *tile, double *t_stage);
 
 #endif

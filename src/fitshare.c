@@ -12,6 +12,7 @@ typedef struct {
     const sv_fit_config *cfg;
     const sv_geometry *g;
     int npix, nch, chunk;
+    sv_band_at at;
     const float *samples;
     const uint8_t *mask;
     float *params;
@@ -59,7 +60,7 @@ static void *run_worker(void *arg)
     /* chunks are disjoint, so their results go back without a lock */
     while ((p0 = take(b)) >= 0) {
         int n = b->npix - p0 < b->chunk ? b->npix - p0 : b->chunk;
-        if (sv_fitdev_chunk(wk->d, b->cfg, b->g, b->nch, b->npix, p0, n, b->samples, b->mask, b->params,
+        if (sv_fitdev_chunk(wk->d, b->cfg, b->g, b->nch, b->npix, b->at, p0, n, b->samples, b->mask, b->params,
                             b->flags, &t, wk->stats->t_stage))
             goto done;
         wk->stats->pixels += n;
@@ -76,10 +77,10 @@ done:
 }
 
 int sv_fit_band_shared(sv_fit_device *devs, int ndev, const sv_fit_config *cfg, const sv_geometry *g,
-                       int npix, int nch, const float *samples, const uint8_t *mask, float *params,
-                       uint32_t *flags, int chunk, sv_share_stats *stats)
+                       int npix, int nch, sv_band_at at, const float *samples, const uint8_t *mask,
+                       float *params, uint32_t *flags, int chunk, sv_share_stats *stats)
 {
-    band_share b = {cfg, g, npix, nch, chunk, samples, mask, params, flags, PTHREAD_MUTEX_INITIALIZER, 0};
+    band_share b = {cfg, g, npix, nch, chunk, at, samples, mask, params, flags, PTHREAD_MUTEX_INITIALIZER, 0};
     worker wk[SV_MAX_DEVICES];
     pthread_t th[SV_MAX_DEVICES];
     int started = 0, rc = 0;

@@ -17,7 +17,7 @@ typedef struct {
 /* Every device must have buffers for tiles of at least chunk pixels. On a
  * failure the message names the device. */
 int sv_fit_band_shared(sv_fit_device *devs, int ndev, const sv_fit_config *cfg, const sv_geometry *g,
-                       int npix, int nch, const float *samples, const uint8_t *mask, float *params,
-                       uint32_t *flags, int chunk, sv_share_stats *stats);
+                       int npix, int nch, sv_band_at at, const float *samples, const uint8_t *mask,
+                       float *params, uint32_t *flags, int chunk, sv_share_stats *stats);
 
 #endif

@@ -12,6 +12,7 @@
 #include "geometry.h"
 #include "mapsread.h"
 #include "msg.h"
+#include "nearlight.h"
 #include "../kernels/flags.h"
 #include "../kernels/model.h"
 #include "../kernels/params.h"
@@ -215,7 +216,7 @@ static int choose_pixels(const sv_report_opts *o, const sv_maps_data *m, size_t 
  * band by band, and only their values are kept: samples[(i * K + k) * 3 + c],
  * NAN where masked. */
 static int read_samples(const sv_report_opts *o, const sv_maps_data *m, const size_t *chosen, int nc,
-                        sv_fit_config *cfg, float **out)
+                        sv_fit_config *cfg, float **out, int *at)
 {
     sv_capture *cap = NULL;
     float *band = NULL, *s = NULL;
@@ -229,6 +230,10 @@ static int read_samples(const sv_report_opts *o, const sv_maps_data *m, const si
     K = cap->nimages;
     nch = cap->channels;
     w = cap->roi.width;
+    at[0] = cap->roi.x;   /* where the maps lie in the images: near lights (pixel_json) */
+    at[1] = cap->roi.y;
+    at[2] = cap->width;
+    at[3] = cap->height;
     if (w != m->width || cap->roi.height != m->height || nch != m->channels) {
         sv_error("the capture's region is %dx%d with %d channel(s), the maps %dx%d with %d", w,
                  cap->roi.height, nch, m->width, m->height, m->channels);
@@ -280,18 +285,21 @@ static cJSON *values_json(const double *v, int n)
 }
 
 /* The fitted signal of a pixel (frame f, roughnesses, kd, ks) under the
- * light at elevation theta and azimuth phi, viewed along +z, per channel. */
-static void signal_at(const sv_maps_data *m, sv_frame f, double theta, double phi, float ax, float ay,
-                      float pe, const double *kd, const double *ks, double *v)
+ * light from direction i, viewed along +z, per channel. */
+static void signal_at(const sv_maps_data *m, sv_frame f, sv_vec3 i, float ax, float ay, float pe,
+                      const double *kd, const double *ks, double *v)
 {
-    sv_weights w = sv_shade(m->distribution, f, sv_dir((float)theta, (float)phi), sv_v3(0, 0, 1), ax, ay, pe);
+    sv_weights w = sv_shade(m->distribution, f, i, sv_v3(0, 0, 1), ax, ay, pe);
     for (int c = 0; c < m->channels; c++)
         v[c] = w.wd * kd[c] + w.ws * ks[c];
 }
 
 /* One chosen pixel: its parameters, and per ring the fitted signal over the
- * whole circle of light azimuths and the measured samples. */
-static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *cfg, const float *samples)
+ * whole circle of light azimuths and the measured samples (with the fit at
+ * each sample's own light: near lights as the pixel sees them, at: the
+ * maps' place in the images and the images' size, read_samples). */
+static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *cfg, const float *samples,
+                         const int *at)
 {
     const size_t np = (size_t)m->width * m->height;
     const float *P = m->params;
@@ -327,7 +335,7 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
         for (int k = 0; k < CURVE_POINTS; k++) {
             double phi = 2 * M_PI * k / CURVE_POINTS, v[3];
             cJSON *pt = cJSON_CreateObject();
-            signal_at(m, f, ring->theta_i, phi, ax, ay, pe, kd, ks, v);
+            signal_at(m, f, sv_dir((float)ring->theta_i, (float)phi), ax, ay, pe, kd, ks, v);
             cJSON_AddNumberToObject(pt, "phi_deg", phi * 180 / M_PI);
             cJSON_AddItemToObject(pt, "v", values_json(v, nch));
             cJSON_AddItemToArray(curve, pt);
@@ -340,7 +348,14 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
                 v[c] = samples[((size_t)first + k) * 3 + c];
             /* the model at the sample's own light: off the curve where the
              * ring gives each light's elevation */
-            signal_at(m, f, theta, phi, ax, ay, pe, kd, ks, fit);
+            sv_vec3 i = sv_dir((float)theta, (float)phi);
+            if (cfg->light_distance > 0) {
+                double l[3] = {i.x, i.y, i.z}, d[3];
+                sv_near_light(l, cfg->light_distance * at[2], at[2], at[3], at[0] + (int)(p % m->width),
+                              at[1] + (int)(p / m->width), d);
+                i = sv_v3((float)d[0], (float)d[1], (float)d[2]);
+            }
+            signal_at(m, f, i, ax, ay, pe, kd, ks, fit);
             cJSON_AddNumberToObject(pt, "phi_deg", (phi < 0 ? phi + 2 * M_PI : phi) * 180 / M_PI);
             if (ring->elevated)
                 cJSON_AddNumberToObject(pt, "theta_i_deg", theta * 180 / M_PI);
@@ -403,7 +418,8 @@ static int present(const sv_maps_data *m, const quantity *q)
 }
 
 static cJSON *document(const sv_report_opts *o, const sv_maps_data *m, const cJSON *manifest,
-                       const size_t *chosen, int nc, const sv_fit_config *cfg, const float *samples)
+                       const size_t *chosen, int nc, const sv_fit_config *cfg, const float *samples,
+                       const int *at)
 {
     static const char *dist_names[] = {"ggx", "beckmann", "exppow"};
     const size_t np = (size_t)m->width * m->height;
@@ -460,7 +476,7 @@ static cJSON *document(const sv_report_opts *o, const sv_maps_data *m, const cJS
     pix = cJSON_AddArrayToObject(doc, "pixels");
     for (int i = 0; i < nc; i++)
         cJSON_AddItemToArray(pix, pixel_json(m, chosen[i], cfg,
-                                             samples ? samples + (size_t)i * cfg->ninputs * 3 : NULL));
+                                             samples ? samples + (size_t)i * cfg->ninputs * 3 : NULL, at));
     cJSON_AddBoolToObject(doc, "has_samples", samples != NULL);
     free(buf);
     return doc;
@@ -535,7 +551,7 @@ int sv_run_report(const sv_report_opts *o)
     cJSON *manifest = NULL, *doc = NULL;
     size_t chosen[SV_REPORT_MAX_PIXELS];
     float *samples = NULL;
-    int nc, rc = -1, have_cfg = 0;
+    int nc, rc = -1, have_cfg = 0, at[4] = {0, 0, 0, 0};
     const char *out_dir = o->out_dir ? o->out_dir : o->maps_dir;
     if (o->max_side < 16)
         return sv_error("--max-side must be at least 16");
@@ -550,7 +566,7 @@ int sv_run_report(const sv_report_opts *o)
     if ((nc = choose_pixels(o, &m, chosen)) < 0)
         goto done;
     if (o->capture) {
-        if (read_samples(o, &m, chosen, nc, &cfg, &samples)) {
+        if (read_samples(o, &m, chosen, nc, &cfg, &samples, at)) {
             sv_error_prefix("--capture '%s': ", o->capture);
             goto done;
         }
@@ -558,7 +574,7 @@ int sv_run_report(const sv_report_opts *o)
     }
     if (sv_make_output_dir(out_dir))
         goto done;
-    if (!(doc = document(o, &m, manifest, chosen, nc, have_cfg ? &cfg : NULL, samples)) ||
+    if (!(doc = document(o, &m, manifest, chosen, nc, have_cfg ? &cfg : NULL, samples, at)) ||
         !(json = cJSON_PrintUnformatted(doc)) || !(safe = script_safe(json))) {
         sv_error("out of memory for the report's data");
         goto done;

@@ -7,6 +7,7 @@
 #include "geometry.h"
 #include "maps.h"
 #include "msg.h"
+#include "nearlight.h"
 #include "../kernels/rng.h"
 #include "exrio.h"
 #include "pngio.h"
@@ -47,17 +48,20 @@ static uint16_t quantize(double v, const sv_synth_config *cfg)
 
 /* light_distance: image i's light at that many image widths from the
  * sample's centre, in its ring's direction; pixel (x, y) then receives
- * (D W)^2 / |L - P|^2 of the light the centre does (the inverse square
- * only: the direction stays the ring's, MODEL.md's distant light). */
-static double near_light(const sv_synth_config *cfg, const sv_geometry *geo, int i, int x, int y)
+ * (D W)^2 / |L - P|^2 of the light the centre does, and sees it along
+ * its own direction, returned in dir (docs/model.md, "A near light"; the
+ * kernel renders with that direction). */
+static double near_light(const sv_synth_config *cfg, const sv_geometry *geo, int i, int x, int y,
+                         double dir[3])
 {
-    if (!(cfg->light_distance > 0))
+    const double l[3] = {geo->lights[4 * i], geo->lights[4 * i + 1], geo->lights[4 * i + 2]};
+    if (!(cfg->light_distance > 0)) {
+        dir[0] = l[0];
+        dir[1] = l[1];
+        dir[2] = l[2];
         return 1.0;
-    const double d = cfg->light_distance * cfg->width;
-    const double px = x + 0.5 - 0.5 * cfg->width, py = 0.5 * cfg->height - (y + 0.5);   /* +y up */
-    const double lx = d * geo->lights[4 * i] - px, ly = d * geo->lights[4 * i + 1] - py,
-                 lz = d * geo->lights[4 * i + 2];
-    return d * d / (lx * lx + ly * ly + lz * lz);
+    }
+    return sv_near_light(l, cfg->light_distance * cfg->width, cfg->width, cfg->height, x, y, dir);
 }
 
 /* flat_field: image i's white card (albedo 0.8, flat, diffuse, no noise)
@@ -77,11 +81,11 @@ static int write_cards(const sv_synth_config *cfg, const sv_geometry *geo, uint1
         if (cfg->bit_depth == 32 ? !(exr = sv_exr_create(path, w, cfg->height, nch, nch == 3 ? rgb : gray, 0))
                                  : !(png = sv_png_create(path, w, cfg->height, nch, cfg->bit_depth)))
             return -1;
-        const double level = SV_CARD_ALBEDO * fmax(geo->lights[4 * i + 2], 0.0) / M_PI *
-                             (cfg->light_scale ? cfg->light_scale[i] : 1.0);
+        const double level = SV_CARD_ALBEDO / M_PI * (cfg->light_scale ? cfg->light_scale[i] : 1.0);
         for (int y = 0; y < cfg->height; y++) {
             for (int x = 0; x < w; x++) {
-                double g = level * near_light(cfg, geo, i, x, y);
+                double dir[3], fall = near_light(cfg, geo, i, x, y, dir);
+                double g = level * fmax(dir[2], 0.0) * fall;   /* a flat card: the cosine at the pixel */
                 for (int c = 0; c < nch; c++) {
                     double v = g * cfg->irradiance[nch == 1 ? 0 : c];
                     frow[(size_t)x * nch + c] = (float)v;
@@ -122,6 +126,8 @@ static int write_fit_config(const sv_synth_config *cfg)
         cJSON_AddStringToObject(ci, "pattern", card);
         cJSON_AddNumberToObject(ci, "count", total);
     }
+    if (cfg->light_distance > 0)   /* the lights as near as they were */
+        cJSON_AddNumberToObject(root, "light_distance", cfg->light_distance);
     rings = cJSON_AddArrayToObject(root, "rings");
     for (int r = 0; r < cfg->nrings; r++) {
         cJSON *o = cJSON_CreateObject();
@@ -312,6 +318,8 @@ int sv_run_synth(const sv_synth_config *cfg)
         int rows = cfg->height - y0 < band ? cfg->height - y0 : band;
         int npix = rows * w;
         cl_uint base = (cl_uint)y0 * (cl_uint)w, seed = cfg->seed;
+        const cl_int4 at = {{0, y0, w, 0}};   /* the band in the images, for near lights */
+        const cl_float4 near = {{(float)(cfg->light_distance * w), 0.5f * (float)w, 0.5f * (float)cfg->height, 0}};
         float rel = (float)cfg->noise_relative, shot = (float)cfg->noise_shot;
         /* without misalignment one pass renders every image; with it, image
          * i shows the scene through its own warp: a pass per image, of
@@ -329,17 +337,20 @@ int sv_run_synth(const sv_synth_config *cfg)
                 sv_cl_arg(k, 6, sizeof rel, &rel, "sv_synth") ||
                 sv_cl_arg(k, 7, sizeof shot, &shot, "sv_synth") ||
                 sv_cl_arg(k, 8, sizeof d_out, &d_out, "sv_synth") ||
+                sv_cl_arg(k, 9, sizeof at, &at, "sv_synth") ||
+                sv_cl_arg(k, 10, sizeof near, &near, "sv_synth") ||
                 sv_cl_run(cl, k, (size_t)npix, "sv_synth") ||
                 sv_cl_read(cl, d_out, sizeof(float) * (size_t)nimg * nch * npix, values, "images"))
                 goto done;
             for (int i = warps ? pass : 0; i < (warps ? pass + 1 : nimg); i++) {
                 for (int y = 0; y < rows; y++) {
                     for (int x = 0; x < w; x++) {
+                        double dir[3];   /* the kernel's own */
                         for (int c = 0; c < nch; c++) {
                             float v = values[((size_t)i * nch + c) * npix + (size_t)y * w + x] *
                                       (float)(cfg->irradiance[nch == 1 ? 0 : c] *   /* the light's */
                                               (cfg->light_scale ? cfg->light_scale[i] : 1.0) *
-                                              near_light(cfg, &geo, i, x, y0 + y));
+                                              near_light(cfg, &geo, i, x, y0 + y, dir));
                             frow[(size_t)x * nch + c] = v;
                             row[(size_t)x * nch + c] = quantize(v, cfg);
                         }

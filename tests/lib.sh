@@ -147,6 +147,21 @@ killed_after_bands() {
 
 # median_residual: the "median relative residual" of the fit whose
 # messages err.txt holds (run_ok's)
+# two_ring_accuracy MAPS TRUTH RESIDUAL: issue 3's two-ring bounds (alpha_x,
+# alpha_y median 1% and p95 5%, ks 2%, kd 3%, phi_a 0.15 deg, the normal
+# 0.5 deg) and the last fit's median relative residual at most RESIDUAL:
+# exit 0 if all hold, 1 if not (each figure printed).
+two_ring_accuracy() {
+    res=$(median_residual)
+    "$TOOLS/mapstat" relative "$1/alpha_x.exr" "$2/alpha_x.exr" --median-max 0.01 --p95-max 0.05 &&
+        "$TOOLS/mapstat" relative "$1/alpha_y.exr" "$2/alpha_y.exr" --median-max 0.01 --p95-max 0.05 &&
+        "$TOOLS/mapstat" relative "$1/ks.exr" "$2/ks.exr" --median-max 0.02 &&
+        "$TOOLS/mapstat" relative "$1/kd.exr" "$2/kd.exr" --median-max 0.03 &&
+        "$TOOLS/mapstat" angle-pi "$1/phi_a.exr" "$2/phi_a.exr" --median-max 0.15 &&
+        "$TOOLS/mapstat" normal "$1/normal.exr" "$2/normal.exr" --median-max 0.5 &&
+        awk -v r="${res:-1}" -v m="$3" 'BEGIN { printf "median relative residual %s\n", r; exit !(r <= m) }'
+}
+
 median_residual() {
     sed -n 's/.*median relative residual \([0-9.e-]*\);.*/\1/p' "$work/err.txt"
 }

@@ -1,12 +1,15 @@
 #!/bin/sh
-# Flat field: lights near the sample (three image widths from its centre,
-# the inverse square: 0.72-1.45 times the centre's light over the image)
-# on a population of anisotropic lobes, two rings, 0.5% noise, with a white
-# card photographed under each light (svbrdf synth's flat_field). With
-# flat_field each image's field is fitted to its card and divided out: the
-# maps are as accurate as the issue asks of a two-ring capture and the
-# residual is the noise; without it the same capture is fitted with its
-# light's fall-off taken for the material (the normal 3 degrees off).
+# Flat field: lights near the sample (three image widths from its centre:
+# the inverse square and the cosine at each pixel, 0.6-1.7 times the
+# centre's light on a flat card over the image, and each pixel sees the
+# light from its own direction) on a population of anisotropic lobes, two
+# rings, 0.5% noise, with a white card photographed under each light
+# (svbrdf synth's flat_field). With flat_field and light_distance each
+# image's field is fitted to its card and divided out (its cosine taken
+# back out, the fit has it): the maps are as accurate as the issue asks of
+# a two-ring capture and the residual is the noise; with the field alone
+# the directions are the ring's (the normal 2 degrees off); with neither
+# the light's fall-off is taken for the material too.
 # With per_image too, the white patch is seen through the field (its scales
 # the shots', not the patch's fall-off). A fit's roi in a corner reads the
 # whole card's field; a card that covers
@@ -28,14 +31,7 @@ run_ok "synth, the lights near, a card under each" "$SVBRDF" synth --quiet s.jso
     fail "synth's cards"
 run_ok "fit with the flat field" "$SVBRDF" fit c/fit.json
 grep "flat field from the card.s images, divided out: degree 3" err.txt || fail "fit names the field it divided out"
-res=$(median_residual)
-"$TOOLS/mapstat" relative c/maps/alpha_x.exr c/truth/alpha_x.exr --median-max 0.01 --p95-max 0.05 &&
-    "$TOOLS/mapstat" relative c/maps/alpha_y.exr c/truth/alpha_y.exr --median-max 0.01 --p95-max 0.05 &&
-    "$TOOLS/mapstat" relative c/maps/ks.exr c/truth/ks.exr --median-max 0.02 &&
-    "$TOOLS/mapstat" relative c/maps/kd.exr c/truth/kd.exr --median-max 0.03 &&
-    "$TOOLS/mapstat" angle-pi c/maps/phi_a.exr c/truth/phi_a.exr --median-max 0.15 &&
-    "$TOOLS/mapstat" normal c/maps/normal.exr c/truth/normal.exr --median-max 0.5 &&
-    awk -v r="${res:-1}" 'BEGIN { printf "median relative residual %s\n", r; exit !(r <= 0.0075) }' &&
+two_ring_accuracy c/maps c/truth 0.0075 &&
     pass "flat field: the two-ring accuracy, residual within 1.5x the noise" || fail "flat field accuracy"
 field=$(sed -n 's/.*divided out: degree 3: the light over the region from \([0-9.]*\) (inputs\[\([0-9]*\)\]) to \([0-9.]*\) (inputs\[\([0-9]*\)\]).*/\1 \2 \3 \4/p' err.txt)
 run_ok "inspect with the flat field" "$SVBRDF" inspect --json c/fit.json
@@ -56,7 +52,9 @@ for theta, n, phi0 in rings:
             for gx in range(17):
                 x, y = int(gx / 16 * (W - 1)), int(gy / 16 * (H - 1))
                 P = (x + 0.5 - W / 2, H / 2 - (y + 0.5))
-                true.append(D * D / ((L[0] - P[0]) ** 2 + (L[1] - P[1]) ** 2 + L[2] ** 2))
+                r = math.sqrt((L[0] - P[0]) ** 2 + (L[1] - P[1]) ** 2 + L[2] ** 2)
+                # the inverse square, and the card's cosine (L_z / r) over the centre's (L_z / D)
+                true.append((D / r) ** 3)
 print("inspect: flat_field %s; the truth's range %.4f to %.4f" % (f, min(true), max(true)))
 sys.exit(not (f["degree"] == 3 and abs(f["least"] - lo) < 1e-4 and f["least_image"] == lo_k and
               abs(f["largest"] - hi) < 1e-4 and f["largest_image"] == hi_k and
@@ -66,11 +64,13 @@ run_ok "render --capture through the field" "$SVBRDF" render c/maps --capture c/
 psnr=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
 awk -v p="${psnr:-0}" 'BEGIN { printf "re-rendered capture: PSNR %s dB overall\n", p; exit !(p >= 50) }' &&
     pass "render --capture reads the capture through the field (PSNR at least 50 dB)" || fail "render --capture"
-without_field() { # IN OUT FOLDER: the configuration IN without its flat_field, maps to FOLDER
+without_field() { # IN OUT FOLDER: the configuration IN without its flat_field and its
+    # light_distance (nothing known of the light's fall-off), maps to FOLDER
     python3 - "$@" <<'PY' || fail "write $2 without the field"
 import json, sys
 d = json.load(open(sys.argv[1]))
 del d["flat_field"]
+del d["light_distance"]
 d["output"]["folder"] = sys.argv[3]
 json.dump(d, open(sys.argv[2], "w"))
 PY
@@ -82,6 +82,11 @@ awk -v r="$(median_residual)" 'BEGIN { printf "without: median relative residual
 "$TOOLS/mapstat" normal c/none/normal.exr c/truth/normal.exr --median-max 1
 [ $? -eq 1 ] && pass "without the field the normal is off (the fall-off taken for a tilt)" ||
     fail "the fall-off should tilt the normal without the field (median above 1 degree)"
+# the field alone: the strength evened, each light's direction the ring's
+run_ok "fit with the field, without light_distance" "$SVBRDF" fit c/fit.json --set light_distance=0 --out c/fieldonly
+"$TOOLS/mapstat" normal c/fieldonly/normal.exr c/truth/normal.exr --median-max 1
+[ $? -eq 1 ] && pass "the field without light_distance: the normal off (the directions the ring's)" ||
+    fail "the field alone should leave the normal off (median above 1 degree)"
 
 # the fit's region of interest in a corner, away from the centre where
 # each field is 1: the field is still fitted to the whole card

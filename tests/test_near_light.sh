@@ -1,0 +1,114 @@
+#!/bin/sh
+# Lights near the sample (light_distance; docs/model.md, "A near light"):
+# svbrdf synth renders each pixel under each light from the pixel's own
+# direction, with the light's inverse square; fit with the same
+# light_distance (synth writes it into fit.json) divides the inverse
+# square out and fits the full model at each pixel's own directions.
+# Two rings, lights 3 image widths from the centre, 0.5% noise: the
+# two-ring accuracy, the residual the noise's; the same capture fitted as
+# if the lights were distant: the normal degrees off and the residual four
+# times the noise. The pixels' places are the images' whatever the bands,
+# the devices' chunks (which start within rows) or a region of interest:
+# the same maps bit for bit, and a corner re-rendered through its own
+# directions. One ring at 4 widths, 1% noise: phi_a and the normal at
+# issue 3's one-ring bounds (distant: the normal 5 degrees off). svbrdf
+# report's fit at each sample is at that sample's own direction.
+# Refusals: a light over the sample.
+. "$SRCDIR/tests/lib.sh"
+
+cat >s.json <<'JSON'
+{"scene": "population", "width": 64, "height": 48, "seed": 14,
+ "rings": [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10, "phi0": 9}],
+ "noise": {"relative": 0.005}, "population": {"tilt_max": 10},
+ "light_distance": 3,
+ "output": {"folder": "c", "formats": ["exr"]}}
+JSON
+run_ok "synth, the lights 3 widths away" "$SVBRDF" synth --quiet s.json
+grep -q '"light_distance":[[:space:]]*3' c/fit.json && pass "synth names light_distance in fit.json" ||
+    fail "fit.json without light_distance"
+run_ok "fit, the lights near" "$SVBRDF" fit c/fit.json
+grep -q "lights 3 image widths from the images' centre (light_distance)" err.txt &&
+    pass "fit says it sees the lights near" || fail "fit's line on the near lights"
+two_ring_accuracy c/maps c/truth 0.0075 &&
+    pass "near lights: the two-ring accuracy, the residual within 1.5x the noise" || fail "near lights' accuracy"
+
+run_ok "fit as if the lights were distant" "$SVBRDF" fit c/fit.json --set light_distance=0 --out c/far
+awk -v r="$(median_residual)" 'BEGIN { printf "distant: median relative residual %s\n", r; exit !(r >= 0.015) }' &&
+    pass "taken for distant, the residual is 3x the noise and more" || fail "residual with the lights taken for distant"
+"$TOOLS/mapstat" normal c/far/normal.exr c/truth/normal.exr --median-max 1
+[ $? -eq 1 ] && pass "taken for distant, the normal is off (median above 1 degree)" ||
+    fail "the lights taken for distant should tilt the normal"
+
+# each pixel's place: 7-row bands, and two devices sharing each band in
+# chunks that start within rows
+run_ok "fit in 7-row bands" "$SVBRDF" fit --quiet c/fit.json --tile 7 --out c/t7
+same_maps c/maps c/t7 "near lights, 7-row bands against one band"
+run_ok "fit on PoCL twice, 7-row bands" "$SVBRDF" fit --quiet c/fit.json --device 0,0 --tile 7 --out c/two
+same_maps c/maps c/two "near lights, two devices' chunks against one device"
+roi='roi={"x": 40, "y": 0, "width": 24, "height": 20}'
+run_ok "fit a corner" "$SVBRDF" fit --quiet c/fit.json --set "$roi" --out c/corner
+"$SVBRDF" render c/corner --capture c/fit.json --set "$roi" --out c/corner-r >out.txt 2>err.txt
+psnr=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
+"$SVBRDF" render c/corner --capture c/fit.json --set "$roi" --set light_distance=0 --out c/corner-far >out.txt 2>err.txt
+far=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
+awk -v p="${psnr:-0}" -v f="${far:-99}" 'BEGIN { printf "corner re-rendered: PSNR %s dB at its own directions, %s dB at the rings'\''\n", p, f
+    exit !(p >= 50 && f < p - 6) }' &&
+    pass "a region of interest in a corner: fitted and re-rendered at its own directions" ||
+    fail "the corner's directions"
+
+# one ring (the paper's rig), 4 widths away
+cat >one.json <<'JSON'
+{"scene": "population", "width": 64, "height": 48, "seed": 31,
+ "rings": [{"theta_i": 45, "n": 20, "phi0": 5}],
+ "noise": {"relative": 0.01}, "population": {"tilt_max": 15},
+ "light_distance": 4,
+ "output": {"folder": "one", "formats": ["exr"]}}
+JSON
+run_ok "synth, one ring, the lights 4 widths away" "$SVBRDF" synth --quiet one.json
+run_ok "fit, one ring near" "$SVBRDF" fit --quiet one/fit.json
+"$TOOLS/mapstat" angle-pi one/maps/phi_a.exr one/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
+    "$TOOLS/mapstat" normal one/maps/normal.exr one/truth/normal.exr --median-max 0.5 --p95-max 2 &&
+    pass "one ring near: phi_a and the normal at the one-ring bounds" || fail "one ring near"
+run_ok "fit, one ring, as if distant" "$SVBRDF" fit --quiet one/fit.json --set light_distance=0 --out one/far
+"$TOOLS/mapstat" normal one/far/normal.exr one/truth/normal.exr --median-max 0.5
+[ $? -eq 1 ] && pass "one ring taken for distant: the normal beyond the bound" ||
+    fail "one ring taken for distant should miss the normal's bound"
+
+# the report's fit at each sample: noise-free, a pixel at each corner,
+# where the directions differ most from the ring's
+cat >r.json <<'JSON'
+{"scene": "population", "width": 24, "height": 16, "seed": 5,
+ "rings": [{"theta_i": 30, "n": 8}, {"theta_i": 60, "n": 8, "phi0": 20}],
+ "population": {"tilt_max": 10}, "light_distance": 2,
+ "output": {"folder": "r", "formats": ["exr"]}}
+JSON
+run_ok "synth, noise-free, 2 widths away" "$SVBRDF" synth --quiet r.json
+run_ok "fit it" "$SVBRDF" fit --quiet r/fit.json
+run_ok "report four corners" "$SVBRDF" report r/maps --capture r/fit.json --pixel 0,0 --pixel 23,0 --pixel 0,15 \
+    --pixel 23,15 --out r/report
+python3 - r/report/report.html <<'PY' >chk.txt && pass "$(cat chk.txt)" || { fail "the report's fit at near lights"; cat chk.txt; }
+import json, sys
+html = open(sys.argv[1]).read()
+start = html.index('const DATA = ') + len('const DATA = ')
+data, _ = json.JSONDecoder().raw_decode(html[start:].replace('<\\/', '</'))
+worst = curve = 0.0
+for p in data['pixels']:
+    for ring in p['rings']:
+        top = max(v for s in ring['samples'] for v in s['v'] if v is not None)
+        pts = {round(q['phi_deg']) % 360: q['v'] for q in ring['curve']}
+        for s in ring['samples']:
+            for c, v in enumerate(s['v']):
+                if v is None:   # masked (saturated: the corners are nearer the lights)
+                    continue
+                worst = max(worst, abs(s['fit'][c] - v) / top)
+                at = round(s['phi_deg']) % 360
+                if at in pts:
+                    curve = max(curve, abs(pts[at][c] - v) / top)
+print("4 corner pixels: the fit at each sample's own light within %.3g%% of it (need 1%%); "
+      "the curve at the ring's directions up to %.3g%% off" % (100 * worst, 100 * curve))
+sys.exit(not (worst <= 0.01 and curve > 0.02))
+PY
+
+expect_error "a light over the sample" c/bad "light_distance: 0.5 image widths puts the lights over the sample" \
+    "$SVBRDF" fit c/fit.json --set light_distance=0.5 --out c/bad
+finish
