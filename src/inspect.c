@@ -50,6 +50,9 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
            cfg->file, cap->nimages, cap->roi.width, cap->roi.height, cap->channels == 3 ? "RGB" : "gray",
            floats ? "float" : cap->bits == 16 ? "16-bit" : "8-bit",
            floats ? "" : cfg->transfer == SV_TRANSFER_SRGB ? " sRGB" : " linear", rows_read, cap->roi.height);
+    if (cfg->light_distance > 0)
+        printf("inspect: lights %g image widths from the images' centre (light_distance); the means below "
+               "are of the images as stored, their fall-off left in\n", cfg->light_distance);
     if (floats && cfg->saturation_value > 0)
         printf("inspect: saturated: at or above saturation_value %g; dark: at or below 0\n", cfg->saturation_value);
     else if (floats)
@@ -107,6 +110,8 @@ static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_
     cJSON_AddNumberToObject(root, "channels", cap->channels);
     cJSON_AddNumberToObject(root, "bits", cap->bits);
     cJSON_AddNumberToObject(root, "rows_read", rows_read);
+    if (cfg->light_distance > 0)   /* the images' means are as stored: the fall-off left in */
+        cJSON_AddNumberToObject(root, "light_distance", cfg->light_distance);
     if (cap->bits == 32) {
         if (cfg->saturation_value > 0)
             cJSON_AddNumberToObject(root, "saturation_value", cfg->saturation_value);

@@ -12,7 +12,8 @@
 # the same maps bit for bit, and a corner re-rendered through its own
 # directions. One ring at 4 widths, 1% noise: phi_a and the normal at
 # issue 3's one-ring bounds (distant: the normal 5 degrees off). svbrdf
-# report's fit at each sample is at that sample's own direction.
+# report's fit at each sample is at that sample's own direction; inspect
+# names the distance.
 # Refusals: a light over the sample.
 . "$SRCDIR/tests/lib.sh"
 
@@ -31,6 +32,13 @@ grep -q "lights 3 image widths from the images' centre (light_distance)" err.txt
     pass "fit says it sees the lights near" || fail "fit's line on the near lights"
 two_ring_accuracy c/maps c/truth 0.0075 &&
     pass "near lights: the two-ring accuracy, the residual within 1.5x the noise" || fail "near lights' accuracy"
+
+run_ok "inspect --json" "$SVBRDF" inspect --json c/fit.json
+python3 -c "import json, sys; sys.exit(json.load(open('out.txt')).get('light_distance') != 3)" &&
+    pass "inspect --json names light_distance" || fail "inspect --json without light_distance"
+run_ok "inspect" "$SVBRDF" inspect c/fit.json
+grep -q "lights 3 image widths from the images' centre (light_distance); the means below are of the images as stored" out.txt &&
+    pass "inspect says the means are the images' as stored" || fail "inspect's line on the near lights"
 
 run_ok "fit as if the lights were distant" "$SVBRDF" fit c/fit.json --set light_distance=0 --out c/far
 awk -v r="$(median_residual)" 'BEGIN { printf "distant: median relative residual %s\n", r; exit !(r >= 0.015) }' &&
