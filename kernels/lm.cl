@@ -1824,6 +1824,7 @@ SV_FN void lanes_clear(lane_set *L)
     L->next = L->end = 0;
     L->cost = L->best = L->lambda = L->nu = L->pw = L->inv = L->rows = L->stop = 0.0f;
     L->sres = 2.0f;
+    L->pos[0] = L->pos[1] = 0.0f;
     SV_UNROLL for (int i = 0; i < NP; i++) {
         L->x[i] = L->x0[i] = L->xs[i] = L->xb[i] = L->g[i] = 0.0f;
         SV_UNROLL for (int j = 0; j < NP; j++)
@@ -1840,11 +1841,12 @@ SV_FN void lanes_clear(lane_set *L)
 
 /* A work-item's lanes to and from the state buffer between launches (see
  * SV_S_STEP_BUDGET), member by member: a whole-struct copy made llvmpipe
- * treat the lane set as one block of memory. */
+ * treat the lane set as one block of memory.  Every member of lane_set
+ * that lives across steps is listed here (test_near_light checks pos). */
 #define LANE_ARRAYS(X) X(x, NP) X(x0, NP) X(xs, NP) X(xb, NP) X(A, NP * NP) X(g, NP) \
     X(phase, SV_LANES) X(fin, SV_LANES) X(s, SV_LANES) X(plan, SV_LANES) X(trial, SV_LANES) \
     X(in_place, SV_LANES) X(it, SV_LANES) X(max_it, SV_LANES) X(run_conv, SV_LANES) \
-    X(conv, SV_LANES) X(gx, SV_LANES) X(gy, SV_LANES) X(gdup, SV_LANES)
+    X(conv, SV_LANES) X(gx, SV_LANES) X(gy, SV_LANES) X(gdup, SV_LANES) X(pos, 2)
 #define LANE_SCALARS(X) X(cost) X(best) X(lambda) X(nu) X(pw) X(inv) X(rows) X(stop) X(sres) X(pv) \
     X(next) X(end)
 #define SAVE_ARRAY(m, n) for (int i = 0; i < (n); i++) G->m[i] = L->m[i];

@@ -9,7 +9,8 @@
 # if the lights were distant: the normal degrees off and the residual four
 # times the noise. The pixels' places are the images' whatever the bands,
 # the devices' chunks (which start within rows) or a region of interest:
-# the same maps bit for bit, and a corner re-rendered through its own
+# the same maps bit for bit (and in launches that go on from a saved
+# state, as on llvmpipe), and a corner re-rendered through its own
 # directions. One ring at 4 widths, 1% noise: phi_a and the normal at
 # issue 3's one-ring bounds (distant: the normal 5 degrees off). svbrdf
 # report's fit at each sample is at that sample's own direction; inspect
@@ -53,6 +54,10 @@ run_ok "fit in 7-row bands" "$SVBRDF" fit --quiet c/fit.json --tile 7 --out c/t7
 same_maps c/maps c/t7 "near lights, 7-row bands against one band"
 run_ok "fit on PoCL twice, 7-row bands" "$SVBRDF" fit --quiet c/fit.json --device 0,0 --tile 7 --out c/two
 same_maps c/maps c/two "near lights, two devices' chunks against one device"
+# a step budget (launches that go on from a saved state, as on llvmpipe):
+# each lane's place is saved with the rest of it
+run_ok "fit in launches of 14 steps" "$SVBRDF" fit --quiet c/fit.json --set fit.step_budget=14 --out c/budget
+same_maps c/maps c/budget "near lights, launches of 14 steps against one launch"
 roi='roi={"x": 40, "y": 0, "width": 24, "height": 20}'
 run_ok "fit a corner" "$SVBRDF" fit --quiet c/fit.json --set "$roi" --out c/corner
 "$SVBRDF" render c/corner --capture c/fit.json --set "$roi" --out c/corner-r >out.txt 2>err.txt
