@@ -419,9 +419,11 @@ int sv_run_fit(const sv_fit_config *cfg)
                 sv_flat_field_describe(&cap->flat, text, sizeof text));
     if (cap->near_l)
         sv_info("fit: lights %g image widths from the images' centre (light_distance): the full fit "
-                "sees each at its own direction from each pixel; %s\n", cfg->light_distance,
+                "sees each at its own direction from each pixel; %s%s\n", cfg->light_distance,
                 cap->flat.coef ? "the field's cosine of that direction taken back out"
-                               : "their inverse square divided out");
+                               : "their inverse square divided out",
+                cfg->fit.estimate_only ? " (the Fourier estimates, all --estimate-only writes, take "
+                                         "the rings' directions)" : "");
     if (cfg->calibration.mode) {
         if (sv_calibrate(cfg, cap, irradiance))
             goto done;

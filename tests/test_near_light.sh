@@ -34,6 +34,9 @@ grep -q "lights 3 image widths from the images' centre (light_distance)" err.txt
 two_ring_accuracy c/maps c/truth 0.0075 &&
     pass "near lights: the two-ring accuracy, the residual within 1.5x the noise" || fail "near lights' accuracy"
 
+run_ok "the estimates alone" "$SVBRDF" fit c/fit.json --estimate-only --out c/est
+grep -q "(the Fourier estimates, all --estimate-only writes, take the rings' directions)" err.txt &&
+    pass "--estimate-only says its estimates take the rings' directions" || fail "--estimate-only's line on near lights"
 run_ok "inspect --json" "$SVBRDF" inspect --json c/fit.json
 python3 -c "import json, sys; sys.exit(json.load(open('out.txt')).get('light_distance') != 3)" &&
     pass "inspect --json names light_distance" || fail "inspect --json without light_distance"
