@@ -5,6 +5,7 @@
  * with the configuration (docs/capture.md, "Checking the ring"). */
 #include "rig.h"
 #include "config.h"
+#include "geometry.h"
 #include "imgread.h"
 #include "msg.h"
 
@@ -21,6 +22,7 @@ enum { BINS = 360, MAX_WIDTH = 60 };   /* degrees */
 typedef struct {
     float *px;
     int x0, y0, w, h;
+    int iw, ih;   /* the image's size */
 } box;
 
 /* bilinear gray at (x, y) in image pixels (pixel centres at +0.5); NAN
@@ -70,6 +72,8 @@ static int read_box(const char *ref, const sv_rig_opts *o, int half, box *b)
     if (!im)
         return -1;
     sv_image_dims(im, &w, &h, &ch, &bits);
+    b->iw = w;
+    b->ih = h;
     if (o->u < 0 || o->v < 0 || o->u >= w || o->v >= h) {
         sv_error("'%s': the pin's base (%g, %g) is outside the %dx%d image", ref, o->u, o->v, w, h);
         goto done;
@@ -204,6 +208,37 @@ static int find_shadow(const box *b, const sv_rig_opts *o, const char *ref, doub
 }
 
 /* the angle A wrapped into (-pi, pi] */
+/* Near lights (light_distance; docs/model.md, "A near light"): the
+ * shadow gives the light's direction from the pin, at (u, v), which is not
+ * its direction from the images' centre that the rings give.  The light
+ * stands d pixels from the centre: with the pin's height, on the ray from
+ * the pin's top along the measured azimuth *AZ and elevation *EL; without
+ * it, on the vertical plane through the base along *AZ, at the ring's
+ * elevation THETA.  *AZ and *EL become its direction from the centre; -1
+ * where no such light is (the pin as far from the centre as the light). */
+static int from_centre(const sv_rig_opts *o, const box *b, double d, double theta, double *az, double *el)
+{
+    const double bx = o->u - 0.5 * b->iw, by = 0.5 * b->ih - o->v;   /* the base, +y up */
+    if (o->height > 0) {
+        double s[3] = {sin(*el) * cos(*az), sin(*el) * sin(*az), cos(*el)}, t[3] = {bx, by, o->height};
+        double ts = t[0] * s[0] + t[1] * s[1] + t[2] * s[2], tt = t[0] * t[0] + t[1] * t[1] + t[2] * t[2];
+        double disc = ts * ts - tt + d * d;
+        if (disc < 0)
+            return -1;
+        double k = -ts + sqrt(disc), l[3] = {t[0] + k * s[0], t[1] + k * s[1], t[2] + k * s[2]};
+        *az = fmod(atan2(l[1], l[0]) + 2 * M_PI, 2 * M_PI);
+        *el = acos(fmin(1.0, fmax(-1.0, l[2] / d)));
+        return 0;
+    }
+    /* d sin(theta) sin(az - phi) = bx sin(az) - by cos(az): the light's
+     * azimuth phi from the centre, the root nearer the shadow's */
+    double q = (bx * sin(*az) - by * cos(*az)) / (d * sin(theta));
+    if (fabs(q) > 1)
+        return -1;
+    *az = fmod(*az - asin(q) + 2 * M_PI, 2 * M_PI);
+    return 0;
+}
+
 static double wrap(double a)
 {
     a = fmod(a, 2 * M_PI);
@@ -304,6 +339,21 @@ int sv_run_rig(const sv_rig_opts *o)
         else
             sv_info("rig: inputs[%d]: shadow at %.1f deg (%d deg wide): light at azimuth %.1f deg\n", k,
                     psi / DEG, width, az[k] / DEG);
+        if (cfg.light_distance > 0) {
+            int j, r = sv_image_ring(cfg.rings, cfg.nrings, k, &j);
+            if (from_centre(o, &b, cfg.light_distance * b.iw, sv_ring_elevation(&cfg.rings[r], j), &az[k],
+                            &el[k])) {
+                sv_error("inputs[%d]: the shadow at (%g, %g) points to no light %g image widths from the "
+                         "images' centre (light_distance)", k, o->u, o->v, cfg.light_distance);
+                goto done;
+            }
+            if (o->height > 0)
+                sv_info("rig: inputs[%d]: from the images' centre (light_distance %g): azimuth %.1f deg, "
+                        "elevation %.1f deg\n", k, cfg.light_distance, az[k] / DEG, el[k] / DEG);
+            else
+                sv_info("rig: inputs[%d]: from the images' centre (light_distance %g): azimuth %.1f deg\n", k,
+                        cfg.light_distance, az[k] / DEG);
+        }
     }
     for (int r = 0, first = 0; r < cfg.nrings; first += cfg.rings[r++].n) {
         const sv_ring *ring = &cfg.rings[r];

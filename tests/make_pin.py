@@ -12,7 +12,11 @@ With --jitter DEG: each light stands up to DEG degrees off its step and up
 to DEG / 2 above or below its ring's elevation (drawn from a seed of their
 own), as a light moved by hand; fit.json still gives the rings' steps and
 elevations, and OUT_DIR/lights.json each light's true azimuth and
-elevation, ring by ring ({"azimuths": [[...], ...], "elevations": ...})."""
+elevation, ring by ring ({"azimuths": [[...], ...], "elevations": ...}).
+With --near D U V: the lights stand D image widths from the image's centre
+(docs/model.md, "A near light"), the pin at (U, V) and 16 pixels high (its
+shadows kept within the image): its shadow is the pin's projection from
+the light, and fit.json gives "light_distance": D."""
 import json
 import math
 import os
@@ -35,21 +39,36 @@ def in_shadow(px, py, ax, ay, bx, by, half_width):
     return 0 <= t <= 1 and abs((px - ax) * dy - (py - ay) * dx) / math.hypot(dx, dy) < half_width
 
 
-def photograph(phi, theta, rnd):
+def tip(phi, theta, near, u0, v0, height):
+    """the shadow's tip in pixel coordinates, the light at azimuth PHI,
+    elevation THETA (degrees) from the image's centre: distant, or NEAR
+    image widths away (the pin's top projected from the light)"""
+    t, p = math.radians(theta), math.radians(phi)
+    if not near:
+        length = height * math.tan(t)
+        # +y up on screen, so rows run the other way
+        return u0 - length * math.cos(p), v0 + length * math.sin(p)
+    d = near * W
+    lx, ly, lz = d * math.sin(t) * math.cos(p), d * math.sin(t) * math.sin(p), d * math.cos(t)
+    bx, by = u0 - W / 2, H / 2 - v0   # the base, from the centre, +y up
+    k = height / (lz - height)        # the top's ray from the light, on to the ground
+    sx, sy = bx + (bx - lx) * k, by + (by - ly) * k
+    return sx + W / 2, H / 2 - sy
+
+
+def photograph(phi, theta, rnd, near=0.0, u0=U0, v0=V0, height=HEIGHT):
     """the rows of one photograph, the light at azimuth PHI, elevation THETA (degrees)"""
-    length = HEIGHT * math.tan(math.radians(theta))
-    shadow = math.radians(phi + 180)
-    # the tip in pixel coordinates: +y up on screen, so rows run the other way
-    tx, ty = U0 + length * math.cos(shadow), V0 - length * math.sin(shadow)
+    tx, ty = tip(phi, theta, near, u0, v0, height)
+    U, V = u0, v0
     rows = []
     for v in range(H):
         row = []
         for u in range(W):
             x, y = u + 0.5, v + 0.5
             g = 30000 + 4000 * math.sin(x / 5.0) * math.cos(y / 7.0) + rnd.gauss(0, 400)
-            if in_shadow(x, y, U0, V0, tx, ty, 1.5):
+            if in_shadow(x, y, U, V, tx, ty, 1.5):
                 g *= 0.3
-            if math.hypot(x - U0, y - V0) < 2:
+            if math.hypot(x - U, y - V) < 2:
                 g = 50000
             row.append((max(0, min(65535, int(round(g)))),))
         rows.append(row)
@@ -57,7 +76,10 @@ def photograph(phi, theta, rnd):
 
 
 def main():
-    if len(sys.argv) not in (2, 4) or (len(sys.argv) == 4 and sys.argv[2] != "--jitter"):
+    near, u0, v0 = 0.0, U0, V0
+    if len(sys.argv) == 6 and sys.argv[2] == "--near":
+        near, u0, v0 = (float(a) for a in sys.argv[3:6])
+    elif len(sys.argv) not in (2, 4) or (len(sys.argv) == 4 and sys.argv[2] != "--jitter"):
         sys.exit(__doc__)
     out = sys.argv[1]
     jitter = float(sys.argv[3]) if len(sys.argv) == 4 else 0.0
@@ -76,10 +98,13 @@ def main():
             true[-1].append(round(phi, 3))
             up[-1].append(round(theta, 3))
             with open(os.path.join(out, "pin_%02d.png" % k), "wb") as f:
-                f.write(png(W, H, 16, 0, photograph(phi, theta, rnd)))
+                f.write(png(W, H, 16, 0, photograph(phi, theta, rnd, near, u0, v0, 16.0 if near else HEIGHT)))
             k += 1
     with open(os.path.join(out, "fit.json"), "w") as f:
-        json.dump({"inputs": {"pattern": "pin_%02d.png", "count": k}, "rings": RINGS}, f, indent=1)
+        cfg = {"inputs": {"pattern": "pin_%02d.png", "count": k}, "rings": RINGS}
+        if near:
+            cfg["light_distance"] = near
+        json.dump(cfg, f, indent=1)
     if jitter:
         with open(os.path.join(out, "lights.json"), "w") as f:
             json.dump({"azimuths": true, "elevations": up}, f)

@@ -9,6 +9,9 @@
 # theta_i 15 deg off is reported ring by ring and exits 1; a base where no
 # shadow is (a shallow texture dip, or the broad dark wedge of a highlight's
 # pattern: the demo without a pin) exits 1 naming it; bad arguments exit 2.
+# With the lights 2 image widths away (light_distance) and the pin off the
+# centre, the shadows' directions are turned into the lights' from the
+# centre: the rings agree, and disagree taken for distant.
 . "$SRCDIR/tests/lib.sh"
 
 run_ok "make the pin's photographs" python3 "$SRCDIR/tests/make_pin.py" pin
@@ -116,6 +119,36 @@ json.dump(c, open('hand/fit_up.json', 'w'))" || fail "write hand/fit_off.json, h
 "$SVBRDF" rig hand/fit_up.json --pin 64.5 60.5 --height 24 --quiet >rig.txt 2>rig_err.txt
 [ $? -eq 1 ] && grep -q "rig: rings\[0\]: image 2 of the ring is lit from [0-9.]* deg of elevation, [45]\.[0-9] deg from its configured" rig.txt &&
     pass "one elevation 5 deg off: named, exit 1" || fail "one elevation 5 deg off: $(cat rig.txt rig_err.txt)"
+
+# near lights (light_distance 2, docs/model.md "A near light"): a pin off
+# the images' centre sees each light from another direction than the
+# centre does, and rig turns the shadow's direction into the light's from
+# the centre, with the pin's height or (the azimuth) at the ring's elevation
+run_ok "make the pin's photographs, the lights 2 widths away" \
+    python3 "$SRCDIR/tests/make_pin.py" near --near 2 84.5 48.5
+"$SVBRDF" rig near/fit.json --pin 84.5 48.5 --height 16 --radius 3 8 >rig.txt 2>rig_err.txt
+rc=$?
+sed 's/^/   | /' rig.txt
+python3 - rig.txt <<'PY' && [ $rc -eq 0 ] && grep -q "from the images' centre (light_distance 2): azimuth" rig_err.txt &&
+import re, sys
+truth = {0: (20, 1, 30), 1: (200, -1, 60)}
+found = 0
+for line in open(sys.argv[1]):
+    m = re.match(r"rig: rings\[(\d)\]: the shadows say phi0 ([\d.]+), sense (-?1), theta_i ([\d.]+).*: agrees$", line)
+    if m:
+        t = truth[int(m[1])]
+        found += abs((float(m[2]) - t[0] + 180) % 360 - 180) <= 1 and int(m[3]) == t[1] and abs(float(m[4]) - t[2]) <= 1
+sys.exit(found != 2)
+PY
+    pass "near lights: both rings agree, phi0 and theta_i within 1 deg of the truth" ||
+    fail "near lights: exit $rc, $(cat rig.txt rig_err.txt)"
+"$SVBRDF" rig near/fit.json --pin 84.5 48.5 --radius 3 8 --quiet >rig.txt 2>rig_err.txt &&
+    [ "$(grep -c ': agrees$' rig.txt)" -eq 2 ] && pass "near lights without the height: both rings agree" ||
+    fail "near lights without the height: $(cat rig.txt rig_err.txt)"
+"$SVBRDF" rig near/fit.json --pin 84.5 48.5 --height 16 --radius 3 8 --set light_distance=0 --quiet >rig.txt 2>rig_err.txt
+[ $? -eq 1 ] && grep -q "rig: rings\[1\]: .*DISAGREES" rig.txt &&
+    pass "near lights taken for distant: the lights off their steps, exit 1" ||
+    fail "near lights taken for distant should disagree: $(cat rig.txt rig_err.txt)"
 
 # the demo's brushed disc, no pin: its highlight darkens a broad wedge of
 # azimuths (77 deg), no pin's narrow shadow
