@@ -112,11 +112,6 @@ static int set_exposure(sv_capture *cap, const sv_fit_config *cfg)
     return 0;
 }
 
-/* calibration.white.per_image: each image's light, measured on the white
- * patch by a capture of its own, read before this one opens its images
- * (never twice as many files open), is divided out with its exposure
- * (set_exposure), so every reader of the capture sees the same light in
- * every image. */
 /* light_distance: each image's ring direction, and the distance in pixels
  * (light_row). */
 static int near_lights(sv_capture *cap, const sv_fit_config *cfg)
@@ -126,14 +121,16 @@ static int near_lights(sv_capture *cap, const sv_fit_config *cfg)
     cap->near_d = cfg->light_distance * cap->width;
     for (int k = 0; k < cfg->ninputs; k++) {
         int j, r = sv_image_ring(cfg->rings, cfg->nrings, k, &j);
-        double th = sv_ring_elevation(&cfg->rings[r], j), ph = sv_ring_azimuth(&cfg->rings[r], j);
-        cap->near_l[3 * k] = sin(th) * cos(ph);
-        cap->near_l[3 * k + 1] = sin(th) * sin(ph);
-        cap->near_l[3 * k + 2] = cos(th);
+        sv_ring_light(&cfg->rings[r], j, cap->near_l + 3 * (size_t)k);
     }
     return 0;
 }
 
+/* calibration.white.per_image: each image's light, measured on the white
+ * patch by a capture of its own, read before this one opens its images
+ * (never twice as many files open), is divided out with its exposure
+ * (set_exposure), so every reader of the capture sees the same light in
+ * every image. */
 static int measure_light_scales(sv_capture *cap, const sv_fit_config *cfg)
 {
     const size_t n = (size_t)cfg->ninputs;

@@ -49,10 +49,11 @@ int sv_geometry_build(const sv_ring *rings, int nrings, sv_geometry *g)
         g->rings[4 * r + 2] = t;
         g->rings[4 * r + 3] = h;
         for (int j = 0; j < ring->n; j++, k++) {
-            double phi = sv_ring_azimuth(ring, j), theta = sv_ring_elevation(ring, j);
-            g->lights[4 * k + 0] = (float)(sin(theta) * cos(phi));
-            g->lights[4 * k + 1] = (float)(sin(theta) * sin(phi));
-            g->lights[4 * k + 2] = (float)cos(theta);
+            double l[3];
+            sv_ring_light(ring, j, l);
+            g->lights[4 * k + 0] = (float)l[0];
+            g->lights[4 * k + 1] = (float)l[1];
+            g->lights[4 * k + 2] = (float)l[2];
             g->lights[4 * k + 3] = (float)r;
         }
         for (int m = 0; m <= ring->n / 2; m++) {
@@ -65,6 +66,14 @@ int sv_geometry_build(const sv_ring *rings, int nrings, sv_geometry *g)
         h += ring->n / 2 + 1;
     }
     return 0;
+}
+
+void sv_ring_light(const sv_ring *r, int j, double l[3])
+{
+    double phi = sv_ring_azimuth(r, j), theta = sv_ring_elevation(r, j);
+    l[0] = sin(theta) * cos(phi);
+    l[1] = sin(theta) * sin(phi);
+    l[2] = cos(theta);
 }
 
 void sv_geometry_free(sv_geometry *g)

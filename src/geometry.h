@@ -18,6 +18,8 @@ typedef struct {
 double sv_ring_azimuth(const sv_ring *r, int k);
 /* Elevation of image k of a ring: theta_i, or as measured ("elevations"). */
 double sv_ring_elevation(const sv_ring *r, int k);
+/* Image j of a ring's light direction, a unit vector (MODEL.md's i_k). */
+void sv_ring_light(const sv_ring *r, int j, double l[3]);
 /* The ring of image k (the rings take the images in turn) and, in *j, its
  * index within that ring. */
 int sv_image_ring(const sv_ring *rings, int nrings, int k, int *j);
