@@ -1061,15 +1061,15 @@ typedef struct {
 #endif
 } lane_set;
 
-/* Lane l's pixel p of the tile: its centre from the images' centre, in
- * pixels, +y up (docs/model.md, "A near light"); at = (the first column
+/* Lane l's pixel p of the tile: its centre from the rig's axis
+ * (light_centre, by default the images' centre), in pixels, +y up (docs/model.md, "A near light"); at = (the first column
  * and the width of the tile's rows, its first pixel's row, and that
  * pixel's place in its row: fitdev.h sv_band_at). */
 SV_FN void lane_position(lane_set *L, int l, int p, int4 at, __global const float *cfg)
 {
     int q = at.w + p;
-    LF(L->pos[0], l) = (float)(at.x + q % at.z) + 0.5f - cfg[SV_S_HALF_W];
-    LF(L->pos[1], l) = cfg[SV_S_HALF_H] - ((float)(at.y + q / at.z) + 0.5f);
+    LF(L->pos[0], l) = (float)(at.x + q % at.z) + 0.5f - cfg[SV_S_CENTRE_X];
+    LF(L->pos[1], l) = cfg[SV_S_CENTRE_Y] - ((float)(at.y + q / at.z) + 0.5f);
 }
 
 /* A new LM run of lane l from its xs. */

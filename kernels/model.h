@@ -39,8 +39,8 @@ SV_FN sv_vec3 sv_normalize(sv_vec3 a) { return sv_scale(a, 1.0f / sqrt(sv_dot(a,
 
 /* A light near the sample (light_distance; docs/model.md, "A near light"):
  * the ring's direction l puts the light at d l, d its distance from the
- * sample's centre in pixels; the pixel whose centre lies at (px, py) from
- * the image's centre (pixels, +y up) sees it along this direction. */
+ * rig's axis in pixels; the pixel whose centre lies at (px, py) from the
+ * axis (pixels, +y up) sees it along this direction. */
 SV_FN sv_vec3 sv_near_dir(sv_vec3 l, sv_f d, sv_f px, sv_f py)
 {
     return sv_normalize(sv_v3(d * l.x - px, d * l.y - py, d * l.z));

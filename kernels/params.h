@@ -44,9 +44,9 @@
 #define SV_S_ONE_RING    13  /* 1: one ring, or several at one elevation (sv_one_ring): the
                                 ridge the one-ring rule and its starts are for */
 #define SV_S_NEAR_D      14  /* light_distance in pixels (the lights' distance from the
-                                sample's centre); 0: distant lights (model.h sv_near_dir) */
-#define SV_S_HALF_W      15  /* half the images' width and height, in pixels: the centre */
-#define SV_S_HALF_H      16  /* the near lights' distance is measured from */
+                                rig's axis); 0: distant lights (model.h sv_near_dir) */
+#define SV_S_CENTRE_X    15  /* where that axis meets the sample (light_centre; by default */
+#define SV_S_CENTRE_Y    16  /* the images' centre), pixels, x right and y down */
 #define SV_S_COUNT       17
 
 /* A channel's ks within this much of log fit.ks_max (0.1%) is at the

@@ -26,8 +26,8 @@ __kernel void sv_synth(__global const float *params,
     int p = get_global_id(0);
     if (p >= npix)
         return;
-    /* near lights (near.x: their distance in pixels; near.yz: the images'
-     * centre): pixel p sees each along its own direction (model.h
+    /* near lights (near.x: their distance in pixels; near.yz: the rig's
+     * axis, light_centre, x right and y down): pixel p sees each along its own direction (model.h
      * sv_near_dir); at: where the band lies (lm.cl lane_position) */
     int q = at.w + p;
     sv_f px = (sv_f)(at.x + q % at.z) + 0.5f - near.y, py = near.z - ((sv_f)(at.y + q / at.z) + 0.5f);

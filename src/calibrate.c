@@ -23,8 +23,8 @@ static double near_weight(const sv_fit_config *cfg, const sv_capture *cap, int k
 {
     const sv_roi *w = &cfg->calibration.white;
     double i[3];
-    sv_near_light(cap->near_l + 3 * (size_t)k, cap->near_d, cap->width, cap->height,
-                  w->x + (int)(p % (size_t)w->width), w->y + (int)(p / (size_t)w->width), i);
+    sv_near_light(cap->near_l + 3 * (size_t)k, cap->near_d, cap->near_c, w->x + (int)(p % (size_t)w->width),
+                  w->y + (int)(p / (size_t)w->width), i);
     return cfg->calibration.albedo * fmax(i[2], 0.0) / M_PI;
 }
 

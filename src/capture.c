@@ -112,10 +112,12 @@ static int set_exposure(sv_capture *cap, const sv_fit_config *cfg)
     return 0;
 }
 
-/* light_distance: each image's ring direction, and the distance in pixels
- * (light_row). */
+/* light_distance: each image's ring direction, the distance in pixels and
+ * the point it is measured from (light_row). */
 static int near_lights(sv_capture *cap, const sv_fit_config *cfg)
 {
+    if (sv_near_centre(cfg->light_centre, cap->width, cap->height, cap->near_c))
+        return -1;
     if (!(cap->near_l = malloc(sizeof(double) * 3 * (size_t)cfg->ninputs)))
         return sv_error("out of memory");
     cap->near_d = cfg->light_distance * cap->width;
@@ -423,7 +425,7 @@ static void light_row(const sv_capture *cap, int k, int y, float *g)
         return;
     const double *l = cap->near_l + 3 * (size_t)k;
     for (int x = 0; x < cap->width; x++) {
-        double i[3], fall = sv_near_light(l, cap->near_d, cap->width, cap->height, x, y, i);
+        double i[3], fall = sv_near_light(l, cap->near_d, cap->near_c, x, y, i);
         g[x] = cap->flat.coef ? (float)(g[x] * (l[2] / i[2])) : (float)fall;
     }
 }

@@ -31,6 +31,7 @@ typedef struct {
     float *flat_row;                     /* a row of one image's light over the centre's, whole
                                           * width: the field's, the near light's, or both */
     double near_d;                       /* light_distance in pixels; 0: distant lights */
+    double near_c[2];                    /* the rig's axis they stand around (light_centre), pixels */
     double *near_l;                      /* near lights: 3 per image, its ring's direction */
     int field_held;                      /* set by a reader that keeps only the counts
                                           * (inspect): the field is not divided out */

@@ -4,6 +4,7 @@
 #include "jsonv.h"
 #include "inputglob.h"
 #include "msg.h"
+#include "nearlight.h"
 #include "pageref.h"
 #include "tiffhead.h"
 #include "../kernels/params.h"
@@ -919,6 +920,42 @@ static int parse_light_distance(const cJSON *root, double *d)
     return 0;
 }
 
+/* light_centre: [x, y], where the rig's axis meets the sample, in the
+ * images' pixel coordinates (x right, y down from the top-left corner);
+ * absent or null: NaN, the images' centre, which needs the images' size
+ * (nearlight.h sv_near_centre checks it against them).  Near lights
+ * stand around it and a flat field is taken as 1 there; where neither is
+ * (UNUSED names what is missing), a warning says it goes unused, so that
+ * trying a capture as distant (--set light_distance=0) needs no second
+ * change. */
+static int parse_light_centre(const cJSON *root, const char *unused, double c[2])
+{
+    const cJSON *a = cJSON_GetObjectItemCaseSensitive(root, "light_centre");
+    c[0] = c[1] = NAN;
+    if (!a || cJSON_IsNull(a))   /* null too (--set light_centre=null): the images' centre */
+        return 0;
+    if (!cJSON_IsArray(a) || cJSON_GetArraySize(a) != 2) {
+        char what[48];
+        if (cJSON_IsArray(a))
+            snprintf(what, sizeof what, "an array of %d", cJSON_GetArraySize(a));
+        else
+            snprintf(what, sizeof what, "%s", sv_jtype(a));
+        return sv_error("light_centre: expected [x, y], the rig's axis in pixels (x right, y down from the "
+                        "images' top-left corner), not %s", what);
+    }
+    for (int k = 0; k < 2; k++) {
+        const cJSON *v = cJSON_GetArrayItem(a, k);
+        if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble) || fabs(v->valuedouble) > 1e7)
+            return sv_error("light_centre[%d]: expected a number of pixels, not %s", k, sv_jtype(v));
+        c[k] = v->valuedouble;
+    }
+    if (unused) {
+        sv_warn("light_centre: not used: %s\n", unused);
+        c[0] = c[1] = NAN;
+    }
+    return 0;
+}
+
 static int parse_fit(const cJSON *root, int one_ring, sv_fit_settings *fs)
 {
     static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
@@ -1002,7 +1039,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
                                        "saturation_level", "saturation_value", "roi", "distribution", "alpha_min",
                                        "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb", "mask", "calibration", "align",
                                        "output", "fit", "flat_field", "light_distance",
-                                       "comment", NULL};
+                                       "light_centre", "comment", NULL};
     cJSON *root = NULL;
     int total = 0, rc = -1;
     double deg;
@@ -1029,6 +1066,9 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         sv_jnumber(root, "", "device_memory_limit_mb", 0, 0, 1048576, &cfg->device_memory_limit_mb) ||
         parse_output(root, cfg->dir, "maps", ov ? ov->out : NULL, 1, &cfg->output) ||
         parse_light_distance(root, &cfg->light_distance) ||
+        parse_light_centre(root, cfg->light_distance > 0 || cfg->flat_field.n ? NULL :
+                           "the lights are distant (light_distance 0) and no flat_field is given",
+                           cfg->light_centre) ||
         parse_fit(root, sv_one_ring(cfg->rings, cfg->nrings), &cfg->fit))
         goto done;
     cfg->theta_max = deg * DEG;
@@ -1199,7 +1239,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
                                        "black_level", "population", "device", "tile", "output",
                                        "prefix", "irradiance", "white_patch", "misalign",
                                        "comment", "precision", "light_scale", "light_distance",
-                                       "flat_field", NULL};
+                                       "light_centre", "flat_field", NULL};
     cJSON *root = NULL;
     int rc = -1, seed, one, prec;
     memset(cfg, 0, sizeof *cfg);
@@ -1224,10 +1264,15 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         parse_output(root, cfg->dir, "capture", ov ? ov->out : NULL, 0, &cfg->output) ||
         sv_jstring(root, "", "prefix", "capture", &cfg->prefix) || parse_synth_light(root, cfg) ||
         parse_light_distance(root, &cfg->light_distance) ||
+        parse_light_centre(root, cfg->light_distance > 0 ? NULL : "the lights are distant (light_distance 0)",
+                           cfg->light_centre) ||
         sv_jbool(root, "", "flat_field", 0, &cfg->flat_field))
         goto done;
     cfg->seed = (uint32_t)seed;
     cfg->double_precision = prec == 1;
+    double centre[2];   /* the rig's axis within the images synth makes */
+    if (cfg->light_distance > 0 && sv_near_centre(cfg->light_centre, cfg->width, cfg->height, centre))
+        goto done;
     if (cfg->channels == 2) {
         sv_error("channels: 2 is not supported: use 1 (gray) or 3 (RGB)");
         goto done;

@@ -109,8 +109,10 @@ typedef struct {
         int degree;                  /* of each image's polynomial field */
         sv_roi region;               /* where the card lies in its images; width 0: all of them */
     } flat_field;
-    double light_distance;           /* the lights' distance from the images' centre, in image
-                                      * widths (docs/model.md, "A near light"); 0: distant */
+    double light_distance;           /* the lights' distance from the rig's axis (light_centre), in
+                                      * image widths (docs/model.md, "A near light"); 0: distant */
+    double light_centre[2];          /* where that axis meets the sample, pixels (x right, y down);
+                                      * NaN: the images' centre (nearlight.h sv_near_centre) */
     double device_memory_limit_mb;   /* 0: the device's own; else buffers above it fail */
     int ninputs;
     const char *inputs_key;    /* what messages call them: NULL, "inputs"; a card's capture
@@ -160,6 +162,7 @@ typedef struct {
     double irradiance[3];      /* the light's, per channel: the images are multiplied by it */
     double *light_scale;       /* per image, its light's strength on top (a flash that varies); NULL: 1 */
     double light_distance;     /* lights that near, in image widths (inverse square); 0: distant */
+    double light_centre[2];    /* from this point, pixels (x right, y down); NaN: the images' centre */
     int flat_field;            /* also write a white card's image under each light */
     sv_roi white_patch;        /* width 0: none; else flat, diffuse, kd = white_albedo */
     double white_albedo;

@@ -18,6 +18,7 @@
 #include "maps.h"
 #include "mpisplit.h"
 #include "msg.h"
+#include "nearlight.h"
 #include "pageref.h"
 #include "pngio.h"
 #include "postwrite.h"
@@ -418,8 +419,9 @@ int sv_run_fit(const sv_fit_config *cfg)
         sv_info("fit: flat field from the card's images, divided out: %s\n",
                 sv_flat_field_describe(&cap->flat, text, sizeof text));
     if (cap->near_l)
-        sv_info("fit: lights %g image widths from the images' centre (light_distance): the full fit "
+        sv_info("fit: lights %g image widths from %s: the full fit "
                 "sees each at its own direction from each pixel; %s%s\n", cfg->light_distance,
+                sv_near_centre_text(cfg->light_centre, text, sizeof text),
                 cap->flat.coef ? "the field's cosine of that direction taken back out"
                                : "their inverse square divided out",
                 cfg->fit.estimate_only ? " (the Fourier estimates, all --estimate-only writes, take "

@@ -1,6 +1,7 @@
 /* fitdev.c: one OpenCL device's side of the fit (fitdev.h). */
 #include "fitdev.h"
 #include "msg.h"
+#include "nearlight.h"
 #include "pipeline.h"
 #include "../kernels/params.h"
 
@@ -210,9 +211,12 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         s[SV_S_STEP_BUDGET] = (float)d->step_budget;
         s[SV_S_LOG_KS_MAX] = (float)log(cfg->fit.ks_max);
         s[SV_S_ONE_RING] = sv_one_ring(cfg->rings, cfg->nrings) ? 1.0f : 0.0f;
+        double c[2];   /* the rig's axis (checked as the capture opened) */
+        if (sv_near_centre(cfg->light_centre, width, height, c))
+            return -1;
         s[SV_S_NEAR_D] = (float)(cfg->light_distance * width);   /* image widths to pixels */
-        s[SV_S_HALF_W] = 0.5f * (float)width;
-        s[SV_S_HALF_H] = 0.5f * (float)height;
+        s[SV_S_CENTRE_X] = (float)c[0];
+        s[SV_S_CENTRE_Y] = (float)c[1];
         if (sv_cl_write(d->cl, d->settings, sizeof s, s, "settings"))
             return -1;
     }

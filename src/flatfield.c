@@ -3,6 +3,7 @@
 #include "capture.h"
 #include "imgread.h"
 #include "msg.h"
+#include "nearlight.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -84,10 +85,20 @@ static int solve_spd(double *A, double *b, int n)
     return 0;
 }
 
+/* What messages call the point each field is 1 at, in buf (n bytes). */
+static const char *axis_text(const sv_flat_field *ff, char *buf, size_t n)
+{
+    if (ff->axis_given)
+        snprintf(buf, n, "the rig's axis at (%g, %g) (light_centre)", ff->axis[0], ff->axis[1]);
+    else
+        snprintf(buf, n, "the images' centre");
+    return buf;
+}
+
 /* Image k's least squares from its normal equations, scaled to 1 at the
- * images' centre (the rig's axis: every light of a ring is as far from it,
- * so it receives the same light from each), its extremes over the fit's
- * region of interest (roi) looked for. */
+ * rig's axis (the images' centre, or light_centre: every light of a ring
+ * is as far from it, so it receives the same light from each), its
+ * extremes over the fit's region of interest (roi) looked for. */
 static int solve_image(const sv_fit_config *cfg, sv_flat_field *ff, int k, double *ata, double *atb,
                        const sv_roi *roi)
 {
@@ -98,10 +109,12 @@ static int solve_image(const sv_fit_config *cfg, sv_flat_field *ff, int k, doubl
                         "too few to fit a field of degree %d (%d terms)", k, cfg->flat_field.inputs[k],
                         n, ff->degree, T);
     memcpy(c, atb, sizeof(double) * T);
-    const double centre = field_at(ff, k, 0.0, 0.0);
+    const double centre = field_at(ff, k, 2.0 * ff->axis[0] / ff->width - 1.0,   /* coord()'s frame */
+                                   2.0 * ff->axis[1] / ff->height - 1.0);
+    char at[96];
     if (!(centre > 0))
-        return sv_error("flat_field.inputs[%d]: '%s': the card reflects no light at the images' "
-                        "centre", k, cfg->flat_field.inputs[k]);
+        return sv_error("flat_field.inputs[%d]: '%s': the card reflects no light at %s", k,
+                        cfg->flat_field.inputs[k], axis_text(ff, at, sizeof at));
     for (int t = 0; t < T; t++)
         c[t] /= centre;
     for (int gy = 0; gy < CHECK_SIDE; gy++) {
@@ -111,7 +124,7 @@ static int solve_image(const sv_fit_config *cfg, sv_flat_field *ff, int k, doubl
             double g = field_at(ff, k, coord(x, ff->width), coord(y, ff->height));
             if (g < FIELD_LEAST)
                 return sv_error("flat_field.inputs[%d]: '%s': the field fitted to the card falls to "
-                                "%.3g of its centre's at column %d, row %d: the card's image should be "
+                                "%.3g of the axis's at column %d, row %d: the card's image should be "
                                 "lit as inputs[%d] is, over the whole region", k,
                                 cfg->flat_field.inputs[k], g, x, y, k);
             if (g < ff->lo) {
@@ -181,10 +194,14 @@ int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
                  reg.y, reg.width, reg.height, cap->width, cap->height);
         goto done;
     }
-    if (2 * reg.x > cap->width || 2 * (reg.x + reg.width) < cap->width || 2 * reg.y > cap->height ||
-        2 * (reg.y + reg.height) < cap->height) {
-        sv_error("flat_field.region: x %d, y %d, %dx%d does not hold the images' centre, where each "
-                 "field is taken as 1 (the rig's axis)", reg.x, reg.y, reg.width, reg.height);
+    if (sv_near_centre(cfg->light_centre, cap->width, cap->height, ff->axis))
+        goto done;
+    ff->axis_given = !isnan(cfg->light_centre[0]);
+    if (reg.x > ff->axis[0] || reg.x + reg.width < ff->axis[0] || reg.y > ff->axis[1] ||
+        reg.y + reg.height < ff->axis[1]) {
+        char at[96];
+        sv_error("flat_field.region: x %d, y %d, %dx%d does not hold %s, where each field is taken as 1 "
+                 "(the rig's axis)", reg.x, reg.y, reg.width, reg.height, axis_text(ff, at, sizeof at));
         goto done;
     }
     ff->degree = cfg->flat_field.degree;
@@ -273,8 +290,10 @@ int sv_flat_field_copy(sv_flat_field *dst, const sv_flat_field *src)
 
 const char *sv_flat_field_describe(const sv_flat_field *ff, char *buf, size_t n)
 {
+    char at[96];
     snprintf(buf, n, "degree %d: the light over the region from %.4f (inputs[%d]) to %.4f (inputs[%d]) of "
-             "that at the images' centre", ff->degree, ff->lo, ff->lo_image, ff->hi, ff->hi_image);
+             "that at %s", ff->degree, ff->lo, ff->lo_image, ff->hi, ff->hi_image,
+             axis_text(ff, at, sizeof at));
     return buf;
 }
 

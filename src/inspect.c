@@ -10,6 +10,7 @@
 #include "clipcheck.h"
 #include "geometry.h"
 #include "msg.h"
+#include "nearlight.h"
 
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -50,9 +51,11 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
            cfg->file, cap->nimages, cap->roi.width, cap->roi.height, cap->channels == 3 ? "RGB" : "gray",
            floats ? "float" : cap->bits == 16 ? "16-bit" : "8-bit",
            floats ? "" : cfg->transfer == SV_TRANSFER_SRGB ? " sRGB" : " linear", rows_read, cap->roi.height);
+    char from[96];
     if (cfg->light_distance > 0)
-        printf("inspect: lights %g image widths from the images' centre (light_distance); the means below "
-               "are of the images as stored, their fall-off left in\n", cfg->light_distance);
+        printf("inspect: lights %g image widths from %s; the means below "
+               "are of the images as stored, their fall-off left in\n", cfg->light_distance,
+               sv_near_centre_text(cfg->light_centre, from, sizeof from));
     if (floats && cfg->saturation_value > 0)
         printf("inspect: saturated: at or above saturation_value %g; dark: at or below 0\n", cfg->saturation_value);
     else if (floats)
@@ -112,6 +115,8 @@ static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_
     cJSON_AddNumberToObject(root, "rows_read", rows_read);
     if (cfg->light_distance > 0)   /* the images' means are as stored: the fall-off left in */
         cJSON_AddNumberToObject(root, "light_distance", cfg->light_distance);
+    if (cfg->light_distance > 0)   /* the axis they stand around, given or the images' centre */
+        cJSON_AddItemToObject(root, "light_centre", cJSON_CreateDoubleArray(cap->near_c, 2));
     if (cap->bits == 32) {
         if (cfg->saturation_value > 0)
             cJSON_AddNumberToObject(root, "saturation_value", cfg->saturation_value);

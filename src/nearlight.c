@@ -1,12 +1,38 @@
 /* nearlight.c: lights near the sample (nearlight.h). */
 #include "nearlight.h"
+#include "msg.h"
 
 #include <math.h>
+#include <stdio.h>
 
-double sv_near_light(const double l[3], double d, int w, int h, int x, int y, double i[3])
+int sv_near_centre(const double given[2], int w, int h, double c[2])
 {
-    /* the pixel's centre from the images' centre, +y up (MODEL.md's frame) */
-    const double px = x + 0.5 - 0.5 * w, py = 0.5 * h - (y + 0.5);
+    if (isnan(given[0])) {
+        c[0] = 0.5 * w;
+        c[1] = 0.5 * h;
+        return 0;
+    }
+    if (!(given[0] >= 0 && given[0] <= w && given[1] >= 0 && given[1] <= h))
+        return sv_error("light_centre: (%g, %g) lies outside the %d x %d images (pixels, x right, y down "
+                        "from the top-left corner)", given[0], given[1], w, h);
+    c[0] = given[0];
+    c[1] = given[1];
+    return 0;
+}
+
+const char *sv_near_centre_text(const double given[2], char *buf, size_t n)
+{
+    if (isnan(given[0]))
+        snprintf(buf, n, "the images' centre (light_distance)");
+    else
+        snprintf(buf, n, "the rig's axis at (%g, %g) (light_distance, light_centre)", given[0], given[1]);
+    return buf;
+}
+
+double sv_near_light(const double l[3], double d, const double c[2], int x, int y, double i[3])
+{
+    /* the pixel's centre from the axis, +y up (MODEL.md's frame) */
+    const double px = x + 0.5 - c[0], py = c[1] - (y + 0.5);
     const double vx = d * l[0] - px, vy = d * l[1] - py, vz = d * l[2];
     const double r2 = vx * vx + vy * vy + vz * vz, r = sqrt(r2);
     i[0] = vx / r;

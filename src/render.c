@@ -152,7 +152,7 @@ static int render_capture(const sv_render_opts *o, const sv_maps_data *m, sv_cl 
         int rows = h - y0 < band ? h - y0 : band, npix = rows * w;
         /* where the band lies in the images, for near lights (synth.cl) */
         const cl_int4 at = {{cap->roi.x, cap->roi.y + y0, w, 0}};
-        const cl_float4 near = {{(float)cap->near_d, 0.5f * (float)cap->width, 0.5f * (float)cap->height, 0}};
+        const cl_float4 near = {{(float)cap->near_d, (float)cap->near_c[0], (float)cap->near_c[1], 0}};
         band_params(m, y0, rows, params);
         if (sv_capture_read_band(cap, rows, samples, mask) ||
             sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * npix, params, "parameters") ||

@@ -350,9 +350,10 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
              * ring gives each light's elevation */
             sv_vec3 i = sv_dir((float)theta, (float)phi);
             if (cfg->light_distance > 0) {
-                double l[3], d[3];
+                double l[3], d[3], c[2];   /* the axis: checked as the capture opened */
                 sv_ring_light(ring, k, l);
-                sv_near_light(l, cfg->light_distance * at[2], at[2], at[3], at[0] + (int)(p % m->width),
+                sv_near_centre(cfg->light_centre, at[2], at[3], c);
+                sv_near_light(l, cfg->light_distance * at[2], c, at[0] + (int)(p % m->width),
                               at[1] + (int)(p / m->width), d);
                 i = sv_v3((float)d[0], (float)d[1], (float)d[2]);
             }

@@ -8,6 +8,7 @@
 #include "geometry.h"
 #include "imgread.h"
 #include "msg.h"
+#include "nearlight.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -207,18 +208,17 @@ static int find_shadow(const box *b, const sv_rig_opts *o, const char *ref, doub
     }
 }
 
-/* the angle A wrapped into (-pi, pi] */
 /* Near lights (light_distance; docs/model.md, "A near light"): the
  * shadow gives the light's direction from the pin, at (u, v), which is not
- * its direction from the images' centre that the rings give.  The light
- * stands d pixels from the centre: with the pin's height, on the ray from
+ * its direction from the rig's axis, at C (light_centre, pixels), that the
+ * rings give.  The light stands d pixels from C: with the pin's height, on the ray from
  * the pin's top along the measured azimuth *AZ and elevation *EL; without
  * it, on the vertical plane through the base along *AZ, at the ring's
- * elevation THETA.  *AZ and *EL become its direction from the centre; -1
- * where no such light is (the pin as far from the centre as the light). */
-static int from_centre(const sv_rig_opts *o, const box *b, double d, double theta, double *az, double *el)
+ * elevation THETA.  *AZ and *EL become its direction from C; -1 where no
+ * such light is (the pin as far from C as the light). */
+static int from_centre(const sv_rig_opts *o, const double c[2], double d, double theta, double *az, double *el)
 {
-    const double bx = o->u - 0.5 * b->iw, by = 0.5 * b->ih - o->v;   /* the base, +y up */
+    const double bx = o->u - c[0], by = c[1] - o->v;   /* the base, +y up */
     if (o->height > 0) {
         double s[3] = {sin(*el) * cos(*az), sin(*el) * sin(*az), cos(*el)}, t[3] = {bx, by, o->height};
         double ts = t[0] * s[0] + t[1] * s[1] + t[2] * s[2], tt = t[0] * t[0] + t[1] * t[1] + t[2] * t[2];
@@ -239,6 +239,7 @@ static int from_centre(const sv_rig_opts *o, const box *b, double d, double thet
     return 0;
 }
 
+/* the angle A wrapped into (-pi, pi] */
 static double wrap(double a)
 {
     a = fmod(a, 2 * M_PI);
@@ -341,18 +342,23 @@ int sv_run_rig(const sv_rig_opts *o)
                     psi / DEG, width, az[k] / DEG);
         if (cfg.light_distance > 0) {
             int j, r = sv_image_ring(cfg.rings, cfg.nrings, k, &j);
-            if (from_centre(o, &b, cfg.light_distance * b.iw, sv_ring_elevation(&cfg.rings[r], j), &az[k],
+            double c[2];
+            char from[96];
+            if (sv_near_centre(cfg.light_centre, b.iw, b.ih, c))
+                goto done;
+            sv_near_centre_text(cfg.light_centre, from, sizeof from);
+            if (from_centre(o, c, cfg.light_distance * b.iw, sv_ring_elevation(&cfg.rings[r], j), &az[k],
                             &el[k])) {
-                sv_error("inputs[%d]: the shadow at (%g, %g) points to no light %g image widths from the "
-                         "images' centre (light_distance)", k, o->u, o->v, cfg.light_distance);
+                sv_error("inputs[%d]: the shadow at (%g, %g) points to no light %g image widths from %s", k,
+                         o->u, o->v, cfg.light_distance, from);
                 goto done;
             }
             if (o->height > 0)
-                sv_info("rig: inputs[%d]: from the images' centre (light_distance %g): azimuth %.1f deg, "
-                        "elevation %.1f deg\n", k, cfg.light_distance, az[k] / DEG, el[k] / DEG);
+                sv_info("rig: inputs[%d]: %g image widths from %s: azimuth %.1f deg, elevation %.1f "
+                        "deg\n", k, cfg.light_distance, from, az[k] / DEG, el[k] / DEG);
             else
-                sv_info("rig: inputs[%d]: from the images' centre (light_distance %g): azimuth %.1f deg\n", k,
-                        cfg.light_distance, az[k] / DEG);
+                sv_info("rig: inputs[%d]: %g image widths from %s: azimuth %.1f deg\n", k,
+                        cfg.light_distance, from, az[k] / DEG);
         }
     }
     for (int r = 0, first = 0; r < cfg.nrings; first += cfg.rings[r++].n) {

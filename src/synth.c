@@ -47,7 +47,7 @@ static uint16_t quantize(double v, const sv_synth_config *cfg)
 }
 
 /* light_distance: image i's light at that many image widths from the
- * sample's centre, in its ring's direction; pixel (x, y) then receives
+ * rig's axis (light_centre), in its ring's direction; pixel (x, y) then receives
  * (D W)^2 / |L - P|^2 of the light the centre does, and sees it along
  * its own direction, returned in dir (docs/model.md, "A near light"; the
  * kernel renders with that direction). */
@@ -61,7 +61,9 @@ static double near_light(const sv_synth_config *cfg, const sv_geometry *geo, int
         dir[2] = l[2];
         return 1.0;
     }
-    return sv_near_light(l, cfg->light_distance * cfg->width, cfg->width, cfg->height, x, y, dir);
+    double c[2];   /* checked when the configuration was read */
+    sv_near_centre(cfg->light_centre, cfg->width, cfg->height, c);
+    return sv_near_light(l, cfg->light_distance * cfg->width, c, x, y, dir);
 }
 
 /* flat_field: image i's white card (albedo 0.8, flat, diffuse, no noise)
@@ -128,6 +130,8 @@ static int write_fit_config(const sv_synth_config *cfg)
     }
     if (cfg->light_distance > 0)   /* the lights as near as they were */
         cJSON_AddNumberToObject(root, "light_distance", cfg->light_distance);
+    if (cfg->light_distance > 0 && !isnan(cfg->light_centre[0]))   /* around the same point */
+        cJSON_AddItemToObject(root, "light_centre", cJSON_CreateDoubleArray(cfg->light_centre, 2));
     rings = cJSON_AddArrayToObject(root, "rings");
     for (int r = 0; r < cfg->nrings; r++) {
         cJSON *o = cJSON_CreateObject();
@@ -248,6 +252,8 @@ int sv_run_synth(const sv_synth_config *cfg)
     const int band = cfg->tile_rows < cfg->height ? cfg->tile_rows : cfg->height;
     const size_t maxpix = (size_t)band * (size_t)w;
     int rc = -1, nimg;
+    double centre[2];   /* near lights' axis (checked when the configuration was read) */
+    sv_near_centre(cfg->light_centre, w, cfg->height, centre);
 
     if (sv_geometry_build(cfg->rings, cfg->nrings, &geo))
         return -1;
@@ -319,7 +325,7 @@ int sv_run_synth(const sv_synth_config *cfg)
         int npix = rows * w;
         cl_uint base = (cl_uint)y0 * (cl_uint)w, seed = cfg->seed;
         const cl_int4 at = {{0, y0, w, 0}};   /* the band in the images, for near lights */
-        const cl_float4 near = {{(float)(cfg->light_distance * w), 0.5f * (float)w, 0.5f * (float)cfg->height, 0}};
+        const cl_float4 near = {{(float)(cfg->light_distance * w), (float)centre[0], (float)centre[1], 0}};
         float rel = (float)cfg->noise_relative, shot = (float)cfg->noise_shot;
         /* without misalignment one pass renders every image; with it, image
          * i shows the scene through its own warp: a pass per image, of

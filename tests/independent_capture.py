@@ -78,6 +78,15 @@ CASES = {
     # an 8-bit camera's PNGs: sRGB codes, a black level, and the
     # brightest highlights clipped at 255 (masked, docs/inputs.md), so the
     # bounds are those of 8-bit quantisation, not of noise-free arithmetic
+    # a lamp 2 image widths (12 pixels) from the rig's axis, which stands
+    # off the images' centre (light_centre, pixels, y down): each pixel
+    # sees each light from its own direction, up to some 20 degrees from
+    # the ring's, and by the inverse square of its distance (docs/model.md,
+    # "A near light"); both rows differ, so the image is rendered per pixel
+    'ggx_two_rings_near': {'rings': [(30, 10, 0, 1), (60, 10, 18, -1)], 'distribution': 'ggx',
+                           'near': (2.0, 1.25, 1.6),
+                           'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1, 'alpha_rel': 0.01,
+                                      'ks_rel': 0.01, 'kd_rel': 0.01}},
     'ggx_two_rings_srgb8': {'rings': [(30, 10, 0, 1), (60, 10, 18, -1)], 'distribution': 'ggx',
                             'bit_depth': 8, 'transfer': 'srgb', 'black_level': 3, 'peak': 1.15,
                             'bounds': {'phi_a_deg': 0.2, 'normal_deg': 0.2, 'alpha_rel': 0.025,
@@ -167,39 +176,61 @@ def encode(case, v):
     return max(0, min(top, round(c)))
 
 
-def write_png(path, pixels, height, depth):
-    """pixels: one RGB triple (or RGBA quadruple) of codes per column,
-    repeated on every row."""
-    nc = len(pixels[0])
+def write_png(path, rows, depth):
+    """rows: each a list of one RGB triple (or RGBA quadruple) of codes per
+    column."""
+    nc = len(rows[0][0])
     fmt = '>' + ('H' if depth == 16 else 'B') * nc
-    row = b'\x00' + b''.join(struct.pack(fmt, *px) for px in pixels)
+    data = b''.join(b'\x00' + b''.join(struct.pack(fmt, *px) for px in row) for row in rows)
 
     def chunk(kind, data):
         return struct.pack('>I', len(data)) + kind + data + struct.pack('>I', zlib.crc32(kind + data) & 0xffffffff)
-    ihdr = struct.pack('>IIBBBBB', len(pixels), height, depth, 6 if nc == 4 else 2, 0, 0, 0)
+    ihdr = struct.pack('>IIBBBBB', len(rows[0]), len(rows), depth, 6 if nc == 4 else 2, 0, 0, 0)
     with open(path, 'wb') as f:
-        f.write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', ihdr) + chunk(b'IDAT', zlib.compress(row * height)) +
+        f.write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', ihdr) + chunk(b'IDAT', zlib.compress(data)) +
                 chunk(b'IEND', b''))
+
+
+def near(case, light, col, row):
+    """The light as pixel (col, row) sees it, and the fraction of the
+    axis's irradiance it receives: the light d pixels from the axis (cx, cy)
+    along the ring's direction, the pixel's centre at (col + 0.5 - cx,
+    cy - (row + 0.5)) from it, +y up; distant lights: the ring's, 1."""
+    if 'near' not in case:
+        return light, 1.0
+    dist, cx, cy = case['near']
+    d = dist * len(case.get('materials', MATERIALS))
+    v = [d * light[0] - (col + 0.5 - cx), d * light[1] - (cy - (row + 0.5)), d * light[2]]
+    return unit(v), d * d / dot(v, v)
+
+
+def shade(case, m, light, col, row):
+    i, fall = near(case, light, col, row)
+    return [fall * v for v in reflected(case, m, i)]
 
 
 def render(out, name):
     case = CASES[name]
     os.makedirs(out, exist_ok=True)
-    values = [[reflected(case, m, li) for m in case.get("materials", MATERIALS)] for li in lights(case)]
+    mats = case.get("materials", MATERIALS)
+    values = [[[shade(case, m, li, col, row) for col, m in enumerate(mats)] for row in range(2)]
+              for li in lights(case)]
     # peak < 1: no sample saturates; above 1 the brightest are clipped
-    scale = case.get('peak', 0.9) / max(v for img in values for px in img for v in px)
+    scale = case.get('peak', 0.9) / max(v for img in values for r in img for px in r for v in px)
     top = (1 << case.get('bit_depth', 16)) - 1
     for k, img in enumerate(values):
-        codes = [[encode(case, v * scale) for v in px] for px in img]
+        rows = [[[encode(case, v * scale) for v in px] for px in r] for r in img]
         if case.get('alpha'):
-            codes = [[0, 0, 0, 0] if (k, i) in case.get('transparent', []) else c + [top]
-                     for i, c in enumerate(codes)]
-        write_png(f'{out}/capture_{k:02d}.png', codes, 2, case.get('bit_depth', 16))
+            rows = [[[0, 0, 0, 0] if (k, i) in case.get('transparent', []) else c + [top]
+                     for i, c in enumerate(r)] for r in rows]
+        write_png(f'{out}/capture_{k:02d}.png', rows, case.get('bit_depth', 16))
     rings = [{'theta_i': th, 'n': count, 'phi0': phi0, 'sense': sense} for th, count, phi0, sense in case['rings']]
     cfg = {'inputs': {'pattern': 'capture_%02d.png', 'count': len(values)}, 'rings': rings,
            'transfer': case.get('transfer', 'linear'),
            'black_level': case.get('black_level', 0), 'distribution': case['distribution'],
            'output': {'folder': 'maps', 'formats': ['png']}}
+    if 'near' in case:
+        cfg['light_distance'], cfg['light_centre'] = case['near'][0], list(case['near'][1:])
     json.dump(cfg, open(f'{out}/fit.json', 'w'), indent=1)
     truth = [{'kd': [c * scale for c in m[0]], 'ks': [c * scale for c in m[1]], 'alpha_x': m[2],
               'alpha_y': m[3], 'phi_a': m[4], 'normal': frame(m)[0], 'p': case.get('p', 1.0)}

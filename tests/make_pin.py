@@ -13,10 +13,12 @@ to DEG / 2 above or below its ring's elevation (drawn from a seed of their
 own), as a light moved by hand; fit.json still gives the rings' steps and
 elevations, and OUT_DIR/lights.json each light's true azimuth and
 elevation, ring by ring ({"azimuths": [[...], ...], "elevations": ...}).
-With --near D U V: the lights stand D image widths from the image's centre
-(docs/model.md, "A near light"), the pin at (U, V) and 16 pixels high (its
-shadows kept within the image): its shadow is the pin's projection from
-the light, and fit.json gives "light_distance": D."""
+With --near D U V [CX CY]: the lights stand D image widths from the
+image's centre, or from the rig's axis at (CX, CY) (pixel coordinates, as
+U, V) (docs/model.md, "A near light"), the pin at (U, V) and 16 pixels high
+(its shadows kept within the image): its shadow is the pin's projection
+from the light, and fit.json gives "light_distance": D (and
+"light_centre": [CX, CY])."""
 import json
 import math
 import os
@@ -39,10 +41,11 @@ def in_shadow(px, py, ax, ay, bx, by, half_width):
     return 0 <= t <= 1 and abs((px - ax) * dy - (py - ay) * dx) / math.hypot(dx, dy) < half_width
 
 
-def tip(phi, theta, near, u0, v0, height):
+def tip(phi, theta, near, u0, v0, height, centre):
     """the shadow's tip in pixel coordinates, the light at azimuth PHI,
-    elevation THETA (degrees) from the image's centre: distant, or NEAR
-    image widths away (the pin's top projected from the light)"""
+    elevation THETA (degrees) from the rig's axis at CENTRE (pixel
+    coordinates): distant, or NEAR image widths away (the pin's top
+    projected from the light)"""
     t, p = math.radians(theta), math.radians(phi)
     if not near:
         length = height * math.tan(t)
@@ -50,15 +53,16 @@ def tip(phi, theta, near, u0, v0, height):
         return u0 - length * math.cos(p), v0 + length * math.sin(p)
     d = near * W
     lx, ly, lz = d * math.sin(t) * math.cos(p), d * math.sin(t) * math.sin(p), d * math.cos(t)
-    bx, by = u0 - W / 2, H / 2 - v0   # the base, from the centre, +y up
+    cx, cy = centre
+    bx, by = u0 - cx, cy - v0         # the base, from the axis, +y up
     k = height / (lz - height)        # the top's ray from the light, on to the ground
     sx, sy = bx + (bx - lx) * k, by + (by - ly) * k
-    return sx + W / 2, H / 2 - sy
+    return sx + cx, cy - sy
 
 
-def photograph(phi, theta, rnd, near=0.0, u0=U0, v0=V0, height=HEIGHT):
+def photograph(phi, theta, rnd, near=0.0, u0=U0, v0=V0, height=HEIGHT, centre=(W / 2, H / 2)):
     """the rows of one photograph, the light at azimuth PHI, elevation THETA (degrees)"""
-    tx, ty = tip(phi, theta, near, u0, v0, height)
+    tx, ty = tip(phi, theta, near, u0, v0, height, centre)
     U, V = u0, v0
     rows = []
     for v in range(H):
@@ -76,9 +80,11 @@ def photograph(phi, theta, rnd, near=0.0, u0=U0, v0=V0, height=HEIGHT):
 
 
 def main():
-    near, u0, v0 = 0.0, U0, V0
-    if len(sys.argv) == 6 and sys.argv[2] == "--near":
+    near, u0, v0, centre = 0.0, U0, V0, None
+    if len(sys.argv) in (6, 8) and sys.argv[2] == "--near":
         near, u0, v0 = (float(a) for a in sys.argv[3:6])
+        if len(sys.argv) == 8:
+            centre = [float(a) for a in sys.argv[6:8]]
     elif len(sys.argv) not in (2, 4) or (len(sys.argv) == 4 and sys.argv[2] != "--jitter"):
         sys.exit(__doc__)
     out = sys.argv[1]
@@ -98,12 +104,15 @@ def main():
             true[-1].append(round(phi, 3))
             up[-1].append(round(theta, 3))
             with open(os.path.join(out, "pin_%02d.png" % k), "wb") as f:
-                f.write(png(W, H, 16, 0, photograph(phi, theta, rnd, near, u0, v0, 16.0 if near else HEIGHT)))
+                f.write(png(W, H, 16, 0, photograph(phi, theta, rnd, near, u0, v0, 16.0 if near else HEIGHT,
+                                                      centre or (W / 2, H / 2))))
             k += 1
     with open(os.path.join(out, "fit.json"), "w") as f:
         cfg = {"inputs": {"pattern": "pin_%02d.png", "count": k}, "rings": RINGS}
         if near:
             cfg["light_distance"] = near
+        if centre:
+            cfg["light_centre"] = centre
         json.dump(cfg, f, indent=1)
     if jitter:
         with open(os.path.join(out, "lights.json"), "w") as f:

@@ -16,7 +16,9 @@
 # part of its photographs is fitted within flat_field.region (and stops
 # the run without it). Refusals: a card list of the wrong length, a card of
 # another size, a dark card, a degree out of range, a region without the
-# centre or outside the images.
+# centre or outside the images. With the rig's axis off the images' centre
+# (light_centre) each field is 1 at the axis, with light_distance or
+# without; a region must hold the axis.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -148,6 +150,28 @@ light_scales p.json p/both/maps.json 0.005 &&
 light_scales p.json p/nofield/maps.json 0.05
 [ $? -eq 1 ] && pass "per_image without the field takes the patch's fall-off for the shots' (more than 5% off)" ||
     fail "per_image without the field should be off"
+
+# the rig's axis off the images' centre (light_centre [18, 34.5]): each
+# field is 1 there, where every light of a ring is as far, and the
+# directions are from there; the field alone is then taken as 1 there too
+sed -e 's/"light_distance": 3,/"light_distance": 3, "light_centre": [18, 34.5],/' -e 's/"folder": "c"/"folder": "ax"/' s.json >ax.json
+run_ok "synth, the rig's axis at (18, 34.5), a card under each light" "$SVBRDF" synth --quiet ax.json
+run_ok "fit with the flat field around the axis" "$SVBRDF" fit ax/fit.json
+grep -q "of that at the rig's axis at (18, 34.5) (light_centre)" err.txt &&
+    pass "the field is 1 at the rig's axis" || fail "the field's axis: $(cat err.txt)"
+two_ring_accuracy ax/maps ax/truth 0.0075 &&
+    pass "the field around light_centre: the two-ring accuracy, residual within 1.5x the noise" ||
+    fail "the field around light_centre"
+run_ok "the field alone, 1 at the axis" "$SVBRDF" fit ax/fit.json --set light_distance=0 --out ax/field
+at=$(median_residual)
+run_ok "the field alone, 1 at the images' centre" "$SVBRDF" fit ax/fit.json --set light_distance=0 --set light_centre=null \
+    --out ax/mid
+mid=$(median_residual)
+awk -v a="$at" -v m="$mid" 'BEGIN { printf "the field alone: median residual %s, 1 at the axis; %s, 1 at the images'\'' centre\n", a, m
+    exit !(a <= 0.9 * m) }' && pass "the field alone is taken as 1 at light_centre (the residual below 0.9x)" ||
+    fail "the field alone should be 1 at light_centre"
+expect_error "a card region without the axis" ax/bad "does not hold the rig's axis at (18, 34.5) (light_centre)" \
+    "$SVBRDF" fit ax/fit.json --set 'flat_field.region={"x": 20, "y": 0, "width": 44, "height": 48}' --out ax/bad
 
 # refusals, each before any work
 expect_error "a card region without the centre" c/bad6 "does not hold the images' centre" \

@@ -13,14 +13,18 @@
 # A fifth writes RGBA PNGs, some samples transparent (alpha 0, colour 0):
 # masked, not read as black.  A sixth holds five materials that the defaults once left in wrong basins
 # (one ring of Beckmann; docs/fit.md "Starts", the grid's points of two
-# more normals) to the one-ring bounds.  A convention read differently (a light's azimuth, the
+# more normals) to the one-ring bounds.  A seventh is lit by a lamp 2 image widths
+# from a rig's axis that stands off the images' centre (light_distance,
+# light_centre; docs/model.md "A near light"), each pixel rendered at its
+# own directions and inverse square: two rings' bounds (the axis taken at
+# the images' centre, or its y read upwards, misses them by 30-60 times).  A convention read differently (a light's azimuth, the
 # frame, the sense, a channel order), a manifest without its files
 # (as it was until session 17) or defaults that leave a noise-free pixel
 # in a wrong basin (fit.retry_correlation, docs/fit.md "Starts") fail it.
 . "$SRCDIR/tests/lib.sh"
 
 for c in ggx_one_ring beckmann_two_rings exppow_two_rings ggx_two_rings_srgb8 ggx_two_rings_rgba \
-    beckmann_basins; do
+    beckmann_basins ggx_two_rings_near; do
     run_ok "render $c" python3 "$SRCDIR/tests/independent_capture.py" render $c $c
     run_ok "fit $c" "$SVBRDF" fit --quiet $c/fit.json
     if python3 "$SRCDIR/tests/independent_capture.py" check $c/maps $c/truth.json >chk.txt; then

@@ -129,7 +129,7 @@ run_ok "make the pin's photographs, the lights 2 widths away" \
 "$SVBRDF" rig near/fit.json --pin 84.5 48.5 --height 16 --radius 3 8 >rig.txt 2>rig_err.txt
 rc=$?
 sed 's/^/   | /' rig.txt
-python3 - rig.txt <<'PY' && [ $rc -eq 0 ] && grep -q "from the images' centre (light_distance 2): azimuth" rig_err.txt &&
+python3 - rig.txt <<'PY' && [ $rc -eq 0 ] && grep -q "2 image widths from the images' centre (light_distance): azimuth" rig_err.txt &&
 import re, sys
 truth = {0: (20, 1, 30), 1: (200, -1, 60)}
 found = 0
@@ -149,6 +149,18 @@ PY
 [ $? -eq 1 ] && grep -q "rig: rings\[1\]: .*DISAGREES" rig.txt &&
     pass "near lights taken for distant: the lights off their steps, exit 1" ||
     fail "near lights taken for distant should disagree: $(cat rig.txt rig_err.txt)"
+# the rig's axis off the images' centre (light_centre [40, 90], pixels, y
+# down; make_pin.py draws the shadows from lights around it)
+run_ok "make the pin's photographs, the rig's axis at (40, 90)" \
+    python3 "$SRCDIR/tests/make_pin.py" axis --near 2 84.5 48.5 40 90
+"$SVBRDF" rig axis/fit.json --pin 84.5 48.5 --height 16 --radius 3 8 >rig.txt 2>rig_err.txt &&
+    [ "$(grep -c ': agrees$' rig.txt)" -eq 2 ] &&
+    grep -q "2 image widths from the rig's axis at (40, 90) (light_distance, light_centre): azimuth" rig_err.txt &&
+    pass "the rig's axis at light_centre: both rings agree" || fail "light_centre: $(cat rig.txt rig_err.txt)"
+"$SVBRDF" rig axis/fit.json --pin 84.5 48.5 --height 16 --radius 3 8 --set light_centre=null --quiet >rig.txt 2>rig_err.txt
+[ $? -eq 1 ] && [ "$(grep -c ': DISAGREES$' rig.txt)" -eq 2 ] &&
+    pass "the same lights taken around the images' centre: both rings off their steps, exit 1" ||
+    fail "the axis taken at the images' centre should disagree: $(cat rig.txt rig_err.txt)"
 
 # the demo's brushed disc, no pin: its highlight darkens a broad wedge of
 # azimuths (77 deg), no pin's narrow shadow
