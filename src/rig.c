@@ -239,6 +239,110 @@ static int from_centre(const sv_rig_opts *o, const double c[2], double d, double
     return 0;
 }
 
+/* The circle through the points (x[k], y[k]), k < n, by least squares on
+ * x^2 + y^2 + D x + E y + F = 0 (the algebraic fit): its centre and
+ * radius; -1 where the points lie on a line. */
+static int fit_circle(const double *x, const double *y, int n, double c[2], double *radius)
+{
+    double A[3][4] = {{0}};   /* the normal equations, right-hand side last */
+    for (int k = 0; k < n; k++) {
+        const double row[4] = {x[k], y[k], 1.0, -(x[k] * x[k] + y[k] * y[k])};
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 4; j++)
+                A[i][j] += row[i] * row[j];
+    }
+    for (int i = 0; i < 3; i++) {   /* Gauss-Jordan; the matrix is symmetric, positive where it can be */
+        if (!(fabs(A[i][i]) > 1e-12 * (fabs(A[0][0]) + fabs(A[2][2]))))
+            return -1;
+        for (int r = 0; r < 3; r++) {
+            if (r == i)
+                continue;
+            double f = A[r][i] / A[i][i];
+            for (int j = i; j < 4; j++)
+                A[r][j] -= f * A[i][j];
+        }
+    }
+    const double D = A[0][3] / A[0][0], E = A[1][3] / A[1][1], F = A[2][3] / A[2][2];
+    c[0] = -0.5 * D;
+    c[1] = -0.5 * E;
+    double r2 = c[0] * c[0] + c[1] * c[1] - F;
+    if (!(r2 > 0))
+        return -1;
+    *radius = sqrt(r2);
+    return 0;
+}
+
+/* Where the rig's axis is, from one ring's shadows (light_distance and the
+ * pin's height H): seen from the pin's top, light k lies along w_k = (its
+ * shadow's length / H) (cos az_k, sin az_k) per unit of height above the
+ * top, so at a height lambda above it the lights of a ring, one height
+ * all, stand at lambda w_k from the base: a circle about the axis, whose
+ * centre and radius are lambda times those of the w_k's circle, and whose
+ * lights are d from the axis point: lambda^2 r^2 + (lambda + H)^2 = d^2.
+ * AX: the axis, pixels of the images (x right, y down); -1 where the
+ * shadows lie on no circle. */
+static int ring_axis(const sv_rig_opts *o, const double *wx, const double *wy, int n, double d, double ax[2])
+{
+    double c[2], r;
+    if (fit_circle(wx, wy, n, c, &r))
+        return -1;
+    const double a = r * r + 1, h = o->height, disc = h * h - a * (h * h - d * d);
+    if (!(disc > 0))
+        return -1;
+    const double lambda = (-h + sqrt(disc)) / a;
+    if (!(lambda > 0))
+        return -1;
+    ax[0] = o->u + lambda * c[0];
+    ax[1] = o->v - lambda * c[1];   /* +y up to rows down */
+    return 0;
+}
+
+/* The rig's axis measured from each ring's shadows (ring_axis), on stdout,
+ * against the one the run takes (TAKEN: light_centre or the images'
+ * centre); where they are more than a hundredth of the images' width
+ * apart, the light_centre that would place it, and 1 returned. Rings
+ * whose lights stand at several elevations ("elevations" more than half a
+ * degree apart) are no circle at one height: left out. */
+static int report_axis(const sv_rig_opts *o, const sv_fit_config *cfg, const double *wx, const double *wy,
+                        const double taken[2], int iw)
+{
+    double sum[2] = {0, 0};
+    int used = 0;
+    for (int r = 0, first = 0; r < cfg->nrings; first += cfg->rings[r++].n) {
+        double ax[2], lo = M_PI, hi = 0;
+        for (int j = 0; cfg->rings[r].elevated && j < cfg->rings[r].n; j++) {
+            lo = fmin(lo, cfg->rings[r].elevation[j]);
+            hi = fmax(hi, cfg->rings[r].elevation[j]);
+        }
+        if (cfg->rings[r].elevated && hi - lo > 0.5 * DEG) {
+            printf("rig: rings[%d]: its lights stand at several elevations, not on one circle: the rig's axis "
+                   "is not measured from it\n", r);
+            continue;
+        }
+        if (ring_axis(o, wx + first, wy + first, cfg->rings[r].n, cfg->light_distance * iw, ax)) {
+            printf("rig: rings[%d]: its shadows lie on no circle of lights %g image widths from the sample: "
+                   "the rig's axis is not measured from it\n", r, cfg->light_distance);
+            continue;
+        }
+        printf("rig: rings[%d]: its lights circle the point (%.1f, %.1f) of the images\n", r, ax[0], ax[1]);
+        sum[0] += ax[0];
+        sum[1] += ax[1];
+        used++;
+    }
+    if (!used)
+        return 0;
+    const double x = sum[0] / used, y = sum[1] / used, off = hypot(x - taken[0], y - taken[1]);
+    printf("rig: the rig's axis, from the shadows: (%.1f, %.1f) of the images, %.1f px from the one taken, "
+           "%s (%g, %g)", x, y, off, isnan(cfg->light_centre[0]) ? "the images' centre" : "light_centre's",
+           taken[0], taken[1]);
+    if (off > 0.01 * iw) {
+        printf(": if it stands there, give \"light_centre\": [%.1f, %.1f]\n", x, y);
+        return 1;
+    }
+    printf("\n");
+    return 0;
+}
+
 /* the angle A wrapped into (-pi, pi] */
 static double wrap(double a)
 {
@@ -307,7 +411,7 @@ int sv_run_rig(const sv_rig_opts *o)
 {
     sv_fit_config cfg;
     box b = {0};
-    double *az = NULL, *el = NULL;
+    double *az = NULL, *el = NULL, *wx = NULL, *wy = NULL, taken[2] = {0, 0};
     int rc = -1, disagree = 0;
     if (sv_fit_config_load_sets(o->config, o->sets, o->nsets, &cfg))
         return -1;
@@ -315,7 +419,8 @@ int sv_run_rig(const sv_rig_opts *o)
     int half = (int)ceil(o->r_out) + 2;
     if (o->height > 0)
         half = (int)fmax(half, ceil(o->height * tan(85 * DEG)) + 2);
-    if (!(az = malloc(sizeof *az * cfg.ninputs)) || !(el = malloc(sizeof *el * cfg.ninputs))) {
+    if (!(az = malloc(sizeof *az * cfg.ninputs)) || !(el = malloc(sizeof *el * cfg.ninputs)) ||
+        !(wx = malloc(sizeof *wx * cfg.ninputs)) || !(wy = malloc(sizeof *wy * cfg.ninputs))) {
         sv_error("out of memory");
         goto done;
     }
@@ -340,14 +445,17 @@ int sv_run_rig(const sv_rig_opts *o)
         else
             sv_info("rig: inputs[%d]: shadow at %.1f deg (%d deg wide): light at azimuth %.1f deg\n", k,
                     psi / DEG, width, az[k] / DEG);
+        if (o->height > 0) {   /* the light per unit of height above the pin's top (ring_axis) */
+            wx[k] = len / o->height * cos(az[k]);
+            wy[k] = len / o->height * sin(az[k]);
+        }
         if (cfg.light_distance > 0) {
             int j, r = sv_image_ring(cfg.rings, cfg.nrings, k, &j);
-            double c[2];
             char from[96];
-            if (sv_near_centre(cfg.light_centre, b.iw, b.ih, c))
+            if (sv_near_centre(cfg.light_centre, b.iw, b.ih, taken))   /* the axis the run takes */
                 goto done;
             sv_near_centre_text(cfg.light_centre, from, sizeof from);
-            if (from_centre(o, c, cfg.light_distance * b.iw, sv_ring_elevation(&cfg.rings[r], j), &az[k],
+            if (from_centre(o, taken, cfg.light_distance * b.iw, sv_ring_elevation(&cfg.rings[r], j), &az[k],
                             &el[k])) {
                 sv_error("inputs[%d]: the shadow at (%g, %g) points to no light %g image widths from %s", k,
                          o->u, o->v, cfg.light_distance, from);
@@ -432,11 +540,16 @@ int sv_run_rig(const sv_rig_opts *o)
         report_elevations(r, ring, el + first, theta, espread, eat, bad_theta && !bad_elev, bad_elev);
         disagree |= bad_sense || bad_phi || bad_steps || bad_theta;
     }
+    if (o->height > 0 && cfg.light_distance > 0 && report_axis(o, &cfg, wx, wy, taken, b.iw) && disagree)
+        printf("rig: near lights seen from an axis taken at the wrong place stand off their steps and "
+               "elevations: set light_centre first, then run rig again\n");
     rc = disagree;
 done:
     free(b.px);
     free(az);
     free(el);
+    free(wx);
+    free(wy);
     sv_fit_config_free(&cfg);
     return rc;
 }

@@ -157,10 +157,40 @@ run_ok "make the pin's photographs, the rig's axis at (40, 90)" \
     [ "$(grep -c ': agrees$' rig.txt)" -eq 2 ] &&
     grep -q "2 image widths from the rig's axis at (40, 90) (light_distance, light_centre): azimuth" rig_err.txt &&
     pass "the rig's axis at light_centre: both rings agree" || fail "light_centre: $(cat rig.txt rig_err.txt)"
+# where the axis is, from the shadows (the pin's height and
+# light_distance): each ring's lights on a circle about it
+axis_from_shadows() { # X Y WANT_HINT: the measured axis within 1.5 px of (X, Y), and
+    # a light_centre hint where WANT_HINT is 1
+    python3 - rig.txt "$@" <<'PY'
+import re, sys
+text = open(sys.argv[1]).read()
+x, y, want = float(sys.argv[2]), float(sys.argv[3]), sys.argv[4] == "1"
+m = re.search(r"rig: the rig's axis, from the shadows: \(([\d.]+), ([\d.]+)\) of the images, [\d.]+ px from the one taken", text)
+hint = re.search(r'give "light_centre": \[([\d.]+), ([\d.]+)\]', text)
+print("the axis from the shadows: %s, light_centre hint: %s" % (m and m.groups(), hint and hint.groups()))
+ok = m and abs(float(m[1]) - x) <= 1.5 and abs(float(m[2]) - y) <= 1.5 and (hint is not None) == want
+ok = ok and (not want or (hint[1], hint[2]) == (m[1], m[2]))
+sys.exit(not ok)
+PY
+}
+axis_from_shadows 40 90 0 && pass "the axis measured from the shadows within 1.5 px of light_centre (40, 90), no hint" ||
+    fail "the axis from the shadows: $(cat rig.txt)"
 "$SVBRDF" rig axis/fit.json --pin 84.5 48.5 --height 16 --radius 3 8 --set light_centre=null --quiet >rig.txt 2>rig_err.txt
 [ $? -eq 1 ] && [ "$(grep -c ': DISAGREES$' rig.txt)" -eq 2 ] &&
     pass "the same lights taken around the images' centre: both rings off their steps, exit 1" ||
     fail "the axis taken at the images' centre should disagree: $(cat rig.txt rig_err.txt)"
+axis_from_shadows 40 90 1 && grep -q "set light_centre first, then run rig again" rig.txt &&
+    pass "taken around the images' centre: the axis measured at (40, 90) all the same, and light_centre suggested" ||
+    fail "the light_centre hint: $(cat rig.txt)"
+"$SVBRDF" rig near/fit.json --pin 84.5 48.5 --height 16 --radius 3 8 --quiet >rig.txt 2>rig_err.txt
+axis_from_shadows 64 64 0 && pass "the axis at the images' centre measured there, no hint" ||
+    fail "the axis at the images' centre: $(cat rig.txt)"
+"$SVBRDF" rig near/fit.json --pin 84.5 48.5 --height 16 --radius 3 8 --quiet \
+    --set 'rings[0].elevations=[25, 35, 25, 35, 25, 35, 25, 35]' >rig.txt 2>rig_err.txt
+grep -q "rig: rings\[0\]: its lights stand at several elevations, not on one circle: the rig's axis is not measured from it" rig.txt &&
+    [ "$(grep -c 'its lights circle the point' rig.txt)" -eq 1 ] && axis_from_shadows 64 64 0 &&
+    pass "a ring at several elevations left out of the axis, the other ring's measured" ||
+    fail "the axis with a ring at several elevations: $(cat rig.txt)"
 
 # the demo's brushed disc, no pin: its highlight darkens a broad wedge of
 # azimuths (77 deg), no pin's narrow shadow
