@@ -103,8 +103,9 @@
     __global const float4 *lights, __global const int4 *rings, __global const float2 *twiddle, \
     __global const float2 *spectra, int nrings, int nimages, int npix, __global const float *cfg, \
     int4 at
-/* lp: the lanes' pixel centres from the images' centre (pixels, +y up)
- * where the lights are near (SV_S_NEAR_D; lane_position), else 0 */
+/* lp: the lanes' pixel centres from the rig's axis (pixels, +y up) where
+ * the lights or the camera are near (SV_S_NEAR_D, SV_S_CAM_D;
+ * lane_position), else 0 */
 #define LM_ARGS LM_KARGS, vi pv, const vf *ys, const vi *ym, const float4 *hv, const vf *lp
 #define LM_KPASS samples, mask, lights, rings, twiddle, spectra, nrings, nimages, npix, cfg, at
 #define LM_PASS LM_KPASS, pv, ys, ym, hv, lp
@@ -245,25 +246,45 @@ SV_FN vf prior_residual(const vf *x, vf pw, __global const float *cfg)
 
 /* ---- costs (model.h, no derivatives) ------------------------------------ */
 
+/* The lanes' view where the camera is near (camera_distance; lp, model.h
+ * sv_near_view). */
+SV_FN sv_vec3 lane_view(const vf *lp, __global const float *cfg)
+{
+    return sv_near_view((vf)cfg[SV_S_CAM_D], (vf)cfg[SV_S_CAM_X], (vf)cfg[SV_S_CAM_Y], lp[0], lp[1]);
+}
+
+/* Whether the lanes see their own view (lp given and the camera near). */
+SV_FN int own_view(const vf *lp, __global const float *cfg) { return lp && cfg[SV_S_CAM_D] > 0.0f; }
+
 /* Light k's direction and half vector, and 1 / |i + o| (sv_dshade's hl):
- * for near lights (lp) each lane's own (model.h sv_near_dir); else from
- * the lights' table hv (half vector, its length's inverse) where the
- * work-item made one (lm_lanes), else computed. */
-SV_FN vf near_vectors(__global const float4 *lights, const vf *lp, __global const float *cfg, int k,
-                      sv_vec3 *i, sv_vec3 *h)
+ * for near lights or a near camera (lp) each lane's own: the light's
+ * direction where it is near (model.h sv_near_dir), the view o where the
+ * camera is (0: +z); else from the lights' table hv (half vector, its
+ * length's inverse) where the work-item made one (lm_lanes), else
+ * computed. */
+SV_FN vf near_vectors(__global const float4 *lights, const vf *lp, const sv_vec3 *o,
+                      __global const float *cfg, int k, sv_vec3 *i, sv_vec3 *h)
 {
     float4 l = lights[k];
-    *i = sv_near_dir(sv_v3((vf)l.x, (vf)l.y, (vf)l.z), (vf)cfg[SV_S_NEAR_D], lp[0], lp[1]);
+    *i = sv_v3((vf)l.x, (vf)l.y, (vf)l.z);
+    if (cfg[SV_S_NEAR_D] > 0.0f)
+        *i = sv_near_dir(*i, (vf)cfg[SV_S_NEAR_D], lp[0], lp[1]);
+    if (o) {
+        sv_vec3 s = sv_add(*i, *o);
+        vf sl = 1.0f / sqrt(sv_dot(s, s));
+        *h = sv_scale(s, sl);
+        return sl;
+    }
     vf hl = 1.0f / sqrt(i->x * i->x + i->y * i->y + (i->z + 1.0f) * (i->z + 1.0f));
     *h = sv_v3(i->x * hl, i->y * hl, (i->z + 1.0f) * hl);
     return hl;
 }
 
 SV_FN void light_vectors(__global const float4 *lights, const float4 *hv, const vf *lp,
-                         __global const float *cfg, int k, sv_vec3 *i, sv_vec3 *h)
+                         const sv_vec3 *o, __global const float *cfg, int k, sv_vec3 *i, sv_vec3 *h)
 {
     if (lp) {
-        near_vectors(lights, lp, cfg, k, i, h);
+        near_vectors(lights, lp, o, cfg, k, i, h);
     } else if (hv) {
         float4 l = lights[k], q = hv[k];
         *i = sv_v3((vf)l.x, (vf)l.y, (vf)l.z);
@@ -280,12 +301,16 @@ SV_FN float light_hl(__global const float4 *lights, const float4 *hv, int k)
 }
 
 /* The model at x, set up once for every sample (cost_full and
- * residual_structure): the lobe in its frame, and ks per channel. */
-SV_FN sv_lobe full_model(const vf *x, vf *ks)
+ * residual_structure): the lobe in its frame, seen from the lanes' own
+ * view where the camera is near, and ks per channel. */
+SV_FN sv_lobe full_model(const vf *x, vf *ks, const vf *lp, __global const float *cfg)
 {
     sv_frame f = sv_make_frame_slopes(x[IQ(SV_Q_PHIA)], x[IQ(SV_Q_GX)], x[IQ(SV_Q_GY)]);
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
         ks[c] = exp(x[IKS(c)]);
+    if (own_view(lp, cfg))
+        return sv_make_lobe_view(SV_DIST, f, lane_view(lp, cfg), exp(x[IQ(SV_Q_LAX)]), exp(x[IQ(SV_Q_LAY)]),
+                                 x_p(x));
     return sv_make_lobe(SV_DIST, f, exp(x[IQ(SV_Q_LAX)]), exp(x[IQ(SV_Q_LAY)]), x_p(x));
 }
 
@@ -296,7 +321,7 @@ SV_FN sv_lobe full_model(const vf *x, vf *ks)
 SV_FN vi full_residuals(const vf *x, const sv_lobe *lb, const vf *ks, LM_ARGS, int k, vf inv, vf *e)
 {
     sv_vec3 i, h;
-    light_vectors(lights, hv, lp, cfg, k, &i, &h);
+    light_vectors(lights, hv, lp, own_view(lp, cfg) ? &lb->o : 0, cfg, k, &i, &h);
     sv_weights w = sv_shade_lobe(SV_DIST, lb, i, h);
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
         e[c] = (w.wd * x[IKD(c)] + w.ws * ks[c] - SV_SAMPLE(k, c)) * inv;
@@ -306,7 +331,7 @@ SV_FN vi full_residuals(const vf *x, const sv_lobe *lb, const vf *ks, LM_ARGS, i
 SV_FN vf cost_full(const vf *x, LM_ARGS, vf inv)
 {
     vf ks[SV_NCH];
-    sv_lobe lb = full_model(x, ks);
+    sv_lobe lb = full_model(x, ks, lp, cfg);
     vf cost = 0.0f;
     for (int k = 0; k < nimages; k++) {
         vf e[SV_NCH];
@@ -328,7 +353,7 @@ SV_FN vf cost_full(const vf *x, LM_ARGS, vf inv)
 SV_FN vf residual_structure(const vf *x, LM_ARGS, vf inv)
 {
     vf ks[SV_NCH];
-    sv_lobe lb = full_model(x, ks);
+    sv_lobe lb = full_model(x, ks, lp, cfg);
     vf total = 0.0f, cross = 0.0f, lag = 0.0f;
     for (int r = 0; r < nrings; r++) {
         int n = rings[r].x, k0 = rings[r].y;
@@ -410,7 +435,7 @@ SV_FN vf cost_harmonic(int mode, const vf *x, LM_ARGS, vf inv)
         vf s = inv / (float)n;
         for (int j = 0; j < n; j++) {
             sv_vec3 i, h;
-            light_vectors(lights, hv, 0, cfg, k0 + j, &i, &h);   /* the harmonics: the ring's */
+            light_vectors(lights, hv, 0, 0, cfg, k0 + j, &i, &h);   /* the harmonics: the ring's */
             sv_weights w = sv_shade_lobe(SV_DIST, &lb, i, h);
             wd[j] = w.wd;
             ws[j] = w.ws;
@@ -630,8 +655,8 @@ SV_FN void sums_store(const row_sums *r, const vf *x, const vf *ks, vf sc2, norm
 }
 
 /* What both normal-equation builders start from: the sums at zero, the
- * channels' ks, and the pixel's dual numbers at x. */
-SV_FN sv_dpix normal_start(const vf *x, row_sums *r, vf *ks)
+ * channels' ks, and the pixel's dual numbers at x, seen from o (0: +z). */
+SV_FN sv_dpix normal_start(const vf *x, row_sums *r, vf *ks, const sv_vec3 *o)
 {
     sv_real q[SV_NQ];
     sums_zero(r);
@@ -639,6 +664,8 @@ SV_FN sv_dpix normal_start(const vf *x, row_sums *r, vf *ks)
         q[j] = x[IQ(j)];
     SV_UNROLL for (int c = 0; c < SV_NCH; c++)
         ks[c] = exp(x[IKS(c)]);
+    if (o)
+        return sv_dpix_make_view(SV_DIST, q, o->x, o->y, o->z);
     return sv_dpix_make(SV_DIST, q);
 }
 
@@ -650,12 +677,18 @@ SV_FN void normal_full(const vf *x, LM_ARGS, vf inv, normal_acc *n)
     sv_real jq[SV_NQ];
     row_sums r;
     vf ks[SV_NCH];
-    sv_dpix px = normal_start(x, &r, ks);
+    sv_vec3 ov;   /* a near camera: the lanes' own view */
+    const sv_vec3 *o = 0;
+    if (own_view(lp, cfg)) {
+        ov = lane_view(lp, cfg);
+        o = &ov;
+    }
+    sv_dpix px = normal_start(x, &r, ks, o);
     for (int k = 0; k < nimages; k++) {
         sv_dweights w;
-        if (lp) {   /* near lights: each lane's own direction */
+        if (lp) {   /* near lights or camera: each lane's own directions */
             sv_vec3 i, h;
-            vf hl = near_vectors(lights, lp, cfg, k, &i, &h);
+            vf hl = near_vectors(lights, lp, o, cfg, k, &i, &h);
             w = sv_dshade(SV_DIST, &px, i.x, i.y, i.z, hl);
         } else {
             float4 l = lights[k];
@@ -705,7 +738,7 @@ SV_FN void normal_harmonic(int mode, const vf *x, LM_ARGS, vf inv, normal_acc *a
 {
     row_sums r;
     vf ks[SV_NCH];
-    sv_dpix px = normal_start(x, &r, ks);
+    sv_dpix px = normal_start(x, &r, ks, 0);
     for (int r_ = 0; r_ < nrings; r_++) {
         int4 ring = rings[r_];
         int n = ring.x, k0 = ring.y, toff = ring.z, h0 = ring.w;
@@ -1047,7 +1080,7 @@ typedef struct {
     vf sres;                        /* the best x's residual_structure (P_STRUCT); 2 until
                                        measured */
     vi pv;                          /* the lanes' pixels */
-    vf pos[2];                      /* their centres from the images' centre (lane_position) */
+    vf pos[2];                      /* their centres from the rig's axis (lane_position) */
     /* per lane */
     int phase[SV_LANES], fin[SV_LANES];
     int next, end;                  /* the work-item's pixels taken from the queue, not yet handed out */
@@ -1914,9 +1947,10 @@ SV_FN void lm_lanes(int mode, LM_KARGS, int option, __global const float *estima
     const vi *ym = 0;
     const float4 *hv = 0;
 #endif
-    /* near lights: the full fit's model at each lane's own light directions
-     * (the staged fits and the starts take the rings', docs/fit.md) */
-    const int near = IS_MODE(mode, MODE_FULL) && cfg[SV_S_NEAR_D] > 0.0f;
+    /* near lights or a near camera: the full fit's model at each lane's
+     * own light directions and view (the staged fits and the starts take
+     * the rings' and +z, docs/fit.md) */
+    const int near = IS_MODE(mode, MODE_FULL) && (cfg[SV_S_NEAR_D] > 0.0f || cfg[SV_S_CAM_D] > 0.0f);
     if (!resume)
         for (int l = 0; l < SV_LANES; l++)
             take_pixel(&L, l, queue, mode, option, estimate, params, LM_KPASS);

@@ -46,6 +46,15 @@ SV_FN sv_vec3 sv_near_dir(sv_vec3 l, sv_f d, sv_f px, sv_f py)
     return sv_normalize(sv_v3(d * l.x - px, d * l.y - py, d * l.z));
 }
 
+/* A camera near the sample (camera_distance; docs/model.md, "A near
+ * camera"): its centre of projection stands dc pixels above the point
+ * (cx, cy) of the sample's plane; the pixel whose centre lies at (px, py)
+ * (the same frame, pixels, +y up) is seen along this direction. */
+SV_FN sv_vec3 sv_near_view(sv_f dc, sv_f cx, sv_f cy, sv_f px, sv_f py)
+{
+    return sv_normalize(sv_v3(cx - px, cy - py, dc));
+}
+
 /* Unit vector from elevation theta (from +z) and azimuth phi. */
 SV_FN sv_vec3 sv_dir(sv_f theta, sv_f phi)
 {
@@ -191,24 +200,47 @@ SV_FN void sv_lobe_terms(int dist, sv_f x, sv_f a2, sv_f p, sv_f ig, sv_f *e, sv
     }
 }
 
-/* The same weights for the view o = +z, arranged for a loop over the lights
- * at one lobe: what depends on the lobe alone is computed once
- * (sv_make_lobe), and the light's half vector h = (i + o) / |i + o| comes
+/* The same weights for the view o = +z (or sv_make_lobe_view's),
+ * arranged for a loop over the lights at one lobe: what depends on the
+ * lobe alone is computed once (sv_make_lobe), and the light's half vector
+ * h = (i + o) / |i + o| comes
  * with the light, so that a light costs three divisions and one square
  * root instead of eight and two (the fit evaluates this millions of times
  * a second; sv_shade_nl is the reference, and the two agree to float
  * rounding: tests/test_jacobian.c). */
 typedef struct {
     sv_frame f;
+    sv_vec3 o;     /* the view: +z, or sv_make_lobe_view's */
     sv_f ax, ay, iax, iay, p, ig, lam_o, no;
     sv_f k;        /* 4 pi alpha_x alpha_y n.o: ws = D' G / k with D' = pi alpha_x alpha_y D */
 } sv_lobe;
+
+/* The lobe seen from o, a unit vector (a camera near the sample:
+ * camera_distance, docs/model.md "A near camera"); its lights' half
+ * vectors are then (i + o) / |i + o|. */
+SV_FN sv_lobe sv_make_lobe_view(int dist, sv_frame f, sv_vec3 o, sv_f ax, sv_f ay, sv_f p)
+{
+    sv_lobe lb;
+    lb.f = f;
+    lb.o = o;
+    lb.ax = ax;
+    lb.ay = ay;
+    lb.iax = 1.0f / ax;
+    lb.iay = 1.0f / ay;
+    lb.p = p;
+    lb.ig = sv_ndf_norm(dist, p);
+    lb.lam_o = sv_smith_lambda(dist, f, o, ax, ay);
+    lb.no = sv_dot(f.n, o);
+    lb.k = 4.0f * SV_PI * ax * ay * lb.no;
+    return lb;
+}
 
 SV_FN sv_lobe sv_make_lobe(int dist, sv_frame f, sv_f ax, sv_f ay, sv_f p)
 {
     sv_lobe lb;
     sv_vec3 o = sv_v3((sv_f)0.0f, (sv_f)0.0f, (sv_f)1.0f);
     lb.f = f;
+    lb.o = o;
     lb.ax = ax;
     lb.ay = ay;
     lb.iax = 1.0f / ax;

@@ -25,6 +25,7 @@
 typedef struct {
     sv_dvec3 n, t, b;
     sv_dual ax, ay, p, inv_gamma, lam_o, on;
+    sv_dual to, bo;   /* t.o and b.o (on: n.o): the view's share of each half vector */
     sv_dual inv_ax, inv_ay;   /* 1 / alpha: the lobe divides by them at every light */
     sv_real inv_on, q4, inv_norm;   /* 1 / n.o, 1 / (4 n.o), 1 / (pi alpha_x alpha_y) */
 } sv_dpix;
@@ -44,8 +45,9 @@ SV_FN sv_dual d_lambda(int dist, sv_dual vt, sv_dual vb, sv_dual vn, sv_dual ax,
     }
 }
 
-/* q[SV_NQ]: the unknowns above (q[SV_Q_LP] is read only for exppow). */
-SV_FN sv_dpix sv_dpix_make(int dist, const sv_real *q)
+/* The pixel's frame and lobe from q (sv_dpix_make and sv_dpix_make_view
+ * add the view). */
+SV_FN sv_dpix sv_dpix_frame(int dist, const sv_real *q)
 {
     sv_dpix px;
     sv_dual phia = d_var(q[SV_Q_PHIA], SV_Q_PHIA);
@@ -69,11 +71,45 @@ SV_FN sv_dpix sv_dpix_make(int dist, const sv_real *q)
     }
     px.inv_ax = d_inv(px.ax);
     px.inv_ay = d_inv(px.ay);
-    px.on = px.n.z;   /* o = (0, 0, 1) */
-    px.inv_on = 1 / px.on.v;
-    px.q4 = px.inv_on * (sv_real)0.25;
     px.inv_norm = (px.inv_ax.v * px.inv_ay.v) * (sv_real)(1 / SV_PI);
-    px.lam_o = d_lambda(dist, px.t.z, px.b.z, px.on, px.ax, px.ay);
+    return px;
+}
+
+/* The view's terms, once px.on, px.to and px.bo hold n.o, t.o and b.o. */
+SV_FN void sv_dpix_view_terms(int dist, sv_dpix *px)
+{
+    px->inv_on = 1 / px->on.v;
+    px->q4 = px->inv_on * (sv_real)0.25;
+    px->lam_o = d_lambda(dist, px->to, px->bo, px->on, px->ax, px->ay);
+}
+
+/* q[SV_NQ]: the unknowns above (q[SV_Q_LP] is read only for exppow); the
+ * view o = (0, 0, 1), MODEL.md's. */
+SV_FN sv_dpix sv_dpix_make(int dist, const sv_real *q)
+{
+    sv_dpix px = sv_dpix_frame(dist, q);
+    px.on = px.n.z;   /* o = (0, 0, 1) */
+    px.to = px.t.z;
+    px.bo = px.b.z;
+    sv_dpix_view_terms(dist, &px);
+    return px;
+}
+
+/* The same for the view (ox, oy, oz), a unit vector: a camera near the
+ * sample sees each pixel from its own (camera_distance; docs/model.md, "A
+ * near camera"). */
+SV_FN sv_dual dv_dot_c(sv_dvec3 a, sv_real x, sv_real y, sv_real z)
+{
+    return d_add(d_add(d_scale(a.x, x), d_scale(a.y, y)), d_scale(a.z, z));
+}
+
+SV_FN sv_dpix sv_dpix_make_view(int dist, const sv_real *q, sv_real ox, sv_real oy, sv_real oz)
+{
+    sv_dpix px = sv_dpix_frame(dist, q);
+    px.on = dv_dot_c(px.n, ox, oy, oz);
+    px.to = dv_dot_c(px.t, ox, oy, oz);
+    px.bo = dv_dot_c(px.b, ox, oy, oz);
+    sv_dpix_view_terms(dist, &px);
     return px;
 }
 
@@ -100,9 +136,10 @@ SV_FN sv_real sv_lambda_a2(int dist, sv_real a2, sv_real *dl)
     }
 }
 
-/* The weights of kd and ks for light direction (ix, iy, iz), o = +z, with
- * their derivatives by q; hl = 1 / |i + o| (the same for every pixel, so a
- * kernel computes it once per light).  The pixel's frame, roughness and view term come
+/* The weights of kd and ks for light direction (ix, iy, iz) and px's view
+ * o (+z, or sv_dpix_make_view's), with their derivatives by q; hl = 1 /
+ * |i + o| (for o = +z the same for every pixel, so a kernel computes it
+ * once per light).  The pixel's frame, roughness and view term come
  * with derivatives (sv_dpix, dual numbers); this light's part is written
  * out by hand, backwards: the derivatives of ws by the handful of numbers it
  * is made of (n.i, t.i, b.i, the frame's z components, the roughness, the
@@ -119,13 +156,13 @@ SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy,
     sv_real bi = (b->x.v * ix + b->y.v * iy) + b->z.v * iz;
     sv_real ax = px->ax.v, ay = px->ay.v, iax = px->inv_ax.v, iay = px->inv_ay.v, on = px->on.v;
     sv_rmask lit = ni > 0 && on > 0;
-    /* h = (i + o) hl with o = +z, so v.h = (v.i + v_z) hl: three dot
-     * products with the light serve the half vector and the masking.
+    /* h = (i + o) hl, so v.h = (v.i + v.o) hl: three dot products with the
+     * light serve the half vector and the masking (v.o is the pixel's).
      * Divisions are few (reciprocals of hn, ni, 1 + x and G, the pixel's
      * own in sv_dpix): a vector division costs a dozen multiplications. */
-    sv_real hn = (ni + n->z.v) * hl, ihn = 1 / hn, ihn2 = ihn * ihn;
-    sv_real ht = ((ti + t->z.v) * hl) * iax;
-    sv_real hb = ((bi + b->z.v) * hl) * iay;
+    sv_real hn = (ni + on) * hl, ihn = 1 / hn, ihn2 = ihn * ihn;
+    sv_real ht = ((ti + px->to.v) * hl) * iax;
+    sv_real hb = ((bi + px->bo.v) * hl) * iay;
     sv_real x = (ht * ht + hb * hb) * ihn2;
     sv_real inorm = px->inv_norm * (ihn2 * ihn2);   /* 1 / (pi alpha_x alpha_y hn^4) */
     /* D and its derivatives by x and norm (and exppow's p, 1/Gamma) */
@@ -169,7 +206,7 @@ SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy,
     g_ti += g_tz;
     g_bi += g_bz;
     g_ni += g_hn * hl;
-    sv_real g_nz = g_hn * hl - ws * px->inv_on;   /* on = n.z: the half vector and 1 / (4 n.o) */
+    sv_real g_nz = g_hn * hl - ws * px->inv_on;   /* by n.o: the half vector and 1 / (4 n.o) */
     sv_real g_p = gD * dD_p, g_ig = gD * dD_ig;
 
     /* then to q through the pixel's derivatives */
@@ -187,12 +224,12 @@ SV_FN sv_dweights sv_dshade(int dist, const sv_dpix *px, sv_real ix, sv_real iy,
             d = g_lam * px->lam_o.d[j];
         if (on_n) {
             dni = (n->x.d[j] * ix + n->y.d[j] * iy) + n->z.d[j] * iz;
-            d += g_ni * dni + g_nz * n->z.d[j];
+            d += g_ni * dni + g_nz * px->on.d[j];
         }
         if (on_tb) {
             sv_real dti = (t->x.d[j] * ix + t->y.d[j] * iy) + t->z.d[j] * iz;
             sv_real dbi = (b->x.d[j] * ix + b->y.d[j] * iy) + b->z.d[j] * iz;
-            d += g_ti * dti + g_bi * dbi + g_tz * t->z.d[j] + g_bz * b->z.d[j];
+            d += g_ti * dti + g_bi * dbi + g_tz * px->to.d[j] + g_bz * px->bo.d[j];
         }
         if (j == SV_Q_LAX)
             d += g_ax * px->ax.d[j];

@@ -47,7 +47,10 @@
                                 rig's axis); 0: distant lights (model.h sv_near_dir) */
 #define SV_S_CENTRE_X    15  /* where that axis meets the sample (light_centre; by default */
 #define SV_S_CENTRE_Y    16  /* the images' centre), pixels, x right and y down */
-#define SV_S_COUNT       17
+#define SV_S_CAM_D       17  /* camera_distance in pixels (the camera's height over the */
+#define SV_S_CAM_X       18  /* images' centre); 0: the distant view +z. CAM_X, CAM_Y: that */
+#define SV_S_CAM_Y       19  /* centre from the rig's axis, +y up (model.h sv_near_view) */
+#define SV_S_COUNT       20
 
 /* A channel's ks within this much of log fit.ks_max (0.1%) is at the
  * bound: flagged at_bound by the LM kernel, counted by the fit's summary. */

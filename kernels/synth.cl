@@ -21,16 +21,20 @@ __kernel void sv_synth(__global const float *params,
                        int nimages, int npix,
                        uint pixel_base, uint seed,
                        float relative, float shot,
-                       __global float *out, int4 at, float4 near)
+                       __global float *out, int4 at, float4 near, float4 cam)
 {
     int p = get_global_id(0);
     if (p >= npix)
         return;
     /* near lights (near.x: their distance in pixels; near.yz: the rig's
-     * axis, light_centre, x right and y down): pixel p sees each along its own direction (model.h
-     * sv_near_dir); at: where the band lies (lm.cl lane_position) */
+     * axis, light_centre, x right and y down): pixel p sees each along its
+     * own direction (model.h sv_near_dir); a near camera (cam.x: its
+     * height in pixels over cam.yz, the images' centre) sees pixel p along
+     * its own (sv_near_view); at: where the band lies (lm.cl
+     * lane_position) */
     int q = at.w + p;
-    sv_f px = (sv_f)(at.x + q % at.z) + 0.5f - near.y, py = near.z - ((sv_f)(at.y + q / at.z) + 0.5f);
+    sv_f u = (sv_f)(at.x + q % at.z) + 0.5f, v = (sv_f)(at.y + q / at.z) + 0.5f;
+    sv_f px = u - near.y, py = near.z - v;
     sv_f kd[SV_NCH], ks[SV_NCH], mean[SV_NCH];
     for (int c = 0; c < SV_NCH; c++) {
         kd[c] = params[(SV_P_KD + c) * npix + p];
@@ -42,6 +46,8 @@ __kernel void sv_synth(__global const float *params,
     sv_frame f = sv_make_frame(params[SV_P_PHIA * npix + p], params[SV_P_THN * npix + p],
                                params[SV_P_PHIN * npix + p]);
     sv_vec3 o = sv_v3(0.0f, 0.0f, 1.0f);
+    if (cam.x > 0.0f)
+        o = sv_near_view((sv_f)cam.x, 0.0f, 0.0f, u - cam.y, cam.z - v);
     sv_f ig = sv_ndf_norm(SV_DIST, pe);
     for (int k = 0; k < nimages; k++) {
         float4 l = lights[k];

@@ -920,6 +920,18 @@ static int parse_light_distance(const cJSON *root, double *d)
     return 0;
 }
 
+/* camera_distance: 0 (the distant view of MODEL.md), or at least half an
+ * image width (a wider view than 90 degrees across is no capture's). */
+static int parse_camera_distance(const cJSON *root, double *d)
+{
+    if (sv_jnumber(root, "", "camera_distance", 0, 0, 1e6, d))
+        return -1;
+    if (*d > 0 && *d < 0.5)
+        return sv_error("camera_distance: %g image widths sees the images over more than 90 degrees: at "
+                        "least 0.5 (or 0, the distant view)", *d);
+    return 0;
+}
+
 /* light_centre: [x, y], where the rig's axis meets the sample, in the
  * images' pixel coordinates (x right, y down from the top-left corner);
  * absent or null: NaN, the images' centre, which needs the images' size
@@ -1039,7 +1051,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
                                        "saturation_level", "saturation_value", "roi", "distribution", "alpha_min",
                                        "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb", "mask", "calibration", "align",
                                        "output", "fit", "flat_field", "light_distance",
-                                       "light_centre", "comment", NULL};
+                                       "light_centre", "camera_distance", "comment", NULL};
     cJSON *root = NULL;
     int total = 0, rc = -1;
     double deg;
@@ -1069,6 +1081,7 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         parse_light_centre(root, cfg->light_distance > 0 || cfg->flat_field.n ? NULL :
                            "the lights are distant (light_distance 0) and no flat_field is given",
                            cfg->light_centre) ||
+        parse_camera_distance(root, &cfg->camera_distance) ||
         parse_fit(root, sv_one_ring(cfg->rings, cfg->nrings), &cfg->fit))
         goto done;
     cfg->theta_max = deg * DEG;
@@ -1239,7 +1252,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
                                        "black_level", "population", "device", "tile", "output",
                                        "prefix", "irradiance", "white_patch", "misalign",
                                        "comment", "precision", "light_scale", "light_distance",
-                                       "light_centre", "flat_field", NULL};
+                                       "light_centre", "camera_distance", "flat_field", NULL};
     cJSON *root = NULL;
     int rc = -1, seed, one, prec;
     memset(cfg, 0, sizeof *cfg);
@@ -1266,6 +1279,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         parse_light_distance(root, &cfg->light_distance) ||
         parse_light_centre(root, cfg->light_distance > 0 ? NULL : "the lights are distant (light_distance 0)",
                            cfg->light_centre) ||
+        parse_camera_distance(root, &cfg->camera_distance) ||
         sv_jbool(root, "", "flat_field", 0, &cfg->flat_field))
         goto done;
     cfg->seed = (uint32_t)seed;

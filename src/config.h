@@ -113,6 +113,8 @@ typedef struct {
                                       * image widths (docs/model.md, "A near light"); 0: distant */
     double light_centre[2];          /* where that axis meets the sample, pixels (x right, y down);
                                       * NaN: the images' centre (nearlight.h sv_near_centre) */
+    double camera_distance;          /* the camera's height over the images' centre, in image
+                                      * widths (docs/model.md, "A near camera"); 0: distant */
     double device_memory_limit_mb;   /* 0: the device's own; else buffers above it fail */
     int ninputs;
     const char *inputs_key;    /* what messages call them: NULL, "inputs"; a card's capture
@@ -163,6 +165,7 @@ typedef struct {
     double *light_scale;       /* per image, its light's strength on top (a flash that varies); NULL: 1 */
     double light_distance;     /* lights that near, in image widths (inverse square); 0: distant */
     double light_centre[2];    /* from this point, pixels (x right, y down); NaN: the images' centre */
+    double camera_distance;    /* the camera that high over the images' centre, image widths; 0: distant */
     int flat_field;            /* also write a white card's image under each light */
     sv_roi white_patch;        /* width 0: none; else flat, diffuse, kd = white_albedo */
     double white_albedo;

@@ -426,6 +426,11 @@ int sv_run_fit(const sv_fit_config *cfg)
                                : "their inverse square divided out",
                 cfg->fit.estimate_only ? " (the Fourier estimates, all --estimate-only writes, take "
                                          "the rings' directions)" : "");
+    if (cfg->camera_distance > 0)
+        sv_info("fit: the camera %g image widths over the images' centre (camera_distance): the full fit "
+                "sees each pixel from its own view%s\n", cfg->camera_distance,
+                cfg->fit.estimate_only ? " (the Fourier estimates, all --estimate-only writes, take the "
+                                         "view +z)" : "");
     if (cfg->calibration.mode) {
         if (sv_calibrate(cfg, cap, irradiance))
             goto done;

@@ -217,6 +217,9 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         s[SV_S_NEAR_D] = (float)(cfg->light_distance * width);   /* image widths to pixels */
         s[SV_S_CENTRE_X] = (float)c[0];
         s[SV_S_CENTRE_Y] = (float)c[1];
+        s[SV_S_CAM_D] = (float)(cfg->camera_distance * width);   /* over the images' centre */
+        s[SV_S_CAM_X] = (float)(0.5 * width - c[0]);              /* that centre from the axis, +y up */
+        s[SV_S_CAM_Y] = (float)(c[1] - 0.5 * height);
         if (sv_cl_write(d->cl, d->settings, sizeof s, s, "settings"))
             return -1;
     }

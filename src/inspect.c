@@ -56,6 +56,9 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
         printf("inspect: lights %g image widths from %s; the means below "
                "are of the images as stored, their fall-off left in\n", cfg->light_distance,
                sv_near_centre_text(cfg->light_centre, from, sizeof from));
+    if (cfg->camera_distance > 0)
+        printf("inspect: the camera %g image widths over the images' centre (camera_distance)\n",
+               cfg->camera_distance);
     if (floats && cfg->saturation_value > 0)
         printf("inspect: saturated: at or above saturation_value %g; dark: at or below 0\n", cfg->saturation_value);
     else if (floats)
@@ -115,6 +118,8 @@ static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_
     cJSON_AddNumberToObject(root, "rows_read", rows_read);
     if (cfg->light_distance > 0)   /* the images' means are as stored: the fall-off left in */
         cJSON_AddNumberToObject(root, "light_distance", cfg->light_distance);
+    if (cfg->camera_distance > 0)
+        cJSON_AddNumberToObject(root, "camera_distance", cfg->camera_distance);
     if (cfg->light_distance > 0)   /* the axis they stand around, given or the images' centre */
         cJSON_AddItemToObject(root, "light_centre", cJSON_CreateDoubleArray(cap->near_c, 2));
     if (cap->bits == 32) {

@@ -29,6 +29,15 @@ const char *sv_near_centre_text(const double given[2], char *buf, size_t n)
     return buf;
 }
 
+void sv_camera_view(double dc, int w, int h, int x, int y, double o[3])
+{
+    const double px = x + 0.5 - 0.5 * w, py = 0.5 * h - (y + 0.5);   /* from the centre, +y up */
+    const double r = sqrt(px * px + py * py + dc * dc);
+    o[0] = -px / r;
+    o[1] = -py / r;
+    o[2] = dc / r;
+}
+
 double sv_near_light(const double l[3], double d, const double c[2], int x, int y, double i[3])
 {
     /* the pixel's centre from the axis, +y up (MODEL.md's frame) */

@@ -25,4 +25,10 @@ const char *sv_near_centre_text(const double given[2], char *buf, size_t n);
  * returned. */
 double sv_near_light(const double l[3], double d, const double c[2], int x, int y, double i[3]);
 
+/* A camera near the sample (camera_distance; docs/model.md, "A near
+ * camera"): its centre of projection dc pixels above the centre of the
+ * w x h images sees pixel (x, y) (row 0 at the top) along o (unit, from
+ * the pixel to the camera). */
+void sv_camera_view(double dc, int w, int h, int x, int y, double o[3]);
+
 #endif

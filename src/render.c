@@ -153,6 +153,8 @@ static int render_capture(const sv_render_opts *o, const sv_maps_data *m, sv_cl 
         /* where the band lies in the images, for near lights (synth.cl) */
         const cl_int4 at = {{cap->roi.x, cap->roi.y + y0, w, 0}};
         const cl_float4 near = {{(float)cap->near_d, (float)cap->near_c[0], (float)cap->near_c[1], 0}};
+        const cl_float4 cam = {{(float)(cfg.camera_distance * cap->width), 0.5f * (float)cap->width,
+                                0.5f * (float)cap->height, 0}};   /* a near camera, over the images' centre */
         band_params(m, y0, rows, params);
         if (sv_capture_read_band(cap, rows, samples, mask) ||
             sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * npix, params, "parameters") ||
@@ -162,7 +164,8 @@ static int render_capture(const sv_render_opts *o, const sv_maps_data *m, sv_cl 
             sv_cl_arg(k, 4, sizeof base, &base, "sv_synth") || sv_cl_arg(k, 5, sizeof seed, &seed, "sv_synth") ||
             sv_cl_arg(k, 6, sizeof rel, &rel, "sv_synth") || sv_cl_arg(k, 7, sizeof shot, &shot, "sv_synth") ||
             sv_cl_arg(k, 8, sizeof d_out, &d_out, "sv_synth") || sv_cl_arg(k, 9, sizeof at, &at, "sv_synth") ||
-            sv_cl_arg(k, 10, sizeof near, &near, "sv_synth") || sv_cl_run(cl, k, npix, "sv_synth") ||
+            sv_cl_arg(k, 10, sizeof near, &near, "sv_synth") || sv_cl_arg(k, 11, sizeof cam, &cam, "sv_synth") ||
+            sv_cl_run(cl, k, npix, "sv_synth") ||
             sv_cl_read(cl, d_out, sizeof(float) * K * nch * npix, values, "images"))
             goto done;
         for (int y = 0; y < rows; y++) {

@@ -285,11 +285,12 @@ static cJSON *values_json(const double *v, int n)
 }
 
 /* The fitted signal of a pixel (frame f, roughnesses, kd, ks) under the
- * light from direction i, viewed along +z, per channel. */
-static void signal_at(const sv_maps_data *m, sv_frame f, sv_vec3 i, float ax, float ay, float pe,
+ * light from direction i, viewed along o (+z, or a near camera's view of
+ * the pixel), per channel. */
+static void signal_at(const sv_maps_data *m, sv_frame f, sv_vec3 i, sv_vec3 o, float ax, float ay, float pe,
                       const double *kd, const double *ks, double *v)
 {
-    sv_weights w = sv_shade(m->distribution, f, i, sv_v3(0, 0, 1), ax, ay, pe);
+    sv_weights w = sv_shade(m->distribution, f, i, o, ax, ay, pe);
     for (int c = 0; c < m->channels; c++)
         v[c] = w.wd * kd[c] + w.ws * ks[c];
 }
@@ -325,6 +326,13 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
     cJSON_AddNumberToObject(j, "phi_a_deg", P[SV_P_PHIA * np + p] * 180 / M_PI);
     cJSON_AddNumberToObject(j, "theta_n_deg", P[SV_P_THN * np + p] * 180 / M_PI);
     cJSON_AddNumberToObject(j, "phi_n_deg", P[SV_P_PHIN * np + p] * 180 / M_PI);
+    sv_vec3 o = sv_v3(0, 0, 1);   /* the pixel's view: a near camera's, curve and samples alike */
+    if (cfg && cfg->camera_distance > 0) {
+        double ov[3];
+        sv_camera_view(cfg->camera_distance * at[2], at[2], at[3], at[0] + (int)(p % m->width),
+                       at[1] + (int)(p / m->width), ov);
+        o = sv_v3((float)ov[0], (float)ov[1], (float)ov[2]);
+    }
     rings = cJSON_AddArrayToObject(j, "rings");
     for (int r = 0; cfg && r < cfg->nrings; r++) {
         const sv_ring *ring = &cfg->rings[r];
@@ -335,7 +343,7 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
         for (int k = 0; k < CURVE_POINTS; k++) {
             double phi = 2 * M_PI * k / CURVE_POINTS, v[3];
             cJSON *pt = cJSON_CreateObject();
-            signal_at(m, f, sv_dir((float)ring->theta_i, (float)phi), ax, ay, pe, kd, ks, v);
+            signal_at(m, f, sv_dir((float)ring->theta_i, (float)phi), o, ax, ay, pe, kd, ks, v);
             cJSON_AddNumberToObject(pt, "phi_deg", phi * 180 / M_PI);
             cJSON_AddItemToObject(pt, "v", values_json(v, nch));
             cJSON_AddItemToArray(curve, pt);
@@ -357,7 +365,7 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
                               at[1] + (int)(p / m->width), d);
                 i = sv_v3((float)d[0], (float)d[1], (float)d[2]);
             }
-            signal_at(m, f, i, ax, ay, pe, kd, ks, fit);
+            signal_at(m, f, i, o, ax, ay, pe, kd, ks, fit);
             cJSON_AddNumberToObject(pt, "phi_deg", (phi < 0 ? phi + 2 * M_PI : phi) * 180 / M_PI);
             if (ring->elevated)
                 cJSON_AddNumberToObject(pt, "theta_i_deg", theta * 180 / M_PI);

@@ -132,6 +132,8 @@ static int write_fit_config(const sv_synth_config *cfg)
         cJSON_AddNumberToObject(root, "light_distance", cfg->light_distance);
     if (cfg->light_distance > 0 && !isnan(cfg->light_centre[0]))   /* around the same point */
         cJSON_AddItemToObject(root, "light_centre", cJSON_CreateDoubleArray(cfg->light_centre, 2));
+    if (cfg->camera_distance > 0)   /* the camera as near */
+        cJSON_AddNumberToObject(root, "camera_distance", cfg->camera_distance);
     rings = cJSON_AddArrayToObject(root, "rings");
     for (int r = 0; r < cfg->nrings; r++) {
         cJSON *o = cJSON_CreateObject();
@@ -326,6 +328,7 @@ int sv_run_synth(const sv_synth_config *cfg)
         cl_uint base = (cl_uint)y0 * (cl_uint)w, seed = cfg->seed;
         const cl_int4 at = {{0, y0, w, 0}};   /* the band in the images, for near lights */
         const cl_float4 near = {{(float)(cfg->light_distance * w), (float)centre[0], (float)centre[1], 0}};
+        const cl_float4 cam = {{(float)(cfg->camera_distance * w), 0.5f * (float)w, 0.5f * (float)cfg->height, 0}};
         float rel = (float)cfg->noise_relative, shot = (float)cfg->noise_shot;
         /* without misalignment one pass renders every image; with it, image
          * i shows the scene through its own warp: a pass per image, of
@@ -345,6 +348,7 @@ int sv_run_synth(const sv_synth_config *cfg)
                 sv_cl_arg(k, 8, sizeof d_out, &d_out, "sv_synth") ||
                 sv_cl_arg(k, 9, sizeof at, &at, "sv_synth") ||
                 sv_cl_arg(k, 10, sizeof near, &near, "sv_synth") ||
+                sv_cl_arg(k, 11, sizeof cam, &cam, "sv_synth") ||
                 sv_cl_run(cl, k, (size_t)npix, "sv_synth") ||
                 sv_cl_read(cl, d_out, sizeof(float) * (size_t)nimg * nch * npix, values, "images"))
                 goto done;

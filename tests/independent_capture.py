@@ -87,6 +87,18 @@ CASES = {
                            'near': (2.0, 1.25, 1.6),
                            'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1, 'alpha_rel': 0.01,
                                       'ks_rel': 0.01, 'kd_rel': 0.01}},
+    # a camera 1.5 image widths (9 pixels) over the images' centre
+    # (camera_distance; docs/model.md, "A near camera"): each pixel seen
+    # from its own view, up to 16 degrees from +z
+    'ggx_two_rings_camera': {'rings': [(30, 10, 0, 1), (60, 10, 18, -1)], 'distribution': 'ggx',
+                             'camera': 1.5,
+                             'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1, 'alpha_rel': 0.01,
+                                        'ks_rel': 0.01, 'kd_rel': 0.01}},
+    # the paper's rig: one arm (one ring), its lamp 3 widths from the
+    # axis off the centre, the camera 2 widths over the centre
+    'ggx_one_ring_near_camera': {'rings': [(45, 20, 0, 1)], 'distribution': 'ggx',
+                                 'near': (3.0, 2.5, 0.7), 'camera': 2.0,
+                                 'bounds': {'phi_a_deg': 0.05, 'normal_deg': 0.1}},
     'ggx_two_rings_srgb8': {'rings': [(30, 10, 0, 1), (60, 10, 18, -1)], 'distribution': 'ggx',
                             'bit_depth': 8, 'transfer': 'srgb', 'black_level': 3, 'peak': 1.15,
                             'bounds': {'phi_a_deg': 0.2, 'normal_deg': 0.2, 'alpha_rel': 0.025,
@@ -124,12 +136,11 @@ def lam(dist, v, n, t, b, ax, ay):
     return (1 - 1.259 * m + 0.396 * m * m) / (3.535 * m + 2.181 * m * m) if m < 1.6 else 0.0
 
 
-def reflected(case, m, light):
-    """E max(0, n.i) f(i, o) per channel, with E = 1 and o = +z."""
+def reflected(case, m, light, o=(0.0, 0.0, 1.0)):
+    """E max(0, n.i) f(i, o) per channel, with E = 1 and o = +z unless given."""
     dist, p = case['distribution'], case.get('p', 1.0)
     kd, ks, ax, ay = m[0], m[1], m[2], m[3]
     n, t, b = frame(m)
-    o = [0.0, 0.0, 1.0]
     ni = dot(n, light)
     if ni <= 0:
         return [0.0] * 3
@@ -204,9 +215,19 @@ def near(case, light, col, row):
     return unit(v), d * d / dot(v, v)
 
 
+def view(case, col, row):
+    """Pixel (col, row) as the camera sees it, from the pixel to the
+    camera: D image widths over the images' centre (+y up); distant: +z."""
+    if 'camera' not in case:
+        return (0.0, 0.0, 1.0)
+    w = len(case.get('materials', MATERIALS))
+    d = case['camera'] * w
+    return tuple(unit([-(col + 0.5 - w / 2), -(1.0 - (row + 0.5)), d]))   # two rows: the centre at 1
+
+
 def shade(case, m, light, col, row):
     i, fall = near(case, light, col, row)
-    return [fall * v for v in reflected(case, m, i)]
+    return [fall * v for v in reflected(case, m, i, view(case, col, row))]
 
 
 def render(out, name):
@@ -231,6 +252,8 @@ def render(out, name):
            'output': {'folder': 'maps', 'formats': ['png']}}
     if 'near' in case:
         cfg['light_distance'], cfg['light_centre'] = case['near'][0], list(case['near'][1:])
+    if 'camera' in case:
+        cfg['camera_distance'] = case['camera']
     json.dump(cfg, open(f'{out}/fit.json', 'w'), indent=1)
     truth = [{'kd': [c * scale for c in m[0]], 'ks': [c * scale for c in m[1]], 'alpha_x': m[2],
               'alpha_y': m[3], 'phi_a': m[4], 'normal': frame(m)[0], 'p': case.get('p', 1.0)}

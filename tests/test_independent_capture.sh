@@ -17,14 +17,19 @@
 # from a rig's axis that stands off the images' centre (light_distance,
 # light_centre; docs/model.md "A near light"), each pixel rendered at its
 # own directions and inverse square: two rings' bounds (the axis taken at
-# the images' centre, or its y read upwards, misses them by 30-60 times).  A convention read differently (a light's azimuth, the
+# the images' centre, or its y read upwards, misses them by 30-60 times).
+# An eighth is seen by a camera 1.5 widths over the images' centre
+# (camera_distance, docs/model.md "A near camera"), each pixel from its own
+# view: two rings' bounds (taken for distant: the normal 7.6 degrees off);
+# a ninth, one ring with both the lamp near (off the centre) and the camera,
+# the one-ring bounds.  A convention read differently (a light's azimuth, the
 # frame, the sense, a channel order), a manifest without its files
 # (as it was until session 17) or defaults that leave a noise-free pixel
 # in a wrong basin (fit.retry_correlation, docs/fit.md "Starts") fail it.
 . "$SRCDIR/tests/lib.sh"
 
 for c in ggx_one_ring beckmann_two_rings exppow_two_rings ggx_two_rings_srgb8 ggx_two_rings_rgba \
-    beckmann_basins ggx_two_rings_near; do
+    beckmann_basins ggx_two_rings_near ggx_two_rings_camera ggx_one_ring_near_camera; do
     run_ok "render $c" python3 "$SRCDIR/tests/independent_capture.py" render $c $c
     run_ok "fit $c" "$SVBRDF" fit --quiet $c/fit.json
     if python3 "$SRCDIR/tests/independent_capture.py" check $c/maps $c/truth.json >chk.txt; then

@@ -1,10 +1,13 @@
 /* test_jacobian: the analytic derivatives of the fit's model
  * (kernels/model_dual.h, the code the LM kernels run) equal central finite
  * differences, for every distribution, at random pixels with tilted normals
- * and many light directions; and its value equals kernels/model.h's. Built
+ * and many light directions, seen along +z (MODEL.md's view) and, on every
+ * other trial, along a view up to 35 degrees off it (a near camera,
+ * sv_dpix_make_view); and its value equals kernels/model.h's. Built
  * with sv_real = double so the finite differences are meaningful.  And
  * model.h's sv_shade_lobe (the fit's trial costs and linear fits) equals
- * its reference sv_shade to float rounding, and sv_flat_ws (the
+ * its reference sv_shade to float rounding, for +z and for such views
+ * (sv_make_lobe_view), and sv_flat_ws (the
  * estimate's shape search) equals sv_shade_lobe at n = z. */
 #define SV_REAL double
 #define SV_NQ 6
@@ -38,8 +41,13 @@ int main(void)
             q[SV_Q_LP] = log(0.3 + 2.5 * rnd(&seed));
             double ti = 0.3 + 0.9 * rnd(&seed), pi_ = 6.283 * rnd(&seed);
             double ix = sin(ti) * cos(pi_), iy = sin(ti) * sin(pi_), iz = cos(ti);
-            double hl = 1 / sqrt(ix * ix + iy * iy + (iz + 1) * (iz + 1));   /* 1 / |i + o| */
-            sv_dpix px = sv_dpix_make(dist, q);
+            /* the view: +z, or on odd trials up to 35 degrees off it */
+            const int view = trial % 2;
+            double to = view ? 0.61 * rnd(&seed) : 0, po = 6.283 * rnd(&seed);
+            double o[3] = {sin(to) * cos(po), sin(to) * sin(po), cos(to)};
+            double sx = ix + o[0], sy = iy + o[1], sz = iz + o[2];
+            double hl = 1 / sqrt(sx * sx + sy * sy + sz * sz);   /* 1 / |i + o| */
+            sv_dpix px = view ? sv_dpix_make_view(dist, q, o[0], o[1], o[2]) : sv_dpix_make(dist, q);
             sv_dweights w = sv_dshade(dist, &px, ix, iy, iz, hl);
             if (w.ws.v <= 0)
                 continue;
@@ -48,7 +56,8 @@ int main(void)
                 double gl = sqrt(1 + q[3] * q[3] + q[4] * q[4]);
                 float tn = (float)acos(1 / gl), pn = (float)atan2(q[4], q[3]);
                 sv_frame f = sv_make_frame((float)q[2], tn, pn);
-                sv_weights wf = sv_shade(dist, f, sv_v3((float)ix, (float)iy, (float)iz), sv_v3(0, 0, 1),
+                sv_weights wf = sv_shade(dist, f, sv_v3((float)ix, (float)iy, (float)iz),
+                                         sv_v3((float)o[0], (float)o[1], (float)o[2]),
                                          (float)exp(q[0]), (float)exp(q[1]),
                                          dist == SV_DIST_EXPPOW ? (float)exp(q[5]) : 1.0f);
                 /* relative, except where float underflows (exp(-x) below 1e-30) */
@@ -64,7 +73,8 @@ int main(void)
                     qp[k] = qm[k] = q[k];
                 qp[j] += h;
                 qm[j] -= h;
-                sv_dpix pp = sv_dpix_make(dist, qp), pm = sv_dpix_make(dist, qm);
+                sv_dpix pp = view ? sv_dpix_make_view(dist, qp, o[0], o[1], o[2]) : sv_dpix_make(dist, qp);
+                sv_dpix pm = view ? sv_dpix_make_view(dist, qm, o[0], o[1], o[2]) : sv_dpix_make(dist, qm);
                 sv_dweights wp = sv_dshade(dist, &pp, ix, iy, iz, hl), wm = sv_dshade(dist, &pm, ix, iy, iz, hl);
                 double fds = (wp.ws.v - wm.ws.v) / (2 * h), fdd = (wp.wd.v - wm.wd.v) / (2 * h);
                 /* relative to the function's own size: derivatives can vanish */
@@ -96,9 +106,15 @@ int main(void)
             double ti = 1.4 * rnd(&seed), pi_ = 6.283 * rnd(&seed);
             sv_vec3 i = sv_v3((float)(sin(ti) * cos(pi_)), (float)(sin(ti) * sin(pi_)), (float)cos(ti)), h;
             sv_frame f = sv_make_frame(pa, tn, pn);
-            sv_lobe lb = sv_make_lobe(dist, f, ax, ay, pe);
-            sv_half_z(i.x, i.y, i.z, &h.x, &h.y, &h.z);
-            sv_weights r = sv_shade(dist, f, i, sv_v3(0, 0, 1), ax, ay, pe), w = sv_shade_lobe(dist, &lb, i, h);
+            /* odd trials: a view up to 35 degrees off +z, its own half vectors */
+            double to = trial % 2 ? 0.61 * rnd(&seed) : 0, po = 6.283 * rnd(&seed);
+            sv_vec3 o = sv_v3((float)(sin(to) * cos(po)), (float)(sin(to) * sin(po)), (float)cos(to));
+            sv_lobe lb = trial % 2 ? sv_make_lobe_view(dist, f, o, ax, ay, pe) : sv_make_lobe(dist, f, ax, ay, pe);
+            if (trial % 2)
+                h = sv_normalize(sv_add(i, o));
+            else
+                sv_half_z(i.x, i.y, i.z, &h.x, &h.y, &h.z);
+            sv_weights r = sv_shade(dist, f, i, o, ax, ay, pe), w = sv_shade_lobe(dist, &lb, i, h);
             /* relative, where float does not underflow */
             double e = fabs(w.wd - r.wd) / (fabs(r.wd) + 1e-30);
             if (r.ws > 1e-30)
