@@ -235,22 +235,10 @@ SV_FN sv_lobe sv_make_lobe_view(int dist, sv_frame f, sv_vec3 o, sv_f ax, sv_f a
     return lb;
 }
 
+/* MODEL.md's view, +z (n.o = n.z: a dot product with 0, 0, 1 is exact). */
 SV_FN sv_lobe sv_make_lobe(int dist, sv_frame f, sv_f ax, sv_f ay, sv_f p)
 {
-    sv_lobe lb;
-    sv_vec3 o = sv_v3((sv_f)0.0f, (sv_f)0.0f, (sv_f)1.0f);
-    lb.f = f;
-    lb.o = o;
-    lb.ax = ax;
-    lb.ay = ay;
-    lb.iax = 1.0f / ax;
-    lb.iay = 1.0f / ay;
-    lb.p = p;
-    lb.ig = sv_ndf_norm(dist, p);
-    lb.lam_o = sv_smith_lambda(dist, f, o, ax, ay);
-    lb.no = f.n.z;
-    lb.k = 4.0f * SV_PI * ax * ay * lb.no;
-    return lb;
+    return sv_make_lobe_view(dist, f, sv_v3((sv_f)0.0f, (sv_f)0.0f, (sv_f)1.0f), ax, ay, p);
 }
 
 /* The half vector (hx, hy, hz) of light (ix, iy, iz) with o = +z, in

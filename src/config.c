@@ -908,28 +908,30 @@ static int parse_mask(const cJSON *root, sv_fit_config *cfg)
 /* fit.precision and synth's precision: 1 is double (docs/fit.md, "Precision") */
 static const char *const precisions[] = {"single", "double", NULL};
 
-/* light_distance: 0 (distant lights), or at least one image width (a
- * light nearer than that would stand over the sample). */
-static int parse_light_distance(const cJSON *root, double *d)
+/* A distance in image widths, KEY: 0 (MODEL.md's distant light or view,
+ * FAR names it), or at least LEAST (nearer, it WHAT). */
+static int parse_distance(const cJSON *root, const char *key, double least, const char *what,
+                          const char *far, double *d)
 {
-    if (sv_jnumber(root, "", "light_distance", 0, 0, 1e6, d))
+    if (sv_jnumber(root, "", key, 0, 0, 1e6, d))
         return -1;
-    if (*d > 0 && *d < 1)
-        return sv_error("light_distance: %g image widths puts the lights over the sample: at least 1 "
-                        "(or 0, the distant light)", *d);
+    if (*d > 0 && *d < least)
+        return sv_error("%s: %g image widths %s: at least %g (or 0, %s)", key, *d, what, least, far);
     return 0;
 }
 
-/* camera_distance: 0 (the distant view of MODEL.md), or at least half an
- * image width (a wider view than 90 degrees across is no capture's). */
+/* light_distance: a light nearer than one image width would stand over
+ * the sample. */
+static int parse_light_distance(const cJSON *root, double *d)
+{
+    return parse_distance(root, "light_distance", 1, "puts the lights over the sample", "the distant light", d);
+}
+
+/* camera_distance: a view wider than 90 degrees across is no capture's. */
 static int parse_camera_distance(const cJSON *root, double *d)
 {
-    if (sv_jnumber(root, "", "camera_distance", 0, 0, 1e6, d))
-        return -1;
-    if (*d > 0 && *d < 0.5)
-        return sv_error("camera_distance: %g image widths sees the images over more than 90 degrees: at "
-                        "least 0.5 (or 0, the distant view)", *d);
-    return 0;
+    return parse_distance(root, "camera_distance", 0.5, "sees the images over more than 90 degrees",
+                          "the distant view", d);
 }
 
 /* light_centre: [x, y], where the rig's axis meets the sample, in the

@@ -96,7 +96,7 @@ EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.s
 	tests/test_calibration.sh tests/test_flat_field.sh tests/test_missing_shots.sh tests/test_uneven_lights.sh tests/test_zigzag_ring.sh tests/test_near_light.sh tests/test_near_camera.sh tests/test_align.sh tests/warp_check.py \
 	tests/test_memory_4096.sh tests/test_render.sh tests/png_compare.py \
 	tests/test_compare.sh tests/test_export.sh tests/gltf_validate.js tests/test_report.sh \
-	tests/test_browser.sh tests/browser_check.js tests/pngread.py tests/png_psnr.py tests/report_data.py \
+	tests/test_browser.sh tests/browser_check.js tests/pngread.py tests/png_psnr.py tests/report_data.py tests/report_fits.py \
 	tests/test_multi_device.sh tests/test_mpi.sh tests/test_gltf_render.sh tests/gltf_threejs.js \
 	tests/test_lanes.sh tests/test_fit_flat_ring.sh tests/test_opencv_inputs.sh \
 	tests/test_independent_capture.sh tests/independent_capture.py \

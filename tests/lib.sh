@@ -162,6 +162,73 @@ two_ring_accuracy() {
         awk -v r="${res:-1}" -v m="$3" 'BEGIN { printf "median relative residual %s\n", r; exit !(r <= m) }'
 }
 
+# one_ring_bounds MAPS TRUTH: phi_a and the normal within issue 3's
+# one-ring bounds (median and p95: 0.15 and 1 degree, 0.5 and 2 degrees).
+one_ring_bounds() {
+    "$TOOLS/mapstat" angle-pi "$1/phi_a.exr" "$2/phi_a.exr" --median-max 0.15 --p95-max 1 &&
+        "$TOOLS/mapstat" normal "$1/normal.exr" "$2/normal.exr" --median-max 0.5 --p95-max 2
+}
+
+# taken_for_distant CONFIG DIR OFF WHAT: a capture whose lights or camera
+# are near (0.5% noise) fitted with --set OFF into DIR/far: the residual
+# three times the noise and more, the normal off (median above 1 degree).
+taken_for_distant() {
+    run_ok "fit with $3" "$SVBRDF" fit "$1" --set "$3" --out "$2/far"
+    awk -v r="$(median_residual)" 'BEGIN { printf "distant: median relative residual %s\n", r; exit !(r >= 0.015) }' &&
+        pass "$4 taken for distant, the residual is 3x the noise and more" || fail "residual with $4 taken for distant"
+    "$TOOLS/mapstat" normal "$2/far/normal.exr" "$2/truth/normal.exr" --median-max 1
+    [ $? -eq 1 ] && pass "$4 taken for distant, the normal is off (median above 1 degree)" ||
+        fail "$4 taken for distant should tilt the normal"
+}
+
+# pieces_hold CONFIG DIR WHAT: CONFIG fitted in 7-row bands and in
+# launches of 14 steps that go on from a saved state (as on llvmpipe) into
+# DIR/t7 and DIR/budget gives DIR/maps byte for byte: each lane's place,
+# which near lights and a near camera depend on, is the pixel's.
+pieces_hold() {
+    run_ok "fit in 7-row bands" "$SVBRDF" fit --quiet "$1" --tile 7 --out "$2/t7"
+    same_maps "$2/maps" "$2/t7" "$3, 7-row bands against one band"
+    run_ok "fit in launches of 14 steps" "$SVBRDF" fit --quiet "$1" --set fit.step_budget=14 --out "$2/budget"
+    same_maps "$2/maps" "$2/budget" "$3, launches of 14 steps against one launch"
+}
+
+# one_ring_near SYNTH_JSON DIR OFF WHAT: a one-ring capture synthesised into
+# DIR, fitted to phi_a's and the normal's one-ring bounds; fitted with
+# --set OFF (the near geometry taken away), the normal beyond its bound.
+one_ring_near() {
+    run_ok "synth, one ring, $4" "$SVBRDF" synth --quiet "$1"
+    run_ok "fit, one ring, $4" "$SVBRDF" fit --quiet "$2/fit.json"
+    one_ring_bounds "$2/maps" "$2/truth" && pass "one ring, $4: phi_a and the normal at the one-ring bounds" ||
+        fail "one ring, $4"
+    run_ok "fit, one ring, with $3" "$SVBRDF" fit --quiet "$2/fit.json" --set "$3" --out "$2/far"
+    "$TOOLS/mapstat" normal "$2/far/normal.exr" "$2/truth/normal.exr" --median-max 0.5
+    [ $? -eq 1 ] && pass "one ring with $3: the normal beyond the bound" ||
+        fail "one ring with $3 should miss the normal's bound"
+}
+
+# render_psnr MAPS CONFIG OUT [ARG]...: `svbrdf render MAPS --capture
+# CONFIG ARG... --out OUT`; prints its overall PSNR (nothing if it failed).
+render_psnr() {
+    maps=$1 config=$2 out=$3
+    shift 3
+    "$SVBRDF" render "$maps" --capture "$config" "$@" --out "$out" >"$work/render_out.txt" 2>"$work/render_err.txt"
+    sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' "$work/render_out.txt"
+}
+
+# corner_rendered CONFIG DIR OFF WHAT: a 24 x 20 region of interest at the
+# top right of CONFIG's 64-pixel-wide images fitted into DIR/corner and
+# re-rendered as CONFIG says (at least 50 dB) and with --set OFF, which
+# takes the near geometry away (6 dB below that and more).
+corner_rendered() {
+    roi='roi={"x": 40, "y": 0, "width": 24, "height": 20}'
+    run_ok "fit a corner" "$SVBRDF" fit --quiet "$1" --set "$roi" --out "$2/corner"
+    own=$(render_psnr "$2/corner" "$1" "$2/corner-r" --set "$roi")
+    off=$(render_psnr "$2/corner" "$1" "$2/corner-off" --set "$roi" --set "$3")
+    awk -v p="${own:-0}" -v f="${off:-99}" -v what="$3" 'BEGIN {
+        printf "corner re-rendered: PSNR %s dB, %s dB with %s\n", p, f, what; exit !(p >= 50 && f < p - 6) }' &&
+        pass "a region of interest in a corner: fitted and re-rendered at $4" || fail "the corner's $4"
+}
+
 median_residual() {
     sed -n 's/.*median relative residual \([0-9.e-]*\);.*/\1/p' "$work/err.txt"
 }

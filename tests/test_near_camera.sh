@@ -37,28 +37,11 @@ run_ok "inspect --json" "$SVBRDF" inspect --json c/fit.json
 python3 -c "import json, sys; sys.exit(json.load(open('out.txt')).get('camera_distance') != 1.5)" &&
     pass "inspect --json names camera_distance" || fail "inspect --json without camera_distance"
 
-run_ok "fit as if the camera were distant" "$SVBRDF" fit c/fit.json --set camera_distance=0 --out c/far
-awk -v r="$(median_residual)" 'BEGIN { printf "distant: median relative residual %s\n", r; exit !(r >= 0.015) }' &&
-    pass "taken for distant, the residual is 3x the noise and more" || fail "residual with the camera taken for distant"
-"$TOOLS/mapstat" normal c/far/normal.exr c/truth/normal.exr --median-max 1
-[ $? -eq 1 ] && pass "taken for distant, the normal is off (median above 1 degree)" ||
-    fail "the camera taken for distant should tilt the normal"
+taken_for_distant c/fit.json c camera_distance=0 "the camera"
 
 # each pixel's place: 7-row bands, and launches that go on from a saved state
-run_ok "fit in 7-row bands" "$SVBRDF" fit --quiet c/fit.json --tile 7 --out c/t7
-same_maps c/maps c/t7 "near camera, 7-row bands against one band"
-run_ok "fit in launches of 14 steps" "$SVBRDF" fit --quiet c/fit.json --set fit.step_budget=14 --out c/budget
-same_maps c/maps c/budget "near camera, launches of 14 steps against one launch"
-roi='roi={"x": 40, "y": 0, "width": 24, "height": 20}'
-run_ok "fit a corner" "$SVBRDF" fit --quiet c/fit.json --set "$roi" --out c/corner
-"$SVBRDF" render c/corner --capture c/fit.json --set "$roi" --out c/corner-r >out.txt 2>err.txt
-psnr=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
-"$SVBRDF" render c/corner --capture c/fit.json --set "$roi" --set camera_distance=0 --out c/corner-far >out.txt 2>err.txt
-far=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
-awk -v p="${psnr:-0}" -v f="${far:-99}" 'BEGIN { printf "corner re-rendered: PSNR %s dB at its own views, %s dB at +z\n", p, f
-    exit !(p >= 50 && f < p - 6) }' &&
-    pass "a region of interest in a corner: fitted and re-rendered at its own views" ||
-    fail "the corner's views"
+pieces_hold c/fit.json c "near camera"
+corner_rendered c/fit.json c camera_distance=0 "its own views"
 
 # one ring (the paper's rig), the camera 2 widths over it
 cat >one.json <<'JSON'
@@ -68,15 +51,7 @@ cat >one.json <<'JSON'
  "camera_distance": 2,
  "output": {"folder": "one", "formats": ["exr"]}}
 JSON
-run_ok "synth, one ring, the camera 2 widths over it" "$SVBRDF" synth --quiet one.json
-run_ok "fit, one ring, camera near" "$SVBRDF" fit --quiet one/fit.json
-"$TOOLS/mapstat" angle-pi one/maps/phi_a.exr one/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
-    "$TOOLS/mapstat" normal one/maps/normal.exr one/truth/normal.exr --median-max 0.5 --p95-max 2 &&
-    pass "one ring, camera near: phi_a and the normal at the one-ring bounds" || fail "one ring, camera near"
-run_ok "fit, one ring, as if distant" "$SVBRDF" fit --quiet one/fit.json --set camera_distance=0 --out one/far
-"$TOOLS/mapstat" normal one/far/normal.exr one/truth/normal.exr --median-max 0.5
-[ $? -eq 1 ] && pass "one ring, the camera taken for distant: the normal beyond the bound" ||
-    fail "one ring, the camera taken for distant should miss the normal's bound"
+one_ring_near one.json one camera_distance=0 "the camera 2 widths over it"
 
 # the lamp near too, around an axis off the images' centre
 sed -e 's/"camera_distance": 1.5,/"camera_distance": 1.5, "light_distance": 3, "light_centre": [22, 30],/' \
@@ -101,21 +76,7 @@ report_fit() { # OUT [--set ...]: the worst fit at a sample of the four corners,
     shift
     "$SVBRDF" report r/maps --capture r/fit.json "$@" --pixel 0,0 --pixel 23,0 --pixel 0,15 --pixel 23,15 \
         --out "$out" >/dev/null 2>&1 || { echo 9; return; }
-    python3 - "$out/report.html" <<'PY'
-import json, sys
-html = open(sys.argv[1]).read()
-start = html.index('const DATA = ') + len('const DATA = ')
-data, _ = json.JSONDecoder().raw_decode(html[start:].replace('<\\/', '</'))
-worst = 0.0
-for p in data['pixels']:
-    for ring in p['rings']:
-        top = max(v for s in ring['samples'] for v in s['v'] if v is not None)
-        for s in ring['samples']:
-            for c, v in enumerate(s['v']):
-                if v is not None:
-                    worst = max(worst, abs(s['fit'][c] - v) / top)
-print(worst)
-PY
+    python3 "$SRCDIR/tests/report_fits.py" "$out/report.html" | cut -d' ' -f1
 }
 own=$(report_fit r/report)
 plain=$(report_fit r/report-far --set camera_distance=0)

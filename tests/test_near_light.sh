@@ -48,33 +48,15 @@ run_ok "inspect" "$SVBRDF" inspect c/fit.json
 grep -q "lights 3 image widths from the images' centre (light_distance); the means below are of the images as stored" out.txt &&
     pass "inspect says the means are the images' as stored" || fail "inspect's line on the near lights"
 
-run_ok "fit as if the lights were distant" "$SVBRDF" fit c/fit.json --set light_distance=0 --out c/far
-awk -v r="$(median_residual)" 'BEGIN { printf "distant: median relative residual %s\n", r; exit !(r >= 0.015) }' &&
-    pass "taken for distant, the residual is 3x the noise and more" || fail "residual with the lights taken for distant"
-"$TOOLS/mapstat" normal c/far/normal.exr c/truth/normal.exr --median-max 1
-[ $? -eq 1 ] && pass "taken for distant, the normal is off (median above 1 degree)" ||
-    fail "the lights taken for distant should tilt the normal"
+taken_for_distant c/fit.json c light_distance=0 "the lights"
 
 # each pixel's place: 7-row bands, and two devices sharing each band in
 # chunks that start within rows
-run_ok "fit in 7-row bands" "$SVBRDF" fit --quiet c/fit.json --tile 7 --out c/t7
-same_maps c/maps c/t7 "near lights, 7-row bands against one band"
+# (a step budget: each lane's place is saved with the rest of it)
+pieces_hold c/fit.json c "near lights"
 run_ok "fit on PoCL twice, 7-row bands" "$SVBRDF" fit --quiet c/fit.json --device 0,0 --tile 7 --out c/two
 same_maps c/maps c/two "near lights, two devices' chunks against one device"
-# a step budget (launches that go on from a saved state, as on llvmpipe):
-# each lane's place is saved with the rest of it
-run_ok "fit in launches of 14 steps" "$SVBRDF" fit --quiet c/fit.json --set fit.step_budget=14 --out c/budget
-same_maps c/maps c/budget "near lights, launches of 14 steps against one launch"
-roi='roi={"x": 40, "y": 0, "width": 24, "height": 20}'
-run_ok "fit a corner" "$SVBRDF" fit --quiet c/fit.json --set "$roi" --out c/corner
-"$SVBRDF" render c/corner --capture c/fit.json --set "$roi" --out c/corner-r >out.txt 2>err.txt
-psnr=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
-"$SVBRDF" render c/corner --capture c/fit.json --set "$roi" --set light_distance=0 --out c/corner-far >out.txt 2>err.txt
-far=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
-awk -v p="${psnr:-0}" -v f="${far:-99}" 'BEGIN { printf "corner re-rendered: PSNR %s dB at its own directions, %s dB at the rings'\''\n", p, f
-    exit !(p >= 50 && f < p - 6) }' &&
-    pass "a region of interest in a corner: fitted and re-rendered at its own directions" ||
-    fail "the corner's directions"
+corner_rendered c/fit.json c light_distance=0 "its own light directions"
 
 # one ring (the paper's rig), 4 widths away
 cat >one.json <<'JSON'
@@ -84,15 +66,7 @@ cat >one.json <<'JSON'
  "light_distance": 4,
  "output": {"folder": "one", "formats": ["exr"]}}
 JSON
-run_ok "synth, one ring, the lights 4 widths away" "$SVBRDF" synth --quiet one.json
-run_ok "fit, one ring near" "$SVBRDF" fit --quiet one/fit.json
-"$TOOLS/mapstat" angle-pi one/maps/phi_a.exr one/truth/phi_a.exr --median-max 0.15 --p95-max 1 &&
-    "$TOOLS/mapstat" normal one/maps/normal.exr one/truth/normal.exr --median-max 0.5 --p95-max 2 &&
-    pass "one ring near: phi_a and the normal at the one-ring bounds" || fail "one ring near"
-run_ok "fit, one ring, as if distant" "$SVBRDF" fit --quiet one/fit.json --set light_distance=0 --out one/far
-"$TOOLS/mapstat" normal one/far/normal.exr one/truth/normal.exr --median-max 0.5
-[ $? -eq 1 ] && pass "one ring taken for distant: the normal beyond the bound" ||
-    fail "one ring taken for distant should miss the normal's bound"
+one_ring_near one.json one light_distance=0 "the lights 4 widths away"
 
 # the report's fit at each sample: noise-free, a pixel at each corner,
 # where the directions differ most from the ring's, the rig's axis off the
@@ -107,28 +81,10 @@ run_ok "synth, noise-free, 2 widths away" "$SVBRDF" synth --quiet r.json
 run_ok "fit it" "$SVBRDF" fit --quiet r/fit.json
 run_ok "report four corners" "$SVBRDF" report r/maps --capture r/fit.json --pixel 0,0 --pixel 23,0 --pixel 0,15 \
     --pixel 23,15 --out r/report
-python3 - r/report/report.html <<'PY' >chk.txt && pass "$(cat chk.txt)" || { fail "the report's fit at near lights"; cat chk.txt; }
-import json, sys
-html = open(sys.argv[1]).read()
-start = html.index('const DATA = ') + len('const DATA = ')
-data, _ = json.JSONDecoder().raw_decode(html[start:].replace('<\\/', '</'))
-worst = curve = 0.0
-for p in data['pixels']:
-    for ring in p['rings']:
-        top = max(v for s in ring['samples'] for v in s['v'] if v is not None)
-        pts = {round(q['phi_deg']) % 360: q['v'] for q in ring['curve']}
-        for s in ring['samples']:
-            for c, v in enumerate(s['v']):
-                if v is None:   # masked (saturated: the corners are nearer the lights)
-                    continue
-                worst = max(worst, abs(s['fit'][c] - v) / top)
-                at = round(s['phi_deg']) % 360
-                if at in pts:
-                    curve = max(curve, abs(pts[at][c] - v) / top)
-print("4 corner pixels: the fit at each sample's own light within %.3g%% of it (need 1%%); "
-      "the curve at the ring's directions up to %.3g%% off" % (100 * worst, 100 * curve))
-sys.exit(not (worst <= 0.01 and curve > 0.02))
-PY
+# (masked samples, saturated where the corners are nearer the lights, left out)
+python3 "$SRCDIR/tests/report_fits.py" r/report/report.html | awk '{
+    printf "4 corner pixels: the fit at each sample'\''s own light within %.3g%% of it (need 1%%); the curve at the ring'\''s directions up to %.3g%% off\n", 100 * $1, 100 * $2
+    exit !($1 <= 0.01 && $2 > 0.02) }' >chk.txt && pass "$(cat chk.txt)" || { fail "the report's fit at near lights"; cat chk.txt; }
 
 expect_error "a light over the sample" c/bad "light_distance: 0.5 image widths puts the lights over the sample" \
     "$SVBRDF" fit c/fit.json --set light_distance=0.5 --out c/bad
@@ -148,10 +104,8 @@ run_ok "fit around the images' centre" "$SVBRDF" fit --quiet ax/fit.json --set l
 "$TOOLS/mapstat" normal ax/mid/normal.exr ax/truth/normal.exr --median-max 1
 [ $? -eq 1 ] && pass "the axis taken at the images' centre: the normal off (median above 1 degree)" ||
     fail "the axis taken at the images' centre should tilt the normal"
-"$SVBRDF" render ax/maps --capture ax/fit.json --out ax/r >out.txt 2>err.txt
-psnr=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
-"$SVBRDF" render ax/maps --capture ax/fit.json --set light_centre=null --out ax/r2 >out.txt 2>err.txt
-mid=$(sed -n 's/.*images: PSNR \([0-9.]*\) dB overall.*/\1/p' out.txt)
+psnr=$(render_psnr ax/maps ax/fit.json ax/r)
+mid=$(render_psnr ax/maps ax/fit.json ax/r2 --set light_centre=null)
 awk -v p="${psnr:-0}" -v f="${mid:-99}" 'BEGIN { printf "re-rendered: PSNR %s dB around the axis, %s dB around the images'\'' centre\n", p, f
     exit !(p >= 50 && f < p - 6) }' &&
     pass "render --capture around light_centre" || fail "render --capture's axis"
