@@ -1286,8 +1286,8 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         goto done;
     cfg->seed = (uint32_t)seed;
     cfg->double_precision = prec == 1;
-    double centre[2];   /* the rig's axis within the images synth makes */
-    if (cfg->light_distance > 0 && sv_near_centre(cfg->light_centre, cfg->width, cfg->height, centre))
+    /* the rig's axis, within the images synth makes */
+    if (sv_near_centre(cfg->light_centre, cfg->width, cfg->height, cfg->axis))
         goto done;
     if (cfg->channels == 2) {
         sv_error("channels: 2 is not supported: use 1 (gray) or 3 (RGB)");

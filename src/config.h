@@ -165,6 +165,7 @@ typedef struct {
     double *light_scale;       /* per image, its light's strength on top (a flash that varies); NULL: 1 */
     double light_distance;     /* lights that near, in image widths (inverse square); 0: distant */
     double light_centre[2];    /* from this point, pixels (x right, y down); NaN: the images' centre */
+    double axis[2];            /* that point resolved (light_centre, or the images' centre) */
     double camera_distance;    /* the camera that high over the images' centre, image widths; 0: distant */
     int flat_field;            /* also write a white card's image under each light */
     sv_roi white_patch;        /* width 0: none; else flat, diffuse, kd = white_albedo */

@@ -326,6 +326,9 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
     cJSON_AddNumberToObject(j, "phi_a_deg", P[SV_P_PHIA * np + p] * 180 / M_PI);
     cJSON_AddNumberToObject(j, "theta_n_deg", P[SV_P_THN * np + p] * 180 / M_PI);
     cJSON_AddNumberToObject(j, "phi_n_deg", P[SV_P_PHIN * np + p] * 180 / M_PI);
+    double axis[2] = {0, 0};   /* near lights' axis (checked as the capture opened) */
+    if (cfg && cfg->light_distance > 0)
+        sv_near_centre(cfg->light_centre, at[2], at[3], axis);
     sv_vec3 o = sv_v3(0, 0, 1);   /* the pixel's view: a near camera's, curve and samples alike */
     if (cfg && cfg->camera_distance > 0) {
         double ov[3];
@@ -358,10 +361,9 @@ static cJSON *pixel_json(const sv_maps_data *m, size_t p, const sv_fit_config *c
              * ring gives each light's elevation */
             sv_vec3 i = sv_dir((float)theta, (float)phi);
             if (cfg->light_distance > 0) {
-                double l[3], d[3], c[2];   /* the axis: checked as the capture opened */
+                double l[3], d[3];
                 sv_ring_light(ring, k, l);
-                sv_near_centre(cfg->light_centre, at[2], at[3], c);
-                sv_near_light(l, cfg->light_distance * at[2], c, at[0] + (int)(p % m->width),
+                sv_near_light(l, cfg->light_distance * at[2], axis, at[0] + (int)(p % m->width),
                               at[1] + (int)(p / m->width), d);
                 i = sv_v3((float)d[0], (float)d[1], (float)d[2]);
             }

@@ -61,9 +61,7 @@ static double near_light(const sv_synth_config *cfg, const sv_geometry *geo, int
         dir[2] = l[2];
         return 1.0;
     }
-    double c[2];   /* checked when the configuration was read */
-    sv_near_centre(cfg->light_centre, cfg->width, cfg->height, c);
-    return sv_near_light(l, cfg->light_distance * cfg->width, c, x, y, dir);
+    return sv_near_light(l, cfg->light_distance * cfg->width, cfg->axis, x, y, dir);
 }
 
 /* flat_field: image i's white card (albedo 0.8, flat, diffuse, no noise)
@@ -254,8 +252,6 @@ int sv_run_synth(const sv_synth_config *cfg)
     const int band = cfg->tile_rows < cfg->height ? cfg->tile_rows : cfg->height;
     const size_t maxpix = (size_t)band * (size_t)w;
     int rc = -1, nimg;
-    double centre[2];   /* near lights' axis (checked when the configuration was read) */
-    sv_near_centre(cfg->light_centre, w, cfg->height, centre);
 
     if (sv_geometry_build(cfg->rings, cfg->nrings, &geo))
         return -1;
@@ -327,7 +323,7 @@ int sv_run_synth(const sv_synth_config *cfg)
         int npix = rows * w;
         cl_uint base = (cl_uint)y0 * (cl_uint)w, seed = cfg->seed;
         const cl_int4 at = {{0, y0, w, 0}};   /* the band in the images, for near lights */
-        const cl_float4 near = {{(float)(cfg->light_distance * w), (float)centre[0], (float)centre[1], 0}};
+        const cl_float4 near = {{(float)(cfg->light_distance * w), (float)cfg->axis[0], (float)cfg->axis[1], 0}};
         const cl_float4 cam = {{(float)(cfg->camera_distance * w), 0.5f * (float)w, 0.5f * (float)cfg->height, 0}};
         float rel = (float)cfg->noise_relative, shot = (float)cfg->noise_shot;
         /* without misalignment one pass renders every image; with it, image
