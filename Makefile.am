@@ -88,7 +88,7 @@ FUZZ_FLAGS = -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=un
 FUZZ_SECONDS = 60
 FUZZ_TARGETS = config png ppm exr tiff exif
 FUZZ_CPPFLAGS = $(AM_CPPFLAGS) $(CPPFLAGS) -std=gnu11
-fuzz_config_SRC = src/config.c src/cfgset.c src/jsonv.c src/msg.c src/tiffhead.c src/pageref.c src/inputglob.c
+fuzz_config_SRC = src/config.c src/cfgset.c src/jsonv.c src/msg.c src/tiffhead.c src/pageref.c src/inputglob.c src/nearlight.c
 fuzz_png_SRC = src/pngio.c src/fsutil.c src/msg.c
 fuzz_ppm_SRC = src/ppmio.c src/msg.c
 fuzz_exr_SRC = src/exrio.c src/fsutil.c src/msg.c
