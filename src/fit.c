@@ -421,7 +421,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     if (cap->near_l)
         sv_info("fit: lights %g image widths from %s: the full fit "
                 "sees each at its own direction from each pixel; %s%s\n", cfg->light_distance,
-                sv_near_centre_text(cfg->light_centre, text, sizeof text),
+                sv_near_centre_text(cfg->light_centre, 1, text, sizeof text),
                 cap->flat.coef ? "the field's cosine of that direction taken back out"
                                : "their inverse square divided out",
                 cfg->fit.estimate_only ? " (the Fourier estimates, all --estimate-only writes, take "

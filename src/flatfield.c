@@ -85,16 +85,6 @@ static int solve_spd(double *A, double *b, int n)
     return 0;
 }
 
-/* What messages call the point each field is 1 at, in buf (n bytes). */
-static const char *axis_text(const sv_flat_field *ff, char *buf, size_t n)
-{
-    if (ff->axis_given)
-        snprintf(buf, n, "the rig's axis at (%g, %g) (light_centre)", ff->axis[0], ff->axis[1]);
-    else
-        snprintf(buf, n, "the images' centre");
-    return buf;
-}
-
 /* Image k's least squares from its normal equations, scaled to 1 at the
  * rig's axis (the images' centre, or light_centre: every light of a ring
  * is as far from it, so it receives the same light from each), its
@@ -114,7 +104,7 @@ static int solve_image(const sv_fit_config *cfg, sv_flat_field *ff, int k, doubl
     char at[96];
     if (!(centre > 0))
         return sv_error("flat_field.inputs[%d]: '%s': the card reflects no light at %s", k,
-                        cfg->flat_field.inputs[k], axis_text(ff, at, sizeof at));
+                        cfg->flat_field.inputs[k], sv_near_centre_text(ff->axis_given, 0, at, sizeof at));
     for (int t = 0; t < T; t++)
         c[t] /= centre;
     for (int gy = 0; gy < CHECK_SIDE; gy++) {
@@ -196,12 +186,14 @@ int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
     }
     if (sv_near_centre(cfg->light_centre, cap->width, cap->height, ff->axis))
         goto done;
-    ff->axis_given = !isnan(cfg->light_centre[0]);
+    ff->axis_given[0] = cfg->light_centre[0];
+    ff->axis_given[1] = cfg->light_centre[1];
     if (reg.x > ff->axis[0] || reg.x + reg.width < ff->axis[0] || reg.y > ff->axis[1] ||
         reg.y + reg.height < ff->axis[1]) {
         char at[96];
         sv_error("flat_field.region: x %d, y %d, %dx%d does not hold %s, where each field is taken as 1 "
-                 "(the rig's axis)", reg.x, reg.y, reg.width, reg.height, axis_text(ff, at, sizeof at));
+                 "(the rig's axis)", reg.x, reg.y, reg.width, reg.height,
+                 sv_near_centre_text(ff->axis_given, 0, at, sizeof at));
         goto done;
     }
     ff->degree = cfg->flat_field.degree;
@@ -293,7 +285,7 @@ const char *sv_flat_field_describe(const sv_flat_field *ff, char *buf, size_t n)
     char at[96];
     snprintf(buf, n, "degree %d: the light over the region from %.4f (inputs[%d]) to %.4f (inputs[%d]) of "
              "that at %s", ff->degree, ff->lo, ff->lo_image, ff->hi, ff->hi_image,
-             axis_text(ff, at, sizeof at));
+             sv_near_centre_text(ff->axis_given, 0, at, sizeof at));
     return buf;
 }
 

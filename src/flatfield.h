@@ -18,8 +18,8 @@ typedef struct {
     int degree, nterms, nimages;
     int width, height;     /* of the images: u = 2 (x + 0.5) / width - 1, v likewise */
     double *coef;          /* nimages x nterms: of u^i v^j, i + j <= degree, by total degree */
-    double axis[2];        /* where each field is 1: the rig's axis (light_centre), pixels */
-    int axis_given;        /* light_centre placed it; else the images' centre */
+    double axis[2];        /* where each field is 1: the rig's axis, pixels */
+    double axis_given[2];  /* light_centre as configured (NaN: the images' centre), for messages */
     double lo, hi;         /* the fields' least and largest value over the region */
     int lo_image, hi_image;
 } sv_flat_field;

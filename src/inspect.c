@@ -55,7 +55,7 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
     if (cfg->light_distance > 0)
         printf("inspect: lights %g image widths from %s; the means below "
                "are of the images as stored, their fall-off left in\n", cfg->light_distance,
-               sv_near_centre_text(cfg->light_centre, from, sizeof from));
+               sv_near_centre_text(cfg->light_centre, 1, from, sizeof from));
     if (cfg->camera_distance > 0)
         printf("inspect: the camera %g image widths over the images' centre (camera_distance)\n",
                cfg->camera_distance);

@@ -20,12 +20,13 @@ int sv_near_centre(const double given[2], int w, int h, double c[2])
     return 0;
 }
 
-const char *sv_near_centre_text(const double given[2], char *buf, size_t n)
+const char *sv_near_centre_text(const double given[2], int distance, char *buf, size_t n)
 {
     if (isnan(given[0]))
-        snprintf(buf, n, "the images' centre (light_distance)");
+        snprintf(buf, n, "the images' centre%s", distance ? " (light_distance)" : "");
     else
-        snprintf(buf, n, "the rig's axis at (%g, %g) (light_distance, light_centre)", given[0], given[1]);
+        snprintf(buf, n, "the rig's axis at (%g, %g) (%slight_centre)", given[0], given[1],
+                 distance ? "light_distance, " : "");
     return buf;
 }
 

@@ -15,9 +15,11 @@
 int sv_near_centre(const double given[2], int w, int h, double c[2]);
 
 /* What messages call that point and the keys that place it: "the images'
- * centre (light_distance)", or "the rig's axis at (x, y) (light_distance,
- * light_centre)" where GIVEN places it; in buf (n bytes). */
-const char *sv_near_centre_text(const double given[2], char *buf, size_t n);
+ * centre", or "the rig's axis at (x, y) (light_centre)" where GIVEN places
+ * it; with DISTANCE, for near lights, light_distance named too ("the
+ * images' centre (light_distance)", "... (light_distance, light_centre)").
+ * In buf (n bytes). */
+const char *sv_near_centre_text(const double given[2], int distance, char *buf, size_t n);
 
 /* A light whose direction from the axis point c is l (a ring's unit
  * vector) stands d pixels from it; pixel (x, y) (row 0 at the top) sees it

@@ -454,7 +454,7 @@ int sv_run_rig(const sv_rig_opts *o)
             char from[96];
             if (sv_near_centre(cfg.light_centre, b.iw, b.ih, taken))   /* the axis the run takes */
                 goto done;
-            sv_near_centre_text(cfg.light_centre, from, sizeof from);
+            sv_near_centre_text(cfg.light_centre, 1, from, sizeof from);
             if (from_centre(o, taken, cfg.light_distance * b.iw, sv_ring_elevation(&cfg.rings[r], j), &az[k],
                             &el[k])) {
                 sv_error("inputs[%d]: the shadow at (%g, %g) points to no light %g image widths from %s", k,
