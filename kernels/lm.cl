@@ -75,6 +75,9 @@
  * degrees a third of the population's pixels took it, for 25% more
  * instructions, with the same maps on untilted captures.) */
 #define RULE_AT_TILT2 0.00122f
+/* log 2: lobes fitted less than twice as long as wide try the broad start
+ * on one ring (round_trap) */
+#define ROUND_TRAP_LOG_ANISO 0.6931472f
 /* Pixels a work-item takes from the shared queue at a time: one atomic per
  * SV_LANES pixels, not one a pixel (the cores fought over the counter's
  * cache line: a third of the time of taking a pixel went to the atomic). */
@@ -1316,6 +1319,18 @@ SV_FN void ridge_point(vf *x, int l, float la, __global const float4 *lights, in
     LF(x[IQ(SV_Q_LAY)], l) = -0.5f * log(1.0f / (g4 * u));
 }
 
+/* Whether lane l's best lobe may sit in one ring's round trap: a rounder,
+ * more upright lobe than the truth's broad, stretched, tilted one (at the
+ * alpha_x bound) gives one ring nearly the same signal, with a residual
+ * within the noise, so no doubt test sees it.  Its best lobe is then less
+ * than twice as long as wide; the broad start is tried there on every
+ * pixel, a few iterations first (docs/fit.md, "Starts"). */
+SV_FN int round_trap(lane_set *L, int l, __global const float *cfg)
+{
+    return cfg[SV_S_ONE_RING] > 0.0f &&
+           LF(L->x[IQ(SV_Q_LAX)], l) - LF(L->x[IQ(SV_Q_LAY)], l) < ROUND_TRAP_LOG_ANISO;
+}
+
 /* The first start from s on that applies to lane l's pixel, set up in its
  * xs; returns its number, or S_END.  x is the best so far (of cost best),
  * x0 the staged values; the "doubtful" tests are made once, where a block
@@ -1348,7 +1363,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
     if (s == S_PREV && !later)
         s = S_TURN;
     if (s > S_PREV && s < S_RIDGE && !doubtful)
-        s = S_RIDGE;
+        s = s <= S_BROAD && round_trap(L, l, cfg) ? S_BROAD : S_RIDGE;
     /* a next normal's grid point that is one of the best was started */
     SV_UNROLL for (int k = 0; k < GRID_SPREAD; k++)
         s += s == S_GRID + GRID_KEEP + k && ((L->gdup[l] >> k) & 1);
@@ -1439,6 +1454,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
 #endif
         project(L->xs, lane_only(l), cfg);
         *refit = 1;
+        *trial = doubtful ? 0 : RIDGE_ITER;
     } else if (s < S_RIDGE) {
         if (s == S_GRID)
             grid_search(L, l, LM_KPASS);

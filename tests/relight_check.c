@@ -16,6 +16,9 @@
  *                              not a pass over nothing; so for the next one)
  *   --sigma-threshold S        S above (default 0.1, issue 3's figure)
  *   --list-unflagged           prints the badly relit pixels left unflagged
+ *   --dump FILE                writes a line per pixel: its relit error, and
+ *                              with --relight-flag-coverage its sigma_relight
+ *                              and relight_uncertain bit (for analyses)
  *   --relight-flag-coverage T F  of the pixels whose error exceeds T, at least
  *                              a fraction F carry the flag relight_uncertain
  *                              (flags.exr, bit 9); prints how many of the
@@ -85,6 +88,7 @@ int main(int argc, char **argv)
     int nl = 0, fail = 0, has_sig;
     double median_max = -1, p95_max = -1, p99_max = -1, frac_t = -1, frac_min = 0, cov_t = -1, cov_min = 0;
     int list_unflagged = 0;
+    const char *dump_path = 0;
     double rcov_t = -1, rcov_min = 0, rsw_lo = -1, rsw_hi = 2, sig_t = 0.1;
     if (argc < 4)
         return 2;
@@ -119,6 +123,8 @@ int main(int argc, char **argv)
             frac_min = atof(argv[++a]);
         } else if (!strcmp(argv[a], "--list-unflagged")) {
             list_unflagged = 1;
+        } else if (!strcmp(argv[a], "--dump") && a + 1 < argc) {
+            dump_path = argv[++a];
         } else if (!strcmp(argv[a], "--relight-flag-coverage") && a + 2 < argc) {
             rcov_t = atof(argv[++a]);
             rcov_min = atof(argv[++a]);
@@ -192,6 +198,17 @@ int main(int argc, char **argv)
                        "sigma_alpha_x/alpha_x %.3g\n", px, err[px], F.ax.data[px], T.ax.data[px],
                        F.ay.data[px], T.ay.data[px], has_sig ? sig.data[px] / F.ax.data[px] : -1.0);
         }
+    }
+    if (dump_path) {
+        FILE *f = fopen(dump_path, "w");
+        if (!f) {
+            fprintf(stderr, "relight_check: cannot write %s\n", dump_path);
+            return 2;
+        }
+        for (size_t px = 0; px < np; px++)
+            fprintf(f, "%zu %.6g %.6g %u\n", px, err[px], srl.data ? srl.data[px] : -1.0,
+                    flg.data ? ((unsigned)flg.data[px] >> 9) & 1u : 0u);
+        fclose(f);
     }
     qsort(err, np, sizeof *err, cmp);
     double med = err[np / 2], p95 = err[(size_t)(0.95 * (np - 1))], p99 = err[(size_t)(0.99 * (np - 1))];

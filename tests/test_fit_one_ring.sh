@@ -21,7 +21,14 @@
 #   fell into a sharper, upright basin at 1.5-2 times the noise, which a
 #   retry threshold of 2 times the noise let through: p99 1.6 x noise;
 #   the structure test of the residual, fit.retry_correlation, catches them
-#   at 2 times too: p99 0.85 x noise).
+#   at 3 times too: p99 0.71 x noise, 1.39 without it).  Relit under the
+#   new lights, at least 70% of their pixels within 10% (the round trap's
+#   broad start, docs/fit.md "Starts": 67.5% and 65.8% without it), and
+#   relight_uncertain on at least 88% of the rest: the broad start puts
+#   right 654 and 588 of the badly relit pixels, all of which the flag
+#   had marked, and leaves the flag's misses as they were (238 of its 260
+#   misses on Beckmann were misses before), so the share it marks falls
+#   from 92.6% and 92.0% to 90.0% and 89.3%.
 . "$SRCDIR/tests/lib.sh"
 
 # capture SEED N DISTRIBUTION FOLDER DESC: the issue's population, one ring
@@ -43,15 +50,16 @@ JSON
 for n in 20 10 19; do
     capture 1$n $n ggx c$n "N = $n"
 done
-# relit_flagged FOLDER DESC: the relight_uncertain flag and sigma_relight
-# against the truth's rendering under the issue's 48 new lights
+# relit_flagged FOLDER DESC SHARE: the relight_uncertain flag (on at least
+# SHARE of the pixels relit worse than 10%) and sigma_relight against the
+# truth's rendering under the issue's 48 new lights
 relit_flagged() {
-    "$TOOLS/relight_check" $1/maps $1/truth --relight --flag-coverage 0.1 0 --relight-flag-coverage 0.1 0.9 \
+    "$TOOLS/relight_check" $1/maps $1/truth --relight --flag-coverage 0.1 0 --relight-flag-coverage 0.1 $3 \
         --relight-sigma-within 0.85 0.99 && pass "$2: relight_uncertain marks the badly relit, sigma_relight honest" ||
         fail "$2: relight_uncertain or sigma_relight"
 }
-relit_flagged c20 "N = 20"
-relit_flagged c10 "N = 10"
+relit_flagged c20 "N = 20" 0.9
+relit_flagged c10 "N = 10" 0.9
 # n20_bounds FOLDER DESC: issue 3's N = 20 bounds on phi_a, the normal and
 # the re-rendered signal
 n20_bounds() {
@@ -81,30 +89,34 @@ for d in beckmann exppow; do
         pass "$d: signal within the noise" || fail "$d: signal"
     "$TOOLS/mapstat" angle-pi c_$d/maps/phi_a.exr c_$d/truth/phi_a.exr
     "$TOOLS/mapstat" normal c_$d/maps/normal.exr c_$d/truth/normal.exr
-    relit_flagged c_$d $d
+    relit_flagged c_$d $d 0.88
+    "$TOOLS/relight_check" c_$d/maps c_$d/truth --relight --frac-within 0.1 0.7 &&
+        pass "$d: relit within 10% on at least 70% of the pixels" || fail "$d: relit within 10% on too few pixels"
 done
-# With the old threshold, 2 times the noise, and the structure test off
-# (fit.retry_correlation 1), those Beckmann pixels stay in their wrong
-# basins, and the summary says where a lower threshold would look.
-sed 's/"retry_residual":[^,}]*/"retry_residual": 0.02, "retry_correlation": 1/; s/"folder":[^,}]*/"folder": "maps3"/' \
+# With a threshold of 3 times the noise and the structure test off
+# (fit.retry_correlation 1), some Beckmann pixels stay in their wrong
+# basins, and the summary says where a lower threshold would look.  (At 2
+# times, the old threshold, the round trap's broad start now puts enough
+# of them right: p99 1.08 x noise.)
+sed 's/"retry_residual":[^,}]*/"retry_residual": 0.03, "retry_correlation": 1/; s/"folder":[^,}]*/"folder": "maps3"/' \
     c_beckmann/fit.json >c_beckmann/fit3.json
-run_ok "fit beckmann, retry_residual 0.02, no structure test" "$SVBRDF" fit c_beckmann/fit3.json
+run_ok "fit beckmann, retry_residual 0.03, no structure test" "$SVBRDF" fit c_beckmann/fit3.json
 grep "wrong basins may hide" err.txt && pass "beckmann: the summary suggests a lower retry_residual" ||
-    fail "beckmann: no retry hint at 2 times the noise"
+    fail "beckmann: no retry hint at 3 times the noise"
 "$TOOLS/relight_check" c_beckmann/maps3 c_beckmann/truth --rings c_beckmann/fit.json --p99-max 0.012 \
-    >at2.txt 2>&1 &&
-    fail "beckmann: the signal within the noise even at 2 times (the checks here would prove nothing)" ||
-    pass "beckmann: at 2 times the noise the signal's p99 is beyond 1.2 x noise"
-sed 's/^/   (at 2 times the noise, no structure test) /' at2.txt
-# With the structure test (the default), 2 times the noise is enough: the
+    >at3.txt 2>&1 &&
+    fail "beckmann: the signal within the noise even at 3 times (the checks here would prove nothing)" ||
+    pass "beckmann: at 3 times the noise the signal's p99 is beyond 1.2 x noise"
+sed 's/^/   (at 3 times the noise, no structure test) /' at3.txt
+# With the structure test (the default), 3 times the noise is enough: the
 # wrong basins' residuals are structured, and they get their extra starts.
-sed 's/"retry_residual":[^,}]*/"retry_residual": 0.02/; s/"folder":[^,}]*/"folder": "maps2"/' \
+sed 's/"retry_residual":[^,}]*/"retry_residual": 0.03/; s/"folder":[^,}]*/"folder": "maps2"/' \
     c_beckmann/fit.json >c_beckmann/fit2.json
-run_ok "fit beckmann, retry_residual 0.02" "$SVBRDF" fit c_beckmann/fit2.json
+run_ok "fit beckmann, retry_residual 0.03" "$SVBRDF" fit c_beckmann/fit2.json
 grep "wrong basins may hide" err.txt && fail "beckmann: a retry hint with the structure test on"
 "$TOOLS/relight_check" c_beckmann/maps2 c_beckmann/truth --rings c_beckmann/fit.json --p99-max 0.012 &&
-    pass "beckmann: at 2 times the noise, with the structure test, the signal's p99 within 1.2 x noise" ||
-    fail "beckmann: at 2 times the noise, with the structure test, the signal's p99 beyond 1.2 x noise"
+    pass "beckmann: at 3 times the noise, with the structure test, the signal's p99 within 1.2 x noise" ||
+    fail "beckmann: at 3 times the noise, with the structure test, the signal's p99 beyond 1.2 x noise"
 # Reported, not asserted (docs/fit.md): the standard errors of sharp lobes
 # (true alpha_y < 0.1) and of broad ones (> 0.25), which the alpha_x map's
 # coverage of the badly relit pixels depends on.
