@@ -76,8 +76,12 @@
  * instructions, with the same maps on untilted captures.) */
 #define RULE_AT_TILT2 0.00122f
 /* log 2: lobes fitted less than twice as long as wide try the broad start
- * on one ring (round_trap) */
+ * on one ring (round_trap), with this many iterations before it must be
+ * below the best cost to go on (6 put the normal's p95 on a Beckmann
+ * capture at 1.72 deg, 12 at 1.59, to convergence 1.58; 12 cost 1-3% of
+ * the full fit's time more than 6) */
 #define ROUND_TRAP_LOG_ANISO 0.6931472f
+#define ROUND_TRAP_ITER 12
 /* Pixels a work-item takes from the shared queue at a time: one atomic per
  * SV_LANES pixels, not one a pixel (the cores fought over the counter's
  * cache line: a third of the time of taking a pixel went to the atomic). */
@@ -1454,7 +1458,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
 #endif
         project(L->xs, lane_only(l), cfg);
         *refit = 1;
-        *trial = doubtful ? 0 : RIDGE_ITER;
+        *trial = doubtful ? 0 : ROUND_TRAP_ITER;
     } else if (s < S_RIDGE) {
         if (s == S_GRID)
             grid_search(L, l, LM_KPASS);

@@ -21,14 +21,16 @@
 #   fell into a sharper, upright basin at 1.5-2 times the noise, which a
 #   retry threshold of 2 times the noise let through: p99 1.6 x noise;
 #   the structure test of the residual, fit.retry_correlation, catches them
-#   at 3 times too: p99 0.71 x noise, 1.39 without it).  Relit under the
-#   new lights, at least 70% of their pixels within 10% (the round trap's
-#   broad start, docs/fit.md "Starts": 67.5% and 65.8% without it), and
-#   relight_uncertain on at least 88% of the rest: the broad start puts
-#   right 654 and 588 of the badly relit pixels, all of which the flag
-#   had marked, and leaves the flag's misses as they were (238 of its 260
-#   misses on Beckmann were misses before), so the share it marks falls
-#   from 92.6% and 92.0% to 90.0% and 89.3%.
+#   at 4 times too: p99 0.68 x noise, 1.52 without it).  The normal's p95
+#   within 2.6 deg (2.85 and 3.47 deg without the round trap's broad
+#   start, docs/fit.md "Starts"; 1.60 and 2.21 with it).  Relit under the
+#   new lights, at least 70% of their pixels within 10% (67.5% and 65.8%
+#   without that start, 75.1% and 72.6% with it), and relight_uncertain
+#   on at least 87% of the rest: the start puts right 761 and 683 of the
+#   badly relit pixels that the flag had marked, and leaves the flag's
+#   misses as they were (235 of its 261 misses on Beckmann, 273 of 307 on
+#   exppow, were misses before), so the share it marks falls from 92.6%
+#   and 92.0% to 89.5% and 88.8%.
 . "$SRCDIR/tests/lib.sh"
 
 # capture SEED N DISTRIBUTION FOLDER DESC: the issue's population, one ring
@@ -88,35 +90,36 @@ for d in beckmann exppow; do
     "$TOOLS/relight_check" c_$d/maps c_$d/truth --rings c_$d/fit.json --median-max 0.006 --p99-max 0.012 &&
         pass "$d: signal within the noise" || fail "$d: signal"
     "$TOOLS/mapstat" angle-pi c_$d/maps/phi_a.exr c_$d/truth/phi_a.exr
-    "$TOOLS/mapstat" normal c_$d/maps/normal.exr c_$d/truth/normal.exr
-    relit_flagged c_$d $d 0.88
+    "$TOOLS/mapstat" normal c_$d/maps/normal.exr c_$d/truth/normal.exr --p95-max 2.6 &&
+        pass "$d: normal p95 within 2.6 deg" || fail "$d: normal p95 beyond 2.6 deg (the round trap)"
+    relit_flagged c_$d $d 0.87
     "$TOOLS/relight_check" c_$d/maps c_$d/truth --relight --frac-within 0.1 0.7 &&
         pass "$d: relit within 10% on at least 70% of the pixels" || fail "$d: relit within 10% on too few pixels"
 done
-# With a threshold of 3 times the noise and the structure test off
+# With a threshold of 4 times the noise and the structure test off
 # (fit.retry_correlation 1), some Beckmann pixels stay in their wrong
 # basins, and the summary says where a lower threshold would look.  (At 2
-# times, the old threshold, the round trap's broad start now puts enough
-# of them right: p99 1.08 x noise.)
-sed 's/"retry_residual":[^,}]*/"retry_residual": 0.03, "retry_correlation": 1/; s/"folder":[^,}]*/"folder": "maps3"/' \
+# and 3 times, the round trap's broad start now puts enough of them right:
+# p99 0.96 and 1.29 x noise.)
+sed 's/"retry_residual":[^,}]*/"retry_residual": 0.04, "retry_correlation": 1/; s/"folder":[^,}]*/"folder": "maps3"/' \
     c_beckmann/fit.json >c_beckmann/fit3.json
-run_ok "fit beckmann, retry_residual 0.03, no structure test" "$SVBRDF" fit c_beckmann/fit3.json
+run_ok "fit beckmann, retry_residual 0.04, no structure test" "$SVBRDF" fit c_beckmann/fit3.json
 grep "wrong basins may hide" err.txt && pass "beckmann: the summary suggests a lower retry_residual" ||
-    fail "beckmann: no retry hint at 3 times the noise"
+    fail "beckmann: no retry hint at 4 times the noise"
 "$TOOLS/relight_check" c_beckmann/maps3 c_beckmann/truth --rings c_beckmann/fit.json --p99-max 0.012 \
-    >at3.txt 2>&1 &&
-    fail "beckmann: the signal within the noise even at 3 times (the checks here would prove nothing)" ||
-    pass "beckmann: at 3 times the noise the signal's p99 is beyond 1.2 x noise"
-sed 's/^/   (at 3 times the noise, no structure test) /' at3.txt
-# With the structure test (the default), 3 times the noise is enough: the
+    >at4.txt 2>&1 &&
+    fail "beckmann: the signal within the noise even at 4 times (the checks here would prove nothing)" ||
+    pass "beckmann: at 4 times the noise the signal's p99 is beyond 1.2 x noise"
+sed 's/^/   (at 4 times the noise, no structure test) /' at4.txt
+# With the structure test (the default), 4 times the noise is enough: the
 # wrong basins' residuals are structured, and they get their extra starts.
-sed 's/"retry_residual":[^,}]*/"retry_residual": 0.03/; s/"folder":[^,}]*/"folder": "maps2"/' \
+sed 's/"retry_residual":[^,}]*/"retry_residual": 0.04/; s/"folder":[^,}]*/"folder": "maps2"/' \
     c_beckmann/fit.json >c_beckmann/fit2.json
-run_ok "fit beckmann, retry_residual 0.03" "$SVBRDF" fit c_beckmann/fit2.json
+run_ok "fit beckmann, retry_residual 0.04" "$SVBRDF" fit c_beckmann/fit2.json
 grep "wrong basins may hide" err.txt && fail "beckmann: a retry hint with the structure test on"
 "$TOOLS/relight_check" c_beckmann/maps2 c_beckmann/truth --rings c_beckmann/fit.json --p99-max 0.012 &&
-    pass "beckmann: at 3 times the noise, with the structure test, the signal's p99 within 1.2 x noise" ||
-    fail "beckmann: at 3 times the noise, with the structure test, the signal's p99 beyond 1.2 x noise"
+    pass "beckmann: at 4 times the noise, with the structure test, the signal's p99 within 1.2 x noise" ||
+    fail "beckmann: at 4 times the noise, with the structure test, the signal's p99 beyond 1.2 x noise"
 # Reported, not asserted (docs/fit.md): the standard errors of sharp lobes
 # (true alpha_y < 0.1) and of broad ones (> 0.25), which the alpha_x map's
 # coverage of the badly relit pixels depends on.
