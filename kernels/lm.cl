@@ -77,9 +77,9 @@
 #define RULE_AT_TILT2 0.00122f
 /* log 2: lobes fitted less than twice as long as wide try the broad start
  * on one ring (round_trap), with this many iterations before it must be
- * below the best cost to go on (6 put the normal's p95 on a Beckmann
- * capture at 1.72 deg, 12 at 1.59, to convergence 1.58; 12 cost 1-3% of
- * the full fit's time more than 6) */
+ * below the best cost to go on (with the start in every loop, 6 put the
+ * normal's p95 on a Beckmann capture at 1.72 deg, 12 at 1.59, to
+ * convergence 1.58; 12 cost 1-3% of the full fit's time more than 6) */
 #define ROUND_TRAP_LOG_ANISO 0.6931472f
 #define ROUND_TRAP_ITER 12
 /* Pixels a work-item takes from the shared queue at a time: one atomic per
@@ -1327,8 +1327,9 @@ SV_FN void ridge_point(vf *x, int l, float la, __global const float4 *lights, in
  * more upright lobe than the truth's broad, stretched, tilted one (at the
  * alpha_x bound) gives one ring nearly the same signal, with a residual
  * within the noise, so no doubt test sees it.  Its best lobe is then less
- * than twice as long as wide; the broad start is tried there on every
- * pixel, a few iterations first (docs/fit.md, "Starts"). */
+ * than twice as long as wide; the broad start is tried there on every such
+ * pixel of the first loop (with the extra starts: fit.second_start), a
+ * few iterations first (docs/fit.md, "Starts"). */
 SV_FN int round_trap(lane_set *L, int l, __global const float *cfg)
 {
     return cfg[SV_S_ONE_RING] > 0.0f &&
@@ -1367,7 +1368,7 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
     if (s == S_PREV && !later)
         s = S_TURN;
     if (s > S_PREV && s < S_RIDGE && !doubtful)
-        s = s <= S_BROAD && round_trap(L, l, cfg) ? S_BROAD : S_RIDGE;
+        s = s <= S_BROAD && more_starts && round_trap(L, l, cfg) ? S_BROAD : S_RIDGE;
     /* a next normal's grid point that is one of the best was started */
     SV_UNROLL for (int k = 0; k < GRID_SPREAD; k++)
         s += s == S_GRID + GRID_KEEP + k && ((L->gdup[l] >> k) & 1);

@@ -21,16 +21,16 @@
 #   fell into a sharper, upright basin at 1.5-2 times the noise, which a
 #   retry threshold of 2 times the noise let through: p99 1.6 x noise;
 #   the structure test of the residual, fit.retry_correlation, catches them
-#   at 4 times too: p99 0.68 x noise, 1.52 without it).  The normal's p95
+#   at 4 times too: p99 0.68 x noise, 1.53 without it).  The normal's p95
 #   within 2.6 deg (2.85 and 3.47 deg without the round trap's broad
-#   start, docs/fit.md "Starts"; 1.60 and 2.21 with it).  Relit under the
+#   start, docs/fit.md "Starts"; 1.60 and 2.23 with it).  Relit under the
 #   new lights, at least 70% of their pixels within 10% (67.5% and 65.8%
-#   without that start, 75.1% and 72.6% with it), and relight_uncertain
-#   on at least 87% of the rest: the start puts right 761 and 683 of the
+#   without that start, 74.9% and 72.4% with it), and relight_uncertain
+#   on at least 87% of the rest: the start puts right 737 and 664 of the
 #   badly relit pixels that the flag had marked, and leaves the flag's
-#   misses as they were (235 of its 261 misses on Beckmann, 273 of 307 on
+#   misses as they were (235 of its 258 misses on Beckmann, 273 of 306 on
 #   exppow, were misses before), so the share it marks falls from 92.6%
-#   and 92.0% to 89.5% and 88.8%.
+#   and 92.0% to 89.7% and 88.9%.
 . "$SRCDIR/tests/lib.sh"
 
 # capture SEED N DISTRIBUTION FOLDER DESC: the population, one ring
@@ -100,7 +100,7 @@ done
 # (fit.retry_correlation 1), some Beckmann pixels stay in their wrong
 # basins, and the summary says where a lower threshold would look.  (At 2
 # and 3 times, the round trap's broad start now puts enough of them right:
-# p99 0.96 and 1.29 x noise.)
+# p99 1.00 and 1.32 x noise.)
 sed 's/"retry_residual":[^,}]*/"retry_residual": 0.04, "retry_correlation": 1/; s/"folder":[^,}]*/"folder": "maps3"/' \
     c_beckmann/fit.json >c_beckmann/fit3.json
 run_ok "fit beckmann, retry_residual 0.04, no structure test" "$SVBRDF" fit c_beckmann/fit3.json
