@@ -34,6 +34,7 @@ libsvbrdf_la_SOURCES = \
 	src/nearlight.c src/nearlight.h \
 	src/reduce.c src/reduce.h \
 	src/align.c src/align.h \
+	src/alignlight.c src/alignlight.h \
 	src/mapsread.c src/mapsread.h \
 	src/render.c src/render.h src/srgb.h \
 	src/export.c src/export.h \

@@ -21,7 +21,7 @@ __kernel void sv_synth(__global const float *params,
                        int nimages, int npix,
                        uint pixel_base, uint seed,
                        float relative, float shot,
-                       __global float *out, int4 at, float4 near, float4 cam)
+                       __global float *out, int4 at, float4 near, float4 cam, float8 lw)
 {
     int p = get_global_id(0);
     if (p >= npix)
@@ -31,10 +31,12 @@ __kernel void sv_synth(__global const float *params,
      * own direction (model.h sv_near_dir); a near camera (cam.x: its
      * height in pixels over cam.yz, the images' centre) sees pixel p along
      * its own (sv_near_view); at: where the band lies (lm.cl
-     * lane_position) */
+     * lane_position).  lw (2x3, row-major in s0-s5): the sample's point
+     * that the pixel shows, where the lights are (synth "misalign": the
+     * camera moved, the lamps stood still; else the identity) */
     int q = at.w + p;
     sv_f u = (sv_f)(at.x + q % at.z) + 0.5f, v = (sv_f)(at.y + q / at.z) + 0.5f;
-    sv_f px = u - near.y, py = near.z - v;
+    sv_f px = lw.s0 * u + lw.s1 * v + lw.s2 - near.y, py = near.z - (lw.s3 * u + lw.s4 * v + lw.s5);
     sv_f kd[SV_NCH], ks[SV_NCH], mean[SV_NCH];
     for (int c = 0; c < SV_NCH; c++) {
         kd[c] = params[(SV_P_KD + c) * npix + p];

@@ -1,6 +1,7 @@
 /* align.c: the registration pass (reduced copies, ECC per image, warps at
  * full resolution) and its JSON. */
 #include "align.h"
+#include "alignlight.h"
 #include "imgread.h"
 #include "msg.h"
 #include "reduce.h"
@@ -50,7 +51,7 @@ static double corner_motion(const double *m, int w, int h)
     return most;
 }
 
-int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps)
+int sv_align_estimate(const sv_fit_config *cfg, const sv_flat_field *field, sv_warp *warps)
 {
     const sv_align_settings *a = &cfg->align;
     sv_reduced ref = {0}, img = {0};
@@ -66,8 +67,10 @@ int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps)
     factor = sv_reduce_factor(w, h, a->max_side);
     sv_info("align: %s, images reduced by %d (%dx%d), reference inputs[%d]\n",
             sv_motion_names[a->model], factor, w / factor, h / factor, a->reference);
-    if (sv_reduce_image(cfg->inputs[a->reference], factor, &ref)) {
+    if (sv_reduce_image(cfg->inputs[a->reference], factor, &ref) ||
+        sv_align_even_light(cfg, field, a->reference, w, h, &ref)) {
         sv_error_prefix("align: inputs[%d]: ", a->reference);
+        sv_reduced_free(&ref);
         return -1;
     }
     for (int k = 0; k < cfg->ninputs; k++) {
@@ -82,7 +85,8 @@ int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps)
         }
         if (!cfg->inputs[k])
             continue;   /* a missing shot: nothing to register */
-        if (sv_reduce_image(cfg->inputs[k], factor, &img)) {
+        if (sv_reduce_image(cfg->inputs[k], factor, &img) ||
+            sv_align_even_light(cfg, field, k, w, h, &img)) {
             sv_error_prefix("align: inputs[%d]: ", k);
             goto done;
         }

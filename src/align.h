@@ -10,6 +10,7 @@
 #define SV_ALIGN_H
 
 #include "config.h"
+#include "flatfield.h"
 
 typedef struct {
     double w[9];
@@ -18,8 +19,10 @@ typedef struct {
 } sv_warp;
 
 /* warps[cfg->ninputs]; prints a line per image unless quiet.  Fails, naming
- * the image, when one does not converge and on_failure is "stop". */
-int sv_align_estimate(const sv_fit_config *cfg, sv_warp *warps);
+ * the image, when one does not converge and on_failure is "stop".  The
+ * images are registered with their light made even (alignlight.h): field
+ * is the measured flat field, or NULL where there is none. */
+int sv_align_estimate(const sv_fit_config *cfg, const sv_flat_field *field, sv_warp *warps);
 /* The warps as JSON (cJSON, malloc'ed text): what `svbrdf align` writes and
  * maps.json holds. */
 char *sv_align_json(const sv_fit_config *cfg, const sv_warp *warps);

@@ -412,12 +412,7 @@ static int decode_values(sv_capture *cap, int k, int y, float *values, uint8_t *
     return 0;
 }
 
-/* Image k's light on row y over the centre's, what a row is divided by
- * (docs/model.md, "A near light"): the card's field (flat_field), which is
- * the light as it falls on a flat card, with the cosine of a near light's
- * elevation at each pixel taken back out (the fit's model has it), or the
- * near light's inverse square alone. */
-static void light_row(const sv_capture *cap, int k, int y, float *g)
+void sv_capture_light_row(const sv_capture *cap, int k, int y, float *g)
 {
     if (cap->flat.coef)
         sv_flat_field_row(&cap->flat, k, y, g);
@@ -434,9 +429,11 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
 {
     if (decode_values(cap, k, y, values, bits))
         return -1;
-    if ((cap->flat.coef || cap->near_l) && !cap->field_held) {   /* the light even over the sample */
+    /* the light even over the sample; an aligned capture's after the warp,
+     * at the sample's point (src/warpread.c) */
+    if ((cap->flat.coef || cap->near_l) && !cap->field_held && !cap->warps) {
         const int nch = cap->channels;
-        light_row(cap, k, y, cap->flat_row);
+        sv_capture_light_row(cap, k, y, cap->flat_row);
         for (int x = 0; x < cap->width; x++)
             for (int c = 0; c < nch; c++)
                 values[(size_t)x * nch + c] /= cap->flat_row[x];

@@ -78,6 +78,15 @@ sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_f
 int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask);
 void sv_capture_close(sv_capture *cap);
 
+/* Image k's light on row y (whole width) over the centre's, what the row's
+ * values are divided by (docs/model.md, "A near light"): the card's field
+ * (flat_field), which is the light as it falls on a flat card, with the
+ * cosine of a near light's elevation at each pixel taken back out (the
+ * fit's model has it), or the near light's inverse square alone.  The
+ * light stood by the sample: row y is the reference's, where the images
+ * are aligned. */
+void sv_capture_light_row(const sv_capture *cap, int k, int y, float *g);
+
 /* Registers the images by warps (align.h's convention: image pixel = W *
  * reference pixel; 9 per image, kept by the caller): every band is then
  * resampled (bilinear) from each image at the warped positions; samples
@@ -87,7 +96,8 @@ int sv_capture_set_warps(sv_capture *cap, const double *warps, int band_rows);
 /* For src/warpread.c: the next row of image k, whole width, as linear
  * values (before exposure) and per-sample mask bits; counts, of the samples
  * inside the region of interest, the lit, saturated and opaque ones, sums
- * their values and keeps the largest (what `svbrdf inspect` prints). */
+ * their values and keeps the largest (what `svbrdf inspect` prints).
+ * Without warps the light is divided out here (sv_capture_light_row). */
 int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t *bits);
 int sv_warped_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask);
 int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix);

@@ -455,7 +455,7 @@ int sv_run_fit(const sv_fit_config *cfg)
             sv_error("out of memory");
             goto done;
         }
-        if (sv_align_estimate(cfg, warps))
+        if (sv_align_estimate(cfg, &cap->flat, warps))
             goto done;
         for (int k = 0; k < cfg->ninputs; k++)
             memcpy(wmat + 9 * k, warps[k].w, sizeof(double) * 9);

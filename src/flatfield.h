@@ -3,8 +3,11 @@
  * white card under each light of the capture (docs/inputs.md, "Flat
  * field"): per image a smooth field, a polynomial in the image coordinates
  * fitted to its card's luminance, scaled to 1 at the images' centre (the
- * rig's axis, which every light of a ring lights alike). capture.c divides each image's samples by its field as it
- * decodes them, so every reader of the capture sees an even light. */
+ * rig's axis, which every light of a ring lights alike). capture.c divides
+ * each image's samples by its field as it decodes them (an aligned
+ * capture's after the warp, warpread.c), so every reader of the capture
+ * sees an even light; alignment evens its reduced copies by it too
+ * (alignlight.h). */
 #ifndef SV_FLATFIELD_H
 #define SV_FLATFIELD_H
 

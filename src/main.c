@@ -148,6 +148,8 @@ static const char usage_align[] =
     "reference image with OpenCV's ECC (the \"align\" settings, docs/inputs.md;\n"
     "euclidean by default) and writes warps.json into the output folder: per\n"
     "image the 3x3 warp, the correlation reached and whether it converged.\n"
+    "A near lamp's light (flat_field's cards, or light_distance) is made even\n"
+    "over the images first, so that ECC matches the texture, not its slope.\n"
     "`svbrdf fit` does the same first when the configuration has \"align\".\n"
     "\n"
     "  --out DIR      output folder (relative to the current folder)\n"
@@ -692,6 +694,7 @@ static int cmd_align(int argc, char **argv)
     int status, rc = 1;
     char path[4096], *text = NULL;
     sv_warp *warps = NULL;
+    sv_flat_field field = {0};   /* the light the images are evened by, where measured */
     const char *file = parse_run_args(argc, argv, "align", usage_align, &ov, &status);
     if (!file)
         return status;
@@ -705,7 +708,8 @@ static int cmd_align(int argc, char **argv)
     }
     if (!(warps = calloc((size_t)cfg.ninputs, sizeof *warps))) {
         sv_error("out of memory");
-    } else if (sv_make_output_dir(cfg.output.folder) == 0 && sv_align_estimate(&cfg, warps) == 0 &&
+    } else if ((cfg.flat_field.n == 0 || sv_flat_field_measure(&cfg, &field) == 0) &&
+               sv_make_output_dir(cfg.output.folder) == 0 && sv_align_estimate(&cfg, &field, warps) == 0 &&
                (text = sv_align_json(&cfg, warps)) &&
                sv_write_file_atomic(sv_join(path, sizeof path, cfg.output.folder, "warps.json"),
                                     text) == 0) {
@@ -716,6 +720,7 @@ static int cmd_align(int argc, char **argv)
         fprintf(stderr, "svbrdf align: %s\n", sv_error_message());
     free(text);
     free(warps);
+    sv_flat_field_free(&field);
     sv_fit_config_free(&cfg);
     return rc;
 }

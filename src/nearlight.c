@@ -41,8 +41,13 @@ void sv_camera_view(double dc, int w, int h, int x, int y, double o[3])
 
 double sv_near_light(const double l[3], double d, const double c[2], int x, int y, double i[3])
 {
-    /* the pixel's centre from the axis, +y up (MODEL.md's frame) */
-    const double px = x + 0.5 - c[0], py = c[1] - (y + 0.5);
+    return sv_near_light_at(l, d, c, x + 0.5, y + 0.5, i);
+}
+
+double sv_near_light_at(const double l[3], double d, const double c[2], double u, double v, double i[3])
+{
+    /* the point from the axis, +y up (MODEL.md's frame) */
+    const double px = u - c[0], py = c[1] - v;
     const double vx = d * l[0] - px, vy = d * l[1] - py, vz = d * l[2];
     const double r2 = vx * vx + vy * vy + vz * vz, r = sqrt(r2);
     i[0] = vx / r;

@@ -26,6 +26,10 @@ const char *sv_near_centre_text(const double given[2], int distance, char *buf, 
  * along i (unit), and receives d^2 / |d l - P|^2 of what c does:
  * returned. */
 double sv_near_light(const double l[3], double d, const double c[2], int x, int y, double i[3]);
+/* The same at a point (u, v) of the sample in those coordinates (pixel
+ * (x, y)'s centre is (x + 0.5, y + 0.5)): where an image taken by a moved
+ * camera shows a sample point between the reference's pixel centres. */
+double sv_near_light_at(const double l[3], double d, const double c[2], double u, double v, double i[3]);
 
 /* A camera near the sample (camera_distance; docs/model.md, "A near
  * camera"): its centre of projection dc pixels above the centre of the

@@ -155,6 +155,7 @@ static int render_capture(const sv_render_opts *o, const sv_maps_data *m, sv_cl 
         const cl_float4 near = {{(float)cap->near_d, (float)cap->near_c[0], (float)cap->near_c[1], 0}};
         const cl_float4 cam = {{(float)(cfg.camera_distance * cap->width), 0.5f * (float)cap->width,
                                 0.5f * (float)cap->height, 0}};   /* a near camera, over the images' centre */
+        const cl_float8 lw = {{1, 0, 0, 0, 1, 0, 0, 0}};   /* the lights seen from the pixel itself */
         band_params(m, y0, rows, params);
         if (sv_capture_read_band(cap, rows, samples, mask) ||
             sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * npix, params, "parameters") ||
@@ -165,7 +166,7 @@ static int render_capture(const sv_render_opts *o, const sv_maps_data *m, sv_cl 
             sv_cl_arg(k, 6, sizeof rel, &rel, "sv_synth") || sv_cl_arg(k, 7, sizeof shot, &shot, "sv_synth") ||
             sv_cl_arg(k, 8, sizeof d_out, &d_out, "sv_synth") || sv_cl_arg(k, 9, sizeof at, &at, "sv_synth") ||
             sv_cl_arg(k, 10, sizeof near, &near, "sv_synth") || sv_cl_arg(k, 11, sizeof cam, &cam, "sv_synth") ||
-            sv_cl_run(cl, k, npix, "sv_synth") ||
+            sv_cl_arg(k, 12, sizeof lw, &lw, "sv_synth") || sv_cl_run(cl, k, npix, "sv_synth") ||
             sv_cl_read(cl, d_out, sizeof(float) * K * nch * npix, values, "images"))
             goto done;
         for (int y = 0; y < rows; y++) {

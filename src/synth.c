@@ -50,9 +50,11 @@ static uint16_t quantize(double v, const sv_synth_config *cfg)
  * rig's axis (light_centre), in its ring's direction; pixel (x, y) then receives
  * (D W)^2 / |L - P|^2 of the light the centre does, and sees it along
  * its own direction, returned in dir (docs/model.md, "A near light"; the
- * kernel renders with that direction). */
+ * kernel renders with that direction).  With misalign's WARP (image i's
+ * pixel to the reference's point) P is the sample's point that the pixel
+ * shows: the camera moved, the lamps did not. */
 static double near_light(const sv_synth_config *cfg, const sv_geometry *geo, int i, int x, int y,
-                         double dir[3])
+                         const double *warp, double dir[3])
 {
     const double l[3] = {geo->lights[4 * i], geo->lights[4 * i + 1], geo->lights[4 * i + 2]};
     if (!(cfg->light_distance > 0)) {
@@ -61,7 +63,12 @@ static double near_light(const sv_synth_config *cfg, const sv_geometry *geo, int
         dir[2] = l[2];
         return 1.0;
     }
-    return sv_near_light(l, cfg->light_distance * cfg->width, cfg->axis, x, y, dir);
+    double u = x + 0.5, v = y + 0.5;
+    if (warp) {   /* a moved camera's pixel shows the sample's point warp(p): the lamp lights that */
+        u = warp[0] * (x + 0.5) + warp[1] * (y + 0.5) + warp[2];
+        v = warp[3] * (x + 0.5) + warp[4] * (y + 0.5) + warp[5];
+    }
+    return sv_near_light_at(l, cfg->light_distance * cfg->width, cfg->axis, u, v, dir);
 }
 
 /* flat_field: image i's white card (albedo 0.8, flat, diffuse, no noise)
@@ -84,7 +91,7 @@ static int write_cards(const sv_synth_config *cfg, const sv_geometry *geo, uint1
         const double level = SV_CARD_ALBEDO / M_PI * (cfg->light_scale ? cfg->light_scale[i] : 1.0);
         for (int y = 0; y < cfg->height; y++) {
             for (int x = 0; x < w; x++) {
-                double dir[3], fall = near_light(cfg, geo, i, x, y, dir);
+                double dir[3], fall = near_light(cfg, geo, i, x, y, NULL, dir);
                 double g = level * fmax(dir[2], 0.0) * fall;   /* a flat card: the cosine at the pixel */
                 for (int c = 0; c < nch; c++) {
                     double v = g * cfg->irradiance[nch == 1 ? 0 : c];
@@ -331,7 +338,11 @@ int sv_run_synth(const sv_synth_config *cfg)
          * which image i is kept (its noise still relative to the mean of
          * the point's N values) */
         for (int pass = 0; pass < (warps ? nimg : 1); pass++) {
-            sv_scene_band(cfg, y0, rows, warps ? warps + 6 * pass : NULL, params);
+            const double *wp = warps ? warps + 6 * pass : NULL;
+            const cl_float8 lw = {{wp ? (float)wp[0] : 1.0f, wp ? (float)wp[1] : 0.0f, wp ? (float)wp[2] : 0.0f,
+                                   wp ? (float)wp[3] : 0.0f, wp ? (float)wp[4] : 1.0f, wp ? (float)wp[5] : 0.0f,
+                                   0.0f, 0.0f}};   /* the lights stand by the sample, not the camera */
+            sv_scene_band(cfg, y0, rows, wp, params);
             if (sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * (size_t)npix, params, "parameters") ||
                 sv_cl_arg(k, 0, sizeof d_params, &d_params, "sv_synth") ||
                 sv_cl_arg(k, 1, sizeof d_lights, &d_lights, "sv_synth") ||
@@ -345,6 +356,7 @@ int sv_run_synth(const sv_synth_config *cfg)
                 sv_cl_arg(k, 9, sizeof at, &at, "sv_synth") ||
                 sv_cl_arg(k, 10, sizeof near, &near, "sv_synth") ||
                 sv_cl_arg(k, 11, sizeof cam, &cam, "sv_synth") ||
+                sv_cl_arg(k, 12, sizeof lw, &lw, "sv_synth") ||
                 sv_cl_run(cl, k, (size_t)npix, "sv_synth") ||
                 sv_cl_read(cl, d_out, sizeof(float) * (size_t)nimg * nch * npix, values, "images"))
                 goto done;
@@ -356,7 +368,8 @@ int sv_run_synth(const sv_synth_config *cfg)
                             float v = values[((size_t)i * nch + c) * npix + (size_t)y * w + x] *
                                       (float)(cfg->irradiance[nch == 1 ? 0 : c] *   /* the light's */
                                               (cfg->light_scale ? cfg->light_scale[i] : 1.0) *
-                                              near_light(cfg, &geo, i, x, y0 + y, dir));
+                                              near_light(cfg, &geo, i, x, y0 + y, warps ? warps + 6 * i : NULL,
+                                                         dir));
                             frow[(size_t)x * nch + c] = v;
                             row[(size_t)x * nch + c] = quantize(v, cfg);
                         }

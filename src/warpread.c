@@ -120,7 +120,12 @@ int sv_warped_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask
                 return -1;
             win->next++;
         }
+        /* the light is divided out at the sample's point, the reference's
+         * pixel: the lamps stood by the sample while the camera moved */
+        const int lit = (cap->flat.coef || cap->near_l) && !cap->field_held;
         for (int y = 0; y < rows; y++) {
+            if (lit)
+                sv_capture_light_row(cap, k, y0 + y, cap->flat_row);
             for (int x = 0; x < w; x++) {
                 size_t p = (size_t)y * w + x;
                 double qx, qy;
@@ -153,9 +158,10 @@ int sv_warped_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask
                             acc[c] += wy[j] * wx[i] * r[(size_t)xx * nch + c];
                     }
                 }
+                const float g = lit ? cap->flat_row[cap->roi.x + x] : 1.0f;
                 for (int c = 0; c < nch; c++)
                     samples[((size_t)k * nch + c) * npix + p] =
-                        acc[c] * cap->inv_exposure[k] * cap->inv_irradiance[c];
+                        acc[c] / g * cap->inv_exposure[k] * cap->inv_irradiance[c];
                 mask[(size_t)k * npix + p] = m;
             }
         }

@@ -8,6 +8,13 @@
 # the edges (a 12-pixel margin left out by the region of interest). A
 # transparent cut-out holding a static pattern is left out of the
 # registration (within 0.05 px RMS still).
+# Lamps 3 image widths away (light_distance; two rings): the images are
+# registered with the light made even (the lamps' slope across them made
+# ECC fail to converge, before session 31), and the light is divided out at
+# the sample's point that each aligned sample shows, not at the moved
+# camera's pixel: the maps match the unshifted capture's, normal median
+# <= 0.1 deg (0.22 deg divided before the warp).  With the lamps' flat
+# field alone (cards, no light_distance) `svbrdf align` registers them too.
 . "$SRCDIR/tests/lib.sh"
 
 for kind in shifted still; do
@@ -33,6 +40,49 @@ run_ok "fit the unshifted capture" "$SVBRDF" fit still/crop.json
 "$TOOLS/mapstat" angle-pi shifted/maps/phi_a.exr still/maps/phi_a.exr --median-max 0.2 &&
     pass "phi_a after alignment matches the unshifted capture's" || fail "phi_a after alignment"
 "$TOOLS/mapstat" normal shifted/maps/normal.exr still/maps/normal.exr
+
+# lamps 3 widths from the sample (synth renders each image's pixel under
+# them at the sample's point it shows: the camera moved, the lamps did not)
+for kind in shifted still; do
+    misalign=
+    [ $kind = shifted ] && misalign='"misalign": {"shift_max": 8, "angle_max": 1},'
+    cat >near_$kind.json <<JSON
+{"scene": "texture", "width": 160, "height": 120, "seed": 3,
+ "rings": [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10, "phi0": 9}],
+ $misalign "light_distance": 3, "flat_field": true, "output": {"folder": "near_$kind", "formats": ["exr"]}}
+JSON
+    run_ok "synth $kind, lamps 3 widths away" "$SVBRDF" synth --quiet near_$kind.json
+    # the lamps by their distance, without the cards
+    python3 - near_$kind/fit.json near_$kind/near.json "$kind" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+del j['flat_field']
+j['roi'] = {'x': 12, 'y': 12, 'width': 136, 'height': 96}
+if sys.argv[3] == 'shifted':
+    j['align'] = {'model': 'euclidean'}
+json.dump(j, open(sys.argv[2], 'w'))
+PY
+done
+run_ok "fit the shifted capture under near lamps, aligned" "$SVBRDF" fit near_shifted/near.json
+python3 "$SRCDIR/tests/warp_check.py" near_shifted/maps/warps.json near_shifted/truth/warps.json 160 120 0.05 &&
+    pass "near lamps: registered within 0.05 px RMS" || fail "near lamps: registration"
+run_ok "fit the unshifted capture under near lamps" "$SVBRDF" fit near_still/near.json
+"$TOOLS/mapstat" normal near_shifted/maps/normal.exr near_still/maps/normal.exr --median-max 0.1 &&
+    pass "near lamps: the normals after alignment match the unshifted capture's" ||
+    fail "near lamps: the light divided out at the wrong point"
+"$TOOLS/mapstat" angle-pi near_shifted/maps/phi_a.exr near_still/maps/phi_a.exr --median-max 0.2 &&
+    pass "near lamps: phi_a after alignment matches the unshifted capture's" || fail "near lamps: phi_a"
+# the cards alone: align measures the field and registers through it
+python3 - near_shifted/fit.json near_shifted/cards.json <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+del j['light_distance']
+j['output'] = {'folder': 'maps_cards'}
+json.dump(j, open(sys.argv[2], 'w'))
+PY
+run_ok "align under near lamps, their flat field" "$SVBRDF" align near_shifted/cards.json
+python3 "$SRCDIR/tests/warp_check.py" near_shifted/maps_cards/warps.json near_shifted/truth/warps.json 160 120 0.05 &&
+    pass "near lamps' flat field: registered within 0.05 px RMS" || fail "near lamps' flat field: registration"
 
 # the same images with a cut-out (alpha 0) that holds a static checkerboard:
 # no measurement, so it must not draw the warp (docs/inputs.md, "Alignment";
