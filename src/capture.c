@@ -516,6 +516,7 @@ void sv_capture_close(sv_capture *cap)
     free(cap->vrow);
     free(cap->brow);
     sv_row_windows_free(cap);
+    free(cap->own_warps);
     sv_image_close(cap->mask);
     free(cap->mask_row);
     free(cap->mask_frow);

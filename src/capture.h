@@ -61,6 +61,8 @@ typedef struct {
     /* alignment (src/warpread.c): per image its warp and a window of
      * decoded rows (linear values and mask bits, the full width) */
     const double *warps;                 /* 9 per image, or NULL */
+    double *own_warps;                   /* the warps where the capture holds them itself
+                                          * (read back, warpload.h), freed on close */
     struct sv_row_window *windows;
     int mask_next;                       /* next row of the mask image */
 } sv_capture;
@@ -89,7 +91,7 @@ void sv_capture_light_row(const sv_capture *cap, int k, int y, float *g);
 
 /* Registers the images by warps (align.h's convention: image pixel = W *
  * reference pixel; 9 per image, kept by the caller): every band is then
- * resampled (bilinear) from each image at the warped positions; samples
+ * resampled (Catmull-Rom bicubic) from each image at the warped positions; samples
  * that fall outside an image, or next to a masked one, are masked. */
 int sv_capture_set_warps(sv_capture *cap, const double *warps, int band_rows);
 

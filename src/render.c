@@ -1,6 +1,7 @@
 /* render.c: `svbrdf render`: maps rendered on the OpenCL device with the
  * fit's own model code (kernels/render.cl, kernels/synth.cl). */
 #include "render.h"
+#include "warpload.h"
 #include "capture.h"
 #include "clrt.h"
 #include "exrio.h"
@@ -112,7 +113,8 @@ static int render_capture(const sv_render_opts *o, const sv_maps_data *m, sv_cl 
     const int band = 32;
     if (sv_fit_config_load_sets(o->capture, o->sets, o->nsets, &cfg))
         return -1;
-    if (!(cap = sv_capture_open(&cfg)) || sv_geometry_build(cfg.rings, cfg.nrings, &geo))
+    if (!(cap = sv_capture_open(&cfg)) || sv_capture_warps_from(cap, &cfg, o->maps_dir, band) ||
+        sv_geometry_build(cfg.rings, cfg.nrings, &geo))
         goto done;
     w = cap->roi.width;
     h = cap->roi.height;

@@ -6,6 +6,7 @@
  * are evaluated here with kernels/model.h, the fit's own model code. */
 #include "report.h"
 #include "capture.h"
+#include "warpload.h"
 #include "clrt.h"
 #include "config.h"
 #include "fsutil.h"
@@ -225,7 +226,7 @@ static int read_samples(const sv_report_opts *o, const sv_maps_data *m, const si
     const int rows = 32;
     if (sv_fit_config_load_sets(o->capture, o->sets, o->nsets, cfg))
         return -1;
-    if (!(cap = sv_capture_open(cfg)))
+    if (!(cap = sv_capture_open(cfg)) || sv_capture_warps_from(cap, cfg, o->maps_dir, rows))
         goto done;
     K = cap->nimages;
     nch = cap->channels;

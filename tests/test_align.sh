@@ -15,6 +15,8 @@
 # camera's pixel: the maps match the unshifted capture's, normal median
 # <= 0.1 deg (0.22 deg divided before the warp).  With the lamps' flat
 # field alone (cards, no light_distance) `svbrdf align` registers them too.
+# render --capture of the aligned maps reads the images through the fit's
+# warps (above 60 dB; unaligned, 18.5 dB).
 . "$SRCDIR/tests/lib.sh"
 
 for kind in shifted still; do
@@ -40,6 +42,37 @@ run_ok "fit the unshifted capture" "$SVBRDF" fit still/crop.json
 "$TOOLS/mapstat" angle-pi shifted/maps/phi_a.exr still/maps/phi_a.exr --median-max 0.2 &&
     pass "phi_a after alignment matches the unshifted capture's" || fail "phi_a after alignment"
 "$TOOLS/mapstat" normal shifted/maps/normal.exr still/maps/normal.exr
+
+# render --capture reads the capture through the fit's warps (warps.json
+# beside the maps): the aligned maps re-render the shifted images at 66.6 dB
+# (read unaligned, as until session 31: 18.5 dB); a configuration with
+# "align" and maps without warps is refused, naming the file
+run_ok "render --capture, aligned" "$SVBRDF" render shifted/maps --capture shifted/aligned.json --out shifted/rendered
+python3 -c "import json, sys; j = json.load(open('shifted/rendered/render_report.json')); print('psnr', j['psnr_db']); sys.exit(j['psnr_db'] < 60)" &&
+    pass "render --capture through the warps: above 60 dB" || fail "render --capture read the images unaligned"
+sed 's/^{/{"align": {},/' still/crop.json >still/align.json
+expect_error "render --capture, align without the fit's warps" still/unwarped \
+    "the configuration aligns its images (\"align\"), and the maps hold no warps of the fit's: cannot open 'still/maps/warps.json'" \
+    "$SVBRDF" render still/maps --capture still/align.json --out still/unwarped
+# report --capture likewise: each chosen pixel's samples, read through the
+# warps, lie on its fit (worst 1.2% of the pixel's brightest sample; read
+# unaligned, 73%)
+run_ok "report --capture, aligned" "$SVBRDF" report shifted/maps --capture shifted/aligned.json --out shifted/report
+python3 - shifted/report/report.html <<'PY' && pass "report --capture through the warps: samples on the fit" ||
+import json, sys
+html = open(sys.argv[1]).read()
+start = html.index('const DATA = ') + len('const DATA = ')
+data, _ = json.JSONDecoder().raw_decode(html[start:].replace('<\\/', '</'))
+worst = 0
+for p in data['pixels']:
+    for ring in p['rings']:
+        top = max(max(v for v in s['v'] if v is not None) for s in ring['samples'])
+        for s in ring['samples']:
+            worst = max([worst] + [abs(a - b) / top for a, b in zip(s['fit'], s['v']) if b is not None])
+print(len(data['pixels']), 'pixels: samples off their fit by', worst, 'of the brightest at worst')
+sys.exit(not data['pixels'] or worst > 0.05)
+PY
+    fail "report --capture read the images unaligned"
 
 # lamps 3 widths from the sample (synth renders each image's pixel under
 # them at the sample's point it shows: the camera moved, the lamps did not)
