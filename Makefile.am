@@ -36,6 +36,7 @@ libsvbrdf_la_SOURCES = \
 	src/align.c src/align.h \
 	src/alignlight.c src/alignlight.h \
 	src/warpload.c src/warpload.h \
+	src/outliers.c src/outliers.h \
 	src/mapsread.c src/mapsread.h \
 	src/render.c src/render.h src/srgb.h \
 	src/export.c src/export.h \

@@ -14,7 +14,8 @@
 #define SV_FLAG_TOO_FEW_SAMPLES (1u << 7) /* fewer valid samples than unknowns in some ring */
 #define SV_FLAG_BACKGROUND    (1u << 8)  /* outside the mask image: not fitted, every value 0 */
 #define SV_FLAG_RELIGHT_UNCERTAIN (1u << 9) /* sigma_relight > 0.1: relit elsewhere, may be 10% off */
-#define SV_FLAG_COUNT 10
+#define SV_FLAG_OUTLIERS      (1u << 10) /* fit.outliers masked samples far off the fit, and fitted it again */
+#define SV_FLAG_COUNT 11
 
 /* The isotropic flag's standard errors of phi_a, in radians (kernels/lm.cl,
  * finish_pixels; docs/fit.md): above SV_ISO_SIGMA_PHIA the anisotropy the

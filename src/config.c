@@ -975,7 +975,8 @@ static int parse_fit(const cJSON *root, int one_ring, sv_fit_settings *fs)
     static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
                                        "staged_tolerance", "second_start", "retry_residual",
                                        "retry_correlation",
-                                       "one_ring_rule", "lanes", "step_budget", "ks_max", "precision", NULL};
+                                       "one_ring_rule", "lanes", "step_budget", "ks_max", "precision", "outliers",
+                                       NULL};
     static const char *const stages[] = {"full", "estimate", NULL};
     static const char *const rkeys[] = {"prior", "alpha", "weight", NULL};
     static const char *const priors[] = {"roughness", "none", NULL};
@@ -994,8 +995,15 @@ static int parse_fit(const cJSON *root, int one_ring, sv_fit_settings *fs)
         sv_jnumber(f, "fit", "ks_max", exp(5.0), 1, 1e17, &fs->ks_max) ||
         sv_jint(f, "fit", "lanes", 0, 0, 16, &fs->lanes) ||
         sv_jint(f, "fit", "step_budget", 0, 0, 1000000, &fs->step_budget) ||
-        sv_jenum(f, "fit", "precision", precisions, 0, &prec))
+        sv_jenum(f, "fit", "precision", precisions, 0, &prec) ||
+        sv_jnumber(f, "fit", "outliers", 0, 0, 1000, &fs->outliers))
         return -1;
+    if (fs->outliers > 0 && fs->outliers < SV_OUTLIERS_MIN)
+        return sv_error("fit.outliers: %g robust standard deviations would mask the noise itself "
+                        "(at least %g; 0 switches it off)", fs->outliers, (double)SV_OUTLIERS_MIN);
+    if (fs->outliers > 0 && st == 1)
+        return sv_error("fit.outliers: outliers are found against the full fit, and fit.stages is "
+                        "\"estimate\" (leave one of them out)");
     if (fs->lanes != 0 && fs->lanes != 1 && fs->lanes != 4 && fs->lanes != 8 && fs->lanes != 16)
         return sv_error("fit.lanes: %d is not one of 0 (the device's preferred width), 1, 4, 8, 16",
                         fs->lanes);

@@ -18,6 +18,7 @@
 #define SV_MAX_RING_IMAGES 256   /* a ring's most (a light every 1.4 degrees) */
 #define SV_MAX_IMAGES 512        /* a capture's most, all rings together (each stays open) */
 #define SV_MIN_RING_SHOTS 5      /* photographs a ring keeps where shots are missing (rings[].n's least) */
+#define SV_OUTLIERS_MIN 3        /* fit.outliers' least (nonzero): below it noise is an outlier */
 
 enum { SV_TRANSFER_LINEAR = 0, SV_TRANSFER_SRGB = 1 };
 enum { SV_FORMAT_EXR = 1, SV_FORMAT_PNG = 2 };
@@ -88,6 +89,9 @@ typedef struct {
                                   pixels per work-item, on devices with cl_khr_fp64 (docs/fit.md) */
     int step_budget;           /* steps of the LM kernels a launch runs; 0: all, or what the
                                   device's loop limit allows (docs/fit.md, "Loop limits") */
+    double outliers;           /* samples more than this many robust standard deviations off
+                                  the fit are masked and the pixel fitted again; 0: off
+                                  (docs/fit.md, "Outliers") */
 } sv_fit_settings;
 
 typedef struct {

@@ -655,7 +655,7 @@ int sv_run_fit(const sv_fit_config *cfg)
                     reused > 1 ? "s" : "");
         static const char *const names[SV_FLAG_COUNT] = {
             "masked", "isotropic", "no_signal", "at_bound", "not_converged", "ill_determined",
-            "estimate_only", "too_few_samples", "background", "relight_uncertain"};
+            "estimate_only", "too_few_samples", "background", "relight_uncertain", "outliers"};
         double el = sv_now() - t0;
         struct rusage ru;
         sv_info("fit: %lld pixels in %.2f s (%.0f px/s): read %.2f s (waited for %.2f s of it: the "

@@ -2,7 +2,9 @@
 #include "fitdev.h"
 #include "msg.h"
 #include "nearlight.h"
+#include "outliers.h"
 #include "pipeline.h"
+#include "../kernels/flags.h"
 #include "../kernels/params.h"
 
 #include <math.h>
@@ -10,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-const char *const sv_stage_names[ST_COUNT] = {"dft", "estimate", "spectral", "diffuse", "full"};
+const char *const sv_stage_names[ST_COUNT] = {"dft", "estimate", "spectral", "diffuse", "full", "outliers"};
 
 /* The buffers sized by the tile (the rest are small and kept). */
 void sv_fitdev_release_tile(sv_fit_device *d)
@@ -22,6 +24,19 @@ void sv_fitdev_release_tile(sv_fit_device *d)
     SV_CL_RELEASE_MEM(d->flags);
     SV_CL_RELEASE_MEM(d->estimate);
     SV_CL_RELEASE_MEM(d->state);
+    SV_CL_RELEASE_MEM(d->model);
+    free(d->h_model);
+    free(d->h_params);
+    free(d->h_scratch);
+    free(d->h_mask);
+    free(d->h_marked);
+    free(d->h_pack);
+    free(d->h_idx);
+    free(d->h_flags);
+    d->h_model = d->h_params = d->h_scratch = d->h_pack = NULL;
+    d->h_mask = d->h_marked = NULL;
+    d->h_idx = NULL;
+    d->h_flags = NULL;
 }
 
 void sv_fitdev_release(sv_fit_device *d)
@@ -37,6 +52,8 @@ void sv_fitdev_release(sv_fit_device *d)
     SV_CL_RELEASE_KERNEL(d->k_spec);
     SV_CL_RELEASE_KERNEL(d->k_diff);
     SV_CL_RELEASE_KERNEL(d->k_full);
+    SV_CL_RELEASE_KERNEL(d->k_synth);
+    SV_CL_RELEASE_PROGRAM(d->p_synth);
     SV_CL_RELEASE_PROGRAM(d->p_dft);
     SV_CL_RELEASE_PROGRAM(d->p_est);
     SV_CL_RELEASE_PROGRAM(d->p_spec);
@@ -51,7 +68,8 @@ static size_t device_bytes(const sv_fit_config *cfg, const sv_geometry *g, int c
 {
     size_t per = sizeof(float) * g->nimages * channels + g->nimages +
                  sizeof(float) * 2 * g->nharmonics * channels + sizeof(float) * SV_P_COUNT +
-                 sizeof(cl_uint) + (cfg->fit.estimate_only ? 0 : sizeof(float) * SV_P_COUNT);
+                 sizeof(cl_uint) + (cfg->fit.estimate_only ? 0 : sizeof(float) * SV_P_COUNT) +
+                 (cfg->fit.outliers > 0 ? sizeof(float) * g->nimages * channels : 0);   /* the model */
     return per * npix;
 }
 
@@ -100,6 +118,20 @@ int sv_fitdev_tile(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
          !(d->state = sv_cl_buffer(d->cl, CL_MEM_READ_WRITE, items * d->state_bytes,
                                    "LM kernels' saved state"))))
         return -1;
+    if (cfg->fit.outliers > 0) {
+        const size_t planes = (size_t)g->nimages * channels;
+        if (!(d->model = sv_cl_buffer(d->cl, CL_MEM_WRITE_ONLY, sizeof(float) * planes * maxpix,
+                                      "the fit's model at every sample (fit.outliers)")))
+            return -1;
+        if (!(d->h_model = malloc(sizeof(float) * planes * maxpix)) ||
+            !(d->h_params = malloc(sizeof(float) * SV_P_COUNT * maxpix)) ||
+            !(d->h_scratch = malloc(sizeof(float) * planes)) ||
+            !(d->h_mask = malloc((size_t)g->nimages * maxpix)) || !(d->h_marked = malloc(maxpix)) ||
+            !(d->h_pack = malloc(sizeof(float) * planes * maxpix)) ||
+            !(d->h_idx = malloc(sizeof(int) * maxpix)) ||
+            !(d->h_flags = malloc(sizeof(uint32_t) * maxpix)))
+            return sv_error("out of memory for fit.outliers' buffers of %zu pixels", maxpix);
+    }
     return 0;
 }
 
@@ -189,6 +221,10 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
          !(d->p_full = sv_cl_program(d->cl, "lm.cl", mode_opts[2])) ||
          !(d->k_full = sv_cl_kernel(d->p_full, "sv_lm_full")) || probe_loops(d, g->nimages, cfg->fit.step_budget)))
         return -1;
+    if (cfg->fit.outliers > 0 &&
+        (!(d->p_synth = sv_cl_program(d->cl, "synth.cl", opts)) ||
+         !(d->k_synth = sv_cl_kernel(d->p_synth, "sv_synth"))))
+        return -1;
     if (!(d->lights = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 4 * g->nimages, "lights")) ||
         !(d->rings = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(int) * 4 * g->nrings, "rings")) ||
         !(d->twiddle = sv_cl_buffer(d->cl, CL_MEM_READ_ONLY, sizeof(float) * 2 * g->ntwiddle, "twiddles")) ||
@@ -222,6 +258,9 @@ int sv_fitdev_open(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry
         s[SV_S_CAM_Y] = (float)(c[1] - 0.5 * height);
         if (sv_cl_write(d->cl, d->settings, sizeof s, s, "settings"))
             return -1;
+        /* synth.cl's (fit.outliers): the camera over the images' centre */
+        d->near = (cl_float4){{s[SV_S_NEAR_D], (float)c[0], (float)c[1], 0}};
+        d->cam = (cl_float4){{s[SV_S_CAM_D], (float)(0.5 * width), (float)(0.5 * height), 0}};
     }
     return sv_cl_write(d->cl, d->lights, sizeof(float) * 4 * g->nimages, g->lights, "lights") ||
            sv_cl_write(d->cl, d->rings, sizeof(int) * 4 * g->nrings, g->rings, "rings") ||
@@ -366,6 +405,104 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
     return 0;
 }
 
+/* The fit of n pixels on the device rendered at every sample into
+ * d->h_model (synth.cl, the LM kernels' own model, no noise). */
+static int render_fit(sv_fit_device *d, const sv_geometry *g, int n, int nch, sv_band_at at)
+{
+    const cl_int4 a = {{at.x, at.y, at.width, at.col}};
+    const cl_float8 lw = {{1, 0, 0, 0, 1, 0, 0, 0}};   /* the lights from the pixel itself */
+    const float none = 0.0f;                          /* no noise */
+    const cl_uint base = 0, seed = 0;
+    const int ni = g->nimages;
+    cl_kernel k = d->k_synth;
+    return sv_cl_arg(k, 0, sizeof(cl_mem), &d->params, "sv_synth") ||
+           sv_cl_arg(k, 1, sizeof(cl_mem), &d->lights, "sv_synth") ||
+           sv_cl_arg(k, 2, sizeof ni, &ni, "sv_synth") || sv_cl_arg(k, 3, sizeof n, &n, "sv_synth") ||
+           sv_cl_arg(k, 4, sizeof base, &base, "sv_synth") || sv_cl_arg(k, 5, sizeof seed, &seed, "sv_synth") ||
+           sv_cl_arg(k, 6, sizeof none, &none, "sv_synth") || sv_cl_arg(k, 7, sizeof none, &none, "sv_synth") ||
+           sv_cl_arg(k, 8, sizeof(cl_mem), &d->model, "sv_synth") || sv_cl_arg(k, 9, sizeof a, &a, "sv_synth") ||
+           sv_cl_arg(k, 10, sizeof d->near, &d->near, "sv_synth") ||
+           sv_cl_arg(k, 11, sizeof d->cam, &d->cam, "sv_synth") ||
+           sv_cl_arg(k, 12, sizeof lw, &lw, "sv_synth") || sv_cl_run(d->cl, k, (size_t)n, "sv_synth") ||
+           sv_cl_read(d->cl, d->model, sizeof(float) * (size_t)ni * nch * n, d->h_model, "the fit's model")
+               ? -1 : 0;
+}
+
+/* Pixels j < n of a set (planes of n) whose keep[j] is set moved to the
+ * front, in order, in place (a pixel only moves down): samples, mask bytes
+ * and their place in the tile, idx.  Returns how many. */
+static int pack_pixels(float *samples, uint8_t *mask, int *idx, const uint8_t *keep, int n, int planes,
+                       int nimg)
+{
+    int m = 0;
+    for (int j = 0; j < n; j++)
+        if (keep[j])
+            idx[m++] = idx[j];
+    for (int q = 0; q < planes; q++) {
+        int i = 0;
+        for (int j = 0; j < n; j++)
+            if (keep[j])
+                samples[(size_t)q * m + i++] = samples[(size_t)q * n + j];
+    }
+    for (int k = 0; k < nimg; k++) {
+        int i = 0;
+        for (int j = 0; j < n; j++)
+            if (keep[j])
+                mask[(size_t)k * m + i++] = mask[(size_t)k * n + j];
+    }
+    return m;
+}
+
+/* fit.outliers (docs/fit.md, "Outliers"): the samples far off the fit of
+ * n pixels are masked (outliers.h), and the pixels that had any are fitted
+ * again from the start (DFT, estimates, every loop) on what is left, up to
+ * SV_OUTLIER_ROUNDS times while a round finds more.  They are fitted by
+ * themselves, packed, where no pixel's place in the images matters (no
+ * near light or camera); else the whole tile again.  The pixels that had
+ * none keep their results bit for bit, those that had some carry the flag
+ * `outliers`.  params and flags hold the fit on entry, in the layout the
+ * device holds them. */
+static int fit_outliers(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int n, int nch,
+                        sv_band_at at, const float *samples, const uint8_t *mask, float *params,
+                        uint32_t *flags, double *t_stage)
+{
+    const double t = sv_now();
+    const int ni = g->nimages, planes = ni * nch;
+    const int placed = cfg->light_distance > 0 || cfg->camera_distance > 0;
+    double inner[ST_COUNT] = {0};   /* the refits' stages: counted as the outliers' time */
+    int cur = n;                    /* the set on the device: cur pixels, d->h_idx their places */
+    memcpy(d->h_pack, samples, sizeof(float) * (size_t)planes * n);
+    memcpy(d->h_mask, mask, (size_t)ni * n);
+    for (int p = 0; p < n; p++)
+        d->h_idx[p] = p;
+    for (int round = 0; round < SV_OUTLIER_ROUNDS; round++) {
+        if (render_fit(d, g, cur, nch, at))
+            return -1;
+        if (sv_outliers_mask(d->h_pack, d->h_model, d->h_mask, ni, nch, cur, cfg->fit.outliers, d->h_marked,
+                             d->h_scratch) == 0)
+            break;
+        int fitted = cur;
+        if (!placed)
+            fitted = cur = pack_pixels(d->h_pack, d->h_mask, d->h_idx, d->h_marked, cur, planes, ni);
+        if (sv_fitdev_band(d, cfg, g, fitted, nch, at, d->h_pack, d->h_mask, inner) ||
+            sv_cl_read(d->cl, d->params, sizeof(float) * SV_P_COUNT * (size_t)fitted, d->h_params,
+                       "parameters") ||
+            sv_cl_read(d->cl, d->flags, sizeof(uint32_t) * (size_t)fitted, d->h_flags, "flags"))
+            return -1;
+        for (int j = 0; j < fitted; j++) {
+            int p = d->h_idx[j];
+            if (placed && !d->h_marked[j] && !(flags[p] & SV_FLAG_OUTLIERS))
+                continue;   /* the whole tile again: only the pixels with outliers change */
+            for (int q = 0; q < SV_P_COUNT; q++)
+                params[(size_t)q * n + p] = d->h_params[(size_t)q * fitted + j];
+            /* `masked` stays the capture's (saturated, dark, transparent samples) */
+            flags[p] = (d->h_flags[j] & ~SV_FLAG_MASKED) | (flags[p] & SV_FLAG_MASKED) | SV_FLAG_OUTLIERS;
+        }
+    }
+    t_stage[ST_OUTLIERS] += sv_now() - t;
+    return 0;
+}
+
 /* One band on the device: upload, DFT, estimate, LM stages (timed). */
 int sv_fitdev_band(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry *g, int npix,
                     int nch, sv_band_at at, const float *samples, const uint8_t *mask, double *t_stage)
@@ -426,10 +563,12 @@ int sv_fitdev_chunk(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometr
         s = t->samples;
         m = t->mask;
     }
+    float *pout = whole ? params : t->params;
+    uint32_t *fout = whole ? flags : t->flags;
     if (sv_fitdev_band(d, cfg, g, n, nch, own, s, m, t_stage) ||
-        sv_cl_read(d->cl, d->params, sizeof(float) * SV_P_COUNT * (size_t)n, whole ? params : t->params,
-                   "parameters") ||
-        sv_cl_read(d->cl, d->flags, sizeof(uint32_t) * (size_t)n, whole ? flags : t->flags, "flags"))
+        sv_cl_read(d->cl, d->params, sizeof(float) * SV_P_COUNT * (size_t)n, pout, "parameters") ||
+        sv_cl_read(d->cl, d->flags, sizeof(uint32_t) * (size_t)n, fout, "flags") ||
+        (cfg->fit.outliers > 0 && fit_outliers(d, cfg, g, n, nch, own, s, m, pout, fout, t_stage)))
         return -1;
     if (!whole) {   /* and the results back at their place */
         for (int j = 0; j < SV_P_COUNT; j++)

@@ -26,9 +26,20 @@ typedef struct {
     int step_budget, loop_limit;
     size_t state_bytes;   /* one work-item's */
     cl_mem state;
+    /* fit.outliers (docs/fit.md, "Outliers"): synth.cl renders the fit at
+     * every sample into model; the host compares, in buffers of the tile's
+     * size, and the pixels with outliers are fitted again */
+    cl_program p_synth;
+    cl_kernel k_synth;
+    cl_mem model;
+    float *h_model, *h_params, *h_scratch, *h_pack;   /* h_pack: the samples of the pixels refitted */
+    uint8_t *h_mask, *h_marked;
+    int *h_idx;   /* their places in the tile */
+    uint32_t *h_flags;
+    cl_float4 near, cam;   /* synth.cl's near lights and camera, in pixels */
 } sv_fit_device;
 
-enum { ST_DFT, ST_EST, ST_SPEC, ST_DIFF, ST_FULL, ST_COUNT };
+enum { ST_DFT, ST_EST, ST_SPEC, ST_DIFF, ST_FULL, ST_OUTLIERS, ST_COUNT };
 
 /* Where a band's pixels lie in the images, for near lights (the LM
  * kernels' at, kernels/lm.cl lane_position): its rows' first column and
