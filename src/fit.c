@@ -40,12 +40,19 @@
 /* Memory a band needs per pixel, host and device together (PoCL's device
  * memory is host memory): samples, mask, parameters (twice on the host: the
  * band being written and the band being fitted; twice on the device: the
- * estimates are kept), flags, spectra. */
-static size_t bytes_per_pixel(const sv_geometry *g, int nch)
+ * estimates are kept), flags, spectra; with fit.outliers the model at
+ * every sample (on both), the refitted pixels' samples, mask, parameters
+ * and flags (fitdev.h). */
+static size_t bytes_per_pixel(const sv_fit_config *cfg, const sv_geometry *g, int nch)
 {
-    size_t host = sizeof(float) * g->nimages * nch + g->nimages + 2 * (sizeof(float) * SV_P_COUNT + 4);
-    size_t dev = sizeof(float) * g->nimages * nch + g->nimages + 2 * sizeof(float) * SV_P_COUNT + 4 +
+    const size_t planes = sizeof(float) * g->nimages * nch;
+    size_t host = planes + g->nimages + 2 * (sizeof(float) * SV_P_COUNT + 4);
+    size_t dev = planes + g->nimages + 2 * sizeof(float) * SV_P_COUNT + 4 +
                  2 * sizeof(float) * g->nharmonics * nch;
+    if (cfg->fit.outliers > 0) {
+        host += 2 * planes + g->nimages + 2 + sizeof(float) * SV_P_COUNT + 4 + sizeof(int);
+        dev += planes;
+    }
     return host + dev;
 }
 
@@ -179,7 +186,7 @@ static int band_rows(const sv_fit_config *cfg, const sv_cl *cl, const sv_geometr
                      int w, int h, size_t whole_bytes)
 {
     /* the reader fills a second band of samples and mask meanwhile */
-    double per_row = (double)bytes_per_pixel(g, nch) * w +
+    double per_row = (double)bytes_per_pixel(cfg, g, nch) * w +
                      ((double)sizeof(float) * g->nimages * nch + g->nimages) * w +
                      (double)g->nimages * w * nch * 2 /* reader rows */ + 64.0 * w * 4 /* map rows */;
     double budget = (cfg->memory_limit_mb - SV_FIXED_MEMORY_MB) * 1048576.0;
