@@ -256,7 +256,7 @@ static cJSON *manifest(const sv_maps *m)
         {SV_FLAG_TOO_FEW_SAMPLES, "too_few_samples", "fewer valid samples than unknowns"},
         {SV_FLAG_BACKGROUND, "background", "outside the mask image: not fitted, every value 0"},
         {SV_FLAG_RELIGHT_UNCERTAIN, "relight_uncertain", "sigma_relight > 0.1: under lights the capture did not have, the maps may render this pixel more than 10% wrong (one ring: most sharp lobes)"},
-        {SV_FLAG_OUTLIERS, "outliers", "fit.outliers: some samples lay many times the pixel's noise off its fit (a shadow, dust, a stray reflection), were left out, and the pixel was fitted again without them"},
+        {SV_FLAG_OUTLIERS, "outliers", "fit.outliers: some photographs' samples of the pixel lay many times its noise off its fit (a shadow, dust, a stray reflection), were left out, and the pixel was fitted again without them"},
     };
     cJSON *root = cJSON_CreateObject(), *model, *maps, *flags, *roi;
     cJSON_AddStringToObject(root, "format", "svbrdf-maps");
