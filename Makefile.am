@@ -37,6 +37,7 @@ libsvbrdf_la_SOURCES = \
 	src/alignlight.c src/alignlight.h \
 	src/warpload.c src/warpload.h \
 	src/outliers.c src/outliers.h \
+	src/synthkernel.c src/synthkernel.h \
 	src/mapsread.c src/mapsread.h \
 	src/render.c src/render.h src/srgb.h \
 	src/export.c src/export.h \

@@ -4,6 +4,7 @@
 #include "nearlight.h"
 #include "outliers.h"
 #include "pipeline.h"
+#include "synthkernel.h"
 #include "../kernels/flags.h"
 #include "../kernels/params.h"
 
@@ -409,23 +410,11 @@ static int fit_lm(sv_fit_device *d, const sv_fit_config *cfg, const sv_geometry 
  * d->h_model (synth.cl, the LM kernels' own model, no noise). */
 static int render_fit(sv_fit_device *d, const sv_geometry *g, int n, int nch, sv_band_at at)
 {
-    const cl_int4 a = {{at.x, at.y, at.width, at.col}};
-    const cl_float8 lw = {{1, 0, 0, 0, 1, 0, 0, 0}};   /* the lights from the pixel itself */
-    const float none = 0.0f;                          /* no noise */
-    const cl_uint base = 0, seed = 0;
-    const int ni = g->nimages;
-    cl_kernel k = d->k_synth;
-    return sv_cl_arg(k, 0, sizeof(cl_mem), &d->params, "sv_synth") ||
-           sv_cl_arg(k, 1, sizeof(cl_mem), &d->lights, "sv_synth") ||
-           sv_cl_arg(k, 2, sizeof ni, &ni, "sv_synth") || sv_cl_arg(k, 3, sizeof n, &n, "sv_synth") ||
-           sv_cl_arg(k, 4, sizeof base, &base, "sv_synth") || sv_cl_arg(k, 5, sizeof seed, &seed, "sv_synth") ||
-           sv_cl_arg(k, 6, sizeof none, &none, "sv_synth") || sv_cl_arg(k, 7, sizeof none, &none, "sv_synth") ||
-           sv_cl_arg(k, 8, sizeof(cl_mem), &d->model, "sv_synth") || sv_cl_arg(k, 9, sizeof a, &a, "sv_synth") ||
-           sv_cl_arg(k, 10, sizeof d->near, &d->near, "sv_synth") ||
-           sv_cl_arg(k, 11, sizeof d->cam, &d->cam, "sv_synth") ||
-           sv_cl_arg(k, 12, sizeof lw, &lw, "sv_synth") || sv_cl_run(d->cl, k, (size_t)n, "sv_synth") ||
-           sv_cl_read(d->cl, d->model, sizeof(float) * (size_t)ni * nch * n, d->h_model, "the fit's model")
-               ? -1 : 0;
+    const sv_synth_args a = {d->params, d->lights, d->model, g->nimages, n, 0, 0, 0.0f, 0.0f,   /* no noise */
+                             {{at.x, at.y, at.width, at.col}}, d->near, d->cam, SV_SYNTH_LW_IDENTITY};
+    return sv_synth_run(d->cl, d->k_synth, &a) ||
+           sv_cl_read(d->cl, d->model, sizeof(float) * (size_t)g->nimages * nch * n, d->h_model,
+                      "the fit's model") ? -1 : 0;
 }
 
 /* Pixels j < n of a set (planes of n) whose keep[j] is set moved to the

@@ -1,6 +1,7 @@
 /* render.c: `svbrdf render`: maps rendered on the OpenCL device with the
  * fit's own model code (kernels/render.cl, kernels/synth.cl). */
 #include "render.h"
+#include "synthkernel.h"
 #include "warpload.h"
 #include "capture.h"
 #include "clrt.h"
@@ -138,8 +139,6 @@ static int render_capture(const sv_render_opts *o, const sv_maps_data *m, sv_cl 
         sv_error("out of memory");
         goto done;
     }
-    float rel = 0, shot = 0;
-    cl_uint base = 0, seed = 0;
     if (sv_make_output_dir(o->out) ||
         !(prog = sv_cl_program(cl, "synth.cl", sv_kernel_options(opts, sizeof opts, nch, m->distribution))) ||
         !(k = sv_cl_kernel(prog, "sv_synth")) ||
@@ -153,22 +152,17 @@ static int render_capture(const sv_render_opts *o, const sv_maps_data *m, sv_cl 
     for (int y0 = 0; y0 < h; y0 += band) {
         int rows = h - y0 < band ? h - y0 : band, npix = rows * w;
         /* where the band lies in the images, for near lights (synth.cl) */
-        const cl_int4 at = {{cap->roi.x, cap->roi.y + y0, w, 0}};
-        const cl_float4 near = {{(float)cap->near_d, (float)cap->near_c[0], (float)cap->near_c[1], 0}};
-        const cl_float4 cam = {{(float)(cfg.camera_distance * cap->width), 0.5f * (float)cap->width,
-                                0.5f * (float)cap->height, 0}};   /* a near camera, over the images' centre */
-        const cl_float8 lw = {{1, 0, 0, 0, 1, 0, 0, 0}};   /* the lights seen from the pixel itself */
+        const sv_synth_args a = {
+            d_params, d_lights, d_out, K, npix, 0, 0, 0.0f, 0.0f,   /* no noise */
+            {{cap->roi.x, cap->roi.y + y0, w, 0}},
+            {{(float)cap->near_d, (float)cap->near_c[0], (float)cap->near_c[1], 0}},
+            {{(float)(cfg.camera_distance * cap->width), 0.5f * (float)cap->width,
+              0.5f * (float)cap->height, 0}},   /* a near camera, over the images' centre */
+            SV_SYNTH_LW_IDENTITY};
         band_params(m, y0, rows, params);
         if (sv_capture_read_band(cap, rows, samples, mask) ||
             sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * npix, params, "parameters") ||
-            sv_cl_arg(k, 0, sizeof d_params, &d_params, "sv_synth") ||
-            sv_cl_arg(k, 1, sizeof d_lights, &d_lights, "sv_synth") ||
-            sv_cl_arg(k, 2, sizeof K, &K, "sv_synth") || sv_cl_arg(k, 3, sizeof npix, &npix, "sv_synth") ||
-            sv_cl_arg(k, 4, sizeof base, &base, "sv_synth") || sv_cl_arg(k, 5, sizeof seed, &seed, "sv_synth") ||
-            sv_cl_arg(k, 6, sizeof rel, &rel, "sv_synth") || sv_cl_arg(k, 7, sizeof shot, &shot, "sv_synth") ||
-            sv_cl_arg(k, 8, sizeof d_out, &d_out, "sv_synth") || sv_cl_arg(k, 9, sizeof at, &at, "sv_synth") ||
-            sv_cl_arg(k, 10, sizeof near, &near, "sv_synth") || sv_cl_arg(k, 11, sizeof cam, &cam, "sv_synth") ||
-            sv_cl_arg(k, 12, sizeof lw, &lw, "sv_synth") || sv_cl_run(cl, k, npix, "sv_synth") ||
+            sv_synth_run(cl, k, &a) ||
             sv_cl_read(cl, d_out, sizeof(float) * K * nch * npix, values, "images"))
             goto done;
         for (int y = 0; y < rows; y++) {

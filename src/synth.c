@@ -13,6 +13,7 @@
 #include "pngio.h"
 #include "scenes.h"
 #include "srgb.h"
+#include "synthkernel.h"
 #include "../kernels/params.h"
 
 #include <cjson/cJSON.h>
@@ -328,36 +329,24 @@ int sv_run_synth(const sv_synth_config *cfg)
     for (int y0 = 0; y0 < cfg->height; y0 += band) {
         int rows = cfg->height - y0 < band ? cfg->height - y0 : band;
         int npix = rows * w;
-        cl_uint base = (cl_uint)y0 * (cl_uint)w, seed = cfg->seed;
-        const cl_int4 at = {{0, y0, w, 0}};   /* the band in the images, for near lights */
-        const cl_float4 near = {{(float)(cfg->light_distance * w), (float)cfg->axis[0], (float)cfg->axis[1], 0}};
-        const cl_float4 cam = {{(float)(cfg->camera_distance * w), 0.5f * (float)w, 0.5f * (float)cfg->height, 0}};
-        float rel = (float)cfg->noise_relative, shot = (float)cfg->noise_shot;
+        sv_synth_args a = {
+            d_params, d_lights, d_out, nimg, npix, (cl_uint)y0 * (cl_uint)w, cfg->seed,
+            (float)cfg->noise_relative, (float)cfg->noise_shot,
+            {{0, y0, w, 0}},   /* the band in the images, for near lights */
+            {{(float)(cfg->light_distance * w), (float)cfg->axis[0], (float)cfg->axis[1], 0}},
+            {{(float)(cfg->camera_distance * w), 0.5f * (float)w, 0.5f * (float)cfg->height, 0}},
+            SV_SYNTH_LW_IDENTITY};
         /* without misalignment one pass renders every image; with it, image
          * i shows the scene through its own warp: a pass per image, of
          * which image i is kept (its noise still relative to the mean of
          * the point's N values) */
         for (int pass = 0; pass < (warps ? nimg : 1); pass++) {
             const double *wp = warps ? warps + 6 * pass : NULL;
-            const cl_float8 lw = {{wp ? (float)wp[0] : 1.0f, wp ? (float)wp[1] : 0.0f, wp ? (float)wp[2] : 0.0f,
-                                   wp ? (float)wp[3] : 0.0f, wp ? (float)wp[4] : 1.0f, wp ? (float)wp[5] : 0.0f,
-                                   0.0f, 0.0f}};   /* the lights stand by the sample, not the camera */
+            for (int j = 0; wp && j < 6; j++)   /* the lights stand by the sample, not the camera */
+                a.lw.s[j] = (float)wp[j];
             sv_scene_band(cfg, y0, rows, wp, params);
             if (sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * (size_t)npix, params, "parameters") ||
-                sv_cl_arg(k, 0, sizeof d_params, &d_params, "sv_synth") ||
-                sv_cl_arg(k, 1, sizeof d_lights, &d_lights, "sv_synth") ||
-                sv_cl_arg(k, 2, sizeof nimg, &nimg, "sv_synth") ||
-                sv_cl_arg(k, 3, sizeof npix, &npix, "sv_synth") ||
-                sv_cl_arg(k, 4, sizeof base, &base, "sv_synth") ||
-                sv_cl_arg(k, 5, sizeof seed, &seed, "sv_synth") ||
-                sv_cl_arg(k, 6, sizeof rel, &rel, "sv_synth") ||
-                sv_cl_arg(k, 7, sizeof shot, &shot, "sv_synth") ||
-                sv_cl_arg(k, 8, sizeof d_out, &d_out, "sv_synth") ||
-                sv_cl_arg(k, 9, sizeof at, &at, "sv_synth") ||
-                sv_cl_arg(k, 10, sizeof near, &near, "sv_synth") ||
-                sv_cl_arg(k, 11, sizeof cam, &cam, "sv_synth") ||
-                sv_cl_arg(k, 12, sizeof lw, &lw, "sv_synth") ||
-                sv_cl_run(cl, k, (size_t)npix, "sv_synth") ||
+                sv_synth_run(cl, k, &a) ||
                 sv_cl_read(cl, d_out, sizeof(float) * (size_t)nimg * nch * npix, values, "images"))
                 goto done;
             for (int i = warps ? pass : 0; i < (warps ? pass + 1 : nimg); i++) {
