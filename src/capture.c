@@ -412,6 +412,11 @@ static int decode_values(sv_capture *cap, int k, int y, float *values, uint8_t *
     return 0;
 }
 
+int sv_capture_divides_light(const sv_capture *cap)
+{
+    return (cap->flat.coef || cap->near_l) && !cap->field_held;
+}
+
 void sv_capture_light_row(const sv_capture *cap, int k, int y, float *g)
 {
     if (cap->flat.coef)
@@ -431,7 +436,7 @@ int sv_capture_decode_row(sv_capture *cap, int k, int y, float *values, uint8_t 
         return -1;
     /* the light even over the sample; an aligned capture's after the warp,
      * at the sample's point (src/warpread.c) */
-    if ((cap->flat.coef || cap->near_l) && !cap->field_held && !cap->warps) {
+    if (sv_capture_divides_light(cap) && !cap->warps) {
         const int nch = cap->channels;
         sv_capture_light_row(cap, k, y, cap->flat_row);
         for (int x = 0; x < cap->width; x++)

@@ -89,6 +89,11 @@ void sv_capture_close(sv_capture *cap);
  * are aligned. */
 void sv_capture_light_row(const sv_capture *cap, int k, int y, float *g);
 
+/* 1 where the values are divided by a light (a flat field or a near
+ * light) that this reader must divide out: a reader that keeps only the
+ * counts (field_held) leaves them as read. */
+int sv_capture_divides_light(const sv_capture *cap);
+
 /* Registers the images by warps (align.h's convention: image pixel = W *
  * reference pixel; 9 per image, kept by the caller): every band is then
  * resampled (Catmull-Rom bicubic) from each image at the warped positions; samples

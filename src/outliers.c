@@ -55,13 +55,16 @@ long sv_outliers_mask(const float *s, const float *m, uint8_t *mask, int nimg, i
         qsort(scratch, (size_t)n, sizeof *scratch, by_value);
         double median = n % 2 ? scratch[n / 2] : 0.5 * (scratch[n / 2 - 1] + scratch[n / 2]);
         double noise = fmax(1.4826 * median, SV_OUTLIER_FLOOR * level / n), limit = sigmas * noise;
-        for (int k = 0; k < nimg; k++)
-            over += image_rms(s, m, mask, k, nch, npix, p) > limit;
+        /* the sorted residuals are spent: scratch[k] now says whether image k is over */
+        for (int k = 0; k < nimg; k++) {
+            scratch[k] = image_rms(s, m, mask, k, nch, npix, p) > limit;
+            over += scratch[k] != 0.0f;
+        }
         if (over == 0 || over > SV_OUTLIER_MOST * images)
             continue;
         for (int k = 0; k < nimg; k++) {
             uint8_t *b = &mask[(size_t)k * npix + p];
-            if (image_rms(s, m, mask, k, nch, npix, p) > limit) {
+            if (scratch[k] != 0.0f) {
                 for (int c = 0; c < nch; c++)
                     total += !((*b >> c) & 1);
                 *b |= all;   /* a shadow or a speck darkens every channel */

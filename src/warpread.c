@@ -122,7 +122,7 @@ int sv_warped_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mask
         }
         /* the light is divided out at the sample's point, the reference's
          * pixel: the lamps stood by the sample while the camera moved */
-        const int lit = (cap->flat.coef || cap->near_l) && !cap->field_held;
+        const int lit = sv_capture_divides_light(cap);
         for (int y = 0; y < rows; y++) {
             if (lit)
                 sv_capture_light_row(cap, k, y0 + y, cap->flat_row);
