@@ -8,6 +8,15 @@ mkdir -p "$work"
 cd "$work" || exit 99
 failures=0
 
+# python3 on the PATH may be a version manager's shim (pyenv's is a bash
+# script costing 0.2-0.3 s a start, and the tests start python3 hundreds
+# of times: a minute of test_opencv_inputs.sh alone): the interpreter is
+# resolved once and called directly, the same one the shim would run.
+SV_PYTHON3=$(command python3 -c 'import sys; print(sys.executable)' 2>/dev/null) || SV_PYTHON3=
+if [ -n "$SV_PYTHON3" ] && [ -x "$SV_PYTHON3" ]; then
+    python3() { "$SV_PYTHON3" "$@"; }
+fi
+
 fail() {
     echo "FAIL: $*"
     failures=$((failures + 1))
