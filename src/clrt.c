@@ -183,8 +183,8 @@ int sv_cl_select(const sv_device_sel *sel, const sv_cl_device_info *list, int co
     switch (sel->kind) {
     case SV_DEVSEL_INDEX:
         if (sel->index >= count)
-            return sv_error("device %d does not exist: there are %d devices (see `svbrdf devices`)",
-                            sel->index, count);
+            return sv_error("device %d does not exist: there %s %d device%s (see `svbrdf devices`)",
+                            sel->index, count == 1 ? "is" : "are", count, count == 1 ? "" : "s");
         return sel->index;
     case SV_DEVSEL_TYPE:
         for (int i = 0; i < count; i++)

@@ -271,9 +271,9 @@ static int parse_rings(const cJSON *root, sv_ring *rings, int *nrings)
         if (sv_jint(it, p, "n", 0, 1, SV_MAX_RING_IMAGES, &r->n))
             return -1;
         if (r->n < SV_MIN_RING_N)
-            return sv_error("%s.n: a ring of %d images is too few: at least %d are needed (below, "
+            return sv_error("%s.n: a ring of %d image%s is too few: at least %d are needed (below, "
                             "its second harmonic, which gives the anisotropy axis, is not measured)",
-                            p, r->n, SV_MIN_RING_N);
+                            p, r->n, r->n == 1 ? "" : "s", SV_MIN_RING_N);
         if (parse_elevations(it, p, r))
             return -1;
         if (sv_jnumber(it, p, "phi0", 0, -360, 360, &deg))
@@ -654,8 +654,8 @@ static int parse_flat_field(const cJSON *root, int total, sv_fit_config *cfg)
     cfg->flat_field.inputs = l.names;   /* owned, parsed or not */
     cfg->flat_field.n = l.n;
     if (rc == 0 && l.n != total)
-        return sv_error("flat_field.inputs: %d images, but the rings hold %d (one card image per "
-                        "input, lit as it is)", l.n, total);
+        return sv_error("flat_field.inputs: %d image%s, but the rings hold %d (one card image per "
+                        "input, lit as it is)", l.n, l.n == 1 ? "" : "s", total);
     return rc;
 }
 
@@ -748,7 +748,8 @@ static int count_mismatch(const sv_fit_config *cfg, int total)
         return sv_error("inputs: 1 image, but the rings hold %d (sum of rings[].n); '%s' holds %d pages: "
                         "to read them as the photographs, write \"inputs\": {\"stack\": FILE}", total,
                         cfg->inputs[0], tl.pages);
-    return sv_error("inputs: %d images, but the rings hold %d (sum of rings[].n)", cfg->ninputs, total);
+    return sv_error("inputs: %d image%s, but the rings hold %d (sum of rings[].n)", cfg->ninputs,
+                    cfg->ninputs == 1 ? "" : "s", total);
 }
 
 /* exposure: one positive number per input (relative exposure: shutter,
@@ -769,8 +770,8 @@ static int parse_exposure(const cJSON *root, sv_fit_config *cfg)
         return sv_error("exposure: expected an array of numbers, one per input, or \"exif\", got %s",
                         sv_jtype(e));
     if (cJSON_GetArraySize(e) != cfg->ninputs)
-        return sv_error("exposure: %d values, expected %d (one per input)", cJSON_GetArraySize(e),
-                        cfg->ninputs);
+        return sv_error("exposure: %d value%s, expected %d (one per input)", cJSON_GetArraySize(e),
+                        cJSON_GetArraySize(e) == 1 ? "" : "s", cfg->ninputs);
     if (!(cfg->exposure = calloc((size_t)cfg->ninputs, sizeof *cfg->exposure)))
         return sv_error("out of memory");
     cJSON_ArrayForEach(it, e) {

@@ -86,6 +86,9 @@ expect_error "fewer values than unknowns" out \
 good_rings='[{"theta_i": 45, "n": 16}]'
 fit_config count.json '{"pattern": "cap/capture_%02d.png", "count": 20}'
 expect_error "inputs and rings disagree" out "inputs: 20 images, but the rings hold 16" "$SVBRDF" fit count.json
+# one image: the count's noun in the singular
+fit_config one.json '["cap/capture_00.png"]'
+expect_error "one input for a ring of 16" out "inputs: 1 image, but the rings hold 16" "$SVBRDF" fit one.json
 good_rings='[{"theta_i": 45, "n": 20}]'
 
 fit_config missing.json "[$(inputs_with cap/nothing_here.png)]"
