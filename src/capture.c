@@ -148,6 +148,40 @@ static int measure_light_scales(sv_capture *cap, const sv_fit_config *cfg)
                : 0;
 }
 
+/* The brackets' images, each like the inputs' (inputs[k0]); a light whose
+ * shot is missing opens none. */
+static int open_brackets(sv_capture *cap, const sv_fit_config *cfg, int k0)
+{
+    const int n = cap->nimages;
+    if (cap->bits == 32)
+        return sv_error("brackets: '%s' holds float values, which have no saturated code to fill in: "
+                        "merge the exposures into the float images, or give them as 16-bit codes",
+                        cfg->inputs[k0]);
+    if (!(cap->bracket_images = calloc((size_t)cfg->nbrackets * n, sizeof *cap->bracket_images)) ||
+        !(cap->bracket_row = malloc(sizeof(uint16_t) * (size_t)cap->width * (size_t)cap->channels)))
+        return sv_error("out of memory");
+    cap->nbrackets = cfg->nbrackets;
+    for (int b = 0; b < cfg->nbrackets; b++) {
+        cap->bracket_scale[b] = (float)(1.0 / cfg->brackets[b].exposure);
+        for (int k = 0; k < n; k++) {
+            const char *path = cfg->brackets[b].inputs[k];
+            sv_image **im = &cap->bracket_images[(size_t)b * n + k];
+            int w, h, ch, bits;
+            if (!path || !cfg->inputs[k])
+                continue;   /* no bracket for this light, or no photograph to fill in */
+            if (!(*im = sv_image_open(path)))
+                return sv_error_prefix("brackets[%d].inputs[%d]: ", b, k);
+            sv_image_dims(*im, &w, &h, &ch, &bits);
+            if (w != cap->width || h != cap->height || ch != cap->channels || bits != cap->bits)
+                return sv_error("brackets[%d].inputs[%d]: '%s' is %dx%d %s %d-bit, the inputs %dx%d %s "
+                                "%d-bit (inputs[%d], '%s')", b, k, path, w, h, ch == 1 ? "gray" : "RGB", bits,
+                                cap->width, cap->height, cap->channels == 1 ? "gray" : "RGB", cap->bits, k0,
+                                cfg->inputs[k0]);
+        }
+    }
+    return 0;
+}
+
 sv_capture *sv_capture_open(const sv_fit_config *cfg)
 {
     return sv_capture_open_with_field(cfg, NULL);
@@ -208,10 +242,14 @@ sv_capture *sv_capture_open_with_field(const sv_fit_config *cfg, const sv_flat_f
             goto fail;
         }
     }
+    if (cfg->nbrackets && open_brackets(cap, cfg, k0))
+        goto fail;
     if (cfg->mask && open_mask(cap, cfg))
         goto fail;
     for (int k = 0; k < cap->nimages; k++)
         cap->whole_bytes += cap->images[k] ? sv_image_whole_bytes(cap->images[k]) : 0;
+    for (int i = 0; i < cap->nbrackets * cap->nimages; i++)
+        cap->whole_bytes += cap->bracket_images[i] ? sv_image_whole_bytes(cap->bracket_images[i]) : 0;
     if (cap->mask)
         cap->whole_bytes += sv_image_whole_bytes(cap->mask);
     cap->roi = cfg->roi;
@@ -340,6 +378,43 @@ int sv_capture_plateau(const sv_capture *cap, int c, sv_plateau *p)
                            cap->saturation, p);
 }
 
+/* Image k's row just decoded (its codes still in cap->row): each sample
+ * the inputs saturate takes the longest bracket that holds it unsaturated
+ * (and above black), in the inputs' units (over the bracket's exposure);
+ * counted as the inputs' own samples are.  Every bracket's row is read, to
+ * keep its stream in step. */
+static int fill_from_brackets(sv_capture *cap, int k, int row_in, int x0, int x1, float *values,
+                              uint8_t *bits)
+{
+    const int w = cap->width, nch = cap->channels;
+    for (int b = 0; b < cap->nbrackets; b++) {
+        sv_image *im = cap->bracket_images[(size_t)b * cap->nimages + k];
+        if (!im)
+            continue;
+        if (sv_image_read_row(im, cap->bracket_row))
+            return sv_error_prefix("brackets[%d].inputs[%d]: ", b, k);
+        for (int x = 0; x < w; x++) {
+            if (!sv_image_opaque(cap->images[k], x) || !sv_image_opaque(im, x))
+                continue;
+            const int counted = row_in && x >= x0 && x < x1;
+            for (int c = 0; c < nch; c++) {
+                size_t i = (size_t)x * nch + c;
+                int code = cap->bracket_row[i] > cap->maxcode ? cap->maxcode : cap->bracket_row[i];
+                if (cap->row[i] < cap->saturation || !((bits[x] >> c) & 1) || code <= cap->black ||
+                    code >= cap->saturation)
+                    continue;   /* not saturated, filled already, or no better here */
+                values[i] = cap->lut[code] * cap->bracket_scale[b];
+                bits[x] &= (uint8_t)~(1u << c);
+                cap->unsaturated[k] += counted;
+                cap->lit[k] += counted;
+                cap->value_sum[k] += counted ? values[i] : 0.0;
+                cap->filled += counted;
+            }
+        }
+    }
+    return 0;
+}
+
 static int decode_values(sv_capture *cap, int k, int y, float *values, uint8_t *bits)
 {
     const int w = cap->width, nch = cap->channels;
@@ -409,7 +484,7 @@ static int decode_values(sv_capture *cap, int k, int y, float *values, uint8_t *
         }
         bits[x] = m;
     }
-    return 0;
+    return fill_from_brackets(cap, k, row_in, x0, x1, values, bits);
 }
 
 int sv_capture_divides_light(const sv_capture *cap)
@@ -483,6 +558,9 @@ int sv_capture_read_band(sv_capture *cap, int rows, float *samples, uint8_t *mas
             if (cap->images[k] && (cap->frow ? sv_image_read_row_float(cap->images[k], cap->frow)
                                              : sv_image_read_row(cap->images[k], cap->row)))
                 return sv_error_prefix("%s[%d]: ", cap->key, k);
+        for (int i = 0; i < cap->nbrackets * cap->nimages; i++)
+            if (cap->bracket_images[i] && sv_image_read_row(cap->bracket_images[i], cap->bracket_row))
+                return sv_error_prefix("brackets[%d].inputs[%d]: ", i / cap->nimages, i % cap->nimages);
         if (sv_capture_mask_row(cap, 0, NULL, 0))
             return -1;
         cap->next_row++;
@@ -499,6 +577,10 @@ void sv_capture_close(sv_capture *cap)
     for (int k = 0; cap->images && k < cap->nimages; k++)
         sv_image_close(cap->images[k]);
     free(cap->images);
+    for (int i = 0; cap->bracket_images && i < cap->nbrackets * cap->nimages; i++)
+        sv_image_close(cap->bracket_images[i]);
+    free(cap->bracket_images);
+    free(cap->bracket_row);
     free(cap->lut);
     free(cap->inv_exposure);
     free(cap->light_scale);

@@ -37,6 +37,12 @@ typedef struct {
                                           * (inspect): the field is not divided out */
     float inv_irradiance[3];             /* per channel: 1 / irradiance (calibration), else 1 */
     sv_image **images;
+    int nbrackets;                       /* exposure brackets (config.h), longest first */
+    sv_image **bracket_images;           /* [b * nimages + k]; NULL: none for that light */
+    float bracket_scale[SV_MAX_BRACKETS];   /* 1 / the bracket's exposure */
+    uint16_t *bracket_row;               /* a row of a bracket's codes */
+    long filled;                         /* counted samples saturated in the inputs and
+                                          * taken from a bracket */
     uint16_t *row;
     float *frow;                         /* float (32-bit) images: a row of values */
     char *const *inputs;                 /* their paths, for messages */

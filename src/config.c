@@ -659,6 +659,64 @@ static int parse_flat_field(const cJSON *root, int total, sv_fit_config *cfg)
     return rc;
 }
 
+/* "brackets": [{"inputs": <as inputs>, "exposure": 0.25}, ...]: shorter
+ * exposures of each photograph, which fill in its saturated samples
+ * (docs/inputs.md, "Exposure brackets"); kept longest first, the order
+ * they fill in. */
+static int parse_brackets(const cJSON *root, int total, sv_fit_config *cfg)
+{
+    static const char *const keys[] = {"inputs", "exposure", NULL};
+    const cJSON *b = cJSON_GetObjectItemCaseSensitive(root, "brackets"), *it;
+    char p[48];
+    if (!b)
+        return 0;
+    if (!cJSON_IsArray(b) || cJSON_GetArraySize(b) < 1 || cJSON_GetArraySize(b) > SV_MAX_BRACKETS)
+        return sv_error("brackets: expected an array of 1 to %d objects {\"inputs\": ..., \"exposure\": "
+                        "0.25}, got %s", SV_MAX_BRACKETS,
+                        cJSON_IsArray(b) ? "an array of another size" : sv_jtype(b));
+    cJSON_ArrayForEach(it, b) {
+        const int i = cfg->nbrackets;
+        image_list l = {NULL, 0, 0};
+        snprintf(p, sizeof p, "brackets[%d]", i);
+        if (!cJSON_IsObject(it))
+            return sv_error("%s: expected an object {\"inputs\": ..., \"exposure\": 0.25}, got %s", p,
+                            sv_jtype(it));
+        if (sv_jkeys(it, p, keys) || sv_jnumber(it, p, "exposure", -1, 1e-6, 1, &cfg->brackets[i].exposure))
+            return -1;
+        if (!(cfg->brackets[i].exposure > 0))
+            return sv_error("%s.exposure: missing (the bracket's exposure over the inputs' own, below 1)", p);
+        if (!(cfg->brackets[i].exposure < 1))
+            return sv_error("%s.exposure: %g: a bracket fills in the samples the inputs saturate, so it "
+                            "is shorter than they are (below 1); give the longest exposure as inputs",
+                            p, cfg->brackets[i].exposure);
+        const cJSON *in = cJSON_GetObjectItemCaseSensitive(it, "inputs");
+        if (!in)
+            return sv_error("%s.inputs: missing (the bracket's images, one per input, in the inputs' order)", p);
+        snprintf(p, sizeof p, "brackets[%d].inputs", i);
+        int rc = parse_image_list(in, p, total, cfg->dir, &l);
+        cfg->brackets[i].inputs = l.names;   /* owned, parsed or not */
+        cfg->brackets[i].n = l.n;
+        cfg->nbrackets++;
+        if (rc)
+            return -1;
+        if (l.n != total)
+            return sv_error("%s: %d image%s, but the rings hold %d (one per input, the same light)", p, l.n,
+                            l.n == 1 ? "" : "s", total);
+        for (int j = 0; j < i; j++)
+            if (cfg->brackets[j].exposure == cfg->brackets[i].exposure)
+                return sv_error("brackets[%d].exposure: %g, as brackets[%d]'s: each bracket is an exposure "
+                                "of its own", i, cfg->brackets[i].exposure, j);
+    }
+    /* longest first: each fills what the longer ones left saturated */
+    for (int i = 1; i < cfg->nbrackets; i++)
+        for (int j = i; j > 0 && cfg->brackets[j].exposure > cfg->brackets[j - 1].exposure; j--) {
+            sv_bracket t = cfg->brackets[j];
+            cfg->brackets[j] = cfg->brackets[j - 1];
+            cfg->brackets[j - 1] = t;
+        }
+    return 0;
+}
+
 /* inputs, after the rings */
 static int parse_inputs(const cJSON *root, int total, sv_fit_config *cfg)
 {
@@ -1058,7 +1116,7 @@ static int apply_sets(const sv_overrides *ov, cJSON *root, char ***sets, int *ns
 
 int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *cfg)
 {
-    static const char *const keys[] = {"inputs", "exposure", "rings", "transfer", "black_level",
+    static const char *const keys[] = {"inputs", "brackets", "exposure", "rings", "transfer", "black_level",
                                        "saturation_level", "saturation_value", "roi", "distribution", "alpha_min",
                                        "theta_max", "device", "tile", "memory_limit_mb", "device_memory_limit_mb", "mask", "calibration", "align",
                                        "output", "fit", "flat_field", "light_distance",
@@ -1074,7 +1132,8 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
         goto done;
     for (int r = 0; r < cfg->nrings; r++)
         total += cfg->rings[r].n;
-    if (parse_inputs(root, total, cfg) || parse_flat_field(root, total, cfg) || parse_exposure(root, cfg) ||
+    if (parse_inputs(root, total, cfg) || parse_brackets(root, total, cfg) || parse_flat_field(root, total, cfg) ||
+        parse_exposure(root, cfg) ||
         sv_jenum(root, "", "transfer", sv_transfer_names, SV_TRANSFER_LINEAR, &cfg->transfer) ||
         sv_jint(root, "", "black_level", 0, 0, 65534, &cfg->black_level) ||
         sv_jint(root, "", "saturation_level", -1, 1, 65535, &cfg->saturation_level) ||
@@ -1151,6 +1210,11 @@ void sv_fit_config_free(sv_fit_config *cfg)
     for (int i = 0; cfg->flat_field.inputs && i < cfg->flat_field.n; i++)
         free(cfg->flat_field.inputs[i]);
     free(cfg->flat_field.inputs);
+    for (int b = 0; b < cfg->nbrackets; b++) {
+        for (int i = 0; cfg->brackets[b].inputs && i < cfg->brackets[b].n; i++)
+            free(cfg->brackets[b].inputs[i]);
+        free(cfg->brackets[b].inputs);
+    }
     free(cfg->exposure);
     free(cfg->mask);
     free(cfg->file);

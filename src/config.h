@@ -16,6 +16,7 @@
 #define SV_CARD_ALBEDO 0.8     /* synth's flat_field card */
 #define SV_FLAT_MAX_DEGREE 4   /* flat_field.degree: 15 terms */
 #define SV_MAX_RING_IMAGES 256   /* a ring's most (a light every 1.4 degrees) */
+#define SV_MAX_BRACKETS 4        /* shorter exposures of every photograph (brackets) */
 #define SV_MAX_IMAGES 512        /* a capture's most, all rings together (each stays open) */
 #define SV_MIN_RING_SHOTS 5      /* photographs a ring keeps where shots are missing (rings[].n's least) */
 #define SV_OUTLIERS_MIN 3        /* fit.outliers' least (nonzero): below it noise is an outlier */
@@ -25,6 +26,13 @@ enum { SV_FORMAT_EXR = 1, SV_FORMAT_PNG = 2 };
 enum { SV_DEVSEL_DEFAULT = 0, SV_DEVSEL_INDEX, SV_DEVSEL_NAME, SV_DEVSEL_TYPE };
 enum { SV_SCENE_UNIFORM = 0, SV_SCENE_STRIPES, SV_SCENE_DISC, SV_SCENE_TILTED,
        SV_SCENE_POPULATION, SV_SCENE_EXTREMES, SV_SCENE_TEXTURE };
+
+/* A shorter exposure of every photograph (docs/inputs.md, "Exposure brackets"). */
+typedef struct {
+    char **inputs;               /* resolved paths, one per input (NULL: none for that light) */
+    int n;
+    double exposure;             /* relative to the inputs' own, in (0, 1) */
+} sv_bracket;
 
 typedef struct {
     double theta_i;   /* light elevation from the normal, radians */
@@ -113,6 +121,8 @@ typedef struct {
         int degree;                  /* of each image's polynomial field */
         sv_roi region;               /* where the card lies in its images; width 0: all of them */
     } flat_field;
+    int nbrackets;                   /* exposure brackets (docs/inputs.md, "Exposure brackets") */
+    sv_bracket brackets[SV_MAX_BRACKETS];   /* the longest exposure first */
     double light_distance;           /* the lights' distance from the rig's axis (light_centre), in
                                       * image widths (docs/model.md, "A near light"); 0: distant */
     double light_centre[2];          /* where that axis meets the sample, pixels (x right, y down);

@@ -660,6 +660,13 @@ int sv_run_fit(const sv_fit_config *cfg)
         if (reused)
             sv_info("fit: resumed: %d band%s from the interrupted run\n", reused,
                     reused > 1 ? "s" : "");
+        if (cap->nbrackets) {
+            long read = 0;
+            for (int k = 0; k < cap->nimages; k++)
+                read += cap->opaque[k];
+            sv_info("fit: brackets: %ld samples saturated in the inputs taken from shorter exposures "
+                    "(%.2f%% of the samples read)\n", cap->filled, read ? 100.0 * cap->filled / read : 0.0);
+        }
         static const char *const names[SV_FLAG_COUNT] = {
             "masked", "isotropic", "no_signal", "at_bound", "not_converged", "ill_determined",
             "estimate_only", "too_few_samples", "background", "relight_uncertain", "outliers"};

@@ -163,6 +163,7 @@ int sv_flat_field_measure(const sv_fit_config *cfg, sv_flat_field *ff)
     card.inputs_key = "flat_field.inputs";
     card.stack = 0;
     card.flat_field.n = 0;
+    card.nbrackets = 0;        /* the card's own exposure */
     card.light_distance = 0;   /* the card shows the light as it falls, near or far */
     card.mask = NULL;
     card.exposure = NULL;

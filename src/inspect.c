@@ -66,6 +66,10 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
     else
         printf("inspect: saturated: codes at or above %d; dark: at or below black_level %d\n", cap->saturation,
                cap->black);
+    if (cap->nbrackets)
+        printf("inspect: %d bracket%s in the inputs' saturated samples: %ld of them, so saturated "
+               "below counts what no bracket holds, and mean takes the brackets' values\n", cap->nbrackets,
+               cap->nbrackets == 1 ? " fills" : "s fill", cap->filled);
     printf("%6s %5s %11s %10s %10s %10s %12s %10s  %s\n", "image", "ring", "azimuth", "mean", "saturated", "dark",
            "transparent", floats ? "largest" : "max code", "file");
     double lo = -1, hi = 0;
@@ -130,6 +134,10 @@ static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_
     } else {
         cJSON_AddNumberToObject(root, "black_level", cap->black);
         cJSON_AddNumberToObject(root, "saturation_level", cap->saturation);
+        if (cap->nbrackets) {
+            cJSON_AddNumberToObject(root, "brackets", cap->nbrackets);
+            cJSON_AddNumberToObject(root, "bracket_filled", (double)cap->filled);
+        }
     }
     imgs = cJSON_AddArrayToObject(root, "inputs");
     for (int k = 0; imgs && k < cap->nimages; k++) {

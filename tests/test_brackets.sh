@@ -1,0 +1,160 @@
+#!/bin/sh
+# Exposure brackets (docs/inputs.md, "Exposure brackets"): a two-ring
+# capture rewritten as an exposure twice as long would have stored it
+# (tests/make_brackets.py: each code doubled, clipped at 65535: 20% of the
+# samples saturated), with the originals as its bracket at 0.5 and
+# "exposure" 2, fits to the originals' maps byte for byte (doubling a code
+# and halving its value are exact in float), and the fit counts as filled
+# in exactly the samples the script saturated. Alone, the long exposure
+# masks them and alpha_x is far off. A bracket without one light's image
+# leaves that light's saturated samples masked; a region of interest below
+# the first rows keeps the brackets' streams in step; an aligned capture
+# reads them through its warps (render --capture checks it). Refusals: an exposure
+# of 1 or more, none, two brackets of one exposure, a list of the wrong
+# length, an image of another depth, a missing file (before any work, in
+# --dry-run too), float inputs.
+. "$SRCDIR/tests/lib.sh"
+
+cat >s.json <<'JSON'
+{"scene": "population", "width": 40, "height": 32, "seed": 5,
+ "rings": [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10}],
+ "noise": {"relative": 0.01}, "output": {"folder": "c", "formats": ["exr"]}}
+JSON
+run_ok "synth" "$SVBRDF" synth --quiet s.json
+mkdir -p c/long
+python3 "$SRCDIR/tests/make_brackets.py" c/capture_%02d.png 20 2 c/long/capture_%02d.png >counts.txt ||
+    fail "make_brackets"
+read -r saturated samples <counts.txt
+per_image=$(sed -n 2p counts.txt)
+echo "the long exposure saturates $saturated of $samples samples; per image: $per_image"
+[ "$saturated" -gt $((samples / 10)) ] && pass "over 10% of the samples saturated" ||
+    fail "only $saturated of $samples saturated"
+
+/usr/bin/python3 - <<'PY' || fail "write the configurations"
+import json
+c = json.load(open('c/fit.json'))
+def write(name, folder, **keys):
+    d = dict(c)
+    d['output'] = {'folder': folder, 'formats': ['exr']}
+    d.update(keys)
+    json.dump(d, open('c/' + name, 'w'))
+write('orig.json', 'maps')
+long_inputs = {'pattern': 'long/capture_%02d.png', 'count': 20}
+write('long.json', 'maps_long', inputs=long_inputs, exposure=[2] * 20)
+br = [{'inputs': {'pattern': 'capture_%02d.png', 'count': 20}, 'exposure': 0.5}]
+write('br.json', 'maps_br', inputs=long_inputs, exposure=[2] * 20, brackets=br)
+holes = ['capture_%02d.png' % k for k in range(20)]
+holes[3] = None
+write('holes.json', 'maps_holes', inputs=long_inputs, exposure=[2] * 20,
+      brackets=[{'inputs': holes, 'exposure': 0.5}])
+roi = {'x': 0, 'y': 8, 'width': 40, 'height': 16}
+write('orig_roi.json', 'maps_roi', roi=roi)
+write('br_roi.json', 'maps_br_roi', inputs=long_inputs, exposure=[2] * 20, brackets=br, roi=roi)
+def bad(name, brackets, **keys):
+    write(name, 'bad', inputs=long_inputs, exposure=[2] * 20, brackets=brackets, **keys)
+bad('b_one.json', [{'inputs': br[0]['inputs'], 'exposure': 1}])
+bad('b_none.json', [{'inputs': br[0]['inputs']}])
+bad('b_twice.json', [br[0], dict(br[0])])
+bad('b_short.json', [{'inputs': {'pattern': 'capture_%02d.png', 'count': 19}, 'exposure': 0.5}])
+gone = ['capture_%02d.png' % k for k in range(20)]
+gone[7] = 'nowhere.png'
+bad('b_gone.json', [{'inputs': gone, 'exposure': 0.5}])
+depth = ['capture_%02d.png' % k for k in range(20)]
+depth[5] = '../e8/capture_05.png'
+bad('b_depth.json', [{'inputs': depth, 'exposure': 0.5}])
+PY
+
+run_ok "fit the originals" "$SVBRDF" fit --quiet c/orig.json
+"$SVBRDF" fit c/br.json >out.txt 2>err.txt || fail "fit with the bracket: $(tail -3 err.txt)"
+grep -q "fit: brackets: $saturated samples saturated in the inputs taken from shorter exposures" err.txt &&
+    pass "the fit fills in the $saturated samples saturated" || fail "filled: $(grep brackets: err.txt)"
+same_maps c/maps c/maps_br "long exposure with its bracket against the originals"
+run_ok "fit the long exposure alone" "$SVBRDF" fit --quiet c/long.json
+"$TOOLS/mapstat" relative c/maps_long/alpha_x.exr c/truth/alpha_x.exr --p95-max 0.1 >alone.txt 2>&1 &&
+    fail "the long exposure alone: alpha_x p95 within 10%: $(tail -1 alone.txt)" ||
+    pass "the long exposure alone: alpha_x off ($(tail -1 alone.txt))"
+"$TOOLS/mapstat" relative c/maps_br/alpha_x.exr c/truth/alpha_x.exr --p95-max 0.05 &&
+    pass "with the bracket: alpha_x p95 within 5%" || fail "with the bracket: alpha_x p95"
+
+# no bracket image for inputs[3]: its saturated samples stay masked
+sat3=$(echo "$per_image" | cut -d' ' -f4)
+"$SVBRDF" fit c/holes.json >out.txt 2>err.txt || fail "fit, a bracket without inputs[3]: $(tail -3 err.txt)"
+grep -q "fit: brackets: $((saturated - sat3)) samples saturated" err.txt &&
+    pass "a bracket without inputs[3]: its $sat3 saturated samples not filled" ||
+    fail "a bracket without inputs[3]: $(grep brackets: err.txt), expected $((saturated - sat3))"
+
+run_ok "fit the originals, rows 8 to 23" "$SVBRDF" fit --quiet c/orig_roi.json
+run_ok "fit with the bracket, rows 8 to 23" "$SVBRDF" fit --quiet c/br_roi.json
+same_maps c/maps_roi c/maps_br_roi "a region below the first rows"
+
+"$SVBRDF" inspect c/br.json >out.txt 2>&1 || fail "inspect with the bracket"
+grep -q "1 bracket fills in the inputs' saturated samples: $saturated of them" out.txt &&
+    pass "inspect names the filled samples" || fail "inspect: $(sed -n 3p out.txt)"
+
+# aligned: the brackets are read through their light's warp. The fit's
+# warps are measured on the inputs (the long exposure), so its maps are
+# not the originals'; the capture read through one set of warps is: the
+# originals' fit re-rendered against the bracketed capture (render
+# --capture, through the warps.json beside the maps) errs exactly as
+# against the originals, map for map.
+cat >a.json <<'JSON'
+{"scene": "texture", "width": 160, "height": 120, "seed": 3, "rings": [{"theta_i": 45, "n": 10}],
+ "misalign": {"shift_max": 8, "angle_max": 1}, "output": {"folder": "a", "formats": ["exr"]}}
+JSON
+run_ok "synth a shifted capture" "$SVBRDF" synth --quiet a.json
+mkdir -p a/long
+python3 "$SRCDIR/tests/make_brackets.py" a/capture_%02d.png 10 2 a/long/capture_%02d.png >a_counts.txt ||
+    fail "make_brackets (shifted)"
+/usr/bin/python3 - <<'PY' || fail "write the aligned configurations"
+import json
+c = json.load(open('a/fit.json'))
+c["roi"] = {"x": 12, "y": 12, "width": 136, "height": 96}
+c['align'] = {'model': 'euclidean'}
+c['output'] = {'folder': 'maps', 'formats': ['exr']}
+json.dump(c, open('a/orig.json', 'w'))
+c['inputs'] = {'pattern': 'long/capture_%02d.png', 'count': 10}
+c['exposure'] = [2] * 10
+c['brackets'] = [{'inputs': {'pattern': 'capture_%02d.png', 'count': 10}, 'exposure': 0.5}]
+c['output'] = {'folder': 'maps_br', 'formats': ['exr']}
+json.dump(c, open('a/br.json', 'w'))
+PY
+run_ok "fit the shifted originals" "$SVBRDF" fit --quiet a/orig.json
+run_ok "fit the shifted long exposure with its bracket" "$SVBRDF" fit --quiet a/br.json
+run_ok "render the originals' fit against the originals" "$SVBRDF" render a/maps --capture a/orig.json --out a/r_orig
+run_ok "render the originals' fit against the bracketed capture" "$SVBRDF" render a/maps --capture a/br.json --out a/r_br
+cmp -s a/r_orig/render_error.exr a/r_br/render_error.exr &&
+    pass "aligned: the bracketed capture read through the warps is the originals'" ||
+    fail "aligned: render_error.exr differs"
+
+# refusals, before any work
+cat >e8.json <<'JSON'
+{"scene": "population", "width": 40, "height": 32, "bit_depth": 8,
+ "rings": [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10}], "output": {"folder": "e8"}}
+JSON
+run_ok "synth an 8-bit capture" "$SVBRDF" synth --quiet e8.json
+expect_error "a bracket of exposure 1" c/bad \
+    "brackets[0].exposure: 1: a bracket fills in the samples the inputs saturate, so it is shorter" \
+    "$SVBRDF" fit --quiet c/b_one.json
+expect_error "a bracket without exposure" c/bad "brackets[0].exposure: missing" "$SVBRDF" fit --quiet c/b_none.json
+expect_error "two brackets of one exposure" c/bad "brackets[1].exposure: 0.5, as brackets[0]'s" \
+    "$SVBRDF" fit --quiet c/b_twice.json
+expect_error "a bracket of 19 images" c/bad "brackets[0].inputs: 19 images, but the rings hold 20" \
+    "$SVBRDF" fit --quiet c/b_short.json
+expect_error "a bracket's file missing" c/bad "brackets[0].inputs[7]: " "$SVBRDF" fit --quiet c/b_gone.json
+expect_error "a bracket's file missing, dry run" c/bad "brackets[0].inputs[7]: " \
+    "$SVBRDF" fit --quiet --dry-run c/b_gone.json
+expect_error "an 8-bit bracket image" c/bad "brackets[0].inputs[5]: 'c/../e8/capture_05.png' is 40x32 RGB 8-bit, the inputs 40x32 RGB 16-bit" \
+    "$SVBRDF" fit --quiet c/b_depth.json
+cat >f.json <<'JSON'
+{"scene": "population", "width": 16, "height": 8, "bit_depth": 32,
+ "rings": [{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10}], "output": {"folder": "f"}}
+JSON
+run_ok "synth a float capture" "$SVBRDF" synth --quiet f.json
+/usr/bin/python3 -c "
+import json; c = json.load(open('f/fit.json'))
+c['brackets'] = [{'inputs': c['inputs'], 'exposure': 0.25}]; c['output'] = {'folder': 'bad'}
+json.dump(c, open('f/br.json', 'w'))" || fail "write f/br.json"
+expect_error "brackets of float images" f/bad "brackets: 'f/capture_00.exr' holds float values, which have no saturated code" \
+    "$SVBRDF" fit --quiet f/br.json
+
+finish
