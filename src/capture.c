@@ -148,6 +148,32 @@ static int measure_light_scales(sv_capture *cap, const sv_fit_config *cfg)
                : 0;
 }
 
+/* Bracket b's exposure of light k over its input's, from both photos'
+ * EXIF settings: below 1, as a bracket's must be. */
+static int bracket_exif(const sv_fit_config *cfg, int b, int k, double *e)
+{
+    sv_exif_exposure in, br;
+    char a[96], c[96];
+    const char *path = cfg->brackets[b].inputs[k];
+    if (!sv_exif_read_exposure(path, &br))
+        return sv_error("brackets[%d].exposure \"exif\": brackets[%d].inputs[%d] '%s' records no exposure "
+                        "settings (EXIF ExposureTime, FNumber, ISO): give the exposure as a number", b, b, k, path);
+    if (!sv_exif_read_exposure(cfg->inputs[k], &in))
+        return sv_error("brackets[%d].exposure \"exif\": inputs[%d] '%s' records no exposure settings to "
+                        "compare with: give the exposure as a number", b, k, cfg->inputs[k]);
+    *e = sv_exif_relative(&br, &in);
+    if (!(*e > 0))
+        return sv_error("brackets[%d].exposure \"exif\": brackets[%d].inputs[%d] '%s' records %s and "
+                        "inputs[%d] %s: no setting in common to compare", b, b, k, path,
+                        sv_exif_describe(&br, a, sizeof a), k, sv_exif_describe(&in, c, sizeof c));
+    if (!(*e < 1))
+        return sv_error("brackets[%d].exposure \"exif\": brackets[%d].inputs[%d] '%s' (%s) is exposed %.3g "
+                        "times as long as inputs[%d] (%s): a bracket is shorter than its input (give the "
+                        "longest exposure as inputs)", b, b, k, path, sv_exif_describe(&br, a, sizeof a), *e, k,
+                        sv_exif_describe(&in, c, sizeof c));
+    return 0;
+}
+
 /* The brackets' images, each like the inputs' (inputs[k0]); a light whose
  * shot is missing opens none. */
 static int open_brackets(sv_capture *cap, const sv_fit_config *cfg, int k0)
@@ -157,12 +183,13 @@ static int open_brackets(sv_capture *cap, const sv_fit_config *cfg, int k0)
         return sv_error("brackets: '%s' holds float values, which have no saturated code to fill in: "
                         "merge the exposures into the float images, or give them as 16-bit codes",
                         cfg->inputs[k0]);
+    const size_t row = (size_t)cap->width * (size_t)cap->channels;
     if (!(cap->bracket_images = calloc((size_t)cfg->nbrackets * n, sizeof *cap->bracket_images)) ||
-        !(cap->bracket_row = malloc(sizeof(uint16_t) * (size_t)cap->width * (size_t)cap->channels)))
+        !(cap->bracket_scale = calloc((size_t)cfg->nbrackets * n, sizeof *cap->bracket_scale)) ||
+        !(cap->bracket_row = malloc(sizeof(uint16_t) * row)) || !(cap->bracket_best = malloc(sizeof(float) * row)))
         return sv_error("out of memory");
     cap->nbrackets = cfg->nbrackets;
     for (int b = 0; b < cfg->nbrackets; b++) {
-        cap->bracket_scale[b] = (float)(1.0 / cfg->brackets[b].exposure);
         for (int k = 0; k < n; k++) {
             const char *path = cfg->brackets[b].inputs[k];
             sv_image **im = &cap->bracket_images[(size_t)b * n + k];
@@ -177,6 +204,10 @@ static int open_brackets(sv_capture *cap, const sv_fit_config *cfg, int k0)
                                 "%d-bit (inputs[%d], '%s')", b, k, path, w, h, ch == 1 ? "gray" : "RGB", bits,
                                 cap->width, cap->height, cap->channels == 1 ? "gray" : "RGB", cap->bits, k0,
                                 cfg->inputs[k0]);
+            double e = cfg->brackets[b].exposure;
+            if (e == SV_BRACKET_EXIF && bracket_exif(cfg, b, k, &e))
+                return -1;
+            cap->bracket_scale[(size_t)b * n + k] = (float)(1.0 / e);
         }
     }
     return 0;
@@ -379,16 +410,21 @@ int sv_capture_plateau(const sv_capture *cap, int c, sv_plateau *p)
 }
 
 /* Image k's row just decoded (its codes still in cap->row): each sample
- * the inputs saturate takes the longest bracket that holds it unsaturated
- * (and above black), in the inputs' units (over the bracket's exposure);
- * counted as the inputs' own samples are.  Every bracket's row is read, to
- * keep its stream in step. */
+ * the input saturates takes the longest of its brackets that holds it
+ * above black and below saturation, in the input's units (over the
+ * bracket's exposure); counted then as the input's own samples are.  Every
+ * bracket's row is read, to keep its stream in step. */
 static int fill_from_brackets(sv_capture *cap, int k, int row_in, int x0, int x1, float *values,
                               uint8_t *bits)
 {
     const int w = cap->width, nch = cap->channels;
+    float *best = cap->bracket_best;   /* the smallest scale (the longest exposure) so far */
+    if (!cap->nbrackets)
+        return 0;
+    memset(best, 0, sizeof(float) * (size_t)w * nch);
     for (int b = 0; b < cap->nbrackets; b++) {
         sv_image *im = cap->bracket_images[(size_t)b * cap->nimages + k];
+        const float scale = cap->bracket_scale[(size_t)b * cap->nimages + k];
         if (!im)
             continue;
         if (sv_image_read_row(im, cap->bracket_row))
@@ -396,20 +432,28 @@ static int fill_from_brackets(sv_capture *cap, int k, int row_in, int x0, int x1
         for (int x = 0; x < w; x++) {
             if (!sv_image_opaque(cap->images[k], x) || !sv_image_opaque(im, x))
                 continue;
-            const int counted = row_in && x >= x0 && x < x1;
             for (int c = 0; c < nch; c++) {
                 size_t i = (size_t)x * nch + c;
                 int code = cap->bracket_row[i] > cap->maxcode ? cap->maxcode : cap->bracket_row[i];
-                if (cap->row[i] < cap->saturation || !((bits[x] >> c) & 1) || code <= cap->black ||
-                    code >= cap->saturation)
-                    continue;   /* not saturated, filled already, or no better here */
-                values[i] = cap->lut[code] * cap->bracket_scale[b];
-                bits[x] &= (uint8_t)~(1u << c);
-                cap->unsaturated[k] += counted;
-                cap->lit[k] += counted;
-                cap->value_sum[k] += counted ? values[i] : 0.0;
-                cap->filled += counted;
+                if (cap->row[i] < cap->saturation || code <= cap->black || code >= cap->saturation ||
+                    (best[i] > 0 && best[i] <= scale))
+                    continue;   /* not saturated, of no use here, or a longer bracket has it */
+                values[i] = cap->lut[code] * scale;
+                best[i] = scale;
             }
+        }
+    }
+    for (int x = 0; x < w; x++) {
+        const int counted = row_in && x >= x0 && x < x1;
+        for (int c = 0; c < nch; c++) {
+            size_t i = (size_t)x * nch + c;
+            if (best[i] == 0)
+                continue;
+            bits[x] &= (uint8_t)~(1u << c);
+            cap->unsaturated[k] += counted;
+            cap->lit[k] += counted;
+            cap->value_sum[k] += counted ? values[i] : 0.0;
+            cap->filled += counted;
         }
     }
     return 0;
@@ -580,7 +624,9 @@ void sv_capture_close(sv_capture *cap)
     for (int i = 0; cap->bracket_images && i < cap->nbrackets * cap->nimages; i++)
         sv_image_close(cap->bracket_images[i]);
     free(cap->bracket_images);
+    free(cap->bracket_scale);
     free(cap->bracket_row);
+    free(cap->bracket_best);
     free(cap->lut);
     free(cap->inv_exposure);
     free(cap->light_scale);

@@ -37,10 +37,11 @@ typedef struct {
                                           * (inspect): the field is not divided out */
     float inv_irradiance[3];             /* per channel: 1 / irradiance (calibration), else 1 */
     sv_image **images;
-    int nbrackets;                       /* exposure brackets (config.h), longest first */
+    int nbrackets;                       /* exposure brackets (config.h) */
     sv_image **bracket_images;           /* [b * nimages + k]; NULL: none for that light */
-    float bracket_scale[SV_MAX_BRACKETS];   /* 1 / the bracket's exposure */
+    float *bracket_scale;                /* [b * nimages + k]: 1 / its exposure over its input's */
     uint16_t *bracket_row;               /* a row of a bracket's codes */
+    float *bracket_best;                 /* per sample of a row: the scale it was filled at, 0: not */
     long filled;                         /* counted samples saturated in the inputs and
                                           * taken from a bracket */
     uint16_t *row;

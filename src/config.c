@@ -661,8 +661,8 @@ static int parse_flat_field(const cJSON *root, int total, sv_fit_config *cfg)
 
 /* "brackets": [{"inputs": <as inputs>, "exposure": 0.25}, ...]: shorter
  * exposures of each photograph, which fill in its saturated samples
- * (docs/inputs.md, "Exposure brackets"); kept longest first, the order
- * they fill in. */
+ * (docs/inputs.md, "Exposure brackets"); which fills a sample is decided
+ * per image, where the exposures are known (capture.c). */
 static int parse_brackets(const cJSON *root, int total, sv_fit_config *cfg)
 {
     static const char *const keys[] = {"inputs", "exposure", NULL};
@@ -681,11 +681,19 @@ static int parse_brackets(const cJSON *root, int total, sv_fit_config *cfg)
         if (!cJSON_IsObject(it))
             return sv_error("%s: expected an object {\"inputs\": ..., \"exposure\": 0.25}, got %s", p,
                             sv_jtype(it));
-        if (sv_jkeys(it, p, keys) || sv_jnumber(it, p, "exposure", -1, 1e-6, 1, &cfg->brackets[i].exposure))
+        const cJSON *e = cJSON_GetObjectItemCaseSensitive(it, "exposure");
+        if (sv_jkeys(it, p, keys))
             return -1;
-        if (!(cfg->brackets[i].exposure > 0))
-            return sv_error("%s.exposure: missing (the bracket's exposure over the inputs' own, below 1)", p);
-        if (!(cfg->brackets[i].exposure < 1))
+        if (cJSON_IsString(e) && !strcmp(e->valuestring, "exif"))
+            cfg->brackets[i].exposure = SV_BRACKET_EXIF;
+        else if (e && !cJSON_IsNumber(e))
+            return sv_error("%s.exposure: expected a number below 1 or \"exif\", got %s", p, sv_jtype(e));
+        else if (sv_jnumber(it, p, "exposure", 0, 1e-6, 1, &cfg->brackets[i].exposure))
+            return -1;
+        if (cfg->brackets[i].exposure == 0)
+            return sv_error("%s.exposure: missing (the bracket's exposure over the inputs' own, below 1, "
+                            "or \"exif\")", p);
+        if (cfg->brackets[i].exposure != SV_BRACKET_EXIF && !(cfg->brackets[i].exposure < 1))
             return sv_error("%s.exposure: %g: a bracket fills in the samples the inputs saturate, so it "
                             "is shorter than they are (below 1); give the longest exposure as inputs",
                             p, cfg->brackets[i].exposure);
@@ -702,18 +710,11 @@ static int parse_brackets(const cJSON *root, int total, sv_fit_config *cfg)
         if (l.n != total)
             return sv_error("%s: %d image%s, but the rings hold %d (one per input, the same light)", p, l.n,
                             l.n == 1 ? "" : "s", total);
-        for (int j = 0; j < i; j++)
+        for (int j = 0; j < i && cfg->brackets[i].exposure != SV_BRACKET_EXIF; j++)
             if (cfg->brackets[j].exposure == cfg->brackets[i].exposure)
                 return sv_error("brackets[%d].exposure: %g, as brackets[%d]'s: each bracket is an exposure "
                                 "of its own", i, cfg->brackets[i].exposure, j);
     }
-    /* longest first: each fills what the longer ones left saturated */
-    for (int i = 1; i < cfg->nbrackets; i++)
-        for (int j = i; j > 0 && cfg->brackets[j].exposure > cfg->brackets[j - 1].exposure; j--) {
-            sv_bracket t = cfg->brackets[j];
-            cfg->brackets[j] = cfg->brackets[j - 1];
-            cfg->brackets[j - 1] = t;
-        }
     return 0;
 }
 

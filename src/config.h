@@ -31,8 +31,10 @@ enum { SV_SCENE_UNIFORM = 0, SV_SCENE_STRIPES, SV_SCENE_DISC, SV_SCENE_TILTED,
 typedef struct {
     char **inputs;               /* resolved paths, one per input (NULL: none for that light) */
     int n;
-    double exposure;             /* relative to the inputs' own, in (0, 1) */
+    double exposure;             /* relative to the inputs' own, in (0, 1); SV_BRACKET_EXIF:
+                                  * each image's from its EXIF over its input's */
 } sv_bracket;
+#define SV_BRACKET_EXIF -1.0
 
 typedef struct {
     double theta_i;   /* light elevation from the normal, radians */
@@ -122,7 +124,7 @@ typedef struct {
         sv_roi region;               /* where the card lies in its images; width 0: all of them */
     } flat_field;
     int nbrackets;                   /* exposure brackets (docs/inputs.md, "Exposure brackets") */
-    sv_bracket brackets[SV_MAX_BRACKETS];   /* the longest exposure first */
+    sv_bracket brackets[SV_MAX_BRACKETS];   /* in the configuration's order */
     double light_distance;           /* the lights' distance from the rig's axis (light_centre), in
                                       * image widths (docs/model.md, "A near light"); 0: distant */
     double light_centre[2];          /* where that axis meets the sample, pixels (x right, y down);

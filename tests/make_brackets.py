@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""make_brackets.py IN_PATTERN N FACTOR OUT_PATTERN: the N 16-bit PNGs
-IN_PATTERN % k as a FACTOR times longer exposure would have stored them
-(each code times FACTOR, an integer, clipped at 65535), written to
+"""make_brackets.py IN_PATTERN N FACTOR OUT_PATTERN [OFFSET]: the N 16-bit
+PNGs IN_PATTERN % k as a FACTOR times longer exposure would have stored
+them (each code times FACTOR, an integer, plus OFFSET (default 0: a
+bracket off by OFFSET codes), clipped at 65535), written to
 OUT_PATTERN % k.  The originals are then that exposure's bracket at
 1 / FACTOR.  Prints how many samples the longer exposure saturates (and the
 originals do not) and how many samples there are, then on a line each
@@ -15,6 +16,7 @@ from pngread import read  # noqa: E402
 from make_png_layouts import png  # noqa: E402
 
 src, n, factor, dst = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+offset = int(sys.argv[5]) if len(sys.argv) > 5 else 0
 filled = total = 0
 per_image = []
 for k in range(n):
@@ -27,8 +29,8 @@ for k in range(n):
         line = []
         for x in range(w):
             px = rows[y][x * ch:(x + 1) * ch]
-            filled += sum(v * factor >= 65535 and v < 65535 for v in px)
-            line.append(tuple(min(65535, v * factor) for v in px))
+            filled += sum(v * factor + offset >= 65535 and v < 65535 for v in px)
+            line.append(tuple(min(65535, v * factor + offset) for v in px))
         pixels.append(line)
     total += w * h * ch
     per_image.append(filled - before)

@@ -6,11 +6,13 @@
 # "exposure" 2, fits to the originals' maps byte for byte (doubling a code
 # and halving its value are exact in float), and the fit counts as filled
 # in exactly the samples the script saturated. Alone, the long exposure
-# masks them and alpha_x is far off. A bracket without one light's image
+# masks them and alpha_x is far off. The bracket's exposure from EXIF
+# ("exif") fits as the number. Of two brackets, the longer that holds a
+# sample fills it, whichever is listed first. A bracket without one light's image
 # leaves that light's saturated samples masked; a region of interest below
 # the first rows keeps the brackets' streams in step; an aligned capture
 # reads them through its warps (render --capture checks it). Refusals: an exposure
-# of 1 or more, none, two brackets of one exposure, a list of the wrong
+# of 1 or more (given, or from EXIF), none, two brackets of one exposure, a list of the wrong
 # length, an image of another depth, a missing file (before any work, in
 # --dry-run too), float inputs.
 . "$SRCDIR/tests/lib.sh"
@@ -75,6 +77,61 @@ run_ok "fit the long exposure alone" "$SVBRDF" fit --quiet c/long.json
     pass "the long exposure alone: alpha_x off ($(tail -1 alone.txt))"
 "$TOOLS/mapstat" relative c/maps_br/alpha_x.exr c/truth/alpha_x.exr --p95-max 0.05 &&
     pass "with the bracket: alpha_x p95 within 5%" || fail "with the bracket: alpha_x p95"
+
+# "exif": each bracket image's exposure over its input's, from their EXIF
+# settings: the long exposure at ISO 200 and the bracket at ISO 100 (both
+# 1/60 s, f/8) make 0.5 and fit to the numbers' maps byte for byte; a
+# bracket recording a longer exposure than its input is refused naming both
+mkdir -p c/xlong c/xshort
+for k in 00 01 02 03 04 05 06 07 08 09 10 11 12 13 14 15 16 17 18 19; do
+    python3 "$SRCDIR/tests/make_exif.py" c/long/capture_$k.png c/xlong/capture_$k.png 0.0166667 8 200 &&
+        python3 "$SRCDIR/tests/make_exif.py" c/capture_$k.png c/xshort/capture_$k.png 0.0166667 8 100 ||
+        fail "make_exif $k"
+done
+/usr/bin/python3 - <<'PY' || fail "write the exif configurations"
+import json
+c = json.load(open('c/br.json'))
+c['inputs'] = {'pattern': 'xlong/capture_%02d.png', 'count': 20}
+c['brackets'] = [{'inputs': {'pattern': 'xshort/capture_%02d.png', 'count': 20}, 'exposure': 'exif'}]
+c['output'] = {'folder': 'maps_exif', 'formats': ['exr']}
+json.dump(c, open('c/br_exif.json', 'w'))
+c['inputs'], c['brackets'][0]['inputs'] = c['brackets'][0]['inputs'], c['inputs']
+c['output'] = {'folder': 'bad'}
+json.dump(c, open('c/br_exif_longer.json', 'w'))
+PY
+run_ok "fit with the bracket's exposure from EXIF" "$SVBRDF" fit --quiet c/br_exif.json
+same_maps c/maps_br c/maps_exif "exposure \"exif\" against 0.5"
+expect_error "a bracket longer than its input (EXIF)" c/bad \
+    "brackets[0].exposure \"exif\": brackets[0].inputs[0] 'c/xlong/capture_00.png' (1/60 s, f/8, ISO 200) is exposed 2 times as long as inputs[0]" \
+    "$SVBRDF" fit --quiet c/br_exif_longer.json
+
+# two brackets: each saturated sample takes the longest that holds it,
+# whatever their order. The long exposure 4 times the originals, brackets
+# at 0.5 (twice the originals) and 0.25 (the originals off by 64 codes, so
+# that which one filled a sample shows): listed either way, the same maps
+mkdir -p c/long4 c/half c/off
+python3 "$SRCDIR/tests/make_brackets.py" c/capture_%02d.png 20 4 c/long4/capture_%02d.png >/dev/null &&
+    python3 "$SRCDIR/tests/make_brackets.py" c/capture_%02d.png 20 2 c/half/capture_%02d.png >/dev/null &&
+    python3 "$SRCDIR/tests/make_brackets.py" c/capture_%02d.png 20 1 c/off/capture_%02d.png 64 >/dev/null ||
+    fail "make_brackets (two brackets)"
+/usr/bin/python3 - <<'PY' || fail "write the two-bracket configurations"
+import json
+c = json.load(open('c/br.json'))
+c['inputs'] = {'pattern': 'long4/capture_%02d.png', 'count': 20}
+c['exposure'] = [4] * 20
+half = {'inputs': {'pattern': 'half/capture_%02d.png', 'count': 20}, 'exposure': 0.5}
+off = {'inputs': {'pattern': 'off/capture_%02d.png', 'count': 20}, 'exposure': 0.25}
+for name, order in (('two', [half, off]), ('two_rev', [off, half]), ('off', [off])):
+    c['brackets'] = order
+    c['output'] = {'folder': 'maps_' + name, 'formats': ['exr']}
+    json.dump(c, open('c/%s.json' % name, 'w'))
+PY
+for n in two two_rev off; do
+    run_ok "fit with brackets: $n" "$SVBRDF" fit --quiet c/$n.json
+done
+same_maps c/maps_two c/maps_two_rev "two brackets listed either way"
+cmp -s c/maps_two/kd.exr c/maps_off/kd.exr && fail "the shorter bracket alone fits as the two: kd the same" ||
+    pass "the shorter bracket alone fits otherwise (so the longer one filled the samples it holds)"
 
 # no bracket image for inputs[3]: its saturated samples stay masked
 sat3=$(echo "$per_image" | cut -d' ' -f4)
