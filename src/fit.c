@@ -527,6 +527,20 @@ int sv_run_fit(const sv_fit_config *cfg)
             sv_distribution_names[cfg->distribution], band, devs[0].cl->info.name,
             devs[0].cl->info.platform_name, devs[0].lanes, devs[0].lanes > 1 ? "s" : "",
             cfg->fit.double_precision ? ", in double precision" : "");
+    if (cfg->nbrackets) {
+        char list[160] = "";
+        for (int b = 0; b < cfg->nbrackets; b++) {
+            size_t used = strlen(list);
+            if (cfg->brackets[b].exposure == SV_BRACKET_EXIF)
+                snprintf(list + used, sizeof list - used, "%sfrom EXIF", b ? ", " : "");
+            else
+                snprintf(list + used, sizeof list - used, "%s%g", b ? ", " : "", cfg->brackets[b].exposure);
+        }
+        sv_info("fit: %d bracket%s of shorter exposure%s (over the inputs': %s) fill%s in the samples the "
+                "inputs saturate (docs/inputs.md, \"Exposure brackets\")\n", cfg->nbrackets,
+                cfg->nbrackets == 1 ? "" : "s", cfg->nbrackets == 1 ? "" : "s", list,
+                cfg->nbrackets == 1 ? "s" : "");
+    }
     if (cfg->nsets > 0) {   /* what the configuration was read with, before any work */
         char list[1024];
         size_t used = 0;
@@ -556,10 +570,10 @@ int sv_run_fit(const sv_fit_config *cfg)
     }
     if (cfg->dry_run) {
         int nbands = (h + band - 1) / band;
-        sv_info("fit: dry run: the configuration, the %d inputs' headers, the output folder, the "
+        sv_info("fit: dry run: the configuration, the %d inputs' headers%s, the output folder, the "
                 "device%s and the kernels are in order; %d band%s of %d rows (memory_limit_mb %.0f) "
                 "would be fitted%s into %s. Nothing fitted, nothing written (the samples themselves: "
-                "`svbrdf inspect`)\n", geo.nimages,
+                "`svbrdf inspect`)\n", geo.nimages, cfg->nbrackets ? " and their brackets'" : "",
                 ndev > 1 ? "s" : "", nbands, nbands == 1 ? "" : "s", band, cfg->memory_limit_mb,
                 cfg->fit.estimate_only ? " (Fourier estimates only)" : "", cfg->output.folder);
         rc = 0;
