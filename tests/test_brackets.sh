@@ -130,6 +130,10 @@ for n in two two_rev off; do
     run_ok "fit with brackets: $n" "$SVBRDF" fit --quiet c/$n.json
 done
 same_maps c/maps_two c/maps_two_rev "two brackets listed either way"
+"$SVBRDF" fit --dry-run c/two.json >out.txt 2>err.txt || fail "dry run with two brackets"
+grep -q "fit: 2 brackets of shorter exposures (over the inputs': 0.5, 0.25) fill in" err.txt &&
+    grep -q "the 20 inputs' headers and their brackets'" err.txt &&
+    pass "the fit names the brackets before any work" || fail "the brackets not named: $(cat err.txt)"
 cmp -s c/maps_two/kd.exr c/maps_off/kd.exr && fail "the shorter bracket alone fits as the two: kd the same" ||
     pass "the shorter bracket alone fits otherwise (so the longer one filled the samples it holds)"
 
