@@ -9,24 +9,20 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from pngread import read  # noqa: E402
-from make_png_layouts import png  # noqa: E402
+from make_png_layouts import recode  # noqa: E402
 
 src, n, level, dst = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 step = int(sys.argv[5]) if len(sys.argv) > 5 else 1
 clipped = total = 0
+
+
+def clip(px):
+    global clipped
+    out = tuple(min(level, v // step * step) for v in px)
+    clipped += sum(v == level for v in out)
+    return out
+
+
 for k in range(n):
-    w, h, ch, bits, rows = read(src % k)
-    if bits != 16 or ch not in (1, 3):
-        sys.exit(f'{src % k}: a 16-bit gray or RGB PNG expected')
-    pixels = []
-    for y in range(h):
-        line = []
-        for x in range(w):
-            px = tuple(min(level, v // step * step) for v in rows[y][x * ch:(x + 1) * ch])
-            clipped += sum(v == level for v in px)
-            line.append(px)
-        pixels.append(line)
-    total += w * h * ch
-    open(dst % k, 'wb').write(png(w, h, 16, 0 if ch == 1 else 2, pixels))
+    total += recode(src % k, dst % k, clip)
 print(f'{100.0 * clipped / total:.2f}% of the samples at {level}')

@@ -6,34 +6,26 @@ bracket off by OFFSET codes), clipped at 65535), written to
 OUT_PATTERN % k.  The originals are then that exposure's bracket at
 1 / FACTOR.  Prints how many samples the longer exposure saturates (and the
 originals do not) and how many samples there are, then on a line each
-image's saturated count.  Read and written with
-zlib alone (tests/pngread.py, make_png_layouts.py)."""
+image's saturated count.  Read and written with zlib alone
+(tests/pngread.py, make_png_layouts.py)."""
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from pngread import read  # noqa: E402
-from make_png_layouts import png  # noqa: E402
+from make_png_layouts import recode  # noqa: E402
 
 src, n, factor, dst = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 offset = int(sys.argv[5]) if len(sys.argv) > 5 else 0
-filled = total = 0
-per_image = []
-for k in range(n):
-    before = filled
-    w, h, ch, bits, rows = read(src % k)
-    if bits != 16 or ch not in (1, 3):
-        sys.exit(f'{src % k}: a 16-bit gray or RGB PNG expected')
-    pixels = []
-    for y in range(h):
-        line = []
-        for x in range(w):
-            px = rows[y][x * ch:(x + 1) * ch]
-            filled += sum(v * factor + offset >= 65535 and v < 65535 for v in px)
-            line.append(tuple(min(65535, v * factor + offset) for v in px))
-        pixels.append(line)
-    total += w * h * ch
-    per_image.append(filled - before)
-    open(dst % k, 'wb').write(png(w, h, 16, 0 if ch == 1 else 2, pixels))
-print(filled, total)
-print(' '.join(map(str, per_image)))
+saturated = [0] * n
+
+
+def expose(k):
+    def longer(px):
+        saturated[k] += sum(v * factor + offset >= 65535 and v < 65535 for v in px)
+        return tuple(min(65535, v * factor + offset) for v in px)
+    return longer
+
+
+total = sum(recode(src % k, dst % k, expose(k)) for k in range(n))
+print(sum(saturated), total)
+print(' '.join(map(str, saturated)))

@@ -126,6 +126,19 @@ def interlace(src, dst):
         f.write(png(w, h, bits, ctype, pixels, interlace=True))
 
 
+def recode(src, dst, fn):
+    """The 16-bit gray or RGB PNG SRC written to DST at its depth, each
+    pixel's codes (a tuple) through FN: how a test rewrites a capture as
+    another camera or exposure would have stored it."""
+    w, h, ch, bits, rows = read(src)
+    if bits != 16 or ch not in (1, 3):
+        sys.exit(f'{src}: a 16-bit gray or RGB PNG expected')
+    pixels = [[fn(tuple(r[x * ch:(x + 1) * ch])) for x in range(w)] for r in rows]
+    with open(dst, 'wb') as f:
+        f.write(png(w, h, 16, 0 if ch == 1 else 2, pixels))
+    return w * h * ch
+
+
 def main():
     if len(sys.argv) == 4 and sys.argv[1] == '--interlace':
         interlace(sys.argv[2], sys.argv[3])
