@@ -541,7 +541,7 @@ static int spread_over_slots(const char *key, const uint8_t *missing, int nmissi
  * (in: its value, not NULL); a stack's pages default to the rings' TOTAL. */
 static int parse_image_list(const cJSON *in, const char *key, int total, const char *dir, image_list *out)
 {
-    static const char *const keys[] = {"pattern", "stack", "glob", "count", "first", "missing", NULL};
+    static const char *const keys[] = {"pattern", "stack", "glob", "count", "first", "step", "missing", NULL};
     char p[SV_JPATH];
     if (cJSON_IsArray(in)) {
         const cJSON *it;
@@ -567,7 +567,7 @@ static int parse_image_list(const cJSON *in, const char *key, int total, const c
     }
     if (cJSON_IsObject(in)) {
         char *pattern = NULL;
-        int count, first;
+        int count, first, step;
         if (sv_jkeys(in, key, keys))
             return -1;
         int has_stack = cJSON_GetObjectItemCaseSensitive(in, "stack") != NULL;
@@ -579,6 +579,9 @@ static int parse_image_list(const cJSON *in, const char *key, int total, const c
         int nmissing = parse_missing(in, key, missing);
         if (nmissing < 0)
             return -1;
+        if ((has_stack || has_glob) && cJSON_GetObjectItemCaseSensitive(in, "step"))
+            return sv_error("%s.step: for a \"pattern\" only (a glob takes every file it matches, a "
+                            "stack every page)", key);
         if (has_stack || has_glob) {
             /* the files or pages name the shots that exist, in order */
             if (nmissing >= total)
@@ -594,6 +597,7 @@ static int parse_image_list(const cJSON *in, const char *key, int total, const c
             return sv_error("%s: a pattern needs both \"pattern\" and \"count\"", key);
         if (sv_jint(in, key, "count", 0, 1, SV_MAX_IMAGES, &count) ||
             sv_jint(in, key, "first", 0, 0, 1000000, &first) ||
+            sv_jint(in, key, "step", 1, 1, 1000, &step) ||
             sv_jstring(in, key, "pattern", NULL, &pattern))
             return -1;
         if (check_pattern(pattern, key)) {
@@ -615,7 +619,7 @@ static int parse_image_list(const cJSON *in, const char *key, int total, const c
                 continue;   /* named by the pattern, never read */
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wformat-nonliteral"
-            snprintf(name, sizeof name, pattern, first + i);
+            snprintf(name, sizeof name, pattern, first + i * step);
 #pragma GCC diagnostic pop
             if (!(out->names[i] = join_path(dir, name))) {
                 free(pattern);

@@ -8,7 +8,8 @@
 # in exactly the samples the script saturated. Alone, the long exposure
 # masks them and alpha_x is far off. The bracket's exposure from EXIF
 # ("exif") fits as the number. Of two brackets, the longer that holds a
-# sample fills it, whichever is listed first. A bracket without one light's image
+# sample fills it, whichever is listed first. Files interleaved as
+# auto-bracketing numbers them are taken by the pattern's step. A bracket without one light's image
 # leaves that light's saturated samples masked; a region of interest below
 # the first rows keeps the brackets' streams in step; an aligned capture
 # reads them through its warps (render --capture checks it). Refusals: an exposure
@@ -136,6 +137,30 @@ grep -q "fit: 2 brackets of shorter exposures (over the inputs': 0.5, 0.25) fill
     pass "the fit names the brackets before any work" || fail "the brackets not named: $(cat err.txt)"
 cmp -s c/maps_two/kd.exr c/maps_off/kd.exr && fail "the shorter bracket alone fits as the two: kd the same" ||
     pass "the shorter bracket alone fits otherwise (so the longer one filled the samples it holds)"
+
+# interleaved, as auto-bracketing numbers them (each light's long exposure,
+# then its bracket): the pattern's step takes every second file, and the
+# fit is the lists' byte for byte; step is refused with a glob
+mkdir -p c/seq
+for k in 00 01 02 03 04 05 06 07 08 09 10 11 12 13 14 15 16 17 18 19; do
+    j=$(printf %03d $((10#$k * 2)))
+    cp c/long/capture_$k.png c/seq/IMG_$j.png
+    cp c/capture_$k.png c/seq/IMG_$(printf %03d $((10#$j + 1))).png
+done
+/usr/bin/python3 - <<'PY' || fail "write the interleaved configuration"
+import json
+c = json.load(open('c/br.json'))
+c['inputs'] = {'pattern': 'seq/IMG_%03d.png', 'first': 0, 'step': 2, 'count': 20}
+c['brackets'] = [{'inputs': {'pattern': 'seq/IMG_%03d.png', 'first': 1, 'step': 2, 'count': 20}, 'exposure': 0.5}]
+c['output'] = {'folder': 'maps_seq', 'formats': ['exr']}
+json.dump(c, open('c/seq.json', 'w'))
+c['brackets'] = [{'inputs': {'glob': 'seq/IMG_*.png', 'step': 2}, 'exposure': 0.5}]
+c['output'] = {'folder': 'bad'}
+json.dump(c, open('c/b_step_glob.json', 'w'))
+PY
+run_ok "fit the interleaved files" "$SVBRDF" fit --quiet c/seq.json
+same_maps c/maps_br c/maps_seq "every second file by the pattern's step"
+expect_error "step with a glob" c/bad 'brackets[0].inputs.step: for a "pattern" only' "$SVBRDF" fit --quiet c/b_step_glob.json
 
 # no bracket image for inputs[3]: its saturated samples stay masked
 sat3=$(echo "$per_image" | cut -d' ' -f4)
