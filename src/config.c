@@ -1325,6 +1325,30 @@ static int parse_light_scale(const cJSON *root, sv_synth_config *cfg)
     return 0;
 }
 
+/* synth's "brackets": [0.25, ...], each image also written at those
+ * exposures (docs/synth.md), for fit's "brackets". */
+static int parse_synth_brackets(const cJSON *root, sv_synth_config *cfg)
+{
+    const cJSON *b = cJSON_GetObjectItemCaseSensitive(root, "brackets"), *it;
+    if (!b)
+        return 0;
+    if (!cJSON_IsArray(b) || cJSON_GetArraySize(b) < 1 || cJSON_GetArraySize(b) > SV_MAX_BRACKETS)
+        return sv_error("brackets: expected an array of 1 to %d exposures below 1, got %s", SV_MAX_BRACKETS,
+                        cJSON_IsArray(b) ? "an array of another size" : sv_jtype(b));
+    cJSON_ArrayForEach(it, b) {
+        const int i = cfg->nbrackets;
+        if (!cJSON_IsNumber(it) || !(it->valuedouble >= 1e-6 && it->valuedouble < 1))
+            return sv_error("brackets[%d]: expected an exposure in [1e-06, 1) (over the images' own)", i);
+        for (int j = 0; j < i; j++)
+            if (cfg->bracket_exposure[j] == it->valuedouble)
+                return sv_error("brackets[%d]: %g, as brackets[%d]", i, it->valuedouble, j);
+        cfg->bracket_exposure[cfg->nbrackets++] = it->valuedouble;
+    }
+    if (cfg->bit_depth == 32)
+        return sv_error("brackets: float images (bit_depth 32) saturate nowhere: brackets are for codes");
+    return 0;
+}
+
 int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_config *cfg)
 {
     static const char *const keys[] = {"scene", "width", "height", "channels", "bit_depth",
@@ -1332,7 +1356,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
                                        "black_level", "population", "device", "tile", "output",
                                        "prefix", "irradiance", "white_patch", "misalign",
                                        "comment", "precision", "light_scale", "light_distance",
-                                       "light_centre", "camera_distance", "flat_field", NULL};
+                                       "light_centre", "camera_distance", "flat_field", "brackets", NULL};
     cJSON *root = NULL;
     int rc = -1, seed, one, prec;
     memset(cfg, 0, sizeof *cfg);
@@ -1360,7 +1384,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         parse_light_centre(root, cfg->light_distance > 0 ? NULL : "the lights are distant (light_distance 0)",
                            cfg->light_centre) ||
         parse_camera_distance(root, &cfg->camera_distance) ||
-        sv_jbool(root, "", "flat_field", 0, &cfg->flat_field))
+        sv_jbool(root, "", "flat_field", 0, &cfg->flat_field) || parse_synth_brackets(root, cfg))
         goto done;
     cfg->seed = (uint32_t)seed;
     cfg->double_precision = prec == 1;

@@ -184,6 +184,8 @@ typedef struct {
     double axis[2];            /* that point resolved (light_centre, or the images' centre) */
     double camera_distance;    /* the camera that high over the images' centre, image widths; 0: distant */
     int flat_field;            /* also write a white card's image under each light */
+    int nbrackets;             /* also write each image at these shorter exposures */
+    double bracket_exposure[SV_MAX_BRACKETS];
     sv_roi white_patch;        /* width 0: none; else flat, diffuse, kd = white_albedo */
     double white_albedo;
     int width, height, channels, bit_depth;

@@ -112,6 +112,16 @@ static int write_cards(const sv_synth_config *cfg, const sv_geometry *geo, uint1
     return 0;
 }
 
+/* Bracket b's file of image i (k of nimg): <prefix>_b<b+1>_NN.png; with
+ * I < 0 the pattern (NAME holds a printf conversion). */
+static void bracket_name(const sv_synth_config *cfg, int b, int i, int nimg, char *name, size_t n)
+{
+    if (i < 0)
+        snprintf(name, n, "%s_b%d_%s.png", cfg->prefix, b + 1, nimg <= 100 ? "%02d" : "%03d");
+    else
+        snprintf(name, n, nimg <= 100 ? "%s_b%d_%02d.png" : "%s_b%d_%03d.png", cfg->prefix, b + 1, i);
+}
+
 static int write_fit_config(const sv_synth_config *cfg)
 {
     char path[PATH_MAX], pattern[256];
@@ -133,6 +143,18 @@ static int write_fit_config(const sv_synth_config *cfg)
         cJSON *ff = cJSON_AddObjectToObject(root, "flat_field"), *ci = cJSON_AddObjectToObject(ff, "inputs");
         cJSON_AddStringToObject(ci, "pattern", card);
         cJSON_AddNumberToObject(ci, "count", total);
+    }
+    if (cfg->nbrackets) {   /* the shorter exposures beside the images */
+        cJSON *br = cJSON_AddArrayToObject(root, "brackets");
+        for (int b = 0; b < cfg->nbrackets; b++) {
+            char name[256];
+            cJSON *o = cJSON_CreateObject(), *bi = cJSON_AddObjectToObject(o, "inputs");
+            bracket_name(cfg, b, -1, total, name, sizeof name);
+            cJSON_AddStringToObject(bi, "pattern", name);
+            cJSON_AddNumberToObject(bi, "count", total);
+            cJSON_AddNumberToObject(o, "exposure", cfg->bracket_exposure[b]);
+            cJSON_AddItemToArray(br, o);
+        }
     }
     if (cfg->light_distance > 0)   /* the lights as near as they were */
         cJSON_AddNumberToObject(root, "light_distance", cfg->light_distance);
@@ -249,6 +271,7 @@ int sv_run_synth(const sv_synth_config *cfg)
     cl_kernel k = NULL;
     cl_mem d_params = NULL, d_lights = NULL, d_out = NULL;
     sv_png_writer **png = NULL;
+    sv_png_writer **bpng = NULL;  /* brackets: [b * nimg + i], image i at bracket b's exposure */
     sv_exr_writer **exr = NULL;   /* bit_depth 32: float images, unquantised */
     sv_maps *truth = NULL;
     float *params = NULL, *values = NULL;
@@ -296,8 +319,9 @@ int sv_run_synth(const sv_synth_config *cfg)
     row = malloc(sizeof(uint16_t) * (size_t)w * nch);
     frow = malloc(sizeof(float) * (size_t)w * nch);
     png = calloc((size_t)nimg, sizeof *png);
+    bpng = calloc((size_t)nimg * (cfg->nbrackets + 1), sizeof *bpng);
     exr = calloc((size_t)nimg, sizeof *exr);
-    if (!params || !values || !row || !frow || !png || !exr) {
+    if (!params || !values || !row || !frow || !png || !bpng || !exr) {
         sv_error("out of memory for a band of %d rows", band);
         goto done;
     }
@@ -316,6 +340,12 @@ int sv_run_synth(const sv_synth_config *cfg)
                                                             nch == 3 ? rgb : gray, 0))
                                  : !(png[i] = sv_png_create(path, w, cfg->height, nch, cfg->bit_depth)))
             goto done;
+        for (int b = 0; b < cfg->nbrackets; b++) {
+            bracket_name(cfg, b, i, nimg, name, sizeof name);
+            sv_join(path, sizeof path, cfg->output.folder, name);
+            if (!(bpng[(size_t)b * nimg + i] = sv_png_create(path, w, cfg->height, nch, cfg->bit_depth)))
+                goto done;
+        }
     }
     {
         sv_maps_spec spec = {truth_dir, w, cfg->height, nch, cfg->distribution,
@@ -365,6 +395,13 @@ int sv_run_synth(const sv_synth_config *cfg)
                     }
                     if (exr[i] ? sv_exr_write_row(exr[i], frow) : sv_png_write_row(png[i], row))
                         goto done;
+                    /* the same light and noise, at a shorter exposure */
+                    for (int b = 0; b < cfg->nbrackets; b++) {
+                        for (size_t j = 0; j < (size_t)w * nch; j++)
+                            row[j] = quantize(frow[j] * cfg->bracket_exposure[b], cfg);
+                        if (sv_png_write_row(bpng[(size_t)b * nimg + i], row))
+                            goto done;
+                    }
                 }
             }
         }
@@ -377,6 +414,12 @@ int sv_run_synth(const sv_synth_config *cfg)
         int r = exr[i] ? sv_exr_finish(exr[i]) : sv_png_finish(png[i]);
         png[i] = NULL;
         exr[i] = NULL;
+        if (r)
+            goto done;
+    }
+    for (int i = 0; i < nimg * cfg->nbrackets; i++) {
+        int r = sv_png_finish(bpng[i]);
+        bpng[i] = NULL;
         if (r)
             goto done;
     }
@@ -397,6 +440,9 @@ int sv_run_synth(const sv_synth_config *cfg)
 done:
     for (int i = 0; png && i < nimg; i++)
         sv_png_abort(png[i]);
+    for (int i = 0; bpng && i < nimg * cfg->nbrackets; i++)
+        sv_png_abort(bpng[i]);
+    free(bpng);
     for (int i = 0; exr && i < nimg; i++)
         sv_exr_abort(exr[i]);
     free(png);

@@ -9,7 +9,8 @@
 # masks them and alpha_x is far off. The bracket's exposure from EXIF
 # ("exif") fits as the number. Of two brackets, the longer that holds a
 # sample fills it, whichever is listed first. Files interleaved as
-# auto-bracketing numbers them are taken by the pattern's step. A bracket without one light's image
+# auto-bracketing numbers them are taken by the pattern's step. synth
+# writes brackets and the fit.json that reads them. A bracket without one light's image
 # leaves that light's saturated samples masked; a region of interest below
 # the first rows keeps the brackets' streams in step; an aligned capture
 # reads them through its warps (render --capture checks it). Refusals: an exposure
@@ -211,6 +212,24 @@ run_ok "render the originals' fit against the bracketed capture" "$SVBRDF" rende
 cmp -s a/r_orig/render_error.exr a/r_br/render_error.exr &&
     pass "aligned: the bracketed capture read through the warps is the originals'" ||
     fail "aligned: render_error.exr differs"
+
+# synth writes brackets: at irradiance 2 with "brackets": [0.5] its
+# bracket images are the capture at irradiance 1 (the same light and
+# noise: byte for byte), and the fit.json it writes fits them with the
+# bracket, to the accuracy of the unsaturated capture
+sed 's/"seed": 5,/"seed": 5, "irradiance": 2, "brackets": [0.5],/; s/"folder": "c"/"folder": "s2"/' s.json >s2.json
+run_ok "synth with a bracket" "$SVBRDF" synth --quiet s2.json
+bad=
+for k in 00 01 02 03 04 05 06 07 08 09 10 11 12 13 14 15 16 17 18 19; do
+    cmp -s c/capture_$k.png s2/capture_b1_$k.png || bad="$bad $k"
+done
+[ -z "$bad" ] && pass "synth's bracket at 0.5 of irradiance 2 is the capture at irradiance 1" ||
+    fail "synth's bracket images differ:$bad"
+"$SVBRDF" fit s2/fit.json >out.txt 2>err.txt || fail "fit synth's bracketed capture: $(tail -3 err.txt)"
+grep -q "fit: 1 bracket of shorter exposure (over the inputs': 0.5)" err.txt &&
+    pass "synth's fit.json names the bracket" || fail "synth's fit.json: no bracket named"
+"$TOOLS/mapstat" relative s2/maps/alpha_x.exr s2/truth/alpha_x.exr --p95-max 0.05 &&
+    pass "synth's bracketed capture: alpha_x p95 within 5%" || fail "synth's bracketed capture: alpha_x p95"
 
 # refusals, before any work
 cat >e8.json <<'JSON'
