@@ -16,7 +16,7 @@
 # reads them through its warps (render --capture checks it). Refusals: an exposure
 # of 1 or more (given, or from EXIF), none, two brackets of one exposure, a list of the wrong
 # length, an image of another depth, a missing file (before any work, in
-# --dry-run too), float inputs.
+# --dry-run too), float inputs; synth's bracket of 1, or of float images.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -259,6 +259,10 @@ run_ok "synth a float capture" "$SVBRDF" synth --quiet f.json
 import json; c = json.load(open('f/fit.json'))
 c['brackets'] = [{'inputs': c['inputs'], 'exposure': 0.25}]; c['output'] = {'folder': 'bad'}
 json.dump(c, open('f/br.json', 'w'))" || fail "write f/br.json"
+expect_error "synth: a bracket of exposure 1" s_bad 'brackets[0]: expected an exposure in [1e-06, 1)' \
+    "$SVBRDF" synth --quiet --set 'brackets=[1]' --out s_bad s.json
+expect_error "synth: brackets of float images" s_bad 'brackets: float images (bit_depth 32) saturate nowhere' \
+    "$SVBRDF" synth --quiet --set 'brackets=[0.5]' --set bit_depth=32 --out s_bad s.json
 expect_error "brackets of float images" f/bad "brackets: 'f/capture_00.exr' holds float values, which have no saturated code" \
     "$SVBRDF" fit --quiet f/br.json
 
