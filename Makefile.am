@@ -26,7 +26,7 @@ libsvbrdf_la_SOURCES = \
 	src/imgread.c src/imgread.h src/imgsize.h src/tiffhead.c src/tiffhead.h src/exif.c src/exif.h \
 	src/pageref.c src/pageref.h src/inputglob.c src/inputglob.h src/rig.c src/rig.h \
 	src/geometry.c src/geometry.h \
-	src/capture.c src/capture.h src/clipcheck.c src/clipcheck.h src/cliphint.c src/cliphint.h src/inspect.c src/inspect.h \
+	src/capture.c src/capture.h src/clipcheck.c src/clipcheck.h src/cliphint.c src/cliphint.h src/brackethint.c src/brackethint.h src/inspect.c src/inspect.h \
 	src/warpread.c \
 	src/prefetch.c src/prefetch.h src/postwrite.c src/postwrite.h src/bgtask.c src/bgtask.h src/clock.h \
 	src/calibrate.c src/calibrate.h \

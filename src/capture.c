@@ -418,6 +418,7 @@ static int fill_from_brackets(sv_capture *cap, int k, int row_in, int x0, int x1
                               uint8_t *bits)
 {
     const int w = cap->width, nch = cap->channels;
+    const int well = cap->black + (cap->saturation - cap->black) / 16;
     float *best = cap->bracket_best;   /* the smallest scale (the longest exposure) so far */
     if (!cap->nbrackets)
         return 0;
@@ -432,9 +433,17 @@ static int fill_from_brackets(sv_capture *cap, int k, int row_in, int x0, int x1
         for (int x = 0; x < w; x++) {
             if (!sv_image_opaque(cap->images[k], x) || !sv_image_opaque(im, x))
                 continue;
+            const int counted = row_in && x >= x0 && x < x1;
             for (int c = 0; c < nch; c++) {
                 size_t i = (size_t)x * nch + c;
                 int code = cap->bracket_row[i] > cap->maxcode ? cap->maxcode : cap->bracket_row[i];
+                if (counted && code >= well && code < cap->saturation && cap->row[i] < cap->saturation) {
+                    /* both hold it, the bracket well above its black and
+                     * quantisation: its exposure can be checked here */
+                    cap->bracket_in[b] += cap->lut[cap->row[i] > cap->maxcode ? cap->maxcode : cap->row[i]];
+                    cap->bracket_out[b] += cap->lut[code] * scale;
+                    cap->bracket_n[b]++;
+                }
                 if (cap->row[i] < cap->saturation || code <= cap->black || code >= cap->saturation ||
                     (best[i] > 0 && best[i] <= scale))
                     continue;   /* not saturated, of no use here, or a longer bracket has it */

@@ -44,6 +44,10 @@ typedef struct {
     float *bracket_best;                 /* per sample of a row: the scale it was filled at, 0: not */
     long filled;                         /* counted samples saturated in the inputs and
                                           * taken from a bracket */
+    double bracket_in[SV_MAX_BRACKETS];  /* per bracket, over the counted samples both hold well
+                                          * inside their range: the inputs' values, */
+    double bracket_out[SV_MAX_BRACKETS]; /* the bracket's over its exposure, */
+    long bracket_n[SV_MAX_BRACKETS];     /* and how many (brackethint.h) */
     uint16_t *row;
     float *frow;                         /* float (32-bit) images: a row of values */
     char *const *inputs;                 /* their paths, for messages */

@@ -7,6 +7,7 @@
 #include "capture.h"
 #include "exif.h"
 #include "checkpoint.h"
+#include "brackethint.h"
 #include "cliphint.h"
 #include "clrt.h"
 #include "fitdev.h"
@@ -375,7 +376,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     const int me = sv_mpi_world.rank, ranks = sv_mpi_world.size, root = me == 0;
     sv_maps *maps = NULL;
     sv_checkpoint *ck = NULL;
-    int reused = 0, clip_said = 0, clip_next = 0;
+    int reused = 0, clip_said = 0, clip_next = 0, bracket_said = 0;
     float *samples[2] = {NULL, NULL}, *params_buf[2] = {NULL, NULL};
     long res_hist[RES_BINS] = {0};
     uint8_t *mask[2] = {NULL, NULL};
@@ -615,6 +616,8 @@ int sv_run_fit(const sv_fit_config *cfg)
             clip_said = sv_clip_warn(cfg->file, cap, y0 + rows, h, y0 > 0);
             clip_next = y0 + rows + (h + 63) / 64;
         }
+        if (root && cap->nbrackets && !bracket_said)   /* a count a bracket: no scan */
+            bracket_said = sv_bracket_warn(cfg->file, cfg, cap, y0 > 0);
         if (y0 + band < h &&   /* the next band's, while the device works */
             sv_prefetch_start(&pf, cap, h - y0 - band < band ? h - y0 - band : band,
                               samples[cur ^ 1], mask[cur ^ 1]))

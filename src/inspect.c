@@ -6,6 +6,7 @@
 #include "inspect.h"
 #include "calibrate.h"
 #include "capture.h"
+#include "brackethint.h"
 #include "cliphint.h"
 #include "clipcheck.h"
 #include "geometry.h"
@@ -70,6 +71,21 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
         printf("inspect: %d bracket%s in the inputs' saturated samples: %ld of them, so saturated "
                "below counts what no bracket holds, and mean takes the brackets' values\n", cap->nbrackets,
                cap->nbrackets == 1 ? " fills" : "s fill", cap->filled);
+    for (int b = 0; b < cap->nbrackets; b++) {
+        double r;
+        long n;
+        char e[32];
+        if (cfg->brackets[b].exposure == SV_BRACKET_EXIF)
+            snprintf(e, sizeof e, "from EXIF");
+        else
+            snprintf(e, sizeof e, "%g", cfg->brackets[b].exposure);
+        if (sv_bracket_ratio(cap, b, &r, &n))
+            printf("inspect: brackets[%d] (exposure %s): the inputs read %.4g times its values over its "
+                   "exposure, on the %ld samples both hold (1 where the exposure is right)\n", b, e, r, n);
+        else
+            printf("inspect: brackets[%d] (exposure %s): too few samples that both hold (%ld) to check its "
+                   "exposure\n", b, e, n);
+    }
     printf("%6s %5s %11s %10s %10s %10s %12s %10s  %s\n", "image", "ring", "azimuth", "mean", "saturated", "dark",
            "transparent", floats ? "largest" : "max code", "file");
     double lo = -1, hi = 0;
@@ -137,6 +153,13 @@ static int print_json(const sv_fit_config *cfg, const sv_capture *cap, long per_
         if (cap->nbrackets) {
             cJSON_AddNumberToObject(root, "brackets", cap->nbrackets);
             cJSON_AddNumberToObject(root, "bracket_filled", (double)cap->filled);
+            cJSON *ratios = cJSON_AddArrayToObject(root, "bracket_ratio");
+            for (int b = 0; ratios && b < cap->nbrackets; b++) {
+                double r;
+                long n;
+                cJSON_AddItemToArray(ratios, sv_bracket_ratio(cap, b, &r, &n) ? cJSON_CreateNumber(r)
+                                                                              : cJSON_CreateNull());
+            }
         }
     }
     imgs = cJSON_AddArrayToObject(root, "inputs");
@@ -246,6 +269,7 @@ int sv_run_inspect(const sv_fit_config *cfg, int as_json)
     }
     fflush(stdout);
     sv_clip_warn(cfg->file, cap, rows_read, h, 0);
+    sv_bracket_warn(cfg->file, cfg, cap, 0);
     if (refusal[0]) {
         sv_error("%s: %s", cfg->file, refusal);
         goto done;

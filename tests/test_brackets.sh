@@ -6,7 +6,8 @@
 # "exposure" 2, fits to the originals' maps byte for byte (doubling a code
 # and halving its value are exact in float), and the fit counts as filled
 # in exactly the samples the script saturated. Alone, the long exposure
-# masks them and alpha_x is far off. The bracket's exposure from EXIF
+# masks them and alpha_x is far off. An exposure given wrong (0.55 for
+# 0.5) is warned of, naming 0.5. The bracket's exposure from EXIF
 # ("exif") fits as the number. Of two brackets, the longer that holds a
 # sample fills it, whichever is listed first. Files interleaved as
 # auto-bracketing numbers them are taken by the pattern's step. synth
@@ -73,6 +74,13 @@ run_ok "fit the originals" "$SVBRDF" fit --quiet c/orig.json
 grep -q "fit: brackets: $saturated samples saturated in the inputs taken from shorter exposures" err.txt &&
     pass "the fit fills in the $saturated samples saturated" || fail "filled: $(grep brackets: err.txt)"
 same_maps c/maps c/maps_br "long exposure with its bracket against the originals"
+grep -q "brackets\[0\]: where the inputs and the bracket both hold" err.txt &&
+    fail "the right exposure warned of: $(grep 'both hold' err.txt)" || pass "the right exposure: no warning"
+# the exposure given wrong (0.55 for 0.5): the samples both hold say so
+"$SVBRDF" fit --quiet --set 'brackets[0].exposure=0.55' --out c/maps_wrong c/br.json >out.txt 2>err.txt ||
+    fail "fit with the wrong exposure: $(tail -3 err.txt)"
+grep -q "brackets\[0\]: where the inputs and the bracket both hold a sample ([0-9]* of them), the inputs read 1.1 times the bracket's values over its exposure: its exposure is 0.5, not the 0.55 given" err.txt &&
+    pass "a wrong exposure is warned of, naming the right one" || fail "a wrong exposure: $(cat err.txt)"
 run_ok "fit the long exposure alone" "$SVBRDF" fit --quiet c/long.json
 "$TOOLS/mapstat" relative c/maps_long/alpha_x.exr c/truth/alpha_x.exr --p95-max 0.1 >alone.txt 2>&1 &&
     fail "the long exposure alone: alpha_x p95 within 10%: $(tail -1 alone.txt)" ||
@@ -177,6 +185,8 @@ same_maps c/maps_roi c/maps_br_roi "a region below the first rows"
 "$SVBRDF" inspect c/br.json >out.txt 2>&1 || fail "inspect with the bracket"
 grep -q "1 bracket fills in the inputs' saturated samples: $saturated of them" out.txt &&
     pass "inspect names the filled samples" || fail "inspect: $(sed -n 3p out.txt)"
+grep -q "brackets\[0\] (exposure 0.5): the inputs read 1 times its values over its exposure" out.txt &&
+    pass "inspect checks the bracket's exposure" || fail "inspect: $(sed -n 4p out.txt)"
 
 # aligned: the brackets are read through their light's warp. The fit's
 # warps are measured on the inputs (the long exposure), so its maps are
