@@ -281,6 +281,29 @@ static long res_between(const long *hist, double lo, double hi)
  * had no extra starts, and wrong basins hide there (docs/fit.md, "Starts":
  * broad Beckmann lobes with a large tilt at 1.5-2 times the noise).  Said
  * where at least 1% of the pixels lie there. */
+/* A hint where more than SATURATED_HINT of the samples read were
+ * saturated, and masked, in codes no bracket filled: the highlights' peaks,
+ * which tell the roughness, left out (docs/inputs.md, "Exposure
+ * brackets"). Float images take no brackets. */
+#define SATURATED_HINT 0.01
+static void saturation_hint(const sv_capture *cap)
+{
+    long read = 0, unsaturated = 0;
+    if (cap->bits == 32)
+        return;
+    for (int k = 0; k < cap->nimages; k++) {
+        read += cap->opaque[k];
+        unsaturated += cap->unsaturated[k];
+    }
+    if (read <= 0 || read - unsaturated <= SATURATED_HINT * read)
+        return;
+    sv_info("fit: %.2f%% of the samples read are saturated (at or above saturation_level %d), and "
+            "left out: a highlight's peak among them tells the roughness; %s (docs/inputs.md, "
+            "\"Exposure brackets\")\n", 100.0 * (read - unsaturated) / read, cap->saturation,
+            cap->nbrackets ? "a shorter bracket would fill in those the brackets do not hold"
+                           : "shorter exposures of the same photographs, given as brackets, fill them in");
+}
+
 static void retry_hint(const sv_fit_config *cfg, const long *hist, long total)
 {
     double med = res_median(hist, total), spread = med - res_quantile(hist, total, 0.16);
@@ -715,6 +738,7 @@ int sv_run_fit(const sv_fit_config *cfg)
                 sv_info(" %s %.1f%%", names[b], 100.0 * nflag[b] / total);
         sv_info("\n");
         retry_hint(cfg, res_hist, total);
+        saturation_hint(cap);
         ks_max_hint(cfg, ks_capped, total);
         char shown[PATH_MAX];
         if (!realpath(cfg->output.folder, shown))

@@ -6,7 +6,8 @@
 # "exposure" 2, fits to the originals' maps byte for byte (doubling a code
 # and halving its value are exact in float), and the fit counts as filled
 # in exactly the samples the script saturated. Alone, the long exposure
-# masks them and alpha_x is far off. An exposure given wrong (0.55 for
+# masks them, alpha_x is far off, and the fit says that brackets would
+# fill them (with the bracket it does not). An exposure given wrong (0.55 for
 # 0.5) is warned of, naming 0.5. The bracket's exposure from EXIF
 # ("exif") fits as the number. Of two brackets, the longer that holds a
 # sample fills it, whichever is listed first. Files interleaved as
@@ -76,12 +77,16 @@ grep -q "fit: brackets: $saturated samples saturated in the inputs taken from sh
 same_maps c/maps c/maps_br "long exposure with its bracket against the originals"
 grep -q "brackets\[0\]: where the inputs and the bracket both hold" err.txt &&
     fail "the right exposure warned of: $(grep 'both hold' err.txt)" || pass "the right exposure: no warning"
+grep -q "of the samples read are saturated" err.txt &&
+    fail "with the bracket: a saturation hint: $(grep saturated err.txt)" || pass "with the bracket: no saturation hint"
 # the exposure given wrong (0.55 for 0.5): the samples both hold say so
 "$SVBRDF" fit --quiet --set 'brackets[0].exposure=0.55' --out c/maps_wrong c/br.json >out.txt 2>err.txt ||
     fail "fit with the wrong exposure: $(tail -3 err.txt)"
 grep -q "brackets\[0\]: where the inputs and the bracket both hold a sample ([0-9]* of them), the inputs read 1.1 times the bracket's values over its exposure: its exposure is 0.5, not the 0.55 given" err.txt &&
     pass "a wrong exposure is warned of, naming the right one" || fail "a wrong exposure: $(cat err.txt)"
-run_ok "fit the long exposure alone" "$SVBRDF" fit --quiet c/long.json
+"$SVBRDF" fit c/long.json >out.txt 2>err.txt || fail "fit the long exposure alone: $(tail -3 err.txt)"
+grep -q "fit: 20.32% of the samples read are saturated (at or above saturation_level 65535), and left out: .*given as brackets, fill them in" err.txt &&
+    pass "the long exposure alone: the fit points at brackets" || fail "no saturation hint: $(grep saturated err.txt)"
 "$TOOLS/mapstat" relative c/maps_long/alpha_x.exr c/truth/alpha_x.exr --p95-max 0.1 >alone.txt 2>&1 &&
     fail "the long exposure alone: alpha_x p95 within 10%: $(tail -1 alone.txt)" ||
     pass "the long exposure alone: alpha_x off ($(tail -1 alone.txt))"
