@@ -7,6 +7,15 @@
 #include <stdio.h>
 #include <unistd.h>
 
+const char *sv_bracket_exposure_text(const sv_fit_config *cfg, int b, char *buf, size_t n)
+{
+    if (cfg->brackets[b].exposure == SV_BRACKET_EXIF)
+        snprintf(buf, n, "from EXIF");
+    else
+        snprintf(buf, n, "%g", cfg->brackets[b].exposure);
+    return buf;
+}
+
 int sv_bracket_ratio(const sv_capture *cap, int b, double *ratio, long *n)
 {
     *n = cap->bracket_n[b];

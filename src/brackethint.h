@@ -22,4 +22,8 @@ int sv_bracket_ratio(const sv_capture *cap, int b, double *ratio, long *n);
 #define SV_BRACKET_TOLERANCE 0.02
 int sv_bracket_warn(const char *file, const sv_fit_config *cfg, const sv_capture *cap, int progress_shown);
 
+/* Bracket b's exposure as the configuration gives it, into BUF: "0.25", or
+ * "from EXIF". */
+const char *sv_bracket_exposure_text(const sv_fit_config *cfg, int b, char *buf, size_t n);
+
 #endif

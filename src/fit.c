@@ -554,11 +554,10 @@ int sv_run_fit(const sv_fit_config *cfg)
     if (cfg->nbrackets) {
         char list[160] = "";
         for (int b = 0; b < cfg->nbrackets; b++) {
+            char e[32];
             size_t used = strlen(list);
-            if (cfg->brackets[b].exposure == SV_BRACKET_EXIF)
-                snprintf(list + used, sizeof list - used, "%sfrom EXIF", b ? ", " : "");
-            else
-                snprintf(list + used, sizeof list - used, "%s%g", b ? ", " : "", cfg->brackets[b].exposure);
+            snprintf(list + used, sizeof list - used, "%s%s", b ? ", " : "",
+                     sv_bracket_exposure_text(cfg, b, e, sizeof e));
         }
         sv_info("fit: %d bracket%s of shorter exposure%s (over the inputs': %s) fill%s in the samples the "
                 "inputs saturate (docs/inputs.md, \"Exposure brackets\")\n", cfg->nbrackets,

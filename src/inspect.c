@@ -75,10 +75,7 @@ static void print_table(const sv_fit_config *cfg, const sv_capture *cap, long pe
         double r;
         long n;
         char e[32];
-        if (cfg->brackets[b].exposure == SV_BRACKET_EXIF)
-            snprintf(e, sizeof e, "from EXIF");
-        else
-            snprintf(e, sizeof e, "%g", cfg->brackets[b].exposure);
+        sv_bracket_exposure_text(cfg, b, e, sizeof e);
         if (sv_bracket_ratio(cap, b, &r, &n))
             printf("inspect: brackets[%d] (exposure %s): the inputs read %.4g times its values over its "
                    "exposure, on the %ld samples both hold (1 where the exposure is right)\n", b, e, r, n);
