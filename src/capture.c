@@ -9,6 +9,7 @@
 #include "../kernels/flags.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -84,27 +85,22 @@ int sv_capture_mask_row(sv_capture *cap, int y, uint8_t *mask, size_t npix)
  * the settings both record); else 1. Times its light scale, where measured. */
 static int set_exposure(sv_capture *cap, const sv_fit_config *cfg)
 {
-    sv_exif_exposure first, e;
-    char a[96], b[96];
     if (!(cap->inv_exposure = malloc(sizeof(float) * (size_t)cap->nimages)))
         return sv_error("out of memory");
     for (int k = 0; k < cap->nimages; k++)
         cap->inv_exposure[k] = cfg->exposure ? (float)(1.0 / cfg->exposure[k]) : 1.0f;
     const int k0 = sv_first_input(cfg);
     for (int k = 0; cfg->exposure_exif && k < cap->nimages; k++) {
-        if (!cfg->inputs[k])
-            continue;   /* a missing shot */
-        if (!sv_exif_read_exposure(cfg->inputs[k], k != k0 ? &e : &first))
-            return sv_error("exposure \"exif\": inputs[%d] '%s' records no exposure settings (EXIF "
-                            "ExposureTime, FNumber, ISO): give \"exposure\" as numbers", k,
-                            cfg->inputs[k]);
-        if (k == k0)
-            continue;
-        double rel = sv_exif_relative(&e, &first);
-        if (!(rel > 0))
-            return sv_error("exposure \"exif\": inputs[%d] '%s' records %s and inputs[%d] %s: no setting "
-                            "in common to compare", k, cfg->inputs[k], sv_exif_describe(&e, a, sizeof a), k0,
-                            sv_exif_describe(&first, b, sizeof b));
+        sv_exif_exposure e, first;
+        char name[32], name0[32];
+        double rel;
+        if (!cfg->inputs[k] || k == k0)
+            continue;   /* a missing shot; the reference */
+        snprintf(name, sizeof name, "inputs[%d]", k);
+        snprintf(name0, sizeof name0, "inputs[%d]", k0);
+        if (sv_exif_compare(cfg->inputs[k], name, cfg->inputs[k0], name0, "exposure \"exif\"",
+                            "give \"exposure\" as numbers", &rel, &e, &first))
+            return -1;
         cap->inv_exposure[k] = (float)(1.0 / rel);
     }
     for (int k = 0; cap->light_scale && k < cap->nimages; k++)
@@ -153,24 +149,17 @@ static int measure_light_scales(sv_capture *cap, const sv_fit_config *cfg)
 static int bracket_exif(const sv_fit_config *cfg, int b, int k, double *e)
 {
     sv_exif_exposure in, br;
-    char a[96], c[96];
+    char a[96], c[96], ctx[48], bname[48], iname[32];
     const char *path = cfg->brackets[b].inputs[k];
-    if (!sv_exif_read_exposure(path, &br))
-        return sv_error("brackets[%d].exposure \"exif\": brackets[%d].inputs[%d] '%s' records no exposure "
-                        "settings (EXIF ExposureTime, FNumber, ISO): give the exposure as a number", b, b, k, path);
-    if (!sv_exif_read_exposure(cfg->inputs[k], &in))
-        return sv_error("brackets[%d].exposure \"exif\": inputs[%d] '%s' records no exposure settings to "
-                        "compare with: give the exposure as a number", b, k, cfg->inputs[k]);
-    *e = sv_exif_relative(&br, &in);
-    if (!(*e > 0))
-        return sv_error("brackets[%d].exposure \"exif\": brackets[%d].inputs[%d] '%s' records %s and "
-                        "inputs[%d] %s: no setting in common to compare", b, b, k, path,
-                        sv_exif_describe(&br, a, sizeof a), k, sv_exif_describe(&in, c, sizeof c));
+    snprintf(ctx, sizeof ctx, "brackets[%d].exposure \"exif\"", b);
+    snprintf(bname, sizeof bname, "brackets[%d].inputs[%d]", b, k);
+    snprintf(iname, sizeof iname, "inputs[%d]", k);
+    if (sv_exif_compare(path, bname, cfg->inputs[k], iname, ctx, "give the exposure as a number", e, &br, &in))
+        return -1;
     if (!(*e < 1))
-        return sv_error("brackets[%d].exposure \"exif\": brackets[%d].inputs[%d] '%s' (%s) is exposed %.3g "
-                        "times as long as inputs[%d] (%s): a bracket is shorter than its input (give the "
-                        "longest exposure as inputs)", b, b, k, path, sv_exif_describe(&br, a, sizeof a), *e, k,
-                        sv_exif_describe(&in, c, sizeof c));
+        return sv_error("%s: %s '%s' (%s) is exposed %.3g times as long as %s (%s): a bracket is shorter than its "
+                        "input (give the longest exposure as inputs)", ctx, bname, path,
+                        sv_exif_describe(&br, a, sizeof a), *e, iname, sv_exif_describe(&in, c, sizeof c));
     return 0;
 }
 

@@ -3,6 +3,7 @@
  * (EXIF 2.3, section 4.6: a TIFF structure whose IFD0 points at the EXIF
  * IFD with tag 34665). */
 #include "exif.h"
+#include "msg.h"
 #include "pageref.h"
 #include "tiffhead.h"
 
@@ -191,6 +192,23 @@ double sv_exif_relative(const sv_exif_exposure *a, const sv_exif_exposure *b)
         shared = 1;
     }
     return shared ? r : 0;
+}
+
+int sv_exif_compare(const char *a, const char *a_name, const char *b, const char *b_name, const char *context,
+                    const char *hint, double *rel, sv_exif_exposure *ea, sv_exif_exposure *eb)
+{
+    char da[96], db[96];
+    if (!sv_exif_read_exposure(b, eb))
+        return sv_error("%s: %s '%s' records no exposure settings (EXIF ExposureTime, FNumber, ISO): %s", context,
+                        b_name, b, hint);
+    if (!sv_exif_read_exposure(a, ea))
+        return sv_error("%s: %s '%s' records no exposure settings (EXIF ExposureTime, FNumber, ISO): %s", context,
+                        a_name, a, hint);
+    *rel = sv_exif_relative(ea, eb);
+    if (!(*rel > 0))
+        return sv_error("%s: %s '%s' records %s and %s '%s' %s: no setting in common to compare", context, a_name,
+                        a, sv_exif_describe(ea, da, sizeof da), b_name, b, sv_exif_describe(eb, db, sizeof db));
+    return 0;
 }
 
 const char *sv_exif_describe(const sv_exif_exposure *e, char *buf, int size)

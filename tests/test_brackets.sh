@@ -96,7 +96,8 @@ grep -q "fit: 20.32% of the samples read are saturated (at or above saturation_l
 # "exif": each bracket image's exposure over its input's, from their EXIF
 # settings: the long exposure at ISO 200 and the bracket at ISO 100 (both
 # 1/60 s, f/8) make 0.5 and fit to the numbers' maps byte for byte; a
-# bracket recording a longer exposure than its input is refused naming both
+# bracket recording a longer exposure than its input is refused naming both,
+# and one recording none naming it
 mkdir -p c/xlong c/xshort
 for k in 00 01 02 03 04 05 06 07 08 09 10 11 12 13 14 15 16 17 18 19; do
     python3 "$SRCDIR/tests/make_exif.py" c/long/capture_$k.png c/xlong/capture_$k.png 0.0166667 8 200 &&
@@ -113,12 +114,18 @@ json.dump(c, open('c/br_exif.json', 'w'))
 c['inputs'], c['brackets'][0]['inputs'] = c['brackets'][0]['inputs'], c['inputs']
 c['output'] = {'folder': 'bad'}
 json.dump(c, open('c/br_exif_longer.json', 'w'))
+c['inputs'] = {'pattern': 'xlong/capture_%02d.png', 'count': 20}
+c['brackets'][0]['inputs'] = {'pattern': 'capture_%02d.png', 'count': 20}
+json.dump(c, open('c/br_exif_none.json', 'w'))
 PY
 run_ok "fit with the bracket's exposure from EXIF" "$SVBRDF" fit --quiet c/br_exif.json
 same_maps c/maps_br c/maps_exif "exposure \"exif\" against 0.5"
 expect_error "a bracket longer than its input (EXIF)" c/bad \
     "brackets[0].exposure \"exif\": brackets[0].inputs[0] 'c/xlong/capture_00.png' (1/60 s, f/8, ISO 200) is exposed 2 times as long as inputs[0]" \
     "$SVBRDF" fit --quiet c/br_exif_longer.json
+expect_error "a bracket whose images record no EXIF" c/bad \
+    "brackets[0].exposure \"exif\": brackets[0].inputs[0] 'c/capture_00.png' records no exposure settings (EXIF ExposureTime, FNumber, ISO): give the exposure as a number" \
+    "$SVBRDF" fit --quiet c/br_exif_none.json
 
 # two brackets: each saturated sample takes the longest that holds it,
 # whatever their order. The long exposure 4 times the originals, brackets
