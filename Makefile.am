@@ -81,6 +81,18 @@ dist_configs_DATA = configs/demo.json configs/demo-synth.json
 
 EXTRA_DIST = README.md bootstrap docs demo scripts bench .ci/run
 
+# ---- documentation: the manual page and the docs, installed ------------------
+# svbrdf.1 is written from docs/svbrdf.1.in with the installed folders named
+# (make, not configure, so that they are the ones make install uses)
+man_MANS = svbrdf.1
+svbrdf.1: $(srcdir)/docs/svbrdf.1.in Makefile
+	$(AM_V_GEN)sed -e '/^\.\\"/d' -e 's|@VERSION[@]|$(VERSION)|g' -e 's|@pkgdatadir[@]|$(pkgdatadir)|g' -e 's|@docdir[@]|$(docdir)|g' \
+		$(srcdir)/docs/svbrdf.1.in >$@.tmp && mv $@.tmp $@
+CLEANFILES = svbrdf.1
+dist_doc_DATA = README.md docs/architecture.md docs/capture.md docs/compare.md docs/config.md \
+	docs/export.md docs/fit.md docs/inputs.md docs/maps.md docs/model.md docs/reliability.md \
+	docs/render.md docs/report.md docs/synth.md
+
 include tests/Makefile.inc
 
 # ---- fuzzing (libFuzzer, clang): make fuzz [FUZZ_SECONDS=60] ---------------

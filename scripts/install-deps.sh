@@ -2,12 +2,13 @@
 # Installs the Debian 12 packages svbrdf needs to build, run and test, when
 # any is missing (run as root), and the npm packages the browser and glTF
 # tests use (gltf-validator, playwright-core, three: installed globally, with
-# their versions pinned; Debian's chromium is the browser).
+# their versions pinned; Debian's chromium is the browser). groff-base:
+# test_manpage.sh lints the manual page with it.
 set -e
 packages="build-essential pkg-config autoconf automake libtool
   ocl-icd-opencl-dev opencl-headers pocl-opencl-icd mesa-opencl-icd clinfo
   libpng-dev libcjson-dev libopenexr-dev libopencv-dev libtiff-dev
-  python3 python3-numpy python3-scipy chromium libopenmpi-dev openmpi-bin"
+  python3 python3-numpy python3-scipy chromium libopenmpi-dev openmpi-bin groff-base"
 # node and npm: Debian's, unless a node is already there (it brings its npm)
 command -v npm >/dev/null 2>&1 || packages="$packages nodejs npm"
 missing=
