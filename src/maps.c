@@ -265,6 +265,8 @@ static cJSON *manifest(const sv_maps *m)
     cJSON_AddNumberToObject(root, "width", m->spec.width);
     cJSON_AddNumberToObject(root, "height", m->spec.height);
     cJSON_AddStringToObject(root, "source", m->source);
+    /* the defaults of keys the source leaves out are this version's */
+    cJSON_AddStringToObject(root, "software", "svbrdf " PACKAGE_VERSION);
     if (m->spec.noverrides > 0) {   /* the source as read: its file and these */
         cJSON *ov = cJSON_AddArrayToObject(root, "overrides");
         for (int i = 0; i < m->spec.noverrides; i++)

@@ -1,7 +1,8 @@
 #!/bin/sh
 # maps.json says exactly what each output file holds (tests/maps_check.c):
 # for the fitted maps and for the ground truth, gray and RGB, every
-# distribution; the exppow run also writes p.
+# distribution; the exppow run also writes p. Each names the engine's
+# version (software), as svbrdf --version does.
 . "$SRCDIR/tests/lib.sh"
 
 for d in ggx exppow; do
@@ -34,4 +35,10 @@ run_ok "fit gray, estimate only" "$SVBRDF" fit --quiet --estimate-only --out ge 
 grep -q '"stage":	"fourier-estimate"' ge/maps.json && pass "estimate-only stage" || fail "estimate-only stage"
 /usr/bin/python3 -c "import json,sys; m=json.load(open('g/maps/maps.json')); sys.exit(0 if m['format']=='svbrdf-maps' and m['stage']=='fit' else 1)" &&
     pass "maps.json parses as JSON with format and stage" || fail "maps.json"
+# the engine named as its --version names itself, in the fit's maps and the truth's
+"$SVBRDF" --version | head -1 >version.txt
+for m in g/maps g/truth ge; do
+    /usr/bin/python3 -c "import json,sys; sys.exit(json.load(open('$m/maps.json')).get('software') != open('version.txt').read().strip())" &&
+        pass "$m/maps.json names the software as svbrdf --version: $(cat version.txt)" || fail "$m/maps.json software"
+done
 finish
