@@ -87,8 +87,12 @@ EXTRA_DIST = README.md bootstrap docs demo scripts bench .ci/run
 man_MANS = svbrdf.1
 svbrdf.1: $(srcdir)/docs/svbrdf.1.in Makefile
 	$(AM_V_GEN)sed -e '/^\.\\"/d' -e 's|@VERSION[@]|$(VERSION)|g' -e 's|@pkgdatadir[@]|$(pkgdatadir)|g' -e 's|@docdir[@]|$(docdir)|g' \
+		-e 's|@datadir[@]|$(datadir)|g' \
 		$(srcdir)/docs/svbrdf.1.in >$@.tmp && mv $@.tmp $@
 CLEANFILES = svbrdf.1
+# bash completion, where bash-completion looks for it under the prefix
+bashcompletiondir = $(datadir)/bash-completion/completions
+dist_bashcompletion_DATA = scripts/bash-completion/svbrdf
 dist_doc_DATA = README.md docs/architecture.md docs/capture.md docs/compare.md docs/config.md \
 	docs/export.md docs/fit.md docs/inputs.md docs/maps.md docs/model.md docs/reliability.md \
 	docs/render.md docs/report.md docs/synth.md

@@ -1,13 +1,13 @@
 #!/bin/sh
-# installcheck.sh BINDIR PKGDATADIR MANDIR DOCDIR (make installcheck, which
+# installcheck.sh BINDIR PKGDATADIR MANDIR DOCDIR DATADIR (make installcheck, which
 # make distcheck runs on its own installation): the installed tool, run from
 # BINDIR, away from its build tree, reads the installed kernels and report
 # templates, renders a noise-free capture and fits it to the capture's own
-# signal, and the manual page, configurations and documentation are where
-# they belong, as the source has them.
+# signal, and the manual page, bash completion, configurations and
+# documentation are where they belong, as the source has them.
 . "$SRCDIR/tests/lib.sh"
 
-bindir=$1 pkgdatadir=$2 mandir=$3 docdir=$4
+bindir=$1 pkgdatadir=$2 mandir=$3 docdir=$4 datadir=$5
 SVBRDF_BIN="$bindir/svbrdf"
 SVBRDF="$SRCDIR/tests/svbrdf-checked"
 export SVBRDF_BIN
@@ -36,6 +36,7 @@ same_files "report templates" "$SRCDIR/html" "$pkgdatadir/html" $(cd "$SRCDIR/ht
 same_files configs "$SRCDIR/configs" "$pkgdatadir/configs" $(cd "$SRCDIR/configs" && ls)
 same_files docs "$SRCDIR/docs" "$docdir" $(cd "$SRCDIR/docs" && ls *.md)
 same_files README "$SRCDIR" "$docdir" README.md
+same_files "bash completion" "$SRCDIR/scripts/bash-completion" "$datadir/bash-completion/completions" svbrdf
 
 # the installed kernels at work: a noise-free capture rendered and fitted
 cat >s.json <<'JSON'

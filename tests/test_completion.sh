@@ -1,0 +1,64 @@
+#!/bin/sh
+# bash completion (scripts/bash-completion/svbrdf): the commands, each
+# command's options and the values of --device come from the tool itself;
+# a configuration completes to *.json files and folders, a maps folder and
+# --out to folders only.
+. "$SRCDIR/tests/lib.sh"
+
+if ! command -v bash >/dev/null 2>&1; then
+    echo "SKIP: no bash"
+    exit 77
+fi
+# offer WORDS...: what bash completion offers for the last word, sorted,
+# one line (the tool as the first word)
+cat >try.bash <<'BASH'
+. "$SRCDIR/scripts/bash-completion/svbrdf"
+COMP_WORDS=("$SVBRDF_BIN" "$@")
+COMP_CWORD=$(( ${#COMP_WORDS[@]} - 1 ))
+COMPREPLY=()
+_svbrdf
+printf '%s\n' "${COMPREPLY[@]}" | sort | tr '\n' ' ' | sed 's/ $//'
+BASH
+offer() { bash "$work/try.bash" "$@"; }
+# expect DESCRIPTION "WANTED" WORDS...
+expect() {
+    desc=$1 want=$2
+    shift 2
+    got=$(offer "$@")
+    [ "$got" = "$want" ] && pass "$desc: '$got'" || fail "$desc: got '$got', want '$want'"
+}
+
+expect "the commands" "align compare devices export fit inspect render report rig synth" ""
+expect "a command's first letters" "render report" re
+expect "the tool's options" "--help --version" --
+expect "fit's options" "--device --dry-run" fit --d
+expect "an option after the configuration" "--estimate-only" fit x.json --est
+expect "render's" "--light" render maps --li
+expect "inspect's" "--json" inspect c.json --j
+expect "rig's" "--pin" rig c.json --pi
+expect "compare's" "--devices" compare c.json --devices
+# every option of every command's --help, and only those
+expect "devices takes nothing" "" devices --
+for cmd in synth inspect fit align render compare export report rig; do
+    want=$("$SVBRDF_BIN" $cmd --help | grep -o -- '--[a-z][a-z-]*' | sort -u | tr '\n' ' ' | sed 's/ $//')
+    [ "$(offer $cmd --)" = "$want" ] && pass "$cmd: the $(echo $want | wc -w) option(s) of its --help" ||
+        fail "$cmd: '$(offer $cmd --)' against its --help's '$want'"
+done
+got=$(offer fit c.json --device "")
+echo "$got" | grep -q "accelerator" && echo "$got" | grep -qw cpu && echo "$got" | grep -qw gpu &&
+    echo "$got" | grep -qw 0 && pass "--device: the types and the indices svbrdf devices lists: '$got'" ||
+    fail "--device: '$got'"
+
+mkdir -p files/maps_a files/maps_b
+: >files/a.json
+: >files/b.json
+: >files/notes.txt
+cd files || exit 99
+expect "a configuration: *.json and folders" "a.json b.json maps_a maps_b" fit ""
+expect "a configuration's first letters" "a.json" inspect a
+expect "a maps folder: folders only" "maps_a maps_b" render ""
+expect "--out: folders only" "maps_a maps_b" fit a.json --out ""
+expect "report --capture: *.json and folders" "a.json b.json maps_a maps_b" report maps_a --capture ""
+expect "--tile: nothing to offer" "" fit a.json --tile ""
+cd .. || exit 99
+finish
