@@ -373,16 +373,21 @@ static int open_devices(const sv_device_sel *sel, sv_fit_device *devs, int ndev)
     return 0;
 }
 
-/* One line, rewritten in place, on a terminal only. */
-static void progress(int band, int nbands, long long done, long long total, double t0)
+/* On a terminal one line, rewritten in place after every band; elsewhere
+ * (a log) a whole line after the band that ends sv_progress_every seconds
+ * or more after the last one (*LAST: when that was), none at the end, which
+ * the summary reports. */
+static void progress(int band, int nbands, long long done, long long total, double t0, double *last)
 {
-    double el = sv_now() - t0, rate = el > 0 ? done / el : 0;
-    if (sv_quiet || !isatty(2))
+    const double now = sv_now(), el = now - t0, rate = el > 0 ? done / el : 0;
+    const int tty = isatty(2);
+    if (sv_quiet || (!tty && (sv_progress_every <= 0 || done == total || now - *last < sv_progress_every)))
         return;
-    fprintf(stderr, "\rfit: band %d/%d, %lld/%lld pixels (%d%%), %.0f px/s, %.0f s left   ", band,
-            nbands, done, total, (int)(100.0 * done / total), rate,
-            rate > 0 ? (total - done) / rate : 0.0);
-    if (done == total)
+    *last = now;
+    fprintf(stderr, "%sfit: band %d/%d, %lld/%lld pixels (%d%%), %.0f px/s, %.0f s left%s", tty ? "\r" : "",
+            band, nbands, done, total, (int)(100.0 * done / total), rate, rate > 0 ? (total - done) / rate : 0.0,
+            tty ? "   " : "\n");
+    if (tty && done == total)
         fputc('\n', stderr);
 }
 
@@ -416,6 +421,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     double *wmat = NULL;
     /* t_write: the fit's waits for the writer; t_writer: the writes' own time */
     double t0, t_read = 0, t_wait = 0, t_dev = 0, t_write = 0, t_writer = 0, t, t_stage[ST_COUNT] = {0};
+    double t_progress;   /* when the last progress line was written (or the fit began) */
 
     /* everything that can be wrong with the input is found before any work */
     if (!(cap = sv_capture_open(cfg))) {
@@ -619,7 +625,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         if (root && !(ck = sv_checkpoint_open(cfg->output.folder, key, cfg->resume)))
             goto done;
     }
-    t0 = sv_now();
+    t0 = t_progress = sv_now();
     if (sv_prefetch_start(&pf, cap, h < band ? h : band, samples[0], mask[0]))
         goto done;
     for (int y0 = 0; y0 < h; y0 += band) {
@@ -685,7 +691,7 @@ int sv_run_fit(const sv_fit_config *cfg)
             sv_postwrite_start(&pw, maps, rows, params, flags))
             goto done;
         done += npix;
-        progress(y0 / band + 1, (h + band - 1) / band, done, total, t0);
+        progress(y0 / band + 1, (h + band - 1) / band, done, total, t0, &t_progress);
         cur ^= 1;
         out ^= 1;
     }

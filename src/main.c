@@ -105,7 +105,7 @@ static const char usage_devices[] =
 
 static const char usage_fit[] =
     "usage: svbrdf fit CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--set PATH=VALUE]...\n"
-    "                  [--estimate-only] [--resume] [--dry-run] [--quiet]\n"
+    "                  [--estimate-only] [--resume] [--dry-run] [--progress S] [--quiet]\n"
     "\n"
     "Fits the capture described by the JSON run configuration CONFIG (docs/config.md,\n"
     "docs/fit.md) and writes the maps and maps.json into the output folder.\n"
@@ -123,6 +123,9 @@ static const char usage_fit[] =
     "  --dry-run         check the configuration, every input's header, the output\n"
     "                    folder, the device and its kernels, print the plan (bands,\n"
     "                    memory), and stop: nothing is fitted, nothing written\n"
+    "  --progress S      where stderr is not a terminal (a log), a progress line\n"
+    "                    at most every S seconds (default 30; 0: none); on a\n"
+    "                    terminal one line, rewritten after every band\n"
     "  --quiet           no progress or summary on stderr\n";
 
 static const char usage_inspect[] =
@@ -581,6 +584,25 @@ static const char *parse_run_args(int argc, char **argv, const char *cmd, const 
         }
         if (!strcmp(a, "--dry-run") && !strcmp(cmd, "fit")) {
             ov->dry_run = 1;
+            continue;
+        }
+        if (!strcmp(a, "--progress") && !strcmp(cmd, "fit")) {
+            char *end;
+            double s;
+            if (i + 1 >= argc) {
+                fprintf(stderr, "svbrdf fit: --progress needs a value\n");
+                *status = 2;
+                return NULL;
+            }
+            s = strtod(argv[i + 1], &end);
+            if (end == argv[i + 1] || *end || !(s >= 0) || s > 1e6) {
+                fprintf(stderr, "svbrdf fit: --progress: '%s' is not a number of seconds in [0, 1e6]\n",
+                        argv[i + 1]);
+                *status = 2;
+                return NULL;
+            }
+            sv_progress_every = s;
+            i++;
             continue;
         }
         if (!strcmp(a, "--json") && !strcmp(cmd, "inspect")) {

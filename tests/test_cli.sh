@@ -77,6 +77,21 @@ grep -q "^maps written to .*/progress (manifest" out.txt && pass "fit says where
 grep -q "fit: .* pixels in .* s (.* px/s)" err.txt && grep -q "median relative residual" err.txt &&
     pass "fit prints a summary" || fail "fit summary"
 ls progress | grep -q partial && fail "partial files left" || pass "no partial files after a run"
+# into a log (stderr not a terminal): no progress line in a run shorter
+# than the default 30 s; with a tiny --progress S a whole line (no carriage
+# return) after every band but the last, which the summary reports;
+# --progress 0 and --quiet: none; a negative S is refused
+grep -q "^fit: band " err.txt && fail "progress lines in a short run's log" || pass "no progress line in a short run's log"
+"$SVBRDF" fit a/fit.json --out progress2 --tile 3 --progress 0.000001 >out.txt 2>err.txt
+n=$(grep -c "^fit: band [0-9]*/10, [0-9]*/1160 pixels ([0-9]*%), [0-9]* px/s, [0-9]* s left\$" err.txt)
+[ "$n" -eq 9 ] && ! grep -q "$(printf '\r')" err.txt && pass "--progress: a whole line after each of bands 1-9 of 10 in the log" ||
+    fail "--progress: $n lines: $(grep band err.txt | head -3)"
+"$SVBRDF" fit a/fit.json --out progress3 --tile 3 --progress 0 >out.txt 2>err.txt
+grep -q "^fit: band " err.txt && fail "--progress 0 wrote progress" || pass "--progress 0: none"
+"$SVBRDF" fit a/fit.json --out progress4 --tile 3 --progress 0.000001 --quiet >out.txt 2>err.txt
+[ ! -s err.txt ] && pass "--quiet: no progress" || fail "--quiet wrote: $(head -2 err.txt)"
+expect_error "--progress -1" progress5 "svbrdf fit: --progress: '-1' is not a number of seconds in [0, 1e6]" \
+    "$SVBRDF" fit a/fit.json --out progress5 --progress -1
 
 # --dry-run: the run is checked and planned (the plan line names the bands
 # that --tile asks for), and nothing is made: not the output folder nor
