@@ -28,7 +28,7 @@ libsvbrdf_la_SOURCES = \
 	src/geometry.c src/geometry.h \
 	src/capture.c src/capture.h src/clipcheck.c src/clipcheck.h src/cliphint.c src/cliphint.h src/brackethint.c src/brackethint.h src/inspect.c src/inspect.h \
 	src/warpread.c \
-	src/prefetch.c src/prefetch.h src/postwrite.c src/postwrite.h src/bgtask.c src/bgtask.h src/clock.h \
+	src/prefetch.c src/prefetch.h src/postwrite.c src/postwrite.h src/progress.c src/progress.h src/bgtask.c src/bgtask.h src/clock.h \
 	src/calibrate.c src/calibrate.h \
 	src/flatfield.c src/flatfield.h \
 	src/nearlight.c src/nearlight.h \

@@ -5,7 +5,6 @@
 
 #include <math.h>
 #include <stdio.h>
-#include <unistd.h>
 
 const char *sv_bracket_exposure_text(const sv_fit_config *cfg, int b, char *buf, size_t n)
 {
@@ -33,7 +32,7 @@ int sv_bracket_warn(const char *file, const sv_fit_config *cfg, const sv_capture
         long n;
         if (!sv_bracket_ratio(cap, b, &r, &n) || fabs(r - 1) <= SV_BRACKET_TOLERANCE)
             continue;
-        if (!said && progress_shown && !sv_quiet && isatty(2))
+        if (!said && progress_shown)
             fputc('\n', stderr);   /* the progress line ends first */
         char given[64];
         if (cfg->brackets[b].exposure == SV_BRACKET_EXIF)

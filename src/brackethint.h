@@ -17,8 +17,8 @@ int sv_bracket_ratio(const sv_capture *cap, int b, double *ratio, long *n);
 
 /* Warns (stderr) of each bracket whose ratio is off 1 by more than
  * SV_BRACKET_TOLERANCE, naming the exposure it measures; FILE names the
- * configuration, progress_shown ends a progress line first.  1 when it
- * warned. */
+ * configuration; progress_shown (a progress line on the terminal:
+ * sv_progress_on_screen) is ended first.  1 when it warned. */
 #define SV_BRACKET_TOLERANCE 0.02
 int sv_bracket_warn(const char *file, const sv_fit_config *cfg, const sv_capture *cap, int progress_shown);
 

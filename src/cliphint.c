@@ -5,7 +5,6 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <unistd.h>
 
 /* The fewest digits that read back as f, so that a value the user copies
  * into saturation_value masks exactly the samples at f. */
@@ -44,7 +43,7 @@ int sv_clip_warn(const char *file, const sv_capture *cap, int rows_read, int row
             snprintf(above, sizeof above, "at any other code above black");
             snprintf(level, sizeof level, " below saturation_level %d", cap->saturation);
         }
-        if (lowest < 0 && progress_shown && !sv_quiet && isatty(2))
+        if (lowest < 0 && progress_shown)
             fputc('\n', stderr);   /* the progress line ends first */
         sv_warn("%s: %s%ld samples (%.2g%%%s) sit at %s, the largest read, and at most %ld %s: "
                 "highlights clipped there (a sensor's or a converter's white level%s) are "

@@ -12,7 +12,8 @@
 
 /* Warns (stderr) per channel with a spike, then the setting that masks the
  * lowest; FILE names the configuration.  rows_read < rows says the figures
- * are of the rows read so far; progress_shown ends a progress line first.
+ * are of the rows read so far; progress_shown (a progress line on the
+ * terminal: sv_progress_on_screen) is ended first.
  * Returns 1 when it warned, else 0. */
 int sv_clip_warn(const char *file, const sv_capture *cap, int rows_read, int rows, int progress_shown);
 

@@ -23,6 +23,7 @@
 #include "pageref.h"
 #include "pngio.h"
 #include "postwrite.h"
+#include "progress.h"
 #include "prefetch.h"
 #include "../kernels/flags.h"
 #include "../kernels/params.h"
@@ -373,24 +374,6 @@ static int open_devices(const sv_device_sel *sel, sv_fit_device *devs, int ndev)
     return 0;
 }
 
-/* On a terminal one line, rewritten in place after every band; elsewhere
- * (a log) a whole line after the band that ends sv_progress_every seconds
- * or more after the last one (*LAST: when that was), none at the end, which
- * the summary reports. */
-static void progress(int band, int nbands, long long done, long long total, double t0, double *last)
-{
-    const double now = sv_now(), el = now - t0, rate = el > 0 ? done / el : 0;
-    const int tty = isatty(2);
-    if (sv_quiet || (!tty && (sv_progress_every <= 0 || done == total || now - *last < sv_progress_every)))
-        return;
-    *last = now;
-    fprintf(stderr, "%sfit: band %d/%d, %lld/%lld pixels (%d%%), %.0f px/s, %.0f s left%s", tty ? "\r" : "",
-            band, nbands, done, total, (int)(100.0 * done / total), rate, rate > 0 ? (total - done) / rate : 0.0,
-            tty ? "   " : "\n");
-    if (tty && done == total)
-        fputc('\n', stderr);
-}
-
 int sv_run_fit(const sv_fit_config *cfg)
 {
     sv_capture *cap = NULL;
@@ -421,7 +404,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     double *wmat = NULL;
     /* t_write: the fit's waits for the writer; t_writer: the writes' own time */
     double t0, t_read = 0, t_wait = 0, t_dev = 0, t_write = 0, t_writer = 0, t, t_stage[ST_COUNT] = {0};
-    double t_progress;   /* when the last progress line was written (or the fit began) */
+    sv_progress prog;
 
     /* everything that can be wrong with the input is found before any work */
     if (!(cap = sv_capture_open(cfg))) {
@@ -625,7 +608,8 @@ int sv_run_fit(const sv_fit_config *cfg)
         if (root && !(ck = sv_checkpoint_open(cfg->output.folder, key, cfg->resume)))
             goto done;
     }
-    t0 = t_progress = sv_now();
+    t0 = sv_now();
+    sv_progress_begin(&prog);
     if (sv_prefetch_start(&pf, cap, h < band ? h : band, samples[0], mask[0]))
         goto done;
     for (int y0 = 0; y0 < h; y0 += band) {
@@ -641,11 +625,11 @@ int sv_run_fit(const sv_fit_config *cfg)
          * a run (a scan of the counts each, 65536 codes or 2^19 float bins a
          * channel), not after every band of a capture cut into thousands */
         if (root && !clip_said && (y0 + rows >= clip_next || y0 + rows >= h)) {
-            clip_said = sv_clip_warn(cfg->file, cap, y0 + rows, h, y0 > 0);
+            clip_said = sv_clip_warn(cfg->file, cap, y0 + rows, h, sv_progress_on_screen(&prog));
             clip_next = y0 + rows + (h + 63) / 64;
         }
         if (root && cap->nbrackets && !bracket_said)   /* a count a bracket: no scan */
-            bracket_said = sv_bracket_warn(cfg->file, cfg, cap, y0 > 0);
+            bracket_said = sv_bracket_warn(cfg->file, cfg, cap, sv_progress_on_screen(&prog));
         if (y0 + band < h &&   /* the next band's, while the device works */
             sv_prefetch_start(&pf, cap, h - y0 - band < band ? h - y0 - band : band,
                               samples[cur ^ 1], mask[cur ^ 1]))
@@ -691,7 +675,7 @@ int sv_run_fit(const sv_fit_config *cfg)
             sv_postwrite_start(&pw, maps, rows, params, flags))
             goto done;
         done += npix;
-        progress(y0 / band + 1, (h + band - 1) / band, done, total, t0, &t_progress);
+        sv_progress_update(&prog, "fit: band", y0 / band + 1, (h + band - 1) / band, done, total, "pixels", "px/s");
         cur ^= 1;
         out ^= 1;
     }

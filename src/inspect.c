@@ -12,13 +12,14 @@
 #include "geometry.h"
 #include "msg.h"
 #include "nearlight.h"
+#include "progress.h"
 
 #include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
+
 
 enum { BAND_BYTES = 64 << 20 };   /* the samples of a band: read and dropped */
 
@@ -241,7 +242,8 @@ int sv_run_inspect(const sv_fit_config *cfg, int as_json)
     }
     if (cfg->align.enabled && !as_json)
         sv_info("inspect: the images are judged as stored (\"align\" registers them in fit)\n");
-    const int tty = !sv_quiet && isatty(2);
+    sv_progress prog;
+    sv_progress_begin(&prog);
     for (int y0 = 0; y0 < h; y0 += band) {
         int rows = h - y0 < band ? h - y0 : band;
         if (sv_capture_read_band(cap, rows, samples, mask)) {
@@ -252,11 +254,9 @@ int sv_run_inspect(const sv_fit_config *cfg, int as_json)
             snprintf(refusal, sizeof refusal, "%s", sv_error_message());
         }
         rows_read = y0 + rows;
-        if (tty)
-            fprintf(stderr, "\rinspect: %d/%d rows read", rows_read, h);
+        sv_progress_update(&prog, "inspect: band", y0 / band + 1, (h + band - 1) / band, rows_read, h, "rows",
+                           "rows/s");
     }
-    if (tty)
-        fputc('\n', stderr);
     const long per_image = (long)rows_read * w * cap->channels;
     if (as_json) {
         if (print_json(cfg, cap, per_image, rows_read, refusal[0] ? refusal : NULL))

@@ -129,7 +129,7 @@ static const char usage_fit[] =
     "  --quiet           no progress or summary on stderr\n";
 
 static const char usage_inspect[] =
-    "usage: svbrdf inspect CONFIG [--set PATH=VALUE]... [--json] [--quiet]\n"
+    "usage: svbrdf inspect CONFIG [--set PATH=VALUE]... [--json] [--progress S] [--quiet]\n"
     "\n"
     "Reads every image of the capture of the fit configuration CONFIG once, as\n"
     "fit reads it (region, exposures; not registered), and prints per\n"
@@ -142,6 +142,8 @@ static const char usage_inspect[] =
     "\n"
     "  --set PATH=VALUE  a key of CONFIG given or replaced (as for fit)\n"
     "  --json            one JSON object on stdout instead of the table\n"
+    "  --progress S      where stderr is not a terminal, a progress line at most\n"
+    "                    every S seconds (default 30; 0: none), as for fit\n"
     "  --quiet           no progress on stderr\n";
 
 static const char usage_align[] =
@@ -491,7 +493,7 @@ static int cmd_rig(int argc, char **argv)
 
 static const char usage_synth[] =
     "usage: svbrdf synth CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--set PATH=VALUE]...\n"
-    "                    [--quiet]\n"
+    "                    [--progress S] [--quiet]\n"
     "\n"
     "Renders a synthetic capture from a procedural scene (docs/synth.md): the PNG\n"
     "images, the ground-truth maps under truth/, and fit.json to fit it.\n"
@@ -501,6 +503,8 @@ static const char usage_synth[] =
     "  --tile ROWS    rows per band\n"
     "  --set PATH=VALUE  a key of CONFIG given or replaced, as JSON or else as a\n"
     "                 string: --set seed=7 --set noise.relative=0.02; repeatable\n"
+    "  --progress S   where stderr is not a terminal, a progress line at most\n"
+    "                 every S seconds (default 30; 0: none), as for fit\n"
     "  --quiet        no progress on stderr\n";
 
 /* Platforms installed without a device to show, on OUT: named, so that a
@@ -586,17 +590,17 @@ static const char *parse_run_args(int argc, char **argv, const char *cmd, const 
             ov->dry_run = 1;
             continue;
         }
-        if (!strcmp(a, "--progress") && !strcmp(cmd, "fit")) {
+        if (!strcmp(a, "--progress") && (!strcmp(cmd, "fit") || !strcmp(cmd, "synth") || !strcmp(cmd, "inspect"))) {
             char *end;
             double s;
             if (i + 1 >= argc) {
-                fprintf(stderr, "svbrdf fit: --progress needs a value\n");
+                fprintf(stderr, "svbrdf %s: --progress needs a value\n", cmd);
                 *status = 2;
                 return NULL;
             }
             s = strtod(argv[i + 1], &end);
             if (end == argv[i + 1] || *end || !(s >= 0) || s > 1e6) {
-                fprintf(stderr, "svbrdf fit: --progress: '%s' is not a number of seconds in [0, 1e6]\n",
+                fprintf(stderr, "svbrdf %s: --progress: '%s' is not a number of seconds in [0, 1e6]\n", cmd,
                         argv[i + 1]);
                 *status = 2;
                 return NULL;

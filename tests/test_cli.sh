@@ -90,6 +90,10 @@ n=$(grep -c "^fit: band [0-9]*/10, [0-9]*/1160 pixels ([0-9]*%), [0-9]* px/s, [0
 grep -q "^fit: band " err.txt && fail "--progress 0 wrote progress" || pass "--progress 0: none"
 "$SVBRDF" fit a/fit.json --out progress4 --tile 3 --progress 0.000001 --quiet >out.txt 2>err.txt
 [ ! -s err.txt ] && pass "--quiet: no progress" || fail "--quiet wrote: $(head -2 err.txt)"
+"$SVBRDF" synth s.json --out progress6 --tile 3 --progress 0.000001 >out.txt 2>err.txt
+n=$(grep -c "^synth: band [0-9]*/10, [0-9]*/1160 pixels ([0-9]*%), [0-9]* px/s, [0-9]* s left\$" err.txt)
+[ "$n" -eq 9 ] && pass "synth --progress: a whole line after each of bands 1-9 of 10" ||
+    fail "synth --progress: $n lines: $(grep band err.txt | head -3)"
 expect_error "--progress -1" progress5 "svbrdf fit: --progress: '-1' is not a number of seconds in [0, 1e6]" \
     "$SVBRDF" fit a/fit.json --out progress5 --progress -1
 
