@@ -378,31 +378,35 @@ int sv_run_synth(const sv_synth_config *cfg)
             for (int j = 0; wp && j < 6; j++)   /* the lights stand by the sample, not the camera */
                 a.lw.s[j] = (float)wp[j];
             sv_scene_band(cfg, y0, rows, wp, params);
-            if (sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * (size_t)npix, params, "parameters") ||
-                sv_synth_run(cl, k, &a) ||
-                sv_cl_read(cl, d_out, sizeof(float) * (size_t)nimg * nch * npix, values, "images"))
+            if (sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * (size_t)npix, params, "parameters"))
                 goto done;
-            for (int i = warps ? pass : 0; i < (warps ? pass + 1 : nimg); i++) {
-                for (int y = 0; y < rows; y++) {
-                    for (int x = 0; x < w; x++) {
-                        double dir[3];   /* the kernel's own */
-                        for (int c = 0; c < nch; c++) {
-                            float v = values[((size_t)i * nch + c) * npix + (size_t)y * w + x] *
-                                      (float)(cfg->irradiance[nch == 1 ? 0 : c] *   /* the light's */
-                                              (cfg->light_scale ? cfg->light_scale[i] : 1.0) *
-                                              near_light(cfg, &geo, i, x, y0 + y, warps ? warps + 6 * i : NULL,
-                                                         dir));
-                            frow[(size_t)x * nch + c] = v;
-                            row[(size_t)x * nch + c] = quantize(v, cfg);
+            /* draw 0: the images; draw 1 + b: bracket b, the same light at
+             * its shorter exposure with a noise draw of its own (seed + 1 +
+             * b), as a photograph taken apart from the image has */
+            for (int draw = 0; draw <= cfg->nbrackets; draw++) {
+                const float exposure = draw ? (float)cfg->bracket_exposure[draw - 1] : 1.0f;
+                a.seed = cfg->seed + (cl_uint)draw;
+                if (sv_synth_run(cl, k, &a) ||
+                    sv_cl_read(cl, d_out, sizeof(float) * (size_t)nimg * nch * npix, values, "images"))
+                    goto done;
+                for (int i = warps ? pass : 0; i < (warps ? pass + 1 : nimg); i++) {
+                    for (int y = 0; y < rows; y++) {
+                        for (int x = 0; x < w; x++) {
+                            double dir[3];   /* the kernel's own */
+                            for (int c = 0; c < nch; c++) {
+                                float v = values[((size_t)i * nch + c) * npix + (size_t)y * w + x] *
+                                          (float)(cfg->irradiance[nch == 1 ? 0 : c] *   /* the light's */
+                                                  (cfg->light_scale ? cfg->light_scale[i] : 1.0) *
+                                                  near_light(cfg, &geo, i, x, y0 + y, warps ? warps + 6 * i : NULL,
+                                                             dir));
+                                if (draw)
+                                    v *= exposure;
+                                frow[(size_t)x * nch + c] = v;
+                                row[(size_t)x * nch + c] = quantize(v, cfg);
+                            }
                         }
-                    }
-                    if (exr[i] ? sv_exr_write_row(exr[i], frow) : sv_png_write_row(png[i], row))
-                        goto done;
-                    /* the same light and noise, at a shorter exposure */
-                    for (int b = 0; b < cfg->nbrackets; b++) {
-                        for (size_t j = 0; j < (size_t)w * nch; j++)
-                            row[j] = quantize(frow[j] * cfg->bracket_exposure[b], cfg);
-                        if (sv_png_write_row(bpng[(size_t)b * nimg + i], row))
+                        if (draw ? sv_png_write_row(bpng[(size_t)(draw - 1) * nimg + i], row)
+                                 : exr[i] ? sv_exr_write_row(exr[i], frow) : sv_png_write_row(png[i], row))
                             goto done;
                     }
                 }

@@ -236,17 +236,37 @@ cmp -s a/r_orig/render_error.exr a/r_br/render_error.exr &&
     fail "aligned: render_error.exr differs"
 
 # synth writes brackets: at irradiance 2 with "brackets": [0.5] its
-# bracket images are the capture at irradiance 1 (the same light and
-# noise: byte for byte), and the fit.json it writes fits them with the
+# bracket images are the capture at irradiance 1 with a noise draw of
+# their own: against the irradiance-1 capture c (the same scene and seed),
+# each sample differs by the difference of two independent 1% noises, whose
+# spread over the pixel's mean is sqrt(2) x 1% (the same draw would give 0,
+# another scene far more); and the fit.json it writes fits them with the
 # bracket, to the accuracy of the unsaturated capture
 sed 's/"seed": 5,/"seed": 5, "irradiance": 2, "brackets": [0.5],/; s/"folder": "c"/"folder": "s2"/' s.json >s2.json
 run_ok "synth with a bracket" "$SVBRDF" synth --quiet s2.json
-bad=
-for k in 00 01 02 03 04 05 06 07 08 09 10 11 12 13 14 15 16 17 18 19; do
-    cmp -s c/capture_$k.png s2/capture_b1_$k.png || bad="$bad $k"
-done
-[ -z "$bad" ] && pass "synth's bracket at 0.5 of irradiance 2 is the capture at irradiance 1" ||
-    fail "synth's bracket images differ:$bad"
+python3 - "$SRCDIR/tests" <<'PY' && pass "synth's bracket: the irradiance-1 capture with a noise of its own" ||
+import sys
+sys.path.insert(0, sys.argv[1])
+import pngread
+n = 20
+imgs = [pngread.read('c/capture_%02d.png' % k)[4] for k in range(n)]
+brs = [pngread.read('s2/capture_b1_%02d.png' % k)[4] for k in range(n)]
+w, h, ch = pngread.read('c/capture_00.png')[:3]
+s2 = cnt = 0
+for y in range(h):
+    for x in range(w * ch):
+        m = sum(imgs[k][y][x] for k in range(n)) / n
+        if m < 1000:   # dark samples: the codes' rounding, not the noise
+            continue
+        for k in range(n):
+            d = (brs[k][y][x] - imgs[k][y][x]) / m
+            s2 += d * d
+            cnt += 1
+spread = (s2 / cnt) ** 0.5
+print('bracket - capture over the pixel mean: rms %.5f over %d samples (sqrt(2) x 1%% = 0.01414)' % (spread, cnt))
+sys.exit(0 if 0.0125 < spread < 0.016 else 1)
+PY
+    fail "synth's bracket noise"
 "$SVBRDF" fit s2/fit.json >out.txt 2>err.txt || fail "fit synth's bracketed capture: $(tail -3 err.txt)"
 grep -q "fit: 1 bracket of shorter exposure (over the inputs': 0.5)" err.txt &&
     pass "synth's fit.json names the bracket" || fail "synth's fit.json: no bracket named"
