@@ -215,11 +215,32 @@ static const char *base_name(const char *path)
     return s ? s + 1 : path;
 }
 
+/* A file name as a relative URI reference (RFC 3986): every byte but the
+ * unreserved letters, digits and "-._~" percent-encoded, so that a space,
+ * a '#' or a '?' (which a browser's loader would take for a fragment or a
+ * query) or UTF-8 names the same file in every loader. */
+static const char *uri_of(const char *name, char *out, size_t n)
+{
+    static const char hex[] = "0123456789ABCDEF";
+    size_t k = 0;
+    for (const unsigned char *c = (const unsigned char *)name; *c && k + 4 <= n; c++) {
+        if ((*c >= 'A' && *c <= 'Z') || (*c >= 'a' && *c <= 'z') || (*c >= '0' && *c <= '9') || strchr("-._~", *c)) {
+            out[k++] = (char)*c;
+        } else {
+            out[k++] = '%';
+            out[k++] = hex[*c >> 4];
+            out[k++] = hex[*c & 15];
+        }
+    }
+    out[k] = '\0';
+    return out;
+}
+
 static cJSON *gltf_document(const sv_export_opts *o, const sv_maps_data *m, double scale,
                             const char *stem, const quad *q, const long clipped[TEX_COUNT])
 {
     static const char *dist_names[] = {"ggx", "beckmann", "exppow"};
-    char uri[PATH_MAX];
+    char name[PATH_MAX], uri[3 * PATH_MAX];
     cJSON *doc = cJSON_CreateObject(), *asset = cJSON_AddObjectToObject(doc, "asset");
     cJSON *used = cJSON_AddArrayToObject(doc, "extensionsUsed"), *extras, *clip;
     cJSON *scenes = cJSON_AddArrayToObject(doc, "scenes"), *scene = cJSON_CreateObject();
@@ -299,15 +320,15 @@ static cJSON *gltf_document(const sv_export_opts *o, const sv_maps_data *m, doub
         cJSON_AddNumberToObject(tex, "sampler", 0);
         cJSON_AddNumberToObject(tex, "source", t);
         cJSON_AddItemToArray(texs, tex);
-        snprintf(uri, sizeof uri, "%s%s", base_name(stem), textures[t].suffix);
-        cJSON_AddStringToObject(img, "uri", uri);
+        snprintf(name, sizeof name, "%s%s", base_name(stem), textures[t].suffix);
+        cJSON_AddStringToObject(img, "uri", uri_of(name, uri, sizeof uri));
         cJSON_AddStringToObject(img, "mimeType", "image/png");
         cJSON_AddStringToObject(img, "name", textures[t].name);
         cJSON_AddItemToArray(imgs, img);
     }
 
-    snprintf(uri, sizeof uri, "%s.bin", base_name(stem));
-    cJSON_AddStringToObject(buf, "uri", uri);
+    snprintf(name, sizeof name, "%s.bin", base_name(stem));
+    cJSON_AddStringToObject(buf, "uri", uri_of(name, uri, sizeof uri));
     cJSON_AddNumberToObject(buf, "byteLength", (double)sizeof *q);
     cJSON_AddItemToArray(bufs, buf);
     add_view(views, offsetof(quad, pos), sizeof q->pos, 34962);   /* ARRAY_BUFFER */

@@ -30,6 +30,23 @@ static double srgb_decode(double v)
     return v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4);
 }
 
+/* A relative URI reference's file name: %XX decoded (RFC 3986), as glTF
+ * loaders resolve it. */
+static void uri_path(const char *dir, const char *uri, char *out, size_t n)
+{
+    size_t k = (size_t)snprintf(out, n, "%s/", dir);
+    for (; *uri && k + 1 < n; uri++) {
+        unsigned v;
+        if (uri[0] == '%' && sscanf(uri + 1, "%2x", &v) == 1) {
+            out[k++] = (char)v;
+            uri += 2;
+        } else {
+            out[k++] = *uri;
+        }
+    }
+    out[k] = '\0';
+}
+
 static int load_tex(const char *dir, cJSON *doc, cJSON *ref, tex *t)
 {
     char path[4096];
@@ -38,7 +55,7 @@ static int load_tex(const char *dir, cJSON *doc, cJSON *ref, tex *t)
     int src = cJSON_GetObjectItem(texture, "source")->valueint;
     cJSON *img = cJSON_GetArrayItem(cJSON_GetObjectItem(doc, "images"), src);
     sv_png_reader *r;
-    snprintf(path, sizeof path, "%s/%s", dir, cJSON_GetObjectItem(img, "uri")->valuestring);
+    uri_path(dir, cJSON_GetObjectItem(img, "uri")->valuestring, path, sizeof path);
     if (!(r = sv_png_open(path))) {
         printf("FAIL: cannot read %s\n", path);
         return -1;

@@ -42,6 +42,18 @@ done
 run_ok "export with a fixed scale and size" "$SVBRDF" export c/truth --gltf fixed.gltf --scale 0.05 --size 0.2
 grep -q '"radiance_scale":	0.05' fixed.gltf && pass "--scale is recorded" || fail "--scale not in the asset"
 "$TOOLS/gltf_check" fixed.gltf c/truth >chk.txt && pass "fixed scale: $(head -1 chk.txt)" || { fail "fixed scale"; cat chk.txt; }
+# a name with a space, a '#' (a browser's fragment) and UTF-8: the asset
+# names its files as URI references, percent-encoded, and they resolve
+mkdir -p names
+run_ok "export under a name with a space, a '#' and UTF-8" "$SVBRDF" export c/truth --gltf "names/my sample#1 ä.gltf"
+grep -q '"uri":	"my%20sample%231%20%C3%A4.bin"' "names/my sample#1 ä.gltf" &&
+    grep -q '"uri":	"my%20sample%231%20%C3%A4_basecolor.png"' "names/my sample#1 ä.gltf" &&
+    [ -f "names/my sample#1 ä.bin" ] && [ -f "names/my sample#1 ä_basecolor.png" ] &&
+    pass "the files' URIs are percent-encoded (my%20sample%231%20%C3%A4.bin)" || fail "URIs: $(grep -o '"uri":[^,]*' "names/my sample#1 ä.gltf" | head -2)"
+node "$SRCDIR/tests/gltf_validate.js" "names/my sample#1 ä.gltf" >val.txt 2>&1 &&
+    pass "the validator finds the encoded files: $(head -1 val.txt)" || { fail "the validator on encoded URIs"; head -5 val.txt; }
+"$TOOLS/gltf_check" "names/my sample#1 ä.gltf" c/truth >chk.txt && pass "decoded through the encoded URIs: $(head -1 chk.txt)" ||
+    { fail "gltf_check through encoded URIs"; head -3 chk.txt; }
 
 mkdir -p bad
 expect_error "a name without .gltf" bad "the file name must end in .gltf" "$SVBRDF" export c/truth --gltf bad/x.glb
