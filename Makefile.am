@@ -77,7 +77,7 @@ svhtmldir = $(pkgdatadir)/html
 dist_svhtml_DATA = html/report.html html/viewer.html
 
 configsdir = $(pkgdatadir)/configs
-dist_configs_DATA = configs/demo.json configs/demo-synth.json
+dist_configs_DATA = configs/demo.json configs/demo-synth.json configs/two-rings-synth.json configs/my-rig.json
 
 EXTRA_DIST = README.md bootstrap docs demo scripts bench .ci/run
 
