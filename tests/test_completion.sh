@@ -60,5 +60,6 @@ expect "a maps folder: folders only" "maps_a maps_b" render ""
 expect "--out: folders only" "maps_a maps_b" fit a.json --out ""
 expect "report --capture: *.json and folders" "a.json b.json maps_a maps_b" report maps_a --capture ""
 expect "--tile: nothing to offer" "" fit a.json --tile ""
+expect "compare --maps A B: both folders" "maps_a maps_b" compare --maps maps_a ""
 cd .. || exit 99
 finish
