@@ -20,7 +20,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 enum { BAND_BYTES = 64 << 20 };   /* the samples of a band: read and dropped */
 
 typedef struct {

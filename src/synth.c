@@ -357,8 +357,8 @@ int sv_run_synth(const sv_synth_config *cfg)
         if (!(truth = sv_maps_create(&spec)))
             goto done;
     }
-    sv_progress shown;
-    sv_progress_begin(&shown);
+    sv_progress band_progress;
+    sv_progress_begin(&band_progress);
     for (int y0 = 0; y0 < cfg->height; y0 += band) {
         int rows = cfg->height - y0 < band ? cfg->height - y0 : band;
         int npix = rows * w;
@@ -416,7 +416,7 @@ int sv_run_synth(const sv_synth_config *cfg)
             sv_scene_band(cfg, y0, rows, NULL, params);
         if (sv_maps_write_band(truth, rows, params, NULL))
             goto done;
-        sv_progress_update(&shown, "synth: band", y0 / band + 1, (cfg->height + band - 1) / band,
+        sv_progress_update(&band_progress, "synth: band", y0 / band + 1, (cfg->height + band - 1) / band,
                            (long long)(y0 + rows) * w, (long long)cfg->height * w, "pixels", "px/s");
     }
     for (int i = 0; i < nimg; i++) {
