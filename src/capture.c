@@ -90,16 +90,20 @@ static int set_exposure(sv_capture *cap, const sv_fit_config *cfg)
     for (int k = 0; k < cap->nimages; k++)
         cap->inv_exposure[k] = cfg->exposure ? (float)(1.0 / cfg->exposure[k]) : 1.0f;
     const int k0 = sv_first_input(cfg);
+    static const char ctx[] = "exposure \"exif\"", hint[] = "give \"exposure\" as numbers";
+    sv_exif_exposure first, e;
+    char name0[32];
+    snprintf(name0, sizeof name0, "inputs[%d]", k0);
+    if (cfg->exposure_exif && sv_exif_read_named(cfg->inputs[k0], name0, ctx, hint, &first))
+        return -1;   /* the reference's settings, read once */
     for (int k = 0; cfg->exposure_exif && k < cap->nimages; k++) {
-        sv_exif_exposure e, first;
-        char name[32], name0[32];
+        char name[32];
         double rel;
         if (!cfg->inputs[k] || k == k0)
             continue;   /* a missing shot; the reference */
         snprintf(name, sizeof name, "inputs[%d]", k);
-        snprintf(name0, sizeof name0, "inputs[%d]", k0);
-        if (sv_exif_compare(cfg->inputs[k], name, cfg->inputs[k0], name0, "exposure \"exif\"",
-                            "give \"exposure\" as numbers", &rel, &e, &first))
+        if (sv_exif_read_named(cfg->inputs[k], name, ctx, hint, &e) ||
+            sv_exif_ratio(cfg->inputs[k], name, &e, cfg->inputs[k0], name0, &first, ctx, &rel))
             return -1;
         cap->inv_exposure[k] = (float)(1.0 / rel);
     }
@@ -154,7 +158,9 @@ static int bracket_exif(const sv_fit_config *cfg, int b, int k, double *e)
     snprintf(ctx, sizeof ctx, "brackets[%d].exposure \"exif\"", b);
     snprintf(bname, sizeof bname, "brackets[%d].inputs[%d]", b, k);
     snprintf(iname, sizeof iname, "inputs[%d]", k);
-    if (sv_exif_compare(path, bname, cfg->inputs[k], iname, ctx, "give the exposure as a number", e, &br, &in))
+    static const char hint[] = "give the exposure as a number";
+    if (sv_exif_read_named(cfg->inputs[k], iname, ctx, hint, &in) || sv_exif_read_named(path, bname, ctx, hint, &br) ||
+        sv_exif_ratio(path, bname, &br, cfg->inputs[k], iname, &in, ctx, e))
         return -1;
     if (!(*e < 1))
         return sv_error("%s: %s '%s' (%s) is exposed %.3g times as long as %s (%s): a bracket is shorter than its "

@@ -194,16 +194,19 @@ double sv_exif_relative(const sv_exif_exposure *a, const sv_exif_exposure *b)
     return shared ? r : 0;
 }
 
-int sv_exif_compare(const char *a, const char *a_name, const char *b, const char *b_name, const char *context,
-                    const char *hint, double *rel, sv_exif_exposure *ea, sv_exif_exposure *eb)
+int sv_exif_read_named(const char *path, const char *name, const char *context, const char *hint,
+                       sv_exif_exposure *e)
+{
+    if (!sv_exif_read_exposure(path, e))
+        return sv_error("%s: %s '%s' records no exposure settings (EXIF ExposureTime, FNumber, ISO): %s", context,
+                        name, path, hint);
+    return 0;
+}
+
+int sv_exif_ratio(const char *a, const char *a_name, const sv_exif_exposure *ea, const char *b, const char *b_name,
+                  const sv_exif_exposure *eb, const char *context, double *rel)
 {
     char da[96], db[96];
-    if (!sv_exif_read_exposure(b, eb))
-        return sv_error("%s: %s '%s' records no exposure settings (EXIF ExposureTime, FNumber, ISO): %s", context,
-                        b_name, b, hint);
-    if (!sv_exif_read_exposure(a, ea))
-        return sv_error("%s: %s '%s' records no exposure settings (EXIF ExposureTime, FNumber, ISO): %s", context,
-                        a_name, a, hint);
     *rel = sv_exif_relative(ea, eb);
     if (!(*rel > 0))
         return sv_error("%s: %s '%s' records %s and %s '%s' %s: no setting in common to compare", context, a_name,

@@ -22,14 +22,20 @@ int sv_exif_read_exposure(const char *ref, sv_exif_exposure *out);
  * over the fields both A and B record; 0 when they share none. */
 double sv_exif_relative(const sv_exif_exposure *a, const sv_exif_exposure *b);
 
-/* Photo A's exposure relative to photo B's, from what each one's EXIF
- * records (sv_exif_relative), into *REL and their settings into *EA and
- * *EB: 0, or -1 after an error that begins with CONTEXT (the setting, say
- * 'exposure "exif"'), names each photo as A_NAME 'A' (its place in the
- * configuration, say "inputs[3]") and, where a photo records no settings,
- * ends with HINT. B is read first. */
-int sv_exif_compare(const char *a, const char *a_name, const char *b, const char *b_name, const char *context,
-                    const char *hint, double *rel, sv_exif_exposure *ea, sv_exif_exposure *eb);
+/* For a setting taken from the photos' EXIF: the errors begin with CONTEXT
+ * (the setting, say 'exposure "exif"') and name each photo as NAME 'PATH'
+ * (its place in the configuration, say "inputs[3]"). */
+
+/* What PATH records, into *E: 0, or -1 after an error that says it records
+ * no exposure settings and ends with HINT (what to give instead). */
+int sv_exif_read_named(const char *path, const char *name, const char *context, const char *hint,
+                       sv_exif_exposure *e);
+
+/* Photo A's exposure relative to photo B's (sv_exif_relative of their
+ * settings EA and EB) into *REL: 0, or -1 after an error naming both where
+ * they record no setting in common. */
+int sv_exif_ratio(const char *a, const char *a_name, const sv_exif_exposure *ea, const char *b, const char *b_name,
+                  const sv_exif_exposure *eb, const char *context, double *rel);
 
 /* "1/125 s, f/8, ISO 100" (the fields recorded) into BUF. */
 const char *sv_exif_describe(const sv_exif_exposure *e, char *buf, int size);
