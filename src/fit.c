@@ -282,6 +282,24 @@ static long res_between(const long *hist, double lo, double hi)
  * had no extra starts, and wrong basins hide there (docs/fit.md, "Starts":
  * broad Beckmann lobes with a large tilt at 1.5-2 times the noise).  Said
  * where at least 1% of the pixels lie there. */
+static void retry_hint(const sv_fit_config *cfg, const long *hist, long total)
+{
+    double med = res_median(hist, total), spread = med - res_quantile(hist, total, 0.16);
+    double lo = fmax(med + 4.0 * spread, 1.2 * med), hi = cfg->fit.retry_residual;
+    /* with the structure test on, the pixels below the retry level whose
+     * residual is not the noise's had their extra starts already */
+    if (cfg->fit.estimate_only || cfg->fit.retry_correlation < 1.0 || total <= 0 || med <= 0 || hi <= lo)
+        return;
+    long n = res_between(hist, lo, hi);
+    if (n < total / 100)
+        return;
+    sv_info("fit: %.1f%% of the pixels have a residual between %.3g (the median %.3g plus four "
+            "spreads) and fit.retry_residual %.3g, so they had no extra starts; where the median "
+            "is the noise level, wrong basins may hide there: fit.retry_residual %.2g retries "
+            "them (docs/fit.md, \"Starts\")\n",
+            100.0 * n / total, lo, med, hi, lo);
+}
+
 /* A hint where more than SATURATED_HINT of the samples read were
  * saturated, and masked, in codes no bracket filled: the highlights' peaks,
  * which tell the roughness, left out (docs/inputs.md, "Exposure
@@ -303,24 +321,6 @@ static void saturation_hint(const sv_capture *cap)
             "\"Exposure brackets\")\n", 100.0 * (read - unsaturated) / read, cap->saturation,
             cap->nbrackets ? "a shorter bracket would fill in those the brackets do not hold"
                            : "shorter exposures of the same photographs, given as brackets, fill them in");
-}
-
-static void retry_hint(const sv_fit_config *cfg, const long *hist, long total)
-{
-    double med = res_median(hist, total), spread = med - res_quantile(hist, total, 0.16);
-    double lo = fmax(med + 4.0 * spread, 1.2 * med), hi = cfg->fit.retry_residual;
-    /* with the structure test on, the pixels below the retry level whose
-     * residual is not the noise's had their extra starts already */
-    if (cfg->fit.estimate_only || cfg->fit.retry_correlation < 1.0 || total <= 0 || med <= 0 || hi <= lo)
-        return;
-    long n = res_between(hist, lo, hi);
-    if (n < total / 100)
-        return;
-    sv_info("fit: %.1f%% of the pixels have a residual between %.3g (the median %.3g plus four "
-            "spreads) and fit.retry_residual %.3g, so they had no extra starts; where the median "
-            "is the noise level, wrong basins may hide there: fit.retry_residual %.2g retries "
-            "them (docs/fit.md, \"Starts\")\n",
-            100.0 * n / total, lo, med, hi, lo);
 }
 
 /* A hint where ks reached fit.ks_max on at least 0.1% of the pixels
