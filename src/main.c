@@ -12,6 +12,7 @@
 #include "mpisplit.h"
 #include "msg.h"
 #include "pipeline.h"
+#include "progress.h"
 
 #include <math.h>
 #include <stdio.h>

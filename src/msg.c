@@ -6,7 +6,6 @@
 
 static _Thread_local char message[2048];
 int sv_quiet = 0;
-double sv_progress_every = 30;
 
 int sv_error(const char *fmt, ...)
 {

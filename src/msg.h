@@ -21,9 +21,6 @@ void sv_error_clear(void);
 
 /* Informational lines go to stderr unless quiet. */
 extern int sv_quiet;
-/* Where stderr is not a terminal (a log file), a long run's progress is a
- * whole line at most every this many seconds (fit --progress); 0: none. */
-extern double sv_progress_every;
 void sv_info(const char *fmt, ...) SV_PRINTF(1, 2);
 void sv_warn(const char *fmt, ...) SV_PRINTF(1, 2);
 

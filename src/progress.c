@@ -6,6 +6,8 @@
 #include <stdio.h>
 #include <unistd.h>
 
+double sv_progress_every = 30;
+
 void sv_progress_begin(sv_progress *p)
 {
     p->t0 = p->last = sv_now();

@@ -1,11 +1,15 @@
 /* progress.h: a long run's progress on stderr, the same for every command.
  * On a terminal one line, rewritten in place as the work advances and
  * ended when it is done; elsewhere (a log file, a pipe) the same line
- * written whole, at most every sv_progress_every seconds (msg.h), none
+ * written whole, at most every sv_progress_every seconds, none
  * when the work is done (the command's summary says that).  Nothing with
  * sv_quiet. */
 #ifndef SV_PROGRESS_H
 #define SV_PROGRESS_H
+
+/* Where stderr is not a terminal, a line at most every this many seconds
+ * (--progress); 0: none. */
+extern double sv_progress_every;
 
 typedef struct {
     double t0;     /* when the work began */
