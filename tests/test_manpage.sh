@@ -62,12 +62,21 @@ else
     grep -q "^\.I .*/share/svbrdf/kernels/\$" "$page" && pass "svbrdf.1 names the installed kernel folder" ||
         fail "svbrdf.1 does not name the installed kernel folder"
     if command -v groff >/dev/null 2>&1; then
-        if groff -man -Tutf8 -ww -z "$page" >groff.txt 2>&1 && [ ! -s groff.txt ]; then
-            pass "groff formats svbrdf.1 without a warning"
-        else
-            fail "groff warns on svbrdf.1"
-            head -5 groff.txt
-        fi
+        # All warnings but "break": an installed path is one word that troff
+        # cannot break or adjust, and how long it is depends on --prefix
+        # (distcheck's is over 60 characters), not on the page.  The page is
+        # also linted with a long prefix put in, so a local build meets what
+        # distcheck meets.
+        long=/a/very/long/prefix/of/the/kind/make/distcheck/installs/into/_build/sub/_inst
+        sed "s|^\.I /.*/share/|.I $long/share/|" "$page" >long.1
+        for copy in "$page" long.1; do
+            if groff -man -Tutf8 -ww -Wbreak -z "$copy" >groff.txt 2>&1 && [ ! -s groff.txt ]; then
+                pass "groff formats $(basename "$copy") without a warning"
+            else
+                fail "groff warns on $(basename "$copy")"
+                head -5 groff.txt
+            fi
+        done
     else
         echo "groff not installed: the page's troff not checked"
     fi
