@@ -381,11 +381,18 @@ int sv_run_synth(const sv_synth_config *cfg)
             if (sv_cl_write(cl, d_params, sizeof(float) * SV_P_COUNT * (size_t)npix, params, "parameters"))
                 goto done;
             /* draw 0: the images; draw 1 + b: bracket b, the same light at
-             * its shorter exposure with a noise draw of its own (seed + 1 +
-             * b), as a photograph taken apart from the image has */
+             * its shorter exposure e with a noise draw of its own (seed + 1 +
+             * b), as a photograph taken apart from the image has.  The
+             * kernel's values are scaled by e after the noise, so its noise
+             * is given over e: the relative term keeps its size in codes
+             * (the sensor adds it whatever the exposure, as read noise),
+             * and the shot term is that of the bracket's own signal e v,
+             * whose variance shot e v is e times the image's, not e^2 */
             for (int draw = 0; draw <= cfg->nbrackets; draw++) {
                 const float exposure = draw ? (float)cfg->bracket_exposure[draw - 1] : 1.0f;
                 a.seed = cfg->seed + (cl_uint)draw;
+                a.relative = (float)cfg->noise_relative / exposure;
+                a.shot = (float)cfg->noise_shot / exposure;
                 if (sv_synth_run(cl, k, &a) ||
                     sv_cl_read(cl, d_out, sizeof(float) * (size_t)nimg * nch * npix, values, "images"))
                     goto done;

@@ -12,7 +12,8 @@
 # ("exif") fits as the number. Of two brackets, the longer that holds a
 # sample fills it, whichever is listed first. Files interleaved as
 # auto-bracketing numbers them are taken by the pattern's step. synth
-# writes brackets and the fit.json that reads them. A bracket without one light's image
+# writes brackets, with the read and shot noise of their own shorter
+# exposure, and the fit.json that reads them. A bracket without one light's image
 # leaves that light's saturated samples masked; a region of interest below
 # the first rows keeps the brackets' streams in step; an aligned capture
 # reads them through its warps (render --capture checks it). Refusals: an exposure
@@ -236,15 +237,18 @@ cmp -s a/r_orig/render_error.exr a/r_br/render_error.exr &&
     fail "aligned: render_error.exr differs"
 
 # synth writes brackets: at irradiance 2 with "brackets": [0.5] its
-# bracket images are the capture at irradiance 1 with a noise draw of
-# their own: against the irradiance-1 capture c (the same scene and seed),
-# each sample differs by the difference of two independent 1% noises, whose
-# spread over the pixel's mean is sqrt(2) x 1% (the same draw would give 0,
-# another scene far more); and the fit.json it writes fits them with the
-# bracket, to the accuracy of the unsaturated capture
+# bracket images hold the capture at irradiance 1 with a noise draw of
+# their own, whose relative term keeps its size in codes (read noise, which
+# the sensor adds whatever the exposure): 1% of the irradiance-2 mean, 2%
+# of the irradiance-1 capture c's (the same scene and seed). Against c,
+# each sample differs by two independent noises of 2% and 1%, whose spread
+# over the pixel's mean is sqrt(5) x 1% (the same draw would give 0; a
+# bracket with the image's relative noise sqrt(2) x 1%; another scene far
+# more); and the fit.json it writes fits them with the bracket, to the
+# accuracy of the unsaturated capture
 sed 's/"seed": 5,/"seed": 5, "irradiance": 2, "brackets": [0.5],/; s/"folder": "c"/"folder": "s2"/' s.json >s2.json
 run_ok "synth with a bracket" "$SVBRDF" synth --quiet s2.json
-python3 - "$SRCDIR/tests" <<'PY' && pass "synth's bracket: the irradiance-1 capture with a noise of its own" ||
+python3 - "$SRCDIR/tests" <<'PY' && pass "synth's bracket: the irradiance-1 capture with a read noise of its own" ||
 import sys
 sys.path.insert(0, sys.argv[1])
 import pngread
@@ -263,10 +267,39 @@ for y in range(h):
             s2 += d * d
             cnt += 1
 spread = (s2 / cnt) ** 0.5
-print('bracket - capture over the pixel mean: rms %.5f over %d samples (sqrt(2) x 1%% = 0.01414)' % (spread, cnt))
-sys.exit(0 if 0.0125 < spread < 0.016 else 1)
+print('bracket - capture over the pixel mean: rms %.5f over %d samples (sqrt(5) x 1%% = 0.02236)' % (spread, cnt))
+sys.exit(0 if 0.0205 < spread < 0.0245 else 1)
 PY
     fail "synth's bracket noise"
+# shot noise in a bracket is its own signal's: at exposure 0.25 a sample's
+# variance is shot x 0.25 v (in the image's units), so the bracket over
+# 0.25 minus the image varies by shot v (1/0.25 + 1) = 5 shot v; a bracket
+# whose noise were the image's scaled would give 2 shot v
+sed 's/"seed": 5,/"seed": 6, "brackets": [0.25],/; s/"relative": 0.01/"shot": 0.0001/; s/"folder": "c"/"folder": "s3"/' s.json >s3.json
+run_ok "synth a shot-noise capture with a bracket" "$SVBRDF" synth --quiet s3.json
+python3 - "$SRCDIR/tests" <<'PY' && pass "synth's bracket: shot noise of its own signal" ||
+import sys
+sys.path.insert(0, sys.argv[1])
+import pngread
+n, e, shot, top = 20, 0.25, 1e-4, 65535.0
+imgs = [pngread.read('s3/capture_%02d.png' % k)[4] for k in range(n)]
+brs = [pngread.read('s3/capture_b1_%02d.png' % k)[4] for k in range(n)]
+w, h, ch = pngread.read('s3/capture_00.png')[:3]
+r = cnt = 0
+for y in range(h):
+    for x in range(w * ch):
+        for k in range(n):
+            v = imgs[k][y][x] / top
+            if not 0.05 < v < 0.95:   # dark: the codes' rounding; bright: clipped
+                continue
+            d = brs[k][y][x] / top / e - v
+            r += d * d / (shot * v)
+            cnt += 1
+ratio = r / cnt
+print('(bracket / 0.25 - image)^2 over shot v: %.3f over %d samples (5 expected; 2 if scaled)' % (ratio, cnt))
+sys.exit(0 if cnt > 1000 and 4.5 < ratio < 5.5 else 1)
+PY
+    fail "synth's bracket shot noise"
 "$SVBRDF" fit s2/fit.json >out.txt 2>err.txt || fail "fit synth's bracketed capture: $(tail -3 err.txt)"
 grep -q "fit: 1 bracket of shorter exposure (over the inputs': 0.5)" err.txt &&
     pass "synth's fit.json names the bracket" || fail "synth's fit.json: no bracket named"
