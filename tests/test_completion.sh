@@ -2,7 +2,10 @@
 # bash completion (scripts/bash-completion/svbrdf): the commands, each
 # command's options and the values of --device come from the tool itself;
 # a configuration completes to *.json files and folders, a maps folder and
-# --out to folders only.
+# --out to folders only; --set to the keys the configuration's object at
+# the typed path takes, as the tool's own refusal of an unknown key lists
+# them (fit's, a ring's, synth's), and to nothing under a path that is not
+# a key or without a configuration.
 . "$SRCDIR/tests/lib.sh"
 
 if ! command -v bash >/dev/null 2>&1; then
@@ -61,5 +64,25 @@ expect "--out: folders only" "maps_a maps_b" fit a.json --out ""
 expect "report --capture: *.json and folders" "a.json b.json maps_a maps_b" report maps_a --capture ""
 expect "--tile: nothing to offer" "" fit a.json --tile ""
 expect "compare --maps A B: both folders" "maps_a maps_b" compare --maps maps_a ""
+cat >fit.json <<'JSON'
+{"inputs": {"pattern": "x_%02d.png", "count": 6}, "rings": [{"theta_i": 45, "n": 6}]}
+JSON
+cat >synth.json <<'JSON'
+{"scene": "uniform", "rings": [{"theta_i": 45, "n": 6}]}
+JSON
+expect "--set: fit's keys" "fit.retry_correlation fit.retry_residual" fit fit.json --set fit.ret
+expect "--set: a ring's keys" "rings[0].sense" inspect fit.json --set "rings[0].s"
+expect "--set: a key the configuration does not hold yet" "fit.one_ring_rule.alpha fit.one_ring_rule.prior fit.one_ring_rule.weight" \
+    fit fit.json --out x --set fit.one_ring_rule.
+expect "--set: render's --capture" "theta_max tile transfer" render maps_a --capture fit.json --set t
+expect "--set: synth's keys" "noise.relative noise.shot" synth synth.json --set noise.
+expect "--set: under a path that is not a key" "" fit fit.json --set fit.nokey.
+expect "--set: no configuration" "" fit --set fit.
+# the top level: the keys docs/config.md's table of the fit names
+want=$(sed -n '/^## `svbrdf fit`/,/^### /s/^| `\([a-z_]*\)[`.].*/\1/p' "$SRCDIR/docs/config.md" | sort -u | tr '\n' ' ' | sed 's/ $//')
+got=$(offer fit fit.json --set "" | tr ' ' '\n' | grep -v '^comment$' | tr '\n' ' ' | sed 's/ $//')
+[ -n "$want" ] && [ "$got" = "$want" ] && pass "--set: the $(echo $want | wc -w) top-level keys docs/config.md lists" ||
+    fail "--set: '$got' against docs/config.md's '$want'"
+[ ! -e x ] && [ ! -e maps ] && pass "--set: completing wrote nothing" || fail "--set: completing wrote a folder"
 cd .. || exit 99
 finish
