@@ -71,6 +71,7 @@ kernelsdir = $(pkgdatadir)/kernels
 dist_kernels_DATA = \
 	kernels/sv_port.h kernels/params.h kernels/flags.h kernels/model.h \
 	kernels/rng.h kernels/capture.h kernels/dual.h kernels/model_dual.h kernels/linfit.h kernels/lanes.h \
+	kernels/lm_costs.h kernels/lm_normal.h kernels/lm_solve.h kernels/lm_starts.h kernels/lm_finish.h \
 	kernels/dft.cl kernels/estimate.cl kernels/synth.cl kernels/lm.cl kernels/render.cl
 
 # ---- report and viewer templates: under $(pkgdatadir)/html, beside kernels/ -

@@ -17,7 +17,7 @@
 #define SV_FLAG_OUTLIERS      (1u << 10) /* fit.outliers masked samples far off the fit, and fitted it again */
 #define SV_FLAG_COUNT 11
 
-/* The isotropic flag's standard errors of phi_a, in radians (kernels/lm.cl,
+/* The isotropic flag's standard errors of phi_a, in radians (kernels/lm_finish.h,
  * finish_pixels; docs/fit.md): above SV_ISO_SIGMA_PHIA the anisotropy the
  * capture sees (its azimuthal second harmonic) is within two standard
  * errors of none; below SV_ISO_SIGMA_PHIA_KNOWN (0.29 deg, about twice

@@ -20,7 +20,7 @@
 #define SV_P_SIG_KS 16  /* ks, 3 slots */
 #define SV_P_SIG_N  19  /* the normal's direction, radians */
 #define SV_P_SIG_P  20  /* p (exppow) */
-#define SV_P_SIG_RELIGHT 21 /* the rendering under other lights, relative (lm.cl's relight_sigma) */
+#define SV_P_SIG_RELIGHT 21 /* the rendering under other lights, relative (lm_finish.h's relight_sigma) */
 #define SV_P_COUNT 22
 
 /* Settings of the LM kernels, passed as a float array. */
@@ -40,7 +40,7 @@
                               * devices that end loops after a number of iterations */
 #define SV_S_LOG_KS_MAX  11  /* log of fit.ks_max, the upper bound of ks */
 #define SV_S_RETRY_CORR  12  /* fit.retry_correlation: a residual more structured than this
-                                (residual_structure in lm.cl) also gets more starts; 1: off */
+                                (residual_structure in lm_costs.h) also gets more starts; 1: off */
 #define SV_S_ONE_RING    13  /* 1: one ring, or several at one elevation (sv_one_ring): the
                                 ridge the one-ring rule and its starts are for */
 #define SV_S_NEAR_D      14  /* light_distance in pixels (the lights' distance from the

@@ -30,7 +30,7 @@ __kernel void sv_synth(__global const float *params,
      * axis, light_centre, x right and y down): pixel p sees each along its
      * own direction (model.h sv_near_dir); a near camera (cam.x: its
      * height in pixels over cam.yz, the images' centre) sees pixel p along
-     * its own (sv_near_view); at: where the band lies (lm.cl
+     * its own (sv_near_view); at: where the band lies (lm_starts.h
      * lane_position).  lw (2x3, row-major in s0-s5): the sample's point
      * that the pixel shows, where the lights are (synth "misalign": the
      * camera moved, the lamps stood still; else the identity) */

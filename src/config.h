@@ -89,7 +89,7 @@ typedef struct {
                                   diffuse run (they only start the full fit) */
     int second_start;          /* more starts for the full fit (phi_a + 90 deg, the estimate) */
     double retry_residual;     /* relative RMS residual above which tilted starts are tried */
-    double retry_correlation;  /* residual structure (lm.cl residual_structure) above which they
+    double retry_correlation;  /* residual structure (lm_costs.h residual_structure) above which they
                                   are tried too; 1: off */
     double ks_max;             /* largest ks the fit may reach, in image units (docs/fit.md) */
     double prior_weight;       /* one-ring rule: weight of the roughness prior, 0 = off */

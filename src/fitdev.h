@@ -42,7 +42,7 @@ typedef struct {
 enum { ST_DFT, ST_EST, ST_SPEC, ST_DIFF, ST_FULL, ST_OUTLIERS, ST_COUNT };
 
 /* Where a band's pixels lie in the images, for near lights (the LM
- * kernels' at, kernels/lm.cl lane_position): its rows' first column and
+ * kernels' at, kernels/lm_starts.h lane_position): its rows' first column and
  * width, its first pixel's row, and that pixel's place in its row (0 but
  * for a chunk that starts within a row). */
 typedef struct { int x, y, width, col; } sv_band_at;

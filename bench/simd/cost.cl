@@ -1,7 +1,7 @@
 /* bench/simd/cost.cl: the trial cost of one LM iteration (MODEL.md's GGX
  * lobe, Smith masking, 20 lights, view along z), written once for W pixels
  * per work-item in floatW lanes (W = 1: one pixel, as kernels/lm.cl is
- * written today).  A proxy for kernels/lm.cl's cost_full, to measure what
+ * written today).  A proxy for kernels/lm_costs.h's cost_full, to measure what
  * float SIMD across pixels gains under PoCL, where a kernel with loops of
  * data-dependent length is not vectorised across work-items. */
 #ifndef W
