@@ -6,13 +6,11 @@
 #include "jsonv.h"
 #include "msg.h"
 #include "pageref.h"
-#include "tiffhead.h"
 
 #include <ctype.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 
 /* A printf pattern with exactly one integer conversion ("img_%02d.png"). */
 static int check_pattern(const char *pat, const char *key)

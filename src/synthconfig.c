@@ -7,7 +7,6 @@
 #include "nearlight.h"
 #include "../kernels/params.h"
 
-#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>

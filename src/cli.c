@@ -1,0 +1,164 @@
+/* cli.c: what every svbrdf command's argument parsing shares (cli.h):
+ * --help, --version and --quiet, --set, and the arguments of the commands
+ * that run a configuration (fit, synth, inspect, align, compare). */
+#include "cli.h"
+#include "clrt.h"
+#include "config.h"
+#include "msg.h"
+#include "progress.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void sv_cli_version(void)
+{
+    printf("svbrdf %s\n", PACKAGE_VERSION);
+#ifdef HAVE_LIBTIFF
+    const char *tiff = ", TIFF streamed (libtiff)";
+#else
+    const char *tiff = "";
+#endif
+#ifdef HAVE_OPENCV
+    printf("features: OpenCL, PNG, PPM/PGM/PAM, OpenEXR%s, OpenCV (other input formats)\n", tiff);
+#else
+    printf("features: OpenCL, PNG, PPM/PGM/PAM, OpenEXR%s; no OpenCV (no other input formats, no alignment)\n",
+           tiff);
+#endif
+    printf("kernels: %s\n", sv_kernel_dir());
+#ifdef HAVE_MPI
+    printf("MPI: yes (mpirun -np K svbrdf fit splits the bands)\n");
+#else
+    printf("MPI: no (./configure --with-mpi)\n");
+#endif
+#ifdef SV_SANITIZERS
+    printf("build: AddressSanitizer and UndefinedBehaviorSanitizer (--enable-sanitizers)\n");
+#endif
+}
+
+/* --help, --version and --quiet, which every command takes: 1 when a is one
+ * of them, with *finished set when the command is to end there (status 0). */
+int sv_cli_shared_option(const char *a, const char *usage, int *finished)
+{
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+        fputs(usage, stdout);
+        return *finished = 1;
+    }
+    if (!strcmp(a, "--version")) {
+        sv_cli_version();
+        return *finished = 1;
+    }
+    if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
+        sv_quiet = 1;
+        return 1;
+    }
+    return 0;
+}
+
+/* --set V taken into SETS (*N of them so far, at most SV_MAX_SETS): 0, or
+ * 2 (the exit status) after a message naming CMD */
+int sv_cli_add_set(const char *cmd, const char **sets, int *n, const char *v)
+{
+    if (*n == SV_MAX_SETS) {
+        fprintf(stderr, "svbrdf %s: more than %d --set\n", cmd, SV_MAX_SETS);
+        return 2;
+    }
+    sets[(*n)++] = v;
+    return 0;
+}
+
+/* Common parsing of CONFIG and the overrides. Returns the config path or
+ * NULL after printing help or an error (*status set). */
+const char *sv_cli_run_args(int argc, char **argv, const char *cmd, const char *usage,
+                            sv_overrides *ov, int *status)
+{
+    const char *config = NULL;
+    memset(ov, 0, sizeof *ov);
+    *status = 0;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        int finished = 0;
+        if (sv_cli_shared_option(a, usage, &finished)) {
+            if (finished)
+                return NULL;
+            continue;
+        }
+        if (!strcmp(a, "--estimate-only") && !strcmp(cmd, "fit")) {
+            ov->estimate_only = 1;
+            continue;
+        }
+        if (!strcmp(a, "--resume") && !strcmp(cmd, "fit")) {
+            ov->resume = 1;
+            continue;
+        }
+        if (!strcmp(a, "--dry-run") && !strcmp(cmd, "fit")) {
+            ov->dry_run = 1;
+            continue;
+        }
+        if (!strcmp(a, "--progress") && (!strcmp(cmd, "fit") || !strcmp(cmd, "synth") || !strcmp(cmd, "inspect"))) {
+            char *end;
+            double s;
+            if (i + 1 >= argc) {
+                fprintf(stderr, "svbrdf %s: --progress needs a value\n", cmd);
+                *status = 2;
+                return NULL;
+            }
+            s = strtod(argv[i + 1], &end);
+            if (end == argv[i + 1] || *end || !(s >= 0) || s > 1e6) {
+                fprintf(stderr, "svbrdf %s: --progress: '%s' is not a number of seconds in [0, 1e6]\n", cmd,
+                        argv[i + 1]);
+                *status = 2;
+                return NULL;
+            }
+            sv_progress_every = s;
+            i++;
+            continue;
+        }
+        if (!strcmp(a, "--json") && !strcmp(cmd, "inspect")) {
+            ov->json = 1;
+            continue;
+        }
+        if (!strcmp(a, "--device") || !strcmp(a, "--out") || !strcmp(a, "--tile") || !strcmp(a, "--set")) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "svbrdf %s: %s needs a value\n", cmd, a);
+                *status = 2;
+                return NULL;
+            }
+            if (!strcmp(a, "--set")) {
+                if ((*status = sv_cli_add_set(cmd, ov->sets, &ov->nsets, argv[++i])))
+                    return NULL;
+            } else if (!strcmp(a, "--device")) {
+                ov->device = argv[++i];
+            } else if (!strcmp(a, "--out")) {
+                ov->out = argv[++i];
+            } else {
+                char *end;
+                long v = strtol(argv[++i], &end, 10);
+                if (*end || v < 1 || v > 65536) {
+                    fprintf(stderr, "svbrdf %s: --tile: '%s' is not a number of rows in [1, 65536]\n",
+                            cmd, argv[i]);
+                    *status = 2;
+                    return NULL;
+                }
+                ov->tile_rows = (int)v;
+            }
+            continue;
+        }
+        if (a[0] == '-') {
+            fprintf(stderr, "svbrdf %s: unknown option '%s'\n%s", cmd, a, usage);
+            *status = 2;
+            return NULL;
+        }
+        if (config) {
+            fprintf(stderr, "svbrdf %s: one CONFIG expected, got '%s' and '%s'\n", cmd, config, a);
+            *status = 2;
+            return NULL;
+        }
+        config = a;
+    }
+    if (!config) {
+        fprintf(stderr, "svbrdf %s: missing CONFIG\n%s", cmd, usage);
+        *status = 2;
+    }
+    return config;
+}
