@@ -29,7 +29,14 @@ run_ok "the good config fits" "$SVBRDF" fit --quiet ok.json
 rm -rf out
 
 fit_config unknown.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "distrbution": "ggx"'
-expect_error "unknown key" out "distrbution: unknown key" "$SVBRDF" fit unknown.json
+expect_error "unknown key" out 'distrbution: unknown key: did you mean "distribution"? (expected one of: inputs,' \
+    "$SVBRDF" fit unknown.json
+# a key far from every key is not guessed at; one inside an object is
+# guessed from that object's keys (a transposition is one edit)
+fit_config far.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "colour": "red"'
+expect_error "unknown key, no near one" out "colour: unknown key (expected one of: inputs," "$SVBRDF" fit far.json
+fit_config swapped.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"laens": 4}'
+expect_error "unknown key in an object" out 'fit.laens: unknown key: did you mean "lanes"' "$SVBRDF" fit swapped.json
 
 fit_config type.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "distribution": 3'
 expect_error "wrong type" out "distribution: expected a string, got a number" "$SVBRDF" fit type.json
