@@ -17,7 +17,7 @@ AM_DISTCHECK_CONFIGURE_FLAGS = --enable-sanitizers
 noinst_LTLIBRARIES = libsvbrdf.la
 libsvbrdf_la_SOURCES = \
 	src/msg.c src/msg.h \
-	src/jsonv.c src/jsonv.h \
+	src/jsonv.c src/jsonv.h src/spell.c src/spell.h \
 	src/config.c src/config.h src/configparts.c src/configparts.h src/imagelist.c src/synthconfig.c \
 	src/cfgset.c src/cfgset.h \
 	src/clrt.c src/clrt.h \
@@ -110,7 +110,7 @@ FUZZ_FLAGS = -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=un
 FUZZ_SECONDS = 60
 FUZZ_TARGETS = config png ppm exr tiff exif
 FUZZ_CPPFLAGS = $(AM_CPPFLAGS) $(CPPFLAGS) -std=gnu11
-fuzz_config_SRC = src/config.c src/configparts.c src/imagelist.c src/synthconfig.c src/cfgset.c src/jsonv.c src/msg.c src/tiffhead.c src/pageref.c src/inputglob.c src/nearlight.c
+fuzz_config_SRC = src/config.c src/configparts.c src/imagelist.c src/synthconfig.c src/cfgset.c src/jsonv.c src/spell.c src/msg.c src/tiffhead.c src/pageref.c src/inputglob.c src/nearlight.c
 fuzz_png_SRC = src/pngio.c src/fsutil.c src/msg.c
 fuzz_ppm_SRC = src/ppmio.c src/msg.c
 fuzz_exr_SRC = src/exrio.c src/fsutil.c src/msg.c

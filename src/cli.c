@@ -6,6 +6,7 @@
 #include "config.h"
 #include "msg.h"
 #include "progress.h"
+#include "spell.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -65,6 +66,38 @@ int sv_cli_add_set(const char *cmd, const char **sets, int *n, const char *v)
     }
     sets[(*n)++] = v;
     return 0;
+}
+
+int sv_cli_refuse(const char *cmd, const char *what, const char *arg, const char *usage)
+{
+    char near[80] = "";
+    if (arg[0] == '-') {   /* the command's options, and those every command takes */
+        size_t n = strlen(usage) + 32;
+        char *text = malloc(n);
+        if (text) {
+            snprintf(text, n, "%s --help --version --quiet", usage);
+            sv_spell_option(arg, text, near, sizeof near);
+            free(text);
+        }
+    } else if (!cmd[0]) {   /* a command: the words that start usage's lines of commands */
+        char words[16][24];
+        const char *choices[17];
+        int k = 0;
+        for (const char *l = usage; l && k < 16; l = strchr(l, '\n'), l = l ? l + 1 : NULL)
+            if (sscanf(l, "  %23[a-z] ", words[k]) == 1 && l[2] != ' ')
+                choices[k] = words[k], k++;
+        choices[k] = NULL;
+        const char *c = sv_spell_nearest(arg, choices);
+        if (c)
+            snprintf(near, sizeof near, "%s", c);
+    }
+    fprintf(stderr, "svbrdf%s%s: %s '%s'", cmd[0] ? " " : "", cmd, what, arg);
+    if (near[0] && !strcmp(near, arg))   /* an option of the command's, refused where it ends the line */
+        fprintf(stderr, " (it needs a value)");
+    else if (near[0])
+        fprintf(stderr, " (did you mean %s?)", near);
+    fprintf(stderr, "\n%s", usage);
+    return 2;
 }
 
 /* Common parsing of CONFIG and the overrides. Returns the config path or
@@ -145,8 +178,7 @@ const char *sv_cli_run_args(int argc, char **argv, const char *cmd, const char *
             continue;
         }
         if (a[0] == '-') {
-            fprintf(stderr, "svbrdf %s: unknown option '%s'\n%s", cmd, a, usage);
-            *status = 2;
+            *status = sv_cli_refuse(cmd, "unknown option", a, usage);
             return NULL;
         }
         if (config) {

@@ -17,6 +17,11 @@ int sv_cli_shared_option(const char *a, const char *usage, int *finished);
 /* --set V taken into SETS (*N of them so far, at most SV_MAX_SETS): 0, or
  * 2 (the exit status) after a message naming CMD */
 int sv_cli_add_set(const char *cmd, const char **sets, int *n, const char *v);
+/* ARG refused by CMD ("" for the tool itself) as WHAT ("unknown option",
+ * "unexpected argument", "unknown command"), naming the option or command
+ * of USAGE that it likely misspells, then USAGE, on stderr: 2, the exit
+ * status of a usage error */
+int sv_cli_refuse(const char *cmd, const char *what, const char *arg, const char *usage);
 /* CONFIG and the overrides of a command that runs a configuration (fit,
  * synth, inspect, align, compare): the configuration's path, or NULL
  * after help or an error was printed (*STATUS set) */

@@ -85,8 +85,7 @@ int sv_cmd_render(int argc, char **argv)
                 return 2;
             }
         } else if (a[0] == '-' || o.maps_dir) {
-            fprintf(stderr, "svbrdf render: unexpected argument '%s'\n%s", a, usage_render);
-            return 2;
+            return sv_cli_refuse("render", "unexpected argument", a, usage_render);
         } else {
             o.maps_dir = a;
         }
@@ -146,8 +145,7 @@ int sv_cmd_export(int argc, char **argv)
             }
             *(!strcmp(a, "--size") ? &o.size : &o.scale) = v;
         } else if (a[0] == '-' || o.maps_dir) {
-            fprintf(stderr, "svbrdf export: unexpected argument '%s'\n%s", a, usage_export);
-            return 2;
+            return sv_cli_refuse("export", "unexpected argument", a, usage_export);
         } else {
             o.maps_dir = a;
         }
@@ -219,8 +217,7 @@ int sv_cmd_report(int argc, char **argv)
             if (sv_cli_add_set("report", sets, &nsets, argv[++i]))
                 return 2;
         } else if (a[0] == '-' || o.maps_dir) {
-            fprintf(stderr, "svbrdf report: unexpected argument '%s'\n%s", a, usage_report);
-            return 2;
+            return sv_cli_refuse("report", "unexpected argument", a, usage_report);
         } else {
             o.maps_dir = a;
         }

@@ -87,8 +87,7 @@ int sv_cmd_rig(int argc, char **argv)
                 return 2;
             }
         } else if (a[0] == '-' || o.config) {
-            fprintf(stderr, "svbrdf rig: unexpected argument '%s'\n%s", a, usage_rig);
-            return 2;
+            return sv_cli_refuse("rig", "unexpected argument", a, usage_rig);
         } else {
             o.config = a;
         }

@@ -221,8 +221,7 @@ int sv_cmd_compare(int argc, char **argv)
             else
                 max_outside = atof(v);
         } else if (a[0] == '-' || config) {
-            fprintf(stderr, "svbrdf compare: unexpected argument '%s'\n%s", a, usage_compare);
-            return 2;
+            return sv_cli_refuse("compare", "unexpected argument", a, usage_compare);
         } else {
             config = a;
         }

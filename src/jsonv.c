@@ -1,8 +1,8 @@
 /* jsonv.c: strict typed access to JSON run configurations. */
 #include "jsonv.h"
 #include "msg.h"
+#include "spell.h"
 
-#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -43,55 +43,6 @@ const char *sv_jtype(const cJSON *v)
     return "an invalid value";
 }
 
-/* Edit distance of A and B (insertions, deletions, substitutions and
- * swaps of neighbours, letters compared without case), or more than MAX
- * where it is: the typo a key was misspelt by. */
-static int key_distance(const char *a, const char *b, int max)
-{
-    enum { LONGEST = 64 };
-    int la = (int)strlen(a), lb = (int)strlen(b);
-    int d[LONGEST + 1][LONGEST + 1];
-    if (la > LONGEST || lb > LONGEST || abs(la - lb) > max)
-        return max + 1;
-    for (int i = 0; i <= la; i++)
-        d[i][0] = i;
-    for (int j = 0; j <= lb; j++)
-        d[0][j] = j;
-    for (int i = 1; i <= la; i++)
-        for (int j = 1; j <= lb; j++) {
-            int same = tolower((unsigned char)a[i - 1]) == tolower((unsigned char)b[j - 1]);
-            int v = d[i - 1][j - 1] + !same;
-            if (d[i - 1][j] + 1 < v)
-                v = d[i - 1][j] + 1;
-            if (d[i][j - 1] + 1 < v)
-                v = d[i][j - 1] + 1;
-            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] && d[i - 2][j - 2] + 1 < v)
-                v = d[i - 2][j - 2] + 1;
-            d[i][j] = v;
-        }
-    return d[la][lb];
-}
-
-/* The allowed key KEY is likeliest a misspelling of: the nearest, within
- * two edits and fewer than a third of its letters, unless two are as near;
- * else NULL. */
-static const char *likely_key(const char *key, const char *const *allowed)
-{
-    const char *best = NULL;
-    int bd = 3, ties = 0;
-    for (int i = 0; allowed[i]; i++) {
-        int dist = key_distance(key, allowed[i], 2);
-        if (dist < bd) {
-            bd = dist;
-            best = allowed[i];
-            ties = 0;
-        } else if (dist == bd) {
-            ties++;
-        }
-    }
-    return best && !ties && 3 * bd < (int)strlen(best) ? best : NULL;
-}
-
 int sv_jkeys(const cJSON *obj, const char *path, const char *const *allowed)
 {
     const cJSON *it;
@@ -111,7 +62,7 @@ int sv_jkeys(const cJSON *obj, const char *path, const char *const *allowed)
                 strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
                 strncat(list, allowed[i], sizeof list - strlen(list) - 1);
             }
-            const char *near = likely_key(it->string, allowed);
+            const char *near = sv_spell_nearest(it->string, allowed);
             if (near)
                 return sv_error("%s: unknown key: did you mean \"%s\"? (expected one of: %s)",
                                 sv_jpath(p, path, it->string), near, list);

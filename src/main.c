@@ -65,8 +65,7 @@ int sv_cmd_devices(int argc, char **argv)
             sv_cli_version();
             return 0;
         }
-        fprintf(stderr, "svbrdf devices: unknown argument '%s'\n%s", argv[i], usage_devices);
-        return 2;
+        return sv_cli_refuse("devices", "unknown argument", argv[i], usage_devices);
     }
     if (sv_cl_list(&list, &n)) {
         fprintf(stderr, "svbrdf devices: %s\n", sv_error_message());
@@ -161,6 +160,5 @@ static int run_command(int argc, char **argv)
         return sv_cmd_report(argc, argv);
     if (!strcmp(argv[1], "rig"))
         return sv_cmd_rig(argc, argv);
-    fprintf(stderr, "svbrdf: unknown command '%s'\n%s", argv[1], usage_main);
-    return 2;
+    return sv_cli_refuse("", "unknown command", argv[1], usage_main);
 }

@@ -17,7 +17,28 @@ for cmd in "" devices synth inspect fit align render compare; do
     fi
 done
 "$SVBRDF" frobnicate >/dev/null 2>err.txt
-[ $? -eq 2 ] && grep -q "unknown command 'frobnicate'" err.txt && pass "unknown command" || fail "unknown command"
+[ $? -eq 2 ] && grep -q "unknown command 'frobnicate'\$" err.txt && pass "unknown command, none near it" ||
+    fail "unknown command"
+# a misspelt command or option is refused (status 2) naming the one it
+# likely misspells (src/spell.c): one edit in three letters at most, no tie
+# (compare's --devics is as near --device, which its --help names, as
+# --devices); an option the command takes but given no value says so
+refused() {   # DESCRIPTION "FIRST LINE OF STDERR" ARGS...
+    desc=$1 want=$2
+    shift 2
+    "$SVBRDF" "$@" >/dev/null 2>err.txt
+    st=$?
+    got=$(head -1 err.txt)
+    [ $st -eq 2 ] && [ "$got" = "$want" ] && pass "$desc: '$got'" || fail "$desc: status $st, '$got', want '$want'"
+}
+refused "a misspelt command" "svbrdf: unknown command 'fitt' (did you mean fit?)" fitt x.json
+refused "a command, letters swapped" "svbrdf: unknown command 'exprot' (did you mean export?)" exprot maps
+refused "a misspelt option" "svbrdf fit: unknown option '--devcie' (did you mean --device?)" fit x.json --devcie 0
+refused "an option every command takes" "svbrdf devices: unknown argument '--hepl' (did you mean --help?)" devices --hepl
+refused "render's option" "svbrdf render: unexpected argument '--ligth' (did you mean --light?)" render maps --ligth 30 0
+refused "a tie: no guess" "svbrdf compare: unexpected argument '--devics'" compare c.json --devics 0,1
+refused "an option without its value" "svbrdf report: unexpected argument '--out' (it needs a value)" report maps --out
+refused "an option far from every option" "svbrdf fit: unknown option '--xy'" fit x.json --xy
 "$SVBRDF" fit --tile zero x.json >/dev/null 2>err.txt
 [ $? -eq 2 ] && grep -q "tile: 'zero' is not a number" err.txt && pass "bad --tile" || fail "bad --tile"
 

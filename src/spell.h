@@ -1,0 +1,19 @@
+/* spell.h: the word a user likely meant, for messages that refuse a
+ * misspelt configuration key, command or option ("did you mean ...?"). */
+#ifndef SV_SPELL_H
+#define SV_SPELL_H
+
+#include <stddef.h>
+
+/* The one of CHOICES (NULL-terminated) that WORD likeliest misspells: the
+ * nearest within two edits (an insertion, a deletion, a substitution or a
+ * swap of neighbours; letters compared without case), one edit for each
+ * three of its letters at most, where no other choice is as near; else
+ * NULL. */
+const char *sv_spell_nearest(const char *word, const char *const *choices);
+
+/* The same among the options (--name) that TEXT (a command's --help)
+ * names, copied into OUT (N bytes): OUT, or NULL where none is near. */
+const char *sv_spell_option(const char *word, const char *text, char *out, size_t n);
+
+#endif
