@@ -157,6 +157,10 @@ int sv_jenum(const cJSON *obj, const char *path, const char *key, const char *co
         strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
         strncat(list, names[i], sizeof list - strlen(list) - 1);
     }
+    const char *near = sv_spell_nearest(v->valuestring, names);
+    if (near)
+        return sv_error("%s: '%s' is not one of: %s (did you mean \"%s\"?)", sv_jpath(p, path, key),
+                        v->valuestring, list, near);
     return sv_error("%s: '%s' is not one of: %s", sv_jpath(p, path, key), v->valuestring, list);
 }
 

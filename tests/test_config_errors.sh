@@ -43,6 +43,10 @@ expect_error "wrong type" out "distribution: expected a string, got a number" "$
 
 fit_config enum.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "distribution": "phong"'
 expect_error "unknown distribution" out "distribution: 'phong' is not one of: ggx, beckmann, exppow" "$SVBRDF" fit enum.json
+grep -q "did you mean" err.txt && fail "phong: a guess at what it misspells" || pass "phong: no guess"
+fit_config enum2.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "distribution": "bekmann"'
+expect_error "a misspelt distribution" out \
+    "distribution: 'bekmann' is not one of: ggx, beckmann, exppow (did you mean \"beckmann\"?)" "$SVBRDF" fit enum2.json
 
 fit_config staged.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"staged_tolerance": 0.5}'
 expect_error "staged tolerance out of range" out "fit.staged_tolerance: 0.5 is out of range [1e-12, 0.1]" \
