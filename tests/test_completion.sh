@@ -84,5 +84,38 @@ got=$(offer fit fit.json --set "" | tr ' ' '\n' | grep -v '^comment$' | tr '\n' 
 [ -n "$want" ] && [ "$got" = "$want" ] && pass "--set: the $(echo $want | wc -w) top-level keys docs/config.md lists" ||
     fail "--set: '$got' against docs/config.md's '$want'"
 [ ! -e x ] && [ ! -e maps ] && pass "--set: completing wrote nothing" || fail "--set: completing wrote a folder"
+# after KEY= (bash breaks words at "="): the names the key takes, or true
+# and false; nothing for a number. Every key docs/config.md gives as a
+# string of listed names, or as a boolean, offers those (fit's under
+# "svbrdf fit", synth's under "svbrdf synth")
+expect "--set KEY=: a key's names" "beckmann" fit fit.json --set distribution = b
+expect "--set KEY=VALUE as one word" "distribution=ggx" fit fit.json --set distribution=g
+expect "--set KEY=: a boolean" "false true" fit fit.json --set fit.second_start = ""
+expect "--set KEY=: a number" "" fit fit.json --set fit.loops = ""
+python3 - "$SRCDIR/docs/config.md" >enums.txt <<'PY' || fail "read docs/config.md's tables"
+import re, sys
+cmd = None
+for line in open(sys.argv[1]):
+    m = re.match(r'## `svbrdf (fit|synth)`', line)
+    if m:
+        cmd = m.group(1)
+    elif line.startswith('## '):
+        cmd = None
+    cols = [c.strip() for c in line.split('|')]
+    if not cmd or len(cols) < 6 or not re.fullmatch(r'`[a-z_.]+`', cols[1]):
+        continue
+    key, kind, allowed = cols[1].strip('`'), cols[2], cols[4]
+    if kind == 'boolean':
+        print(cmd, key, 'false true')
+    elif kind == 'string' and re.fullmatch(r'(`[a-z0-9_]+`(, )?)+', allowed):
+        print(cmd, key, ' '.join(sorted(re.findall(r'`([a-z0-9_]+)`', allowed))))
+PY
+[ "$(wc -l <enums.txt)" -ge 10 ] || fail "docs/config.md: only $(wc -l <enums.txt) keys of names or booleans found"
+while read -r cmd key want; do
+    case $cmd in fit) config=fit.json ;; *) config=synth.json ;; esac
+    got=$(offer "$cmd" "$config" --set "$key" = "")
+    [ "$got" = "$want" ] && pass "--set $key= ($cmd): '$got', as docs/config.md" ||
+        fail "--set $key= ($cmd): '$got', docs/config.md: '$want'"
+done <enums.txt
 cd .. || exit 99
 finish
