@@ -5,7 +5,9 @@
 # --out to folders only; --set to the keys the configuration's object at
 # the typed path takes, as the tool's own refusal of an unknown key lists
 # them (fit's, a ring's, synth's), and to nothing under a path that is not
-# a key or without a configuration.
+# a key or without a configuration; after KEY= to the names or booleans it
+# takes. As the tool's own, these hold docs/config.md to the code: every
+# object's keys, every key's names, as its tables list them.
 . "$SRCDIR/tests/lib.sh"
 
 if ! command -v bash >/dev/null 2>&1; then
@@ -78,12 +80,48 @@ expect "--set: render's --capture" "theta_max tile transfer" render maps_a --cap
 expect "--set: synth's keys" "noise.relative noise.shot" synth synth.json --set noise.
 expect "--set: under a path that is not a key" "" fit fit.json --set fit.nokey.
 expect "--set: no configuration" "" fit --set fit.
-# the top level: the keys docs/config.md's table of the fit names
-want=$(sed -n '/^## `svbrdf fit`/,/^### /s/^| `\([a-z_]*\)[`.].*/\1/p' "$SRCDIR/docs/config.md" | sort -u | tr '\n' ' ' | sed 's/ $//')
-got=$(offer fit fit.json --set "" | tr ' ' '\n' | grep -v '^comment$' | tr '\n' ' ' | sed 's/ $//')
-[ -n "$want" ] && [ "$got" = "$want" ] && pass "--set: the $(echo $want | wc -w) top-level keys docs/config.md lists" ||
-    fail "--set: '$got' against docs/config.md's '$want'"
 [ ! -e x ] && [ ! -e maps ] && pass "--set: completing wrote nothing" || fail "--set: completing wrote a folder"
+# the keys of every object docs/config.md gives row by row (KEY.sub), and
+# of a ring (its "rings[]" table), are the keys the tool takes there: for
+# fit and for synth, at the top level too
+python3 - "$SRCDIR/docs/config.md" >objects.txt <<'PY' || fail "read docs/config.md's keys"
+import re, sys
+cmd, table, keys = None, None, {}
+for line in open(sys.argv[1]):
+    m = re.match(r'(##+) (.*)', line)
+    if m:
+        h = re.match(r'## `svbrdf (fit|synth)`', line)
+        if h:
+            cmd, table = h.group(1), ''
+        elif m.group(1) == '##':
+            cmd = None
+        else:
+            table = 'rings[0]' if m.group(2) == '`rings[]`' else None
+        continue
+    cols = line.split('|')
+    if cmd is None or table is None or len(cols) < 6:
+        continue
+    for name in re.findall(r'`([a-z0-9_.\[\]]+)`', cols[1]):
+        path = (table + '.' if table else '') + name
+        parts = path.replace('[]', '[0]').split('.')
+        for depth in range(len(parts)):
+            parent = '.'.join(parts[:depth])
+            keys.setdefault((cmd, parent), set()).add(re.sub(r'\[0\]$', '', parts[depth]))
+for (cmd, parent), names in sorted(keys.items()):
+    if parent in ('', 'inputs', 'fit', 'fit.one_ring_rule', 'output', 'tile', 'flat_field', 'rings[0]',
+                  'noise', 'population'):
+        print(cmd, parent or '.', ' '.join(sorted(names)))
+PY
+[ "$(wc -l <objects.txt)" -ge 12 ] || fail "docs/config.md: only $(wc -l <objects.txt) objects found"
+while read -r cmd parent want; do
+    case $cmd in fit) config=fit.json ;; *) config=synth.json ;; esac
+    prefix=$parent.
+    [ "$parent" = . ] && prefix=
+    got=$(offer "$cmd" "$config" --set "$prefix" | tr ' ' '\n' | sed "s/^$(echo "$prefix" | sed 's/[].[]/\\&/g')//" |
+        grep -v '^comment$' | sort | tr '\n' ' ' | sed 's/ $//')
+    [ "$got" = "$want" ] && pass "$cmd ${parent}: the $(echo $want | wc -w) keys docs/config.md lists" ||
+        fail "$cmd ${parent}: the tool takes '$got', docs/config.md lists '$want'"
+done <objects.txt
 # after KEY= (bash breaks words at "="): the names the key takes, or true
 # and false; nothing for a number. Every key docs/config.md gives as a
 # string of listed names, or as a boolean, offers those (fit's under
