@@ -51,7 +51,7 @@ libsvbrdf_la_SOURCES = \
 	src/maps.c src/maps.h \
 	src/checkpoint.c src/checkpoint.h \
 	src/scenes.c src/scenes.h \
-	src/synth.c src/fit.c src/pipeline.h
+	src/synth.c src/fit.c src/fitcheck.c src/fitcheck.h src/fitsummary.c src/fitsummary.h src/pipeline.h
 if HAVE_OPENCV
 libsvbrdf_la_SOURCES += src/cvio.cpp src/ecc.cpp
 endif

@@ -1,11 +1,13 @@
 /* fit.c: `svbrdf fit`: the capture streamed band by band through the DFT and
- * Fourier-estimate kernels into the output maps.  (The Levenberg-Marquardt
- * stages plug in after the estimate.) */
+ * Fourier-estimate kernels, then the Levenberg-Marquardt stages, into the
+ * output maps; the checks before the work are in fitcheck.c, the summary's
+ * quantiles and hints in fitsummary.c. */
 #include "pipeline.h"
+#include "fitcheck.h"
+#include "fitsummary.h"
 #include "align.h"
 #include "calibrate.h"
 #include "capture.h"
-#include "exif.h"
 #include "checkpoint.h"
 #include "brackethint.h"
 #include "cliphint.h"
@@ -15,13 +17,10 @@
 #include "fsutil.h"
 #include "geometry.h"
 #include "hash.h"
-#include "imgread.h"
 #include "maps.h"
 #include "mpisplit.h"
 #include "msg.h"
 #include "nearlight.h"
-#include "pageref.h"
-#include "pngio.h"
 #include "postwrite.h"
 #include "progress.h"
 #include "prefetch.h"
@@ -34,10 +33,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
-#include <time.h>
-#include <unistd.h>
-
-
 
 /* Memory a band needs per pixel, host and device together (PoCL's device
  * memory is host memory): samples, mask, parameters (twice on the host: the
@@ -56,126 +51,6 @@ static size_t bytes_per_pixel(const sv_fit_config *cfg, const sv_geometry *g, in
         dev += planes;
     }
     return host + dev;
-}
-
-/* Whether a pixel's samples can determine the model at all: nch channels
- * of every image against the unknowns (kd and ks per channel, two
- * roughnesses, the axis, the normal's two angles, exppow's p).  Fewer
- * values than unknowns leave a family of fits, not one, so the run stops
- * before any work.  A one-ring capture of fewer than 8 images runs, with a
- * warning: its axis and normal are measured less well (docs/fit.md). */
-static int check_sample_count(const sv_fit_config *cfg, int nch)
-{
-    int unknowns = 2 * nch + 5 + (cfg->distribution == SV_DIST_EXPPOW);
-    int shots = sv_photographs(cfg), values = shots * nch;   /* the photographs taken */
-    if (values < unknowns)
-        return sv_error("%s: %d %s image%s give %d value%s a pixel, fewer than the %d unknowns of the "
-                        "%s model: add images or rings (docs/fit.md, \"What a capture needs\")",
-                        cfg->file, shots, nch == 1 ? "gray" : "RGB", shots > 1 ? "s" : "",
-                        values, values > 1 ? "s" : "", unknowns, sv_distribution_names[cfg->distribution]);
-    if (cfg->nrings == 1 && shots < 8)
-        sv_warn("%s: one ring of %d images%s: phi_a and the normal are measured less well than with 8 "
-                "or more (docs/fit.md, \"What a capture needs\")\n", cfg->file, shots,
-                cfg->nmissing ? " (its shots less the missing)" : "");
-    if (cfg->nmissing)
-        sv_info("fit: %d of the %d shots missing (null inputs): their samples are left out at every "
-                "pixel (maps.json's \"missing\")\n", cfg->nmissing, cfg->ninputs);
-    return 0;
-}
-
-/* Every light at one elevation leaves (ks, alpha_x, alpha_y) on a ridge
- * (MODEL.md, "What one ring can and cannot tell"); a second elevation
- * determines them, and a ring whose lights alternate 10 deg apart already
- * fits to two rings' accuracy (docs/capture.md, "One arm, two
- * elevations"): worth a line before the work, where the user can still
- * move a light. */
-static void hint_one_elevation(const sv_fit_config *cfg)
-{
-    if (!sv_one_elevation(cfg->rings, cfg->nrings))
-        return;
-    sv_info("fit: every light at %.1f deg elevation: ks and the roughnesses are traded along a ridge, "
-            "%s (docs/fit.md); lights at a second elevation determine them: a second ring, or the "
-            "ring's lights alternating 5 deg above and below (rings[].elevations, docs/capture.md)\n",
-            sv_ring_elevation(&cfg->rings[0], 0) * 180.0 / M_PI,
-            cfg->fit.prior_weight > 0 ? "fixed by fit.one_ring_rule" : "left to the data (fit.one_ring_rule off)");
-}
-
-/* A PNG whose chunks name another encoding than the configuration's
- * transfer: a warning, not an error (a converter may tag wrongly), since
- * codes read through the wrong transfer give roughnesses far off (a factor
- * of 3 in tests/test_independent_capture.sh's 8-bit case). */
-static void check_declared_transfer(const sv_fit_config *cfg, const sv_capture *cap)
-{
-    const char *chunk;
-    const int k0 = sv_first_input(cfg);
-    int d = sv_image_declares(cap->images[k0], &chunk);
-    if (d == SV_PNG_DECLARES_SRGB && cfg->transfer == SV_TRANSFER_LINEAR)
-        sv_warn("%s: inputs[%d] '%s' says its codes are sRGB-encoded (%s), but transfer is "
-                "\"linear\" (the default when left out): if they are, set \"transfer\": \"srgb\" (docs/inputs.md)\n",
-                cfg->file, k0, cfg->inputs[k0], chunk);
-    if (d == SV_PNG_DECLARES_LINEAR && cfg->transfer == SV_TRANSFER_SRGB)
-        sv_warn("%s: inputs[%d] '%s' says its codes are linear (%s), but transfer is \"srgb\": if "
-                "they are, leave transfer out (docs/inputs.md)\n", cfg->file, k0, cfg->inputs[k0], chunk);
-}
-
-/* Photos whose EXIF settings say the camera let in more or less light
- * from one to the next (auto-exposure left on), with no "exposure" given:
- * the fit would read the change as reflectance. A warning naming the first
- * such photo, and how many there are: the settings are the camera's word,
- * which a converter may have dropped or kept from another file. */
-static void check_exif_exposures(const sv_fit_config *cfg)
-{
-    sv_exif_exposure first, e;
-    int differ = 0, k_first = -1;
-    double rel_first = 1;
-    char a[96], b[96];
-    const int k0 = sv_first_input(cfg);
-    if (cfg->exposure || cfg->exposure_exif || !sv_exif_read_exposure(cfg->inputs[k0], &first))
-        return;
-    for (int k = k0 + 1; k < cfg->ninputs; k++) {
-        double rel;
-        if (!cfg->inputs[k] || !sv_exif_read_exposure(cfg->inputs[k], &e) || !((rel = sv_exif_relative(&e, &first)) > 0) ||
-            fabs(rel - 1) <= 0.01)
-            continue;
-        if (differ++ == 0) {
-            k_first = k;
-            rel_first = rel;
-            sv_exif_describe(&e, a, sizeof a);
-        }
-    }
-    if (differ)
-        sv_warn("%s: inputs[%d] '%s' was shot at %s and inputs[%d] at %s (%.3g times the light; %d of the "
-                "%d photos differ from inputs[%d]): the camera's exposure changed between photos, which "
-                "the fit reads as reflectance. Fix the exposure, or set \"exposure\": \"exif\" "
-                "(docs/inputs.md)\n", cfg->file, k_first, cfg->inputs[k_first], a, k0,
-                sv_exif_describe(&first, b, sizeof b), rel_first, differ, sv_photographs(cfg), k0);
-}
-
-/* TIFF inputs that chain several photographs (pages): every reader, libtiff's
- * and OpenCV's, takes the first, and a capture is one photograph a file,
- * so a stack saved as one file would be fitted as its first photograph
- * without a word. Said once a run, naming the first such file and the
- * count; thumbnails chained after the image are not counted (src/tiffhead.c,
- * read as each image opened). */
-static void check_tiff_pages(const sv_fit_config *cfg, const sv_capture *cap)
-{
-    int many = 0, k_first = -1, pages = 0, page;
-    char stack[4096];
-    const int k0 = sv_first_input(cfg), present = sv_photographs(cfg);
-    if (cfg->stack == 1 && (pages = sv_image_pages(cap->images[k0])) > present &&
-        !sv_page_ref_split(cfg->inputs[k0], stack, sizeof stack, &page))
-        sv_warn("%s: inputs.stack: '%s' holds %d pages, and the rings take the first %d (inputs.count "
-                "and inputs.first choose others)\n", cfg->file, stack, pages, present);
-    for (int k = 0; k < cfg->ninputs; k++)
-        if (cap->images[k] && sv_image_page(cap->images[k]) < 0 && sv_image_pages(cap->images[k]) > 1 && many++ == 0) {
-            k_first = k;
-            pages = sv_image_pages(cap->images[k]);
-        }
-    if (many)
-        sv_warn("%s: inputs[%d] '%s' holds %d%s images (pages); only the first is read (a capture takes "
-                "one photograph a file, or the pages of one file as {\"stack\": FILE}; %d of the %d inputs "
-                "hold more than one)\n", cfg->file, k_first,
-                cfg->inputs[k_first], pages, pages >= 1024 ? " or more" : "", many, cfg->ninputs);
 }
 
 /* What the program holds whatever the band: OpenCL and OpenCV runtimes,
@@ -237,107 +112,6 @@ static int wait_writer(sv_postwrite *pw, double *waited, double *own)
     return rc;
 }
 
-/* Quantiles of the relative residual from a histogram (bounded memory,
- * whatever the image size): 100 bins per decade (2.3% wide) from 1e-8 to
- * 10, fine enough to see the spread of the right basins' residuals. */
-#define RES_PER_DECADE 100
-#define RES_BINS (9 * RES_PER_DECADE)
-static double res_centre(int b) { return pow(10.0, (b + 0.5) / RES_PER_DECADE - 8.0); }
-
-static int res_bin(float r)
-{
-    double b = r > 1e-8f ? RES_PER_DECADE * (log10(r) + 8.0) : 0.0;
-    return b < 0 ? 0 : b >= RES_BINS ? RES_BINS - 1 : (int)b;
-}
-
-static double res_quantile(const long *hist, long total, double q)
-{
-    long acc = 0;
-    for (int b = 0; b < RES_BINS; b++) {
-        acc += hist[b];
-        if (acc >= q * total)
-            return res_centre(b);
-    }
-    return 0;
-}
-
-static double res_median(const long *hist, long total) { return res_quantile(hist, total, 0.5); }
-
-/* The pixels whose residual lies in [lo, hi), from the same histogram. */
-static long res_between(const long *hist, double lo, double hi)
-{
-    long n = 0;
-    for (int b = 0; b < RES_BINS; b++) {
-        double c = res_centre(b);
-        n += c >= lo && c < hi ? hist[b] : 0;
-    }
-    return n;
-}
-
-/* A hint where fit.retry_residual sits far above the residual most pixels
- * reach, with fit.retry_correlation 1 (the structure test off).  Where the
- * model is right, residuals gather around the noise level with a spread of
- * 10-15%; pixels more than four spreads above the
- * median (the median minus the 16th percentile) and below the threshold
- * had no extra starts, and wrong basins hide there (docs/fit.md, "Starts":
- * broad Beckmann lobes with a large tilt at 1.5-2 times the noise).  Said
- * where at least 1% of the pixels lie there. */
-static void retry_hint(const sv_fit_config *cfg, const long *hist, long total)
-{
-    double med = res_median(hist, total), spread = med - res_quantile(hist, total, 0.16);
-    double lo = fmax(med + 4.0 * spread, 1.2 * med), hi = cfg->fit.retry_residual;
-    /* with the structure test on, the pixels below the retry level whose
-     * residual is not the noise's had their extra starts already */
-    if (cfg->fit.estimate_only || cfg->fit.retry_correlation < 1.0 || total <= 0 || med <= 0 || hi <= lo)
-        return;
-    long n = res_between(hist, lo, hi);
-    if (n < total / 100)
-        return;
-    sv_info("fit: %.1f%% of the pixels have a residual between %.3g (the median %.3g plus four "
-            "spreads) and fit.retry_residual %.3g, so they had no extra starts; where the median "
-            "is the noise level, wrong basins may hide there: fit.retry_residual %.2g retries "
-            "them (docs/fit.md, \"Starts\")\n",
-            100.0 * n / total, lo, med, hi, lo);
-}
-
-/* A hint where more than SATURATED_HINT of the samples read were
- * saturated, and masked, in codes no bracket filled: the highlights' peaks,
- * which tell the roughness, left out (docs/inputs.md, "Exposure
- * brackets"). Float images take no brackets. */
-#define SATURATED_HINT 0.01
-static void saturation_hint(const sv_capture *cap)
-{
-    long read = 0, unsaturated = 0;
-    if (cap->bits == 32)
-        return;
-    for (int k = 0; k < cap->nimages; k++) {
-        read += cap->opaque[k];
-        unsaturated += cap->unsaturated[k];
-    }
-    if (read <= 0 || read - unsaturated <= SATURATED_HINT * read)
-        return;
-    sv_info("fit: %.2f%% of the samples read are saturated (at or above saturation_level %d), and "
-            "left out: a highlight's peak among them tells the roughness; %s (docs/inputs.md, "
-            "\"Exposure brackets\")\n", 100.0 * (read - unsaturated) / read, cap->saturation,
-            cap->nbrackets ? "a shorter bracket would fill in those the brackets do not hold"
-                           : "shorter exposures of the same photographs, given as brackets, fill them in");
-}
-
-/* A hint where ks reached fit.ks_max on at least 0.1% of the pixels
- * (they carry the flag at_bound): lobes seen only by their tails, whose ks
- * the bound holds back, or lobes fitted to the noise, which it is there to
- * keep bounded (docs/fit.md, "Why ks may be huge"). */
-static void ks_max_hint(const sv_fit_config *cfg, long capped, long long total)
-{
-    if (cfg->fit.estimate_only || total <= 0 || capped * 1000 < total)
-        return;
-    sv_info("fit: %.2f%% of the pixels have ks at fit.ks_max %.4g (flag at_bound): lobes seen only "
-            "by their tails, whose ks the bound holds back, or lobes fitted to the noise; on a "
-            "clean capture a larger fit.ks_max lets the first reach their ks (docs/fit.md, \"Why "
-            "ks may be huge\")\n",
-            100.0 * capped / total, cfg->fit.ks_max);
-}
-
 /* Names the run for --resume: the configuration's text, the band height,
  * the region's size, the devices and the stages. */
 static void run_key(const sv_fit_config *cfg, const sv_fit_device *devs, int ndev, int band, int w,
@@ -389,7 +163,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     sv_checkpoint *ck = NULL;
     int reused = 0, clip_said = 0, clip_next = 0, bracket_said = 0;
     float *samples[2] = {NULL, NULL}, *params_buf[2] = {NULL, NULL};
-    long res_hist[RES_BINS] = {0};
+    long res_hist[SV_RES_BINS] = {0};
     uint8_t *mask[2] = {NULL, NULL};
     sv_prefetch pf = {0};
     sv_postwrite pw = {0};
@@ -415,11 +189,11 @@ int sv_run_fit(const sv_fit_config *cfg)
     h = cap->roi.height;
     nch = cap->channels;
     total = (long long)w * h;
-    if (check_sample_count(cfg, nch))
+    if (sv_fit_check_samples(cfg, nch))
         goto done;
-    check_declared_transfer(cfg, cap);
-    check_exif_exposures(cfg);
-    check_tiff_pages(cfg, cap);
+    sv_fit_check_transfer(cfg, cap);
+    sv_fit_check_exif(cfg);
+    sv_fit_check_pages(cfg, cap);
     if (ranks > 1) {
         if (cfg->resume) {
             sv_error("--resume: not under mpirun (resume the run as one process)");
@@ -563,7 +337,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         }
         sv_info("fit: %s read with %d --set: %s\n", cfg->file, cfg->nsets, list);
     }
-    hint_one_elevation(cfg);
+    sv_fit_hint_one_elevation(cfg);
     if (ranks > 1)
         sv_info("fit: %d processes (mpirun): band b is fitted by rank b mod %d, each on its own device; "
                 "rank 0 writes (its own figures below)\n", ranks, ranks);
@@ -661,7 +435,7 @@ int sv_run_fit(const sv_fit_config *cfg)
             continue;
         }
         for (int p = 0; p < npix; p++) {
-            res_hist[res_bin(params[SV_P_RESID * npix + p])]++;
+            res_hist[sv_res_bin(params[SV_P_RESID * npix + p])]++;
             for (int b = 0; b < SV_FLAG_COUNT; b++)
                 nflag[b] += (flags[p] >> b) & 1;
             int capped = 0;
@@ -721,14 +495,14 @@ int sv_run_fit(const sv_fit_config *cfg)
         getrusage(RUSAGE_SELF, &ru);
         sv_info("fit: peak memory %.0f MiB (memory_limit_mb %.0f)\n", ru.ru_maxrss / 1024.0,
                 cfg->memory_limit_mb);
-        sv_info("fit: median relative residual %.3g; flagged:", res_median(res_hist, total));
+        sv_info("fit: median relative residual %.3g; flagged:", sv_res_median(res_hist, total));
         for (int b = 0; b < SV_FLAG_COUNT; b++)
             if (nflag[b])
                 sv_info(" %s %.1f%%", names[b], 100.0 * nflag[b] / total);
         sv_info("\n");
-        retry_hint(cfg, res_hist, total);
-        saturation_hint(cap);
-        ks_max_hint(cfg, ks_capped, total);
+        sv_fit_retry_hint(cfg, res_hist, total);
+        sv_fit_saturation_hint(cap);
+        sv_fit_ks_max_hint(cfg, ks_capped, total);
         char shown[PATH_MAX];
         if (!realpath(cfg->output.folder, shown))
             snprintf(shown, sizeof shown, "%s", cfg->output.folder);

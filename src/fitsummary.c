@@ -1,0 +1,107 @@
+/* fitsummary.c: the fit's closing summary: the relative residual's
+ * quantiles from a histogram of bounded size, and the hints the summary
+ * adds (fitsummary.h). */
+#include "fitsummary.h"
+#include "msg.h"
+
+#include <math.h>
+#include <stdio.h>
+
+/* Quantiles of the relative residual from a histogram (bounded memory,
+ * whatever the image size): 100 bins per decade (2.3% wide) from 1e-8 to
+ * 10, fine enough to see the spread of the right basins' residuals. */
+static double res_centre(int b) { return pow(10.0, (b + 0.5) / SV_RES_PER_DECADE - 8.0); }
+
+int sv_res_bin(float r)
+{
+    double b = r > 1e-8f ? SV_RES_PER_DECADE * (log10(r) + 8.0) : 0.0;
+    return b < 0 ? 0 : b >= SV_RES_BINS ? SV_RES_BINS - 1 : (int)b;
+}
+
+static double res_quantile(const long *hist, long total, double q)
+{
+    long acc = 0;
+    for (int b = 0; b < SV_RES_BINS; b++) {
+        acc += hist[b];
+        if (acc >= q * total)
+            return res_centre(b);
+    }
+    return 0;
+}
+
+double sv_res_median(const long *hist, long total) { return res_quantile(hist, total, 0.5); }
+
+/* The pixels whose residual lies in [lo, hi), from the same histogram. */
+static long res_between(const long *hist, double lo, double hi)
+{
+    long n = 0;
+    for (int b = 0; b < SV_RES_BINS; b++) {
+        double c = res_centre(b);
+        n += c >= lo && c < hi ? hist[b] : 0;
+    }
+    return n;
+}
+
+/* A hint where fit.retry_residual sits far above the residual most pixels
+ * reach, with fit.retry_correlation 1 (the structure test off).  Where the
+ * model is right, residuals gather around the noise level with a spread of
+ * 10-15%; pixels more than four spreads above the
+ * median (the median minus the 16th percentile) and below the threshold
+ * had no extra starts, and wrong basins hide there (docs/fit.md, "Starts":
+ * broad Beckmann lobes with a large tilt at 1.5-2 times the noise).  Said
+ * where at least 1% of the pixels lie there. */
+void sv_fit_retry_hint(const sv_fit_config *cfg, const long *hist, long total)
+{
+    double med = sv_res_median(hist, total), spread = med - res_quantile(hist, total, 0.16);
+    double lo = fmax(med + 4.0 * spread, 1.2 * med), hi = cfg->fit.retry_residual;
+    /* with the structure test on, the pixels below the retry level whose
+     * residual is not the noise's had their extra starts already */
+    if (cfg->fit.estimate_only || cfg->fit.retry_correlation < 1.0 || total <= 0 || med <= 0 || hi <= lo)
+        return;
+    long n = res_between(hist, lo, hi);
+    if (n < total / 100)
+        return;
+    sv_info("fit: %.1f%% of the pixels have a residual between %.3g (the median %.3g plus four "
+            "spreads) and fit.retry_residual %.3g, so they had no extra starts; where the median "
+            "is the noise level, wrong basins may hide there: fit.retry_residual %.2g retries "
+            "them (docs/fit.md, \"Starts\")\n",
+            100.0 * n / total, lo, med, hi, lo);
+}
+
+/* A hint where more than SATURATED_HINT of the samples read were
+ * saturated, and masked, in codes no bracket filled: the highlights' peaks,
+ * which tell the roughness, left out (docs/inputs.md, "Exposure
+ * brackets"). Float images take no brackets. */
+#define SATURATED_HINT 0.01
+void sv_fit_saturation_hint(const sv_capture *cap)
+{
+    long read = 0, unsaturated = 0;
+    if (cap->bits == 32)
+        return;
+    for (int k = 0; k < cap->nimages; k++) {
+        read += cap->opaque[k];
+        unsaturated += cap->unsaturated[k];
+    }
+    if (read <= 0 || read - unsaturated <= SATURATED_HINT * read)
+        return;
+    sv_info("fit: %.2f%% of the samples read are saturated (at or above saturation_level %d), and "
+            "left out: a highlight's peak among them tells the roughness; %s (docs/inputs.md, "
+            "\"Exposure brackets\")\n", 100.0 * (read - unsaturated) / read, cap->saturation,
+            cap->nbrackets ? "a shorter bracket would fill in those the brackets do not hold"
+                           : "shorter exposures of the same photographs, given as brackets, fill them in");
+}
+
+/* A hint where ks reached fit.ks_max on at least 0.1% of the pixels
+ * (they carry the flag at_bound): lobes seen only by their tails, whose ks
+ * the bound holds back, or lobes fitted to the noise, which it is there to
+ * keep bounded (docs/fit.md, "Why ks may be huge"). */
+void sv_fit_ks_max_hint(const sv_fit_config *cfg, long capped, long long total)
+{
+    if (cfg->fit.estimate_only || total <= 0 || capped * 1000 < total)
+        return;
+    sv_info("fit: %.2f%% of the pixels have ks at fit.ks_max %.4g (flag at_bound): lobes seen only "
+            "by their tails, whose ks the bound holds back, or lobes fitted to the noise; on a "
+            "clean capture a larger fit.ks_max lets the first reach their ks (docs/fit.md, \"Why "
+            "ks may be huge\")\n",
+            100.0 * capped / total, cfg->fit.ks_max);
+}

@@ -1,0 +1,26 @@
+/* fitsummary.h: the fit's closing summary (fitsummary.c): a histogram of
+ * the relative residual, 100 bins a decade from 1e-8 to 10, its median,
+ * and the hints that follow the summary. */
+#ifndef SV_FITSUMMARY_H
+#define SV_FITSUMMARY_H
+
+#include "capture.h"
+#include "config.h"
+
+#define SV_RES_PER_DECADE 100
+#define SV_RES_BINS (9 * SV_RES_PER_DECADE)
+
+/* the bin of relative residual R (below 1e-8 and NaN: the first; above
+ * 10: the last) */
+int sv_res_bin(float r);
+/* the median of TOTAL residuals counted in HIST */
+double sv_res_median(const long *hist, long total);
+
+/* fit.retry_residual far above the residuals most pixels reach */
+void sv_fit_retry_hint(const sv_fit_config *cfg, const long *hist, long total);
+/* over 1% of the samples saturated, none filled by a bracket */
+void sv_fit_saturation_hint(const sv_capture *cap);
+/* ks held at fit.ks_max on at least 0.1% of the TOTAL pixels */
+void sv_fit_ks_max_hint(const sv_fit_config *cfg, long capped, long long total);
+
+#endif
