@@ -207,8 +207,13 @@ int sv_jload(const char *file, cJSON **out)
     const char *end = NULL;
     int rc = -1;
     *out = NULL;
-    if (!f)
-        return sv_error("%s: cannot open: %s", file, strerror(errno));
+    if (!f) {
+        int err = errno;
+        char near[4096];
+        if (err == ENOENT && sv_spell_file(file, near, sizeof near))
+            return sv_error("%s: cannot open: %s (did you mean %s?)", file, strerror(err), near);
+        return sv_error("%s: cannot open: %s", file, strerror(err));
+    }
     if (fseek(f, 0, SEEK_END) != 0 || (size = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
         sv_error("%s: cannot read: %s", file, strerror(errno));
         goto done;

@@ -2,6 +2,7 @@
 #include "spell.h"
 
 #include <ctype.h>
+#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -87,4 +88,44 @@ const char *sv_spell_option(const char *word, const char *text, char *out, size_
         return NULL;
     snprintf(out, n, "%s", near);
     return out;
+}
+
+const char *sv_spell_file(const char *path, char *out, size_t n)
+{
+    enum { MAX_FILES = 4096 };
+    const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
+    char dir[4096];
+    int found = 0;
+    if (!base[0] || !n)
+        return NULL;
+    if (!slash)
+        snprintf(dir, sizeof dir, ".");
+    else if (slash == path)
+        snprintf(dir, sizeof dir, "/");
+    else if ((size_t)(slash - path) < sizeof dir)
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+    else
+        return NULL;
+    DIR *d = opendir(dir);
+    if (!d)
+        return NULL;
+    char **names = calloc(MAX_FILES + 1, sizeof *names);   /* NULL-terminated */
+    int k = 0;
+    for (struct dirent *e; names && k < MAX_FILES && (e = readdir(d));) {
+        if (e->d_name[0] == '.')
+            continue;
+        if (!(names[k] = strdup(e->d_name)))
+            break;
+        k++;
+    }
+    closedir(d);
+    const char *near = names ? sv_spell_nearest(base, (const char *const *)names) : NULL;
+    if (near) {
+        snprintf(out, n, "%.*s%s", (int)(base - path), path, near);
+        found = 1;
+    }
+    for (int i = 0; i < k; i++)
+        free(names[i]);
+    free(names);
+    return found ? out : NULL;
 }

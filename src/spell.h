@@ -16,4 +16,9 @@ const char *sv_spell_nearest(const char *word, const char *const *choices);
  * names, copied into OUT (N bytes): OUT, or NULL where none is near. */
 const char *sv_spell_option(const char *word, const char *text, char *out, size_t n);
 
+/* The file beside PATH (in its folder) whose name PATH's likeliest
+ * misspells, as PATH would name it, copied into OUT (N bytes): OUT, or
+ * NULL where the folder holds none near or cannot be read. */
+const char *sv_spell_file(const char *path, char *out, size_t n);
+
 #endif

@@ -33,6 +33,13 @@ expect_error "unknown key" out 'distrbution: unknown key: did you mean "distribu
     "$SVBRDF" fit unknown.json
 # a key far from every key is not guessed at; one inside an object is
 # guessed from that object's keys (a transposition is one edit)
+# a configuration not found names the file beside it that its name likely
+# misspells; none where nothing is near
+expect_error "a misspelt configuration" out "unknwon.json: cannot open: No such file or directory (did you mean unknown.json?)" \
+    "$SVBRDF" fit unknwon.json
+expect_error "a configuration not found" out "elsewhere.json: cannot open: No such file or directory" \
+    "$SVBRDF" fit elsewhere.json
+grep -q "did you mean" err.txt && fail "elsewhere.json: a guess at what it misspells" || pass "elsewhere.json: no guess"
 fit_config far.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "colour": "red"'
 expect_error "unknown key, no near one" out "colour: unknown key (expected one of: inputs," "$SVBRDF" fit far.json
 fit_config swapped.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"laens": 4}'
