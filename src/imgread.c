@@ -2,6 +2,7 @@
 #include "imgread.h"
 #include "exrio.h"
 #include "msg.h"
+#include "spell.h"
 #include "pageref.h"
 #include "pngio.h"
 #include "ppmio.h"
@@ -224,7 +225,12 @@ sv_image *sv_image_open(const char *ref)
         return NULL;
     int kind = file_kind(path);
     if (kind < 0) {
-        sv_error("cannot open '%s': %s", path, strerror(errno));
+        int err = errno;
+        char near[4096];
+        if (err == ENOENT && sv_spell_file(path, near, sizeof near))   /* a typo in a pattern or a folder */
+            sv_error("cannot open '%s': %s (did you mean '%s'?)", path, strerror(err), near);
+        else
+            sv_error("cannot open '%s': %s", path, strerror(err));
         return NULL;
     }
     if (page >= 0 && kind != KIND_TIFF) {

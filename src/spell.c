@@ -90,42 +90,90 @@ const char *sv_spell_option(const char *word, const char *text, char *out, size_
     return out;
 }
 
-const char *sv_spell_file(const char *path, char *out, size_t n)
+/* The name in folder DIR nearest BASE (itself where it is there), into
+ * OUT: 1, or 0 where none is near or DIR cannot be read. */
+static int near_in_dir(const char *dir, const char *base, char *out, size_t n)
 {
     enum { MAX_FILES = 4096 };
-    const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
-    char dir[4096];
-    int found = 0;
-    if (!base[0] || !n)
-        return NULL;
-    if (!slash)
-        snprintf(dir, sizeof dir, ".");
-    else if (slash == path)
-        snprintf(dir, sizeof dir, "/");
-    else if ((size_t)(slash - path) < sizeof dir)
-        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
-    else
-        return NULL;
     DIR *d = opendir(dir);
+    int found = 0;
     if (!d)
-        return NULL;
+        return 0;
     char **names = calloc(MAX_FILES + 1, sizeof *names);   /* NULL-terminated */
     int k = 0;
     for (struct dirent *e; names && k < MAX_FILES && (e = readdir(d));) {
-        if (e->d_name[0] == '.')
+        if (e->d_name[0] == '.' && strcmp(e->d_name, ".."))
             continue;
         if (!(names[k] = strdup(e->d_name)))
             break;
+        if (!strcmp(names[k], base))   /* there as it is */
+            found = 1;
         k++;
     }
     closedir(d);
-    const char *near = names ? sv_spell_nearest(base, (const char *const *)names) : NULL;
+    const char *near = found ? base : names ? sv_spell_nearest(base, (const char *const *)names) : NULL;
     if (near) {
-        snprintf(out, n, "%.*s%s", (int)(base - path), path, near);
+        snprintf(out, n, "%s", near);
         found = 1;
     }
     for (int i = 0; i < k; i++)
         free(names[i]);
     free(names);
-    return found ? out : NULL;
+    return found;
+}
+
+/* PATH's likeliest spelling into OUT: each folder on the way as it is
+ * where it exists, else the nearest name beside it; 1, or 0 where a part
+ * has none near.  DEPTH bounds the folders looked into. */
+static int spell_path(const char *path, char *out, size_t n, int depth)
+{
+    const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
+    char dir[4096], name[1024];
+    if (depth > 16 || !base[0] || strlen(base) >= sizeof name)
+        return 0;
+    if (!slash) {
+        snprintf(dir, sizeof dir, ".");
+    } else if (slash == path) {
+        snprintf(dir, sizeof dir, "/");
+    } else {
+        char given[4096];
+        if ((size_t)(slash - path) >= sizeof given)
+            return 0;
+        snprintf(given, sizeof given, "%.*s", (int)(slash - path), path);
+        DIR *d = opendir(given);
+        if (d) {
+            closedir(d);
+            snprintf(dir, sizeof dir, "%s", given);
+        } else if (!spell_path(given, dir, sizeof dir, depth + 1)) {
+            return 0;
+        }
+    }
+    if (!near_in_dir(dir, base, name, sizeof name))
+        return 0;
+    if (!slash)
+        snprintf(out, n, "%s", name);
+    else
+        snprintf(out, n, "%s/%s", slash == path ? "" : dir, name);
+    return 1;
+}
+
+/* Whether A and B differ only in digits: another file of a numbered series
+ * (capture_07.png for a capture_08.png not taken), no misspelling. */
+static int digits_apart(const char *a, const char *b)
+{
+    if (strlen(a) != strlen(b))
+        return 0;
+    for (; *a; a++, b++)
+        if (*a != *b && !(isdigit((unsigned char)*a) && isdigit((unsigned char)*b)))
+            return 0;
+    return 1;
+}
+
+const char *sv_spell_file(const char *path, char *out, size_t n)
+{
+    char guess[4096];
+    if (!n || !spell_path(path, guess, sizeof guess, 0) || digits_apart(guess, path))
+        return NULL;
+    snprintf(out, n, "%s", guess);
+    return out;
 }

@@ -16,9 +16,12 @@ const char *sv_spell_nearest(const char *word, const char *const *choices);
  * names, copied into OUT (N bytes): OUT, or NULL where none is near. */
 const char *sv_spell_option(const char *word, const char *text, char *out, size_t n);
 
-/* The file beside PATH (in its folder) whose name PATH's likeliest
- * misspells, as PATH would name it, copied into OUT (N bytes): OUT, or
- * NULL where the folder holds none near or cannot be read. */
+/* The path PATH (not found) likeliest misspells, copied into OUT (N
+ * bytes): each folder on its way and its file name as they are where they
+ * exist, else the nearest name beside them ("../dmeo/captrue_00.png":
+ * "../demo/capture_00.png"). OUT, or NULL where a part has none near, or
+ * where the guess differs from PATH only in digits (another photograph of
+ * a numbered series, not the one missing). */
 const char *sv_spell_file(const char *path, char *out, size_t n);
 
 #endif

@@ -111,6 +111,21 @@ good_rings='[{"theta_i": 45, "n": 20}]'
 
 fit_config missing.json "[$(inputs_with cap/nothing_here.png)]"
 expect_error "missing file" out "inputs[3]: cannot open '" "$SVBRDF" fit missing.json
+grep -q "did you mean" err.txt && fail "nothing_here.png: a guess" || pass "nothing_here.png: no guess"
+# a typo in a pattern's folder or file name names the file likely meant;
+# another photograph of the series (digits apart) is no guess: a shot not
+# taken is not a typo
+fit_config folder.json '{"pattern": "cpa/capture_%02d.png", "count": 20}'
+expect_error "a misspelt folder" out "inputs[0]: cannot open 'cpa/capture_00.png': No such file or directory (did you mean 'cap/capture_00.png'?)" \
+    "$SVBRDF" fit folder.json
+fit_config name.json '{"pattern": "cap/captrue_%02d.png", "count": 20}'
+expect_error "a misspelt file name" out "(did you mean 'cap/capture_00.png'?)" "$SVBRDF" fit name.json
+mkdir -p series
+cp cap/capture_00.png series/shot_1.png
+fit_config series.json "[$(inputs_with series/shot_2.png)]"
+expect_error "a shot of the series missing" out "inputs[3]: cannot open 'series/shot_2.png': No such file or directory" \
+    "$SVBRDF" fit series.json
+grep -q "did you mean" err.txt && fail "shot_2.png: a guess ($(head -1 err.txt))" || pass "shot_2.png: no guess at shot_1.png"
 
 fit_config size.json "[$(inputs_with big/capture_03.png)]"
 expect_error "image of another size" out "inputs[3]: 64x32, expected 48x32" "$SVBRDF" fit size.json
