@@ -22,7 +22,7 @@ TEST_LDADD = libsvbrdf.la
 check_PROGRAMS += tests/test_dft tests/test_ndf_norm tests/test_canonical tests/test_png_capture \
 	tests/test_exr_roundtrip tests/mapstat tests/synth_check tests/maps_check tests/test_jacobian \
 	tests/relight_check tests/dump_pixels tests/png2ppm tests/test_exr_inputs tests/test_regressions \
-	tests/nanscan tests/flagfrac tests/gltf_check tests/image_rows tests/clip_exr
+	tests/nanscan tests/flagfrac tests/gltf_check tests/image_rows tests/clip_exr tests/test_spell
 tests_test_dft_LDADD = $(TEST_LDADD)
 tests_test_ndf_norm_LDADD = $(TEST_LDADD)
 tests_test_canonical_LDADD = $(TEST_LDADD)
@@ -42,6 +42,7 @@ tests_flagfrac_LDADD = $(TEST_LDADD)
 tests_gltf_check_LDADD = $(TEST_LDADD)
 tests_image_rows_LDADD = $(TEST_LDADD)
 tests_clip_exr_LDADD = $(TEST_LDADD)
+tests_test_spell_LDADD = $(TEST_LDADD)
 nodist_EXTRA_tests_test_dft_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_ndf_norm_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_test_canonical_SOURCES = src/cxx-link.cxx
@@ -60,6 +61,7 @@ nodist_EXTRA_tests_flagfrac_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_gltf_check_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_image_rows_SOURCES = src/cxx-link.cxx
 nodist_EXTRA_tests_clip_exr_SOURCES = src/cxx-link.cxx
+nodist_EXTRA_tests_test_spell_SOURCES = src/cxx-link.cxx
 # OpenCV's own encoder, for the OpenCV reader's test (which skips without it)
 if HAVE_OPENCV
 check_PROGRAMS += tests/cv_convert
@@ -70,7 +72,7 @@ endif
 # test_compare.sh first: its rusticl part waits minutes for llvmpipe to
 # build lm.cl, on one core, while the other tests run beside it.
 TESTS += tests/test_compare.sh tests/test_ndf_norm tests/test_canonical tests/test_png_capture tests/test_exr_roundtrip \
-	tests/test_dft tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
+	tests/test_dft tests/test_spell tests/test_cli.sh tests/test_config_errors.sh tests/test_synth_host.sh \
 	tests/test_estimate_phi_a.sh tests/test_maps_manifest.sh tests/test_jacobian \
 	tests/test_fit_one_ring.sh tests/test_fit_two_rings.sh tests/test_fit_noise_free.sh \
 	tests/test_fit_independent.sh tests/test_memory.sh tests/test_resume.sh \
