@@ -111,9 +111,9 @@ FUZZ_SECONDS = 60
 FUZZ_TARGETS = config png ppm exr tiff exif
 FUZZ_CPPFLAGS = $(AM_CPPFLAGS) $(CPPFLAGS) -std=gnu11
 fuzz_config_SRC = src/config.c src/configparts.c src/imagelist.c src/synthconfig.c src/cfgset.c src/jsonv.c src/spell.c src/msg.c src/tiffhead.c src/pageref.c src/inputglob.c src/nearlight.c
-fuzz_png_SRC = src/pngio.c src/fsutil.c src/msg.c
+fuzz_png_SRC = src/pngio.c src/fsutil.c src/spell.c src/msg.c
 fuzz_ppm_SRC = src/ppmio.c src/msg.c
-fuzz_exr_SRC = src/exrio.c src/fsutil.c src/msg.c
+fuzz_exr_SRC = src/exrio.c src/fsutil.c src/spell.c src/msg.c
 fuzz_tiff_SRC = src/tiffhead.c src/tiffread.c src/tiffview.c src/msg.c
 fuzz_exif_SRC = src/exif.c src/tiffhead.c src/pageref.c src/msg.c
 fuzz_LIBS = $(CJSON_LIBS) $(PNG_LIBS) $(OPENEXR_LIBS) $(OPENCL_LIBS) -lm

@@ -1,6 +1,7 @@
 /* fsutil.c: output folders and whole-or-nothing small files. */
 #include "fsutil.h"
 #include "msg.h"
+#include "spell.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -144,7 +145,12 @@ char *sv_read_file(const char *path, size_t *len)
     char *text = NULL;
     long n;
     if (!f) {
-        sv_error("cannot open '%s': %s", path, strerror(errno));
+        int err = errno;
+        char near[4096];
+        if (err == ENOENT && sv_spell_file(path, near, sizeof near))   /* a folder or name misspelt */
+            sv_error("cannot open '%s': %s (did you mean '%s'?)", path, strerror(err), near);
+        else
+            sv_error("cannot open '%s': %s", path, strerror(err));
         return NULL;
     }
     if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 && n < (1L << 26) &&
