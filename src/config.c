@@ -419,7 +419,8 @@ int sv_fit_config_load(const char *file, const sv_overrides *ov, sv_fit_config *
     memset(cfg, 0, sizeof *cfg);
     if (sv_cfg_load_root(file, &root, &cfg->file, &cfg->dir))
         return -1; /* the message names the file already */
-    if (sv_cfg_apply_sets(ov, root, &cfg->sets, &cfg->nsets) || sv_jkeys(root, "", keys) ||
+    if (sv_cfg_apply_sets(ov, root, &cfg->sets, &cfg->nsets) || sv_cfg_other_command(root, "fit") ||
+        sv_jkeys(root, "", keys) ||
         sv_cfg_parse_rings(root, cfg->rings, &cfg->nrings))
         goto done;
     for (int r = 0; r < cfg->nrings; r++)

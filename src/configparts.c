@@ -418,6 +418,18 @@ int sv_cfg_parse_light_centre(const cJSON *root, const char *unused, double c[2]
     return 0;
 }
 
+int sv_cfg_other_command(const cJSON *root, const char *command)
+{
+    int inputs = cJSON_HasObjectItem(root, "inputs"), scene = cJSON_HasObjectItem(root, "scene");
+    if (!strcmp(command, "fit") && scene && !inputs)
+        return sv_error("a configuration of svbrdf synth (it has \"scene\" and no \"inputs\"): "
+                        "`svbrdf synth` renders its capture, and writes the fit.json that fits it");
+    if (!strcmp(command, "synth") && inputs && !scene)
+        return sv_error("a configuration of svbrdf fit (it has \"inputs\"): `svbrdf fit` fits it; "
+                        "svbrdf synth takes a scene (docs/synth.md)");
+    return 0;
+}
+
 int sv_cfg_load_root(const char *file, cJSON **root, char **file_out, char **dir_out)
 {
     if (sv_jload(file, root))

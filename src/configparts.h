@@ -22,6 +22,12 @@ int sv_cfg_load_root(const char *file, cJSON **root, char **file_out, char **dir
  * (*NSETS of them) where SETS is not NULL */
 int sv_cfg_apply_sets(const sv_overrides *ov, cJSON *root, char ***sets, int *nsets);
 
+/* ROOT, read as COMMAND's ("fit" or "synth") configuration, is the other
+ * command's (a synth configuration has "scene" and no "inputs", a fit
+ * configuration "inputs"): -1 with a message naming the command to run,
+ * before the first unknown key would be named instead; else 0 */
+int sv_cfg_other_command(const cJSON *root, const char *command);
+
 /* "device": one selection, or up to MAX of them (*N); --device's text */
 int sv_cfg_parse_device(const cJSON *root, sv_device_sel *sels, int max, int *n);
 int sv_cfg_parse_device_list(const char *text, sv_device_sel *sels, int max, int *n);

@@ -142,7 +142,8 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
     memset(cfg, 0, sizeof *cfg);
     if (sv_cfg_load_root(file, &root, &cfg->file, &cfg->dir))
         return -1; /* the message names the file already */
-    if (sv_cfg_apply_sets(ov, root, NULL, NULL) || sv_jkeys(root, "", keys) ||
+    if (sv_cfg_apply_sets(ov, root, NULL, NULL) || sv_cfg_other_command(root, "synth") ||
+        sv_jkeys(root, "", keys) ||
         sv_jenum(root, "", "scene", sv_scene_names, SV_SCENE_DISC, &cfg->scene) ||
         sv_jint(root, "", "width", 256, 1, 1 << 16, &cfg->width) ||
         sv_jint(root, "", "height", 256, 1, 1 << 16, &cfg->height) ||

@@ -175,6 +175,13 @@ cat >synth_rings.json <<'JSON'
 {"scene": "disc", "output": {"folder": "sout"}}
 JSON
 expect_error "synth: no rings" sout "rings: missing" "$SVBRDF" synth synth_rings.json
+# each command given the other's configuration names the one to run
+# (before the first key it does not know)
+expect_error "fit given synth's configuration" sout \
+    'synth_noise.json: a configuration of svbrdf synth (it has "scene" and no "inputs"): `svbrdf synth` renders its capture' \
+    "$SVBRDF" fit synth_noise.json
+expect_error "synth given fit's configuration" out \
+    'ok.json: a configuration of svbrdf fit (it has "inputs"): `svbrdf fit` fits it' "$SVBRDF" synth ok.json
 cat >synth_prec.json <<'JSON'
 {"scene": "disc", "precision": 64, "rings": [{"theta_i": 45, "n": 20}], "output": {"folder": "sout"}}
 JSON
