@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static int load_map(const char *dir, const char *name, int nch, const sv_maps_data *m,
@@ -90,6 +91,10 @@ int sv_maps_load(const char *dir, sv_maps_data *m)
     sv_exr_image kd = {0}, ks = {0}, ax = {0}, ay = {0}, pa = {0}, n = {0}, pe = {0};
     int rc = -1;
     memset(m, 0, sizeof *m);
+    struct stat st;
+    if (stat(dir, &st) == 0 && !S_ISDIR(st.st_mode))   /* a configuration, or one map, given for the folder */
+        return sv_error("maps: '%s' is a file: give the folder of maps a fit wrote (its output.folder, "
+                        "which holds maps.json)", dir);
     snprintf(path, sizeof path, "%s/maps.json", dir);
     if (!(text = sv_read_file(path, NULL)))
         return sv_error_prefix("maps: ");

@@ -58,6 +58,8 @@ node "$SRCDIR/tests/gltf_validate.js" "names/my sample#1 ä.gltf" >val.txt 2>&1 
 mkdir -p bad
 expect_error "a name without .gltf" bad "the file name must end in .gltf" "$SVBRDF" export c/truth --gltf bad/x.glb
 expect_error "maps that are not there" bad "maps: cannot open" "$SVBRDF" export nowhere --gltf bad/x.gltf
+expect_error "a file given for the maps folder" bad \
+    "maps: 'c/truth/alpha_x.exr' is a file: give the folder of maps a fit wrote" "$SVBRDF" export c/truth/alpha_x.exr --gltf bad/x.gltf
 expect_error "a maps folder misspelt" bad "maps: cannot open 'c/trtuh/maps.json': No such file or directory (did you mean 'c/truth/maps.json'?)" \
     "$SVBRDF" export c/trtuh --gltf bad/x.gltf
 expect_error "an unwritable place" bad "cannot create" "$SVBRDF" export c/truth --gltf bad/no/such/x.gltf
