@@ -17,6 +17,19 @@ const char *sv_join(char *buf, size_t n, const char *dir, const char *name)
     return buf;
 }
 
+/* PATH, DIR or one of its parents, made where missing: 0, or -1 naming
+ * DIR and, where it is no folder, PATH (as --dry-run's
+ * sv_check_output_dir says) */
+static int make_folder(const char *dir, const char *path)
+{
+    struct stat st;
+    if (mkdir(path, 0755) != 0 && errno != EEXIST)
+        return sv_error("cannot create output folder '%s': %s", path, strerror(errno));
+    if (stat(path, &st) == 0 && !S_ISDIR(st.st_mode))
+        return sv_error("cannot create output folder '%s': '%s' is not a folder", dir, path);
+    return 0;
+}
+
 int sv_make_output_dir(const char *dir)
 {
     char path[PATH_MAX], probe[PATH_MAX + 32];
@@ -28,12 +41,12 @@ int sv_make_output_dir(const char *dir)
         if (*c != '/')
             continue;
         *c = '\0';
-        if (mkdir(path, 0755) != 0 && errno != EEXIST)
-            return sv_error("cannot create output folder '%s': %s", path, strerror(errno));
+        if (make_folder(dir, path))
+            return -1;
         *c = '/';
     }
-    if (mkdir(path, 0755) != 0 && errno != EEXIST)
-        return sv_error("cannot create output folder '%s': %s", path, strerror(errno));
+    if (make_folder(dir, path))
+        return -1;
     snprintf(probe, sizeof probe, "%s/.svbrdf-probe-%ld", path, (long)getpid());
     if (!(f = fopen(probe, "wb")))
         return sv_error("output folder '%s' is not writable: %s", path, strerror(errno));

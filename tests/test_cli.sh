@@ -142,6 +142,12 @@ grep -q "dry run: the images would be registered first" err.txt && [ ! -e dry2 ]
 : >afile
 expect_error "fit --dry-run, output below a file" none "cannot create output folder 'afile/x': 'afile' is not a folder" \
     "$SVBRDF" fit a/fit.json --dry-run --out afile/x
+# and the run itself says the same, for the folder below a file and for a
+# file in the folder's place
+expect_error "fit, output below a file" none "cannot create output folder 'afile/x': 'afile' is not a folder" \
+    "$SVBRDF" fit a/fit.json --out afile/x
+expect_error "fit, output a file" none "cannot create output folder 'afile': 'afile' is not a folder" \
+    "$SVBRDF" fit a/fit.json --out afile
 sed 's|capture_%02d.png|nothere_%02d.png|' a/fit.json >a/fit_missing.json
 expect_error "fit --dry-run, a missing input" none "nothere_00.png" "$SVBRDF" fit a/fit_missing.json --dry-run
 finish
