@@ -130,6 +130,15 @@ expect "--set KEY=: a key's names" "beckmann" fit fit.json --set distribution = 
 expect "--set KEY=VALUE as one word" "distribution=ggx" fit fit.json --set distribution=g
 expect "--set KEY=: a boolean" "false true" fit fit.json --set fit.second_start = ""
 expect "--set KEY=: a number" "" fit fit.json --set fit.loops = ""
+# keys that take any text are probed with an empty one, which they refuse,
+# and "comment", which takes anything, not at all: completing them runs
+# nothing (synth would otherwise render its capture into "capture/")
+expect "--set KEY=: synth's prefix" "" synth synth.json --set prefix = ""
+expect "--set KEY=: comment" "" synth synth.json --set comment = ""
+expect "--set comment.: nothing below it" "" synth synth.json --set comment.
+expect "--set KEY=: fit's output.folder" "" fit fit.json --set output.folder = ""
+[ ! -e capture ] && [ ! -e maps ] && pass "--set KEY=: completing wrote nothing" ||
+    fail "--set KEY=: completing ran a command: $(ls -d capture maps 2>/dev/null)"
 python3 - "$SRCDIR/docs/config.md" >enums.txt <<'PY' || fail "read docs/config.md's tables"
 import re, sys
 cmd = None
