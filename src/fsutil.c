@@ -159,11 +159,8 @@ char *sv_read_file(const char *path, size_t *len)
     long n;
     if (!f) {
         int err = errno;
-        char near[4096];
-        if (err == ENOENT && sv_spell_file(path, near, sizeof near))   /* a folder or name misspelt */
-            sv_error("cannot open '%s': %s (did you mean '%s'?)", path, strerror(err), near);
-        else
-            sv_error("cannot open '%s': %s", path, strerror(err));
+        char hint[4200];
+        sv_error("cannot open '%s': %s%s", path, strerror(err), sv_spell_open_hint(path, err, hint, sizeof hint));
         return NULL;
     }
     if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 && n < (1L << 26) &&

@@ -226,11 +226,8 @@ sv_image *sv_image_open(const char *ref)
     int kind = file_kind(path);
     if (kind < 0) {
         int err = errno;
-        char near[4096];
-        if (err == ENOENT && sv_spell_file(path, near, sizeof near))   /* a typo in a pattern or a folder */
-            sv_error("cannot open '%s': %s (did you mean '%s'?)", path, strerror(err), near);
-        else
-            sv_error("cannot open '%s': %s", path, strerror(err));
+        char hint[4200];
+        sv_error("cannot open '%s': %s%s", path, strerror(err), sv_spell_open_hint(path, err, hint, sizeof hint));
         return NULL;
     }
     if (page >= 0 && kind != KIND_TIFF) {

@@ -209,10 +209,8 @@ int sv_jload(const char *file, cJSON **out)
     *out = NULL;
     if (!f) {
         int err = errno;
-        char near[4096];
-        if (err == ENOENT && sv_spell_file(file, near, sizeof near))
-            return sv_error("%s: cannot open: %s (did you mean %s?)", file, strerror(err), near);
-        return sv_error("%s: cannot open: %s", file, strerror(err));
+        char hint[4200];
+        return sv_error("%s: cannot open: %s%s", file, strerror(err), sv_spell_open_hint(file, err, hint, sizeof hint));
     }
     if (fseek(f, 0, SEEK_END) != 0 || (size = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
         sv_error("%s: cannot read: %s", file, strerror(errno));

@@ -3,6 +3,7 @@
 
 #include <ctype.h>
 #include <dirent.h>
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -102,6 +103,8 @@ static int near_in_dir(const char *dir, const char *base, char *out, size_t n)
     char **names = calloc(MAX_FILES + 1, sizeof *names);   /* NULL-terminated */
     int k = 0;
     for (struct dirent *e; names && k < MAX_FILES && (e = readdir(d));) {
+        /* Hidden files are no guess for a visible name, but ".." is kept so
+         * that a path through it ("../dmeo/...") is found as it is. */
         if (e->d_name[0] == '.' && strcmp(e->d_name, ".."))
             continue;
         if (!(names[k] = strdup(e->d_name)))
@@ -175,5 +178,18 @@ const char *sv_spell_file(const char *path, char *out, size_t n)
     if (!n || !spell_path(path, guess, sizeof guess, 0) || digits_apart(guess, path))
         return NULL;
     snprintf(out, n, "%s", guess);
+    return out;
+}
+
+const char *sv_spell_open_hint(const char *path, int err, char *out, size_t n)
+{
+    char guess[4096];
+    if (!n)
+        return "";
+    out[0] = '\0';
+    /* Only a path not found can be a typo; a file unreadable or a folder
+     * denied is where the user meant. */
+    if (err == ENOENT && sv_spell_file(path, guess, sizeof guess))
+        snprintf(out, n, " (did you mean '%s'?)", guess);
     return out;
 }

@@ -24,4 +24,9 @@ const char *sv_spell_option(const char *word, const char *text, char *out, size_
  * a numbered series, not the one missing). */
 const char *sv_spell_file(const char *path, char *out, size_t n);
 
+/* The end of a message that refuses PATH, not opened for the errno ERR:
+ * " (did you mean 'GUESS'?)" where ERR is ENOENT and sv_spell_file has a
+ * guess, else "", copied into OUT (N bytes); OUT. */
+const char *sv_spell_open_hint(const char *path, int err, char *out, size_t n);
+
 #endif

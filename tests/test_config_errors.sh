@@ -35,7 +35,7 @@ expect_error "unknown key" out 'distrbution: unknown key: did you mean "distribu
 # guessed from that object's keys (a transposition is one edit)
 # a configuration not found names the file beside it that its name likely
 # misspells; none where nothing is near
-expect_error "a misspelt configuration" out "unknwon.json: cannot open: No such file or directory (did you mean unknown.json?)" \
+expect_error "a misspelt configuration" out "unknwon.json: cannot open: No such file or directory (did you mean 'unknown.json'?)" \
     "$SVBRDF" fit unknwon.json
 expect_error "a configuration not found" out "elsewhere.json: cannot open: No such file or directory" \
     "$SVBRDF" fit elsewhere.json

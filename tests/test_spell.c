@@ -6,10 +6,12 @@
  *   three edits find nothing; nor does a tie between two choices;
  *   options are read from a --help text, each once;
  *   a path not found is corrected folder by folder, and a file of a
- *   numbered series that differs only in digits is no guess. */
+ *   numbered series that differs only in digits is no guess, and only a
+ *   path not found (ENOENT) is given one in a message. */
 #include "testutil.h"
 #include "../src/spell.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -73,6 +75,11 @@ int main(void)
     expect("digits apart: a shot not taken", sv_spell_file("shots/shot_2.png", out, sizeof out), NULL);
     expect("nothing near", sv_spell_file("shots/unrelated.tif", out, sizeof out), NULL);
     expect("a folder far from all", sv_spell_file("elsewhere/capture_00.png", out, sizeof out), NULL);
+    expect("a message's end, not found", sv_spell_open_hint("shtos/capture_00.png", ENOENT, out, sizeof out),
+           " (did you mean 'shots/capture_00.png'?)");
+    expect("a message's end, denied: no guess", sv_spell_open_hint("shtos/capture_00.png", EACCES, out, sizeof out),
+           "");
+    expect("a message's end, nothing near", sv_spell_open_hint("elsewhere/a.png", ENOENT, out, sizeof out), "");
     printf("test_spell: %d of %d checks failed\n", fails, count);
     return fails ? 1 : 0;
 }
