@@ -104,7 +104,8 @@ static int near_in_dir(const char *dir, const char *base, char *out, size_t n)
     int k = 0;
     for (struct dirent *e; names && k < MAX_FILES && (e = readdir(d));) {
         /* Hidden files are no guess for a visible name, but ".." is kept so
-         * that a path through it ("../dmeo/...") is found as it is. */
+         * that a path going back up below a misspelt folder ("shtos/../x",
+         * looked for in "shots") finds it as it is. */
         if (e->d_name[0] == '.' && strcmp(e->d_name, ".."))
             continue;
         if (!(names[k] = strdup(e->d_name)))
