@@ -124,7 +124,7 @@ const char *sv_cli_run_args(int argc, char **argv, const char *cmd, const char *
             ov->resume = 1;
             continue;
         }
-        if (!strcmp(a, "--dry-run") && !strcmp(cmd, "fit")) {
+        if (!strcmp(a, "--dry-run") && (!strcmp(cmd, "fit") || !strcmp(cmd, "synth"))) {
             ov->dry_run = 1;
             continue;
         }

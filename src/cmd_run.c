@@ -263,7 +263,7 @@ int sv_cmd_compare(int argc, char **argv)
 
 static const char usage_synth[] =
     "usage: svbrdf synth CONFIG [--device SEL] [--out DIR] [--tile ROWS] [--set PATH=VALUE]...\n"
-    "                    [--progress S] [--quiet]\n"
+    "                    [--dry-run] [--progress S] [--quiet]\n"
     "\n"
     "Renders a synthetic capture from a procedural scene (docs/synth.md): the PNG\n"
     "images, the ground-truth maps under truth/, and fit.json to fit it.\n"
@@ -273,6 +273,9 @@ static const char usage_synth[] =
     "  --tile ROWS    rows per band\n"
     "  --set PATH=VALUE  a key of CONFIG given or replaced, as JSON or else as a\n"
     "                 string: --set seed=7 --set noise.relative=0.02; repeatable\n"
+    "  --dry-run      check the configuration, the output folder, the device and\n"
+    "                 its kernels, print what would be written, and stop:\n"
+    "                 nothing rendered, nothing written\n"
     "  --progress S   where stderr is not a terminal, a progress line at most\n"
     "                 every S seconds (default 30; 0: none), as for fit\n"
     "  --quiet        no progress on stderr\n";

@@ -201,6 +201,7 @@ typedef struct {
     sv_device_sel device;
     int tile_rows;
     sv_output output;          /* the capture goes here; truth maps under truth/ */
+    int dry_run;               /* --dry-run: check the folder, device and kernels, write nothing */
     char *prefix;              /* image file names: <prefix>_<k>.png */
 } sv_synth_config;
 
@@ -214,7 +215,7 @@ typedef struct {
     int tile_rows;
     int estimate_only;    /* fit: stop after the Fourier estimates */
     int resume;           /* fit: finish an interrupted run (docs/fit.md) */
-    int dry_run;          /* fit: check and plan, fit and write nothing */
+    int dry_run;          /* fit, synth: check and plan, fit or render and write nothing */
     int json;             /* inspect: one JSON object on stdout, not the table */
     const char *sets[SV_MAX_SETS];   /* --set PATH=VALUE, in order (src/cfgset.h) */
     int nsets;

@@ -264,6 +264,22 @@ static int write_warps(const char *truth_dir, const double *fwd, int nimg)
     return rc;
 }
 
+/* What a run of CFG (NIMG images) would write, for --dry-run: the files
+ * and their size before compression, so that a capture too large for its
+ * disk is seen before it is half-written. */
+static void report_dry_run(const sv_synth_config *cfg, int nimg)
+{
+    const double sample = cfg->bit_depth / 8.0;   /* bytes: 32 is float32 OpenEXR */
+    const double image = (double)cfg->width * cfg->height * cfg->channels * sample;
+    const int files = nimg * (1 + cfg->nbrackets) + (cfg->flat_field ? nimg : 0);
+    sv_info("synth: dry run: the configuration, the output folder, the device and the kernels are in "
+            "order; %d image%s of %dx%d (%s%s%s), at most %.1f MiB before compression, ground truth "
+            "in %s/truth and fit.json would be written into %s. Nothing rendered, nothing written\n",
+            files, files == 1 ? "" : "s", cfg->width, cfg->height, cfg->bit_depth == 32 ? "EXR" : "PNG",
+            cfg->nbrackets ? ", with brackets" : "", cfg->flat_field ? ", with white cards" : "",
+            files * image / 1048576.0, cfg->output.folder, cfg->output.folder);
+}
+
 int sv_run_synth(const sv_synth_config *cfg)
 {
     sv_geometry geo = {0};
@@ -289,7 +305,9 @@ int sv_run_synth(const sv_synth_config *cfg)
         return -1;
     nimg = geo.nimages;
     sv_join(truth_dir, sizeof truth_dir, cfg->output.folder, "truth");
-    if (sv_make_output_dir(cfg->output.folder) || sv_make_output_dir(truth_dir))
+    /* a dry run proves the folders could be made and written, and makes nothing */
+    if (cfg->dry_run ? sv_check_output_dir(cfg->output.folder) || sv_check_output_dir(truth_dir)
+                     : sv_make_output_dir(cfg->output.folder) || sv_make_output_dir(truth_dir))
         goto done;
     if (!(cl = sv_cl_open(&cfg->device)))
         goto done;
@@ -304,6 +322,11 @@ int sv_run_synth(const sv_synth_config *cfg)
     if (!(prog = sv_cl_program(cl, "synth.cl", opts)) ||
         !(k = sv_cl_kernel(prog, "sv_synth")))
         goto done;
+    if (cfg->dry_run) {
+        report_dry_run(cfg, nimg);
+        rc = 0;
+        goto done;
+    }
     if (cfg->misalign_shift > 0 || cfg->misalign_angle > 0) {
         warps = malloc(sizeof(double) * 6 * nimg);
         fwd = malloc(sizeof(double) * 6 * nimg);

@@ -198,6 +198,7 @@ int sv_synth_config_load(const char *file, const sv_overrides *ov, sv_synth_conf
         sv_error_prefix("--device: ");
         goto done;
     }
+    cfg->dry_run = ov && ov->dry_run;
     rc = 0;
 done:
     cJSON_Delete(root);

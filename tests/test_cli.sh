@@ -142,6 +142,15 @@ grep -q "dry run: the images would be registered first" err.txt && [ ! -e dry2 ]
 : >afile
 expect_error "fit --dry-run, output below a file" none "cannot create output folder 'afile/x': 'afile' is not a folder" \
     "$SVBRDF" fit a/fit.json --dry-run --out afile/x
+# synth --dry-run: the plan (the images it would write and their size) and
+# nothing made; an output folder below a file is refused as by the run
+run_ok "synth --dry-run" "$SVBRDF" synth s.json --dry-run --out sdry/run
+grep -q "^synth: dry run: .* 21 images of 40x29 (PNG), at most 0.1 MiB before compression, ground truth in sdry/run/truth and fit.json would be written into sdry/run. Nothing rendered, nothing written" err.txt &&
+    pass "synth --dry-run prints the plan: 21 images of 40x29" || fail "synth --dry-run plan: $(tail -1 err.txt)"
+[ ! -e sdry ] && [ ! -s out.txt ] && pass "synth --dry-run made no folder and wrote nothing" ||
+    fail "synth --dry-run made something: $(find sdry 2>/dev/null | head -3)"
+expect_error "synth --dry-run, output below a file" none "cannot create output folder 'afile/x': 'afile' is not a folder" \
+    "$SVBRDF" synth s.json --dry-run --out afile/x
 # and the run itself says the same, for the folder below a file and for a
 # file in the folder's place
 expect_error "fit, output below a file" none "cannot create output folder 'afile/x': 'afile' is not a folder" \
