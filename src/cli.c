@@ -79,7 +79,7 @@ int sv_cli_refuse(const char *cmd, const char *what, const char *arg, const char
             sv_spell_option(arg, text, near, sizeof near);
             free(text);
         }
-    } else if (!cmd[0]) {   /* a command: the words that start usage's lines of commands */
+    } else if (!cmd[0] || !strcmp(cmd, "help")) {   /* a command: the words that start usage's lines of commands */
         char words[16][24];
         const char *choices[17];
         int k = 0;

@@ -30,7 +30,8 @@ static const char usage_main[] =
     "  report MAPS    write report.html and viewer.html beside the maps (docs/report.md)\n"
     "  rig CONFIG     check the rings' phi0, sense and theta_i against a pin's shadow\n"
     "\n"
-    "`svbrdf COMMAND --help` describes each command; docs/config.md every config key.\n";
+    "`svbrdf COMMAND --help` (or `svbrdf help COMMAND`) describes each command;\n"
+    "docs/config.md every config key.\n";
 
 static const char usage_devices[] =
     "usage: svbrdf devices\n"
@@ -126,39 +127,63 @@ int main(int argc, char **argv)
     return rc;
 }
 
+/* Every command, by the name that runs it. */
+static const struct {
+    const char *name;
+    int (*run)(int argc, char **argv);
+} commands[] = {
+    {"devices", sv_cmd_devices}, {"fit", sv_cmd_fit},         {"synth", sv_cmd_synth},
+    {"align", sv_cmd_align},     {"inspect", sv_cmd_inspect}, {"render", sv_cmd_render},
+    {"compare", sv_cmd_compare}, {"export", sv_cmd_export},   {"report", sv_cmd_report},
+    {"rig", sv_cmd_rig},
+};
+
+static int (*find_command(const char *name))(int, char **)
+{
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (!strcmp(commands[i].name, name))
+            return commands[i].run;
+    return NULL;
+}
+
+/* svbrdf help [COMMAND]: the tool's usage, or COMMAND's own --help, as
+ * git's and many tools' "help" word gives it */
+static int run_help(int argc, char **argv)
+{
+    int (*run)(int, char **);
+    if (argc < 3) {
+        fputs(usage_main, stdout);
+        return 0;
+    }
+    if (argc > 3) {
+        fprintf(stderr, "svbrdf help: one command expected, got '%s' and '%s'\n%s", argv[2], argv[3],
+                usage_main);
+        return 2;
+    }
+    if (!(run = find_command(argv[2])))
+        return sv_cli_refuse("help", "unknown command", argv[2], usage_main);
+    char *args[] = {argv[0], argv[2], "--help", NULL};
+    return run(3, args);
+}
+
 static int run_command(int argc, char **argv)
 {
+    int (*run)(int, char **);
     if (argc < 2) {
         fputs(usage_main, stderr);
         return 2;
     }
-    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
         fputs(usage_main, stdout);
         return 0;
     }
+    if (!strcmp(argv[1], "help"))
+        return run_help(argc, argv);
     if (!strcmp(argv[1], "--version")) {
         sv_cli_version();
         return 0;
     }
-    if (!strcmp(argv[1], "devices"))
-        return sv_cmd_devices(argc, argv);
-    if (!strcmp(argv[1], "fit"))
-        return sv_cmd_fit(argc, argv);
-    if (!strcmp(argv[1], "synth"))
-        return sv_cmd_synth(argc, argv);
-    if (!strcmp(argv[1], "align"))
-        return sv_cmd_align(argc, argv);
-    if (!strcmp(argv[1], "inspect"))
-        return sv_cmd_inspect(argc, argv);
-    if (!strcmp(argv[1], "render"))
-        return sv_cmd_render(argc, argv);
-    if (!strcmp(argv[1], "compare"))
-        return sv_cmd_compare(argc, argv);
-    if (!strcmp(argv[1], "export"))
-        return sv_cmd_export(argc, argv);
-    if (!strcmp(argv[1], "report"))
-        return sv_cmd_report(argc, argv);
-    if (!strcmp(argv[1], "rig"))
-        return sv_cmd_rig(argc, argv);
+    if ((run = find_command(argv[1])))
+        return run(argc, argv);
     return sv_cli_refuse("", "unknown command", argv[1], usage_main);
 }

@@ -38,6 +38,17 @@ refused "an option every command takes" "svbrdf devices: unknown argument '--hep
 refused "render's option" "svbrdf render: unexpected argument '--ligth' (did you mean --light?)" render maps --ligth 30 0
 refused "a tie: no guess" "svbrdf compare: unexpected argument '--devics'" compare c.json --devics 0,1
 refused "an option without its value" "svbrdf report: unexpected argument '--out' (it needs a value)" report maps --out
+# svbrdf help COMMAND: the command's own --help, on stdout, exit 0; a
+# misspelt command is refused as the tool refuses it
+for c in fit synth render devices; do
+    "$SVBRDF" help $c >help_word.txt 2>&1 && "$SVBRDF" $c --help >help_opt.txt 2>&1 &&
+        cmp -s help_word.txt help_opt.txt && grep -q "^usage: svbrdf $c" help_word.txt &&
+        pass "svbrdf help $c is svbrdf $c --help" || fail "svbrdf help $c: $(head -1 help_word.txt)"
+done
+"$SVBRDF" help >help_word.txt 2>&1 && "$SVBRDF" --help >help_opt.txt 2>&1 && cmp -s help_word.txt help_opt.txt &&
+    pass "svbrdf help alone is svbrdf --help" || fail "svbrdf help alone: $(head -1 help_word.txt)"
+refused "help, a misspelt command" "svbrdf help: unknown command 'fitt' (did you mean fit?)" help fitt
+refused "help, two commands" "svbrdf help: one command expected, got 'fit' and 'synth'" help fit synth
 refused "an option far from every option" "svbrdf fit: unknown option '--xy'" fit x.json --xy
 "$SVBRDF" fit --tile zero x.json >/dev/null 2>err.txt
 [ $? -eq 2 ] && grep -q "tile: 'zero' is not a number" err.txt && pass "bad --tile" || fail "bad --tile"

@@ -44,6 +44,8 @@ expect "rig's" "--pin" rig c.json --pi
 expect "compare's" "--devices" compare c.json --devices
 # every option of every command's --help, and only those
 expect "devices takes nothing" "" devices --
+expect "help: the commands" "render report" help re
+expect "help takes one command" "" help fit ""
 for cmd in synth inspect fit align render compare export report rig; do
     want=$("$SVBRDF_BIN" $cmd --help | grep -o -- '--[a-z][a-z-]*' | sort -u | tr '\n' ' ' | sed 's/ $//')
     [ "$(offer $cmd --)" = "$want" ] && pass "$cmd: the $(echo $want | wc -w) option(s) of its --help" ||
