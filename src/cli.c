@@ -68,6 +68,12 @@ int sv_cli_add_set(const char *cmd, const char **sets, int *n, const char *v)
     return 0;
 }
 
+int sv_cli_failed(const char *cmd)
+{
+    fprintf(stderr, "svbrdf %s: %s\n", cmd, sv_error_message());
+    return 1;
+}
+
 int sv_cli_refuse(const char *cmd, const char *what, const char *arg, const char *usage)
 {
     char near[80] = "";

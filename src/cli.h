@@ -22,6 +22,10 @@ int sv_cli_add_set(const char *cmd, const char **sets, int *n, const char *v);
  * of USAGE that it likely misspells, then USAGE, on stderr: 2, the exit
  * status of a usage error */
 int sv_cli_refuse(const char *cmd, const char *what, const char *arg, const char *usage);
+
+/* "svbrdf CMD: " and the last error (src/msg.h) on stderr; 1, the exit
+ * status of a command that failed on its input or its work. */
+int sv_cli_failed(const char *cmd);
 /* CONFIG and the overrides of a command that runs a configuration (fit,
  * synth, inspect, align, compare): the configuration's path, or NULL
  * after help or an error was printed (*STATUS set) */

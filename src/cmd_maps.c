@@ -101,10 +101,8 @@ int sv_cmd_render(int argc, char **argv)
         fprintf(stderr, "svbrdf render: --set applies to the configuration of --capture\n%s", usage_render);
         return 2;
     }
-    if (sv_run_render(&o)) {
-        fprintf(stderr, "svbrdf render: %s\n", sv_error_message());
-        return 1;
-    }
+    if (sv_run_render(&o))
+        return sv_cli_failed("render");
     return 0;
 }
 
@@ -154,10 +152,8 @@ int sv_cmd_export(int argc, char **argv)
         fprintf(stderr, "svbrdf export: give MAPS_DIR and --gltf OUT.gltf\n%s", usage_export);
         return 2;
     }
-    if (sv_run_export(&o)) {
-        fprintf(stderr, "svbrdf export: %s\n", sv_error_message());
-        return 1;
-    }
+    if (sv_run_export(&o))
+        return sv_cli_failed("export");
     return 0;
 }
 
@@ -232,9 +228,7 @@ int sv_cmd_report(int argc, char **argv)
         fprintf(stderr, "svbrdf report: --set applies to the configuration of --capture\n%s", usage_report);
         return 2;
     }
-    if (sv_run_report(&o)) {
-        fprintf(stderr, "svbrdf report: %s\n", sv_error_message());
-        return 1;
-    }
+    if (sv_run_report(&o))
+        return sv_cli_failed("report");
     return 0;
 }

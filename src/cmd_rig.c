@@ -99,10 +99,8 @@ int sv_cmd_rig(int argc, char **argv)
     o.sets = sets;
     o.nsets = nsets;
     int rc = sv_run_rig(&o);
-    if (rc < 0) {
-        fprintf(stderr, "svbrdf rig: %s\n", sv_error_message());
-        return 1;
-    }
+    if (rc < 0)
+        return sv_cli_failed("rig");
     if (rc > 0)
         fprintf(stderr, "svbrdf rig: %s: the rings disagree with the pin's shadows (the lines above): fix "
                 "phi0, sense or theta_i (docs/capture.md)\n", o.config);

@@ -48,13 +48,11 @@ int sv_cmd_fit(int argc, char **argv)
     const char *file = sv_cli_run_args(argc, argv, "fit", usage_fit, &ov, &status);
     if (!file)
         return status;
-    if (sv_fit_config_load(file, &ov, &cfg)) {
-        fprintf(stderr, "svbrdf fit: %s\n", sv_error_message());
-        return 1;
-    }
+    if (sv_fit_config_load(file, &ov, &cfg))
+        return sv_cli_failed("fit");
     rc = sv_run_fit(&cfg);
     if (rc)
-        fprintf(stderr, "svbrdf fit: %s\n", sv_error_message());
+        sv_cli_failed("fit");
     if (!rc && cfg.output.report && !cfg.dry_run) {
         /* the report reads the capture again for its chosen pixels' samples */
         sv_report_opts ro;
@@ -102,13 +100,11 @@ int sv_cmd_inspect(int argc, char **argv)
                         "and writes nothing\n%s", usage_inspect);
         return 2;
     }
-    if (sv_fit_config_load(file, &ov, &cfg)) {
-        fprintf(stderr, "svbrdf inspect: %s\n", sv_error_message());
-        return 1;
-    }
+    if (sv_fit_config_load(file, &ov, &cfg))
+        return sv_cli_failed("inspect");
     rc = sv_run_inspect(&cfg, ov.json);
     if (rc)
-        fprintf(stderr, "svbrdf inspect: %s\n", sv_error_message());
+        sv_cli_failed("inspect");
     sv_fit_config_free(&cfg);
     return rc ? 1 : 0;
 }
@@ -139,10 +135,8 @@ int sv_cmd_align(int argc, char **argv)
     const char *file = sv_cli_run_args(argc, argv, "align", usage_align, &ov, &status);
     if (!file)
         return status;
-    if (sv_fit_config_load(file, &ov, &cfg)) {
-        fprintf(stderr, "svbrdf align: %s\n", sv_error_message());
-        return 1;
-    }
+    if (sv_fit_config_load(file, &ov, &cfg))
+        return sv_cli_failed("align");
     if (!cfg.align.enabled) {   /* the defaults: euclidean to the first photograph */
         cfg.align.enabled = 1;
         cfg.align.reference = sv_first_input(&cfg);
@@ -158,7 +152,7 @@ int sv_cmd_align(int argc, char **argv)
         rc = 0;
     }
     if (rc)
-        fprintf(stderr, "svbrdf align: %s\n", sv_error_message());
+        sv_cli_failed("align");
     free(text);
     free(warps);
     sv_flat_field_free(&field);
@@ -185,7 +179,7 @@ static int compare_report(const char *a, const char *b, double max_outside)
 {
     int rc = sv_compare_maps(a, b, max_outside);
     if (rc < 0)
-        fprintf(stderr, "svbrdf compare: %s\n", sv_error_message());
+        sv_cli_failed("compare");
     else
         printf("compare: %s (at most %g of a map's values outside its tolerance)\n",
                rc ? "the maps differ" : "the maps agree", max_outside);
@@ -240,10 +234,8 @@ int sv_cmd_compare(int argc, char **argv)
         sv_overrides ov = shared;
         sv_fit_config cfg;
         ov.device = dev[r];
-        if (sv_fit_config_load(config, &ov, &cfg)) {
-            fprintf(stderr, "svbrdf compare: %s\n", sv_error_message());
-            return 1;
-        }
+        if (sv_fit_config_load(config, &ov, &cfg))
+            return sv_cli_failed("compare");
         if (out)
             snprintf(dirs[r], sizeof dirs[r], "%s/%c", out, 'a' + r);
         else
@@ -288,13 +280,11 @@ int sv_cmd_synth(int argc, char **argv)
     const char *file = sv_cli_run_args(argc, argv, "synth", usage_synth, &ov, &status);
     if (!file)
         return status;
-    if (sv_synth_config_load(file, &ov, &cfg)) {
-        fprintf(stderr, "svbrdf synth: %s\n", sv_error_message());
-        return 1;
-    }
+    if (sv_synth_config_load(file, &ov, &cfg))
+        return sv_cli_failed("synth");
     rc = sv_run_synth(&cfg);
     if (rc)
-        fprintf(stderr, "svbrdf synth: %s\n", sv_error_message());
+        sv_cli_failed("synth");
     sv_synth_config_free(&cfg);
     return rc ? 1 : 0;
 }

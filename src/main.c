@@ -68,10 +68,8 @@ int sv_cmd_devices(int argc, char **argv)
         }
         return sv_cli_refuse("devices", "unknown argument", argv[i], usage_devices);
     }
-    if (sv_cl_list(&list, &n)) {
-        fprintf(stderr, "svbrdf devices: %s\n", sv_error_message());
-        return 1;
-    }
+    if (sv_cl_list(&list, &n))
+        return sv_cli_failed("devices");
     char idle[512];
     sv_cl_idle_platforms(idle, sizeof idle);
     if (n == 0) {
