@@ -9,6 +9,7 @@
 #include "calibrate.h"
 #include "capture.h"
 #include "checkpoint.h"
+#include "interrupt.h"
 #include "brackethint.h"
 #include "cliphint.h"
 #include "clrt.h"
@@ -384,6 +385,11 @@ int sv_run_fit(const sv_fit_config *cfg)
     }
     t0 = sv_now();
     sv_progress_begin(&prog);
+    if (root && ranks == 1) {   /* under mpirun a run is resumed as one process: no hint */
+        char kept[PATH_MAX + 16];
+        snprintf(kept, sizeof kept, "%s/.svbrdf-bands", cfg->output.folder);
+        sv_interrupt_arm(kept, (h + band - 1) / band, sv_progress_on_screen(&prog));
+    }
     if (sv_prefetch_start(&pf, cap, h < band ? h : band, samples[0], mask[0]))
         goto done;
     for (int y0 = 0; y0 < h; y0 += band) {
@@ -429,6 +435,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         }
         if (root && sv_checkpoint_save(ck, y0 / band, npix, params, flags))
             goto done;
+        sv_interrupt_bands(bi + 1);
         t_dev += sv_now() - t;
         if (!root) {   /* the other ranks write nothing */
             cur ^= 1;
@@ -458,6 +465,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     rc = root ? sv_maps_finish(maps) : 0;
     maps = NULL;
     if (rc == 0 && root) {
+        sv_interrupt_disarm();   /* the bands go: a stop now keeps none */
         sv_checkpoint_remove(ck);
         ck = NULL;
         if (reused)
@@ -516,6 +524,7 @@ done:
         sv_postwrite_wait(&pw);
         sv_error("%s", keep);
     }
+    sv_interrupt_disarm();
     sv_checkpoint_close(ck);   /* kept on failure: --resume continues from it */
     sv_maps_abort(maps);
     for (int k = 0; k < ndev; k++)

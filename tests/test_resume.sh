@@ -2,7 +2,9 @@
 # A fit killed with SIGKILL in the middle and started again with --resume
 # finishes with outputs identical, byte for byte, to an uninterrupted run;
 # --resume with nothing to resume, or after a change of the configuration,
-# is refused; a finished run leaves no band files behind.
+# is refused; a finished run leaves no band files behind.  A fit stopped
+# by SIGTERM says how many bands it keeps, ends by the signal, and resumes
+# to the same outputs.
 . "$SRCDIR/tests/lib.sh"
 
 cat >s.json <<'JSON'
@@ -37,6 +39,36 @@ for f in whole/*; do
 done
 [ "$(ls whole | wc -l)" -eq "$(ls cut | wc -l)" ] || same=0
 [ $same -eq 1 ] && pass "every output identical to the uninterrupted run" || fail "outputs differ"
+
+# A fit stopped by a signal (SIGTERM here: a background job of a script
+# ignores SIGINT, which the fit leaves ignored) says how many bands it
+# keeps and that --resume fits the rest, and ends by that signal
+"$SVBRDF" fit --quiet --tile 4 --out term c/fit.json >/dev/null 2>term.txt &
+pid=$!
+for i in $(seq 1 600); do
+    [ "$(ls term/.svbrdf-bands 2>/dev/null | grep -c '^band_.*\.bin$')" -ge 3 ] && break
+    sleep 0.05
+done
+kill -TERM $pid 2>/dev/null
+wait $pid
+st=$?
+k=$(ls term/.svbrdf-bands 2>/dev/null | grep -c '^band_.*\.bin$')
+[ $st -eq 143 ] && pass "stopped by SIGTERM: status 143" || fail "stopped by SIGTERM: status $st"
+# the count said is the bands stored when it stopped (one file a band; one
+# fewer where the signal fell between a band's file and its count)
+said=$(sed -n 's/^svbrdf fit: interrupted by SIGTERM after \([0-9]*\) of 24 bands: they are kept in term\/.svbrdf-bands; the same command with --resume fits only the rest$/\1/p' term.txt)
+[ -n "$said" ] && { [ "$said" -eq "$k" ] || [ "$said" -eq $((k - 1)) ]; } &&
+    pass "SIGTERM: the message names the $k bands kept and --resume" || fail "SIGTERM: message '$(cat term.txt)' ($k bands stored)"
+[ -f term/maps.json ] && fail "maps.json after SIGTERM" || pass "no manifest after SIGTERM"
+run_ok "resume after SIGTERM" "$SVBRDF" fit --tile 4 --out term --resume c/fit.json
+grep -q "resumed: $k band" err.txt && pass "resume after SIGTERM reused the $k bands" || fail "resume after SIGTERM: $(grep resumed err.txt)"
+same=1
+for f in whole/*; do
+    cmp -s "$f" "term/$(basename "$f")" || { same=0; echo "   differs: $f"; }
+done
+[ $same -eq 1 ] && pass "after SIGTERM and --resume, every output identical to the uninterrupted run" || fail "outputs differ after SIGTERM"
+# a run that ends is silent: no word of an interruption
+grep -q "interrupted by" err.txt && fail "a finished run spoke of a signal" || pass "a finished run says nothing of a signal"
 
 expect_error "resume with nothing to resume" fresh "--resume: nothing to resume" "$SVBRDF" fit --quiet --out fresh --resume c/fit.json
 killed_after_bands cut2 2 "$SVBRDF" fit --quiet --tile 4 --out cut2 c/fit.json

@@ -1,0 +1,103 @@
+/* interrupt.c: the message of a fit stopped by a signal (interrupt.h).
+ * The handler may use only async-signal-safe calls: the message's fixed
+ * parts are made when the run arms it, the band count is a sig_atomic_t
+ * written out digit by digit, and the process ends by re-raising the
+ * signal with its default action. */
+#include "interrupt.h"
+
+#include <signal.h>
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+static const int stop_signals[] = {SIGINT, SIGTERM, SIGHUP};
+enum { NSIG_STOP = sizeof stop_signals / sizeof stop_signals[0] };
+
+static struct sigaction before[NSIG_STOP];
+static int armed;
+static char tail[1200];   /* " bands: they are kept in ...\n" */
+static volatile sig_atomic_t bands_done, bands_total, newline;
+
+static void put(const char *s, size_t n)
+{
+    while (n > 0) {
+        ssize_t w = write(STDERR_FILENO, s, n);
+        if (w <= 0)
+            return;
+        s += w;
+        n -= (size_t)w;
+    }
+}
+
+static void put_str(const char *s)
+{
+    put(s, strlen(s));
+}
+
+static void put_int(long v)
+{
+    char d[24];
+    int k = sizeof d;
+    do {
+        d[--k] = (char)('0' + v % 10);
+        v /= 10;
+    } while (v > 0 && k > 0);
+    put(d + k, sizeof d - (size_t)k);
+}
+
+static void on_stop(int sig)
+{
+    if (newline)
+        put_str("\n");
+    put_str("svbrdf fit: interrupted by ");
+    put_str(sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP");
+    if (bands_done > 0) {
+        put_str(" after ");
+        put_int(bands_done);
+        put_str(" of ");
+        put_int(bands_total);
+        put_str(tail);
+    } else {   /* nothing kept that a resume would save */
+        put_str(" before the first of its ");
+        put_int(bands_total);
+        put_str(" bands was done\n");
+    }
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+void sv_interrupt_arm(const char *kept, int total, int newline_first)
+{
+    struct sigaction sa;
+    snprintf(tail, sizeof tail,
+             " bands: they are kept in %s; the same command with --resume fits only the rest\n", kept);
+    bands_done = 0;
+    bands_total = total;
+    newline = newline_first;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop;
+    sigemptyset(&sa.sa_mask);
+    for (int i = 0; i < NSIG_STOP; i++)
+        sigaddset(&sa.sa_mask, stop_signals[i]);   /* one message, not one a signal */
+    for (int i = 0; i < NSIG_STOP; i++) {
+        sigaction(stop_signals[i], NULL, &before[i]);
+        /* a signal the caller ignores (nohup's SIGHUP) stays ignored */
+        if (before[i].sa_handler != SIG_IGN)
+            sigaction(stop_signals[i], &sa, NULL);
+    }
+    armed = 1;
+}
+
+void sv_interrupt_bands(int k)
+{
+    bands_done = k;
+}
+
+void sv_interrupt_disarm(void)
+{
+    if (!armed)
+        return;
+    for (int i = 0; i < NSIG_STOP; i++)
+        sigaction(stop_signals[i], &before[i], NULL);
+    armed = 0;
+}
