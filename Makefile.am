@@ -51,6 +51,7 @@ libsvbrdf_la_SOURCES = \
 	src/maps.c src/maps.h \
 	src/checkpoint.c src/checkpoint.h \
 	src/interrupt.c src/interrupt.h \
+	src/outlock.c src/outlock.h \
 	src/scenes.c src/scenes.h \
 	src/synth.c src/fit.c src/fitcheck.c src/fitcheck.h src/fitsummary.c src/fitsummary.h src/pipeline.h
 if HAVE_OPENCV

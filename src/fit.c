@@ -10,6 +10,7 @@
 #include "capture.h"
 #include "checkpoint.h"
 #include "interrupt.h"
+#include "outlock.h"
 #include "brackethint.h"
 #include "cliphint.h"
 #include "clrt.h"
@@ -162,6 +163,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     const int me = sv_mpi_world.rank, ranks = sv_mpi_world.size, root = me == 0;
     sv_maps *maps = NULL;
     sv_checkpoint *ck = NULL;
+    sv_outlock *lock = NULL;   /* rank 0's: the folder is this run's alone */
     int reused = 0, clip_said = 0, clip_next = 0, bracket_said = 0;
     float *samples[2] = {NULL, NULL}, *params_buf[2] = {NULL, NULL};
     long res_hist[SV_RES_BINS] = {0};
@@ -203,8 +205,11 @@ int sv_run_fit(const sv_fit_config *cfg)
         sel += me % ndev;
         ndev = 1;
     }
-    /* a dry run proves the folder could be made and written, and makes nothing */
-    if ((root && (cfg->dry_run ? sv_check_output_dir(cfg->output.folder) : sv_make_output_dir(cfg->output.folder))) ||
+    /* a dry run proves the folder could be made and written, and that no
+     * other run holds it, and makes nothing */
+    if ((root && (cfg->dry_run ? sv_check_output_dir(cfg->output.folder) || sv_outlock_check(cfg->output.folder)
+                               : sv_make_output_dir(cfg->output.folder) ||
+                                     !(lock = sv_outlock_take(cfg->output.folder, "svbrdf fit")))) ||
         sv_geometry_build(cfg->rings, cfg->nrings, &geo) ||
         open_devices(sel, devs, ndev) || (band = band_rows(cfg, devs[0].cl, &geo, nch, w, h, cap->whole_bytes)) < 0 ||
         (ranks > 1 && sv_mpi_min_int(&band)))   /* every rank cuts the same bands */
@@ -527,6 +532,7 @@ done:
     sv_interrupt_disarm();
     sv_checkpoint_close(ck);   /* kept on failure: --resume continues from it */
     sv_maps_abort(maps);
+    sv_outlock_release(lock);   /* after the .partial files are gone */
     for (int k = 0; k < ndev; k++)
         sv_fitdev_release(&devs[k]);
     sv_capture_close(cap);

@@ -57,7 +57,9 @@ static void on_stop(int sig)
         put_str(" of ");
         put_int(bands_total);
         put_str(tail);
-    } else {   /* nothing kept that a resume would save */
+    } else if (bands_total == 1) {   /* nothing kept that a resume would save */
+        put_str(" before its one band was done\n");
+    } else {
         put_str(" before the first of its ");
         put_int(bands_total);
         put_str(" bands was done\n");

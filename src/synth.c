@@ -8,6 +8,7 @@
 #include "maps.h"
 #include "msg.h"
 #include "nearlight.h"
+#include "outlock.h"
 #include "../kernels/rng.h"
 #include "exrio.h"
 #include "pngio.h"
@@ -291,6 +292,7 @@ int sv_run_synth(const sv_synth_config *cfg)
     sv_png_writer **bpng = NULL;  /* brackets: [b * nimg + i], image i at bracket b's exposure */
     sv_exr_writer **exr = NULL;   /* bit_depth 32: float images, unquantised */
     sv_maps *truth = NULL;
+    sv_outlock *lock = NULL;   /* the folder is this run's alone */
     float *params = NULL, *values = NULL;
     double *warps = NULL, *fwd = NULL;   /* misalign: per image, 6 each */
     uint16_t *row = NULL;
@@ -305,9 +307,13 @@ int sv_run_synth(const sv_synth_config *cfg)
         return -1;
     nimg = geo.nimages;
     sv_join(truth_dir, sizeof truth_dir, cfg->output.folder, "truth");
-    /* a dry run proves the folders could be made and written, and makes nothing */
-    if (cfg->dry_run ? sv_check_output_dir(cfg->output.folder) || sv_check_output_dir(truth_dir)
-                     : sv_make_output_dir(cfg->output.folder) || sv_make_output_dir(truth_dir))
+    /* a dry run proves the folders could be made and written, and that no
+     * other run holds them, and makes nothing */
+    if (cfg->dry_run ? sv_check_output_dir(cfg->output.folder) || sv_check_output_dir(truth_dir) ||
+                           sv_outlock_check(cfg->output.folder)
+                     : sv_make_output_dir(cfg->output.folder) ||
+                           !(lock = sv_outlock_take(cfg->output.folder, "svbrdf synth")) ||
+                           sv_make_output_dir(truth_dir))
         goto done;
     if (!(cl = sv_cl_open(&cfg->device)))
         goto done;
@@ -488,6 +494,7 @@ done:
     free(exr);
     free(frow);
     sv_maps_abort(truth);
+    sv_outlock_release(lock);   /* after the .partial files are gone */
     free(params);
     free(values);
     free(warps);

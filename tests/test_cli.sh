@@ -162,6 +162,31 @@ grep -q "^synth: dry run: .* 21 images of 40x29 (PNG), at most 0.1 MiB before co
     fail "synth --dry-run made something: $(find sdry 2>/dev/null | head -3)"
 expect_error "synth --dry-run, output below a file" none "cannot create output folder 'afile/x': 'afile' is not a folder" \
     "$SVBRDF" synth s.json --dry-run --out afile/x
+# One run at a time writes an output folder: a folder another run holds
+# (its lock taken here with flock(1), as a running fit holds it) is refused
+# naming that run, by fit, its dry run and synth; a lock file left by a
+# run that was killed (no one holds it) stops nothing, and a finished run
+# removes it
+mkdir -p held
+echo "svbrdf fit, pid 99999" >held/.svbrdf-lock
+if command -v flock >/dev/null 2>&1; then
+    # -o: the lock is flock's own, not its child's, so that killing it frees the folder
+    flock -n -o held/.svbrdf-lock sleep 60 >/dev/null 2>&1 &
+    holder=$!
+    sleep 0.3
+    held_msg="output folder 'held' is being written by another run (svbrdf fit, pid 99999): wait for it to end, or give this one another folder (--out)"
+    expect_error "fit into a folder another run holds" none "svbrdf fit: $held_msg" "$SVBRDF" fit a/fit.json --out held
+    expect_error "fit --dry-run, the same" none "svbrdf fit: $held_msg" "$SVBRDF" fit a/fit.json --dry-run --out held
+    expect_error "synth, the same" none "svbrdf synth: $held_msg" "$SVBRDF" synth s.json --out held
+    [ -z "$(ls held)" ] && pass "the runs refused wrote nothing into the folder" || fail "refused runs wrote: $(ls held)"
+    kill $(pgrep -P $holder 2>/dev/null) $holder 2>/dev/null
+    wait $holder 2>/dev/null
+else
+    echo "flock(1) not installed: a held folder not checked"
+fi
+run_ok "fit beside a lock file no run holds" "$SVBRDF" fit --quiet a/fit.json --out held
+[ -f held/maps.json ] && [ ! -e held/.svbrdf-lock ] && pass "a stale lock stopped nothing; the finished run removed it" ||
+    fail "after the stale lock: $(ls -A held | head -3)"
 # and the run itself says the same, for the folder below a file and for a
 # file in the folder's place
 expect_error "fit, output below a file" none "cannot create output folder 'afile/x': 'afile' is not a folder" \
