@@ -205,14 +205,17 @@ int sv_run_fit(const sv_fit_config *cfg)
         sel += me % ndev;
         ndev = 1;
     }
-    /* a dry run proves the folder could be made and written, and that no
-     * other run holds it, and makes nothing */
-    if ((root && (cfg->dry_run ? sv_check_output_dir(cfg->output.folder) || sv_outlock_check(cfg->output.folder)
-                               : sv_make_output_dir(cfg->output.folder) ||
-                                     !(lock = sv_outlock_take(cfg->output.folder, "svbrdf fit")))) ||
+    /* a dry run proves the folder could be made and written, and makes nothing */
+    if ((root && (cfg->dry_run ? sv_check_output_dir(cfg->output.folder) : sv_make_output_dir(cfg->output.folder))) ||
         sv_geometry_build(cfg->rings, cfg->nrings, &geo) ||
         open_devices(sel, devs, ndev) || (band = band_rows(cfg, devs[0].cl, &geo, nch, w, h, cap->whole_bytes)) < 0 ||
         (ranks > 1 && sv_mpi_min_int(&band)))   /* every rank cuts the same bands */
+        goto done;
+    /* no other run may write the folder (nor its dry run find it held);
+     * taken once every rank has its device, so that a rank that has none
+     * stops the run before the folder holds anything */
+    if (root && (cfg->dry_run ? sv_outlock_check(cfg->output.folder)
+                              : !(lock = sv_outlock_take(cfg->output.folder, "svbrdf fit"))))
         goto done;
     char text[256];   /* the flat field's and the light scales' summaries */
     if (cap->flat.coef)
