@@ -15,6 +15,30 @@ JSON
     "$TOOLS/maps_check" c_$d/maps && pass "$d fitted maps" || fail "$d fitted maps"
     "$TOOLS/maps_check" c_$d/truth && pass "$d truth maps" || fail "$d truth maps"
 done
+# A fit's maps.json sums the run up (docs/maps.md, "summary"): its pixels,
+# the pixels each flag marks, counted here from flags.png's 16-bit words
+# (tests/image_rows), and the median relative residual the fit's closing
+# line gives; the ground truth has no summary
+run_ok "fit ggx again, with its summary" "$SVBRDF" fit c_ggx/fit.json --out c_ggx/sum
+"$TOOLS/image_rows" c_ggx/sum/flags.png >flags_rows.txt || fail "image_rows flags.png"
+median=$(sed -n 's/^fit: median relative residual \([0-9.e+-]*\);.*/\1/p' err.txt)
+/usr/bin/python3 - c_ggx/sum/maps.json flags_rows.txt "$median" <<'PY' && pass "summary: pixels, every flag's count and the median residual agree" || fail "summary"
+import json, sys
+m = json.load(open(sys.argv[1]))
+rows = open(sys.argv[2]).read().split("\n")
+w, h = map(int, rows[0].split()[:2])
+words = [int(v) for r in rows[1:h + 1] for v in r.split("|")[0].split()]
+s = m["summary"]
+ok = s["pixels"] == w * h == len(words)
+for name, f in m["flags"].items():
+    want = sum(1 for v in words if v & f["bit"])
+    print(name, s["flagged"][name], want)
+    ok &= s["flagged"][name] == want
+print("median", s["median_residual"], sys.argv[3])
+ok &= s["median_residual"] == float(sys.argv[3]) and sum(s["flagged"].values()) > 0
+sys.exit(0 if ok else 1)
+PY
+grep -q '"summary"' c_ggx/truth/maps.json && fail "the truth's maps.json has a summary" || pass "no summary for the ground truth"
 grep -q '"name":	"p"' c_exppow/maps/maps.json && pass "exppow lists p" || fail "exppow lists p"
 grep -q '"name":	"p"' c_ggx/maps/maps.json && fail "ggx lists p" || pass "ggx has no p"
 cat >gray.json <<'JSON'
