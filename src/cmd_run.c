@@ -242,6 +242,7 @@ int sv_cmd_compare(int argc, char **argv)
             snprintf(dirs[r], sizeof dirs[r], "%s-compare/%c", cfg.output.folder, 'a' + r);
         free(cfg.output.folder);
         cfg.output.folder = strdup(dirs[r]);
+        cfg.unresumable = 1;
         sv_info("compare: fit %d on device '%s' into %s\n", r + 1, dev[r], dirs[r]);
         int rc = cfg.output.folder ? sv_run_fit(&cfg) : sv_error("out of memory");
         sv_fit_config_free(&cfg);

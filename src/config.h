@@ -160,6 +160,7 @@ typedef struct {
     double memory_limit_mb;    /* bound of the run's resident memory, MiB */
     int resume;                /* finish an interrupted run from its stored bands */
     int dry_run;               /* check and plan the run, fit and write nothing */
+    int unresumable;           /* run by a command without --resume (compare): no hint of it when stopped */
     sv_output output;
     sv_fit_settings fit;
 } sv_fit_config;

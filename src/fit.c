@@ -393,7 +393,9 @@ int sv_run_fit(const sv_fit_config *cfg)
     }
     t0 = sv_now();
     sv_progress_begin(&prog);
-    if (root && ranks == 1) {   /* under mpirun a run is resumed as one process: no hint */
+    /* under mpirun a run is resumed as one process, and compare resumes
+     * none: no hint */
+    if (root && ranks == 1 && !cfg->unresumable) {
         char kept[PATH_MAX + 16];
         snprintf(kept, sizeof kept, "%s/.svbrdf-bands", cfg->output.folder);
         sv_interrupt_arm(kept, (h + band - 1) / band, sv_progress_on_screen(&prog));
