@@ -33,7 +33,7 @@ expect() {
     [ "$got" = "$want" ] && pass "$desc: '$got'" || fail "$desc: got '$got', want '$want'"
 }
 
-expect "the commands" "align compare devices export fit inspect render report rig synth" ""
+expect "the commands, and help" "align compare devices export fit help inspect render report rig synth" ""
 expect "a command's first letters" "render report" re
 expect "the tool's options" "--help --version" --
 expect "fit's options" "--device --dry-run" fit --d
