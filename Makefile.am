@@ -63,7 +63,7 @@ endif
 libsvbrdf_la_LIBADD = $(OPENCL_LIBS) $(PNG_LIBS) $(CJSON_LIBS) $(OPENEXR_LIBS) $(OPENCV_LIBS) $(TIFF_LIBS) $(MPI_LIBS) -lm
 
 bin_PROGRAMS = src/svbrdf
-src_svbrdf_SOURCES = src/main.c src/cli.c src/cli.h src/cmd_run.c src/cmd_maps.c src/cmd_rig.c
+src_svbrdf_SOURCES = src/main.c src/cli.c src/cli.h src/cmd_run.c src/cmd_maps.c src/cmd_rig.c src/cmd_devices.c
 src_svbrdf_LDADD = libsvbrdf.la
 # OpenCV is C++: link with the C++ driver (automake's documented idiom)
 nodist_EXTRA_src_svbrdf_SOURCES = src/cxx-link.cxx

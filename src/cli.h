@@ -32,7 +32,7 @@ int sv_cli_failed(const char *cmd);
 const char *sv_cli_run_args(int argc, char **argv, const char *cmd, const char *usage,
                             sv_overrides *ov, int *status);
 
-int sv_cmd_devices(int argc, char **argv);   /* main.c */
+int sv_cmd_devices(int argc, char **argv);   /* cmd_devices.c */
 int sv_cmd_fit(int argc, char **argv);       /* cmd_run.c */
 int sv_cmd_inspect(int argc, char **argv);
 int sv_cmd_align(int argc, char **argv);

@@ -1,9 +1,9 @@
-/* main.c: the svbrdf command line: the commands' dispatch, svbrdf devices,
+/* main.c: the svbrdf command line: the commands' dispatch, svbrdf help,
  * and MPI's start and end.  Each command's arguments are parsed in
  * cmd_run.c (fit, inspect, align, compare, synth), cmd_maps.c (render,
- * export, report) and cmd_rig.c (rig), with what they share in cli.c. */
+ * export, report), cmd_rig.c (rig) and cmd_devices.c (devices), with what
+ * they share in cli.c. */
 #include "cli.h"
-#include "clrt.h"
 #include "mpisplit.h"
 #include "msg.h"
 
@@ -32,66 +32,6 @@ static const char usage_main[] =
     "\n"
     "`svbrdf COMMAND --help` (or `svbrdf help COMMAND`) describes each command;\n"
     "docs/config.md every config key.\n";
-
-static const char usage_devices[] =
-    "usage: svbrdf devices\n"
-    "\n"
-    "Lists every OpenCL device of every platform with its index (for --device),\n"
-    "type, compute units, memory and OpenCL C version, then the platforms that\n"
-    "show no device (a driver installed but not enabled, such as Mesa's rusticl\n"
-    "without RUSTICL_ENABLE).\n";
-
-/* Platforms installed without a device to show, on OUT: named, so that a
- * driver left disabled is not taken for a driver missing. */
-static void idle_platforms_hint(FILE *out, const char *idle)
-{
-    if (!idle[0])
-        return;
-    fprintf(out, "platforms without a device: %s\n", idle);
-    if (strstr(idle, "rusticl") && !getenv("RUSTICL_ENABLE"))
-        fprintf(out, "   (Mesa's rusticl lists devices only where RUSTICL_ENABLE names its drivers: "
-                     "RUSTICL_ENABLE=llvmpipe svbrdf devices)\n");
-}
-
-int sv_cmd_devices(int argc, char **argv)
-{
-    sv_cl_device_info *list = NULL;
-    int n = 0;
-    for (int i = 2; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            fputs(usage_devices, stdout);
-            return 0;
-        }
-        if (!strcmp(argv[i], "--version")) {
-            sv_cli_version();
-            return 0;
-        }
-        return sv_cli_refuse("devices", "unknown argument", argv[i], usage_devices);
-    }
-    if (sv_cl_list(&list, &n))
-        return sv_cli_failed("devices");
-    char idle[512];
-    sv_cl_idle_platforms(idle, sizeof idle);
-    if (n == 0) {
-        fprintf(stderr, "svbrdf devices: no OpenCL device found: install an OpenCL driver "
-                        "(Debian: pocl-opencl-icd) and check `clinfo -l`\n");
-        idle_platforms_hint(stderr, idle);
-        return 1;
-    }
-    for (int i = 0; i < n; i++) {
-        const sv_cl_device_info *d = &list[i];
-        printf("%d: %s\n", d->index, d->name);
-        printf("   platform: %s (%s)\n", d->platform_name, d->platform_version);
-        printf("   type: %s, compute units: %u, memory: %.0f MiB (largest allocation %.0f MiB)\n",
-               sv_cl_type_name(d->type), d->compute_units, d->global_mem / 1048576.0,
-               d->max_alloc / 1048576.0);
-        printf("   %s, driver %s, double: %s\n", d->c_version, d->driver,
-               d->has_double ? "yes" : "no");
-    }
-    free(list);
-    idle_platforms_hint(stdout, idle);
-    return 0;
-}
 
 static int run_command(int argc, char **argv);
 
