@@ -62,6 +62,26 @@ else
     cat devices.txt
 fi
 
+# devices --json: the table's devices, in its order, with its fields; the
+# idle platforms as an array
+"$SVBRDF" devices --json >devices.json 2>err.txt || fail "devices --json: $(head -1 err.txt)"
+"$SVBRDF" devices >devices.txt 2>&1
+/usr/bin/python3 - devices.json devices.txt <<'PY' && pass "devices --json: the table's devices and fields" || fail "devices --json"
+import json, re, sys
+j = json.load(open(sys.argv[1]))
+table = open(sys.argv[2]).read()
+names = re.findall(r"^(\d+): (.*)$", table, re.M)
+got = [(str(d["index"]), d["name"]) for d in j["devices"]]
+print("table", names, "json", got)
+ok = got == names and len(got) > 0
+for d in j["devices"]:
+    line = "type: %s, compute units: %d, memory: %.0f MiB" % (d["type"], d["compute_units"], d["memory_bytes"] / 1048576.0)
+    ok &= line in table and isinstance(d["double"], bool) and d["opencl_c"].startswith("OpenCL C")
+idle = re.search(r"^platforms without a device: (.*)$", table, re.M)
+ok &= j["idle_platforms"] == (idle.group(1).split(", ") if idle else [])
+sys.exit(0 if ok else 1)
+PY
+
 # a platform installed without a device is named, with the way to enable
 # Mesa's rusticl where that is the one
 if RUSTICL_ENABLE=llvmpipe "$SVBRDF" devices 2>/dev/null | grep -q llvmpipe; then

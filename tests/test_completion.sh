@@ -43,7 +43,8 @@ expect "inspect's" "--json" inspect c.json --j
 expect "rig's" "--pin" rig c.json --pi
 expect "compare's" "--devices" compare c.json --devices
 # every option of every command's --help, and only those
-expect "devices takes nothing" "" devices --
+expect "devices takes --json alone" "--json" devices --
+expect "devices: no argument to offer" "" devices ""
 expect "help: the commands" "render report" help re
 expect "help takes one command" "" help fit ""
 for cmd in synth inspect fit align render compare export report rig; do
