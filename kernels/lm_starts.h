@@ -35,8 +35,9 @@ SV_FN int lanes_keep_data(int mode, int nimages, __global const int4 *rings, int
 #define GRID_STARTS (GRID_KEEP + GRID_SPREAD)
 #define S_BROAD (S_PEXP + 3)        /* still doubtful: the best lobe broadened to alpha_x = 1 */
 #define S_GRID (S_BROAD + 1)        /* still doubtful: the grid's points */
-#define S_RIDGE (S_GRID + GRID_STARTS)  /* one ring: 4x rougher, 4x sharper (trial) */
-#define S_RULE (S_RIDGE + 2)        /* the one-ring rule, in place */
+#define RIDGE_STEPS 3               /* a walk along the ridge: at most this many steps a way */
+#define S_RIDGE (S_GRID + GRID_STARTS)  /* one ring: 2x sharper, while it wins; then 2x rougher (trial) */
+#define S_RULE (S_RIDGE + 2 * RIDGE_STEPS)   /* the one-ring rule, in place */
 #define S_RULE_AT (S_RULE + 1)      /* the rule again, from its own roughness on the ridge (trial) */
 #define S_END (S_RULE_AT + 1)
 
@@ -451,16 +452,20 @@ SV_FN int plan_start(lane_set *L, int l, int s, int option, __global const float
         *refit = 1;
     } else if (s < S_RULE || s == S_RULE_AT) {
         /* One ring leaves a ridge along which the cost is nearly flat and
-         * LM crawls: also start from the lobe four times rougher and four
-         * times sharper, with kd and ks refitted linearly there (which puts
-         * the start on the ridge, so LM has less to crawl), and keep the
-         * lowest cost: the data's own minimum on the ridge is found rather
-         * than the end the Fourier start happened to pick.  A start that
+         * LM crawls: also walk along it from the best lobe, twice sharper
+         * while a step wins, then twice rougher (RIDGE_STEPS a way, the
+         * walk in run_ended), with kd and ks refitted linearly at each
+         * point (which puts the start on the ridge, so LM has less to
+         * crawl), and keep the lowest cost: the data's own minimum on the
+         * ridge is found rather than the end the Fourier start happened to
+         * pick.  Steps of 2 each begin near the minimum where one jump of 4
+         * landed far off the ridge, bent by a tilt, and did not win in its
+         * trial (docs/fit.md, "A walk along the ridge").  A start that
          * cannot win is dropped early.  S_RULE_AT: the point of the rule's
          * own roughness on the ridge, on the rule's run's cost (its
          * weight), so that the costs compare. */
         float la = 0.5f * (float)(LF(L->x[IQ(SV_Q_LAX)], l) + LF(L->x[IQ(SV_Q_LAY)], l));
-        la = s == S_RULE_AT ? cfg[SV_S_PRIOR_LA] : la + (s == S_RIDGE ? -1.0f : 1.0f) * log(4.0f);
+        la = s == S_RULE_AT ? cfg[SV_S_PRIOR_LA] : la + (s < S_RIDGE + RIDGE_STEPS ? -1.0f : 1.0f) * log(2.0f);
         copy_lane(L->xs, L->x, l);
         ridge_point(L->xs, l, la, lights, rings[0].x);
         project(L->xs, lane_only(l), cfg);
@@ -600,6 +605,9 @@ SV_FN void run_ended(lane_set *L, int l, volatile __global int *queue, int mode,
         L->conv[l] = c;
         copy_lane(L->x, L->xs, l);
     }
+    /* a step of the ridge walk that did not win ends the walk that way */
+    if (s >= S_RIDGE && s < S_RULE && !better)
+        L->s[l] = s < S_RIDGE + RIDGE_STEPS ? S_RIDGE + RIDGE_STEPS - 1 : S_RULE - 1;
     L->s[l]++;
     /* where the residual is below the retry level, its structure decides
      * whether the pixel is doubtful: measured after the primary run, and
