@@ -7,6 +7,17 @@
 # to the same outputs.
 . "$SRCDIR/tests/lib.sh"
 
+# same_as_whole DIR: DIR holds the uninterrupted run's files (whole/), each
+# identical byte for byte, and no other
+same_as_whole() {
+    sw=0
+    for f in whole/*; do
+        cmp -s "$f" "$1/$(basename "$f")" || { sw=1; echo "   differs: $f"; }
+    done
+    [ "$(ls whole | wc -l)" -eq "$(ls "$1" | wc -l)" ] || sw=1
+    return $sw
+}
+
 cat >s.json <<'JSON'
 {"scene": "disc", "width": 64, "height": 96, "noise": {"relative": 0.01},
  "rings": [{"theta_i": 45, "n": 20}], "output": {"folder": "c"}}
@@ -33,12 +44,7 @@ ls cut/*.exr >/dev/null 2>&1 && fail "a final-named map exists after the kill" |
 
 run_ok "resume" "$SVBRDF" fit --tile 4 --out cut --resume c/fit.json
 grep -q "resumed: $n band" err.txt && pass "resume reused the $n stored bands" || fail "resume did not reuse the bands"
-same=1
-for f in whole/*; do
-    cmp -s "$f" "cut/$(basename "$f")" || { same=0; echo "   differs: $f"; }
-done
-[ "$(ls whole | wc -l)" -eq "$(ls cut | wc -l)" ] || same=0
-[ $same -eq 1 ] && pass "every output identical to the uninterrupted run" || fail "outputs differ"
+same_as_whole cut && pass "every output identical to the uninterrupted run" || fail "outputs differ"
 
 # A fit stopped by a signal (SIGTERM here: a background job of a script
 # ignores SIGINT, which the fit leaves ignored) says how many bands it
@@ -62,11 +68,8 @@ said=$(sed -n 's/^svbrdf fit: interrupted by SIGTERM after \([0-9]*\) of 24 band
 [ -f term/maps.json ] && fail "maps.json after SIGTERM" || pass "no manifest after SIGTERM"
 run_ok "resume after SIGTERM" "$SVBRDF" fit --tile 4 --out term --resume c/fit.json
 grep -q "resumed: $k band" err.txt && pass "resume after SIGTERM reused the $k bands" || fail "resume after SIGTERM: $(grep resumed err.txt)"
-same=1
-for f in whole/*; do
-    cmp -s "$f" "term/$(basename "$f")" || { same=0; echo "   differs: $f"; }
-done
-[ $same -eq 1 ] && pass "after SIGTERM and --resume, every output identical to the uninterrupted run" || fail "outputs differ after SIGTERM"
+same_as_whole term && pass "after SIGTERM and --resume, every output identical to the uninterrupted run" ||
+    fail "outputs differ after SIGTERM"
 # a run that ends is silent: no word of an interruption
 grep -q "interrupted by" err.txt && fail "a finished run spoke of a signal" || pass "a finished run says nothing of a signal"
 
