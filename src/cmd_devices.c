@@ -101,22 +101,22 @@ int sv_cmd_devices(int argc, char **argv)
         return sv_cli_failed("devices");
     char idle[512];
     sv_cl_idle_platforms(idle, sizeof idle);
-    if (json) {   /* no device: an empty array, and the reason on stderr too */
-        int rc = print_json(list, n, idle);
+    /* --json with no device: an empty array, and the reason on stderr too */
+    if (json && print_json(list, n, idle)) {
         free(list);
-        if (rc)
-            return sv_cli_failed("devices");
-        if (n == 0)
-            fprintf(stderr, "svbrdf devices: no OpenCL device found: install an OpenCL driver "
-                            "(Debian: pocl-opencl-icd) and check `clinfo -l`\n");
-        return n == 0;
+        return sv_cli_failed("devices");
     }
     if (n == 0) {
         free(list);
         fprintf(stderr, "svbrdf devices: no OpenCL device found: install an OpenCL driver "
                         "(Debian: pocl-opencl-icd) and check `clinfo -l`\n");
-        idle_platforms_hint(stderr, idle);
+        if (!json)   /* the JSON names them */
+            idle_platforms_hint(stderr, idle);
         return 1;
+    }
+    if (json) {
+        free(list);
+        return 0;
     }
     for (int i = 0; i < n; i++) {
         const sv_cl_device_info *d = &list[i];

@@ -166,7 +166,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     sv_outlock *lock = NULL;   /* rank 0's: the folder is this run's alone */
     int reused = 0, clip_said = 0, clip_next = 0, bracket_said = 0;
     float *samples[2] = {NULL, NULL}, *params_buf[2] = {NULL, NULL};
-    long res_hist[SV_RES_BINS] = {0};
+    sv_fit_tally tally = {0};   /* rank 0's: every band's pixels, for the closing summary */
     uint8_t *mask[2] = {NULL, NULL};
     sv_prefetch pf = {0};
     sv_postwrite pw = {0};
@@ -175,7 +175,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     int rc = -1, band, w, h, nch, tile;
     long long total, done = 0;   /* a huge capture's pixel count passes 2^31 */
     size_t maxpix;
-    long nflag[SV_FLAG_COUNT] = {0}, ks_capped = 0;
+    long ks_capped = 0;
     double irradiance[3] = {1, 1, 1};
     sv_warp *warps = NULL;
     double *wmat = NULL;
@@ -451,10 +451,8 @@ int sv_run_fit(const sv_fit_config *cfg)
             cur ^= 1;
             continue;
         }
+        sv_fit_tally_band(&tally, params, flags, (size_t)npix);
         for (int p = 0; p < npix; p++) {
-            res_hist[sv_res_bin(params[SV_P_RESID * npix + p])]++;
-            for (int b = 0; b < SV_FLAG_COUNT; b++)
-                nflag[b] += (flags[p] >> b) & 1;
             int capped = 0;
             for (int c = 0; c < nch; c++)
                 capped |= params[(SV_P_KS + c) * npix + p] >= cfg->fit.ks_max * exp(-SV_KS_AT_MAX_LOG);   /* lm.cl's at_bound */
@@ -513,12 +511,12 @@ int sv_run_fit(const sv_fit_config *cfg)
         getrusage(RUSAGE_SELF, &ru);
         sv_info("fit: peak memory %.0f MiB (memory_limit_mb %.0f)\n", ru.ru_maxrss / 1024.0,
                 cfg->memory_limit_mb);
-        sv_info("fit: median relative residual %.3g; flagged:", sv_res_median(res_hist, total));
+        sv_info("fit: median relative residual %.3g; flagged:", sv_res_median(tally.hist, total));
         for (int b = 0; b < SV_FLAG_COUNT; b++)
-            if (nflag[b])
-                sv_info(" %s %.1f%%", names[b], 100.0 * nflag[b] / total);
+            if (tally.nflag[b])
+                sv_info(" %s %.1f%%", names[b], 100.0 * tally.nflag[b] / total);
         sv_info("\n");
-        sv_fit_retry_hint(cfg, res_hist, total);
+        sv_fit_retry_hint(cfg, tally.hist, total);
         sv_fit_saturation_hint(cap);
         sv_fit_ks_max_hint(cfg, ks_capped, total);
         char shown[PATH_MAX];

@@ -3,6 +3,7 @@
  * adds (fitsummary.h). */
 #include "fitsummary.h"
 #include "msg.h"
+#include "../kernels/params.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -30,6 +31,16 @@ static double res_quantile(const long *hist, long total, double q)
 }
 
 double sv_res_median(const long *hist, long total) { return res_quantile(hist, total, 0.5); }
+
+void sv_fit_tally_band(sv_fit_tally *t, const float *params, const uint32_t *flags, size_t npix)
+{
+    for (size_t p = 0; p < npix; p++) {
+        t->hist[sv_res_bin(params[(size_t)SV_P_RESID * npix + p])]++;
+        for (int b = 0; b < SV_FLAG_COUNT; b++)
+            t->nflag[b] += (flags[p] >> b) & 1;
+    }
+    t->pixels += (long long)npix;
+}
 
 /* The pixels whose residual lies in [lo, hi), from the same histogram. */
 static long res_between(const long *hist, double lo, double hi)

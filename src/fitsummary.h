@@ -6,6 +6,10 @@
 
 #include "capture.h"
 #include "config.h"
+#include "../kernels/flags.h"
+
+#include <stddef.h>
+#include <stdint.h>
 
 #define SV_RES_PER_DECADE 100
 #define SV_RES_BINS (9 * SV_RES_PER_DECADE)
@@ -15,6 +19,17 @@
 int sv_res_bin(float r);
 /* the median of TOTAL residuals counted in HIST */
 double sv_res_median(const long *hist, long total);
+
+/* What a fit's pixels came to, counted band by band: the fit's closing
+ * summary and maps.json's "summary" (src/maps.c) are both made from one. */
+typedef struct {
+    long long pixels, nflag[SV_FLAG_COUNT];   /* nflag[b]: the pixels with flag bit b */
+    long hist[SV_RES_BINS];                   /* their relative residuals (sv_res_bin) */
+} sv_fit_tally;
+
+/* A band's NPIX pixels added: PARAMS one plane of NPIX a parameter
+ * (kernels/params.h), FLAGS one word a pixel. */
+void sv_fit_tally_band(sv_fit_tally *t, const float *params, const uint32_t *flags, size_t npix);
 
 /* fit.retry_residual far above the residuals most pixels reach */
 void sv_fit_retry_hint(const sv_fit_config *cfg, const long *hist, long total);

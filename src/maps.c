@@ -65,9 +65,8 @@ struct sv_maps {
     uint16_t *irow;
     int rows_done;
     /* a fit's maps (flags given): what the manifest's "summary" says,
-     * counted as the bands are written, as the fit's closing lines count */
-    long long counted, nflag[SV_FLAG_COUNT];
-    long res_hist[SV_RES_BINS];
+     * counted as the bands are written, as for the fit's closing lines */
+    sv_fit_tally tally;
 };
 
 static void map_value(int id, const float *params, const uint32_t *flags, size_t npix, size_t p,
@@ -195,12 +194,8 @@ int sv_maps_write_band(sv_maps *m, int rows, const float *params, const uint32_t
 {
     const int w = m->spec.width;
     const size_t npix = (size_t)rows * (size_t)w;
-    for (size_t p = 0; flags && p < npix; p++) {
-        m->counted++;
-        for (int b = 0; b < SV_FLAG_COUNT; b++)
-            m->nflag[b] += (flags[p] >> b) & 1;
-        m->res_hist[sv_res_bin(params[(size_t)SV_P_RESID * npix + p])]++;
-    }
+    if (flags)
+        sv_fit_tally_band(&m->tally, params, flags, npix);
     for (int id = 0; id < M_COUNT; id++) {
         map_out *o = &m->out[id];
         const map_def *d = &defs[id];
@@ -317,20 +312,20 @@ static cJSON *manifest(const sv_maps *m)
         cJSON_AddNumberToObject(f, "bit", (double)fl[i].bit);
         cJSON_AddStringToObject(f, "meaning", fl[i].meaning);
     }
-    if (m->counted > 0) {   /* a fit: its pixels, their median residual, the pixels each flag marks */
+    if (m->tally.pixels > 0) {   /* a fit: its pixels, their median residual, the pixels each flag marks */
         cJSON *sum = cJSON_AddObjectToObject(root, "summary"), *by;
         char median[32];
-        cJSON_AddNumberToObject(sum, "pixels", (double)m->counted);
+        cJSON_AddNumberToObject(sum, "pixels", (double)m->tally.pixels);
         /* to the 3 digits the fit's summary line gives: the histogram's
          * bins are 2.3% wide */
-        snprintf(median, sizeof median, "%.3g", sv_res_median(m->res_hist, (long)m->counted));
+        snprintf(median, sizeof median, "%.3g", sv_res_median(m->tally.hist, (long)m->tally.pixels));
         cJSON_AddNumberToObject(sum, "median_residual", strtod(median, NULL));
         by = cJSON_AddObjectToObject(sum, "flagged");
         for (size_t i = 0; i < sizeof fl / sizeof fl[0]; i++) {
             int b = 0;
             while (b < SV_FLAG_COUNT - 1 && (1u << b) != fl[i].bit)
                 b++;
-            cJSON_AddNumberToObject(by, fl[i].name, (double)m->nflag[b]);
+            cJSON_AddNumberToObject(by, fl[i].name, (double)m->tally.nflag[b]);
         }
     }
     maps = cJSON_AddArrayToObject(root, "maps");
