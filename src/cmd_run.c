@@ -6,6 +6,7 @@
 #include "config.h"
 #include "fsutil.h"
 #include "inspect.h"
+#include "interrupt.h"
 #include "msg.h"
 #include "pipeline.h"
 #include "report.h"
@@ -286,6 +287,8 @@ int sv_cmd_synth(int argc, char **argv)
     rc = sv_run_synth(&cfg);
     if (rc)
         sv_cli_failed("synth");
+    if (sv_interrupt_pending())   /* ended as the signal would have ended it, its files removed */
+        sv_interrupt_end(sv_interrupt_pending());
     sv_synth_config_free(&cfg);
     return rc ? 1 : 0;
 }

@@ -1,8 +1,8 @@
-/* interrupt.c: the message of a fit stopped by a signal (interrupt.h).
- * The handler may use only async-signal-safe calls: the message's fixed
- * parts are made when the run arms it, the band count is a sig_atomic_t
- * written out digit by digit, and the process ends by re-raising the
- * signal with its default action. */
+/* interrupt.c: a run stopped by a signal (interrupt.h).  The handlers may
+ * use only async-signal-safe calls: the messages' fixed parts are made
+ * when the run arms them, the band count is a sig_atomic_t written out
+ * digit by digit, a fit's handler ends the process by re-raising the
+ * signal with its default action, and a deferred one only notes it. */
 #include "interrupt.h"
 
 #include <signal.h>
@@ -16,7 +16,7 @@ enum { NSIG_STOP = sizeof stop_signals / sizeof stop_signals[0] };
 static struct sigaction before[NSIG_STOP];
 static int armed;
 static char tail[1200];   /* " bands: they are kept in ...\n" */
-static volatile sig_atomic_t bands_done, bands_total, newline;
+static volatile sig_atomic_t bands_done, bands_total, newline, noted;
 
 static void put(const char *s, size_t n)
 {
@@ -45,12 +45,17 @@ static void put_int(long v)
     put(d + k, sizeof d - (size_t)k);
 }
 
+const char *sv_interrupt_name(int sig)
+{
+    return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP";
+}
+
 static void on_stop(int sig)
 {
     if (newline)
         put_str("\n");
     put_str("svbrdf fit: interrupted by ");
-    put_str(sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP");
+    put_str(sv_interrupt_name(sig));
     if (bands_done > 0) {
         put_str(" after ");
         put_int(bands_done);
@@ -68,26 +73,66 @@ static void on_stop(int sig)
     raise(sig);
 }
 
-void sv_interrupt_arm(const char *kept, int total, int newline_first)
+/* HANDLER on every stopping signal the caller does not ignore (nohup's
+ * SIGHUP, a script's background job's SIGINT stay ignored), the caller's
+ * actions kept for sv_interrupt_disarm */
+static void install(void (*handler)(int))
 {
     struct sigaction sa;
-    snprintf(tail, sizeof tail,
-             " bands: they are kept in %s; the same command with --resume fits only the rest\n", kept);
-    bands_done = 0;
-    bands_total = total;
-    newline = newline_first;
     memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_stop;
+    sa.sa_handler = handler;
+    sa.sa_flags = SA_RESTART;   /* a deferred stop returns into reads and writes */
     sigemptyset(&sa.sa_mask);
     for (int i = 0; i < NSIG_STOP; i++)
         sigaddset(&sa.sa_mask, stop_signals[i]);   /* one message, not one a signal */
     for (int i = 0; i < NSIG_STOP; i++) {
         sigaction(stop_signals[i], NULL, &before[i]);
-        /* a signal the caller ignores (nohup's SIGHUP) stays ignored */
         if (before[i].sa_handler != SIG_IGN)
             sigaction(stop_signals[i], &sa, NULL);
     }
     armed = 1;
+}
+
+void sv_interrupt_arm(const char *kept, int total, int newline_first)
+{
+    snprintf(tail, sizeof tail,
+             " bands: they are kept in %s; the same command with --resume fits only the rest\n", kept);
+    bands_done = 0;
+    bands_total = total;
+    newline = newline_first;
+    install(on_stop);
+}
+
+static void on_note(int sig)
+{
+    for (int i = 0; i < NSIG_STOP; i++)   /* the next one acts at once */
+        sigaction(stop_signals[i], &before[i], NULL);
+    if (newline)
+        put_str("\n");
+    put_str(tail);
+    put_str(sv_interrupt_name(sig));
+    put_str(": stopping after this band (the same signal again: at once)\n");
+    noted = sig;
+}
+
+void sv_interrupt_arm_deferred(const char *what, int newline_first)
+{
+    snprintf(tail, sizeof tail, "svbrdf %s: ", what);
+    newline = newline_first;
+    noted = 0;
+    install(on_note);
+}
+
+int sv_interrupt_pending(void)
+{
+    return noted;
+}
+
+void sv_interrupt_end(int sig)
+{
+    sv_interrupt_disarm();
+    signal(sig, SIG_DFL);
+    raise(sig);
 }
 
 void sv_interrupt_bands(int k)

@@ -8,6 +8,7 @@
 #include "maps.h"
 #include "msg.h"
 #include "nearlight.h"
+#include "interrupt.h"
 #include "outlock.h"
 #include "../kernels/rng.h"
 #include "exrio.h"
@@ -281,6 +282,18 @@ static void report_dry_run(const sv_synth_config *cfg, int nimg)
             files * image / 1048576.0, cfg->output.folder, cfg->output.folder);
 }
 
+/* -1 and the error where a stopping signal came (interrupt.h), after
+ * DONE of TOTAL bands */
+static int stopped(const char *folder, int done, int total)
+{
+    int sig = sv_interrupt_pending();
+    if (!sig)
+        return 0;
+    return sv_error("interrupted by %s after %d of %d band%s: its unfinished files are removed, and '%s' "
+                    "holds what it held before", sv_interrupt_name(sig), done, total, total == 1 ? "" : "s",
+                    folder);
+}
+
 int sv_run_synth(const sv_synth_config *cfg)
 {
     sv_geometry geo = {0};
@@ -301,6 +314,7 @@ int sv_run_synth(const sv_synth_config *cfg)
     const int w = cfg->width, nch = cfg->channels;
     const int band = cfg->tile_rows < cfg->height ? cfg->tile_rows : cfg->height;
     const size_t maxpix = (size_t)band * (size_t)w;
+    const int nbands = (cfg->height + band - 1) / band;
     int rc = -1, nimg;
 
     if (sv_geometry_build(cfg->rings, cfg->nrings, &geo))
@@ -388,7 +402,12 @@ int sv_run_synth(const sv_synth_config *cfg)
     }
     sv_progress band_progress;
     sv_progress_begin(&band_progress);
+    /* a stop waits for the band, so that the failure path below removes
+     * every unfinished file (and the lock) before the process ends */
+    sv_interrupt_arm_deferred("synth", sv_progress_on_screen(&band_progress));
     for (int y0 = 0; y0 < cfg->height; y0 += band) {
+        if (stopped(cfg->output.folder, y0 / band, nbands))
+            goto done;
         int rows = cfg->height - y0 < band ? cfg->height - y0 : band;
         int npix = rows * w;
         sv_synth_args a = {
@@ -452,9 +471,11 @@ int sv_run_synth(const sv_synth_config *cfg)
             sv_scene_band(cfg, y0, rows, NULL, params);
         if (sv_maps_write_band(truth, rows, params, NULL))
             goto done;
-        sv_progress_update(&band_progress, "synth: band", y0 / band + 1, (cfg->height + band - 1) / band,
+        sv_progress_update(&band_progress, "synth: band", y0 / band + 1, nbands,
                            (long long)(y0 + rows) * w, (long long)cfg->height * w, "pixels", "px/s");
     }
+    if (stopped(cfg->output.folder, nbands, nbands))   /* nothing renamed yet */
+        goto done;
     for (int i = 0; i < nimg; i++) {
         int r = exr[i] ? sv_exr_finish(exr[i]) : sv_png_finish(png[i]);
         png[i] = NULL;
@@ -477,8 +498,7 @@ int sv_run_synth(const sv_synth_config *cfg)
     if (rc == 0)
     {
         char shown[PATH_MAX];
-        if (!realpath(cfg->output.folder, shown))
-            snprintf(shown, sizeof shown, "%s", cfg->output.folder);
+        sv_shown_path(shown, sizeof shown, cfg->output.folder);
         sv_info("synth: capture in %s, ground truth in %s/truth, fit config %s/fit.json\n", shown,
                 shown, shown);
     }
@@ -495,6 +515,7 @@ done:
     free(frow);
     sv_maps_abort(truth);
     sv_outlock_release(lock);   /* after the .partial files are gone */
+    sv_interrupt_disarm();   /* a stop noted still ends the command (sv_cmd_synth) */
     free(params);
     free(values);
     free(warps);

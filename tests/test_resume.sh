@@ -4,7 +4,9 @@
 # --resume with nothing to resume, or after a change of the configuration,
 # is refused; a finished run leaves no band files behind.  A fit stopped
 # by SIGTERM says how many bands it keeps, ends by the signal, and resumes
-# to the same outputs.
+# to the same outputs.  A synth stopped by SIGTERM stops at its next band,
+# removes its unfinished files and its lock, leaves the capture that was
+# in its folder as it was, says so, and ends by the signal.
 . "$SRCDIR/tests/lib.sh"
 
 # same_as_whole DIR: DIR holds the uninterrupted run's files (whole/), each
@@ -78,4 +80,25 @@ killed_after_bands cut2 2 "$SVBRDF" fit --quiet --tile 4 --out cut2 c/fit.json
 "$SVBRDF" fit --quiet --tile 8 --out cut2 --resume c/fit.json >/dev/null 2>err.txt
 [ $? -ne 0 ] && grep -q "had another configuration, band height" err.txt &&
     pass "resume with another band height is refused" || fail "resume with another band height"
+
+# synth into the folder of capture c, bigger (150 bands of 4 rows), stopped
+# once its first band is done (its progress line says so)
+cp -r c c_before
+"$SVBRDF" synth --progress 0.001 --set width=400 --set height=600 --set tile.rows=4 s.json >/dev/null 2>sterm.txt &
+pid=$!
+for i in $(seq 1 600); do
+    grep -q "^synth: band 1/150" sterm.txt && break
+    sleep 0.05
+done
+kill -TERM $pid 2>/dev/null
+wait $pid
+st=$?
+[ $st -eq 143 ] && pass "synth stopped by SIGTERM: status 143" || fail "synth stopped by SIGTERM: status $st"
+grep -q "^svbrdf synth: SIGTERM: stopping after this band (the same signal again: at once)$" sterm.txt &&
+    grep -q "^svbrdf synth: interrupted by SIGTERM after [1-9][0-9]* of 150 bands: its unfinished files are removed, and 'c' holds what it held before$" sterm.txt &&
+    pass "synth: the stop is said, and what it leaves" || fail "synth after SIGTERM said: $(cat sterm.txt)"
+left=$(find c -name '*.partial' -o -name .svbrdf-lock | head -3)
+[ -z "$left" ] && pass "synth after SIGTERM: no unfinished file, no lock" || fail "synth after SIGTERM left $left"
+diff -r c_before c >/dev/null && pass "synth after SIGTERM: the earlier capture untouched" ||
+    fail "synth after SIGTERM changed the earlier capture: $(diff -rq c_before c | head -3)"
 finish
