@@ -520,8 +520,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         sv_fit_saturation_hint(cap);
         sv_fit_ks_max_hint(cfg, ks_capped, total);
         char shown[PATH_MAX];
-        if (!realpath(cfg->output.folder, shown))
-            snprintf(shown, sizeof shown, "%s", cfg->output.folder);
+        sv_shown_path(shown, sizeof shown, cfg->output.folder);
         printf("maps written to %s (manifest %s/maps.json)\n", shown, shown);
     }
 done:

@@ -17,6 +17,13 @@ const char *sv_join(char *buf, size_t n, const char *dir, const char *name)
     return buf;
 }
 
+const char *sv_shown_path(char *buf, size_t n, const char *path)
+{
+    char full[PATH_MAX];
+    snprintf(buf, n, "%s", realpath(path, full) ? full : path);
+    return buf;
+}
+
 /* PATH, DIR or one of its parents, made where missing: 0, or -1 naming
  * DIR and, where it is no folder, PATH (as --dry-run's
  * sv_check_output_dir says) */

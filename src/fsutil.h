@@ -32,6 +32,9 @@ FILE *sv_open_partial(const char *path, char **partial);
 int sv_close_partial(FILE *f, int ok, char *partial, const char *path);
 /* "dir/name" into buf. */
 const char *sv_join(char *buf, size_t n, const char *dir, const char *name);
+/* PATH as it reads from any folder, into buf: absolute, without "." and
+ * ".." (realpath), or PATH itself where that fails; buf holds PATH_MAX. */
+const char *sv_shown_path(char *buf, size_t n, const char *path);
 /* A whole file (under 64 MiB), malloc'ed and NUL-terminated, its length in
  * *len when len is not NULL (binary files too); NULL with a message naming it. */
 char *sv_read_file(const char *path, size_t *len);

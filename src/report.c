@@ -594,7 +594,9 @@ int sv_run_report(const sv_report_opts *o)
     }
     if (fill_template("report.html", safe, out_dir) || fill_template("viewer.html", safe, out_dir))
         goto done;
-    sv_info("report: %s/report.html and %s/viewer.html (%dx%d maps, %d chosen pixel(s)%s)\n", out_dir, out_dir,
+    char shown[PATH_MAX];   /* as fit's "maps written to" names the folder */
+    sv_shown_path(shown, sizeof shown, out_dir);
+    sv_info("report: %s/report.html and %s/viewer.html (%dx%d maps, %d chosen pixel(s)%s)\n", shown, shown,
             m.width, m.height, nc, samples ? " with their samples" : ", no capture: fitted curves only");
     rc = 0;
 done:
