@@ -398,7 +398,8 @@ int sv_run_fit(const sv_fit_config *cfg)
     if (root && ranks == 1 && !cfg->unresumable) {
         char kept[PATH_MAX + 16];
         snprintf(kept, sizeof kept, "%s/.svbrdf-bands", cfg->output.folder);
-        sv_interrupt_arm(kept, (h + band - 1) / band, sv_progress_on_screen(&prog));
+        sv_interrupt_arm(kept, (h + band - 1) / band, sv_progress_on_screen(&prog),
+                         lock ? sv_outlock_file(lock) : NULL);
     }
     if (sv_prefetch_start(&pf, cap, h < band ? h : band, samples[0], mask[0]))
         goto done;

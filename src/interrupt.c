@@ -5,6 +5,7 @@
  * signal with its default action, and a deferred one only notes it. */
 #include "interrupt.h"
 
+#include <limits.h>
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
@@ -16,6 +17,7 @@ enum { NSIG_STOP = sizeof stop_signals / sizeof stop_signals[0] };
 static struct sigaction before[NSIG_STOP];
 static int armed;
 static char tail[1200];   /* " bands: they are kept in ...\n" */
+static char lock[PATH_MAX];   /* the fit's lock file, or "" */
 static volatile sig_atomic_t bands_done, bands_total, newline, noted;
 
 static void put(const char *s, size_t n)
@@ -69,6 +71,8 @@ static void on_stop(int sig)
         put_int(bands_total);
         put_str(" bands was done\n");
     }
+    if (lock[0])   /* as sv_outlock_release: removed while still held */
+        unlink(lock);
     signal(sig, SIG_DFL);
     raise(sig);
 }
@@ -93,8 +97,11 @@ static void install(void (*handler)(int))
     armed = 1;
 }
 
-void sv_interrupt_arm(const char *kept, int total, int newline_first)
+void sv_interrupt_arm(const char *kept, int total, int newline_first, const char *lock_file)
 {
+    /* a name cut short could be another file's: then none */
+    if (!lock_file || snprintf(lock, sizeof lock, "%s", lock_file) >= (int)sizeof lock)
+        lock[0] = '\0';
     snprintf(tail, sizeof tail,
              " bands: they are kept in %s; the same command with --resume fits only the rest\n", kept);
     bands_done = 0;

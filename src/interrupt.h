@@ -16,9 +16,10 @@
  * after K of TOTAL bands: they are kept in KEPT; the same command with
  * --resume fits only the rest" (or, before the first band is stored,
  * "... before the first of its TOTAL bands was done") on stderr, after a
- * newline where NEWLINE_FIRST (a progress line on a terminal), before the
- * process ends. */
-void sv_interrupt_arm(const char *kept, int total, int newline_first);
+ * newline where NEWLINE_FIRST (a progress line on a terminal), and removes
+ * LOCK_FILE (the output folder's lock, still held: src/outlock.h; NULL:
+ * none) before the process ends. */
+void sv_interrupt_arm(const char *kept, int total, int newline_first, const char *lock_file);
 
 /* K bands are now stored (the count the message gives). */
 void sv_interrupt_bands(int k);

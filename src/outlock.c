@@ -94,6 +94,11 @@ int sv_outlock_check(const char *folder)
     return rc;
 }
 
+const char *sv_outlock_file(const sv_outlock *l)
+{
+    return l->path;
+}
+
 void sv_outlock_release(sv_outlock *l)
 {
     if (!l)

@@ -18,6 +18,9 @@ sv_outlock *sv_outlock_take(const char *folder, const char *what);
  * the same error where a run holds it; makes no file. */
 int sv_outlock_check(const char *folder);
 
+/* The lock's file, for a signal handler to remove (src/interrupt.h). */
+const char *sv_outlock_file(const sv_outlock *lock);
+
 /* The lock let go and its file removed; NULL is fine. */
 void sv_outlock_release(sv_outlock *lock);
 

@@ -3,8 +3,8 @@
 # finishes with outputs identical, byte for byte, to an uninterrupted run;
 # --resume with nothing to resume, or after a change of the configuration,
 # is refused; a finished run leaves no band files behind.  A fit stopped
-# by SIGTERM says how many bands it keeps, ends by the signal, and resumes
-# to the same outputs.  A synth stopped by SIGTERM stops at its next band,
+# by SIGTERM says how many bands it keeps, removes the folder's lock file,
+# ends by the signal, and resumes to the same outputs.  A synth stopped by SIGTERM stops at its next band,
 # removes its unfinished files and its lock, leaves the capture that was
 # in its folder as it was, says so, and ends by the signal.
 . "$SRCDIR/tests/lib.sh"
@@ -68,6 +68,7 @@ said=$(sed -n 's/^svbrdf fit: interrupted by SIGTERM after \([0-9]*\) of 24 band
 [ -n "$said" ] && { [ "$said" -eq "$k" ] || [ "$said" -eq $((k - 1)) ]; } &&
     pass "SIGTERM: the message names the $k bands kept and --resume" || fail "SIGTERM: message '$(cat term.txt)' ($k bands stored)"
 [ -f term/maps.json ] && fail "maps.json after SIGTERM" || pass "no manifest after SIGTERM"
+[ -e term/.svbrdf-lock ] && fail "the folder's lock file left after SIGTERM" || pass "no lock file after SIGTERM"
 run_ok "resume after SIGTERM" "$SVBRDF" fit --tile 4 --out term --resume c/fit.json
 grep -q "resumed: $k band" err.txt && pass "resume after SIGTERM reused the $k bands" || fail "resume after SIGTERM: $(grep resumed err.txt)"
 same_as_whole term && pass "after SIGTERM and --resume, every output identical to the uninterrupted run" ||
