@@ -31,7 +31,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from independent_fit import bounds, model, read, to_params  # noqa: E402
 
 NOISE = 0.01
-RULE_ALPHA, RULE_WEIGHT = 0.2, 1.0  # fit.one_ring_rule's defaults
+RULE_ALPHA, RULE_WEIGHT = 0.35, 1.0  # fit.one_ring_rule's defaults (0.2 until session 36)
 
 
 def relight_lights():

@@ -396,7 +396,7 @@ static int parse_fit(const cJSON *root, int one_ring, sv_fit_settings *fs)
     if (r && sv_jkeys(r, "fit.one_ring_rule", rkeys))
         return -1;
     if (sv_jenum(r, "fit.one_ring_rule", "prior", priors, 0, &prior) ||
-        sv_jnumber(r, "fit.one_ring_rule", "alpha", 0.2, 0.01, 1, &fs->prior_alpha) ||
+        sv_jnumber(r, "fit.one_ring_rule", "alpha", 0.35, 0.01, 1, &fs->prior_alpha) ||
         sv_jnumber(r, "fit.one_ring_rule", "weight", 1, 0, 100, &fs->prior_weight))
         return -1;
     /* the rule fixes what one ring, or several at one elevation, leave

@@ -12,7 +12,7 @@
 #   of two rings).
 #   Relit under lights the capture never had (not determined by one ring):
 #   of the pixels relit worse than 10%, at least 90% carry relight_uncertain
-#   (issue 3 asks this of the alpha_x map, which reaches 85%: docs/fit.md),
+#   (issue 3 asks this of the alpha_x map, which reaches 84%: docs/fit.md),
 #   and the relit error is within 2 sigma_relight on 85-99% of the pixels,
 #   for each distribution.
 #   Beckmann and exppow, N = 20: every pixel with ks at fit.ks_max flagged
@@ -25,7 +25,8 @@
 #   within 2.6 deg (2.85 and 3.47 deg without the round trap's broad
 #   start, docs/fit.md "Starts"; 1.60 and 2.23 with it).  Relit under the
 #   new lights, at least 70% of their pixels within 10% (67.5% and 65.8%
-#   without that start, 74.9% and 72.4% with it), and relight_uncertain
+#   without that start, 74.9% and 72.4% with it; 75.5% and 72.6% with the
+#   one-ring rule's alpha at 0.35 instead of 0.2), and relight_uncertain
 #   on at least 87% of the rest: the start puts right 737 and 664 of the
 #   badly relit pixels that the flag had marked, and leaves the flag's
 #   misses as they were (235 of its 258 misses on Beckmann, 273 of 306 on
