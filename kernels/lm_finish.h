@@ -216,6 +216,11 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
             params[(SV_P_SIG_KS + c) * npix + p] =
                 LI(singular, l) ? big : fmin(ks * sqrt(LF(var[IKS(cc)], l)), (sf)big);
         }
+        for (int c = 0; c < 3; c++) {
+            int cc = c < SV_NCH ? c : SV_NCH - 1;
+            params[(SV_P_SIG_KD + c) * npix + p] =
+                LI(singular, l) ? big : fmin(sqrt(LF(var[IKD(cc)], l)), (sf)big);
+        }
         params[SV_P_SIG_N * npix + p] = LF(sig_n, l);
         params[SV_P_SIG_P * npix + p] = LF(sig_p, l);
         /* sigma_relight: in the last loop only (earlier loops' maps are

@@ -21,7 +21,8 @@
 #define SV_P_SIG_N  19  /* the normal's direction, radians */
 #define SV_P_SIG_P  20  /* p (exppow) */
 #define SV_P_SIG_RELIGHT 21 /* the rendering under other lights, relative (lm_finish.h's relight_sigma) */
-#define SV_P_COUNT 22
+#define SV_P_SIG_KD 22 /* kd, 3 slots */
+#define SV_P_COUNT 25
 
 /* Settings of the LM kernels, passed as a float array. */
 #define SV_S_ALPHA_MIN   0

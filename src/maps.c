@@ -18,7 +18,7 @@
 
 enum { M_KD, M_KS, M_AX, M_AY, M_P, M_PHIA, M_NORMAL, M_ANISO, M_SPEC, M_RESID, M_FLAGS,
        M_DIRECTION, M_SIG_PHIA, M_SIG_AX, M_SIG_AY, M_SIG_KS, M_SIG_N, M_SIG_P,
-       M_SIG_RELIGHT, M_COUNT };
+       M_SIG_RELIGHT, M_SIG_KD, M_COUNT };
 
 typedef struct {
     const char *name, *quantity, *units;
@@ -46,6 +46,7 @@ static const map_def defs[M_COUNT] = {
     [M_SIG_KS] = {"sigma_ks", "standard error of ks", "reflectance", 1, 0, 1, 1, 1},
     [M_SIG_N] = {"sigma_normal", "standard error of the normal's direction", "radians", 0, 0, M_PI / 2, 1, 1},
     [M_SIG_P] = {"sigma_p", "standard error of p (exppow)", "1", 0, 0, 3, 1, 1},
+    [M_SIG_KD] = {"sigma_kd", "standard error of kd", "reflectance", 1, 0, 1, 1, 1},
     [M_SIG_RELIGHT] = {"sigma_relight", "standard error of the pixel's rendering under 48 other lights (polar angles 15, 30, 60, 75 degrees, 12 azimuths each, view +z), RMS over the lights and channels, relative to the rendering's mean", "1", 0, 0, 1, 1, 1},
 };
 
@@ -96,6 +97,7 @@ static void map_value(int id, const float *params, const uint32_t *flags, size_t
     case M_SIG_N: *out = P(SV_P_SIG_N); break;
     case M_SIG_P: *out = P(SV_P_SIG_P); break;
     case M_SIG_RELIGHT: *out = P(SV_P_SIG_RELIGHT); break;
+    case M_SIG_KD: *out = P(SV_P_SIG_KD + c); break;
     default: *out = 0.0f;
     }
 #undef P

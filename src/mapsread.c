@@ -62,13 +62,17 @@ static int load_fit_maps(const char *dir, sv_maps_data *m)
         }
         sv_exr_image_free(&img);
     }
-    if (load_optional(dir, "sigma_ks", m->channels, m, &img))
-        return -1;
-    for (size_t p = 0; img.data && p < np; p++)
-        for (int c = 0; c < 3; c++)
-            m->params[(SV_P_SIG_KS + c) * np + p] =
-                img.data[p * img.nch + sv_exr_component(&img, m->channels == 3 ? c : 0)];
-    sv_exr_image_free(&img);
+    static const struct { const char *name; int plane; } rgb_sig[] = {{"sigma_ks", SV_P_SIG_KS},
+                                                                       {"sigma_kd", SV_P_SIG_KD}};
+    for (size_t i = 0; i < sizeof rgb_sig / sizeof rgb_sig[0]; i++) {
+        if (load_optional(dir, rgb_sig[i].name, m->channels, m, &img))
+            return -1;
+        for (size_t p = 0; img.data && p < np; p++)
+            for (int c = 0; c < 3; c++)
+                m->params[(rgb_sig[i].plane + c) * np + p] =
+                    img.data[p * img.nch + sv_exr_component(&img, m->channels == 3 ? c : 0)];
+        sv_exr_image_free(&img);
+    }
     if (load_optional(dir, "flags", 1, m, &img))
         return -1;
     if (img.data) {

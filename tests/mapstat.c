@@ -14,7 +14,8 @@
  *       DEG about z (counter-clockwise), before comparing: to undo a
  *       capture described with the light turning the wrong way, or from a
  *       phi0 -DEG off (docs/capture.md).
- *       sigma      |fitted - truth| / sigma, with --sigma SIGMA.exr; --coverage K LO HI
+ *       sigma      |fitted - truth| / sigma, with --sigma SIGMA.exr (read at --channel
+ *                  where it has several: sigma_ks); --coverage K LO HI
  *                  requires the fraction of pixels within K sigma to lie in [LO, HI]
  * --where MAP.exr LO HI keeps only the pixels whose value in MAP (its first
  *       channel) lies in [LO, HI): say the true alpha_y, to see how the
@@ -46,7 +47,7 @@ int main(int argc, char **argv)
     sv_exr_image sig = {0}, where = {0};
     double *err;
     size_t n = 0, within = 0;
-    int fail = 0, cf, ct;
+    int fail = 0, cf, ct, cs;
     if (argc < 4) {
         fprintf(stderr, "usage: mapstat MODE FITTED.exr TRUTH.exr [options]\n");
         return 2;
@@ -95,6 +96,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "mapstat: cannot read %s\n", where_file);
         return 2;
     }
+    if (sigma_file && (sig.width != fit.width || sig.height != fit.height)) {
+        fprintf(stderr, "mapstat: %s is not the maps' size\n", sigma_file);
+        return 2;
+    }
     if (where_file && (where.width != fit.width || where.height != fit.height)) {
         fprintf(stderr, "mapstat: %s is not the maps' size\n", where_file);
         return 2;
@@ -113,7 +118,10 @@ int main(int argc, char **argv)
     }
     cf = channel ? sv_exr_channel(&fit, channel) : 0;
     ct = channel ? sv_exr_channel(&truth, channel) : 0;
-    if (cf < 0 || ct < 0) {
+    /* a standard error of several channels (sigma_ks) is read at the
+     * same channel; one of one channel serves them all */
+    cs = sigma_file && channel && sig.nch > 1 ? sv_exr_channel(&sig, channel) : 0;
+    if (cf < 0 || ct < 0 || cs < 0) {
         fprintf(stderr, "mapstat: no channel %s\n", channel);
         return 2;
     }
@@ -141,7 +149,7 @@ int main(int argc, char **argv)
                 e = M_PI - e;
             e *= 180.0 / M_PI;
         } else if (!strcmp(mode, "sigma")) {
-            e = fabs(a - b) / sig.data[p];
+            e = fabs(a - b) / sig.data[p * sig.nch + cs];
         } else if (!strcmp(mode, "relative")) {
             e = fabs(a - b) / fabs(b);
         } else {

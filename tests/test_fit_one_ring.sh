@@ -9,7 +9,7 @@
 #           same phi_a, normal and signal bounds as N = 20.
 #   The standard errors hold where one ring leaves alpha_x free too: N = 20,
 #   alpha_x within 2 sigma_alpha_x on 85-99% of the pixels (as issue 3 asks
-#   of two rings).
+#   of two rings), and ks and kd (green) within 2 sigma_ks, sigma_kd.
 #   Relit under lights the capture never had (not determined by one ring):
 #   of the pixels relit worse than 10%, at least 90% carry relight_uncertain
 #   (issue 3 asks this of the alpha_x map, which reaches 84%: docs/fit.md),
@@ -79,6 +79,10 @@ n20_bounds c19 "N = 19 (odd)"
     pass "N = 10 phi_a" || fail "N = 10 phi_a"
 "$TOOLS/mapstat" sigma c20/maps/alpha_x.exr c20/truth/alpha_x.exr --sigma c20/maps/sigma_alpha_x.exr \
     --coverage 2 0.85 0.99 && pass "N = 20 sigma_alpha_x honest" || fail "N = 20 sigma_alpha_x"
+for q in ks kd; do
+    "$TOOLS/mapstat" sigma c20/maps/$q.exr c20/truth/$q.exr --sigma c20/maps/sigma_$q.exr --channel G \
+        --coverage 2 0.85 0.99 && pass "N = 20 sigma_$q honest" || fail "N = 20 sigma_$q"
+done
 for d in beckmann exppow; do
     capture 131 20 $d c_$d $d
     # ks held at fit.ks_max (sharp lobes seen by their tails, 1.2-1.4% of

@@ -4,6 +4,7 @@
 #   alpha_x, alpha_y: median relative error <= 1%, p95 <= 5%;
 #   ks median <= 2%, kd median <= 3%;
 #   honest standard errors: 85% to 99% of pixels have |alpha_x error| <= 2 sigma;
+#   the same range for ks and kd, channel by channel (sigma_ks, sigma_kd);
 #   relit under lights the capture never had: median <= 1%, p95 <= 5%.
 # And two rings of 5 images each, the fewest a ring may have (docs/fit.md,
 # "What a capture needs"), noise-free: phi_a within 0.05 deg, the normal
@@ -33,6 +34,12 @@ for ch in R G B; do
 done
 "$TOOLS/mapstat" sigma c/maps/alpha_x.exr c/truth/alpha_x.exr --sigma c/maps/sigma_alpha_x.exr --coverage 2 0.85 0.99 &&
     pass "sigma(alpha_x) is honest" || fail "sigma(alpha_x)"
+for q in ks kd; do
+    for ch in R G B; do
+        "$TOOLS/mapstat" sigma c/maps/$q.exr c/truth/$q.exr --sigma c/maps/sigma_$q.exr --channel $ch \
+            --coverage 2 0.85 0.99 && pass "sigma($q) $ch is honest" || fail "sigma($q) $ch"
+    done
+done
 "$TOOLS/relight_check" c/maps c/truth --relight --median-max 0.01 --p95-max 0.05 &&
     pass "relighting" || fail "relighting"
 # reported (docs/fit.md): how the relight_uncertain flag and sigma_relight

@@ -49,7 +49,7 @@ run_ok "synth gray" "$SVBRDF" synth --quiet gray.json
 run_ok "fit gray" "$SVBRDF" fit --quiet g/fit.json
 "$TOOLS/maps_check" g/maps && pass "gray fitted maps" || fail "gray fitted maps"
 for f in kd ks alpha_x alpha_y phi_a normal anisotropy specularity residual flags \
-    sigma_phi_a sigma_alpha_x sigma_alpha_y sigma_ks sigma_normal sigma_relight; do
+    sigma_phi_a sigma_alpha_x sigma_alpha_y sigma_ks sigma_kd sigma_normal sigma_relight; do
     [ -f g/maps/$f.exr ] || fail "missing $f.exr"
 done
 [ -f g/maps/direction.png ] || fail "missing direction.png"
