@@ -215,9 +215,6 @@ SV_FN void finish_pixels(lane_set *L, vi m, __global float *params, __global uin
             float ks = exp(LF(x[IKS(cc)], l));
             params[(SV_P_SIG_KS + c) * npix + p] =
                 LI(singular, l) ? big : fmin(ks * sqrt(LF(var[IKS(cc)], l)), (sf)big);
-        }
-        for (int c = 0; c < 3; c++) {
-            int cc = c < SV_NCH ? c : SV_NCH - 1;
             params[(SV_P_SIG_KD + c) * npix + p] =
                 LI(singular, l) ? big : fmin(sqrt(LF(var[IKD(cc)], l)), (sf)big);
         }

@@ -16,7 +16,7 @@ enum { NSIG_STOP = sizeof stop_signals / sizeof stop_signals[0] };
 
 static struct sigaction before[NSIG_STOP];
 static int armed;
-static char tail[1200];   /* " bands: they are kept in ...\n" */
+static char tail[1200];   /* a fit's " bands: they are kept in ...\n", a deferred run's "svbrdf synth: " */
 static char lock[PATH_MAX];   /* the fit's lock file, or "" */
 static volatile sig_atomic_t bands_done, bands_total, newline, noted;
 
