@@ -11,6 +11,7 @@
 #include "pipeline.h"
 #include "report.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -149,7 +150,8 @@ int sv_cmd_align(int argc, char **argv)
                (text = sv_align_json(&cfg, warps)) &&
                sv_write_file_atomic(sv_join(path, sizeof path, cfg.output.folder, "warps.json"),
                                     text) == 0) {
-        printf("warps written to %s\n", path);
+        char shown[PATH_MAX];   /* as fit's "maps written to" names its folder */
+        printf("warps written to %s\n", sv_shown_path(shown, sizeof shown, path));
         rc = 0;
     }
     if (rc)
