@@ -518,6 +518,7 @@ int sv_run_fit(const sv_fit_config *cfg)
                 sv_info(" %s %.1f%%", names[b], 100.0 * tally.nflag[b] / total);
         sv_info("\n");
         sv_fit_retry_hint(cfg, tally.hist, total);
+        sv_fit_rule_hint(cfg, &tally);
         sv_fit_saturation_hint(cap);
         sv_fit_ks_max_hint(cfg, ks_capped, total);
         char shown[PATH_MAX];

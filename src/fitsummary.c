@@ -34,12 +34,48 @@ double sv_res_median(const long *hist, long total) { return res_quantile(hist, t
 
 void sv_fit_tally_band(sv_fit_tally *t, const float *params, const uint32_t *flags, size_t npix)
 {
+    /* a pixel not fitted, or whose roughness a bound or the iteration
+     * limit placed, tells nothing of the material's roughness */
+    const uint32_t unfitted = SV_FLAG_NO_SIGNAL | SV_FLAG_AT_BOUND | SV_FLAG_NOT_CONVERGED |
+                              SV_FLAG_ESTIMATE_ONLY | SV_FLAG_TOO_FEW_SAMPLES | SV_FLAG_BACKGROUND;
     for (size_t p = 0; p < npix; p++) {
         t->hist[sv_res_bin(params[(size_t)SV_P_RESID * npix + p])]++;
         for (int b = 0; b < SV_FLAG_COUNT; b++)
             t->nflag[b] += (flags[p] >> b) & 1;
+        const float ax = params[(size_t)SV_P_AX * npix + p], ay = params[(size_t)SV_P_AY * npix + p];
+        const float sx = params[(size_t)SV_P_SIG_AX * npix + p], sy = params[(size_t)SV_P_SIG_AY * npix + p];
+        /* sigma 0: not computed; NaN fails every comparison */
+        if (!(flags[p] & unfitted) && ax > 0 && ay > 0 && sx > 0 && sy > 0 && sx < 0.1f * ax &&
+            sy < 0.1f * ay) {
+            t->determined++;
+            t->determined_log_sum += 0.5 * log((double)ax * ay);
+        }
     }
     t->pixels += (long long)npix;
+}
+
+/* One elevation leaves the roughness of most pixels to the rule's prior,
+ * centred on fit.one_ring_rule.alpha (docs/fit.md, "The one-ring rule");
+ * the pixels whose roughness the capture determines anyway (tilted
+ * normals break the tie) show where this material's is. Their geometric
+ * mean is a fair centre where the material is of one kind: on issue 3's
+ * population it lies within 20% of the truth's, and one of a factor 1.5
+ * or more from the rule's is worth a rerun (measured in docs/fit.md).
+ * Said where at least 5% of the pixels, and 100, are determined. */
+void sv_fit_rule_hint(const sv_fit_config *cfg, const sv_fit_tally *t)
+{
+    if (cfg->fit.prior_weight <= 0 || cfg->fit.estimate_only || t->pixels <= 0 || t->determined < 100 ||
+        t->determined < t->pixels / 20)
+        return;
+    double centre = exp(t->determined_log_sum / (double)t->determined), ratio = centre / cfg->fit.prior_alpha;
+    if (ratio < 1.5 && ratio > 1 / 1.5)
+        return;
+    sv_info("fit: the %.1f%% of the pixels whose roughness this capture determines (sigma_alpha_x and "
+            "sigma_alpha_y under 10%%) have a mean roughness sqrt(alpha_x alpha_y) of %.3g (geometric "
+            "mean), %.1f times the one-ring rule's %.3g that the others were pulled towards; where the "
+            "material is of one kind, --set fit.one_ring_rule.alpha=%.3g centres them on it "
+            "(docs/fit.md, \"The one-ring rule\")\n", 100.0 * (double)t->determined / (double)t->pixels,
+            centre, ratio, cfg->fit.prior_alpha, centre);
 }
 
 /* The pixels whose residual lies in [lo, hi), from the same histogram. */

@@ -25,6 +25,9 @@ double sv_res_median(const long *hist, long total);
 typedef struct {
     long long pixels, nflag[SV_FLAG_COUNT];   /* nflag[b]: the pixels with flag bit b */
     long hist[SV_RES_BINS];                   /* their relative residuals (sv_res_bin) */
+    long long determined;                     /* fitted pixels whose alpha_x and alpha_y the
+                                               * capture determines to 10% (sv_fit_rule_hint) */
+    double determined_log_sum;                /* and the sum of their log sqrt(alpha_x alpha_y) */
 } sv_fit_tally;
 
 /* A band's NPIX pixels added: PARAMS one plane of NPIX a parameter
@@ -35,6 +38,9 @@ void sv_fit_tally_band(sv_fit_tally *t, const float *params, const uint32_t *fla
 void sv_fit_retry_hint(const sv_fit_config *cfg, const long *hist, long total);
 /* over 1% of the samples saturated, none filled by a bracket */
 void sv_fit_saturation_hint(const sv_capture *cap);
+/* every light at one elevation, and the pixels whose roughness the
+ * capture determines centred far from fit.one_ring_rule.alpha */
+void sv_fit_rule_hint(const sv_fit_config *cfg, const sv_fit_tally *t);
 /* ks held at fit.ks_max on at least 0.1% of the TOTAL pixels */
 void sv_fit_ks_max_hint(const sv_fit_config *cfg, long capped, long long total);
 

@@ -85,7 +85,7 @@ TESTS += tests/test_compare.sh tests/test_ndf_norm tests/test_canonical tests/te
 	tests/test_lanes.sh tests/test_fit_flat_ring.sh tests/test_opencv_inputs.sh \
 	tests/test_independent_capture.sh tests/test_png_layouts.sh tests/test_demo.sh tests/test_tiff_stack.sh \
 	tests/test_glob.sh tests/test_ring_frame.sh tests/test_rig.sh tests/test_set.sh tests/test_clipping.sh tests/test_inspect.sh \
-	tests/test_flat_field.sh tests/test_missing_shots.sh tests/test_uneven_lights.sh tests/test_zigzag_ring.sh tests/test_near_light.sh \
+	tests/test_flat_field.sh tests/test_missing_shots.sh tests/test_uneven_lights.sh tests/test_zigzag_ring.sh tests/test_rule_hint.sh tests/test_near_light.sh \
 	tests/test_near_camera.sh tests/test_outliers.sh tests/test_brackets.sh tests/test_manpage.sh tests/test_completion.sh tests/test_configs.sh
 
 EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.sh tests/testutil.h tests/refmodel.h tests/independent_fit.py tests/relight_sigma.py \
@@ -95,7 +95,7 @@ EXTRA_DIST += tests/regressions tests/lsan.supp tests/svbrdf-checked tests/lib.s
 	tests/test_ppm_inputs.sh tests/test_exposure.sh tests/test_extremes.sh \
 	tests/test_bad_captures.sh tests/make_bad_png.py tests/test_device_memory.sh \
 	tests/test_full_disk.sh tests/test_environment.sh tests/test_mask.sh tests/test_bands.sh \
-	tests/test_calibration.sh tests/test_flat_field.sh tests/test_missing_shots.sh tests/test_uneven_lights.sh tests/test_zigzag_ring.sh tests/test_near_light.sh tests/test_near_camera.sh tests/test_align.sh tests/warp_check.py \
+	tests/test_calibration.sh tests/test_flat_field.sh tests/test_missing_shots.sh tests/test_uneven_lights.sh tests/test_zigzag_ring.sh tests/test_rule_hint.sh tests/test_near_light.sh tests/test_near_camera.sh tests/test_align.sh tests/warp_check.py \
 	tests/test_outliers.sh tests/test_brackets.sh tests/make_brackets.py tests/test_manpage.sh tests/installcheck.sh tests/test_completion.sh tests/test_configs.sh \
 	tests/test_memory_4096.sh tests/test_render.sh tests/png_compare.py \
 	tests/test_compare.sh tests/test_export.sh tests/gltf_validate.js tests/test_report.sh \

@@ -47,6 +47,9 @@ JSON
     run_ok "synth $5" "$SVBRDF" synth --quiet "$4.json"
     run_ok "fit $5" "$SVBRDF" fit "$4/fit.json"
     grep -q "wrong basins may hide" err.txt && fail "$5: a retry hint at synth's threshold"
+    # the rule is centred on this population: no hint to move it
+    # (tests/test_rule_hint.sh)
+    grep -q "roughness this capture determines" err.txt && fail "$5: a hint to re-centre the one-ring rule"
     grep "^fit:" err.txt | tail -3
 }
 

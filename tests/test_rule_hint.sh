@@ -1,0 +1,95 @@
+#!/bin/sh
+# The one-ring rule's hint (docs/fit.md, "The one-ring rule"): a one-ring
+# capture of a material rougher, or sharper, than the rule's centre (0.35)
+# is told the mean roughness of the pixels the capture determines, and that
+# value, given back as fit.one_ring_rule.alpha, fits it better.
+#   rough (alpha_y 0.3-0.7): the hinted centre within a factor 1.25 of the
+#     truth's geometric mean; refitted with it, the relit error's p95 and
+#     alpha_x's relative error p95 fall by a quarter at least (measured
+#     0.77 -> 0.29 and 0.58 -> 0.40 at 100 x 100);
+#   sharp (alpha_y 0.02-0.1): the hinted centre below the rule's by a
+#     factor 1.5, and within a factor 1.6 of the truth's; refitted,
+#     alpha_x's p95 falls by a fifth at least (2.5 -> 1.7);
+#   two rings: no hint (no rule).
+# Issue 3's own population gets none either (tests/test_fit_one_ring.sh).
+. "$SRCDIR/tests/lib.sh"
+
+HINT="roughness this capture determines"
+
+# capture NAME ALPHA_Y_LO ALPHA_Y_HI RINGS: 80 x 80 pixels of the issue's
+# population but for alpha_y, 1% noise, synthesised and fitted
+capture() {
+    cat >"$1.json" <<JSON
+{"scene": "population", "width": 80, "height": 80, "seed": 140, "rings": $4, "distribution": "ggx",
+ "noise": {"relative": 0.01},
+ "population": {"alpha_y": [$2, $3], "anisotropy": [1.25, 4], "peak_ratio": [1, 10], "tilt_max": 15},
+ "output": {"folder": "$1", "formats": ["exr"]}}
+JSON
+    run_ok "synth $1" "$SVBRDF" synth --quiet "$1.json"
+    run_ok "fit $1" "$SVBRDF" fit "$1/fit.json"
+}
+
+# the truth's geometric mean of sqrt(alpha_x alpha_y), from the truth maps
+# as dump_pixels reads them (an independent reader of the EXR files)
+truth_centre() {
+    "$TOOLS/dump_pixels" "$1/fit.json" "$1/maps" "$1/truth" 1 |
+        awk '$1 == "truth" { s += 0.5 * log($8 * $9); n++ } END { printf "%.4f\n", exp(s / n) }'
+}
+
+# p95 FIELD OUTPUT: the p95 a tool printed
+p95() { sed -n 's/.* p95 \([0-9.e+-]*\).*/\1/p' | head -1; }
+
+# hinted: the centre the hint names in err.txt, or nothing
+hinted() { sed -n 's/.*fit\.one_ring_rule\.alpha=\([0-9.e+-]*\) .*/\1/p' err.txt | head -1; }
+
+ONE='[{"theta_i": 45, "n": 20, "phi0": 5}]'
+
+capture rough 0.3 0.7 "$ONE"
+grep "$HINT" err.txt
+a=$(hinted)
+t=$(truth_centre rough)
+echo "   rough: hinted centre $a, the truth's $t"
+if [ -z "$a" ]; then
+    fail "rough: no hint to re-centre the rule"
+else
+    awk -v a="$a" -v t="$t" 'BEGIN { exit !(a < 1.25 * t && a > t / 1.25) }' &&
+        pass "rough: the hinted centre within a factor 1.25 of the truth's" ||
+        fail "rough: hinted centre $a, the truth's $t"
+    r0=$("$TOOLS/relight_check" rough/maps rough/truth --relight 2>&1 | p95)
+    x0=$("$TOOLS/mapstat" relative rough/maps/alpha_x.exr rough/truth/alpha_x.exr 2>&1 | p95)
+    run_ok "refit rough at the hinted centre" "$SVBRDF" fit rough/fit.json --set output.folder=maps2 \
+        --set fit.one_ring_rule.alpha="$a"
+    grep -q "$HINT" err.txt && fail "rough: the hint again at its own centre"
+    r1=$("$TOOLS/relight_check" rough/maps2 rough/truth --relight 2>&1 | p95)
+    x1=$("$TOOLS/mapstat" relative rough/maps2/alpha_x.exr rough/truth/alpha_x.exr 2>&1 | p95)
+    echo "   rough: relit p95 $r0 -> $r1, alpha_x p95 $x0 -> $x1"
+    awk -v a="$r0" -v b="$r1" 'BEGIN { exit !(b <= 0.75 * a) }' &&
+        pass "rough: relit p95 down by a quarter at the hinted centre" || fail "rough: relit p95 $r0 -> $r1"
+    awk -v a="$x0" -v b="$x1" 'BEGIN { exit !(b <= 0.75 * a) }' &&
+        pass "rough: alpha_x p95 down by a quarter" || fail "rough: alpha_x p95 $x0 -> $x1"
+fi
+
+capture sharp 0.02 0.1 "$ONE"
+grep "$HINT" err.txt
+a=$(hinted)
+t=$(truth_centre sharp)
+echo "   sharp: hinted centre $a, the truth's $t"
+if [ -z "$a" ]; then
+    fail "sharp: no hint to re-centre the rule"
+else
+    awk -v a="$a" -v t="$t" 'BEGIN { exit !(a < 0.35 / 1.5 && a < 1.6 * t && a > t / 1.6) }' &&
+        pass "sharp: the hinted centre below the rule's, within a factor 1.6 of the truth's" ||
+        fail "sharp: hinted centre $a, the truth's $t"
+    x0=$("$TOOLS/mapstat" relative sharp/maps/alpha_x.exr sharp/truth/alpha_x.exr 2>&1 | p95)
+    run_ok "refit sharp at the hinted centre" "$SVBRDF" fit sharp/fit.json --set output.folder=maps2 \
+        --set fit.one_ring_rule.alpha="$a"
+    x1=$("$TOOLS/mapstat" relative sharp/maps2/alpha_x.exr sharp/truth/alpha_x.exr 2>&1 | p95)
+    echo "   sharp: alpha_x p95 $x0 -> $x1 (relit, reported: $("$TOOLS/relight_check" sharp/maps2 \
+        sharp/truth --relight 2>&1 | sed -n 's/.*\(median.*\)/\1/p'))"
+    awk -v a="$x0" -v b="$x1" 'BEGIN { exit !(b <= 0.8 * a) }' &&
+        pass "sharp: alpha_x p95 down by a fifth" || fail "sharp: alpha_x p95 $x0 -> $x1"
+fi
+
+capture rough2 0.3 0.7 '[{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10}]'
+grep -q "$HINT" err.txt && fail "two rings: a hint about the one-ring rule" || pass "two rings: no hint"
+finish
