@@ -329,6 +329,17 @@ static cJSON *manifest(const sv_maps *m)
                 b++;
             cJSON_AddNumberToObject(by, fl[i].name, (double)m->tally.nflag[b]);
         }
+        /* the pixels whose roughness the capture determines, and where it
+         * lies: the centre the one-ring rule's hint names (fitsummary.h) */
+        cJSON *det = cJSON_AddObjectToObject(sum, "determined");
+        cJSON_AddNumberToObject(det, "pixels", (double)m->tally.determined);
+        if (m->tally.determined > 0) {
+            snprintf(median, sizeof median, "%.3g",
+                     exp(m->tally.determined_log_sum / (double)m->tally.determined));
+            cJSON_AddNumberToObject(det, "mean_roughness", strtod(median, NULL));
+        } else {
+            cJSON_AddNullToObject(det, "mean_roughness");
+        }
     }
     maps = cJSON_AddArrayToObject(root, "maps");
     for (int id = 0; id < M_COUNT; id++) {

@@ -55,6 +55,10 @@ else
     awk -v a="$a" -v t="$t" 'BEGIN { exit !(a < 1.25 * t && a > t / 1.25) }' &&
         pass "rough: the hinted centre within a factor 1.25 of the truth's" ||
         fail "rough: hinted centre $a, the truth's $t"
+    # maps.json's summary gives it to scripts (docs/maps.md, "summary")
+    /usr/bin/python3 -c "import json,sys; d=json.load(open('rough/maps/maps.json'))['summary']['determined']; \
+sys.exit(0 if d['mean_roughness'] == float('$a') and 0.05 * 6400 < d['pixels'] < 6400 else 1)" &&
+        pass "rough: maps.json's summary holds the hinted centre" || fail "rough: maps.json's determined"
     r0=$("$TOOLS/relight_check" rough/maps rough/truth --relight 2>&1 | p95)
     x0=$("$TOOLS/mapstat" relative rough/maps/alpha_x.exr rough/truth/alpha_x.exr 2>&1 | p95)
     run_ok "refit rough at the hinted centre" "$SVBRDF" fit rough/fit.json --set output.folder=maps2 \
@@ -92,4 +96,10 @@ fi
 
 capture rough2 0.3 0.7 '[{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10}]'
 grep -q "$HINT" err.txt && fail "two rings: a hint about the one-ring rule" || pass "two rings: no hint"
+# two rings determine nearly every pixel, and the centre is the truth's
+t=$(truth_centre rough2)
+/usr/bin/python3 -c "import json,sys; d=json.load(open('rough2/maps/maps.json'))['summary']['determined']; \
+print('   two rings: determined', d, 'the truth\'s centre $t'); \
+sys.exit(0 if d['pixels'] > 0.6 * 6400 and abs(d['mean_roughness'] / $t - 1) < 0.1 else 1)" &&
+    pass "two rings: maps.json's determined pixels and their mean roughness" || fail "two rings: determined"
 finish
