@@ -9,7 +9,7 @@
 # lights with a median <= 1%, its standard errors honest (the errors of
 # alpha_x and of the relit signal within 2 sigma on 85-99%, issue 3's
 # range). The ring at 45 deg misses them by far (its
-# alpha_x p95 over 30%, relit p95 over 100%). GGX population, 1% noise,
+# alpha_x and relit p95 at least 5 times the alternating ring's). GGX population, 1% noise,
 # normals tilted up to 15 deg, 100 x 60. `fit` says, before any work, when
 # every light stands at one elevation, and not otherwise. Two rings at one
 # elevation (the 45 deg ring's lights as two rings of 10) are fitted as
@@ -57,14 +57,23 @@ spec zigzag/maps/alpha_x.exr zigzag/truth/alpha_x.exr --median-max 0.01 --p95-ma
     --coverage 2 0.85 0.99 && pass "alternating ring: alpha_x within 2 sigma on 85-99% of the pixels" ||
     fail "alternating ring: sigma_alpha_x"
 
-# the ring at one elevation, for contrast: the ridge leaves alpha_x free.
-# misses CHECK...: the check ran and missed its bound (exit 1; 2 is an error)
-misses() { "$@"; [ $? -eq 1 ]; }
-misses "$TOOLS/mapstat" relative flat/maps/alpha_x.exr flat/truth/alpha_x.exr --where flat/truth/ks.exr 1e-6 1e9 \
-    --p95-max 0.3 && pass "at one elevation: alpha_x p95 above 30%" ||
-    fail "at one elevation alpha_x should be far off on some pixels"
-misses "$TOOLS/relight_check" flat/maps flat/truth --relight --p95-max 1 && pass "at one elevation: relit p95 above 100%" ||
-    fail "at one elevation, relit p95 should be above 100%"
+# the ring at one elevation, for contrast: the ridge leaves alpha_x free,
+# and its p95s are at least 5 times the alternating ring's (measured: 12
+# times for alpha_x, 51% against 4.3%; 15 times relit, 121% against 8.2%).
+# A ratio, not a fixed bound, so that a better one-ring rule keeps the
+# contrast's meaning.
+p95() { "$@" | sed -n 's/.* p95 \([^ ]*\) .*/\1/p' | head -1; }
+ax_flat=$(p95 "$TOOLS/mapstat" relative flat/maps/alpha_x.exr flat/truth/alpha_x.exr --where flat/truth/ks.exr 1e-6 1e9)
+ax_zig=$(p95 "$TOOLS/mapstat" relative zigzag/maps/alpha_x.exr zigzag/truth/alpha_x.exr --where zigzag/truth/ks.exr 1e-6 1e9)
+re_flat=$(p95 "$TOOLS/relight_check" flat/maps flat/truth --relight)
+re_zig=$(p95 "$TOOLS/relight_check" zigzag/maps zigzag/truth --relight)
+echo "   p95 alpha_x: one elevation $ax_flat, alternating $ax_zig; relit: $re_flat, $re_zig"
+awk -v a="$ax_flat" -v b="$ax_zig" 'BEGIN { exit !(b > 0 && a >= 5 * b) }' &&
+    pass "at one elevation: alpha_x p95 at least 5 times the alternating ring's" ||
+    fail "at one elevation alpha_x p95 $ax_flat, alternating $ax_zig: no contrast"
+awk -v a="$re_flat" -v b="$re_zig" 'BEGIN { exit !(b > 0 && a >= 5 * b) }' &&
+    pass "at one elevation: relit p95 at least 5 times the alternating ring's" ||
+    fail "at one elevation relit p95 $re_flat, alternating $re_zig: no contrast"
 # and the flag says which: most pixels of the one, next to none of the other
 "$TOOLS/flagfrac" flat/maps/flags.exr 0 100 5 --min 0.3 &&
     "$TOOLS/flagfrac" zigzag/maps/flags.exr 0 100 5 --max 0.02 &&
@@ -77,7 +86,6 @@ misses "$TOOLS/relight_check" flat/maps flat/truth --relight --p95-max 1 && pass
 run_ok "fit two rings at 45 deg" "$SVBRDF" fit split/fit.json
 grep "every light at 45.0 deg elevation: .* fixed by fit.one_ring_rule" err.txt >/dev/null &&
     pass "fit: two rings at one elevation said" || fail "fit should say the two rings stand at one elevation"
-p95() { "$@" | sed -n 's/.* p95 \([^ ]*\) .*/\1/p' | head -1; }
 ax_one=$(p95 "$TOOLS/mapstat" relative flat/maps/alpha_x.exr flat/truth/alpha_x.exr --where flat/truth/ks.exr 1e-6 1e9)
 ax_two=$(p95 "$TOOLS/mapstat" relative split/maps/alpha_x.exr split/truth/alpha_x.exr --where split/truth/ks.exr 1e-6 1e9)
 re_one=$(p95 "$TOOLS/relight_check" flat/maps flat/truth --relight)
