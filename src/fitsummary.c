@@ -72,8 +72,8 @@ void sv_fit_rule_hint(const sv_fit_config *cfg, const sv_fit_tally *t)
         return;
     sv_info("fit: the %.1f%% of the pixels whose roughness this capture determines (sigma_alpha_x and "
             "sigma_alpha_y under 10%%) have a mean roughness sqrt(alpha_x alpha_y) of %.3g (geometric "
-            "mean), %.1f times the one-ring rule's %.3g that the others were pulled towards; where the "
-            "material is of one kind, --set fit.one_ring_rule.alpha=%.3g centres them on it "
+            "mean), %.1f times the one-ring rule's %.3g that the others were pulled towards; for a "
+            "material of one kind, --set fit.one_ring_rule.alpha=%.3g centres the rule on it instead "
             "(docs/fit.md, \"The one-ring rule\")\n", 100.0 * (double)t->determined / (double)t->pixels,
             centre, ratio, cfg->fit.prior_alpha, centre);
 }
