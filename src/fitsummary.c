@@ -54,6 +54,11 @@ void sv_fit_tally_band(sv_fit_tally *t, const float *params, const uint32_t *fla
     t->pixels += (long long)npix;
 }
 
+double sv_fit_tally_centre(const sv_fit_tally *t)
+{
+    return t->determined > 0 ? exp(t->determined_log_sum / (double)t->determined) : NAN;
+}
+
 /* One elevation leaves the roughness of most pixels to the rule's prior,
  * centred on fit.one_ring_rule.alpha (docs/fit.md, "The one-ring rule");
  * the pixels whose roughness the capture determines anyway (tilted
@@ -67,7 +72,7 @@ void sv_fit_rule_hint(const sv_fit_config *cfg, const sv_fit_tally *t)
     if (cfg->fit.prior_weight <= 0 || cfg->fit.estimate_only || t->pixels <= 0 || t->determined < 100 ||
         t->determined < t->pixels / 20)
         return;
-    double centre = exp(t->determined_log_sum / (double)t->determined), ratio = centre / cfg->fit.prior_alpha;
+    double centre = sv_fit_tally_centre(t), ratio = centre / cfg->fit.prior_alpha;
     if (ratio < 1.5 && ratio > 1 / 1.5)
         return;
     sv_info("fit: the %.1f%% of the pixels whose roughness this capture determines (sigma_alpha_x and "

@@ -34,6 +34,10 @@ typedef struct {
  * (kernels/params.h), FLAGS one word a pixel. */
 void sv_fit_tally_band(sv_fit_tally *t, const float *params, const uint32_t *flags, size_t npix);
 
+/* the geometric mean of the determined pixels' sqrt(alpha_x alpha_y);
+ * NaN where there are none */
+double sv_fit_tally_centre(const sv_fit_tally *t);
+
 /* fit.retry_residual far above the residuals most pixels reach */
 void sv_fit_retry_hint(const sv_fit_config *cfg, const long *hist, long total);
 /* over 1% of the samples saturated, none filled by a bracket */

@@ -334,8 +334,7 @@ static cJSON *manifest(const sv_maps *m)
         cJSON *det = cJSON_AddObjectToObject(sum, "determined");
         cJSON_AddNumberToObject(det, "pixels", (double)m->tally.determined);
         if (m->tally.determined > 0) {
-            snprintf(median, sizeof median, "%.3g",
-                     exp(m->tally.determined_log_sum / (double)m->tally.determined));
+            snprintf(median, sizeof median, "%.3g", sv_fit_tally_centre(&m->tally));
             cJSON_AddNumberToObject(det, "mean_roughness", strtod(median, NULL));
         } else {
             cJSON_AddNullToObject(det, "mean_roughness");
