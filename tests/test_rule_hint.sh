@@ -42,16 +42,34 @@ p95() { sed -n 's/.* p95 \([0-9.e+-]*\).*/\1/p' | head -1; }
 # hinted: the centre the hint names in err.txt, or nothing
 hinted() { sed -n 's/.*fit\.one_ring_rule\.alpha=\([0-9.e+-]*\) .*/\1/p' err.txt | head -1; }
 
+# refit_at_hint NAME: shows the hint and the truth's centre, sets $a (the
+# hinted centre) and $t (the truth's), and refits NAME at $a into
+# NAME/maps2; fails where there is no hint
+refit_at_hint() {
+    grep "$HINT" err.txt
+    a=$(hinted)
+    t=$(truth_centre $1)
+    echo "   $1: hinted centre $a, the truth's $t"
+    [ -n "$a" ] || { fail "$1: no hint to re-centre the rule"; return 1; }
+    run_ok "refit $1 at the hinted centre" "$SVBRDF" fit $1/fit.json --set output.folder=maps2 \
+        --set fit.one_ring_rule.alpha="$a"
+}
+
+# p95s NAME: the relit error's and alpha_x's p95 at the rule's default
+# (NAME/maps, in $r0 and $x0) and at the hinted centre (maps2: $r1, $x1)
+p95s() {
+    r0=$("$TOOLS/relight_check" $1/maps $1/truth --relight 2>&1 | p95)
+    r1=$("$TOOLS/relight_check" $1/maps2 $1/truth --relight 2>&1 | p95)
+    x0=$("$TOOLS/mapstat" relative $1/maps/alpha_x.exr $1/truth/alpha_x.exr 2>&1 | p95)
+    x1=$("$TOOLS/mapstat" relative $1/maps2/alpha_x.exr $1/truth/alpha_x.exr 2>&1 | p95)
+    echo "   $1: relit p95 $r0 -> $r1, alpha_x p95 $x0 -> $x1"
+}
+
 ONE='[{"theta_i": 45, "n": 20, "phi0": 5}]'
 
 capture rough 0.3 0.7 "$ONE"
-grep "$HINT" err.txt
-a=$(hinted)
-t=$(truth_centre rough)
-echo "   rough: hinted centre $a, the truth's $t"
-if [ -z "$a" ]; then
-    fail "rough: no hint to re-centre the rule"
-else
+if refit_at_hint rough; then
+    grep -q "$HINT" err.txt && fail "rough: the hint again at its own centre"
     awk -v a="$a" -v t="$t" 'BEGIN { exit !(a < 1.25 * t && a > t / 1.25) }' &&
         pass "rough: the hinted centre within a factor 1.25 of the truth's" ||
         fail "rough: hinted centre $a, the truth's $t"
@@ -59,14 +77,7 @@ else
     /usr/bin/python3 -c "import json,sys; d=json.load(open('rough/maps/maps.json'))['summary']['determined']; \
 sys.exit(0 if d['mean_roughness'] == float('$a') and 0.05 * 6400 < d['pixels'] < 6400 else 1)" &&
         pass "rough: maps.json's summary holds the hinted centre" || fail "rough: maps.json's determined"
-    r0=$("$TOOLS/relight_check" rough/maps rough/truth --relight 2>&1 | p95)
-    x0=$("$TOOLS/mapstat" relative rough/maps/alpha_x.exr rough/truth/alpha_x.exr 2>&1 | p95)
-    run_ok "refit rough at the hinted centre" "$SVBRDF" fit rough/fit.json --set output.folder=maps2 \
-        --set fit.one_ring_rule.alpha="$a"
-    grep -q "$HINT" err.txt && fail "rough: the hint again at its own centre"
-    r1=$("$TOOLS/relight_check" rough/maps2 rough/truth --relight 2>&1 | p95)
-    x1=$("$TOOLS/mapstat" relative rough/maps2/alpha_x.exr rough/truth/alpha_x.exr 2>&1 | p95)
-    echo "   rough: relit p95 $r0 -> $r1, alpha_x p95 $x0 -> $x1"
+    p95s rough
     awk -v a="$r0" -v b="$r1" 'BEGIN { exit !(b <= 0.75 * a) }' &&
         pass "rough: relit p95 down by a quarter at the hinted centre" || fail "rough: relit p95 $r0 -> $r1"
     awk -v a="$x0" -v b="$x1" 'BEGIN { exit !(b <= 0.75 * a) }' &&
@@ -74,22 +85,11 @@ sys.exit(0 if d['mean_roughness'] == float('$a') and 0.05 * 6400 < d['pixels'] <
 fi
 
 capture sharp 0.02 0.1 "$ONE"
-grep "$HINT" err.txt
-a=$(hinted)
-t=$(truth_centre sharp)
-echo "   sharp: hinted centre $a, the truth's $t"
-if [ -z "$a" ]; then
-    fail "sharp: no hint to re-centre the rule"
-else
+if refit_at_hint sharp; then
     awk -v a="$a" -v t="$t" 'BEGIN { exit !(a < 0.35 / 1.5 && a < 1.6 * t && a > t / 1.6) }' &&
         pass "sharp: the hinted centre below the rule's, within a factor 1.6 of the truth's" ||
         fail "sharp: hinted centre $a, the truth's $t"
-    x0=$("$TOOLS/mapstat" relative sharp/maps/alpha_x.exr sharp/truth/alpha_x.exr 2>&1 | p95)
-    run_ok "refit sharp at the hinted centre" "$SVBRDF" fit sharp/fit.json --set output.folder=maps2 \
-        --set fit.one_ring_rule.alpha="$a"
-    x1=$("$TOOLS/mapstat" relative sharp/maps2/alpha_x.exr sharp/truth/alpha_x.exr 2>&1 | p95)
-    echo "   sharp: alpha_x p95 $x0 -> $x1 (relit, reported: $("$TOOLS/relight_check" sharp/maps2 \
-        sharp/truth --relight 2>&1 | sed -n 's/.*\(median.*\)/\1/p'))"
+    p95s sharp   # the relit p95 is reported only: it grows (docs/fit.md)
     awk -v a="$x0" -v b="$x1" 'BEGIN { exit !(b <= 0.8 * a) }' &&
         pass "sharp: alpha_x p95 down by a fifth" || fail "sharp: alpha_x p95 $x0 -> $x1"
 fi
