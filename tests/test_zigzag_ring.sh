@@ -86,11 +86,9 @@ awk -v a="$re_flat" -v b="$re_zig" 'BEGIN { exit !(b > 0 && a >= 5 * b) }' &&
 run_ok "fit two rings at 45 deg" "$SVBRDF" fit split/fit.json
 grep "every light at 45.0 deg elevation: .* fixed by fit.one_ring_rule" err.txt >/dev/null &&
     pass "fit: two rings at one elevation said" || fail "fit should say the two rings stand at one elevation"
-ax_one=$(p95 "$TOOLS/mapstat" relative flat/maps/alpha_x.exr flat/truth/alpha_x.exr --where flat/truth/ks.exr 1e-6 1e9)
 ax_two=$(p95 "$TOOLS/mapstat" relative split/maps/alpha_x.exr split/truth/alpha_x.exr --where split/truth/ks.exr 1e-6 1e9)
-re_one=$(p95 "$TOOLS/relight_check" flat/maps flat/truth --relight)
 re_two=$(p95 "$TOOLS/relight_check" split/maps split/truth --relight)
-awk -v a="${ax_one:-0}" -v b="${ax_two:-1e9}" -v c="${re_one:-0}" -v d="${re_two:-1e9}" 'BEGIN {
+awk -v a="${ax_flat:-0}" -v b="${ax_two:-1e9}" -v c="${re_flat:-0}" -v d="${re_two:-1e9}" 'BEGIN {
     printf "p95 alpha_x: one ring %s, two at one elevation %s; relit: %s, %s\n", a, b, c, d
     exit !(a > 0 && c > 0 && b <= 1.25 * a && d <= 1.25 * c) }' &&
     pass "two rings at one elevation: fitted as one ring is" || fail "two rings at one elevation"
