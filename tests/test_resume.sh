@@ -6,7 +6,8 @@
 # by SIGTERM says how many bands it keeps, removes the folder's lock file,
 # ends by the signal, and resumes to the same outputs.  A synth stopped by SIGTERM stops at its next band,
 # removes its unfinished files and its lock, leaves the capture that was
-# in its folder as it was, says so, and ends by the signal.
+# in its folder as it was, says so, and ends by the signal; stopped twice,
+# it ends at once, and a later synth replaces what it left.
 . "$SRCDIR/tests/lib.sh"
 
 # same_as_whole DIR: DIR holds the uninterrupted run's files (whole/), each
@@ -102,4 +103,36 @@ left=$(find c -name '*.partial' -o -name .svbrdf-lock | head -3)
 [ -z "$left" ] && pass "synth after SIGTERM: no unfinished file, no lock" || fail "synth after SIGTERM left $left"
 diff -r c_before c >/dev/null && pass "synth after SIGTERM: the earlier capture untouched" ||
     fail "synth after SIGTERM changed the earlier capture: $(diff -rq c_before c | head -3)"
+
+# the same signal twice ends the synth at once, inside its band (bands of
+# 200 rows of 800 pixels: some 1.4 s each, where the second signal follows
+# the first's line within 50 ms): no closing line, the .partial files
+# left, the earlier capture's own files as they were; a later synth into
+# the folder replaces what it left (docs/synth.md)
+"$SVBRDF" synth --progress 0.001 --set width=800 --set height=800 --set tile.rows=200 s.json >/dev/null \
+    2>stwice.txt &
+pid=$!
+for i in $(seq 1 600); do
+    grep -q "^synth: band 1/4" stwice.txt && break
+    sleep 0.05
+done
+kill -TERM $pid 2>/dev/null
+for i in $(seq 1 100); do
+    grep -q "stopping after this band" stwice.txt && break
+    sleep 0.01
+done
+kill -TERM $pid 2>/dev/null
+wait $pid
+st=$?
+[ $st -eq 143 ] && pass "synth stopped by SIGTERM twice: status 143" || fail "synth stopped twice: status $st"
+grep -q "interrupted by" stwice.txt && fail "synth stopped twice finished its band: $(cat stwice.txt)" ||
+    pass "synth stopped twice: ended at once, inside the band"
+[ -n "$(find c -name '*.partial' | head -1)" ] && pass "synth stopped twice: its .partial files left" ||
+    fail "synth stopped twice: no .partial file (did it end at once?)"
+diff -r -x '*.partial' -x .svbrdf-lock c_before c >/dev/null &&
+    pass "synth stopped twice: the earlier capture's files untouched" ||
+    fail "synth stopped twice changed the earlier capture: $(diff -rq -x '*.partial' c_before c | head -3)"
+run_ok "synth again into the folder" "$SVBRDF" synth --quiet s.json
+left=$(find c -name '*.partial' | head -3)
+[ -z "$left" ] && pass "synth again: what the stopped one left is replaced" || fail "synth again left $left"
 finish
