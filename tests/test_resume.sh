@@ -83,15 +83,22 @@ killed_after_bands cut2 2 "$SVBRDF" fit --quiet --tile 4 --out cut2 c/fit.json
 [ $? -ne 0 ] && grep -q "had another configuration, band height" err.txt &&
     pass "resume with another band height is refused" || fail "resume with another band height"
 
+# wait_for PATTERN FILE N STEP: until a line of FILE matches PATTERN, at
+# most N looks STEP seconds apart
+wait_for() {
+    for i in $(seq 1 $3); do
+        grep -q "$1" "$2" && return 0
+        sleep $4
+    done
+    return 1
+}
+
 # synth into the folder of capture c, bigger (150 bands of 4 rows), stopped
 # once its first band is done (its progress line says so)
 cp -r c c_before
 "$SVBRDF" synth --progress 0.001 --set width=400 --set height=600 --set tile.rows=4 s.json >/dev/null 2>sterm.txt &
 pid=$!
-for i in $(seq 1 600); do
-    grep -q "^synth: band 1/150" sterm.txt && break
-    sleep 0.05
-done
+wait_for "^synth: band 1/150" sterm.txt 600 0.05
 kill -TERM $pid 2>/dev/null
 wait $pid
 st=$?
@@ -112,15 +119,9 @@ diff -r c_before c >/dev/null && pass "synth after SIGTERM: the earlier capture 
 "$SVBRDF" synth --progress 0.001 --set width=800 --set height=800 --set tile.rows=200 s.json >/dev/null \
     2>stwice.txt &
 pid=$!
-for i in $(seq 1 600); do
-    grep -q "^synth: band 1/4" stwice.txt && break
-    sleep 0.05
-done
+wait_for "^synth: band 1/4" stwice.txt 600 0.05
 kill -TERM $pid 2>/dev/null
-for i in $(seq 1 100); do
-    grep -q "stopping after this band" stwice.txt && break
-    sleep 0.01
-done
+wait_for "stopping after this band" stwice.txt 100 0.01
 kill -TERM $pid 2>/dev/null
 wait $pid
 st=$?
