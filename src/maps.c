@@ -316,12 +316,12 @@ static cJSON *manifest(const sv_maps *m)
     }
     if (m->tally.pixels > 0) {   /* a fit: its pixels, their median residual, the pixels each flag marks */
         cJSON *sum = cJSON_AddObjectToObject(root, "summary"), *by;
-        char median[32];
+        char digits[32];   /* a figure to the 3 digits the closing lines print */
         cJSON_AddNumberToObject(sum, "pixels", (double)m->tally.pixels);
         /* to the 3 digits the fit's summary line gives: the histogram's
          * bins are 2.3% wide */
-        snprintf(median, sizeof median, "%.3g", sv_res_median(m->tally.hist, (long)m->tally.pixels));
-        cJSON_AddNumberToObject(sum, "median_residual", strtod(median, NULL));
+        snprintf(digits, sizeof digits, "%.3g", sv_res_median(m->tally.hist, (long)m->tally.pixels));
+        cJSON_AddNumberToObject(sum, "median_residual", strtod(digits, NULL));
         by = cJSON_AddObjectToObject(sum, "flagged");
         for (size_t i = 0; i < sizeof fl / sizeof fl[0]; i++) {
             int b = 0;
@@ -334,8 +334,8 @@ static cJSON *manifest(const sv_maps *m)
         cJSON *det = cJSON_AddObjectToObject(sum, "determined");
         cJSON_AddNumberToObject(det, "pixels", (double)m->tally.determined);
         if (m->tally.determined > 0) {
-            snprintf(median, sizeof median, "%.3g", sv_fit_tally_centre(&m->tally));
-            cJSON_AddNumberToObject(det, "mean_roughness", strtod(median, NULL));
+            snprintf(digits, sizeof digits, "%.3g", sv_fit_tally_centre(&m->tally));
+            cJSON_AddNumberToObject(det, "mean_roughness", strtod(digits, NULL));
         } else {
             cJSON_AddNullToObject(det, "mean_roughness");
         }

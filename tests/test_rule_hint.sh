@@ -36,7 +36,7 @@ truth_centre() {
         awk '$1 == "truth" { s += 0.5 * log($8 * $9); n++ } END { printf "%.4f\n", exp(s / n) }'
 }
 
-# p95 FIELD OUTPUT: the p95 a tool printed
+# p95: the p95 in what a tool printed, read from stdin
 p95() { sed -n 's/.* p95 \([0-9.e+-]*\).*/\1/p' | head -1; }
 
 # hinted: the centre the hint names in err.txt, or nothing
@@ -96,7 +96,8 @@ fi
 
 capture rough2 0.3 0.7 '[{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10}]'
 grep -q "$HINT" err.txt && fail "two rings: a hint about the one-ring rule" || pass "two rings: no hint"
-# two rings determine nearly every pixel, and the centre is the truth's
+# two rings determine most pixels (66% here: those with alpha_x at its
+# bound of 1 are left out), and their centre is near the truth's
 t=$(truth_centre rough2)
 /usr/bin/python3 -c "import json,sys; d=json.load(open('rough2/maps/maps.json'))['summary']['determined']; \
 print('   two rings: determined', d, 'the truth\'s centre $t'); \
