@@ -90,6 +90,22 @@ sv_checkpoint *sv_checkpoint_open(const char *outdir, const char *key, int resum
     return c;
 }
 
+double sv_checkpoint_kept_alpha(const char *outdir, const char *key)
+{
+    char kpath[PATH_MAX + 32], old[128] = "";
+    size_t n = strlen(key);
+    FILE *f;
+    snprintf(kpath, sizeof kpath, "%s/.svbrdf-bands/run.key", outdir);
+    if (!(f = fopen(kpath, "r")))
+        return 0;
+    int got = fgets(old, sizeof old, f) != NULL;
+    fclose(f);
+    if (!got || strncmp(old, key, n) != 0 || strncmp(old + n, " alpha=", 7) != 0)
+        return 0;
+    double a = strtod(old + n + 7, NULL);
+    return a > 0 && a <= 1 ? a : 0;
+}
+
 static long expected_size(int npix)
 {
     return (long)sizeof magic + 8 + (long)npix * (SV_P_COUNT * 4 + 4);

@@ -15,6 +15,9 @@ typedef struct sv_checkpoint sv_checkpoint;
 /* key names the run (configuration, band height, size, device): resume
  * requires the same key; a fresh run clears what an earlier one left. */
 sv_checkpoint *sv_checkpoint_open(const char *outdir, const char *key, int resume);
+/* Where the interrupted run in outdir was a recentred pass of the run
+ * named key (its key: key, then " alpha=A"; fit.c run_key): A; else 0. */
+double sv_checkpoint_kept_alpha(const char *outdir, const char *key);
 /* 1 if band b is stored whole for npix pixels. */
 int sv_checkpoint_has(const sv_checkpoint *c, int band, int npix);
 int sv_checkpoint_load(const sv_checkpoint *c, int band, int npix, float *params, uint32_t *flags);

@@ -395,14 +395,24 @@ static int parse_fit(const cJSON *root, int one_ring, sv_fit_settings *fs)
     r = f ? cJSON_GetObjectItemCaseSensitive(f, "one_ring_rule") : NULL;
     if (r && sv_jkeys(r, "fit.one_ring_rule", rkeys))
         return -1;
+    /* "auto": the first pass at the default centre, a second where the
+     * capture says its material lies elsewhere (fit.c) */
+    const cJSON *a = r ? cJSON_GetObjectItemCaseSensitive(r, "alpha") : NULL;
+    fs->prior_auto = cJSON_IsString(a) && !strcmp(a->valuestring, "auto");
+    if (cJSON_IsString(a) && !fs->prior_auto)
+        return sv_error("fit.one_ring_rule.alpha: '%s' is neither a number in [0.01, 1] nor \"auto\"",
+                        a->valuestring);
+    fs->prior_alpha = 0.35;
     if (sv_jenum(r, "fit.one_ring_rule", "prior", priors, 0, &prior) ||
-        sv_jnumber(r, "fit.one_ring_rule", "alpha", 0.35, 0.01, 1, &fs->prior_alpha) ||
+        (!fs->prior_auto && sv_jnumber(r, "fit.one_ring_rule", "alpha", 0.35, 0.01, 1, &fs->prior_alpha)) ||
         sv_jnumber(r, "fit.one_ring_rule", "weight", 1, 0, 100, &fs->prior_weight))
         return -1;
     /* the rule fixes what one ring, or several at one elevation, leave
      * free; rings at several elevations need none */
     if (prior == 1 || !one_ring)
         fs->prior_weight = 0;
+    if (fs->prior_weight == 0)   /* no rule, nothing to centre */
+        fs->prior_auto = 0;
     return 0;
 }
 

@@ -138,7 +138,12 @@ static void run_key(const sv_fit_config *cfg, const sv_fit_device *devs, int nde
         snprintf(extra, sizeof extra, "|%s|%s", devs[k].cl->info.name, devs[k].cl->info.driver);
         hash = sv_fnv1a(hash, extra, strlen(extra));
     }
-    snprintf(out, n, "%016llx", (unsigned long long)hash);
+    /* a recentred pass (fit.one_ring_rule.alpha "auto") names its centre,
+     * which --resume reads back (sv_checkpoint_kept_alpha) */
+    if (cfg->fit.prior_auto == SV_RULE_AUTO_CENTRED)
+        snprintf(out, n, "%016llx alpha=%.9g", (unsigned long long)hash, cfg->fit.prior_alpha);
+    else
+        snprintf(out, n, "%016llx", (unsigned long long)hash);
 }
 
 /* Opens the selected devices (several: docs/fit.md, "Several devices"). */
@@ -150,7 +155,40 @@ static int open_devices(const sv_device_sel *sel, sv_fit_device *devs, int ndev)
     return 0;
 }
 
-int sv_run_fit(const sv_fit_config *cfg)
+/* fit.one_ring_rule.alpha "auto", after the first pass: says what it
+ * found, and gives the centre to fit every pixel again at (0: none). */
+static double rule_auto_say(const sv_fit_config *cfg, const sv_fit_tally *t)
+{
+    double centre = sv_fit_rule_recentre(cfg, t), share = t->pixels > 0 ? (double)t->determined / t->pixels : 0;
+    if (centre > 0)
+        sv_info("fit: one_ring_rule.alpha \"auto\": the %.1f%% of the pixels whose roughness this capture "
+                "determines have a mean roughness sqrt(alpha_x alpha_y) of %.3g (geometric mean), %.1f "
+                "times the %.3g the others were pulled towards: every pixel is fitted again with the rule "
+                "centred on %.3g, and its maps replace these\n", 100 * share, centre,
+                centre / cfg->fit.prior_alpha, cfg->fit.prior_alpha, centre);
+    else if (t->determined >= 100 && t->determined >= t->pixels / 20)
+        sv_info("fit: one_ring_rule.alpha \"auto\": the %.1f%% of the pixels whose roughness this capture "
+                "determines have a mean roughness of %.3g, within a factor 1.5 of %.3g: the rule stays "
+                "centred there, no second pass\n", 100 * share, sv_fit_tally_centre(t), cfg->fit.prior_alpha);
+    else
+        sv_info("fit: one_ring_rule.alpha \"auto\": %.1f%% of the pixels (%lld) have a roughness this "
+                "capture determines, short of the 5%% and 100 a centre needs (normals within a degree or "
+                "two of upright determine none): the rule stays centred on %.3g, no second pass\n",
+                100 * share, t->determined, cfg->fit.prior_alpha);
+    return centre;
+}
+
+/* What a pass leaves for the next (fit.one_ring_rule.alpha "auto"): the
+ * centre to refit at (0: none), and whether the pass only found that an
+ * interrupted run had reached its refit, which resumes (nothing fitted). */
+typedef struct {
+    double recentre;
+    int refit_kept;
+} fit_pass_out;
+
+/* One pass over the capture, into the output folder; *lockp, the folder's
+ * lock, is taken by the first pass and released by the caller. */
+static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *po)
 {
     sv_capture *cap = NULL;
     sv_geometry geo = {0};
@@ -163,7 +201,6 @@ int sv_run_fit(const sv_fit_config *cfg)
     const int me = sv_mpi_world.rank, ranks = sv_mpi_world.size, root = me == 0;
     sv_maps *maps = NULL;
     sv_checkpoint *ck = NULL;
-    sv_outlock *lock = NULL;   /* rank 0's: the folder is this run's alone */
     int reused = 0, clip_said = 0, clip_next = 0, bracket_said = 0;
     float *samples[2] = {NULL, NULL}, *params_buf[2] = {NULL, NULL};
     sv_fit_tally tally = {0};   /* rank 0's: every band's pixels, for the closing summary */
@@ -214,8 +251,8 @@ int sv_run_fit(const sv_fit_config *cfg)
     /* no other run may write the folder (nor its dry run find it held);
      * taken once every rank has its device, so that a rank that has none
      * stops the run before the folder holds anything */
-    if (root && (cfg->dry_run ? sv_outlock_check(cfg->output.folder)
-                              : !(lock = sv_outlock_take(cfg->output.folder, "svbrdf fit"))))
+    if (root && !*lockp && (cfg->dry_run ? sv_outlock_check(cfg->output.folder)
+                                         : !(*lockp = sv_outlock_take(cfg->output.folder, "svbrdf fit"))))
         goto done;
     char text[256];   /* the flat field's and the light scales' summaries */
     if (cap->flat.coef)
@@ -336,7 +373,10 @@ int sv_run_fit(const sv_fit_config *cfg)
                 cfg->nbrackets == 1 ? "" : "s", cfg->nbrackets == 1 ? "" : "s", list,
                 cfg->nbrackets == 1 ? "s" : "");
     }
-    if (cfg->nsets > 0) {   /* what the configuration was read with, before any work */
+    /* what the configuration was read with, before any work (a refit's
+     * first pass said it) */
+    const int refit = cfg->fit.prior_auto == SV_RULE_AUTO_CENTRED;
+    if (cfg->nsets > 0 && !refit) {
         char list[1024];
         size_t used = 0;
         list[0] = '\0';
@@ -346,7 +386,8 @@ int sv_run_fit(const sv_fit_config *cfg)
         }
         sv_info("fit: %s read with %d --set: %s\n", cfg->file, cfg->nsets, list);
     }
-    sv_fit_hint_one_elevation(cfg);
+    if (!refit)
+        sv_fit_hint_one_elevation(cfg);
     if (ranks > 1)
         sv_info("fit: %d processes (mpirun): band b is fitted by rank b mod %d, each on its own device; "
                 "rank 0 writes (its own figures below)\n", ranks, ranks);
@@ -371,6 +412,20 @@ int sv_run_fit(const sv_fit_config *cfg)
                 "`svbrdf inspect`)\n", geo.nimages, cfg->nbrackets ? " and their brackets'" : "",
                 ndev > 1 ? "s" : "", nbands, nbands == 1 ? "" : "s", band, cfg->memory_limit_mb,
                 cfg->fit.estimate_only ? " (Fourier estimates only)" : "", cfg->output.folder);
+        if (cfg->fit.prior_auto == 1 && !cfg->fit.estimate_only)
+            sv_info("fit: dry run: with fit.one_ring_rule.alpha \"auto\" they are fitted again, centred "
+                    "elsewhere, where the first pass finds this material's roughness far from 0.35\n");
+        rc = 0;
+        goto done;
+    }
+    char key[96];
+    run_key(cfg, devs, ndev, band, w, h, key, sizeof key);
+    if (root && cfg->resume && cfg->fit.prior_auto == 1 &&
+        (po->recentre = sv_checkpoint_kept_alpha(cfg->output.folder, key)) > 0) {
+        /* interrupted in its refit: this pass was done; the refit resumes */
+        sv_info("fit: --resume: the interrupted run had fitted its first pass and was refitting with "
+                "one_ring_rule.alpha \"auto\" at %.3g: it goes on there\n", po->recentre);
+        po->refit_kept = 1;
         rc = 0;
         goto done;
     }
@@ -381,16 +436,14 @@ int sv_run_fit(const sv_fit_config *cfg)
                              {irradiance[0], irradiance[1], irradiance[2]}, !cfg->fit.estimate_only,
                              warps ? "warps.json" : NULL, (const char *const *)cfg->sets, cfg->nsets,
                              cap->light_scale, cap->light_scale ? cap->nimages : 0,
-                             (const char *const *)cfg->inputs, cfg->ninputs};
+                             (const char *const *)cfg->inputs, cfg->ninputs,
+                             cfg->fit.estimate_only ? 0 : cfg->fit.prior_weight > 0 ? cfg->fit.prior_alpha : 0,
+                             cfg->fit.prior_weight, cfg->fit.prior_auto != 0};
         if (root && !(maps = sv_maps_create(&spec)))
             goto done;
     }
-    {
-        char key[64];
-        run_key(cfg, devs, ndev, band, w, h, key, sizeof key);
-        if (root && !(ck = sv_checkpoint_open(cfg->output.folder, key, cfg->resume)))
-            goto done;
-    }
+    if (root && !(ck = sv_checkpoint_open(cfg->output.folder, key, cfg->resume)))
+        goto done;
     t0 = sv_now();
     sv_progress_begin(&prog);
     /* under mpirun a run is resumed as one process, and compare resumes
@@ -399,7 +452,7 @@ int sv_run_fit(const sv_fit_config *cfg)
         char kept[PATH_MAX + 16];
         snprintf(kept, sizeof kept, "%s/.svbrdf-bands", cfg->output.folder);
         sv_interrupt_arm(kept, (h + band - 1) / band, sv_progress_on_screen(&prog),
-                         lock ? sv_outlock_file(lock) : NULL);
+                         *lockp ? sv_outlock_file(*lockp) : NULL);
     }
     if (sv_prefetch_start(&pf, cap, h < band ? h : band, samples[0], mask[0]))
         goto done;
@@ -518,12 +571,16 @@ int sv_run_fit(const sv_fit_config *cfg)
                 sv_info(" %s %.1f%%", names[b], 100.0 * tally.nflag[b] / total);
         sv_info("\n");
         sv_fit_retry_hint(cfg, tally.hist, total);
-        sv_fit_rule_hint(cfg, &tally);
+        if (cfg->fit.prior_auto == 1 && !cfg->fit.estimate_only)
+            po->recentre = rule_auto_say(cfg, &tally);
+        else
+            sv_fit_rule_hint(cfg, &tally);
         sv_fit_saturation_hint(cap);
         sv_fit_ks_max_hint(cfg, ks_capped, total);
         char shown[PATH_MAX];
         sv_shown_path(shown, sizeof shown, cfg->output.folder);
-        printf("maps written to %s (manifest %s/maps.json)\n", shown, shown);
+        if (po->recentre <= 0)   /* else the refit's are */
+            printf("maps written to %s (manifest %s/maps.json)\n", shown, shown);
     }
 done:
     if (pf.task.running || pw.task.running) {   /* a failure while a band was being read or written */
@@ -536,7 +593,6 @@ done:
     sv_interrupt_disarm();
     sv_checkpoint_close(ck);   /* kept on failure: --resume continues from it */
     sv_maps_abort(maps);
-    sv_outlock_release(lock);   /* after the .partial files are gone */
     for (int k = 0; k < ndev; k++)
         sv_fitdev_release(&devs[k]);
     sv_capture_close(cap);
@@ -553,5 +609,29 @@ done:
     }
     if (rc && ranks > 1)
         sv_error_prefix("rank %d of %d: ", me, ranks);
+    return rc;
+}
+
+int sv_run_fit(const sv_fit_config *cfg)
+{
+    sv_outlock *lock = NULL;   /* rank 0's: the folder is this run's alone, through both passes */
+    fit_pass_out po = {0, 0};
+    int rc = fit_pass(cfg, &lock, &po);
+    if (rc == 0 && cfg->fit.prior_auto == 1 && !cfg->dry_run && !cfg->fit.estimate_only) {
+        if (sv_mpi_world.size > 1) {   /* rank 0 counted the pixels: every rank refits, or none */
+            int code = sv_mpi_world.rank == 0 ? (int)lround(po.recentre * 1e6) : INT_MAX;
+            rc = sv_mpi_min_int(&code);
+            po.recentre = code / 1e6;
+        }
+        if (rc == 0 && po.recentre > 0) {
+            sv_fit_config again = *cfg;   /* shallow: cfg keeps what it points to */
+            again.fit.prior_alpha = po.recentre;
+            again.fit.prior_auto = SV_RULE_AUTO_CENTRED;
+            again.resume = po.refit_kept;
+            fit_pass_out last = {0, 0};
+            rc = fit_pass(&again, &lock, &last);
+        }
+    }
+    sv_outlock_release(lock);   /* after the .partial files are gone */
     return rc;
 }

@@ -7,6 +7,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 /* Quantiles of the relative residual from a histogram (bounded memory,
  * whatever the image size): 100 bins per decade (2.3% wide) from 1e-8 to
@@ -67,20 +68,34 @@ double sv_fit_tally_centre(const sv_fit_tally *t)
  * population it lies within 20% of the truth's, and one of a factor 1.5
  * or more from the rule's is worth a rerun (measured in docs/fit.md).
  * Said where at least 5% of the pixels, and 100, are determined. */
-void sv_fit_rule_hint(const sv_fit_config *cfg, const sv_fit_tally *t)
+double sv_fit_rule_recentre(const sv_fit_config *cfg, const sv_fit_tally *t)
 {
+    char digits[32];
     if (cfg->fit.prior_weight <= 0 || cfg->fit.estimate_only || t->pixels <= 0 || t->determined < 100 ||
         t->determined < t->pixels / 20)
-        return;
-    double centre = sv_fit_tally_centre(t), ratio = centre / cfg->fit.prior_alpha;
+        return 0;
+    double ratio = sv_fit_tally_centre(t) / cfg->fit.prior_alpha;
     if (ratio < 1.5 && ratio > 1 / 1.5)
+        return 0;
+    /* the figure the hint prints, so that "auto" and the --set it names
+     * fit the same */
+    snprintf(digits, sizeof digits, "%.3g", sv_fit_tally_centre(t));
+    return strtod(digits, NULL);
+}
+
+void sv_fit_rule_hint(const sv_fit_config *cfg, const sv_fit_tally *t)
+{
+    double centre = sv_fit_rule_recentre(cfg, t);
+    if (centre <= 0)
         return;
     sv_info("fit: the %.1f%% of the pixels whose roughness this capture determines (sigma_alpha_x and "
             "sigma_alpha_y under 10%%) have a mean roughness sqrt(alpha_x alpha_y) of %.3g (geometric "
             "mean), %.1f times the one-ring rule's %.3g that the others were pulled towards; for a "
             "material of one kind, --set fit.one_ring_rule.alpha=%.3g centres the rule on it instead "
-            "(docs/fit.md, \"The one-ring rule\")\n", 100.0 * (double)t->determined / (double)t->pixels,
-            centre, ratio, cfg->fit.prior_alpha, centre);
+            "(\"auto\" refits so by itself wherever this would be said; docs/fit.md, \"The one-ring "
+            "rule\")\n",
+            100.0 * (double)t->determined / (double)t->pixels, centre, centre / cfg->fit.prior_alpha,
+            cfg->fit.prior_alpha, centre);
 }
 
 /* The pixels whose residual lies in [lo, hi), from the same histogram. */

@@ -42,8 +42,12 @@ double sv_fit_tally_centre(const sv_fit_tally *t);
 void sv_fit_retry_hint(const sv_fit_config *cfg, const long *hist, long total);
 /* over 1% of the samples saturated, none filled by a bracket */
 void sv_fit_saturation_hint(const sv_capture *cap);
-/* every light at one elevation, and the pixels whose roughness the
- * capture determines centred far from fit.one_ring_rule.alpha */
+/* The rule on, at least 5% of the pixels (and 100) determined, and their
+ * centre (sv_fit_tally_centre) a factor 1.5 or more from
+ * fit.one_ring_rule.alpha: that centre to 3 digits; else 0. */
+double sv_fit_rule_recentre(const sv_fit_config *cfg, const sv_fit_tally *t);
+/* says so (sv_fit_rule_recentre), with the --set that centres the rule
+ * there */
 void sv_fit_rule_hint(const sv_fit_config *cfg, const sv_fit_tally *t);
 /* ks held at fit.ks_max on at least 0.1% of the TOTAL pixels */
 void sv_fit_ks_max_hint(const sv_fit_config *cfg, long capped, long long total);

@@ -300,6 +300,12 @@ static cJSON *manifest(const sv_maps *m)
     if (m->spec.nlight > 0)
         cJSON_AddItemToObject(model, "light_scale", cJSON_CreateDoubleArray(m->spec.light_scale, m->spec.nlight));
     cJSON_AddStringToObject(model, "reference", "docs/model.md");
+    if (m->spec.rule_alpha > 0) {   /* what fixed the roughness one elevation leaves free */
+        cJSON *rule = cJSON_AddObjectToObject(root, "one_ring_rule");
+        cJSON_AddNumberToObject(rule, "alpha", m->spec.rule_alpha);
+        cJSON_AddNumberToObject(rule, "weight", m->spec.rule_weight);
+        cJSON_AddBoolToObject(rule, "auto", m->spec.rule_auto);
+    }
     if (has_missing(&m->spec)) {   /* the shots whose samples are left out at every pixel */
         cJSON *miss = cJSON_AddArrayToObject(root, "missing");
         for (int k = 0; k < m->spec.ninputs; k++)

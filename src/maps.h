@@ -34,6 +34,8 @@ typedef struct {
     const char *const *inputs; /* the configuration's inputs, NULL where a shot is missing
                                 * (ninputs of them, or none); kept until sv_maps_finish */
     int ninputs;
+    double rule_alpha, rule_weight; /* the one-ring rule the fit applied (0: none), */
+    int rule_auto;                  /* and whether alpha "auto" chose that centre */
 } sv_maps_spec;
 
 sv_maps *sv_maps_create(const sv_maps_spec *spec);

@@ -138,6 +138,20 @@ cutout_fits() {
         fail "$3 mask: opaque white is fitted"
 }
 
+# rough_capture NAME W H: synthesises NAME/, W x H pixels of a material
+# rougher than the one-ring rule's centre (issue 3's population but for
+# alpha_y, 0.3-0.7; normals tilted up to 15 degrees, so that some pixels'
+# roughness is determined), one ring of 20 at 45 degrees, 1% noise, seed 140:
+# fit.one_ring_rule.alpha "auto" refits it (docs/fit.md)
+rough_capture() {
+    cat >"$1.json" <<JSON
+{"scene": "population", "width": $2, "height": $3, "seed": 140, "rings": [{"theta_i": 45, "n": 20}],
+ "noise": {"relative": 0.01}, "output": {"folder": "$1", "formats": ["exr"]},
+ "population": {"alpha_y": [0.3, 0.7], "anisotropy": [1.25, 4], "peak_ratio": [1, 10], "tilt_max": 15}}
+JSON
+    run_ok "synth a rough material, $2 x $3" "$SVBRDF" synth --quiet "$1.json"
+}
+
 # killed_after_bands DIR N CMD...: runs CMD in the background until
 # DIR/.svbrdf-bands holds N band files (30 s at most), then kills it without
 # warning (SIGKILL), as a power cut or the OOM killer would

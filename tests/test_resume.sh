@@ -7,19 +7,24 @@
 # ends by the signal, and resumes to the same outputs.  A synth stopped by SIGTERM stops at its next band,
 # removes its unfinished files and its lock, leaves the capture that was
 # in its folder as it was, says so, and ends by the signal; stopped twice,
-# it ends at once, and a later synth replaces what it left.
+# it ends at once, and a later synth replaces what it left.  A fit with
+# fit.one_ring_rule.alpha "auto" killed in its first pass, or in its
+# refit, resumes to the outputs of an uninterrupted one.
 . "$SRCDIR/tests/lib.sh"
 
-# same_as_whole DIR: DIR holds the uninterrupted run's files (whole/), each
-# identical byte for byte, and no other
+# same_as_whole DIR [WHOLE]: DIR holds the uninterrupted run's files
+# (WHOLE/, by default whole/), each identical byte for byte, and no other
 same_as_whole() {
-    sw=0
-    for f in whole/*; do
+    sw=0 ref=${2:-whole}
+    for f in "$ref"/*; do
         cmp -s "$f" "$1/$(basename "$f")" || { sw=1; echo "   differs: $f"; }
     done
-    [ "$(ls whole | wc -l)" -eq "$(ls "$1" | wc -l)" ] || sw=1
+    [ "$(ls "$ref" | wc -l)" -eq "$(ls "$1" | wc -l)" ] || sw=1
     return $sw
 }
+
+# bands_kept DIR: the band files DIR/.svbrdf-bands holds
+bands_kept() { ls "$1/.svbrdf-bands" 2>/dev/null | grep -c '^band_.*\.bin$'; }
 
 cat >s.json <<'JSON'
 {"scene": "disc", "width": 64, "height": 96, "noise": {"relative": 0.01},
@@ -136,4 +141,47 @@ diff -r -x '*.partial' -x .svbrdf-lock c_before c >/dev/null &&
 run_ok "synth again into the folder" "$SVBRDF" synth --quiet s.json
 left=$(find c -name '*.partial' | head -3)
 [ -z "$left" ] && pass "synth again: what the stopped one left is replaced" || fail "synth again left $left"
+
+# fit.one_ring_rule.alpha "auto" on a material rougher than the rule's
+# centre (tilted normals, alpha_y 0.3-0.7: a refit, docs/fit.md): two
+# passes of 50 bands, each a checkpoint of its own (the refit's key names
+# its centre), killed in either and resumed
+rough_capture r 200 200
+AUTO="--set fit.one_ring_rule.alpha=auto"
+run_ok "uninterrupted auto fit" "$SVBRDF" fit --tile 4 --out rwhole $AUTO r/fit.json
+grep -q 'one_ring_rule.alpha "auto": .* every pixel is fitted again' err.txt &&
+    pass "auto: the rough material is refitted" || fail "auto: no refit said: $(grep auto err.txt)"
+# killed_in_pass DIR PASS: an auto fit into DIR, killed (SIGKILL) once its
+# pass PASS (1: the key without a centre, 2: with one) has stored 3 bands
+killed_in_pass() {
+    "$SVBRDF" fit --quiet --tile 4 --out $1 $AUTO r/fit.json >/dev/null 2>&1 &
+    kpid=$!
+    for i in $(seq 1 2000); do
+        if [ "$(bands_kept $1)" -ge 3 ]; then
+            if grep -q ' alpha=' $1/.svbrdf-bands/run.key 2>/dev/null; then p=2; else p=1; fi
+            [ $p -eq $2 ] && break
+        fi
+        sleep 0.01
+    done
+    kill -9 $kpid 2>/dev/null
+    wait $kpid 2>/dev/null
+    kept=$(bands_kept $1)
+    if grep -q ' alpha=' $1/.svbrdf-bands/run.key 2>/dev/null; then p=2; else p=1; fi
+    [ $p -eq $2 ] && [ "$kept" -ge 1 ] && [ "$kept" -lt 50 ] && pass "auto: killed in pass $2 with $kept of 50 bands" ||
+        fail "auto: the kill came at the wrong time (pass $p, $kept bands; pass $2 wanted)"
+}
+killed_in_pass rcut1 1
+run_ok "auto: resume from the first pass" "$SVBRDF" fit --tile 4 --out rcut1 --resume $AUTO r/fit.json
+grep -q "resumed: $kept band" err.txt && grep -q 'every pixel is fitted again' err.txt &&
+    pass "auto: the first pass resumed, then refitted" || fail "auto: resume of the first pass: $(grep -E 'resumed|auto' err.txt)"
+same_as_whole rcut1 rwhole && pass "auto, resumed from its first pass: every output identical" ||
+    fail "auto, resumed from its first pass: outputs differ"
+killed_in_pass rcut2 2
+run_ok "auto: resume in the refit" "$SVBRDF" fit --tile 4 --out rcut2 --resume $AUTO r/fit.json
+grep -q 'was refitting with one_ring_rule.alpha "auto" at .*: it goes on there' err.txt &&
+    grep -q "resumed: $kept band" err.txt &&
+    pass "auto: the refit resumed where it stopped, the first pass not fitted again" ||
+    fail "auto: resume in the refit said: $(cat err.txt)"
+same_as_whole rcut2 rwhole && pass "auto, resumed in its refit: every output identical" ||
+    fail "auto, resumed in its refit: outputs differ"
 finish

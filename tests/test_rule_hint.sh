@@ -12,6 +12,11 @@
 #     alpha_x's p95 falls by a fifth at least (2.5 -> 1.7);
 #   two rings: no hint (no rule).
 # Issue 3's own population gets none either (tests/test_fit_one_ring.sh).
+# fit.one_ring_rule.alpha "auto" does what the hint says: on the rough
+# capture it refits at the hinted centre, to maps identical to the --set's,
+# and maps.json says which centre was applied and how it was chosen; on
+# issue 3's population it keeps the rule's centre and its maps are the
+# default run's.
 . "$SRCDIR/tests/lib.sh"
 
 HINT="roughness this capture determines"
@@ -84,6 +89,27 @@ sys.exit(0 if d['mean_roughness'] == float('$a') and 0.05 * 6400 < d['pixels'] <
         pass "rough: alpha_x p95 down by a quarter" || fail "rough: alpha_x p95 $x0 -> $x1"
 fi
 
+# auto: the same centre, the same maps as the --set of the hint's value
+# (every map file byte for byte); maps.json names the centre applied
+# (docs/maps.md, "one_ring_rule")
+if [ -n "$a" ]; then
+    run_ok "rough: fit with alpha auto" "$SVBRDF" fit rough/fit.json --set output.folder=maps_auto \
+        --set fit.one_ring_rule.alpha=auto
+    grep -q "one_ring_rule.alpha \"auto\": .* every pixel is fitted again with the rule centred on $a," err.txt &&
+        pass "rough: auto refits at the hinted centre $a" || fail "rough: auto said: $(grep auto err.txt)"
+    grep -q "centres the rule on it instead" err.txt && fail "rough: auto still hints" ||
+        pass "rough: no hint after auto's refit"
+    bad=
+    for f in rough/maps2/*.exr; do cmp -s "$f" "rough/maps_auto/$(basename "$f")" || bad="$bad $(basename "$f")"; done
+    [ -z "$bad" ] && pass "rough: auto's maps identical to the refit at the hinted centre" ||
+        fail "rough: auto's maps differ:$bad"
+    /usr/bin/python3 -c "import json,sys; r=[json.load(open('rough/%s/maps.json' % d))['one_ring_rule'] for d in ('maps', 'maps2', 'maps_auto')]; \
+print('   one_ring_rule:', r); \
+sys.exit(0 if r == [{'alpha': 0.35, 'weight': 1, 'auto': False}, {'alpha': float('$a'), 'weight': 1, 'auto': False}, \
+{'alpha': float('$a'), 'weight': 1, 'auto': True}] else 1)" &&
+        pass "rough: maps.json's one_ring_rule names the centre applied" || fail "rough: maps.json's one_ring_rule"
+fi
+
 capture sharp 0.02 0.1 "$ONE"
 if refit_at_hint sharp; then
     awk -v a="$a" -v t="$t" 'BEGIN { exit !(a < 0.35 / 1.5 && a < 1.6 * t && a > t / 1.6) }' &&
@@ -93,6 +119,19 @@ if refit_at_hint sharp; then
     awk -v a="$x0" -v b="$x1" 'BEGIN { exit !(b <= 0.8 * a) }' &&
         pass "sharp: alpha_x p95 down by a fifth" || fail "sharp: alpha_x p95 $x0 -> $x1"
 fi
+
+# issue 3's population: its determined pixels lie near 0.35, and auto
+# keeps it: no second pass, the default run's maps
+capture issue 0.05 0.5 "$ONE"
+run_ok "issue's population: fit with alpha auto" "$SVBRDF" fit issue/fit.json --set output.folder=maps_auto \
+    --set fit.one_ring_rule.alpha=auto
+grep 'one_ring_rule.alpha "auto"' err.txt
+grep -q 'one_ring_rule.alpha "auto": .* within a factor 1.5 of 0.35: the rule stays centred there, no second pass' err.txt &&
+    [ "$(grep -c '^fit: .* pixels in ' err.txt)" -eq 1 ] &&
+    pass "issue's population: auto keeps the centre, one pass" || fail "issue's population: auto said: $(grep auto err.txt)"
+bad=
+for f in issue/maps/*.exr; do cmp -s "$f" "issue/maps_auto/$(basename "$f")" || bad="$bad $(basename "$f")"; done
+[ -z "$bad" ] && pass "issue's population: auto's maps are the default run's" || fail "issue's population: maps differ:$bad"
 
 capture rough2 0.3 0.7 '[{"theta_i": 30, "n": 10}, {"theta_i": 60, "n": 10}]'
 grep -q "$HINT" err.txt && fail "two rings: a hint about the one-ring rule" || pass "two rings: no hint"
