@@ -184,6 +184,8 @@ static double rule_auto_say(const sv_fit_config *cfg, const sv_fit_tally *t)
 typedef struct {
     double recentre;
     int refit_kept;
+    sv_warp *warps;   /* the images' registration ("align"): estimated by the first pass,
+                       * reused by the refit, freed by sv_run_fit */
 } fit_pass_out;
 
 /* One pass over the capture, into the output folder; *lockp, the folder's
@@ -199,6 +201,9 @@ static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *
     /* under mpirun: rank 0 alone writes; each rank takes one device of the
      * list in turn and fits the bands b with b mod size = rank */
     const int me = sv_mpi_world.rank, ranks = sv_mpi_world.size, root = me == 0;
+    /* fit.one_ring_rule.alpha "auto"'s second pass: the first said and did
+     * what is the same for both */
+    const int refit = cfg->fit.prior_auto == SV_RULE_AUTO_CENTRED;
     sv_maps *maps = NULL;
     sv_checkpoint *ck = NULL;
     int reused = 0, clip_said = 0, clip_next = 0, bracket_said = 0;
@@ -214,7 +219,7 @@ static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *
     size_t maxpix;
     long ks_capped = 0;
     double irradiance[3] = {1, 1, 1};
-    sv_warp *warps = NULL;
+    sv_warp *warps = po->warps;   /* po's: a refit's come from the first pass */
     double *wmat = NULL;
     /* t_write: the fit's waits for the writer; t_writer: the writes' own time */
     double t0, t_read = 0, t_wait = 0, t_dev = 0, t_write = 0, t_writer = 0, t, t_stage[ST_COUNT] = {0};
@@ -290,12 +295,14 @@ static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *
         /* register first (a pass over the images of its own), then every
          * band is resampled through the warps */
         char path[PATH_MAX], *text;
-        if (!(warps = calloc((size_t)cfg->ninputs, sizeof *warps)) ||
+        if ((!warps && !(warps = po->warps = calloc((size_t)cfg->ninputs, sizeof *warps))) ||
             !(wmat = malloc(sizeof(double) * 9 * cfg->ninputs))) {
             sv_error("out of memory");
             goto done;
         }
-        if (sv_align_estimate(cfg, &cap->flat, warps))
+        if (refit)   /* the first pass's, on the same images */
+            sv_info("fit: the images registered as the first pass registered them (warps.json)\n");
+        else if (sv_align_estimate(cfg, &cap->flat, warps))
             goto done;
         for (int k = 0; k < cfg->ninputs; k++)
             memcpy(wmat + 9 * k, warps[k].w, sizeof(double) * 9);
@@ -375,7 +382,6 @@ static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *
     }
     /* what the configuration was read with, before any work (a refit's
      * first pass said it) */
-    const int refit = cfg->fit.prior_auto == SV_RULE_AUTO_CENTRED;
     if (cfg->nsets > 0 && !refit) {
         char list[1024];
         size_t used = 0;
@@ -596,7 +602,6 @@ done:
     for (int k = 0; k < ndev; k++)
         sv_fitdev_release(&devs[k]);
     sv_capture_close(cap);
-    free(warps);
     free(wmat);
     sv_geometry_free(&geo);
     for (int b = 0; b < 2; b++) {
@@ -615,7 +620,7 @@ done:
 int sv_run_fit(const sv_fit_config *cfg)
 {
     sv_outlock *lock = NULL;   /* rank 0's: the folder is this run's alone, through both passes */
-    fit_pass_out po = {0, 0};
+    fit_pass_out po = {0, 0, NULL};
     int rc = fit_pass(cfg, &lock, &po);
     if (rc == 0 && cfg->fit.prior_auto == 1 && !cfg->dry_run && !cfg->fit.estimate_only) {
         if (sv_mpi_world.size > 1) {   /* rank 0 counted the pixels: every rank refits, or none */
@@ -628,10 +633,11 @@ int sv_run_fit(const sv_fit_config *cfg)
             again.fit.prior_alpha = po.recentre;
             again.fit.prior_auto = SV_RULE_AUTO_CENTRED;
             again.resume = po.refit_kept;
-            fit_pass_out last = {0, 0};
+            fit_pass_out last = {0, 0, po.warps};
             rc = fit_pass(&again, &lock, &last);
         }
     }
     sv_outlock_release(lock);   /* after the .partial files are gone */
+    free(po.warps);
     return rc;
 }

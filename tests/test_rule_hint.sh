@@ -14,7 +14,8 @@
 # Issue 3's own population gets none either (tests/test_fit_one_ring.sh).
 # fit.one_ring_rule.alpha "auto" does what the hint says: on the rough
 # capture it refits at the hinted centre, to maps identical to the --set's,
-# and maps.json says which centre was applied and how it was chosen; on
+# and maps.json says which centre was applied and how it was chosen (with
+# "align", the images registered once, by the first pass); on
 # issue 3's population it keeps the rule's centre and its maps are the
 # default run's.
 . "$SRCDIR/tests/lib.sh"
@@ -108,6 +109,27 @@ print('   one_ring_rule:', r); \
 sys.exit(0 if r == [{'alpha': 0.35, 'weight': 1, 'auto': False}, {'alpha': float('$a'), 'weight': 1, 'auto': False}, \
 {'alpha': float('$a'), 'weight': 1, 'auto': True}] else 1)" &&
         pass "rough: maps.json's one_ring_rule names the centre applied" || fail "rough: maps.json's one_ring_rule"
+    # with "align", the refit reads the images through the first pass's
+    # warps: registered once (ECC's line per image, 19), and the maps are
+    # those of the --set at the centre the refit took, with the same
+    # registration (ECC cannot match these random pixels well: its
+    # failures are let through, leaving the warps as they come)
+    ALIGN="--set align.model=translation --set align.min_correlation=0.01 --set align.on_failure=skip"
+    run_ok "rough: auto, aligned" "$SVBRDF" fit rough/fit.json --set output.folder=maps_auto_al \
+        --set fit.one_ring_rule.alpha=auto $ALIGN
+    v=$(sed -n 's/.*every pixel is fitted again with the rule centred on \([0-9.]*\),.*/\1/p' err.txt)
+    n=$(grep -c '^align: inputs\[' err.txt)
+    [ -n "$v" ] && [ "$n" -eq 19 ] && grep -q "^fit: the images registered as the first pass registered them" err.txt &&
+        pass "rough: auto, aligned: registered once ($n images), refitted at $v" ||
+        fail "rough: auto, aligned: centre '$v', $n ECC lines"
+    run_ok "rough: aligned, at auto's centre" "$SVBRDF" fit rough/fit.json --set output.folder=maps_al \
+        --set fit.one_ring_rule.alpha="$v" $ALIGN
+    bad=
+    for f in rough/maps_al/*.exr rough/maps_al/warps.json; do
+        cmp -s "$f" "rough/maps_auto_al/$(basename "$f")" || bad="$bad $(basename "$f")"
+    done
+    [ -z "$bad" ] && pass "rough: auto's aligned maps and warps identical to the --set's" ||
+        fail "rough: auto, aligned: differ:$bad"
 fi
 
 capture sharp 0.02 0.1 "$ONE"
