@@ -349,6 +349,8 @@ static int parse_mask(const cJSON *root, sv_fit_config *cfg)
     return 0;
 }
 
+const char *const sv_recentre_names[] = {"never", "rougher", "both", NULL};
+
 static int parse_fit(const cJSON *root, int one_ring, sv_fit_settings *fs)
 {
     static const char *const keys[] = {"stages", "loops", "max_iterations", "tolerance",
@@ -357,7 +359,7 @@ static int parse_fit(const cJSON *root, int one_ring, sv_fit_settings *fs)
                                        "one_ring_rule", "lanes", "step_budget", "ks_max", "precision", "outliers",
                                        NULL};
     static const char *const stages[] = {"full", "estimate", NULL};
-    static const char *const rkeys[] = {"prior", "alpha", "weight", NULL};
+    static const char *const rkeys[] = {"prior", "alpha", "weight", "recentre", NULL};
     static const char *const priors[] = {"roughness", "none", NULL};
     const cJSON *f = cJSON_GetObjectItemCaseSensitive(root, "fit"), *r;
     int st, prior, prec;
@@ -395,16 +397,9 @@ static int parse_fit(const cJSON *root, int one_ring, sv_fit_settings *fs)
     r = f ? cJSON_GetObjectItemCaseSensitive(f, "one_ring_rule") : NULL;
     if (r && sv_jkeys(r, "fit.one_ring_rule", rkeys))
         return -1;
-    /* "auto": the first pass at the default centre, a second where the
-     * capture says its material lies elsewhere (fit.c) */
-    const cJSON *a = r ? cJSON_GetObjectItemCaseSensitive(r, "alpha") : NULL;
-    fs->prior_auto = cJSON_IsString(a) && !strcmp(a->valuestring, "auto");
-    if (cJSON_IsString(a) && !fs->prior_auto)
-        return sv_error("fit.one_ring_rule.alpha: '%s' is neither a number in [0.01, 1] nor \"auto\"",
-                        a->valuestring);
-    fs->prior_alpha = 0.35;
     if (sv_jenum(r, "fit.one_ring_rule", "prior", priors, 0, &prior) ||
-        (!fs->prior_auto && sv_jnumber(r, "fit.one_ring_rule", "alpha", 0.35, 0.01, 1, &fs->prior_alpha)) ||
+        sv_jnumber(r, "fit.one_ring_rule", "alpha", 0.35, 0.01, 1, &fs->prior_alpha) ||
+        sv_jenum(r, "fit.one_ring_rule", "recentre", sv_recentre_names, SV_RECENTRE_ROUGHER, &fs->recentre) ||
         sv_jnumber(r, "fit.one_ring_rule", "weight", 1, 0, 100, &fs->prior_weight))
         return -1;
     /* the rule fixes what one ring, or several at one elevation, leave
@@ -412,7 +407,8 @@ static int parse_fit(const cJSON *root, int one_ring, sv_fit_settings *fs)
     if (prior == 1 || !one_ring)
         fs->prior_weight = 0;
     if (fs->prior_weight == 0)   /* no rule, nothing to centre */
-        fs->prior_auto = 0;
+        fs->recentre = SV_RECENTRE_NEVER;
+    fs->recentred_from = 0;
     return 0;
 }
 

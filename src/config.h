@@ -17,7 +17,6 @@
 #define SV_FLAT_MAX_DEGREE 4   /* flat_field.degree: 15 terms */
 #define SV_MAX_RING_IMAGES 256   /* a ring's most (a light every 1.4 degrees) */
 #define SV_MAX_BRACKETS 4        /* shorter exposures of every photograph (brackets) */
-#define SV_RULE_AUTO_CENTRED 2   /* sv_fit_settings.prior_auto of a fit's second, recentred pass */
 #define SV_MAX_IMAGES 512        /* a capture's most, all rings together (each stays open) */
 #define SV_MIN_RING_SHOTS 5      /* photographs a ring keeps where shots are missing (rings[].n's least) */
 #define SV_OUTLIERS_MIN 3        /* fit.outliers' least (nonzero): below it noise is an outlier */
@@ -80,6 +79,10 @@ typedef struct {
     int report;       /* fit: write report.html and viewer.html beside the maps */
 } sv_output;
 
+/* fit.one_ring_rule.recentre (docs/fit.md, "A centre from the capture") */
+enum { SV_RECENTRE_NEVER, SV_RECENTRE_ROUGHER, SV_RECENTRE_BOTH };
+extern const char *const sv_recentre_names[];   /* "never", "rougher", "both" */
+
 /* The Levenberg-Marquardt stages (docs/fit.md). */
 typedef struct {
     int estimate_only;         /* stop after the Fourier estimates */
@@ -95,9 +98,9 @@ typedef struct {
     double ks_max;             /* largest ks the fit may reach, in image units (docs/fit.md) */
     double prior_weight;       /* one-ring rule: weight of the roughness prior, 0 = off */
     double prior_alpha;        /* its mean roughness sqrt(alpha_x alpha_y) */
-    int prior_auto;            /* alpha "auto": a second pass centred on the pixels the capture
-                                  determines, where they lie far from prior_alpha (docs/fit.md);
-                                  SV_RULE_AUTO_CENTRED: this is that second pass */
+    int recentre;              /* SV_RECENTRE_*: where the pixels the capture determines centre
+                                  far from prior_alpha, which way a second pass may move it */
+    double recentred_from;     /* > 0: this is that second pass, and its first was centred here */
     int lanes;                 /* pixels per work-item of the LM kernels; 0: from the device */
     int double_precision;      /* fit.precision "double": the fit's kernels in double, at most 4
                                   pixels per work-item, on devices with cl_khr_fp64 (docs/fit.md) */

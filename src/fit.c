@@ -138,9 +138,9 @@ static void run_key(const sv_fit_config *cfg, const sv_fit_device *devs, int nde
         snprintf(extra, sizeof extra, "|%s|%s", devs[k].cl->info.name, devs[k].cl->info.driver);
         hash = sv_fnv1a(hash, extra, strlen(extra));
     }
-    /* a recentred pass (fit.one_ring_rule.alpha "auto") names its centre,
+    /* a recentred pass (fit.one_ring_rule.recentre) names its centre,
      * which --resume reads back (sv_checkpoint_kept_alpha) */
-    if (cfg->fit.prior_auto == SV_RULE_AUTO_CENTRED)
+    if (cfg->fit.recentred_from > 0)
         snprintf(out, n, "%016llx alpha=%.9g", (unsigned long long)hash, cfg->fit.prior_alpha);
     else
         snprintf(out, n, "%016llx", (unsigned long long)hash);
@@ -155,30 +155,34 @@ static int open_devices(const sv_device_sel *sel, sv_fit_device *devs, int ndev)
     return 0;
 }
 
-/* fit.one_ring_rule.alpha "auto", after the first pass: says what it
- * found, and gives the centre to fit every pixel again at (0: none). */
-static double rule_auto_say(const sv_fit_config *cfg, const sv_fit_tally *t)
+/* After a first pass: where the pixels the capture determines centre far
+ * from the one-ring rule's alpha, and fit.one_ring_rule.recentre lets the
+ * rule move that way, says so and gives that centre, to fit every pixel
+ * again at; else says where they centre (the hint where it is far) and
+ * gives 0. */
+static double rule_recentre_say(const sv_fit_config *cfg, const sv_fit_tally *t)
 {
-    double centre = sv_fit_rule_recentre(cfg, t), share = t->pixels > 0 ? (double)t->determined / t->pixels : 0;
+    const double alpha = cfg->fit.prior_alpha, centre = sv_fit_rule_recentre(cfg, t);
+    const double share = t->pixels > 0 ? 100.0 * (double)t->determined / (double)t->pixels : 0;
+    const int way = cfg->fit.recentre;
+    if (centre > 0 && (way == SV_RECENTRE_BOTH || (way == SV_RECENTRE_ROUGHER && centre > alpha))) {
+        sv_info("fit: the %.1f%% of the pixels whose roughness this capture determines have a mean roughness "
+                "sqrt(alpha_x alpha_y) of %.3g (geometric mean), %.1f times the one-ring rule's %.3g that "
+                "the others were pulled towards: every pixel is fitted again with the rule centred on %.3g "
+                "(fit.one_ring_rule.recentre \"%s\"), and its maps replace these\n", share, centre,
+                centre / alpha, alpha, centre, sv_recentre_names[way]);
+        return centre;
+    }
     if (centre > 0)
-        sv_info("fit: one_ring_rule.alpha \"auto\": the %.1f%% of the pixels whose roughness this capture "
-                "determines have a mean roughness sqrt(alpha_x alpha_y) of %.3g (geometric mean), %.1f "
-                "times the %.3g the others were pulled towards: every pixel is fitted again with the rule "
-                "centred on %.3g, and its maps replace these\n", 100 * share, centre,
-                centre / cfg->fit.prior_alpha, cfg->fit.prior_alpha, centre);
-    else if (t->determined >= 100 && t->determined >= t->pixels / 20)
-        sv_info("fit: one_ring_rule.alpha \"auto\": the %.1f%% of the pixels whose roughness this capture "
-                "determines have a mean roughness of %.3g, within a factor 1.5 of %.3g: the rule stays "
-                "centred there, no second pass\n", 100 * share, sv_fit_tally_centre(t), cfg->fit.prior_alpha);
-    else
-        sv_info("fit: one_ring_rule.alpha \"auto\": %.1f%% of the pixels (%lld) have a roughness this "
-                "capture determines, short of the 5%% and 100 a centre needs (normals within a degree or "
-                "two of upright determine none): the rule stays centred on %.3g, no second pass\n",
-                100 * share, t->determined, cfg->fit.prior_alpha);
-    return centre;
+        sv_fit_rule_hint(cfg, t);
+    else if (way != SV_RECENTRE_NEVER && t->determined >= 100 && t->determined >= t->pixels / 20)
+        sv_info("fit: the %.1f%% of the pixels whose roughness this capture determines have a mean roughness "
+                "of %.3g, within a factor 1.5 of the one-ring rule's %.3g: the rule stays centred there\n",
+                share, sv_fit_tally_centre(t), alpha);
+    return 0;
 }
 
-/* What a pass leaves for the next (fit.one_ring_rule.alpha "auto"): the
+/* What a pass leaves for the next (fit.one_ring_rule.recentre): the
  * centre to refit at (0: none), and whether the pass only found that an
  * interrupted run had reached its refit, which resumes (nothing fitted). */
 typedef struct {
@@ -201,9 +205,9 @@ static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *
     /* under mpirun: rank 0 alone writes; each rank takes one device of the
      * list in turn and fits the bands b with b mod size = rank */
     const int me = sv_mpi_world.rank, ranks = sv_mpi_world.size, root = me == 0;
-    /* fit.one_ring_rule.alpha "auto"'s second pass: the first said and did
-     * what is the same for both */
-    const int refit = cfg->fit.prior_auto == SV_RULE_AUTO_CENTRED;
+    /* a recentred second pass (fit.one_ring_rule.recentre): the first said
+     * and did what is the same for both */
+    const int refit = cfg->fit.recentred_from > 0;
     sv_maps *maps = NULL;
     sv_checkpoint *ck = NULL;
     int reused = 0, clip_said = 0, clip_next = 0, bracket_said = 0;
@@ -418,19 +422,22 @@ static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *
                 "`svbrdf inspect`)\n", geo.nimages, cfg->nbrackets ? " and their brackets'" : "",
                 ndev > 1 ? "s" : "", nbands, nbands == 1 ? "" : "s", band, cfg->memory_limit_mb,
                 cfg->fit.estimate_only ? " (Fourier estimates only)" : "", cfg->output.folder);
-        if (cfg->fit.prior_auto == 1 && !cfg->fit.estimate_only)
-            sv_info("fit: dry run: with fit.one_ring_rule.alpha \"auto\" they are fitted again, centred "
-                    "elsewhere, where the first pass finds this material's roughness far from 0.35\n");
+        if (cfg->fit.recentre != SV_RECENTRE_NEVER && !cfg->fit.estimate_only)
+            sv_info("fit: dry run: where the first pass finds this material's roughness a factor 1.5 or "
+                    "more %s the one-ring rule's %.3g, every pixel is fitted again centred there "
+                    "(fit.one_ring_rule.recentre \"%s\")\n",
+                    cfg->fit.recentre == SV_RECENTRE_BOTH ? "from" : "above", cfg->fit.prior_alpha,
+                    sv_recentre_names[cfg->fit.recentre]);
         rc = 0;
         goto done;
     }
     char key[96];
     run_key(cfg, devs, ndev, band, w, h, key, sizeof key);
-    if (root && cfg->resume && cfg->fit.prior_auto == 1 &&
+    if (root && cfg->resume && cfg->fit.recentre != SV_RECENTRE_NEVER && !refit &&
         (po->recentre = sv_checkpoint_kept_alpha(cfg->output.folder, key)) > 0) {
         /* interrupted in its refit: this pass was done; the refit resumes */
-        sv_info("fit: --resume: the interrupted run had fitted its first pass and was refitting with "
-                "one_ring_rule.alpha \"auto\" at %.3g: it goes on there\n", po->recentre);
+        sv_info("fit: --resume: the interrupted run had fitted its first pass and was fitting every "
+                "pixel again with the one-ring rule centred on %.3g: it goes on there\n", po->recentre);
         po->refit_kept = 1;
         rc = 0;
         goto done;
@@ -444,7 +451,7 @@ static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *
                              cap->light_scale, cap->light_scale ? cap->nimages : 0,
                              (const char *const *)cfg->inputs, cfg->ninputs,
                              cfg->fit.estimate_only ? 0 : cfg->fit.prior_weight > 0 ? cfg->fit.prior_alpha : 0,
-                             cfg->fit.prior_weight, cfg->fit.prior_auto != 0};
+                             cfg->fit.prior_weight, cfg->fit.recentre, cfg->fit.recentred_from};
         if (root && !(maps = sv_maps_create(&spec)))
             goto done;
     }
@@ -577,10 +584,10 @@ static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *
                 sv_info(" %s %.1f%%", names[b], 100.0 * tally.nflag[b] / total);
         sv_info("\n");
         sv_fit_retry_hint(cfg, tally.hist, total);
-        if (cfg->fit.prior_auto == 1 && !cfg->fit.estimate_only)
-            po->recentre = rule_auto_say(cfg, &tally);
-        else
+        if (refit || cfg->fit.estimate_only)
             sv_fit_rule_hint(cfg, &tally);
+        else
+            po->recentre = rule_recentre_say(cfg, &tally);
         sv_fit_saturation_hint(cap);
         sv_fit_ks_max_hint(cfg, ks_capped, total);
         char shown[PATH_MAX];
@@ -622,7 +629,7 @@ int sv_run_fit(const sv_fit_config *cfg)
     sv_outlock *lock = NULL;   /* rank 0's: the folder is this run's alone, through both passes */
     fit_pass_out po = {0, 0, NULL};
     int rc = fit_pass(cfg, &lock, &po);
-    if (rc == 0 && cfg->fit.prior_auto == 1 && !cfg->dry_run && !cfg->fit.estimate_only) {
+    if (rc == 0 && cfg->fit.recentre != SV_RECENTRE_NEVER && !cfg->dry_run && !cfg->fit.estimate_only) {
         if (sv_mpi_world.size > 1) {   /* rank 0 counted the pixels: every rank refits, or none */
             int code = sv_mpi_world.rank == 0 ? (int)lround(po.recentre * 1e6) : INT_MAX;
             rc = sv_mpi_min_int(&code);
@@ -630,8 +637,8 @@ int sv_run_fit(const sv_fit_config *cfg)
         }
         if (rc == 0 && po.recentre > 0) {
             sv_fit_config again = *cfg;   /* shallow: cfg keeps what it points to */
+            again.fit.recentred_from = cfg->fit.prior_alpha;
             again.fit.prior_alpha = po.recentre;
-            again.fit.prior_auto = SV_RULE_AUTO_CENTRED;
             again.resume = po.refit_kept;
             fit_pass_out last = {0, 0, po.warps};
             rc = fit_pass(&again, &lock, &last);

@@ -66,7 +66,8 @@ double sv_fit_tally_centre(const sv_fit_tally *t)
  * normals break the tie) show where this material's is. Their geometric
  * mean is a fair centre where the material is of one kind: on issue 3's
  * population it lies within 20% of the truth's, and one of a factor 1.5
- * or more from the rule's is worth a rerun (measured in docs/fit.md).
+ * or more from the rule's is worth a second pass (fit.c; measured in
+ * docs/fit.md).
  * Said where at least 5% of the pixels, and 100, are determined. */
 double sv_fit_rule_recentre(const sv_fit_config *cfg, const sv_fit_tally *t)
 {
@@ -85,17 +86,21 @@ double sv_fit_rule_recentre(const sv_fit_config *cfg, const sv_fit_tally *t)
 
 void sv_fit_rule_hint(const sv_fit_config *cfg, const sv_fit_tally *t)
 {
-    double centre = sv_fit_rule_recentre(cfg, t);
+    const double centre = sv_fit_rule_recentre(cfg, t), alpha = cfg->fit.prior_alpha;
     if (centre <= 0)
         return;
+    /* by default the rule moves only rougher by itself: a lobe fitted too
+     * sharp relights worse than one fitted too broad (docs/fit.md) */
+    const int sharper_held = cfg->fit.recentre == SV_RECENTRE_ROUGHER && centre < alpha;
     sv_info("fit: the %.1f%% of the pixels whose roughness this capture determines (sigma_alpha_x and "
             "sigma_alpha_y under 10%%) have a mean roughness sqrt(alpha_x alpha_y) of %.3g (geometric "
             "mean), %.1f times the one-ring rule's %.3g that the others were pulled towards; for a "
-            "material of one kind, --set fit.one_ring_rule.alpha=%.3g centres the rule on it instead "
-            "(\"auto\" refits so by itself wherever this would be said; docs/fit.md, \"The one-ring "
-            "rule\")\n",
-            100.0 * (double)t->determined / (double)t->pixels, centre, centre / cfg->fit.prior_alpha,
-            cfg->fit.prior_alpha, centre);
+            "material of one kind, --set fit.one_ring_rule.alpha=%.3g centres the rule on it%s "
+            "(docs/fit.md, \"A centre from the capture\")\n",
+            100.0 * (double)t->determined / (double)t->pixels, centre, centre / alpha, alpha, centre,
+            sharper_held ? ": maps nearer the truth, but a lobe fitted too sharp relights worse than one "
+                           "fitted too broad, so the rule moves only rougher by itself"
+                         : " instead");
 }
 
 /* The pixels whose residual lies in [lo, hi), from the same histogram. */

@@ -304,7 +304,11 @@ static cJSON *manifest(const sv_maps *m)
         cJSON *rule = cJSON_AddObjectToObject(root, "one_ring_rule");
         cJSON_AddNumberToObject(rule, "alpha", m->spec.rule_alpha);
         cJSON_AddNumberToObject(rule, "weight", m->spec.rule_weight);
-        cJSON_AddBoolToObject(rule, "auto", m->spec.rule_auto);
+        cJSON_AddStringToObject(rule, "recentre", sv_recentre_names[m->spec.rule_recentre]);
+        if (m->spec.rule_from > 0)
+            cJSON_AddNumberToObject(rule, "recentred_from", m->spec.rule_from);
+        else
+            cJSON_AddNullToObject(rule, "recentred_from");
     }
     if (has_missing(&m->spec)) {   /* the shots whose samples are left out at every pixel */
         cJSON *miss = cJSON_AddArrayToObject(root, "missing");

@@ -35,7 +35,8 @@ typedef struct {
                                 * (ninputs of them, or none); kept until sv_maps_finish */
     int ninputs;
     double rule_alpha, rule_weight; /* the one-ring rule the fit applied (0: none), */
-    int rule_auto;                  /* and whether alpha "auto" chose that centre */
+    int rule_recentre;              /* its fit.one_ring_rule.recentre (SV_RECENTRE_*), */
+    double rule_from;               /* and the first pass's alpha, where this is a refit (else 0) */
 } sv_maps_spec;
 
 sv_maps *sv_maps_create(const sv_maps_spec *spec);

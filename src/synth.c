@@ -396,7 +396,7 @@ int sv_run_synth(const sv_synth_config *cfg)
                              cfg->output.formats, "ground-truth", 0, cfg->file, 0, 0,
                              cfg->calibrated ? "absolute" : "image",
                              {cfg->irradiance[0], cfg->irradiance[1], cfg->irradiance[2]}, 0, NULL, NULL, 0, NULL, 0,
-                             NULL, 0, 0, 0, 0};
+                             NULL, 0, 0, 0, 0, 0};
         if (!(truth = sv_maps_create(&spec)))
             goto done;
     }

@@ -77,7 +77,7 @@ cat >synth.json <<'JSON'
 JSON
 expect "--set: fit's keys" "fit.retry_correlation fit.retry_residual" fit fit.json --set fit.ret
 expect "--set: a ring's keys" "rings[0].sense" inspect fit.json --set "rings[0].s"
-expect "--set: a key the configuration does not hold yet" "fit.one_ring_rule.alpha fit.one_ring_rule.prior fit.one_ring_rule.weight" \
+expect "--set: a key the configuration does not hold yet" "fit.one_ring_rule.alpha fit.one_ring_rule.prior fit.one_ring_rule.recentre fit.one_ring_rule.weight" \
     fit fit.json --out x --set fit.one_ring_rule.
 expect "--set: render's --capture" "theta_max tile transfer" render maps_a --capture fit.json --set t
 expect "--set: synth's keys" "noise.relative noise.shot" synth synth.json --set noise.

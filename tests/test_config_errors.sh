@@ -60,9 +60,10 @@ expect_error "staged tolerance out of range" out "fit.staged_tolerance: 0.5 is o
     "$SVBRDF" fit staged.json
 fit_config ksmax.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"ks_max": 0.5}'
 expect_error "ks_max out of range" out "fit.ks_max: 0.5 is out of range [1, 1e+17]" "$SVBRDF" fit ksmax.json
-fit_config rule.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"one_ring_rule": {"alpha": "atuo"}}'
-expect_error "a one-ring rule's alpha neither a number nor auto" out \
-    "fit.one_ring_rule.alpha: 'atuo' is neither a number in [0.01, 1] nor \"auto\"" "$SVBRDF" fit rule.json
+fit_config rule.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"one_ring_rule": {"recentre": "rouhger"}}'
+expect_error "a misspelt recentre of the one-ring rule" out \
+    "fit.one_ring_rule.recentre: 'rouhger' is not one of: never, rougher, both (did you mean \"rougher\"?)" \
+    "$SVBRDF" fit rule.json
 fit_config prec.json '{"pattern": "cap/capture_%02d.png", "count": 20}' ', "fit": {"precision": "half"}'
 expect_error "unknown precision" out "fit.precision: 'half' is not one of: single, double" "$SVBRDF" fit prec.json
 

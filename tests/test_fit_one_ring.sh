@@ -47,9 +47,10 @@ JSON
     run_ok "synth $5" "$SVBRDF" synth --quiet "$4.json"
     run_ok "fit $5" "$SVBRDF" fit "$4/fit.json"
     grep -q "wrong basins may hide" err.txt && fail "$5: a retry hint at synth's threshold"
-    # the rule is centred on this population: no hint to move it
-    # (tests/test_rule_hint.sh)
-    grep -q "roughness this capture determines" err.txt && fail "$5: a hint to re-centre the one-ring rule"
+    # the rule is centred on this population: no hint to move it, no
+    # second pass (tests/test_rule_hint.sh)
+    grep -qE "centres the rule on it|every pixel is fitted again" err.txt &&
+        fail "$5: a hint to re-centre the one-ring rule, or a refit"
     grep "^fit:" err.txt | tail -3
 }
 

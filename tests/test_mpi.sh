@@ -4,8 +4,8 @@
 # own device), rank 0 receives them in order and writes: the outputs are
 # byte-identical to a single-process run; a failing rank ends the job with
 # a message naming it and no output; other commands and --resume refuse to
-# run under mpirun; fit.one_ring_rule.alpha "auto" refits on every rank
-# alike.  Skipped when svbrdf is built without MPI or mpirun is
+# run under mpirun; a one-ring fit recentred (fit.one_ring_rule.recentre)
+# refits on every rank alike.  Skipped when svbrdf is built without MPI or mpirun is
 # missing.  (The plain binary runs here: LeakSanitizer would report Open
 # MPI's own allocations.)
 . "$SRCDIR/tests/lib.sh"
@@ -36,21 +36,21 @@ done
     fail "outputs differ:$bad"
 cmp -s one/maps.json two/maps.json && pass "maps.json identical" || fail "maps.json differs"
 
-# fit.one_ring_rule.alpha "auto" on a material rougher than its centre:
-# rank 0 alone counts the pixels, and every rank refits at the centre it
-# names, or none does; the outputs are the single process's
+# a material rougher than the one-ring rule's centre, which the fit
+# refits centred on it (fit.one_ring_rule.recentre): rank 0 alone counts
+# the pixels, and every rank refits at the centre it names, or none does;
+# the outputs are the single process's
 rough_capture r 40 30
-AUTO="--set fit.one_ring_rule.alpha=auto"
-run_ok "auto fit as one process" "$SVBRDF" fit r/fit.json --out rone --tile 7 $AUTO
-grep -q 'every pixel is fitted again' err.txt && pass "auto: one process refits" || fail "auto: one process: no refit"
-run_ok "auto fit as two ranks" $MPIRUN "$SVBRDF_BIN" fit r/fit.json --out rtwo --tile 7 $AUTO
-grep -q 'every pixel is fitted again' err.txt && pass "auto: two ranks refit" || fail "auto: two ranks: no refit"
+run_ok "rough: fit as one process" "$SVBRDF" fit r/fit.json --out rone --tile 7
+grep -q 'every pixel is fitted again' err.txt && pass "rough: one process refits" || fail "rough: one process: no refit"
+run_ok "rough: fit as two ranks" $MPIRUN "$SVBRDF_BIN" fit r/fit.json --out rtwo --tile 7
+grep -q 'every pixel is fitted again' err.txt && pass "rough: two ranks refit" || fail "rough: two ranks: no refit"
 bad=
 for f in rone/*.exr rone/maps.json; do
     cmp -s "$f" "rtwo/$(basename "$f")" || bad="$bad $(basename "$f")"
 done
-[ -z "$bad" ] && pass "auto: every output of the two ranks identical to the single process's" ||
-    fail "auto: outputs differ:$bad"
+[ -z "$bad" ] && pass "rough, refitted: every output of the two ranks identical to the single process's" ||
+    fail "rough, refitted: outputs differ:$bad"
 
 expect_error "a rank whose device is not there" bad "rank 1 of 2" \
     $MPIRUN "$SVBRDF_BIN" fit c/fit.json --out bad --device 0,99

@@ -7,9 +7,10 @@
 # ends by the signal, and resumes to the same outputs.  A synth stopped by SIGTERM stops at its next band,
 # removes its unfinished files and its lock, leaves the capture that was
 # in its folder as it was, says so, and ends by the signal; stopped twice,
-# it ends at once, and a later synth replaces what it left.  A fit with
-# fit.one_ring_rule.alpha "auto" killed in its first pass, or in its
-# refit, resumes to the outputs of an uninterrupted one.
+# it ends at once, and a later synth replaces what it left.  A one-ring
+# fit of a material rougher than the rule's centre, which is fitted again
+# centred on it (fit.one_ring_rule.recentre), killed in its first pass or
+# in its refit, resumes to the outputs of an uninterrupted one.
 . "$SRCDIR/tests/lib.sh"
 
 # same_as_whole DIR [WHOLE]: DIR holds the uninterrupted run's files
@@ -142,19 +143,18 @@ run_ok "synth again into the folder" "$SVBRDF" synth --quiet s.json
 left=$(find c -name '*.partial' | head -3)
 [ -z "$left" ] && pass "synth again: what the stopped one left is replaced" || fail "synth again left $left"
 
-# fit.one_ring_rule.alpha "auto" on a material rougher than the rule's
-# centre (tilted normals, alpha_y 0.3-0.7: a refit, docs/fit.md): two
+# a material rougher than the one-ring rule's centre (tilted normals,
+# alpha_y 0.3-0.7: a refit, fit.one_ring_rule.recentre, docs/fit.md): two
 # passes of 50 bands, each a checkpoint of its own (the refit's key names
 # its centre), killed in either and resumed
 rough_capture r 200 200
-AUTO="--set fit.one_ring_rule.alpha=auto"
-run_ok "uninterrupted auto fit" "$SVBRDF" fit --tile 4 --out rwhole $AUTO r/fit.json
-grep -q 'one_ring_rule.alpha "auto": .* every pixel is fitted again' err.txt &&
-    pass "auto: the rough material is refitted" || fail "auto: no refit said: $(grep auto err.txt)"
-# killed_in_pass DIR PASS: an auto fit into DIR, killed (SIGKILL) once its
+run_ok "uninterrupted fit, refitted" "$SVBRDF" fit --tile 4 --out rwhole r/fit.json
+grep -q 'every pixel is fitted again with the rule centred on' err.txt &&
+    pass "rough: refitted" || fail "rough: no refit said: $(grep determines err.txt)"
+# killed_in_pass DIR PASS: a fit of r into DIR, killed (SIGKILL) once its
 # pass PASS (1: the key without a centre, 2: with one) has stored 3 bands
 killed_in_pass() {
-    "$SVBRDF" fit --quiet --tile 4 --out $1 $AUTO r/fit.json >/dev/null 2>&1 &
+    "$SVBRDF" fit --quiet --tile 4 --out $1 r/fit.json >/dev/null 2>&1 &
     kpid=$!
     for i in $(seq 1 2000); do
         if [ "$(bands_kept $1)" -ge 3 ]; then
@@ -167,21 +167,21 @@ killed_in_pass() {
     wait $kpid 2>/dev/null
     kept=$(bands_kept $1)
     if grep -q ' alpha=' $1/.svbrdf-bands/run.key 2>/dev/null; then p=2; else p=1; fi
-    [ $p -eq $2 ] && [ "$kept" -ge 1 ] && [ "$kept" -lt 50 ] && pass "auto: killed in pass $2 with $kept of 50 bands" ||
-        fail "auto: the kill came at the wrong time (pass $p, $kept bands; pass $2 wanted)"
+    [ $p -eq $2 ] && [ "$kept" -ge 1 ] && [ "$kept" -lt 50 ] && pass "rough: killed in pass $2 with $kept of 50 bands" ||
+        fail "rough: the kill came at the wrong time (pass $p, $kept bands; pass $2 wanted)"
 }
 killed_in_pass rcut1 1
-run_ok "auto: resume from the first pass" "$SVBRDF" fit --tile 4 --out rcut1 --resume $AUTO r/fit.json
+run_ok "rough: resume from the first pass" "$SVBRDF" fit --tile 4 --out rcut1 --resume r/fit.json
 grep -q "resumed: $kept band" err.txt && grep -q 'every pixel is fitted again' err.txt &&
-    pass "auto: the first pass resumed, then refitted" || fail "auto: resume of the first pass: $(grep -E 'resumed|auto' err.txt)"
-same_as_whole rcut1 rwhole && pass "auto, resumed from its first pass: every output identical" ||
-    fail "auto, resumed from its first pass: outputs differ"
+    pass "rough: the first pass resumed, then refitted" || fail "rough: resume of the first pass: $(grep -E 'resumed|determines' err.txt)"
+same_as_whole rcut1 rwhole && pass "rough, resumed from its first pass: every output identical" ||
+    fail "rough, resumed from its first pass: outputs differ"
 killed_in_pass rcut2 2
-run_ok "auto: resume in the refit" "$SVBRDF" fit --tile 4 --out rcut2 --resume $AUTO r/fit.json
-grep -q 'was refitting with one_ring_rule.alpha "auto" at .*: it goes on there' err.txt &&
+run_ok "rough: resume in the refit" "$SVBRDF" fit --tile 4 --out rcut2 --resume r/fit.json
+grep -q 'was fitting every pixel again with the one-ring rule centred on .*: it goes on there' err.txt &&
     grep -q "resumed: $kept band" err.txt &&
-    pass "auto: the refit resumed where it stopped, the first pass not fitted again" ||
-    fail "auto: resume in the refit said: $(cat err.txt)"
-same_as_whole rcut2 rwhole && pass "auto, resumed in its refit: every output identical" ||
-    fail "auto, resumed in its refit: outputs differ"
+    pass "rough: the refit resumed where it stopped, the first pass not fitted again" ||
+    fail "rough: resume in the refit said: $(cat err.txt)"
+same_as_whole rcut2 rwhole && pass "rough, resumed in its refit: every output identical" ||
+    fail "rough, resumed in its refit: outputs differ"
 finish
