@@ -531,7 +531,7 @@ static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *
             sv_postwrite_start(&pw, maps, rows, params, flags))
             goto done;
         done += npix;
-        sv_progress_update(&prog, "fit: band", y0 / band + 1, (h + band - 1) / band, done, total, "pixels", "px/s");
+        sv_progress_update(&prog, refit ? "fit: second pass, band" : "fit: band", y0 / band + 1, (h + band - 1) / band, done, total, "pixels", "px/s");
         cur ^= 1;
         out ^= 1;
     }

@@ -118,9 +118,14 @@ grep -q "$HINT" err.txt && fail "rough: a hint at its own centre"
 # of the fit at the refit's centre with the same registration (ECC cannot
 # match these random pixels well: its failures are let through, leaving
 # the warps as they come)
-ALIGN="--set align.model=translation --set align.min_correlation=0.01 --set align.on_failure=skip"
-run_ok "rough, aligned" "$SVBRDF" fit rough/fit.json --set output.folder=maps_al2 $ALIGN
+ALIGN="--set align.model=translation --set align.min_correlation=0.01 --set align.on_failure=skip --tile 20"
+run_ok "rough, aligned" "$SVBRDF" fit rough/fit.json --set output.folder=maps_al2 $ALIGN --progress 0.0001
 v=$(refitted)
+# the refit's progress lines say which pass they count (bands of 20 rows:
+# a line after each but the last)
+[ "$(grep -c '^fit: second pass, band [1-3]/4, ' err.txt)" -eq 3 ] && [ "$(grep -c '^fit: band [1-3]/4, ' err.txt)" -eq 3 ] &&
+    pass "rough, aligned: the second pass's progress lines say so" || fail "rough, aligned: progress lines"
+
 n=$(grep -c '^align: inputs\[' err.txt)
 [ -n "$v" ] && [ "$n" -eq 19 ] && grep -q "^fit: the images registered as the first pass registered them" err.txt &&
     pass "rough, aligned: registered once ($n images), refitted at $v" ||
