@@ -156,30 +156,34 @@ static int open_devices(const sv_device_sel *sel, sv_fit_device *devs, int ndev)
 }
 
 /* After a first pass: where the pixels the capture determines centre far
- * from the one-ring rule's alpha, and fit.one_ring_rule.recentre lets the
- * rule move that way, says so and gives that centre, to fit every pixel
- * again at; else says where they centre (the hint where it is far) and
- * gives 0. */
-static double rule_recentre_say(const sv_fit_config *cfg, const sv_fit_tally *t)
+ * from the one-ring rule's alpha and fit.one_ring_rule.recentre lets the
+ * rule move that way, that centre, to fit every pixel again at; else 0. */
+static double rule_recentre_pick(const sv_fit_config *cfg, const sv_fit_tally *t)
 {
-    const double alpha = cfg->fit.prior_alpha, centre = sv_fit_rule_recentre(cfg, t);
-    const double share = t->pixels > 0 ? 100.0 * (double)t->determined / (double)t->pixels : 0;
+    const double centre = sv_fit_rule_recentre(cfg, t);
     const int way = cfg->fit.recentre;
-    if (centre > 0 && (way == SV_RECENTRE_BOTH || (way == SV_RECENTRE_ROUGHER && centre > alpha))) {
+    return centre > 0 && (way == SV_RECENTRE_BOTH || (way == SV_RECENTRE_ROUGHER && centre > cfg->fit.prior_alpha))
+               ? centre : 0;
+}
+
+/* Says what the first pass found: the refit at NEXT (> 0), or where the
+ * determined pixels centre (the hint where that is far). */
+static void rule_recentre_say(const sv_fit_config *cfg, const sv_fit_tally *t, double next)
+{
+    const double alpha = cfg->fit.prior_alpha;
+    const double share = t->pixels > 0 ? 100.0 * (double)t->determined / (double)t->pixels : 0;
+    if (next > 0)
         sv_info("fit: the %.1f%% of the pixels whose roughness this capture determines have a mean roughness "
                 "sqrt(alpha_x alpha_y) of %.3g (geometric mean), %.1f times the one-ring rule's %.3g that "
                 "the others were pulled towards: every pixel is fitted again with the rule centred on %.3g "
-                "(fit.one_ring_rule.recentre \"%s\"), and its maps replace these\n", share, centre,
-                centre / alpha, alpha, centre, sv_recentre_names[way]);
-        return centre;
-    }
-    if (centre > 0)
+                "(fit.one_ring_rule.recentre \"%s\"), and its maps replace these\n", share, next,
+                next / alpha, alpha, next, sv_recentre_names[cfg->fit.recentre]);
+    else if (sv_fit_rule_recentre(cfg, t) > 0)
         sv_fit_rule_hint(cfg, t);
-    else if (way != SV_RECENTRE_NEVER && t->determined >= 100 && t->determined >= t->pixels / 20)
+    else if (cfg->fit.recentre != SV_RECENTRE_NEVER && t->determined >= 100 && t->determined >= t->pixels / 20)
         sv_info("fit: the %.1f%% of the pixels whose roughness this capture determines have a mean roughness "
                 "of %.3g, within a factor 1.5 of the one-ring rule's %.3g: the rule stays centred there\n",
                 share, sv_fit_tally_centre(t), alpha);
-    return 0;
 }
 
 /* What a pass leaves for the next (fit.one_ring_rule.recentre): the
@@ -541,7 +545,13 @@ static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *
     maps = NULL;
     if (rc == 0 && root) {
         sv_interrupt_disarm();   /* the bands go: a stop now keeps none */
-        sv_checkpoint_remove(ck);
+        /* but for a refit's: until its own replace them, they let a run
+         * stopped between the passes resume the first whole */
+        po->recentre = refit || cfg->fit.estimate_only ? 0 : rule_recentre_pick(cfg, &tally);
+        if (po->recentre > 0)
+            sv_checkpoint_close(ck);
+        else
+            sv_checkpoint_remove(ck);
         ck = NULL;
         if (reused)
             sv_info("fit: resumed: %d band%s from the interrupted run\n", reused,
@@ -587,7 +597,7 @@ static int fit_pass(const sv_fit_config *cfg, sv_outlock **lockp, fit_pass_out *
         if (refit || cfg->fit.estimate_only)
             sv_fit_rule_hint(cfg, &tally);
         else
-            po->recentre = rule_recentre_say(cfg, &tally);
+            rule_recentre_say(cfg, &tally, po->recentre);
         sv_fit_saturation_hint(cap);
         sv_fit_ks_max_hint(cfg, ks_capped, total);
         char shown[PATH_MAX];

@@ -9,8 +9,9 @@
 # in its folder as it was, says so, and ends by the signal; stopped twice,
 # it ends at once, and a later synth replaces what it left.  A one-ring
 # fit of a material rougher than the rule's centre, which is fitted again
-# centred on it (fit.one_ring_rule.recentre), killed in its first pass or
-# in its refit, resumes to the outputs of an uninterrupted one.
+# centred on it (fit.one_ring_rule.recentre), killed in its first pass,
+# between its passes or in its refit, resumes to the outputs of an
+# uninterrupted one.
 . "$SRCDIR/tests/lib.sh"
 
 # same_as_whole DIR [WHOLE]: DIR holds the uninterrupted run's files
@@ -184,4 +185,24 @@ grep -q 'was fitting every pixel again with the one-ring rule centred on .*: it 
     fail "rough: resume in the refit said: $(cat err.txt)"
 same_as_whole rcut2 rwhole && pass "rough, resumed in its refit: every output identical" ||
     fail "rough, resumed in its refit: outputs differ"
+# killed between the passes (as soon as the refit is announced, while the
+# second pass sets up): the first pass's 50 bands are still kept, and a
+# resume reuses them all, then refits (where the kill came late, in the
+# refit itself, the resume is that of one stopped in its refit)
+"$SVBRDF" fit --tile 4 --out rcut3 r/fit.json >/dev/null 2>rcut3.txt &
+kpid=$!
+wait_for 'every pixel is fitted again' rcut3.txt 3000 0.005
+kill -9 $kpid 2>/dev/null
+wait $kpid 2>/dev/null
+kept=$(bands_kept rcut3)
+run_ok "rough: resume after a kill between the passes" "$SVBRDF" fit --tile 4 --out rcut3 --resume r/fit.json
+if grep -q 'goes on there' err.txt; then
+    echo "   the kill came in the refit ($kept bands of it kept)"
+else
+    [ "$kept" -eq 50 ] && grep -q "resumed: 50 bands" err.txt && grep -q 'every pixel is fitted again' err.txt &&
+        pass "rough: killed between the passes, all 50 bands of the first reused, then refitted" ||
+        fail "rough: killed between the passes ($kept bands kept): $(grep -E 'resumed|again' err.txt)"
+fi
+same_as_whole rcut3 rwhole && pass "rough, killed between the passes and resumed: every output identical" ||
+    fail "rough, killed between the passes: outputs differ"
 finish
