@@ -154,20 +154,21 @@ grep -q 'every pixel is fitted again with the rule centred on' err.txt &&
     pass "rough: refitted" || fail "rough: no refit said: $(grep determines err.txt)"
 # killed_in_pass DIR PASS: a fit of r into DIR, killed (SIGKILL) once its
 # pass PASS (1: the key without a centre, 2: with one) has stored 3 bands
+# (the key is read before the bands are counted: the refit clears the
+# first pass's bands, kept until then, before it writes its key)
+pass_of() { if grep -q ' alpha=' $1/.svbrdf-bands/run.key 2>/dev/null; then p=2; else p=1; fi; }
 killed_in_pass() {
     "$SVBRDF" fit --quiet --tile 4 --out $1 r/fit.json >/dev/null 2>&1 &
     kpid=$!
     for i in $(seq 1 2000); do
-        if [ "$(bands_kept $1)" -ge 3 ]; then
-            if grep -q ' alpha=' $1/.svbrdf-bands/run.key 2>/dev/null; then p=2; else p=1; fi
-            [ $p -eq $2 ] && break
-        fi
+        pass_of $1
+        [ $p -eq $2 ] && [ "$(bands_kept $1)" -ge 3 ] && break
         sleep 0.01
     done
     kill -9 $kpid 2>/dev/null
     wait $kpid 2>/dev/null
+    pass_of $1
     kept=$(bands_kept $1)
-    if grep -q ' alpha=' $1/.svbrdf-bands/run.key 2>/dev/null; then p=2; else p=1; fi
     [ $p -eq $2 ] && [ "$kept" -ge 1 ] && [ "$kept" -lt 50 ] && pass "rough: killed in pass $2 with $kept of 50 bands" ||
         fail "rough: the kill came at the wrong time (pass $p, $kept bands; pass $2 wanted)"
 }
