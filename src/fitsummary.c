@@ -78,8 +78,8 @@ double sv_fit_rule_recentre(const sv_fit_config *cfg, const sv_fit_tally *t)
     double ratio = sv_fit_tally_centre(t) / cfg->fit.prior_alpha;
     if (ratio < 1.5 && ratio > 1 / 1.5)
         return 0;
-    /* the figure the hint prints, so that "auto" and the --set it names
-     * fit the same */
+    /* the figure the hint prints, so that a refit (fit.c) and the --set
+     * the hint names fit the same */
     snprintf(digits, sizeof digits, "%.3g", sv_fit_tally_centre(t));
     return strtod(digits, NULL);
 }

@@ -142,7 +142,7 @@ cutout_fits() {
 # rougher than the one-ring rule's centre (issue 3's population but for
 # alpha_y, 0.3-0.7; normals tilted up to 15 degrees, so that some pixels'
 # roughness is determined), one ring of 20 at 45 degrees, 1% noise, seed 140:
-# fit.one_ring_rule.alpha "auto" refits it (docs/fit.md)
+# the fit refits it, centred on it (fit.one_ring_rule.recentre, docs/fit.md)
 rough_capture() {
     cat >"$1.json" <<JSON
 {"scene": "population", "width": $2, "height": $3, "seed": 140, "rings": [{"theta_i": 45, "n": 20}],
